@@ -268,16 +268,16 @@ def test_reset_service_starts_a_new_episode(tmp_path):
                 "wait_for_subscribers:=1",
             ),
         )
-        assert wait_for(lambda: "policy running" in procs.log("policy"), 60), procs.log("policy")
-        time.sleep(0.5)
         node = rclpy.create_node("reset_client", context=context)
         client = node.create_client(Trigger, "/a1_sim/reset")
-        assert client.wait_for_service(timeout_sec=20)
+        assert client.wait_for_service(timeout_sec=30)  # discovered before the episode starts
+        assert wait_for(lambda: "policy running" in procs.log("policy"), 60), procs.log("policy")
+        time.sleep(0.5)
         future = client.call_async(Trigger.Request())
         executor = rclpy.executors.SingleThreadedExecutor(context=context)
         executor.add_node(node)
         executor.spin_until_future_complete(future, timeout_sec=20)
-        assert future.result() is not None and future.result().success
+        assert future.result() is not None and future.result().success, future.result()
         assert sim.wait(timeout=120) == 0, procs.log("sim")
         time.sleep(0.5)
         procs.stop(recorder)
@@ -287,8 +287,9 @@ def test_reset_service_starts_a_new_episode(tmp_path):
     messages, _ = read_messages(bag)
     steps = [deserialize(m).step for m in messages if m.topic == "/a1/policy_step"]
     episodes = [m for m in messages if m.topic == "/a1/sim/episode_start"]
-    assert len(episodes) >= 2
     restarts = [i for i in range(1, len(steps)) if steps[i] < steps[i - 1]]
-    assert len(restarts) == 1 and steps[restarts[0]] == 0
+    detail = f"steps {steps[:3]}..{steps[-3:]}, restarts {restarts}, {len(episodes)} episode starts"
+    assert len(episodes) >= 2, detail + "\n" + procs.log("sim")[-2000:]
+    assert len(restarts) == 1 and steps[restarts[0]] == 0, detail
     assert steps[-1] == 150  # the new episode ran its full 6 s
     assert "new episode" in procs.log("policy")

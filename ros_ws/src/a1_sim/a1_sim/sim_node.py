@@ -122,6 +122,10 @@ class SimNode(Node):
             self._lock.notify_all()
 
     def _on_reset(self, request, response):
+        if self.finished.is_set():
+            response.success = False
+            response.message = "the run is over (duration reached); start the simulator again"
+            return response
         with self._lock:
             self._reset_requested = True
             self._lock.notify_all()
