@@ -52,7 +52,8 @@ def main(run_dir: str, name: str) -> None:
         f"# {name}",
         "",
         f"Task `{meta['task']}`, inputs {', '.join(meta['layout']['states'])}"
-        + (" + phase" if meta["layout"]["phase"] else "") + f" ({meta['layout']['size']} values).",
+        + (" + phase" if meta["layout"]["phase"] else "")
+        + f" ({meta['layout']['size']} values).",
         "",
         "Made by:",
         "",
@@ -72,14 +73,17 @@ def main(run_dir: str, name: str) -> None:
         "",
         f"Evaluation (`a1-train evaluate policies/{name}`, written to `eval.json`): "
         f"{result['successes']}/{result['episodes']} episodes meet the success criterion; mean metrics "
-        + ", ".join(f"{k} {v:.3f}" for k, v in m.items()) + ".",
+        + ", ".join(f"{k} {v:.3f}" for k, v in m.items())
+        + ".",
         "",
         "![learning curve](learning_curve.png)",
         "",
     ]
     (target / "README.md").write_text("\n".join(lines))
-    print(f"shipped {run / chosen} as {target}: {result['successes']}/{result['episodes']} successes, "
-          f"overall {m['overall']:.3f}")
+    print(
+        f"shipped {run / chosen} as {target}: {result['successes']}/{result['episodes']} successes, "
+        f"overall {m['overall']:.3f}"
+    )
 
 
 if __name__ == "__main__":
