@@ -25,17 +25,24 @@ def _inputs(steps: int) -> tuple[torch.nn.Module, np.ndarray]:
 
 
 def ig_vs_captum(steps: int = 500, chunk: int = 100) -> dict:
-    """Same policy and inputs; float64; captum riemann_right with 25 steps, one call per output and chunk."""
-    from a1_saliency.attribution import saliency_g
+    """Same policy and inputs; float64; captum riemann_right with 25 steps, one call per output and chunk.
+
+    Ours is `actor_saliency_g` (the exact ReLU-MLP shortcut for the shipped actor); the generic
+    autograd path, which any differentiable policy takes, is timed beside it.
+    """
+    from a1_saliency.attribution import actor_saliency_g
     from captum.attr import IntegratedGradients as CaptumIG
 
     torch.set_num_threads(1)
     controller, obs = _inputs(steps)
     actor = controller.actor.double()
     x = torch.as_tensor(obs, dtype=torch.float64)
-    start = time.perf_counter()
-    ours = torch.cat([saliency_g(actor.deterministic, x[s : s + chunk], 25, chunk) for s in range(0, len(x), chunk)])
-    t_ours = time.perf_counter() - start
+    timings = {}
+    results = {}
+    for method, size in (("relu_mlp", 50), ("generic", chunk)):
+        start = time.perf_counter()
+        results[method] = actor_saliency_g(actor, x, 25, size, method=method)
+        timings[method] = time.perf_counter() - start
     captum = CaptumIG(actor.deterministic)
     reference = torch.zeros_like(x)
     start = time.perf_counter()
@@ -51,10 +58,13 @@ def ig_vs_captum(steps: int = 500, chunk: int = 100) -> dict:
         "steps": steps,
         "chunk": chunk,
         "policy": str(_policy().relative_to(ROOT)),
-        "max_abs_difference_G": float((ours - reference).abs().max()),
-        "ours_s": round(t_ours, 3),
+        "max_abs_difference_G": float((results["relu_mlp"] - reference).abs().max()),
+        "max_abs_difference_G_generic": float((results["generic"] - reference).abs().max()),
+        "ours_s": round(timings["relu_mlp"], 3),
+        "generic_s": round(timings["generic"], 3),
         "captum_s": round(t_captum, 3),
-        "speedup": round(t_captum / t_ours, 2),
+        "speedup": round(t_captum / timings["relu_mlp"], 2),
+        "speedup_generic": round(t_captum / timings["generic"], 2),
         "goal_speedup": 15.0,
         "goal_max_difference": 1e-5,
     }

@@ -4,7 +4,8 @@ import torch
 from a1_policy.layouts import Layout
 from a1_policy.network import GaussianActor
 from a1_saliency import saliency as sal
-from a1_saliency.attribution import IntegratedGradients, saliency_g
+from a1_saliency.attribution import IntegratedGradients, actor_saliency_g, saliency_g
+from a1_saliency.relu_ig import ReluMlpIntegratedGradients
 
 
 def test_integrated_gradients_match_captum_in_float64():
@@ -21,6 +22,42 @@ def test_integrated_gradients_match_captum_in_float64():
             x, baselines=torch.zeros_like(x), target=j, n_steps=25, method="riemann_right"
         ).abs()
     torch.testing.assert_close(ours, reference, atol=1e-5, rtol=0)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_relu_mlp_shortcut_equals_autograd_and_captum(seed):
+    """The exact shortcut against back-propagation at every path point, with switching units in both layers."""
+    from captum.attr import IntegratedGradients as CaptumIG
+
+    torch.manual_seed(seed)
+    actor = GaussianActor(20, hidden=(64, 48)).double()
+    for layer in actor.net:
+        if isinstance(layer, torch.nn.Linear):
+            torch.nn.init.normal_(layer.bias, std=0.5)  # many units switch along the path
+    x = torch.randn(30, 20, dtype=torch.float64) * 2
+    x[3] = 0.0  # a zero input: no path at all
+    fast = ReluMlpIntegratedGradients.for_module(actor.net, actor.action_dim)
+    assert fast is not None
+    generic = saliency_g(actor.deterministic, x, n_steps=25, chunk_size=7)
+    torch.testing.assert_close(fast.saliency_g(x, None, 25), generic, atol=1e-10, rtol=0)
+    torch.testing.assert_close(actor_saliency_g(actor, x, 25, chunk_size=8), generic, atol=1e-10, rtol=0)
+    baseline = torch.randn_like(x)
+    reference = torch.zeros_like(x)
+    captum = CaptumIG(actor.deterministic)
+    for j in range(12):
+        reference += captum.attribute(x, baselines=baseline, target=j, n_steps=11, method="riemann_right").abs()
+    # captum builds its path coefficients in single precision, hence 1e-6 rather than rounding
+    torch.testing.assert_close(fast.saliency_g(x, baseline, 11), reference, atol=1e-6, rtol=0)
+
+
+def test_relu_mlp_shortcut_only_for_its_architecture():
+    deep = GaussianActor(10, hidden=(16, 16, 16))
+    assert ReluMlpIntegratedGradients.for_module(deep.net, 12) is None
+    x = torch.randn(5, 10, dtype=torch.float64)
+    deep = deep.double()
+    torch.testing.assert_close(actor_saliency_g(deep, x, 25), saliency_g(deep.deterministic, x, 25))
+    with pytest.raises(ValueError, match="generic"):
+        actor_saliency_g(deep, x, 25, method="relu_mlp")
 
 
 def test_integrated_gradients_of_a_linear_map_are_exact():

@@ -11,7 +11,7 @@ from a1_policy.states import PHASE
 from tqdm import tqdm
 
 from a1_saliency import saliency as sal
-from a1_saliency.attribution import saliency_g
+from a1_saliency.attribution import actor_saliency_g
 from a1_saliency.bagdata import Episode
 
 
@@ -51,27 +51,23 @@ class BagAnalysis:
         }
 
 
-def policy_function(controller: PolicyController, dtype: torch.dtype):
-    actor = controller.actor.to(dtype)
-    return actor.deterministic
-
-
 def analyze_episode(
     episode: Episode,
     controller: PolicyController,
     threshold: float = 0.8,
     n_steps: int = 25,
     dtype: torch.dtype = torch.float64,
-    chunk_size: int = 256,
+    chunk_size: int = 64,
+    method: str = "auto",
 ) -> BagAnalysis:
     groups = sal.Groups.from_entries(episode.entries)
     inputs = torch.as_tensor(episode.observations, dtype=dtype)
-    forward = policy_function(controller, dtype)
+    actor = controller.actor.to(dtype)
     parts = []
     for start in tqdm(
         range(0, len(inputs), chunk_size), desc=f"saliency {episode.path.name}", leave=False, unit="chunk"
     ):
-        parts.append(saliency_g(forward, inputs[start : start + chunk_size], n_steps, chunk_size))
+        parts.append(actor_saliency_g(actor, inputs[start : start + chunk_size], n_steps, chunk_size, method))
     g = torch.cat(parts).detach().cpu().numpy().astype(np.float64)
     controller.actor.to(torch.float32)
     s = sal.saliency_map(g)

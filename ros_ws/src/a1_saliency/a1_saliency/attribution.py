@@ -7,6 +7,9 @@ the 12 outputs. Here all p path points of a chunk of time steps go through the n
 forward pass, and one batched backward pass (autograd's `is_grads_batched`) returns the
 gradients of all outputs at once, where captum makes one call (p forwards and backwards) per
 output. Any differentiable torch policy works: `forward_func` maps [N, D] inputs to [N, J] outputs.
+
+`actor_saliency_g` takes the exact shortcut in `relu_ig` when the actor is the project's
+two-hidden-layer ReLU MLP, and this generic path otherwise.
 """
 
 from __future__ import annotations
@@ -14,6 +17,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import torch
+
+from a1_saliency.relu_ig import ReluMlpIntegratedGradients
 
 ForwardFunc = Callable[[torch.Tensor], torch.Tensor]
 
@@ -64,3 +69,28 @@ def saliency_g(
     """G [T, D]: the absolute integrated gradients summed over all action outputs (zero baseline)."""
     attributions = IntegratedGradients(forward_func).attribute(inputs, None, n_steps, chunk_size)
     return attributions.abs().sum(0)
+
+
+def actor_saliency_g(
+    actor: torch.nn.Module, inputs: torch.Tensor, n_steps: int = 25, chunk_size: int = 512, method: str = "auto"
+) -> torch.Tensor:
+    """G [T, D] for a GaussianActor-like module (`net`, `action_dim`, `deterministic`).
+
+    method "auto" uses the exact ReLU-MLP shortcut where the architecture allows, "generic" always
+    back-propagates (any differentiable policy), "relu_mlp" insists on the shortcut.
+    """
+    if method not in ("auto", "generic", "relu_mlp"):
+        raise ValueError(f"method '{method}' must be auto, generic or relu_mlp")
+    fast = None
+    if method != "generic":
+        fast = ReluMlpIntegratedGradients.for_module(getattr(actor, "net", None), getattr(actor, "action_dim", 0))
+        if fast is None and method == "relu_mlp":
+            raise ValueError("the actor is not a two-hidden-layer ReLU MLP; use method 'generic'")
+    parts = []
+    for start in range(0, inputs.shape[0], chunk_size):
+        chunk = inputs[start : start + chunk_size]
+        if fast is not None:
+            parts.append(fast.saliency_g(chunk, None, n_steps))
+        else:
+            parts.append(saliency_g(actor.deterministic, chunk, n_steps, chunk_size).detach())
+    return torch.cat(parts)

@@ -41,7 +41,9 @@ def cmd_analyze(args: argparse.Namespace) -> None:
     controller = PolicyController.load(args.policy)
     episodes = [load_episode(bag, controller.metadata, _warn) for bag in args.bags]
     dtype = torch.float64 if args.dtype == "float64" else torch.float32
-    analyses = [analyze_episode(e, controller, args.threshold, args.steps, dtype) for e in episodes]
+    analyses = [
+        analyze_episode(e, controller, args.threshold, args.steps, dtype, method=args.ig_method) for e in episodes
+    ]
     seen: dict[str, int] = {}
     for a in analyses:  # one bag given twice, or two bags of one name: keep file names apart
         seen[a.name] = seen.get(a.name, 0) + 1
@@ -199,6 +201,12 @@ def main(argv: list[str] | None = None) -> None:
     a.add_argument("--threshold", type=float, default=0.8, help="combined share that defines the key states")
     a.add_argument("--steps", type=int, default=25, help="integrated-gradients path points p")
     a.add_argument("--dtype", choices=["float64", "float32"], default="float64")
+    a.add_argument(
+        "--ig-method",
+        choices=["auto", "generic"],
+        default="auto",
+        help="auto: exact ReLU-MLP shortcut where the policy allows it; generic: autograd for any policy",
+    )
     m = sub.add_parser("metrics", help="the paper's task metrics from ground truth")
     m.add_argument("bags", nargs="+")
     m.add_argument("--task", default="trot", choices=["recovery", "trot", "pace", "bound", "gallop"])
