@@ -14,14 +14,13 @@ from pathlib import Path
 import numpy as np
 from a1_policy.controller import PolicyController
 from a1_policy.rollout import RolloutRecord, rollout
-from a1_policy.tasks import fallen, get_task
+from a1_policy.tasks import RECOVERY_TEST_CASES, TaskSpec, fallen, get_task
 from a1_saliency.metrics import GAIT_SPEED, Trajectory, task_metrics
-from a1_sim import convention as cv
 from a1_sim.config import SimConfig
-from a1_sim.simulator import InitialPose
 
-RECOVERY_CASES = {"back": 2, "left_side": 3, "right_side": 4}  # indices into the recovery key poses
 STAND_WITHIN = 3.0  # s
+HEADING_WITHIN = 15.0  # deg
+SPEED_FRACTION = 0.8  # of the task's target speed
 
 
 def trajectory_of(record: RolloutRecord, dt: float) -> Trajectory:
@@ -40,32 +39,44 @@ def fell(record: RolloutRecord) -> bool:
     return any(fallen(t) for t in record.truths[1:])
 
 
+def case_success(task: TaskSpec, metrics: dict[str, float], down: bool) -> bool:
+    """The training issue's criterion: recovery stands within 3 s; gaits keep 80% of the target speed
+    with the heading within 15 deg and no fall."""
+    if task.gait is None:
+        stand = metrics["time_to_stand"]
+        return bool(np.isfinite(stand) and stand <= STAND_WITHIN)
+    target = GAIT_SPEED[task.name]
+    return bool(
+        not down
+        and metrics["mean_forward_velocity"] >= SPEED_FRACTION * target
+        and metrics["heading_error_deg"] <= HEADING_WITHIN
+    )
+
+
+def run_case(
+    controller: PolicyController,
+    index: int,
+    sim_config: SimConfig | None = None,
+    duration: float = 10.0,
+    open_loop_targets: np.ndarray | None = None,
+) -> tuple[dict, RolloutRecord]:
+    """One evaluation episode from test start `index` (see TaskSpec.evaluation_case)."""
+    task = get_task(controller.metadata.task)
+    name, pose = task.evaluation_case(index)
+    config = sim_config or SimConfig(seed=index if task.gait is not None else 0)
+    record = rollout(controller, config, pose, duration, open_loop_targets=open_loop_targets)
+    dt = 1.0 / controller.metadata.estimator.control_rate_hz
+    metrics = task_metrics(trajectory_of(record, dt), task.name)
+    down = fell(record)
+    case = {"case": name, "metrics": metrics, "fell": down, "success": case_success(task, metrics, down)}
+    return case, record
+
+
 def evaluate(policy: str | Path, episodes: int = 10, duration: float = 10.0) -> dict:
     controller = PolicyController.load(policy)
     task = get_task(controller.metadata.task)
-    dt = 1.0 / controller.metadata.estimator.control_rate_hz
-    cases = []
-    if task.gait is None:
-        poses = task.key_poses
-        for name, index in RECOVERY_CASES.items():
-            record = rollout(controller, SimConfig(seed=0), poses[index], duration)
-            metrics = task_metrics(trajectory_of(record, dt), task.name)
-            stand = metrics["time_to_stand"]
-            cases.append(
-                {"case": name, "metrics": metrics, "success": bool(np.isfinite(stand) and stand <= STAND_WITHIN)}
-            )
-    else:
-        target = GAIT_SPEED[task.name]
-        for seed in range(episodes):
-            rng = np.random.default_rng(seed)
-            joints = cv.NOMINAL_POSE + rng.uniform(-0.05, 0.05, 12)
-            record = rollout(controller, SimConfig(seed=seed), InitialPose(joints=joints), duration)
-            metrics = task_metrics(trajectory_of(record, dt), task.name)
-            down = fell(record)
-            success = (
-                not down and metrics["mean_forward_velocity"] >= 0.8 * target and metrics["heading_error_deg"] <= 15.0
-            )
-            cases.append({"case": f"seed_{seed}", "metrics": metrics, "fell": down, "success": bool(success)})
+    count = len(RECOVERY_TEST_CASES) if task.gait is None else episodes
+    cases = [run_case(controller, index, duration=duration)[0] for index in range(count)]
     keys = [k for k in cases[0]["metrics"] if not k.endswith("_deg") and k != "time_to_stand"]
     summary = {k: float(np.nanmean([c["metrics"][k] for c in cases])) for k in keys}
     return {

@@ -39,6 +39,10 @@ CONTACT_SCHEDULES: dict[str, tuple[tuple[float, float, tuple[int, ...]], ...]] =
 }
 
 
+RECOVERY_TEST_CASES = ("back", "left_side", "right_side")
+RECOVERY_KEY_POSE = {"back": 2, "left_side": 3, "right_side": 4}  # indices into the recovery key poses
+
+
 def fallen(truth: GroundTruth) -> bool:
     """Gait termination: a body segment other than a foot on the ground, or tilt beyond 90 deg."""
     return bool(truth.body_ground_contact or quat_to_matrix(truth.base_orientation)[2, 2] < 0.0)
@@ -149,6 +153,16 @@ class TaskSpec:
             pitch=float(rng.uniform(-self.random_tilt, self.random_tilt)),
             joints=rng.uniform(lo, hi),
         )
+
+    def evaluation_case(self, index: int) -> tuple[str, InitialPose]:
+        """The paper's test start number `index`: recovery cycles through lying on its back, left and
+        right side; gaits start from the nominal stand with joints perturbed by up to +-0.05 rad
+        (seeded by `index`)."""
+        if self.gait is None:
+            name = RECOVERY_TEST_CASES[index % len(RECOVERY_TEST_CASES)]
+            return name, self.key_poses[RECOVERY_KEY_POSE[name]]
+        rng = np.random.default_rng(index)
+        return f"seed_{index}", InitialPose(joints=cv.NOMINAL_POSE + rng.uniform(-0.05, 0.05, cv.NUM_JOINTS))
 
     def initial_pose(self, rng: np.random.Generator, mode: str = "mixed") -> InitialPose:
         """'random', 'key' or 'mixed' (each with probability 1/2, as in the paper)."""

@@ -142,7 +142,7 @@ def load_trajectory(topics, stamps_ns: np.ndarray, path: Path) -> Trajectory | N
     if len(rows) < 2:
         raise BagError(f"{path}: ground-truth topics do not cover the policy steps; record /a1/ground_truth/*")
     pos, orn, vel, foot, tau = [], [], [], [], []
-    for ns in rows:
+    for i, ns in enumerate(rows):
         o = odom[ns]
         q = np.array(
             [o.pose.pose.orientation.x, o.pose.pose.orientation.y, o.pose.pose.orientation.z, o.pose.pose.orientation.w]
@@ -152,7 +152,7 @@ def load_trajectory(topics, stamps_ns: np.ndarray, path: Path) -> Trajectory | N
         v = o.twist.twist.linear
         vel.append(quat_to_matrix(q) @ np.array([v.x, v.y, v.z]))  # REP 105: twist in the base frame
         foot.append([[p.x, p.y, p.z] for p in feet[ns].position])
-        if ns in joints:
+        if i > 0 and ns in joints:  # the torques of each control step (the reset sample has none), as rollouts record
             tau.append(np.asarray(joints[ns].effort, dtype=np.float64))
     dt = float(np.median(np.diff(rows))) / 1e9
     try:

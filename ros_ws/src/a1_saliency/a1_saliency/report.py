@@ -17,12 +17,12 @@ img{max-width:100%;margin:0.5em 0}.note{color:#666;font-size:0.9em}
 """
 
 
-def _img(path: Path) -> str:
+def img_tag(path: Path) -> str:
     data = base64.b64encode(path.read_bytes()).decode()
     return f'<img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}">'
 
 
-def _table(rows: list[list[str]], header: list[str]) -> str:
+def html_table(rows: list[list[str]], header: list[str]) -> str:
     head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
     body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>" for row in rows)
     return f"<table><tr>{head}</tr>{body}</table>"
@@ -56,7 +56,7 @@ def build_report(folder: str | Path) -> Path:
             ]
             for n in agg["states"]
         ]
-        parts.append(_table(rows, ["state", "mean", "std over bags"]))
+        parts.append(html_table(rows, ["state", "mean", "std over bags"]))
         parts.append(
             f"<p><b>Key states</b> (combined share &ge; {100 * agg['threshold']:.0f}%): "
             f"{html.escape(', '.join(pretty(n) for n in agg['key_states']))} "
@@ -70,7 +70,7 @@ def build_report(folder: str | Path) -> Path:
             )
         for stem in ("doughnut", "box_states", "box_dimensions"):
             if (figures / f"{stem}.png").exists():
-                parts.append(_img(figures / f"{stem}.png"))
+                parts.append(img_tag(figures / f"{stem}.png"))
         for bag in analysis["bags"]:
             name = bag["bag"]
             parts.append(
@@ -79,17 +79,17 @@ def build_report(folder: str | Path) -> Path:
             )
             for stem in (f"saliency_map_{name}", f"over_time_{name}", f"correlation_{name}"):
                 if (figures / f"{stem}.png").exists():
-                    parts.append(_img(figures / f"{stem}.png"))
+                    parts.append(img_tag(figures / f"{stem}.png"))
     if metrics_path.exists():
         metrics = json.loads(metrics_path.read_text())
         parts.append("<h2>Task metrics</h2>")
         names = metrics["metric_names"]
         rows = [[bag, *(f"{values[n]:.3f}" for n in [*names, "overall"])] for bag, values in metrics["bags"].items()]
-        parts.append(_table(rows, ["bag", *names, "overall"]))
+        parts.append(html_table(rows, ["bag", *names, "overall"]))
         if metrics.get("s_key") is not None:
             parts.append(f"<p>s_key against {html.escape(metrics['baseline'])}: {metrics['s_key']:.3f}</p>")
         if (figures / "metrics.png").exists():
-            parts.append(_img(figures / "metrics.png"))
+            parts.append(img_tag(figures / "metrics.png"))
     parts.append(
         "<p class='note'>Saliency: integrated gradients (25-point right Riemann sum, zero baseline) of "
         "tanh(mean) summed over the 12 outputs, thresholded at its mean and normalised (Yu et al., "

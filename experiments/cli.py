@@ -1,0 +1,99 @@
+"""`a1-bench`: run a study file (`a1-bench run STUDY.yaml --out DIR`), list its runs, or rebuild its report."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+EXIT_BAD_INPUT = 2
+
+
+def _fail(message: str) -> None:
+    print(f"a1-bench: error: {message}", file=sys.stderr, flush=True)
+    raise SystemExit(EXIT_BAD_INPUT)
+
+
+def _load(args: argparse.Namespace):
+    from experiments.study import StudyError, load_study
+
+    try:
+        study = load_study(args.study, args.root)
+    except StudyError as err:
+        _fail(str(err))
+    if getattr(args, "episodes", None):
+        study.episodes = args.episodes
+    if getattr(args, "path", None):
+        study.path = args.path
+    if getattr(args, "duration", None):
+        study.duration = args.duration
+    return study
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from experiments.backends import run_specs
+    from experiments.report import build_report
+    from experiments.summary import load_results, summarise, write_tables
+
+    study = _load(args)
+    out = Path(args.out)
+    specs = study.expand()
+    if args.limit:
+        specs = specs[: args.limit]
+    print(f"a1-bench: study {study.name}: {len(specs)} runs on the {study.path} path, backend {args.backend}")
+    counts = run_specs(specs, out, args.backend, args.workers, args.ray_address, progress=not args.quiet)
+    records = load_results(study, out)
+    summary = summarise(study, records)
+    write_tables(summary, records, out)
+    page = build_report(out)
+    print(
+        f"a1-bench: {counts['finished']} run, {counts['skipped']} already done, {counts['failed']} failed; "
+        f"report: {page}"
+    )
+    return 1 if counts["failed"] else 0
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    study = _load(args)
+    for spec in study.expand():
+        print(spec.run_id, spec.path, spec.policy)
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from experiments.report import build_report
+
+    try:
+        print(build_report(args.out))
+    except FileNotFoundError as err:
+        _fail(str(err))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="a1-bench", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a study (resumes: finished runs are skipped)")
+    run.add_argument("study", help="study YAML (see studies/)")
+    run.add_argument("--out", required=True, help="output folder (runs/, tables, figures, report.html)")
+    run.add_argument("--backend", choices=["local", "ray"], default="local")
+    run.add_argument("--workers", type=int, help="parallel runs (default: the CPU count; Ray: local CPUs)")
+    run.add_argument("--ray-address", help="an existing Ray cluster (default: start a local Ray instance)")
+    run.add_argument("--episodes", type=int, help="override the study's episodes per setting and scenario")
+    run.add_argument("--duration", type=float, help="override the study's episode length (s)")
+    run.add_argument("--path", choices=["rollout", "graph"], help="override the study's path")
+    run.add_argument("--limit", type=int, help="only the first N runs (a quick look)")
+    run.add_argument("--root", help="folder that policy paths are relative to (default: current folder)")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    lst = sub.add_parser("list", help="print the runs a study expands to")
+    lst.add_argument("study")
+    lst.add_argument("--root")
+    rep = sub.add_parser("report", help="rebuild report.html from a study folder's summary.json")
+    rep.add_argument("out")
+    args = parser.parse_args(argv)
+    handler = {"run": cmd_run, "list": cmd_list, "report": cmd_report}[args.command]
+    raise SystemExit(handler(args))
+
+
+if __name__ == "__main__":
+    main()

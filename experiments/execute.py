@@ -1,0 +1,158 @@
+"""Run one study episode (a RunSpec as a dict) and return its result as plain JSON-able data.
+
+Two paths give the same kind of result: `rollout` (simulator, estimator and policy in one loop;
+the parity test shows it equals the lockstep graph) and `graph` (the real node processes in
+lockstep on a private ROS domain, recording a bag that is then analysed like any user's bag).
+Open-loop settings replay a window of the source policy's joint targets (two gait periods by
+default, from 2 s into a closed-loop episode from the same start on flat ground).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import zlib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+STACK_CONFIG = ROOT / "ros_ws" / "src" / "a1_policy" / "config" / "stack_lockstep.yaml"
+
+
+def _finite(value: Any) -> Any:
+    """JSON has no NaN: keep it out of result files."""
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+def _saliency_summary(observations: np.ndarray, controller, run_id: str, threshold: float) -> dict[str, Any]:
+    from a1_saliency.analysis import analyze_episode
+    from a1_saliency.bagdata import Episode
+
+    episode = Episode(
+        Path(run_id), list(controller.layout.entries), observations, np.arange(len(observations), dtype=np.int64)
+    )
+    analysis = analyze_episode(episode, controller, threshold)
+    summary = analysis.summary()
+    return {
+        "relative_importance": summary["relative_importance"],
+        "relative_importance_max": summary["relative_importance_max"],
+        "phase_share": summary["phase_share"],
+        "key_states": summary["key_states"],
+        "key_share": summary["key_share"],
+        "dimension_importance": [float(v) for v in analysis.dimension],
+        "dimension_groups": {n: [int(c) for c in cols] for n, cols in analysis.groups.columns.items()},
+    }
+
+
+def _open_loop_targets(controller, spec: dict[str, Any]) -> np.ndarray:
+    """A window of the source policy's targets, `open_loop_periods` gait periods long."""
+    from a1_sim.config import SimConfig
+
+    from training.evaluate import run_case
+
+    rate = controller.metadata.estimator.control_rate_hz
+    window = int(round(spec["open_loop_periods"] * controller.metadata.gait_period * rate))
+    start = int(round(spec["open_loop_start"] * rate))
+    duration = (start + window) / rate + 1.0 / rate
+    _, source = run_case(controller, spec["episode"], SimConfig(seed=spec["episode"]), duration)
+    targets = np.array(source.joint_targets)
+    if len(targets) < start + window:  # the source episode ended early (a fall): use its last window
+        start = max(len(targets) - window, 0)
+    return targets[start : start + window]
+
+
+def run_rollout(spec: dict[str, Any]) -> dict[str, Any]:
+    from a1_policy.controller import PolicyController
+    from a1_sim.config import SimConfig
+
+    from training.evaluate import run_case
+
+    controller = PolicyController.load(spec["policy"])
+    sim = SimConfig.from_dict({"seed": spec["episode"], **spec["sim"]})
+    open_loop = _open_loop_targets(controller, spec) if spec["open_loop"] else None
+    case, record = run_case(controller, spec["episode"], sim, spec["duration"], open_loop)
+    result: dict[str, Any] = {"case": case["case"], "metrics": case["metrics"], "fell": case["fell"]}
+    result["success"] = case["success"]
+    if spec["saliency"]:
+        result["saliency"] = _saliency_summary(
+            np.array(record.observations), controller, spec["setting"], spec["threshold"]
+        )
+    return result
+
+
+def _domain_id(run_key: str) -> int:
+    return 1 + zlib.crc32(run_key.encode()) % 100
+
+
+def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
+    """Lockstep node graph with the recorder; metrics (and saliency) from the recorded bag."""
+    from a1_policy.controller import PolicyController
+    from a1_policy.tasks import get_task
+    from a1_saliency.bagdata import load_episode
+    from a1_saliency.metrics import task_metrics
+
+    from training.evaluate import case_success
+
+    controller = PolicyController.load(spec["policy"])
+    task = get_task(controller.metadata.task)
+    name, pose = task.evaluation_case(spec["episode"])
+    config = yaml.safe_load(STACK_CONFIG.read_text())
+    sim = config["a1_sim"]["ros__parameters"]
+    sim["duration"] = float(spec["duration"])
+    sim["sim"] = {**sim.get("sim", {}), "seed": spec["episode"], **spec["sim"]}
+    sim["initial_pose"] = {
+        "height": float(pose.height),
+        "roll": float(pose.roll),
+        "pitch": float(pose.pitch),
+        "yaw": float(pose.yaw),
+        "joints": [float(v) for v in pose.joints],
+    }
+    config["a1_policy"]["ros__parameters"]["policy"] = spec["policy"]
+    with tempfile.TemporaryDirectory(prefix="a1-bench-") as tmp:
+        tmp_path = Path(tmp)
+        params = tmp_path / "params.yaml"
+        params.write_text(yaml.safe_dump(config))
+        bag = tmp_path / "bag"
+        env = dict(os.environ)
+        env.update(
+            ROS_DOMAIN_ID=str(_domain_id(run_key)),
+            ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+            ROS_HOME=str(tmp_path / "ros"),
+            ROS_LOG_DIR=str(tmp_path / "ros" / "log"),
+        )
+        command = [sys.executable, "-m", "a1_policy.stack", "run", str(params), "--record", str(bag)]
+        command += ["--log-dir", str(tmp_path / "logs")]
+        started = time.monotonic()
+        done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=600)
+        if done.returncode != 0:
+            raise RuntimeError(f"a1-stack exited with {done.returncode}: {done.stdout[-400:]} {done.stderr[-400:]}")
+        wall = time.monotonic() - started
+        episode = load_episode(bag, controller.metadata, warn=lambda _: None)
+        if episode.trajectory is None:
+            raise RuntimeError(f"{bag}: the bag has no ground truth for the metrics")
+        metrics = task_metrics(episode.trajectory, task.name)
+        down = bool(np.any(episode.trajectory.gravity[:, 2] > 0.0))  # tilt beyond 90 deg
+        result: dict[str, Any] = {"case": name, "metrics": metrics, "fell": down, "graph_wall_s": wall}
+        result["success"] = case_success(task, metrics, down)
+        if spec["saliency"]:
+            result["saliency"] = _saliency_summary(episode.observations, controller, spec["setting"], spec["threshold"])
+    return result
+
+
+def run_one(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
+    """Entry point for every backend: returns the spec, the result and how long it took."""
+    import torch
+
+    torch.set_num_threads(1)
+    started = time.perf_counter()
+    result = run_graph(spec, run_key) if spec["path"] == "graph" else run_rollout(spec)
+    result["metrics"] = {k: _finite(float(v)) for k, v in result["metrics"].items()}
+    return {"run_id": run_key, "spec": spec, "result": result, "seconds": round(time.perf_counter() - started, 2)}

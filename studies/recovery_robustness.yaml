@@ -1,0 +1,15 @@
+# Balance recovery from lying on its back, left and right side (episodes cycle through the three).
+name: recovery_robustness
+path: rollout
+duration: 10.0
+episodes: 6
+baseline: full
+settings:
+  - {name: full, policy: policies/recovery_full}
+scenarios:
+  - {name: flat}
+  - {name: box_right, sim: {box_attack: {enabled: true, direction: right}}}
+  - {name: rubble, sim: {scenario: rubble}}
+  - {name: sensor_noise, sim: {noise: {enabled: true}}}
+  - {name: mass_plus_10, sim: {mass_scale: 1.1}}
+  - {name: kp_minus_10, sim: {kp_scale: 0.9}}

@@ -1,0 +1,12 @@
+# Which feedback states a trotting policy relies on: integrated-gradients importance per episode,
+# box plots across runs, key states at 80%. The paper analysed 12 policies per skill; list every
+# trained full-state seed here (only seed 0 is shipped so far).
+name: trot_importance
+path: rollout
+duration: 10.0
+episodes: 3
+saliency: true
+settings:
+  - {name: full_s0, policy: policies/trot_full}
+scenarios:
+  - {name: flat}

@@ -1,0 +1,19 @@
+# Trotting: performance and robustness of the shipped policies (the paper's Fig. 4-5 settings).
+# Add a key-state setting (e.g. {name: key, policy: policies/trot_key}) once one is trained.
+name: trot_robustness
+path: rollout          # or graph: the lockstep node graph, analysed from recorded bags
+duration: 10.0
+episodes: 10
+baseline: full
+settings:
+  - {name: full, policy: policies/trot_full}
+  - {name: open_loop_full, open_loop_of: full}   # two gait periods of its targets, replayed
+scenarios:
+  - {name: flat}
+  - {name: box_above, sim: {box_attack: {enabled: true, direction: above}}}   # 10 kg, 11 m/s, from 1 m
+  - {name: rubble, sim: {scenario: rubble}}                                  # 200 cubes of 3 cm
+  - {name: sensor_noise, sim: {noise: {enabled: true}}}
+  - {name: mass_plus_10, sim: {mass_scale: 1.1}}
+  - {name: mass_minus_10, sim: {mass_scale: 0.9}}
+  - {name: kp_plus_10, sim: {kp_scale: 1.1}}
+  - {name: kp_minus_10, sim: {kp_scale: 0.9}}

@@ -1,0 +1,134 @@
+"""The study runner (a1-bench): study files, local and Ray backends, resumption, both run paths."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from experiments.backends import run_specs
+from experiments.execute import run_one
+from experiments.study import StudyError, load_study
+from experiments.summary import load_results, summarise, write_tables
+
+ROOT = Path(__file__).resolve().parents[1]
+POLICY = str(ROOT / "policies" / "trot_full")
+
+
+def write_study(target: Path, **overrides) -> Path:
+    study = {
+        "name": "tiny",
+        "duration": 1.0,
+        "episodes": 2,
+        "baseline": "full",
+        "saliency": True,
+        "settings": [{"name": "full", "policy": POLICY}, {"name": "replay", "open_loop_of": "full"}],
+        "scenarios": [{"name": "flat"}, {"name": "heavy", "sim": {"mass_scale": 1.1}}],
+    }
+    study.update(overrides)
+    target.write_text(yaml.safe_dump(study))
+    return target
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"extra": 1}, "unknown keys ['extra']"),
+        ({"settings": [{"name": "full", "policy": "/nowhere"}]}, "is not a policy folder"),
+        ({"scenarios": [{"name": "bad", "sim": {"masss_scale": 1.1}}]}, "unknown simulator settings ['masss_scale']"),
+        ({"settings": [{"name": "r", "open_loop_of": "full"}]}, "replays 'full', which is not a policy setting"),
+        ({"baseline": "nobody"}, "baseline 'nobody' is not one of the settings"),
+        ({"path": "carrier_pigeon"}, "path 'carrier_pigeon' must be one of rollout, graph"),
+    ],
+)
+def test_bad_study_files_are_named_errors(tmp_path, change, message):
+    path = write_study(tmp_path / "study.yaml", **change)
+    with pytest.raises(StudyError, match=message.replace("[", r"\[").replace("]", r"\]").replace("(", r"\(")):
+        load_study(path)
+    done = subprocess.run(
+        [sys.executable, "-m", "experiments.cli", "run", str(path), "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 2
+    assert done.stderr.strip().count("\n") == 0 and "a1-bench: error:" in done.stderr
+
+
+def test_study_expands_to_stable_independent_runs(tmp_path):
+    study = load_study(write_study(tmp_path / "study.yaml"))
+    runs = study.expand()
+    assert len(runs) == 2 * 2 * 2
+    assert len({r.run_id for r in runs}) == len(runs)
+    assert [r.run_id for r in load_study(tmp_path / "study.yaml").expand()] == [r.run_id for r in runs]
+    replay = [r for r in runs if r.setting == "replay"]
+    assert all(r.open_loop and not r.saliency and r.policy == POLICY for r in replay)
+    assert {r.sim.get("mass_scale") for r in runs if r.scenario == "heavy"} == {1.1}
+
+
+def test_local_study_runs_summarises_and_resumes(tmp_path):
+    study = load_study(write_study(tmp_path / "study.yaml"))
+    out = tmp_path / "out"
+    counts = run_specs(study.expand(), out, "local", workers=2, progress=False)
+    assert counts == {"total": 8, "skipped": 0, "finished": 8, "failed": 0}
+    records = load_results(study, out)
+    summary = summarise(study, records)
+    write_tables(summary, records, out)
+    cells = {(c["setting"], c["scenario"]): c for c in summary["cells"]}
+    assert len(cells) == 4 and all(c["runs"] == 2 for c in cells.values())
+    assert cells[("full", "flat")]["s_key"] == pytest.approx(1.0)
+    # a heavier robot is a different world: its metrics differ from the flat ones
+    assert cells[("full", "heavy")]["metrics"]["s_tau"] != cells[("full", "flat")]["metrics"]["s_tau"]
+    importance = summary["importance"]["full"]
+    assert importance["runs"] == 4 and "replay" not in summary["importance"]
+    assert sum(importance["relative_importance_mean"].values()) == pytest.approx(1.0)
+    assert importance["key_share"] >= 0.8 - 1e-9
+    header = (out / "results.csv").read_text().splitlines()[0]
+    assert (
+        header.startswith("run_id,setting,scenario,episode")
+        and len((out / "results.csv").read_text().splitlines()) == 9
+    )
+    again = run_specs(study.expand(), out, "local", workers=2, progress=False)
+    assert again["skipped"] == 8 and again["finished"] == 0
+
+
+def test_cli_run_writes_report_and_open_loop_replays_the_source_targets(tmp_path):
+    path = write_study(tmp_path / "study.yaml", saliency=False, episodes=1, scenarios=[{"name": "flat"}])
+    out = tmp_path / "out"
+    done = subprocess.run(
+        [sys.executable, "-m", "experiments.cli", "run", str(path), "--out", str(out), "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    page = (out / "report.html").read_text()
+    assert "Task performance" in page and "replay" in page and "data:image/png;base64" in page
+    summary = json.loads((out / "summary.json").read_text())
+    full, replay = (next(c for c in summary["cells"] if c["setting"] == s) for s in ("full", "replay"))
+    assert full["metrics"] != replay["metrics"]  # closing the loop matters, even for this policy
+
+
+def test_graph_path_equals_rollout_path(tmp_path):
+    study = load_study(write_study(tmp_path / "study.yaml", saliency=False, episodes=1))
+    spec = study.expand()[0].to_dict()
+    rollout = run_one(spec, "parity-rollout")
+    graph = run_one({**spec, "path": "graph"}, "parity-graph")
+    assert graph["result"]["metrics"].keys() == rollout["result"]["metrics"].keys()
+    for name, value in rollout["result"]["metrics"].items():
+        assert graph["result"]["metrics"][name] == pytest.approx(value, abs=1e-6), name
+
+
+def test_ray_backend_matches_local(tmp_path):
+    pytest.importorskip("ray")
+    study = load_study(
+        write_study(tmp_path / "study.yaml", saliency=False, settings=[{"name": "full", "policy": POLICY}])
+    )
+    specs = study.expand()
+    run_specs(specs, tmp_path / "local", "local", workers=2, progress=False)
+    counts = run_specs(specs, tmp_path / "ray", "ray", workers=2, progress=False)
+    assert counts["finished"] == len(specs) and counts["failed"] == 0
+    local = {r["run_id"]: r["result"] for r in load_results(study, tmp_path / "local")}
+    remote = {r["run_id"]: r["result"] for r in load_results(study, tmp_path / "ray")}
+    assert local == remote
