@@ -3,7 +3,7 @@ SHELL := /bin/bash
 VENV := .venv
 ACT := . $(VENV)/bin/activate &&
 
-.PHONY: setup test demo bench lint clean
+.PHONY: setup test demo bench lint reproduce clean
 
 setup:
 	@bash scripts/setup_env.sh
@@ -19,6 +19,10 @@ bench: setup
 
 demo: setup
 	@$(ACT) python -m scripts.demo
+
+# the paper-comparison page (docs/reproduction/), from the shipped studies on the shipped policies
+reproduce: setup
+	@$(ACT) a1-bench reproduce --out docs/reproduction --studies-out out/studies
 
 clean:
 	rm -rf ros_ws/build ros_ws/install ros_ws/log out

@@ -70,6 +70,14 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from experiments.reproduction import reproduce
+
+    page = reproduce(Path(args.out), Path(args.studies_out), args.workers, args.episodes, progress=not args.quiet)
+    print(f"a1-bench: reproduction page: {page}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="a1-bench", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -90,8 +98,14 @@ def main(argv: list[str] | None = None) -> None:
     lst.add_argument("--root")
     rep = sub.add_parser("report", help="rebuild report.html from a study folder's summary.json")
     rep.add_argument("out")
+    repro = sub.add_parser("reproduce", help="run the shipped studies and write the paper-comparison page")
+    repro.add_argument("--out", default="docs/reproduction", help="where index.html and reproduction.json go")
+    repro.add_argument("--studies-out", default="out/studies", help="study folders (resumable)")
+    repro.add_argument("--workers", type=int)
+    repro.add_argument("--episodes", type=int, help="override every study's episodes (a quick look)")
+    repro.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
-    handler = {"run": cmd_run, "list": cmd_list, "report": cmd_report}[args.command]
+    handler = {"run": cmd_run, "list": cmd_list, "report": cmd_report, "reproduce": cmd_reproduce}[args.command]
     raise SystemExit(handler(args))
 
 

@@ -33,6 +33,9 @@ def _finite(value: Any) -> Any:
 
 
 def _saliency_summary(observations: np.ndarray, controller, run_id: str, threshold: float) -> dict[str, Any]:
+    from a1_policy.states import PHASE
+    from a1_policy.tasks import get_task
+    from a1_saliency import saliency as sal
     from a1_saliency.analysis import analyze_episode
     from a1_saliency.bagdata import Episode
 
@@ -41,7 +44,12 @@ def _saliency_summary(observations: np.ndarray, controller, run_id: str, thresho
     )
     analysis = analyze_episode(episode, controller, threshold)
     summary = analysis.summary()
+    gait = get_task(controller.metadata.task).gait
+    by_contact = None
+    if gait is not None and PHASE in analysis.groups.columns:
+        by_contact = sal.phase_share_by_contact(analysis.s, observations, analysis.groups, gait)
     return {
+        "phase_share_by_contact": by_contact,
         "relative_importance": summary["relative_importance"],
         "relative_importance_max": summary["relative_importance_max"],
         "phase_share": summary["phase_share"],

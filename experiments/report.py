@@ -100,6 +100,11 @@ def build_report(out: str | Path) -> Path:
         for setting, imp in summary["importance"].items():
             share = _fmt(imp["key_share"], True)
             phase = _fmt(imp["phase_share_mean"], True)
+            if imp.get("phase_share_swing_mean") is not None:
+                phase += (
+                    f" (while a leg's reference is swing: {_fmt(imp['phase_share_swing_mean'], True)}, "
+                    f"stance: {_fmt(imp['phase_share_stance_mean'], True)})"
+                )
             parts.append(
                 f"<h3>{html.escape(setting)}</h3><p>Key states (combined share {share} of the "
                 f"{int(100 * imp['threshold'])}% threshold): {html.escape(', '.join(imp['key_states']))}. "

@@ -85,6 +85,7 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
         mean = dict(zip(names, table.mean(0).tolist(), strict=True))
         key = sal.key_states(mean, study.threshold)
         phase = [r["result"]["saliency"]["phase_share"] for r in runs]
+        by_contact = [r["result"]["saliency"].get("phase_share_by_contact") or {} for r in runs]
         importance[setting.name] = {
             "runs": len(runs),
             "states": names,
@@ -94,6 +95,8 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
             "key_states": key,
             "key_share": float(sum(mean[n] for n in key)),
             "phase_share_mean": _mean(phase),
+            "phase_share_swing_mean": _mean([b.get("swing") for b in by_contact]),
+            "phase_share_stance_mean": _mean([b.get("stance") for b in by_contact]),
             "threshold": study.threshold,
         }
     return {

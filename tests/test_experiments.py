@@ -132,3 +132,34 @@ def test_ray_backend_matches_local(tmp_path):
     local = {r["run_id"]: r["result"] for r in load_results(study, tmp_path / "local")}
     remote = {r["run_id"]: r["result"] for r in load_results(study, tmp_path / "ray")}
     assert local == remote
+
+
+def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
+    from experiments.reproduction import PAPER_KEY_STATES, compare
+
+    relative = {"joint_position": 0.5, "gravity_vector": 0.2, "foot_contact": 0.2, "joint_torque": 0.1}
+    importance = {
+        "full_s0": {
+            "key_states": ["joint_position", "gravity_vector", "foot_contact"],
+            "key_share": 0.9,
+            "runs": 3,
+            "phase_share_mean": 0.31,
+            "relative_importance_mean": relative,
+        }
+    }
+    flat = {"setting": "full", "scenario": "flat", "metrics": {"overall": 0.8}}
+    summaries = {
+        "trot_importance": {"importance": importance, "cells": []},
+        "recovery_importance": {"importance": {}, "cells": []},
+        "trot_robustness": {
+            "importance": {},
+            "cells": [flat, {**flat, "scenario": "rubble", "metrics": {"overall": 0.6}}],
+        },
+        "recovery_robustness": {"importance": {}, "cells": []},
+    }
+    rows = {r["figure"]: r for r in compare(summaries)}
+    assert "2 of the paper's 4" in rows["key states, trot"]["difference"]
+    assert len(PAPER_KEY_STATES) == 4
+    assert rows["phase-vector share, trot"]["difference"] == "+3.0 points"
+    assert "75.0%" in rows["rubble attack, trot: key / full overall"]["project"]
+    assert rows["key vs full overall, trot"]["project"].startswith("not measured")

@@ -118,3 +118,24 @@ def test_sensing_accuracy_uses_state_range():
     m = sal.sensing_accuracy(obs, groups)
     np.testing.assert_allclose(m[:12], 0.01)
     np.testing.assert_allclose(m[12:], 0.0)  # no known sensor noise for torque
+
+
+def test_phase_share_by_contact_reads_the_phase_from_the_observation():
+    from a1_policy.states import phase_vector
+
+    layout = Layout(("joint_position",), phase=True)
+    groups = sal.Groups.from_entries(list(layout.entries))
+    steps = 48  # four trot cycles of 12 control steps, starting at an arbitrary phase
+    obs = np.zeros((steps, layout.size))
+    s = np.zeros_like(obs)
+    phase_cols, joint_cols = groups.columns["phase"], groups.columns["joint_position"]
+    for t in range(steps):
+        k = t + 7
+        obs[t, phase_cols] = phase_vector(k, 0.48, 25.0)
+        phi = (k % 12) / 12
+        s[t, phase_cols if 0.05 <= phi < 0.5 else joint_cols] = 1.0  # all saliency on the phase, or none
+    shares = sal.phase_share_by_contact(s, obs, groups, "trot")
+    # FL and RR stand in phi < 0.55 (7 of 12 steps, 5 of them phase-only) and swing after it (no phase);
+    # FR and RL swing exactly in the phase-only steps and stand in the others
+    assert shares["stance"] == pytest.approx((5 / 7 + 5 / 7) / 4)
+    assert shares["swing"] == pytest.approx(0.5)

@@ -135,3 +135,27 @@ def correlation(observations: np.ndarray, groups: Groups) -> tuple[np.ndarray, n
         for b, nb in enumerate(names):
             blocks[a, b] = corr[np.ix_(groups.columns[na], groups.columns[nb])].mean()
     return corr, blocks
+
+
+def phase_share_by_contact(s: np.ndarray, observations: np.ndarray, groups: Groups, gait: str) -> dict[str, float]:
+    """Share of the phase vector in the per-step saliency while each leg's reference is swing vs stance.
+
+    The gait phase phi of each step is read back from the observation's own phase vector
+    (sin 2 pi phi, cos 2 pi phi), so it is exact whatever the episode's start; shares are averaged
+    over the four legs and over the steps with any saliency.
+    """
+    from a1_policy.tasks import reference_contact
+
+    if PHASE not in groups.columns:
+        raise ValueError("the layout has no phase vector")
+    names, shares = importance_over_time(s, groups, include_phase=True)
+    phase_share = shares[:, names.index(PHASE)]
+    sin, cos = observations[:, groups.columns[PHASE][0]], observations[:, groups.columns[PHASE][1]]
+    phi = (np.arctan2(sin, cos) / (2 * np.pi)) % 1.0
+    stance = np.array([reference_contact(gait, p) for p in phi])  # [T, 4]
+    active = s.sum(1) > 0
+    out = {}
+    for label, mask in (("stance", stance), ("swing", ~stance)):
+        per_leg = [phase_share[mask[:, leg] & active].mean() for leg in range(4) if np.any(mask[:, leg] & active)]
+        out[label] = float(np.mean(per_leg)) if per_leg else float("nan")
+    return out

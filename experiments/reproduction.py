@@ -1,0 +1,181 @@
+"""The reproduction page: this project's figures beside the paper's, from the shipped studies.
+
+`a1-bench reproduce --out docs/reproduction` runs (or resumes) every study in REPRODUCTION_STUDIES
+on the non-ROS path, then writes `index.html` and `reproduction.json`. Each row names where its
+number comes from; a figure the project cannot produce yet says why instead of showing a number.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+from pathlib import Path
+from typing import Any
+
+from a1_saliency.figures import pretty
+from a1_saliency.report import STYLE, html_table
+
+from experiments.backends import run_specs
+from experiments.study import load_study
+from experiments.summary import load_results, summarise, write_tables
+
+ROOT = Path(__file__).resolve().parents[1]
+REPRODUCTION_STUDIES = ("trot_importance", "recovery_importance", "trot_robustness", "recovery_robustness")
+PAPER_KEY_STATES = ["joint_position", "gravity_vector", "base_linear_velocity", "base_angular_velocity"]
+
+# the paper's headline figures (Yu, Yang et al., Nature Machine Intelligence 2023)
+PAPER = {
+    "key_share": 0.80,
+    "phase_share": {"trot": 0.28, "bound": 0.38},
+    "key_vs_full_overall": {"recovery": 0.947, "trot": 0.991, "bound": 0.937},
+    "irrelevant_forward_velocity": {"trot": 0.117, "bound": 0.059},
+    "box_ratio": {"recovery": 1.011, "trot": 1.006, "bound": 0.974},
+    "rubble_ratio": {"recovery": 0.968, "trot": 1.013, "bound": 0.961},
+    "key_forward_velocity": {"pace": 0.46, "gallop": 1.57},
+}
+
+
+def _pct(value: float | None) -> str:
+    return "–" if value is None else f"{100 * value:.1f}%"
+
+
+def run_studies(studies_out: Path, workers: int | None, episodes: int | None, progress: bool) -> dict[str, dict]:
+    summaries = {}
+    for name in REPRODUCTION_STUDIES:
+        study = load_study(ROOT / "studies" / f"{name}.yaml", ROOT)
+        if episodes:
+            study.episodes = episodes
+        out = studies_out / name
+        run_specs(study.expand(), out, "local", workers, progress=progress)
+        records = load_results(study, out)
+        summary = summarise(study, records)
+        write_tables(summary, records, out)
+        summaries[name] = summary
+    return summaries
+
+
+def _cell(summary: dict, setting: str, scenario: str) -> dict | None:
+    return next((c for c in summary["cells"] if c["setting"] == setting and c["scenario"] == scenario), None)
+
+
+def _policy_status() -> list[dict[str, Any]]:
+    rows = []
+    for folder in sorted((ROOT / "policies").iterdir()):
+        evaluation = folder / "eval.json"
+        if evaluation.exists():
+            data = json.loads(evaluation.read_text())
+            rows.append(
+                {
+                    "policy": folder.name,
+                    "successes": f"{data['successes']}/{data['episodes']}",
+                    "overall": data["mean_metrics"]["overall"],
+                    "forward_velocity": data["mean_metrics"].get("mean_forward_velocity"),
+                }
+            )
+    return rows
+
+
+def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
+    rows: list[dict[str, Any]] = []
+    for task in ("trot", "recovery"):
+        imp = summaries[f"{task}_importance"]["importance"].get("full_s0")
+        if imp is None:
+            continue
+        overlap = sorted(set(imp["key_states"]) & set(PAPER_KEY_STATES))
+        rows.append(
+            {
+                "figure": f"key states, {task}",
+                "paper": ", ".join(pretty(n) for n in PAPER_KEY_STATES) + " (about 80%)",
+                "project": ", ".join(pretty(n) for n in imp["key_states"]) + f" ({_pct(imp['key_share'])})",
+                "difference": f"{len(overlap)} of the paper's 4 among ours; {imp['runs']} episodes of 1 policy",
+            }
+        )
+    imp = summaries["trot_importance"]["importance"].get("full_s0")
+    if imp is not None:
+        rows.append(
+            {
+                "figure": "phase-vector share, trot",
+                "paper": _pct(PAPER["phase_share"]["trot"]),
+                "project": _pct(imp["phase_share_mean"]),
+                "difference": f"{100 * ((imp['phase_share_mean'] or 0) - PAPER['phase_share']['trot']):+.1f} points",
+            }
+        )
+    for task, study in (("trot", "trot_robustness"), ("recovery", "recovery_robustness")):
+        summary = summaries[study]
+        flat = _cell(summary, "full", "flat")
+        for scenario in ("box_above" if task == "trot" else "box_right", "rubble"):
+            cell = _cell(summary, "full", scenario)
+            if flat is None or cell is None or not flat["metrics"]["overall"]:
+                continue
+            kind = "box" if scenario.startswith("box") else "rubble"
+            ratio = cell["metrics"]["overall"] / flat["metrics"]["overall"]
+            rows.append(
+                {
+                    "figure": f"{kind} attack, {task}: key / full overall",
+                    "paper": _pct(PAPER[f"{kind}_ratio"][task]),
+                    "project": f"not measured (no key-state policy); full-state {scenario} / flat: {_pct(ratio)}",
+                    "difference": "–",
+                }
+            )
+    not_yet = "not measured: needs a trained key-state (or irrelevant-state) policy, not shipped yet"
+    for task, value in PAPER["key_vs_full_overall"].items():
+        rows.append({"figure": f"key vs full overall, {task}", "paper": _pct(value), "project": not_yet})
+    for task, value in PAPER["irrelevant_forward_velocity"].items():
+        rows.append({"figure": f"irrelevant-state forward velocity, {task}", "paper": _pct(value), "project": not_yet})
+    for task, value in PAPER["key_forward_velocity"].items():
+        rows.append({"figure": f"key-state forward velocity, {task}", "paper": f"{value} m/s", "project": not_yet})
+    rows.append(
+        {
+            "figure": "phase-vector share, bound",
+            "paper": _pct(PAPER["phase_share"]["bound"]),
+            "project": "not measured: no bounding policy trained yet",
+        }
+    )
+    return rows
+
+
+def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    status = _policy_status()
+    (out / "reproduction.json").write_text(
+        json.dumps({"rows": rows, "policies": status, "paper": PAPER, "studies": list(summaries)}, indent=2) + "\n"
+    )
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'><title>Reproduction</title>",
+        f"<style>{STYLE}</style></head><body>",
+        "<h1>Reproduction of Yu, Yang et al. (2023) with this project's policies</h1>",
+        "<p>Regenerate with <code>make reproduce</code> (runs the studies in "
+        + html.escape(", ".join(f"studies/{s}.yaml" for s in REPRODUCTION_STUDIES))
+        + " on the non-ROS path, which the parity test shows equal to the lockstep node graph). The paper's "
+        "conclusions rest on policies that walk and stand up; where this project's policies do not yet, "
+        "their importance figures describe a different behaviour and are not a reproduction.</p>",
+        "<h2>Shipped policies</h2>",
+        html_table(
+            [
+                [
+                    r["policy"],
+                    r["successes"],
+                    f"{r['overall']:.3f}",
+                    "–" if r["forward_velocity"] is None else f"{r['forward_velocity']:.3f} m/s",
+                ]
+                for r in status
+            ],
+            ["policy", "successful test episodes", "overall", "mean forward velocity"],
+        ),
+        "<h2>Figures beside the paper's</h2>",
+        html_table(
+            [[r["figure"], r["paper"], r["project"], r.get("difference", "–")] for r in rows],
+            ["figure", "paper", "this project", "difference"],
+        ),
+        "</body></html>",
+    ]
+    page = out / "index.html"
+    page.write_text("\n".join(parts))
+    return page
+
+
+def reproduce(
+    out: Path, studies_out: Path, workers: int | None = None, episodes: int | None = None, progress: bool = True
+) -> Path:
+    summaries = run_studies(studies_out, workers, episodes, progress)
+    return write_page(compare(summaries), summaries, out)
