@@ -87,7 +87,7 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
                 "figure": f"key states, {task}",
                 "paper": ", ".join(pretty(n) for n in PAPER_KEY_STATES) + " (about 80%)",
                 "project": ", ".join(pretty(n) for n in imp["key_states"]) + f" ({_pct(imp['key_share'])})",
-                "difference": f"{len(overlap)} of the paper's 4 among ours; {imp['runs']} episodes of 1 policy",
+                "difference": f"{len(overlap)} of the paper's 4 among ours; {imp['runs']} episode(s) of 1 policy",
             }
         )
     imp = summaries["trot_importance"]["importance"].get("full_s0")
