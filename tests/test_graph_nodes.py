@@ -13,11 +13,14 @@ from graph_helpers import LOCKSTEP_CONFIG, Procs, node_cmd, ros_env, stack_run, 
 pytestmark = pytest.mark.slow
 
 
-def test_topics_and_rates_in_lockstep(tmp_path):
-    """At 500 Hz sensors and a 25 Hz policy, 1 s of sim time holds exactly 501 and 26 samples."""
+@pytest.mark.parametrize("truth_rate", [0.0, 100.0])
+def test_topics_and_rates_in_lockstep(tmp_path, truth_rate):
+    """At 500 Hz sensors and a 25 Hz policy, 1 s of sim time holds exactly 501 and 26 samples;
+    odometry and ground truth at `truth_rate_hz` when it is set (0: the sensor rate)."""
     policy = wobbly_policy(tmp_path / "policy")
     params = tmp_path / "params.yaml"
-    params.write_text(LOCKSTEP_CONFIG.read_text().replace("publish_rate_hz: 25.0", "publish_rate_hz: 500.0"))
+    rates = f"publish_rate_hz: 500.0\n    truth_rate_hz: {truth_rate}"
+    params.write_text(LOCKSTEP_CONFIG.read_text().replace("publish_rate_hz: 25.0", rates))
     bag = tmp_path / "bag"
     result = stack_run(
         ros_env(tmp_path),
@@ -41,16 +44,10 @@ def test_topics_and_rates_in_lockstep(tmp_path):
         stamp = msg.clock if m.topic == "/clock" else msg.header.stamp
         stamps.setdefault(m.topic, set()).add((stamp.sec, stamp.nanosec))
     counts = {topic: len(s) for topic, s in stamps.items()}
-    for topic in (
-        "/a1/joint_states",
-        "/a1/imu",
-        "/a1/foot_contacts",
-        "/a1/odom",
-        "/a1/ground_truth/odom",
-        "/a1/ground_truth/feet",
-        "/clock",
-    ):
+    for topic in ("/a1/joint_states", "/a1/imu", "/a1/foot_contacts", "/clock"):
         assert counts[topic] == 501, topic
+    for topic in ("/a1/odom", "/a1/ground_truth/odom", "/a1/ground_truth/feet"):
+        assert counts[topic] == (501 if truth_rate == 0 else 101), topic
     for name in (
         "joint_position",
         "gravity_vector",

@@ -45,10 +45,15 @@ class EstimatorNode(Node):
             name: self.create_publisher(FeedbackState, ros_io.feedback_topic(name), ros_io.STATE_QOS)
             for name in (*STATE_NAMES, PHASE)
         }
-        types = {"joint_states": JointState, "imu": Imu, "foot_contacts": FootContacts, "odom": Odometry}
-        for key, msg_type in types.items():
+        self.types = {"joint_states": JointState, "imu": Imu, "foot_contacts": FootContacts, "odom": Odometry}
+        for key, msg_type in self.types.items():
+            # raw: the stamp is read from the CDR bytes, and only samples that can be used are decoded
             self.create_subscription(
-                msg_type, ros_io.TOPICS[key], lambda m, k=key: self._on_input(k, m), ros_io.SENSOR_INPUT_QOS
+                msg_type,
+                ros_io.TOPICS[key],
+                lambda data, k=key: self._on_raw(k, data),
+                ros_io.SENSOR_INPUT_QOS,
+                raw=True,
             )
         self.create_subscription(Header, ros_io.TOPICS["episode"], self._on_episode, ros_io.COMMAND_QOS)
         self.get_logger().info(

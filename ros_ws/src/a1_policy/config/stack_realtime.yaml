@@ -3,6 +3,7 @@ a1_sim:
   ros__parameters:
     mode: realtime
     publish_rate_hz: 500.0
+    truth_rate_hz: 25.0   # /a1/odom and ground truth once per control period (what the estimator and metrics use)
     duration: 10.0
     sim:
       scenario: flat

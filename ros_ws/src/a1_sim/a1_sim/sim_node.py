@@ -40,6 +40,7 @@ class SimNode(Node):
             {
                 "mode": "lockstep",
                 "publish_rate_hz": 500.0,
+                "truth_rate_hz": 0.0,
                 "duration": 0.0,
                 "resend_period": 0.2,
                 "contact_c1": 2.0,
@@ -70,6 +71,18 @@ class SimNode(Node):
                 f"control rate {self.config.control_rate_hz}"
             )
         self.ticks_per_publish = int(round(ticks))
+        truth_rate = params["truth_rate_hz"] or rate
+        truth_ticks = self.config.physics_rate_hz / truth_rate
+        if (
+            abs(truth_ticks - round(truth_ticks)) > 1e-9
+            or round(truth_ticks) % self.ticks_per_publish
+            or self.config.ticks_per_control % round(truth_ticks)
+        ):
+            raise ValueError(
+                f"truth_rate_hz {truth_rate} must lie between the control rate {self.config.control_rate_hz} and "
+                f"publish_rate_hz {rate}, dividing both evenly (0: the publish rate)"
+            )
+        self.ticks_per_truth = int(round(truth_ticks))
         self.wait_for_subscribers = int(params["wait_for_subscribers"])
         self.wait_for_recorder = bool(params["wait_for_recorder"])
         self.wait_timeout = params["wait_timeout"]
@@ -140,12 +153,14 @@ class SimNode(Node):
     def publish_sample(self) -> None:
         ns = self.now_ns()
         raw = self.sim.read_sensors()
-        truth = self.sim.ground_truth()
         contact = self.contact(raw.foot_forces)
         self.pub_clock.publish(Clock(clock=ros_io.to_time(ns)))
         self.pub_joints.publish(ros_io.joint_state_msg(ns, raw))
         self.pub_imu.publish(ros_io.imu_msg(ns, raw))
         self.pub_contacts.publish(ros_io.foot_contacts_msg(ns, raw, contact))
+        if self.sim.tick % self.ticks_per_truth:
+            return  # odometry and ground truth only every `truth_rate_hz` (always at control instants)
+        truth = self.sim.ground_truth()
         self.pub_odom.publish(
             ros_io.odometry_msg(
                 ns, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, truth.base_angular_velocity
