@@ -9,6 +9,8 @@ default, from 2 s into a closed-loop episode from the same start on flat ground)
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import os
 import subprocess
 import sys
@@ -53,6 +55,7 @@ def _saliency_summary(observations: np.ndarray, controller, run_id: str, thresho
         "relative_importance": summary["relative_importance"],
         "relative_importance_max": summary["relative_importance_max"],
         "phase_share": summary["phase_share"],
+        "history_shares": summary["history_shares"],  # current vs past samples, for history layouts
         "key_states": summary["key_states"],
         "key_share": summary["key_share"],
         "dimension_importance": [float(v) for v in analysis.dimension],
@@ -96,8 +99,28 @@ def run_rollout(spec: dict[str, Any]) -> dict[str, Any]:
     return result
 
 
-def _domain_id(run_key: str) -> int:
-    return 1 + zlib.crc32(run_key.encode()) % 100
+@contextlib.contextmanager
+def _domain_lease(run_key: str):
+    """A ROS domain no other graph run on this machine holds (a lock file per domain, held for the run):
+    two lockstep graphs on one domain would answer each other's simulators."""
+    lock_dir = Path(tempfile.gettempdir()) / "a1-bench-domains"
+    lock_dir.mkdir(exist_ok=True)
+    first = zlib.crc32(run_key.encode()) % 100
+    for offset in range(100):
+        domain = 1 + (first + offset) % 100
+        handle = (lock_dir / f"{domain}.lock").open("w")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            continue
+        try:
+            yield domain
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+            handle.close()
+        return
+    raise RuntimeError("all ROS domains 1-100 are held by other a1-bench graph runs on this machine")
 
 
 def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
@@ -124,14 +147,14 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
         "joints": [float(v) for v in pose.joints],
     }
     config["a1_policy"]["ros__parameters"]["policy"] = spec["policy"]
-    with tempfile.TemporaryDirectory(prefix="a1-bench-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="a1-bench-") as tmp, _domain_lease(run_key) as domain:
         tmp_path = Path(tmp)
         params = tmp_path / "params.yaml"
         params.write_text(yaml.safe_dump(config))
         bag = tmp_path / "bag"
         env = dict(os.environ)
         env.update(
-            ROS_DOMAIN_ID=str(_domain_id(run_key)),
+            ROS_DOMAIN_ID=str(domain),
             ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
             ROS_HOME=str(tmp_path / "ros"),
             ROS_LOG_DIR=str(tmp_path / "ros" / "log"),

@@ -163,3 +163,12 @@ def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
     assert rows["phase-vector share, trot"]["difference"] == "+3.0 points"
     assert "75.0%" in rows["rubble attack, trot: key / full overall"]["project"]
     assert rows["key vs full overall, trot"]["project"].startswith("not measured")
+
+
+def test_graph_runs_lease_distinct_ros_domains():
+    from experiments.execute import _domain_lease
+
+    with _domain_lease("same-key") as first, _domain_lease("same-key") as second:
+        assert first != second and 1 <= first <= 100 and 1 <= second <= 100
+    with _domain_lease("same-key") as again:
+        assert again == first  # released when the run ends
