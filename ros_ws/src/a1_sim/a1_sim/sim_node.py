@@ -25,6 +25,7 @@ from std_srvs.srv import Trigger
 
 from a1_sim import convention as cv
 from a1_sim import ros_io
+from a1_sim.cdr_templates import SensorTemplates
 from a1_sim.config import SimConfig
 from a1_sim.contact import ContactModel
 from a1_sim.simulator import A1Simulator, InitialPose
@@ -90,6 +91,7 @@ class SimNode(Node):
         self.resend_period = params["resend_period"]
         self.contact = ContactModel("sigmoid", params["contact_c1"], params["contact_c2"])
         self.tick_ns = int(round(1e9 / self.config.physics_rate_hz))
+        self.templates = SensorTemplates(ros_io.BASE_FRAME, ros_io.WORLD_FRAME)
 
         qos = ros_io.SENSOR_QOS
         self.pub_joints = self.create_publisher(ros_io.JointState, ros_io.TOPICS["joint_states"], qos)
@@ -154,10 +156,11 @@ class SimNode(Node):
         ns = self.now_ns()
         raw = self.sim.read_sensors()
         contact = self.contact(raw.foot_forces)
-        self.pub_clock.publish(Clock(clock=ros_io.to_time(ns)))
-        self.pub_joints.publish(ros_io.joint_state_msg(ns, raw))
-        self.pub_imu.publish(ros_io.imu_msg(ns, raw))
-        self.pub_contacts.publish(ros_io.foot_contacts_msg(ns, raw, contact))
+        clock, joints, imu, contacts = self.templates.sample(ns, raw, contact)  # serialised bytes
+        self.pub_clock.publish(clock)
+        self.pub_joints.publish(joints)
+        self.pub_imu.publish(imu)
+        self.pub_contacts.publish(contacts)
         if self.sim.tick % self.ticks_per_truth:
             return  # odometry and ground truth only every `truth_rate_hz` (always at control instants)
         truth = self.sim.ground_truth()

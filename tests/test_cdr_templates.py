@@ -1,0 +1,42 @@
+"""Pre-serialised sensor messages decode to exactly the messages the builders in ros_io make."""
+
+import numpy as np
+import pytest
+from a1_msgs.msg import FootContacts
+from a1_sim import ros_io
+from a1_sim.cdr_templates import SensorTemplates
+from a1_sim.sensors import RawSensors
+from rclpy.serialization import deserialize_message, serialize_message
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+
+
+def random_raw(rng: np.random.Generator) -> RawSensors:
+    quat = rng.normal(size=4)
+    return RawSensors(
+        stamp=float(rng.random()),
+        joint_position=rng.normal(size=12),
+        joint_velocity=rng.normal(size=12) * 10,
+        joint_torque=rng.normal(size=12) * 30,
+        imu_orientation=quat / np.linalg.norm(quat),
+        imu_angular_velocity=rng.normal(size=3),
+        imu_linear_acceleration=rng.normal(size=3) * 9.81,
+        foot_forces=rng.normal(size=(4, 3)) * 50,
+        base_position=rng.normal(size=3),
+        base_linear_velocity=rng.normal(size=3),
+    )
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_templates_deserialise_to_the_reference_messages(seed):
+    """Field for field (CDR padding bytes are not initialised by rclpy's serialiser, so bytes may differ there)."""
+    rng = np.random.default_rng(seed)
+    raw = random_raw(rng)
+    contact = rng.random(4)
+    ns = int(rng.integers(0, 10**12))
+    clock, joints, imu, contacts = SensorTemplates(ros_io.BASE_FRAME, ros_io.WORLD_FRAME).sample(ns, raw, contact)
+    assert deserialize_message(clock, Clock) == Clock(clock=ros_io.to_time(ns))
+    assert deserialize_message(joints, JointState) == ros_io.joint_state_msg(ns, raw)
+    assert deserialize_message(imu, Imu) == ros_io.imu_msg(ns, raw)
+    assert deserialize_message(contacts, FootContacts) == ros_io.foot_contacts_msg(ns, raw, contact)
+    assert len(contacts) == len(serialize_message(ros_io.foot_contacts_msg(ns, raw, contact)))
