@@ -132,3 +132,57 @@ def realtime_latency(duration: float = 10.0) -> dict:
         "goal": {"latency_median_ms": 2.0, "latency_p99_ms": 10.0, "jitter_p99_ms": 2.0},
         "note": "measured by a probe node receiving /a1/joint_states and /a1/joint_targets",
     }
+
+
+def sim_sample_cost(samples: int = 2000) -> dict:
+    """The sim node's cost per 2 ms sample in realtime mode: physics, then physics + publishing from the CDR
+    templates with truth at the control rate, against building every message in Python (the old path)."""
+    import rclpy
+    from a1_sim import ros_io
+    from a1_sim.sim_node import SimNode
+    from rosgraph_msgs.msg import Clock
+
+    with tempfile.TemporaryDirectory() as d:
+        os.environ.update(_env(Path(d)))
+        rclpy.init()
+        try:
+            node = SimNode()
+            node.sim.reset(node.pose)
+            node.ticks_per_truth = node.config.ticks_per_control  # as stack_realtime.yaml sets it
+
+            def built_messages() -> None:  # every topic built as a Python message, each sample
+                ns = node.now_ns()
+                raw = node.sim.read_sensors()
+                truth = node.sim.ground_truth()
+                node.pub_clock.publish(Clock(clock=ros_io.to_time(ns)))
+                node.pub_joints.publish(ros_io.joint_state_msg(ns, raw))
+                node.pub_imu.publish(ros_io.imu_msg(ns, raw))
+                node.pub_contacts.publish(ros_io.foot_contacts_msg(ns, raw, node.contact(raw.foot_forces)))
+                for pub, pos, orn, lin in (
+                    (node.pub_odom, raw.base_position, raw.imu_orientation, raw.base_linear_velocity),
+                    (node.pub_gt_odom, truth.base_position, truth.base_orientation, truth.base_linear_velocity),
+                ):
+                    pub.publish(ros_io.odometry_msg(ns, pos, orn, lin, truth.base_angular_velocity))
+                node.pub_gt_feet.publish(ros_io.ground_truth_feet_msg(ns, truth))
+
+            timings = {}
+            for name, publish in (("physics", None), ("templates", node.publish_sample), ("built", built_messages)):
+                start = time.perf_counter()
+                for _ in range(samples):
+                    node.sim.advance(node.ticks_per_publish)
+                    if publish is not None:
+                        publish()
+                timings[name] = (time.perf_counter() - start) / samples * 1e3
+            node.destroy_node()
+        finally:
+            rclpy.try_shutdown()
+    return {
+        "samples": samples,
+        "physics_ms": round(timings["physics"], 3),
+        "physics_and_publish_ms": round(timings["templates"], 3),
+        "physics_and_built_messages_ms": round(timings["built"], 3),
+        "publish_speedup": round(
+            (timings["built"] - timings["physics"]) / (timings["templates"] - timings["physics"]), 2
+        ),
+        "budget_ms": 2.0,
+    }

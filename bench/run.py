@@ -1,7 +1,8 @@
 """`make bench`: speed benchmarks, each written as JSON under bench/results/ (ratios measured in-process).
 
   python -m bench.run [--only NAME ...] [--out DIR]
-Benchmarks: pd_loop, env_vs_bare, sac_vs_sb3, ig_vs_captum, graph_lockstep, graph_realtime, long_bag.
+Benchmarks: pd_loop, env_vs_bare, sac_vs_sb3, ig_vs_captum, graph_lockstep, graph_realtime, sim_sample_cost,
+long_bag.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ BENCHMARKS = {
     "ig_vs_captum": saliency_bench.ig_vs_captum,
     "graph_lockstep": graph.lockstep_rtf,
     "graph_realtime": graph.realtime_latency,
+    "sim_sample_cost": graph.sim_sample_cost,
     "long_bag": saliency_bench.long_bag,
 }
 
