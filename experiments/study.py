@@ -72,6 +72,7 @@ class RunSpec:
     open_loop_periods: int
     open_loop_start: float
     threshold: float
+    policy_digest: str = ""  # the policy files' content: a re-trained policy in the same folder is a new run
 
     @property
     def run_id(self) -> str:
@@ -116,9 +117,18 @@ class Study:
                             open_loop_periods=setting.open_loop_periods,
                             open_loop_start=setting.open_loop_start,
                             threshold=self.threshold,
+                            policy_digest=policy_digest(_resolve(self.root, setting.policy)),
                         )
                     )
         return runs
+
+
+def policy_digest(folder: Path) -> str:
+    digest = hashlib.sha1()
+    for name in ("policy.json", "policy.safetensors"):
+        path = folder / name
+        digest.update(path.read_bytes() if path.exists() else b"")
+    return digest.hexdigest()[:12]
 
 
 def _resolve(root: Path, policy: str) -> Path:

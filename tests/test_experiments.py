@@ -172,3 +172,17 @@ def test_graph_runs_lease_distinct_ros_domains():
         assert first != second and 1 <= first <= 100 and 1 <= second <= 100
     with _domain_lease("same-key") as again:
         assert again == first  # released when the run ends
+
+
+def test_a_retrained_policy_in_the_same_folder_is_a_new_run(tmp_path):
+    import shutil
+
+    folder = tmp_path / "policy"
+    shutil.copytree(POLICY, folder)
+    path = write_study(tmp_path / "study.yaml", settings=[{"name": "full", "policy": str(folder)}])
+    before = {r.run_id for r in load_study(path).expand()}
+    meta = json.loads((folder / "policy.json").read_text())
+    meta["produced_by"] = "a later training run"
+    (folder / "policy.json").write_text(json.dumps(meta))
+    after = {r.run_id for r in load_study(path).expand()}
+    assert before.isdisjoint(after)
