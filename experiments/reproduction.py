@@ -100,26 +100,43 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
                 "difference": f"{100 * ((imp['phase_share_mean'] or 0) - PAPER['phase_share']['trot']):+.1f} points",
             }
         )
+    not_yet = "not measured: needs a trained key-state (or irrelevant-state) policy, not shipped yet"
+    measured = set()
     for task, study in (("trot", "trot_robustness"), ("recovery", "recovery_robustness")):
         summary = summaries[study]
-        flat = _cell(summary, "full", "flat")
-        for scenario in ("box_above" if task == "trot" else "box_right", "rubble"):
-            cell = _cell(summary, "full", scenario)
-            if flat is None or cell is None or not flat["metrics"]["overall"]:
-                continue
-            kind = "box" if scenario.startswith("box") else "rubble"
-            ratio = cell["metrics"]["overall"] / flat["metrics"]["overall"]
+        flat_full, flat_key = _cell(summary, "full", "flat"), _cell(summary, "key", "flat")
+        if flat_full and flat_key and flat_full["metrics"]["overall"]:
+            ratio = flat_key["metrics"]["overall"] / flat_full["metrics"]["overall"]
             rows.append(
                 {
-                    "figure": f"{kind} attack, {task}: key / full overall",
-                    "paper": _pct(PAPER[f"{kind}_ratio"][task]),
-                    "project": f"not measured (no key-state policy); full-state {scenario} / flat: {_pct(ratio)}",
-                    "difference": "–",
+                    "figure": f"key vs full overall, {task}",
+                    "paper": _pct(PAPER["key_vs_full_overall"][task]),
+                    "project": f"{_pct(ratio)} ({flat_key['runs']} episodes, flat)",
+                    "difference": f"{100 * (ratio - PAPER['key_vs_full_overall'][task]):+.1f} points",
                 }
             )
-    not_yet = "not measured: needs a trained key-state (or irrelevant-state) policy, not shipped yet"
+            measured.add(task)
+        for scenario in ("box_above" if task == "trot" else "box_right", "rubble"):
+            kind = "box" if scenario.startswith("box") else "rubble"
+            full, key = _cell(summary, "full", scenario), _cell(summary, "key", scenario)
+            if full is None:
+                continue
+            context = ""
+            if flat_full and flat_full["metrics"]["overall"]:
+                share = full["metrics"]["overall"] / flat_full["metrics"]["overall"]
+                context = f"full-state {scenario} / flat: {_pct(share)}"
+            row = {"figure": f"{kind} attack, {task}: key / full overall", "paper": _pct(PAPER[f"{kind}_ratio"][task])}
+            if key is not None and full["metrics"]["overall"]:
+                ratio = key["metrics"]["overall"] / full["metrics"]["overall"]
+                row["project"] = f"{_pct(ratio)}; {context}"
+                row["difference"] = f"{100 * (ratio - PAPER[f'{kind}_ratio'][task]):+.1f} points"
+            else:
+                row["project"] = f"not measured (no key-state policy); {context}"
+                row["difference"] = "–"
+            rows.append(row)
     for task, value in PAPER["key_vs_full_overall"].items():
-        rows.append({"figure": f"key vs full overall, {task}", "paper": _pct(value), "project": not_yet})
+        if task not in measured:
+            rows.append({"figure": f"key vs full overall, {task}", "paper": _pct(value), "project": not_yet})
     for task, value in PAPER["irrelevant_forward_velocity"].items():
         rows.append({"figure": f"irrelevant-state forward velocity, {task}", "paper": _pct(value), "project": not_yet})
     for task, value in PAPER["key_forward_velocity"].items():

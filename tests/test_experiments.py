@@ -163,6 +163,13 @@ def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
     assert rows["phase-vector share, trot"]["difference"] == "+3.0 points"
     assert "75.0%" in rows["rubble attack, trot: key / full overall"]["project"]
     assert rows["key vs full overall, trot"]["project"].startswith("not measured")
+    key = {"setting": "key", "scenario": "flat", "runs": 10, "metrics": {"overall": 0.72}}
+    key_rubble = {**key, "scenario": "rubble", "metrics": {"overall": 0.66}}
+    summaries["trot_robustness"]["cells"] += [key, key_rubble]
+    rows = {r["figure"]: r for r in compare(summaries)}
+    assert rows["key vs full overall, trot"]["project"].startswith("90.0%")
+    assert rows["key vs full overall, trot"]["difference"] == "-9.1 points"
+    assert rows["rubble attack, trot: key / full overall"]["project"].startswith("110.0%")
 
 
 def test_graph_runs_lease_distinct_ros_domains():
