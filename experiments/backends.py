@@ -49,7 +49,7 @@ def _quiet_worker() -> None:
     os.dup2(devnull, 1)
 
 
-def run_local(specs: list[RunSpec], out: Path, workers: int, on_done: Callable[[RunSpec, dict], None]) -> None:
+def run_local(specs: list[RunSpec], workers: int, on_done: Callable[[RunSpec, dict], None]) -> None:
     if workers <= 1:
         for spec in specs:
             try:
@@ -68,9 +68,7 @@ def run_local(specs: list[RunSpec], out: Path, workers: int, on_done: Callable[[
                 on_done(spec, _failure(spec, err) if err else future.result())
 
 
-def run_ray(
-    specs: list[RunSpec], out: Path, workers: int, address: str | None, on_done: Callable[[RunSpec, dict], None]
-) -> None:
+def run_ray(specs: list[RunSpec], workers: int, address: str | None, on_done: Callable[[RunSpec, dict], None]) -> None:
     try:
         import ray
     except ImportError:
@@ -133,9 +131,9 @@ def run_specs(
     out.mkdir(parents=True, exist_ok=True)
     try:
         if backend == "ray":
-            run_ray(todo, out, workers, ray_address, on_done)
+            run_ray(todo, workers, ray_address, on_done)
         else:
-            run_local(todo, out, min(workers, max(len(todo), 1)), on_done)
+            run_local(todo, min(workers, max(len(todo), 1)), on_done)
     finally:
         bar.close()
     return counts

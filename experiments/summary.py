@@ -39,10 +39,7 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
     groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
     for r in records:
         groups[(r["spec"]["setting"], r["spec"]["scenario"])].append(r)
-    tasks = {
-        s.name: policy_task(Path(study.root) / s.policy if not Path(s.policy).is_absolute() else s.policy)
-        for s in study.settings
-    }
+    tasks = {s.name: policy_task(Path(study.root) / s.policy) for s in study.settings}  # absolute paths stay
     cells = []
     for setting in study.settings:
         for scenario in study.scenarios:
