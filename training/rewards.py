@@ -101,10 +101,8 @@ def reward_terms(task: TaskSpec, ctx: StepContext) -> dict[str, float]:
     swing_error = truth.foot_positions[:, 2] - SWING_HEIGHT[task.gait]
     if task.gait in ONE_SIDED:
         swing_error = np.minimum(swing_error, 0.0)
-    speed = np.linalg.norm(ctx.foot_velocities[:, :2], axis=1)
-    terms["swing_stance"] = float(
-        np.mean([rbf(ALPHA["swing_stance"], e * s) for e, s in zip(swing_error, speed, strict=True)])
-    )
+    speed = np.sqrt(np.square(ctx.foot_velocities[:, :2]).sum(1))
+    terms["swing_stance"] = float(np.exp(ALPHA["swing_stance"] * np.square(swing_error * speed)).mean())
     yaw_rate = truth.base_angular_velocity[2]
     terms["yaw_velocity"] = rbf(ALPHA["yaw_velocity"], yaw_rate)
     steps_per_cycle = ctx.gait_period * ctx.control_rate_hz

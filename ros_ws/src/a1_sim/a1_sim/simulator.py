@@ -190,9 +190,7 @@ class A1Simulator:
                 armed = False
             y = fb * (target + x_prev) - fa * y  # the filter's difference equation, inlined
             x_prev = target
-            states = get_states(robot, ids, physicsClientId=cid)
-            q = np.array([s[0] for s in states])
-            dq = np.array([s[1] for s in states])
+            q, dq = np.array([s[:2] for s in get_states(robot, ids, physicsClientId=cid)]).T
             tau = np.minimum(np.maximum(kp * (y - q) - kd * dq, -limit), limit)
             set_control(robot, ids, torque_mode, forces=tau, physicsClientId=cid)
             if i == imu_tick:
