@@ -291,3 +291,70 @@ def test_reset_service_starts_a_new_episode(tmp_path):
     assert len(restarts) == 1 and steps[restarts[0]] == 0, detail
     assert steps[-1] == 150  # the new episode ran its full 6 s
     assert "new episode" in procs.log("policy")
+
+
+def test_estimator_holds_odometry_from_a_slower_unsynchronised_source(tmp_path):
+    """A driver's joints, IMU and contacts at 100 Hz, odometry at 25 Hz stamped 1 ms off their cycle:
+    the estimator still samples at 25 Hz, with the latest odometry."""
+    import rclpy
+    from a1_msgs.msg import FeedbackState
+    from a1_sim import ros_io
+    from a1_sim.sensors import RawSensors
+
+    env = ros_env(tmp_path)
+    procs = Procs(env, tmp_path / "logs")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    received: list[FeedbackState] = []
+    try:
+        procs.start("estimator", node_cmd("a1_policy.estimator_node"))
+        node = rclpy.create_node("fake_driver", context=context)
+        pubs = {
+            k: node.create_publisher(t, ros_io.TOPICS[k], ros_io.SENSOR_QOS)
+            for k, t in (
+                ("joint_states", ros_io.JointState),
+                ("imu", ros_io.Imu),
+                ("foot_contacts", ros_io.FootContacts),
+                ("odom", ros_io.Odometry),
+            )
+        }
+        topic = ros_io.feedback_topic("base_linear_velocity")
+        node.create_subscription(FeedbackState, topic, received.append, ros_io.STATE_QOS)
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        assert wait_for(lambda: pubs["joint_states"].get_subscription_count() > 0, 30), procs.log("estimator")
+        raw = RawSensors(
+            stamp=0.0,
+            joint_position=np.tile([0.0, -0.785, 1.57], 4),
+            joint_velocity=np.zeros(12),
+            joint_torque=np.zeros(12),
+            imu_orientation=np.array([0.0, 0.0, 0.0, 1.0]),
+            imu_angular_velocity=np.zeros(3),
+            imu_linear_acceleration=np.array([0.0, 0.0, 9.81]),
+            foot_forces=np.tile([0.0, 0.0, 30.0], (4, 1)),
+            base_position=np.array([0.0, 0.0, 0.3]),
+            base_linear_velocity=np.array([0.3, 0.0, 0.0]),
+        )
+        contact = np.ones(4)
+        for k in range(150):  # 1.5 s of driver time at 100 Hz, sent at about real time
+            ns = 1_000_000_000 + k * 10_000_000
+            if k % 4 == 0:  # 25 Hz odometry, 1 ms older than the cycle it arrives with
+                pubs["odom"].publish(
+                    ros_io.odometry_msg(
+                        ns - 1_000_000, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, np.zeros(3)
+                    )
+                )
+            pubs["joint_states"].publish(ros_io.joint_state_msg(ns, raw))
+            pubs["imu"].publish(ros_io.imu_msg(ns, raw))
+            pubs["foot_contacts"].publish(ros_io.foot_contacts_msg(ns, raw, contact))
+            executor.spin_once(timeout_sec=0.01)
+        deadline = time.monotonic() + 2.0
+        while time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        procs.stop_all()
+        rclpy.try_shutdown(context=context)
+    assert len(received) >= 30, procs.log("estimator")  # 1.5 s at 25 Hz is 37; best effort may lose a few
+    steps = [m.step for m in received]
+    assert steps == sorted(steps)
+    assert received[-1].values[0] == pytest.approx(0.3, abs=0.02)  # filtered forward velocity, base frame

@@ -33,6 +33,11 @@ class EstimatorNode(Node):
         self.config = EstimatorConfig.from_dict(values)
         # how early a stamp may be and still count as the sample due (sim stamps are exact; a driver's jitter)
         self.tolerance_ns = int(ros_io.declare_and_read(self, {"sample_tolerance": 0.0005})["sample_tolerance"] * 1e9)
+        # odometry is an external source (mocap, VIO, the sim's truth stream): when the sample's own
+        # odometry has not come by the next driver cycle, the latest one up to this old is used
+        self.odom_hold_ns = int(ros_io.declare_and_read(self, {"odom_max_age": 0.1})["odom_max_age"] * 1e9)
+        self._latest_odom: tuple[int, bytes] | None = None
+        self._waiting_for_odom: int | None = None
         self.estimator = FeedbackEstimator(self.config, Layout.named("full", phase=True))
         self.period_ns = int(round(1e9 / self.config.rate_hz))
         self._pending: dict[int, dict[str, object]] = {}
@@ -81,6 +86,10 @@ class EstimatorNode(Node):
 
     def _on_raw(self, key: str, data: bytes) -> None:
         stamp = header_stamp_ns(data)
+        if key == "odom" and (self._latest_odom is None or stamp >= self._latest_odom[0]):
+            self._latest_odom = (stamp, data)
+        elif key == "joint_states" and self._waiting_for_odom is not None and stamp > self._waiting_for_odom:
+            self._sample_with_held_odom()
         if stamp == self._last_sample_ns or self._due(stamp):
             self._on_input(key, deserialize_message(data, self.types[key]))
 
@@ -96,10 +105,24 @@ class EstimatorNode(Node):
         self._pending.setdefault(stamp, {})[key] = msg
         self._try_sample(stamp)
 
+    def _sample_with_held_odom(self) -> None:
+        """The driver moved on without this sample's odometry: use the latest one if it is recent enough."""
+        stamp, self._waiting_for_odom = self._waiting_for_odom, None
+        sample = self._pending.get(stamp)
+        held = self._latest_odom
+        if sample is None or held is None or held[0] > stamp or stamp - held[0] > self.odom_hold_ns:
+            return
+        sample["odom"] = deserialize_message(held[1], Odometry)
+        self._try_sample(stamp)
+
     def _try_sample(self, stamp: int) -> None:
         sample = self._pending.get(stamp)
         if sample is None or len(sample) < len(INPUTS):
+            if sample is not None and len(sample) == len(INPUTS) - 1 and "odom" not in sample:
+                self._waiting_for_odom = stamp
             return
+        if self._waiting_for_odom == stamp:
+            self._waiting_for_odom = None
         for old in [k for k in self._pending if k <= stamp]:
             del self._pending[old]
         first = self._last_sample_ns is None
