@@ -144,6 +144,11 @@ class PolicyNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
+    import torch
+
+    # one small MLP forward per control step: extra intra-op threads only spin-wait and take the
+    # cores the simulator and estimator need
+    torch.set_num_threads(1)
     rclpy.init(args=args)
     ros_io.spin_until_shutdown(ros_io.create_or_exit("policy_node", PolicyNode, (CheckpointError, LayoutMismatchError)))
 

@@ -99,18 +99,24 @@ def tail(path: Path, lines: int = 5) -> str:
 
 
 class ClockWatcher:
-    """Follows /clock in a background thread for the progress display."""
+    """Follows simulated time in a background thread for the progress display.
+
+    It reads the stamps of the estimator's phase topic (once per control period) rather than /clock
+    (500 Hz in realtime mode), so the launcher costs the graph next to nothing.
+    """
 
     def __init__(self) -> None:
         import rclpy
-        from rosgraph_msgs.msg import Clock
+        from a1_msgs.msg import FeedbackState
+        from a1_sim import ros_io
 
         self.sim_time = 0.0
         self._rclpy = rclpy
         self.context = rclpy.Context()
         rclpy.init(context=self.context, args=["a1-stack"])
         self.node = rclpy.create_node("a1_stack_monitor", context=self.context)
-        self.node.create_subscription(Clock, "/clock", self._on_clock, 10, raw=True)  # 500 Hz: no decoding
+        topic = ros_io.feedback_topic("phase")
+        self.node.create_subscription(FeedbackState, topic, self._on_stamp, ros_io.STATE_QOS, raw=True)
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self._spin, daemon=True)
@@ -120,7 +126,7 @@ class ClockWatcher:
         with contextlib.suppress(Exception):  # the context is shut down under it at exit
             self.executor.spin()
 
-    def _on_clock(self, data: bytes) -> None:
+    def _on_stamp(self, data: bytes) -> None:  # the header stamp opens the CDR bytes
         sec, nanosec = struct.unpack_from("<iI" if data[1] else ">iI", data, 4)
         self.sim_time = sec + nanosec * 1e-9
 
