@@ -1,5 +1,6 @@
 # Trotting: performance and robustness of the shipped policies (the paper's Fig. 4-5 settings).
-# Add a key-state setting (e.g. {name: key, policy: policies/trot_key}) once one is trained.
+# Settings: full-state and key-state policies, and open-loop replays of each (the paper's five settings
+# less the irrelevant-state policy, which is not trained yet).
 name: trot_robustness
 path: rollout          # or graph: the lockstep node graph, analysed from recorded bags
 duration: 10.0
@@ -7,7 +8,9 @@ episodes: 10
 baseline: full
 settings:
   - {name: full, policy: policies/trot_full}
+  - {name: key, policy: policies/trot_key}
   - {name: open_loop_full, open_loop_of: full}   # two gait periods of its targets, replayed
+  - {name: open_loop_key, open_loop_of: key}
 scenarios:
   - {name: flat}
   - {name: box_above, sim: {box_attack: {enabled: true, direction: above}}}   # 10 kg, 11 m/s, from 1 m
