@@ -39,11 +39,14 @@ def ig_vs_captum(steps: int = 500, chunk: int = 100) -> dict:
     x = torch.as_tensor(obs, dtype=torch.float64)
     timings = {}
     results = {}
-    for method, size in (("relu_mlp", 50), ("generic", chunk)):
+    captum = CaptumIG(actor.deterministic)
+    warm = x[:chunk]  # one untimed pass of each method first (allocator and kernel warm-up)
+    captum.attribute(warm, baselines=torch.zeros_like(warm), target=0, n_steps=25, method="riemann_right")
+    for method, size in (("relu_mlp", 32), ("generic", chunk)):
+        actor_saliency_g(actor, warm, 25, size, method=method)
         start = time.perf_counter()
         results[method] = actor_saliency_g(actor, x, 25, size, method=method)
         timings[method] = time.perf_counter() - start
-    captum = CaptumIG(actor.deterministic)
     reference = torch.zeros_like(x)
     start = time.perf_counter()
     for j in range(12):

@@ -57,7 +57,7 @@ def analyze_episode(
     threshold: float = 0.8,
     n_steps: int = 25,
     dtype: torch.dtype = torch.float64,
-    chunk_size: int = 64,
+    chunk_size: int = 32,
     method: str = "auto",
 ) -> BagAnalysis:
     groups = sal.Groups.from_entries(episode.entries)
