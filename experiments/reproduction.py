@@ -70,6 +70,8 @@ def _policy_status() -> list[dict[str, Any]]:
                     "successes": f"{data['successes']}/{data['episodes']}",
                     "overall": data["mean_metrics"]["overall"],
                     "forward_velocity": data["mean_metrics"].get("mean_forward_velocity"),
+                    "task": data["task"],
+                    "metrics": data["mean_metrics"],
                 }
             )
     return rows
@@ -151,7 +153,35 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
     return rows
 
 
-def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path) -> Path:
+def _why(status: list[dict[str, Any]], episodes: int | None) -> list[str]:
+    """Why the figures differ, from the policies' own evaluations."""
+    notes = []
+    if episodes:
+        notes.append(f"Every study ran {episodes} episodes per setting and scenario (overridden for this page).")
+    from a1_saliency.metrics import GAIT_SPEED
+
+    slow = [r for r in status if r["task"] in GAIT_SPEED and (r["forward_velocity"] or 0) < 0.5 * GAIT_SPEED[r["task"]]]
+    if slow:
+        listed = ", ".join(
+            f"{r['policy']} {r['forward_velocity']:.2f} m/s (s_h {r['metrics'].get('s_h', float('nan')):.2f})"
+            for r in slow
+        )
+        notes.append(
+            "Why the gait figures differ: none of these gait policies moves forward at even half its target speed "
+            f"({listed}), so key/full ratios compare ways of stepping in place, where standing taller or straighter "
+            "counts for most of the overall score; the paper's policies walk."
+        )
+
+    def failing(r: dict[str, Any]) -> bool:
+        done, total = (int(v) for v in r["successes"].split("/"))
+        return done < total
+
+    if any(r["task"] == "recovery" and failing(r) for r in status):
+        notes.append("The recovery policy does not stand up yet, so its importance ranking describes lying still.")
+    return [f"<p>{html.escape(n)}</p>" for n in notes]
+
+
+def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path, episodes: int | None = None) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     status = _policy_status()
     (out / "reproduction.json").write_text(
@@ -179,6 +209,7 @@ def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path
             ],
             ["policy", "successful test episodes", "overall", "mean forward velocity"],
         ),
+        *_why(status, episodes),
         "<h2>Figures beside the paper's</h2>",
         html_table(
             [[r["figure"], r["paper"], r["project"], r.get("difference", "–")] for r in rows],
@@ -195,4 +226,4 @@ def reproduce(
     out: Path, studies_out: Path, workers: int | None = None, episodes: int | None = None, progress: bool = True
 ) -> Path:
     summaries = run_studies(studies_out, workers, episodes, progress)
-    return write_page(compare(summaries), summaries, out)
+    return write_page(compare(summaries), summaries, out, episodes)
