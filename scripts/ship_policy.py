@@ -28,6 +28,10 @@ def light_state(run: Path, out: Path) -> None:
     torch.save({k: state[k] for k in ("config", "sac", "counters", "wall_s", "best_return")}, out)
 
 
+def _state_steps(path: Path) -> int:
+    return int(torch.load(path, weights_only=True)["counters"][0])
+
+
 def main(run_dir: str, name: str) -> None:
     run = Path(run_dir)
     candidates = {}
@@ -65,7 +69,8 @@ def main(run_dir: str, name: str) -> None:
         f"{made['wall_time_s'] / 3600:.2f} h of wall time on the 2-core development machine (sharing it with a "
         "second run), git commit " + str(made.get("git_commit")) + ".",
         "",
-        "Continue training from this snapshot (fresh replay buffer):",
+        f"Continue the run from its latest state ({_state_steps(target / 'training_state.pt')} environment steps; "
+        "the replay buffer is refilled):",
         "",
         "```bash",
         made["command"] + f" --resume-from policies/{name}/training_state.pt",
