@@ -170,7 +170,9 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
         if episode.trajectory is None:
             raise RuntimeError(f"{bag}: the bag has no ground truth for the metrics")
         metrics = task_metrics(episode.trajectory, task.name)
-        down = bool(np.any(episode.trajectory.gravity[:, 2] > 0.0))  # tilt beyond 90 deg
+        # a bag holds no body-ground contact: a fall here is a tilt beyond 90 deg (the rollout path also
+        # counts any body segment touching the ground)
+        down = bool(np.any(episode.trajectory.gravity[:, 2] > 0.0))
         result: dict[str, Any] = {"case": name, "metrics": metrics, "fell": down, "graph_wall_s": wall}
         result["success"] = case_success(task, metrics, down)
         if spec["saliency"]:
