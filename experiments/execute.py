@@ -128,6 +128,7 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
     from a1_policy.controller import PolicyController
     from a1_policy.tasks import get_task
     from a1_saliency.bagdata import load_episode
+    from a1_saliency.bagfile import deserialize, read_messages
     from a1_saliency.metrics import task_metrics
 
     from training.evaluate import case_success
@@ -170,9 +171,10 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
         if episode.trajectory is None:
             raise RuntimeError(f"{bag}: the bag has no ground truth for the metrics")
         metrics = task_metrics(episode.trajectory, task.name)
-        # a bag holds no body-ground contact: a fall here is a tilt beyond 90 deg (the rollout path also
-        # counts any body segment touching the ground)
-        down = bool(np.any(episode.trajectory.gravity[:, 2] > 0.0))
+        # a fall as a1_policy.tasks.fallen defines it: body-ground contact or a tilt beyond 90 deg
+        feet, _ = read_messages(bag, {"/a1/ground_truth/feet"})
+        touched = any(deserialize(m).body_ground_contact for m in feet)
+        down = touched or bool(np.any(episode.trajectory.gravity[:, 2] > 0.0))
         result: dict[str, Any] = {"case": name, "metrics": metrics, "fell": down, "graph_wall_s": wall}
         result["success"] = case_success(task, metrics, down)
         if spec["saliency"]:

@@ -118,6 +118,8 @@ def test_graph_path_equals_rollout_path(tmp_path):
     assert graph["result"]["metrics"].keys() == rollout["result"]["metrics"].keys()
     for name, value in rollout["result"]["metrics"].items():
         assert graph["result"]["metrics"][name] == pytest.approx(value, abs=1e-6), name
+    assert graph["result"]["fell"] == rollout["result"]["fell"]
+    assert graph["result"]["success"] == rollout["result"]["success"]
 
 
 def test_ray_backend_matches_local(tmp_path):
