@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import random
 import re
-import struct
 import subprocess
 import sys
 import tempfile
@@ -90,8 +89,7 @@ def realtime_latency(duration: float = 10.0) -> dict:
         answers: list[tuple[int, float]] = []
 
         def on_sensor(data):  # raw: the probe must not load the machine it measures
-            sec, nanosec = struct.unpack_from("<iI", data, 4)
-            sensor_at.setdefault(sec * 10**9 + nanosec, time.perf_counter())
+            sensor_at.setdefault(ros_io.header_stamp_ns(data), time.perf_counter())
 
         def on_target(msg):
             if not msg.safe_hold:

@@ -7,8 +7,6 @@ the control step counter k, which is the phase clock and what the policy answers
 
 from __future__ import annotations
 
-import struct
-
 import rclpy
 from a1_msgs.msg import FeedbackState, FootContacts
 from a1_sim import ros_io
@@ -85,7 +83,7 @@ class EstimatorNode(Node):
         return self._last_sample_ns is None or stamp >= self._next_sample_ns - self.tolerance_ns
 
     def _on_raw(self, key: str, data: bytes) -> None:
-        stamp = header_stamp_ns(data)
+        stamp = ros_io.header_stamp_ns(data)
         if key == "odom" and (self._latest_odom is None or stamp >= self._latest_odom[0]):
             self._latest_odom = (stamp, data)
         elif key == "joint_states" and self._waiting_for_odom is not None and stamp > self._waiting_for_odom:
@@ -161,12 +159,6 @@ class EstimatorNode(Node):
             msg.header.frame_id = "base"
             self.pubs[name].publish(msg)
             self._published.append(msg)
-
-
-def header_stamp_ns(data: bytes) -> int:
-    """The std_msgs/Header stamp that opens a CDR-serialised message (after the 4-byte encapsulation)."""
-    sec, nanosec = struct.unpack_from("<iI" if data[1] else ">iI", data, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 def main(args: list[str] | None = None) -> None:

@@ -11,7 +11,6 @@ import argparse
 import contextlib
 import os
 import signal
-import struct
 import subprocess
 import sys
 import tempfile
@@ -115,6 +114,7 @@ class ClockWatcher:
         self.context = rclpy.Context()
         rclpy.init(context=self.context, args=["a1-stack"])
         self.node = rclpy.create_node("a1_stack_monitor", context=self.context)
+        self._stamp_ns = ros_io.header_stamp_ns
         topic = ros_io.feedback_topic("phase")
         self.node.create_subscription(FeedbackState, topic, self._on_stamp, ros_io.STATE_QOS, raw=True)
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
@@ -126,9 +126,8 @@ class ClockWatcher:
         with contextlib.suppress(Exception):  # the context is shut down under it at exit
             self.executor.spin()
 
-    def _on_stamp(self, data: bytes) -> None:  # the header stamp opens the CDR bytes
-        sec, nanosec = struct.unpack_from("<iI" if data[1] else ">iI", data, 4)
-        self.sim_time = sec + nanosec * 1e-9
+    def _on_stamp(self, data: bytes) -> None:
+        self.sim_time = self._stamp_ns(data) * 1e-9
 
     def close(self) -> None:
         self._rclpy.try_shutdown(context=self.context)  # wakes the spinning executor

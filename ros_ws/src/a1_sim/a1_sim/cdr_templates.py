@@ -23,9 +23,9 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
 from a1_sim import convention as cv
+from a1_sim.ros_io import NS
 from a1_sim.sensors import RawSensors
 
-NS = 1_000_000_000
 _SEC, _NANOSEC = 0x1234567, 0x2468ACE  # sentinel stamp (distinct from every other field's bytes)
 
 

@@ -5,6 +5,7 @@ Only node modules import this (it imports rclpy); the cores stay importable with
 
 from __future__ import annotations
 
+import struct
 from dataclasses import fields, is_dataclass
 from typing import Any
 
@@ -50,6 +51,13 @@ RECORD_QOS = QoSProfile(
 
 def to_time(ns: int) -> Time:
     return Time(sec=int(ns // NS), nanosec=int(ns % NS))
+
+
+def header_stamp_ns(data: bytes) -> int:
+    """The std_msgs/Header stamp that opens a CDR-serialised message (after the 4-byte encapsulation):
+    raw subscribers read it without decoding the message."""
+    sec, nanosec = struct.unpack_from("<iI" if data[1] else ">iI", data, 4)
+    return sec * NS + nanosec
 
 
 def joint_state_msg(ns: int, raw: RawSensors) -> JointState:
