@@ -126,9 +126,8 @@ def _domain_lease(run_key: str):
 def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
     """Lockstep node graph with the recorder; metrics (and saliency) from the recorded bag."""
     from a1_policy.controller import PolicyController
-    from a1_policy.tasks import get_task
+    from a1_policy.tasks import get_task, is_fallen
     from a1_saliency.bagdata import load_episode
-    from a1_saliency.bagfile import deserialize, read_messages
     from a1_saliency.metrics import task_metrics
 
     from training.evaluate import case_success
@@ -171,10 +170,9 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
         if episode.trajectory is None:
             raise RuntimeError(f"{bag}: the bag has no ground truth for the metrics")
         metrics = task_metrics(episode.trajectory, task.name)
-        # a fall as a1_policy.tasks.fallen defines it: body-ground contact or a tilt beyond 90 deg
-        feet, _ = read_messages(bag, {"/a1/ground_truth/feet"})
-        touched = any(deserialize(m).body_ground_contact for m in feet)
-        down = touched or bool(np.any(episode.trajectory.gravity[:, 2] > 0.0))
+        # a fall as the rollout path counts it (training.evaluate.fell): any step after the reset sample
+        traj = episode.trajectory
+        down = any(map(is_fallen, traj.base_orientation[1:], traj.body_ground_contact[1:]))
         result: dict[str, Any] = {"case": name, "metrics": metrics, "fell": down, "graph_wall_s": wall}
         result["success"] = case_success(task, metrics, down)
         if spec["saliency"]:

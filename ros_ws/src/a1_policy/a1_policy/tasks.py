@@ -45,7 +45,12 @@ RECOVERY_KEY_POSE = {"back": 2, "left_side": 3, "right_side": 4}  # indices into
 
 def fallen(truth: GroundTruth) -> bool:
     """Gait termination: a body segment other than a foot on the ground, or tilt beyond 90 deg."""
-    return bool(truth.body_ground_contact or quat_to_matrix(truth.base_orientation)[2, 2] < 0.0)
+    return is_fallen(truth.base_orientation, truth.body_ground_contact)
+
+
+def is_fallen(base_orientation: np.ndarray, body_ground_contact: bool) -> bool:
+    """`fallen` from its two inputs, for callers that hold them without a GroundTruth (a bag)."""
+    return bool(body_ground_contact or quat_to_matrix(base_orientation)[2, 2] < 0.0)
 
 
 def reference_contact(gait: str, phi: float) -> np.ndarray:

@@ -141,7 +141,7 @@ def load_trajectory(topics, stamps_ns: np.ndarray, path: Path) -> Trajectory | N
     rows = [ns for ns in stamps_ns if ns in odom and ns in feet]
     if len(rows) < 2:
         raise BagError(f"{path}: ground-truth topics do not cover the policy steps; record /a1/ground_truth/*")
-    pos, orn, vel, foot, tau = [], [], [], [], []
+    pos, orn, vel, foot, tau, touching = [], [], [], [], [], []
     for i, ns in enumerate(rows):
         o = odom[ns]
         q = np.array(
@@ -152,12 +152,19 @@ def load_trajectory(topics, stamps_ns: np.ndarray, path: Path) -> Trajectory | N
         v = o.twist.twist.linear
         vel.append(quat_to_matrix(q) @ np.array([v.x, v.y, v.z]))  # REP 105: twist in the base frame
         foot.append([[p.x, p.y, p.z] for p in feet[ns].position])
+        touching.append(bool(feet[ns].body_ground_contact))
         if i > 0 and ns in joints:  # the torques of each control step (the reset sample has none), as rollouts record
             tau.append(np.asarray(joints[ns].effort, dtype=np.float64))
     dt = float(np.median(np.diff(rows))) / 1e9
     try:
         return Trajectory(
-            np.array(pos), np.array(orn), np.array(vel), np.array(foot), np.array(tau) if tau else np.zeros((1, 12)), dt
+            np.array(pos),
+            np.array(orn),
+            np.array(vel),
+            np.array(foot),
+            np.array(tau) if tau else np.zeros((1, 12)),
+            dt,
+            np.array(touching),
         )
     except ValueError as err:
         raise BagError(f"{path}: {err}") from None

@@ -35,6 +35,7 @@ class Trajectory:
     foot_positions: np.ndarray  # [N, 4, 3]
     joint_torque: np.ndarray  # [M, 12]
     dt: float  # s between rows
+    body_ground_contact: np.ndarray | None = None  # [N] bool: a body segment other than a foot on the ground
 
     def __post_init__(self) -> None:
         for name in ("base_position", "base_orientation", "base_linear_velocity", "foot_positions", "joint_torque"):
