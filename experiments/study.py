@@ -99,6 +99,8 @@ class Study:
     def expand(self) -> list[RunSpec]:
         runs = []
         for setting in self.settings:
+            folder = _resolve(self.root, setting.policy)
+            digest = policy_digest(folder)  # once per setting: it reads the weights
             for scenario in self.scenarios:
                 for episode in range(self.episodes):
                     open_loop = setting.open_loop_of is not None
@@ -106,7 +108,7 @@ class Study:
                         RunSpec(
                             study=self.name,
                             setting=setting.name,
-                            policy=str(_resolve(self.root, setting.policy)),
+                            policy=str(folder),
                             scenario=scenario.name,
                             sim=dict(scenario.sim),
                             episode=episode,
@@ -117,7 +119,7 @@ class Study:
                             open_loop_periods=setting.open_loop_periods,
                             open_loop_start=setting.open_loop_start,
                             threshold=self.threshold,
-                            policy_digest=policy_digest(_resolve(self.root, setting.policy)),
+                            policy_digest=digest,
                         )
                     )
         return runs
