@@ -46,21 +46,14 @@ def make_figures(summary: dict[str, Any], out: Path) -> dict[str, list[Path]]:
 
 
 def _dimension_boxes(out: Path, summary: dict[str, Any]) -> dict[str, list[Path]]:
-    """Per-dimension importance box plots from the runs' stored dimension importances."""
+    """Per-dimension importance box plots from the summary's per-run dimension importances."""
     made = {}
-    runs_dir = out / "runs"
-    for setting in summary["importance"]:
-        per_run, groups = [], None
-        for path in sorted(runs_dir.glob(f"{setting}__*.json")):
-            record = json.loads(path.read_text())
-            sal = record["result"].get("saliency")
-            if sal:
-                per_run.append(np.array(sal["dimension_importance"]))
-                groups = sal["dimension_groups"]
-        if per_run and groups:
-            ns = SimpleNamespace(names=list(groups), columns={k: np.array(v) for k, v in groups.items()})
-            stem = f"importance_dims_{setting}"
-            made[stem] = figures.box_dimensions(per_run, ns, out / "figures", stem, f"Per-dimension share, {setting}")
+    for setting, imp in summary["importance"].items():
+        groups = imp["dimension_groups"]
+        ns = SimpleNamespace(names=list(groups), columns={k: np.array(v) for k, v in groups.items()})
+        per_run = [np.array(d) for d in imp["dimension_per_run"]]
+        stem = f"importance_dims_{setting}"
+        made[stem] = figures.box_dimensions(per_run, ns, out / "figures", stem, f"Per-dimension share, {setting}")
     return made
 
 

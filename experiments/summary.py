@@ -89,6 +89,8 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
             "relative_importance_mean": mean,
             "relative_importance_std": dict(zip(names, table.std(0).tolist(), strict=True)),
             "per_run": {r["run_id"]: r["result"]["saliency"]["relative_importance"] for r in runs},
+            "dimension_per_run": [r["result"]["saliency"]["dimension_importance"] for r in runs],
+            "dimension_groups": runs[0]["result"]["saliency"]["dimension_groups"],
             "key_states": key,
             "key_share": float(sum(mean[n] for n in key)),
             "phase_share_mean": _mean(phase),
