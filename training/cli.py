@@ -27,6 +27,14 @@ def main(argv: list[str] | None = None) -> None:
     train.add_argument("--scenario", default="flat", choices=["flat", "rough"])
     train.add_argument("--contact", default="sigmoid", choices=["sigmoid", "normalized"])
     train.add_argument("--gait-period", type=float, default=0.48)
+    train.add_argument(
+        "--velocity-curriculum",
+        type=float,
+        default=0.0,
+        metavar="START",
+        help="desired forward speed to start from (m/s), raised as the policy reaches it; 0 = off",
+    )
+    train.add_argument("--curriculum-increment", type=float, default=0.05, help="m/s per curriculum step")
     train.add_argument("--checkpoint-every", type=int, default=25_000)
     train.add_argument("--start-steps", type=int, default=10_000, help="random-action steps before learning")
     train.add_argument("--out", type=Path, required=True, help="run folder (resumed if it holds a checkpoint)")
@@ -72,6 +80,8 @@ def main(argv: list[str] | None = None) -> None:
         gait_period=args.gait_period,
         checkpoint_every=args.checkpoint_every,
         start_steps=args.start_steps,
+        velocity_curriculum_start=args.velocity_curriculum,
+        velocity_curriculum_increment=args.curriculum_increment,
         sac=SACConfig(smoothing_coef=args.smoothing),
     )
     command = "a1-train " + shlex.join(argv)

@@ -30,6 +30,12 @@ class RunConfig:
     scenario: str = "flat"
     contact_mode: str = "sigmoid"
     gait_period: float = 0.48
+    # Velocity curriculum (0 = off): the desired forward speed starts here and rises by `increment`
+    # whenever the last 20 episodes average `ratio` of it, until it reaches the task's own. Replayed
+    # rewards are relabelled for the current speed, so the critic sees one reward at a time.
+    velocity_curriculum_start: float = 0.0
+    velocity_curriculum_increment: float = 0.05
+    velocity_curriculum_ratio: float = 0.8
     sac: SACConfig = field(default_factory=SACConfig)
 
     def __post_init__(self) -> None:

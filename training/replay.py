@@ -16,10 +16,11 @@ class Batch:
     next_obs: torch.Tensor
     done: torch.Tensor  # 1 where the episode terminated (not where it was truncated)
     joint_position: torch.Tensor  # measured filtered joint positions at obs, for the smoothing loss
+    velocity: torch.Tensor  # true heading-frame base velocity after the step, for relabelling the reward
 
 
 class ReplayBuffer:
-    FIELDS = ("obs", "action", "reward", "next_obs", "done", "joint_position")
+    FIELDS = ("obs", "action", "reward", "next_obs", "done", "joint_position", "velocity")
 
     def __init__(self, capacity: int, obs_dim: int, action_dim: int = 12, seed: int = 0) -> None:
         self.capacity = capacity
@@ -29,6 +30,8 @@ class ReplayBuffer:
         self.reward = np.zeros(capacity, np.float32)
         self.done = np.zeros(capacity, np.float32)
         self.joint_position = np.zeros((capacity, 12), np.float32)
+        self.velocity = np.zeros((capacity, 3), np.float32)
+        self.has_velocity = True  # False after loading a buffer saved before velocities were kept
         self.size = 0
         self.cursor = 0
         self.rng = np.random.default_rng(seed)
@@ -56,6 +59,8 @@ class ReplayBuffer:
 
     def load_state(self, state: dict[str, np.ndarray]) -> None:
         size, cursor = (int(v) for v in state["meta"])
+        self.has_velocity = "velocity" in state
         for name in self.FIELDS:
-            getattr(self, name)[:size] = state[name]
+            if name in state:
+                getattr(self, name)[:size] = state[name]
         self.size, self.cursor = size, cursor

@@ -74,20 +74,43 @@ class StepContext:
     control_rate_hz: float
 
 
+def heading_velocity(truth: GroundTruth) -> np.ndarray:
+    """Base linear velocity in the heading frame (yaw only): x forward, y left, z up; m/s."""
+    return yaw_matrix(yaw_of(truth.base_orientation)).T @ truth.base_linear_velocity
+
+
+def velocity_term(task: TaskSpec, velocity: np.ndarray, desired: float | None = None) -> np.ndarray:
+    """The base-linear-velocity RBF for heading-frame velocities [..., 3] and a desired forward speed.
+
+    Vectorised, so the learner can relabel a sampled batch for another desired speed (the velocity
+    curriculum); `desired` defaults to the task's own.
+    """
+    velocity = np.asarray(velocity, dtype=np.float64)
+    target = task.desired_velocity if desired is None else desired
+    forward_error = target - velocity[..., 0]
+    if task.gait in ONE_SIDED:
+        forward_error = np.maximum(forward_error, 0.0)
+    squared = forward_error**2 + velocity[..., 1] ** 2 + velocity[..., 2] ** 2
+    return np.exp(ALPHA["base_linear_velocity"] * squared)
+
+
+def relabel_velocity(task: TaskSpec, reward: np.ndarray, velocity: np.ndarray, desired: float) -> np.ndarray:
+    """Rewards as if the task's desired forward speed were `desired` (all other terms unchanged)."""
+    weight = WEIGHTS["recovery" if task.gait is None else "gait"]["base_linear_velocity"]
+    return reward + weight * (velocity_term(task, velocity, desired) - velocity_term(task, velocity))
+
+
 def reward_terms(task: TaskSpec, ctx: StepContext) -> dict[str, float]:
     """Every term's value in [0, 1] (before weighting)."""
     truth = ctx.truth
     heading = yaw_matrix(yaw_of(truth.base_orientation))
     velocity = heading.T @ truth.base_linear_velocity
     feet_rel = (heading.T @ (truth.foot_positions - truth.base_position).T).T
-    forward_error = task.desired_velocity - velocity[0]
-    if task.gait in ONE_SIDED:
-        forward_error = max(forward_error, 0.0)
     height_error = max(task.desired_height - truth.base_position[2], 0.0)  # only too low is penalised
     terms = {
         "orientation": rbf(ALPHA["orientation"], gravity_in_base(truth.base_orientation) - np.array([0.0, 0.0, -1.0])),
         "height": rbf(ALPHA["height"], height_error),
-        "base_linear_velocity": rbf(ALPHA["base_linear_velocity"], np.array([forward_error, velocity[1], velocity[2]])),
+        "base_linear_velocity": float(velocity_term(task, velocity)),
         "joint_torque": rbf(ALPHA["joint_torque"], np.sqrt(np.mean(np.square(ctx.raw.joint_torque)))),
         "joint_velocity": rbf(ALPHA["joint_velocity"], np.sqrt(np.mean(np.square(ctx.raw.joint_velocity)))),
         "body_ground_contact": 0.0 if truth.body_ground_contact else 1.0,

@@ -27,7 +27,8 @@ from tqdm import tqdm
 
 from training.config import RunConfig
 from training.plots import plot_learning_curve
-from training.replay import ReplayBuffer
+from training.replay import Batch, ReplayBuffer
+from training.rewards import relabel_velocity
 from training.sac import SAC
 from training.worker import worker_main
 
@@ -46,7 +47,10 @@ LOG_COLUMNS = (
     "smoothing",
     "env_steps_per_s",
     "wall_s",
+    "forward_velocity",
+    "target_velocity",
 )
+RECENT_EPISODES = 20
 
 
 def git_commit() -> str:
@@ -79,8 +83,42 @@ class Trainer:
         self.episodes = 0
         self.wall_s = 0.0
         self.resumes = 0
-        self.recent: deque[tuple[float, int]] = deque(maxlen=20)
+        self.recent: deque[tuple[float, int, float]] = deque(maxlen=RECENT_EPISODES)  # return, length, speed
         self.best_return = -np.inf
+        self.curriculum = cfg.velocity_curriculum_start > 0.0 and self.task.desired_velocity > 0.0
+        self.target_velocity = cfg.velocity_curriculum_start if self.curriculum else self.task.desired_velocity
+        self.episodes_at_target = 0
+
+    # ---------------------------------------------------------------- curriculum
+    def curriculum_state(self) -> torch.Tensor:
+        return torch.tensor([self.target_velocity, self.episodes_at_target], dtype=torch.float64)
+
+    def load_curriculum(self, state: dict) -> None:
+        if self.curriculum and "curriculum" in state:
+            self.target_velocity, episodes = state["curriculum"].tolist()
+            self.episodes_at_target = int(episodes)
+
+    def sample_batch(self) -> Batch:
+        """A replay batch, its rewards relabelled for the curriculum's current desired speed."""
+        batch = self.buffer.sample(self.cfg.sac.batch_size)
+        if self.curriculum and self.target_velocity < self.task.desired_velocity:
+            reward = relabel_velocity(self.task, batch.reward.numpy(), batch.velocity.numpy(), self.target_velocity)
+            batch.reward = torch.from_numpy(reward.astype(np.float32))
+        return batch
+
+    def advance_curriculum(self, new_episodes: int) -> None:
+        """Raise the desired speed once the last 20 episodes (all at this speed) come close to it."""
+        self.episodes_at_target += new_episodes
+        if not self.curriculum or self.target_velocity >= self.task.desired_velocity:
+            return
+        if self.episodes_at_target < RECENT_EPISODES:
+            return
+        speed = float(np.mean([v for _, _, v in self.recent]))
+        if speed >= self.cfg.velocity_curriculum_ratio * self.target_velocity:
+            raised = self.target_velocity + self.cfg.velocity_curriculum_increment
+            self.target_velocity = min(round(raised, 6), self.task.desired_velocity)
+            self.episodes_at_target = 0
+            tqdm.write(f"a1-train: desired forward speed now {self.target_velocity:.2f} m/s at {self.env_steps} steps")
 
     # ---------------------------------------------------------------- persistence
     def light_state(self) -> dict:
@@ -91,6 +129,7 @@ class Trainer:
             "counters": torch.tensor([self.env_steps, self.episodes, self.resumes], dtype=torch.int64),
             "wall_s": torch.tensor(self.wall_s, dtype=torch.float64),
             "best_return": torch.tensor(float(self.best_return), dtype=torch.float64),
+            "curriculum": self.curriculum_state(),
         }
 
     def load_light(self, path: Path) -> None:
@@ -104,6 +143,7 @@ class Trainer:
         self.resumes += 1
         self.wall_s = float(state["wall_s"])
         self.best_return = float(state["best_return"])
+        self.load_curriculum(state)
         self.cfg.start_steps = min(self.cfg.start_steps, self.env_steps)  # the policy refills the buffer
         self.refill_until = self.env_steps + self.cfg.sac.batch_size * 20
 
@@ -117,8 +157,9 @@ class Trainer:
             "torch_rng": torch.get_rng_state(),
             "counters": torch.tensor([self.env_steps, self.episodes, self.resumes], dtype=torch.int64),
             "wall_s": torch.tensor(self.wall_s, dtype=torch.float64),
-            "recent": torch.tensor(list(self.recent), dtype=torch.float64).reshape(-1, 2),
+            "recent": torch.tensor(list(self.recent), dtype=torch.float64).reshape(-1, 3),
             "best_return": torch.tensor(float(self.best_return), dtype=torch.float64),
+            "curriculum": self.curriculum_state(),
         }
         tmp = self.run_dir / (STATE_FILE + ".tmp")
         torch.save(state, tmp)
@@ -132,13 +173,19 @@ class Trainer:
             raise SystemExit(f"a1-train: {self.run_dir} holds a {saved.task}/{saved.states} run; use another --out")
         self.sac.load_state_dict(state["sac"])
         self.buffer.load_state({k: v.numpy() for k, v in state["buffer"].items()})
+        if self.curriculum and not self.buffer.has_velocity:
+            raise SystemExit(
+                f"a1-train: {self.run_dir} was saved without replayed velocities, which the velocity curriculum "
+                "relabels; start a new --out with --resume-from RUN/state_light.pt"
+            )
         self.buffer.rng.bit_generator.state = json.loads(state["buffer_rng"])
         torch.set_rng_state(state["torch_rng"])
         self.env_steps, self.episodes, self.resumes = (int(v) for v in state["counters"])
         self.resumes += 1
         self.wall_s = float(state["wall_s"])
-        self.recent.extend((float(r), int(n)) for r, n in state["recent"].tolist())
+        self.recent.extend((float(r), int(n), float(v)) for r, n, v, *_ in _recent_rows(state["recent"]))
         self.best_return = float(state["best_return"])
+        self.load_curriculum(state)
 
     def export_policy(self, folder: Path) -> None:
         metadata = PolicyMetadata(
@@ -155,6 +202,7 @@ class Trainer:
                 "seed": self.cfg.seed,
                 "git_commit": git_commit(),
                 "run_config": self.cfg.to_dict(),
+                "desired_velocity": self.target_velocity,
             },
         )
         save_policy(folder, self.sac.actor, metadata)
@@ -170,11 +218,11 @@ class Trainer:
         elif self.resume_from is not None:
             self.load_light(self.resume_from)
             print(f"a1-train: continued from {self.resume_from} at {self.env_steps} steps (replay buffer refilled)")
-        log_exists = (self.run_dir / LOG_FILE).exists()
+        columns = _log_columns(self.run_dir / LOG_FILE)
         log_file = open(self.run_dir / LOG_FILE, "a", newline="")  # noqa: SIM115 - kept open for the run
-        log = csv.writer(log_file)
-        if not log_exists:
-            log.writerow(LOG_COLUMNS)
+        log = csv.DictWriter(log_file, columns, extrasaction="ignore")
+        if columns is LOG_COLUMNS:
+            log.writeheader()
         ctx = mp.get_context("spawn")
         pipes, procs = [], []
         for w in range(cfg.workers):
@@ -217,43 +265,51 @@ class Trainer:
                     owed_updates -= n
                     sums: dict[str, float] = {}
                     for _ in range(n):
-                        stats = self.sac.update(self.buffer.sample(cfg.sac.batch_size))
+                        stats = self.sac.update(self.sample_batch())
                         for key, value in stats.items():
                             sums[key] = sums.get(key, 0.0) + float(value)
                     if n:
                         losses = {k: v / n for k, v in sums.items()}
-                collected = 0
+                collected, new_episodes = 0, 0
                 for pipe in pipes:
                     data, episodes = pipe.recv()
                     self.buffer.add_many(**data)
                     collected += len(data["reward"])
                     self.recent.extend(episodes)
                     self.episodes += len(episodes)
+                    new_episodes += len(episodes)
                 self.env_steps += collected
+                if not random_actions:
+                    self.advance_curriculum(new_episodes)
                 if self.env_steps > cfg.start_steps and self.env_steps > self.refill_until:
                     owed_updates += cfg.updates_per_step * collected
                 elapsed = time.perf_counter() - started
                 self.wall_s += elapsed
-                mean_return = float(np.mean([r for r, _ in self.recent])) if self.recent else float("nan")
-                mean_length = float(np.mean([n for _, n in self.recent])) if self.recent else float("nan")
-                log.writerow(
-                    [
-                        self.env_steps,
-                        self.sac.updates,
-                        self.episodes,
-                        f"{mean_return:.4f}",
-                        f"{mean_length:.1f}",
-                        *(
-                            f"{losses.get(k, float('nan')):.5g}"
-                            for k in ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing")
-                        ),
-                        f"{collected / elapsed:.1f}",
-                        f"{self.wall_s:.1f}",
-                    ]
-                )
+                mean_return = float(np.mean([r for r, _, _ in self.recent])) if self.recent else float("nan")
+                mean_length = float(np.mean([n for _, n, _ in self.recent])) if self.recent else float("nan")
+                mean_speed = float(np.mean([v for _, _, v in self.recent])) if self.recent else float("nan")
+                row = {
+                    "env_steps": self.env_steps,
+                    "updates": self.sac.updates,
+                    "episodes": self.episodes,
+                    "return_mean": f"{mean_return:.4f}",
+                    "length_mean": f"{mean_length:.1f}",
+                    "env_steps_per_s": f"{collected / elapsed:.1f}",
+                    "wall_s": f"{self.wall_s:.1f}",
+                    "forward_velocity": f"{mean_speed:.4f}",
+                    "target_velocity": f"{self.target_velocity:.3f}",
+                }
+                for key in ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing"):
+                    row[key] = f"{losses.get(key, float('nan')):.5g}"
+                log.writerow(row)
                 log_file.flush()
                 bar.update(collected)
-                bar.set_postfix(ret=f"{mean_return:.1f}", len=f"{mean_length:.0f}", sps=f"{collected / elapsed:.0f}")
+                bar.set_postfix(
+                    ret=f"{mean_return:.1f}",
+                    len=f"{mean_length:.0f}",
+                    v=f"{mean_speed:.2f}",
+                    sps=f"{collected / elapsed:.0f}",
+                )
                 if self.recent and mean_return > self.best_return and not random_actions:
                     self.best_return = mean_return
                     self.export_policy(self.run_dir / "best")
@@ -277,3 +333,17 @@ class Trainer:
                 proc.join(timeout=10)
                 if proc.is_alive():
                     proc.terminate()
+
+
+def _log_columns(path: Path) -> tuple[str, ...]:
+    """The columns of an existing log (older runs lack the newer ones), or LOG_COLUMNS for a new one."""
+    if not path.exists() or path.stat().st_size == 0:
+        return LOG_COLUMNS
+    with open(path, newline="") as f:
+        return tuple(next(csv.reader(f)))
+
+
+def _recent_rows(recent: torch.Tensor) -> list[list[float]]:
+    """Saved recent episodes; checkpoints from before speeds were kept have two columns (speed NaN)."""
+    rows = recent.tolist()
+    return [row if len(row) >= 3 else [*row, float("nan")] for row in rows]

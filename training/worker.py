@@ -24,6 +24,7 @@ def worker_main(conn: Connection, run: dict[str, Any], worker_seed: int) -> None
 
     from training.config import RunConfig
     from training.env import A1LocomotionEnv
+    from training.rewards import heading_velocity
 
     cfg = RunConfig.from_dict(run)
     layout = cfg.layout
@@ -39,7 +40,7 @@ def worker_main(conn: Connection, run: dict[str, Any], worker_seed: int) -> None
     torch.manual_seed(worker_seed)
     rng = np.random.default_rng(worker_seed + 1)
     obs, info = env.reset()
-    episode_return, episode_length = 0.0, 0
+    episode_return, episode_length, episode_distance = 0.0, 0, 0.0
     while True:
         message = conn.recv()
         if message is None:
@@ -47,8 +48,8 @@ def worker_main(conn: Connection, run: dict[str, Any], worker_seed: int) -> None
         weights, steps, random_actions = message
         if weights is not None:
             actor.load_state_dict({k: torch.from_numpy(v) for k, v in weights.items()})
-        out = {k: [] for k in ("obs", "action", "reward", "next_obs", "done", "joint_position")}
-        episodes: list[tuple[float, int]] = []
+        out = {k: [] for k in ("obs", "action", "reward", "next_obs", "done", "joint_position", "velocity")}
+        episodes: list[tuple[float, int, float]] = []  # return, length, mean forward velocity
         for _ in range(steps):
             if random_actions:
                 action = rng.uniform(-1.0, 1.0, 12)
@@ -62,12 +63,15 @@ def worker_main(conn: Connection, run: dict[str, Any], worker_seed: int) -> None
             out["next_obs"].append(next_obs)
             out["done"].append(float(terminated))
             out["joint_position"].append(info["joint_position"])
+            velocity = heading_velocity(next_info["truth"])
+            out["velocity"].append(velocity)
             episode_return += reward
             episode_length += 1
+            episode_distance += float(velocity[0])
             obs, info = next_obs, next_info
             if terminated or truncated:
-                episodes.append((episode_return, episode_length))
-                episode_return, episode_length = 0.0, 0
+                episodes.append((episode_return, episode_length, episode_distance / episode_length))
+                episode_return, episode_length, episode_distance = 0.0, 0, 0.0
                 obs, info = env.reset()
         conn.send(({k: np.asarray(v, dtype=np.float32) for k, v in out.items()}, episodes))
     env.close()

@@ -1,0 +1,110 @@
+"""Training pieces that decide what is learned: reward relabelling and the velocity curriculum."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import torch
+from a1_policy.layouts import Layout
+from a1_policy.tasks import get_task
+
+from training.config import RunConfig
+from training.env import A1LocomotionEnv
+from training.replay import ReplayBuffer
+from training.rewards import heading_velocity, relabel_velocity
+from training.train import Trainer
+
+
+def test_relabelled_reward_equals_the_reward_of_the_other_speed():
+    """Same seed, same actions: rewards of the 0.5 m/s task relabelled for 0.2 m/s equal a 0.2 m/s task's."""
+    trot = get_task("trot")
+    slow = dataclasses.replace(trot, desired_velocity=0.2)
+    layout = Layout.named("trot")
+    envs = [A1LocomotionEnv(task, layout, init_mode="key", seed=3) for task in (trot, slow)]
+    for env in envs:
+        env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    relabelled, wanted, speeds, stored = [], [], [], []
+    for _ in range(15):
+        action = rng.uniform(-0.3, 0.3, 12)
+        (_, reward, *_, info), (_, reward_slow, *_) = (env.step(action) for env in envs)
+        velocity = heading_velocity(info["truth"])
+        speeds.append(velocity[0])
+        stored.append(reward)
+        relabelled.append(relabel_velocity(trot, np.array(reward), velocity, 0.2))
+        wanted.append(reward_slow)
+    for env in envs:
+        env.close()
+    assert np.ptp(speeds) > 0.01  # the robot moved, so the velocity term changed along the way
+    np.testing.assert_allclose(relabelled, wanted, atol=1e-12)
+    assert np.abs(np.subtract(relabelled, stored)).max() > 1e-3  # and the speed mattered
+
+
+def make_trainer(tmp_path, **changes) -> Trainer:
+    cfg = RunConfig(task="trot", states="key", replay_capacity=64, velocity_curriculum_start=0.1, **changes)
+    return Trainer(cfg, tmp_path / "run", "test")
+
+
+def test_curriculum_raises_the_speed_only_when_twenty_episodes_reach_it(tmp_path):
+    trainer = make_trainer(tmp_path)
+    assert trainer.target_velocity == pytest.approx(0.1)
+    trainer.recent.extend([(1.0, 250, 0.09)] * 20)
+    trainer.advance_curriculum(19)
+    assert trainer.target_velocity == pytest.approx(0.1)  # 19 episodes at this speed: too few
+    trainer.advance_curriculum(1)
+    assert trainer.target_velocity == pytest.approx(0.15)
+    trainer.advance_curriculum(20)  # the same 20 episodes, 0.09 < 0.8 * 0.15
+    assert trainer.target_velocity == pytest.approx(0.15)
+    for _ in range(20):
+        trainer.recent.append((1.0, 250, 0.6))
+        trainer.advance_curriculum(1)
+    assert trainer.target_velocity == pytest.approx(0.2)
+    trainer.target_velocity = 0.48
+    trainer.advance_curriculum(20)
+    assert trainer.target_velocity == pytest.approx(0.5)  # capped at the task's own desired speed
+
+
+def test_curriculum_speed_survives_a_light_checkpoint(tmp_path):
+    trainer = make_trainer(tmp_path)
+    trainer.target_velocity, trainer.episodes_at_target = 0.35, 7
+    path = tmp_path / "state_light.pt"
+    torch.save(trainer.light_state(), path)
+    resumed = make_trainer(tmp_path)
+    resumed.load_light(path)
+    assert (resumed.target_velocity, resumed.episodes_at_target) == (pytest.approx(0.35), 7)
+
+
+def test_sampled_batches_carry_the_curriculum_reward(tmp_path):
+    trainer = make_trainer(tmp_path)
+    task = trainer.task
+    n = 64
+    rng = np.random.default_rng(1)
+    velocity = rng.uniform(-0.2, 0.6, (n, 3)).astype(np.float32)
+    reward = rng.uniform(0, 1, n).astype(np.float32)
+    size = trainer.layout.size
+    trainer.buffer.add_many(
+        obs=np.zeros((n, size)),
+        action=np.zeros((n, 12)),
+        reward=reward,
+        next_obs=np.zeros((n, size)),
+        done=np.zeros(n),
+        joint_position=np.zeros((n, 12)),
+        velocity=velocity,
+    )
+    trainer.buffer.rng = np.random.default_rng(5)
+    batch = trainer.sample_batch()
+    index = np.random.default_rng(5).integers(0, n, trainer.cfg.sac.batch_size)
+    expected = relabel_velocity(task, reward[index], velocity[index], 0.1)
+    np.testing.assert_allclose(batch.reward.numpy(), expected, rtol=1e-6)
+    trainer.target_velocity = task.desired_velocity  # curriculum done: rewards as stored
+    trainer.buffer.rng = np.random.default_rng(5)
+    np.testing.assert_array_equal(trainer.sample_batch().reward.numpy(), reward[index])
+
+
+def test_buffers_saved_without_velocities_are_flagged():
+    buffer = ReplayBuffer(8, 4)
+    old = {name: np.zeros((2, *getattr(buffer, name).shape[1:]), np.float32) for name in ReplayBuffer.FIELDS}
+    del old["velocity"]
+    old["meta"] = np.array([2, 2])
+    buffer.load_state(old)
+    assert not buffer.has_velocity
