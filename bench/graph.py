@@ -99,7 +99,7 @@ def realtime_latency(duration: float = 10.0) -> dict:
             JointState, ros_io.TOPICS["joint_states"], on_sensor, ros_io.SENSOR_INPUT_QOS, raw=True
         )
         node.create_subscription(JointTargets, ros_io.TOPICS["joint_targets"], on_target, ros_io.COMMAND_QOS)
-        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor = ros_io.make_executor(context)
         executor.add_node(node)
         spinner = threading.Thread(target=executor.spin, daemon=True)
         spinner.start()

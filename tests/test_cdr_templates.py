@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from a1_msgs.msg import FootContacts
+from a1_msgs.msg import FeedbackState, FootContacts
 from a1_sim import ros_io
-from a1_sim.cdr_templates import SensorTemplates
+from a1_sim.cdr_templates import FeedbackTemplates, SensorTemplates, decode_feedback_state
 from a1_sim.sensors import RawSensors
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
@@ -40,3 +40,31 @@ def test_templates_deserialise_to_the_reference_messages(seed):
     assert deserialize_message(imu, Imu) == ros_io.imu_msg(ns, raw)
     assert deserialize_message(contacts, FootContacts) == ros_io.foot_contacts_msg(ns, raw, contact)
     assert len(contacts) == len(serialize_message(ros_io.foot_contacts_msg(ns, raw, contact)))
+
+
+@pytest.mark.parametrize("name, size", [("phase", 2), ("joint_position", 12), ("gravity_vector", 3), ("empty", 0)])
+def test_feedback_templates_and_decoder_agree_with_rclpy(name, size):
+    rng = np.random.default_rng(size)
+    templates = FeedbackTemplates(ros_io.BASE_FRAME)
+    for step in (0, 7, 2**32 - 1):
+        values = rng.normal(size=size) * 100
+        ns = int(rng.integers(0, 2**40))
+        packed = templates.pack(name, ns, step, values)
+        msg = deserialize_message(packed, FeedbackState)
+        assert (msg.name, msg.step, msg.header.frame_id) == (name, step, ros_io.BASE_FRAME)
+        assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == ns
+        np.testing.assert_array_equal(msg.values, values)
+        reference = FeedbackState(name=name, step=step, values=values.tolist())
+        reference.header.stamp, reference.header.frame_id = ros_io.to_time(ns), "some_frame"
+        for data in (packed, serialize_message(reference)):  # also what any other publisher sends
+            sample = decode_feedback_state(data)
+            assert (sample.name, sample.step, sample.stamp_ns) == (name, step, ns)
+            np.testing.assert_array_equal(sample.values, values)
+
+
+def test_truncated_feedback_state_is_a_named_error():
+    data = FeedbackTemplates("base").pack("joint_position", 10, 1, np.zeros(12))
+    with pytest.raises(ValueError, match="declares 12 values but holds fewer"):
+        decode_feedback_state(data[:-9])
+    with pytest.raises(ValueError, match="truncated"):
+        decode_feedback_state(data[:10])

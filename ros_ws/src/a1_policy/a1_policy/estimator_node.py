@@ -10,6 +10,7 @@ from __future__ import annotations
 import rclpy
 from a1_msgs.msg import FeedbackState, FootContacts
 from a1_sim import ros_io
+from a1_sim.cdr_templates import FeedbackTemplates
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
@@ -43,7 +44,8 @@ class EstimatorNode(Node):
         self._episode_start_ns: int | None = None
         self._last_sample_ns: int | None = None
         self._last_raw: tuple[int, object] | None = None
-        self._published: list[FeedbackState] = []
+        self._published: list[tuple[str, bytes]] = []  # the last sample's messages, for re-sending
+        self.templates = FeedbackTemplates(ros_io.BASE_FRAME)
         self.pubs = {
             name: self.create_publisher(FeedbackState, ros_io.feedback_topic(name), ros_io.STATE_QOS)
             for name in (*STATE_NAMES, PHASE)
@@ -97,8 +99,8 @@ class EstimatorNode(Node):
             return
         if self._last_sample_ns is not None and stamp == self._last_sample_ns:
             if key == "joint_states":  # the simulator re-sent a sample: re-send our answer to it
-                for out in self._published:
-                    self.pubs[out.name].publish(out)
+                for name, data in self._published:
+                    self.pubs[name].publish(data)
             return
         self._pending.setdefault(stamp, {})[key] = msg
         self._try_sample(stamp)
@@ -149,16 +151,13 @@ class EstimatorNode(Node):
         self._publish(stamp)
 
     def _publish(self, stamp: int) -> None:
-        header_stamp = ros_io.to_time(stamp)
+        """One FeedbackState per state and the phase, packed into pre-serialised templates."""
         values = dict(self.estimator.states)
         values[PHASE] = self.estimator.phase()
-        self._published = []
-        for name, value in values.items():
-            msg = FeedbackState(name=name, step=self.estimator.step_count, values=value.tolist())
-            msg.header.stamp = header_stamp
-            msg.header.frame_id = "base"
-            self.pubs[name].publish(msg)
-            self._published.append(msg)
+        step = self.estimator.step_count
+        self._published = [(name, self.templates.pack(name, stamp, step, value)) for name, value in values.items()]
+        for name, data in self._published:
+            self.pubs[name].publish(data)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -9,11 +9,14 @@ resumes when fresh, finite inputs return.
 
 from __future__ import annotations
 
+import struct
+
 import numpy as np
 import rclpy
 from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
 from a1_sim import convention as cv
 from a1_sim import ros_io
+from a1_sim.cdr_templates import FeedbackSample, decode_feedback_state
 from rclpy.node import Node
 from rclpy.time import Time
 
@@ -48,7 +51,7 @@ class PolicyNode(Node):
         self.period = 1.0 / rate
         self.stale_limit = params["stale_periods"] * self.period
         self.builder = ObservationBuilder(layout)
-        self._pending: dict[int, dict[str, FeedbackState]] = {}
+        self._pending: dict[int, dict[str, FeedbackSample]] = {}
         self._answered: dict[int, JointTargets] = {}
         self._last_step: int | None = None
         self._last_input_time: Time | None = None
@@ -56,8 +59,14 @@ class PolicyNode(Node):
         self.holding = False
         self.pub_targets = self.create_publisher(JointTargets, ros_io.TOPICS["joint_targets"], ros_io.COMMAND_QOS)
         self.pub_step = self.create_publisher(PolicyStep, ros_io.TOPICS["policy_step"], ros_io.RECORD_QOS)
-        for name in self.inputs:
-            self.create_subscription(FeedbackState, ros_io.feedback_topic(name), self._on_state, ros_io.STATE_QOS)
+        for name in self.inputs:  # raw bytes, decoded without building Python messages
+            self.create_subscription(
+                FeedbackState,
+                ros_io.feedback_topic(name),
+                lambda data, n=name: self._on_state(n, data),
+                ros_io.STATE_QOS,
+                raw=True,
+            )
         self.create_timer(self.period, self._watchdog)
         self.labels = [e.label for e in layout.entries]
         self.sizes = [e.stop - e.start for e in layout.entries]
@@ -67,22 +76,27 @@ class PolicyNode(Node):
         )
 
     # ------------------------------------------------------------------ inputs
-    def _on_state(self, msg: FeedbackState) -> None:
-        step = int(msg.step)
+    def _on_state(self, name: str, data: bytes) -> None:
+        try:
+            msg = decode_feedback_state(data)
+        except (ValueError, UnicodeDecodeError, struct.error) as err:
+            self._hold(f"malformed message on /a1/feedback/{name}: {err}")
+            return
+        step = msg.step
         if step in self._answered and len(self._pending.get(step, {})) == 0:
             self.pub_targets.publish(self._answered[step])  # a re-sent input: answer again, identically
             return
         if not np.all(np.isfinite(msg.values)):
-            self._hold(f"non-finite values in /a1/feedback/{msg.name}")
+            self._hold(f"non-finite values in /a1/feedback/{name}")
             return
-        self._pending.setdefault(step, {})[msg.name] = msg
+        self._pending.setdefault(step, {})[name] = msg
         if len(self._pending[step]) == len(self.inputs):
             self._act(step, self._pending.pop(step))
             for old in [k for k in self._pending if k < step]:
                 del self._pending[old]
 
-    def _act(self, step: int, msgs: dict[str, FeedbackState]) -> None:
-        states = {name: np.asarray(m.values, dtype=np.float64) for name, m in msgs.items()}
+    def _act(self, step: int, msgs: dict[str, FeedbackSample]) -> None:
+        states = {name: m.values for name, m in msgs.items()}
         if self._last_step is None or step <= self._last_step:
             if self._last_step is not None:
                 self.get_logger().info(f"control step went from {self._last_step} to {step}: new episode")
@@ -93,8 +107,9 @@ class PolicyNode(Node):
         obs = self.builder.observation(states.get(PHASE))
         out = self.controller.act(obs)
         self._last_step = step
-        stamp = msgs[self.inputs[0]].header.stamp
-        self._last_input_time = Time.from_msg(stamp, clock_type=self.get_clock().clock_type)
+        stamp_ns = msgs[self.inputs[0]].stamp_ns
+        stamp = ros_io.to_time(stamp_ns)
+        self._last_input_time = Time(nanoseconds=stamp_ns, clock_type=self.get_clock().clock_type)
         if self._last_targets is None:
             self.get_logger().info(f"first observation at control step {step}: policy running")
         if self.holding:

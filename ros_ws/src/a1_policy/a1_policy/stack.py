@@ -74,7 +74,9 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
 def start(name: str, module: str, params_file: Path, log_dir: Path) -> Child:
     log_path = log_dir / f"{name}.log"
     log = open(log_path, "w")  # noqa: SIM115 - the child owns it until it exits
-    cmd = [sys.executable, "-u", "-m", module, "--ros-args", "--params-file", str(params_file)]
+    profile_dir = os.environ.get("A1_PROFILE_DIR")  # developer hook: one cProfile file per node
+    profiler = ["-m", "cProfile", "-o", str(Path(profile_dir) / f"{name}.prof")] if profile_dir else []
+    cmd = [sys.executable, "-u", *profiler, "-m", module, "--ros-args", "--params-file", str(params_file)]
     proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     return Child(name, proc, log_path)
 
@@ -117,7 +119,7 @@ class ClockWatcher:
         self._stamp_ns = ros_io.header_stamp_ns
         topic = ros_io.feedback_topic("phase")
         self.node.create_subscription(FeedbackState, topic, self._on_stamp, ros_io.STATE_QOS, raw=True)
-        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor = ros_io.make_executor(self.context)
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self._spin, daemon=True)
         self.thread.start()

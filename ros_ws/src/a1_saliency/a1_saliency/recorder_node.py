@@ -15,7 +15,7 @@ import rclpy
 from a1_policy.states import PHASE, STATE_NAMES
 from a1_sim import ros_io
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -117,7 +117,7 @@ def main(args: list[str] | None = None) -> None:
     signal.signal(signal.SIGINT, stop)  # also when started with SIGINT ignored (background jobs)
     # one executor for the whole run: rclpy.spin_once(node) would add and remove the node (and rebuild
     # its wait set) for every single message, which caps a Python recorder far below 500 Hz x 7 topics
-    executor = SingleThreadedExecutor()
+    executor = ros_io.make_executor()
     executor.add_node(node)
     try:
         while rclpy.ok():

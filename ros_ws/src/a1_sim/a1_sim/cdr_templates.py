@@ -1,4 +1,5 @@
-"""Pre-serialised sensor messages: the sim node's 500 Hz stream without building Python messages.
+"""Pre-serialised messages: the sim node's sensor stream and the estimator's feedback states
+without building Python messages, and a decoder for feedback states.
 
 Building a Python JointState/Imu/FootContacts and converting it for publication costs tens of
 microseconds per message; at 500 Hz and four messages per sample that is a large share of a core.
@@ -13,9 +14,10 @@ bytes as they are.
 from __future__ import annotations
 
 import struct
+from dataclasses import dataclass
 
 import numpy as np
-from a1_msgs.msg import FootContacts
+from a1_msgs.msg import FeedbackState, FootContacts
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Vector3
 from rclpy.serialization import serialize_message
@@ -115,3 +117,73 @@ class SensorTemplates:
             ),
             self.contacts.pack(stamp=stamp, force=raw.foot_forces.ravel().tolist(), contact=np.ravel(contact).tolist()),
         )
+
+
+_STEP = 0x13579BD  # sentinel control step
+
+
+class FeedbackTemplates:
+    """Serialised a1_msgs/FeedbackState per (state name, size): the estimator's ten messages per sample."""
+
+    def __init__(self, frame_id: str) -> None:
+        self.frame_id = frame_id
+        self._templates: dict[tuple[str, int], _Template] = {}
+
+    def pack(self, name: str, ns: int, step: int, values: np.ndarray) -> bytes:
+        key = (name, len(values))
+        template = self._templates.get(key)
+        if template is None:
+            msg = FeedbackState(name=name, step=_STEP, values=_sentinels(9e5, len(values)))
+            msg.header.stamp, msg.header.frame_id = _stamp(), self.frame_id
+            blocks = {"stamp": ("iI", [_SEC, _NANOSEC]), "step": ("I", [_STEP])}
+            if len(values):
+                blocks["values"] = (f"{len(values)}d", msg.values.tolist())
+            template = self._templates[key] = _Template(msg, blocks)
+        fields = {"stamp": (int(ns // NS), int(ns % NS)), "step": (int(step),)}
+        if len(values):
+            fields["values"] = np.asarray(values, dtype=np.float64).tolist()
+        return template.pack(**fields)
+
+
+@dataclass(frozen=True)
+class FeedbackSample:
+    """A decoded FeedbackState: what the policy node needs, without building a Python message."""
+
+    stamp_ns: int
+    name: str
+    step: int
+    values: np.ndarray
+
+
+def _string(data: bytes | memoryview, offset: int, little: bool) -> tuple[str, int]:
+    (length,) = struct.unpack_from("<I" if little else ">I", data, offset)
+    start = offset + 4
+    return bytes(data[start : start + length - 1]).decode(), start + length
+
+
+def decode_feedback_state(data: bytes) -> FeedbackSample:
+    """Decode serialised a1_msgs/FeedbackState bytes (XCDR1 or XCDR2, either byte order).
+
+    Offsets count from the end of the 4-byte encapsulation header; XCDR1 aligns float64 to 8
+    bytes, XCDR2 to 4.
+    """
+    if len(data) < 24:
+        raise ValueError(f"FeedbackState of {len(data)} bytes is truncated")
+    little = bool(data[1] & 1)
+    align8 = 8 if data[1] in (0, 1) else 4
+    e = "<" if little else ">"
+    body = memoryview(data)[4:]
+
+    def align(pos: int, n: int) -> int:
+        return (pos + n - 1) // n * n
+
+    sec, nanosec = struct.unpack_from(e + "iI", body, 0)
+    _, pos = _string(body, 8, little)  # frame_id
+    name, pos = _string(body, align(pos, 4), little)
+    pos = align(pos, 4)
+    step, count = struct.unpack_from(e + "II", body, pos)
+    pos = align(pos + 8, align8) if count else pos + 8
+    if pos + 8 * count > len(body):
+        raise ValueError(f"FeedbackState '{name}' declares {count} values but holds fewer")
+    values = np.frombuffer(body, dtype=e + "f8", count=count, offset=pos).astype(np.float64)
+    return FeedbackSample(sec * NS + nanosec, name, int(step), values)

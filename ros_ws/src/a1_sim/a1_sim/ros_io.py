@@ -5,6 +5,7 @@ Only node modules import this (it imports rclpy); the cores stay importable with
 
 from __future__ import annotations
 
+import os
 import struct
 from dataclasses import fields, is_dataclass
 from typing import Any
@@ -139,13 +140,29 @@ def create_or_exit(program: str, factory, errors: tuple[type[BaseException], ...
         raise SystemExit(2) from None
 
 
+def make_executor(context: Any = None) -> Any:
+    """The stack's executor: LeanExecutor, or rclpy's SingleThreadedExecutor when A1_EXECUTOR=rclpy."""
+    choice = os.environ.get("A1_EXECUTOR", "lean")
+    if choice == "rclpy":
+        from rclpy.executors import SingleThreadedExecutor
+
+        return SingleThreadedExecutor(context=context)
+    if choice != "lean":
+        raise SystemExit(f"A1_EXECUTOR={choice!r} is not an executor: use lean (default) or rclpy")
+    from a1_sim.lean_executor import LeanExecutor
+
+    return LeanExecutor(context)
+
+
 def spin_until_shutdown(node: Node) -> None:
     """Spin until Ctrl-C or shutdown, then destroy the node and shut rclpy down."""
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
+    executor = make_executor(node.context)
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
+        executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -17,7 +17,7 @@ import time
 import numpy as np
 import rclpy
 from a1_msgs.msg import JointTargets
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
@@ -279,7 +279,7 @@ class SimNode(Node):
 def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
     node = ros_io.create_or_exit("sim_node", SimNode)
-    executor = SingleThreadedExecutor()
+    executor = ros_io.make_executor()
     executor.add_node(node)
 
     def spin() -> None:
