@@ -54,9 +54,11 @@ def _stack(tmp: Path, config: Path, *extra: str, env: dict[str, str] | None = No
 
 
 def lockstep_rtf() -> dict:
-    """Full graph (sim + estimator + policy + recorder), 10 s episode, sensors at 25 Hz and at 500 Hz."""
-    out = {"goal_rtf": 5.0}
-    for rate in (25, 500):
+    """Full graph (sim + estimator + policy + recorder), 10 s episode, sensors at 25 Hz and at 500 Hz, on the
+    stack's LeanExecutor; and at 25 Hz on rclpy's SingleThreadedExecutor, the baseline of the ratio."""
+    out: dict = {"goal_rtf": 5.0}
+    runs = (("publish_25hz", 25, "lean"), ("publish_25hz_rclpy_executor", 25, "rclpy"), ("publish_500hz", 500, "lean"))
+    for key, rate, executor in runs:
         with tempfile.TemporaryDirectory() as d:
             tmp = Path(d)
             config = tmp / "params.yaml"
@@ -65,9 +67,12 @@ def lockstep_rtf() -> dict:
                 .read_text()
                 .replace("publish_rate_hz: 25.0", f"publish_rate_hz: {rate}.0")
             )
-            log = _stack(tmp, config, "--duration", "10", "--record", str(tmp / "bag"))
+            env = _env(tmp)
+            env["A1_EXECUTOR"] = executor
+            log = _stack(tmp, config, "--duration", "10", "--record", str(tmp / "bag"), env=env)
             match = re.search(r"in ([0-9.]+) s \(([0-9.]+)x real time\)", log)
-            out[f"publish_{rate}hz"] = {"wall_s": float(match.group(1)), "rtf": float(match.group(2))}
+            out[key] = {"wall_s": float(match.group(1)), "rtf": float(match.group(2)), "executor": executor}
+    out["lean_vs_rclpy_executor"] = round(out["publish_25hz"]["rtf"] / out["publish_25hz_rclpy_executor"]["rtf"], 2)
     return out
 
 

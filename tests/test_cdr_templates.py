@@ -6,6 +6,7 @@ from a1_msgs.msg import FeedbackState, FootContacts
 from a1_sim import ros_io
 from a1_sim.cdr_templates import FeedbackTemplates, SensorTemplates, decode_feedback_state
 from a1_sim.sensors import RawSensors
+from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
@@ -34,12 +35,17 @@ def test_templates_deserialise_to_the_reference_messages(seed):
     raw = random_raw(rng)
     contact = rng.random(4)
     ns = int(rng.integers(0, 10**12))
-    clock, joints, imu, contacts = SensorTemplates(ros_io.BASE_FRAME, ros_io.WORLD_FRAME).sample(ns, raw, contact)
+    templates = SensorTemplates(ros_io.BASE_FRAME, ros_io.WORLD_FRAME)
+    clock, joints, imu, contacts = templates.sample(ns, raw, contact)
     assert deserialize_message(clock, Clock) == Clock(clock=ros_io.to_time(ns))
     assert deserialize_message(joints, JointState) == ros_io.joint_state_msg(ns, raw)
     assert deserialize_message(imu, Imu) == ros_io.imu_msg(ns, raw)
     assert deserialize_message(contacts, FootContacts) == ros_io.foot_contacts_msg(ns, raw, contact)
     assert len(contacts) == len(serialize_message(ros_io.foot_contacts_msg(ns, raw, contact)))
+    angular = rng.normal(size=3)
+    velocities = (raw.base_position, raw.imu_orientation, raw.base_linear_velocity, angular)
+    odom = templates.odometry(ns, *velocities)
+    assert deserialize_message(odom, Odometry) == ros_io.odometry_msg(ns, *velocities)
 
 
 @pytest.mark.parametrize("name, size", [("phase", 2), ("joint_position", 12), ("gravity_vector", 3), ("empty", 0)])
@@ -68,3 +74,20 @@ def test_truncated_feedback_state_is_a_named_error():
         decode_feedback_state(data[:-9])
     with pytest.raises(ValueError, match="truncated"):
         decode_feedback_state(data[:10])
+
+
+def test_policy_output_templates_decode_to_the_built_messages():
+    from a1_msgs.msg import JointTargets, PolicyStep
+    from a1_policy.output_templates import PolicyOutputTemplates, joint_targets_msg, policy_step_msg
+
+    rng = np.random.default_rng(4)
+    labels, sizes = ["joint_position", "gravity_vector", "phase"], [12, 3, 2]
+    templates = PolicyOutputTemplates(labels, sizes)
+    for step in (0, 1, 4000):
+        ns = int(rng.integers(0, 10**12))
+        q = rng.normal(size=12) * 2  # some beyond the joint limits: both clamp
+        obs, net, action = rng.normal(size=17), rng.normal(size=24), rng.uniform(-1, 1, 12)
+        targets = deserialize_message(templates.targets(ns, step, q), JointTargets)
+        assert targets == joint_targets_msg(ns, step, q, safe_hold=False)
+        packed = deserialize_message(templates.policy_step(ns, step, obs, net, action, q), PolicyStep)
+        assert packed == policy_step_msg(ns, step, labels, sizes, obs, net, action, q)

@@ -14,7 +14,6 @@ import struct
 import numpy as np
 import rclpy
 from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
-from a1_sim import convention as cv
 from a1_sim import ros_io
 from a1_sim.cdr_templates import FeedbackSample, decode_feedback_state
 from rclpy.node import Node
@@ -23,6 +22,7 @@ from rclpy.time import Time
 from a1_policy.checkpoint import CheckpointError
 from a1_policy.controller import PolicyController
 from a1_policy.observation import ObservationBuilder
+from a1_policy.output_templates import PolicyOutputTemplates, joint_targets_msg
 from a1_policy.states import PHASE
 
 
@@ -52,7 +52,7 @@ class PolicyNode(Node):
         self.stale_limit = params["stale_periods"] * self.period
         self.builder = ObservationBuilder(layout)
         self._pending: dict[int, dict[str, FeedbackSample]] = {}
-        self._answered: dict[int, JointTargets] = {}
+        self._answered: dict[int, bytes] = {}  # the serialised targets of the last step answered
         self._last_step: int | None = None
         self._last_input_time: Time | None = None
         self._last_targets: np.ndarray | None = None
@@ -70,6 +70,7 @@ class PolicyNode(Node):
         self.create_timer(self.period, self._watchdog)
         self.labels = [e.label for e in layout.entries]
         self.sizes = [e.stop - e.start for e in layout.entries]
+        self.templates = PolicyOutputTemplates(self.labels, self.sizes)
         self.get_logger().info(
             f"policy {params['policy']} ({self.controller.metadata.task}), inputs {self.inputs}, "
             f"observation size {layout.size}"
@@ -108,38 +109,21 @@ class PolicyNode(Node):
         out = self.controller.act(obs)
         self._last_step = step
         stamp_ns = msgs[self.inputs[0]].stamp_ns
-        stamp = ros_io.to_time(stamp_ns)
         self._last_input_time = Time(nanoseconds=stamp_ns, clock_type=self.get_clock().clock_type)
         if self._last_targets is None:
             self.get_logger().info(f"first observation at control step {step}: policy running")
         if self.holding:
             self.holding = False
             self.get_logger().info("inputs are back: policy resumed")
-        targets = self._targets_msg(stamp, step, out.joint_targets, safe_hold=False)
+        targets = self.templates.targets(stamp_ns, step, out.joint_targets)  # serialised JointTargets
         self.pub_targets.publish(targets)
         self._answered = {step: targets}
         self._last_targets = out.joint_targets
-        step_msg = PolicyStep(
-            step=step,
-            layout_names=self.labels,
-            layout_sizes=self.sizes,
-            observation=obs.tolist(),
-            network_output=out.network_output.tolist(),
-            action=out.action.tolist(),
-            joint_targets=out.joint_targets.tolist(),
-            safe_hold=False,
+        self.pub_step.publish(
+            self.templates.policy_step(stamp_ns, step, obs, out.network_output, out.action, out.joint_targets)
         )
-        step_msg.header.stamp = stamp
-        self.pub_step.publish(step_msg)
 
     # ------------------------------------------------------------------ safety
-    def _targets_msg(self, stamp, step: int, q: np.ndarray, safe_hold: bool) -> JointTargets:
-        msg = JointTargets(
-            joint_names=list(cv.JOINT_NAMES), position=cv.clamp_to_limits(q).tolist(), step=step, safe_hold=safe_hold
-        )
-        msg.header.stamp = stamp
-        return msg
-
     def _hold(self, reason: str) -> None:
         if not self.holding:
             self.get_logger().warning(f"safe hold: {reason}")
@@ -147,7 +131,7 @@ class PolicyNode(Node):
         if self._last_targets is None:
             return  # nothing commanded yet: the robot keeps what it holds
         step = (self._last_step or 0) + 1
-        msg = self._targets_msg(self.get_clock().now().to_msg(), step, self._last_targets, safe_hold=True)
+        msg = joint_targets_msg(self.get_clock().now().nanoseconds, step, self._last_targets, safe_hold=True)
         self.pub_targets.publish(msg)
 
     def _watchdog(self) -> None:

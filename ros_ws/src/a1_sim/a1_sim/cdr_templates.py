@@ -19,24 +19,30 @@ from dataclasses import dataclass
 import numpy as np
 from a1_msgs.msg import FeedbackState, FootContacts
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Vector3
+from geometry_msgs.msg import Point, Vector3
+from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
 from a1_sim import convention as cv
-from a1_sim.ros_io import NS
+from a1_sim.ros_io import NS, base_twist
 from a1_sim.sensors import RawSensors
 
 _SEC, _NANOSEC = 0x1234567, 0x2468ACE  # sentinel stamp (distinct from every other field's bytes)
+STAMP_BLOCK = ("iI", [_SEC, _NANOSEC])
 
 
-def _sentinels(base: float, count: int) -> list[float]:
+def sentinels(base: float, count: int) -> list[float]:
     return [base + 0.125 * i for i in range(count)]
 
 
-class _Template:
-    """One message's serialised bytes plus where each numeric block lives in them."""
+class CdrTemplate:
+    """One message's serialised bytes plus where each numeric block lives in them.
+
+    Build the message with distinct sentinel values in the blocks (see `sentinels`), name each block
+    with its struct format and sentinel values, and `pack` writes new values over them.
+    """
 
     def __init__(self, message, blocks: dict[str, tuple[str, list[float] | list[int]]]) -> None:
         self.data = serialize_message(message)
@@ -58,20 +64,20 @@ class _Template:
         return bytes(buf)
 
 
-def _stamp() -> Time:
+def sentinel_stamp() -> Time:
     return Time(sec=_SEC, nanosec=_NANOSEC)
 
 
 class SensorTemplates:
-    """Serialised /clock, /a1/joint_states, /a1/imu and /a1/foot_contacts for one sample."""
+    """Serialised /clock, /a1/joint_states, /a1/imu and /a1/foot_contacts for one sample, and odometry."""
 
     def __init__(self, base_frame: str, world_frame: str) -> None:
-        stamp = ("iI", [_SEC, _NANOSEC])
+        stamp = STAMP_BLOCK
         joints = JointState()
-        joints.header.stamp, joints.header.frame_id = _stamp(), base_frame
+        joints.header.stamp, joints.header.frame_id = sentinel_stamp(), base_frame
         joints.name = list(cv.JOINT_NAMES)
-        joints.position, joints.velocity, joints.effort = (_sentinels(b, 12) for b in (1e5, 2e5, 3e5))
-        self.joints = _Template(
+        joints.position, joints.velocity, joints.effort = (sentinels(b, 12) for b in (1e5, 2e5, 3e5))
+        self.joints = CdrTemplate(
             joints,
             {
                 "stamp": stamp,
@@ -81,22 +87,54 @@ class SensorTemplates:
             },
         )
         imu = Imu()
-        imu.header.stamp, imu.header.frame_id = _stamp(), base_frame
-        quat, gyro, accel = _sentinels(4e5, 4), _sentinels(5e5, 3), _sentinels(6e5, 3)
+        imu.header.stamp, imu.header.frame_id = sentinel_stamp(), base_frame
+        quat, gyro, accel = sentinels(4e5, 4), sentinels(5e5, 3), sentinels(6e5, 3)
         imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w = quat
         imu.angular_velocity = Vector3(x=gyro[0], y=gyro[1], z=gyro[2])
         imu.linear_acceleration = Vector3(x=accel[0], y=accel[1], z=accel[2])
-        self.imu = _Template(
+        self.imu = CdrTemplate(
             imu, {"stamp": stamp, "orientation": ("4d", quat), "gyro": ("3d", gyro), "accel": ("3d", accel)}
         )
         contacts = FootContacts()
-        contacts.header.stamp, contacts.header.frame_id = _stamp(), world_frame
+        contacts.header.stamp, contacts.header.frame_id = sentinel_stamp(), world_frame
         contacts.leg_names = list(cv.LEG_NAMES)
-        forces, contact = _sentinels(7e5, 12), _sentinels(8e5, 4)
+        forces, contact = sentinels(7e5, 12), sentinels(8e5, 4)
         contacts.force = [Vector3(x=forces[3 * i], y=forces[3 * i + 1], z=forces[3 * i + 2]) for i in range(4)]
         contacts.contact = contact
-        self.contacts = _Template(contacts, {"stamp": stamp, "force": ("12d", forces), "contact": ("4d", contact)})
-        self.clock = _Template(Clock(clock=_stamp()), {"stamp": stamp})
+        self.contacts = CdrTemplate(contacts, {"stamp": stamp, "force": ("12d", forces), "contact": ("4d", contact)})
+        self.clock = CdrTemplate(Clock(clock=sentinel_stamp()), {"stamp": stamp})
+        odom = Odometry()
+        odom.header.stamp, odom.header.frame_id, odom.child_frame_id = sentinel_stamp(), world_frame, base_frame
+        position, orientation = sentinels(1.1e6, 3), sentinels(1.2e6, 4)
+        linear, angular = sentinels(1.3e6, 3), sentinels(1.4e6, 3)
+        odom.pose.pose.position = Point(x=position[0], y=position[1], z=position[2])
+        o = odom.pose.pose.orientation
+        o.x, o.y, o.z, o.w = orientation
+        odom.twist.twist.linear = Vector3(x=linear[0], y=linear[1], z=linear[2])
+        odom.twist.twist.angular = Vector3(x=angular[0], y=angular[1], z=angular[2])
+        self.odom = CdrTemplate(
+            odom,
+            {
+                "stamp": stamp,
+                "position": ("3d", position),
+                "orientation": ("4d", orientation),
+                "linear": ("3d", linear),
+                "angular": ("3d", angular),
+            },
+        )
+
+    def odometry(
+        self, ns: int, position: np.ndarray, orientation: np.ndarray, linear_world: np.ndarray, angular: np.ndarray
+    ) -> bytes:
+        """nav_msgs/Odometry bytes equal to ros_io.odometry_msg's (twist in the base frame)."""
+        linear, angular = base_twist(orientation, linear_world, angular)
+        return self.odom.pack(
+            stamp=(int(ns // NS), int(ns % NS)),
+            position=np.asarray(position, dtype=np.float64).tolist(),
+            orientation=np.asarray(orientation, dtype=np.float64).tolist(),
+            linear=linear.tolist(),
+            angular=angular.tolist(),
+        )
 
     def sample(self, ns: int, raw: RawSensors, contact: np.ndarray) -> tuple[bytes, bytes, bytes, bytes]:
         """(clock, joint_states, imu, foot_contacts) bytes for the sample at `ns`."""
@@ -119,7 +157,7 @@ class SensorTemplates:
         )
 
 
-_STEP = 0x13579BD  # sentinel control step
+SENTINEL_STEP = 0x13579BD  # sentinel control step
 
 
 class FeedbackTemplates:
@@ -127,18 +165,18 @@ class FeedbackTemplates:
 
     def __init__(self, frame_id: str) -> None:
         self.frame_id = frame_id
-        self._templates: dict[tuple[str, int], _Template] = {}
+        self._templates: dict[tuple[str, int], CdrTemplate] = {}
 
     def pack(self, name: str, ns: int, step: int, values: np.ndarray) -> bytes:
         key = (name, len(values))
         template = self._templates.get(key)
         if template is None:
-            msg = FeedbackState(name=name, step=_STEP, values=_sentinels(9e5, len(values)))
-            msg.header.stamp, msg.header.frame_id = _stamp(), self.frame_id
-            blocks = {"stamp": ("iI", [_SEC, _NANOSEC]), "step": ("I", [_STEP])}
+            msg = FeedbackState(name=name, step=SENTINEL_STEP, values=sentinels(9e5, len(values)))
+            msg.header.stamp, msg.header.frame_id = sentinel_stamp(), self.frame_id
+            blocks = {"stamp": ("iI", [_SEC, _NANOSEC]), "step": ("I", [SENTINEL_STEP])}
             if len(values):
                 blocks["values"] = (f"{len(values)}d", msg.values.tolist())
-            template = self._templates[key] = _Template(msg, blocks)
+            template = self._templates[key] = CdrTemplate(msg, blocks)
         fields = {"stamp": (int(ns // NS), int(ns % NS)), "step": (int(step),)}
         if len(values):
             fields["values"] = np.asarray(values, dtype=np.float64).tolist()

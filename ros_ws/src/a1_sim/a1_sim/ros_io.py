@@ -96,6 +96,14 @@ def foot_contacts_msg(ns: int, raw: RawSensors, contact: np.ndarray) -> FootCont
     return msg
 
 
+def base_twist(
+    orientation: np.ndarray, linear_world: np.ndarray, angular_world: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """World-frame base velocities rotated into the base frame, as Odometry's twist carries them."""
+    rot_t = quat_to_matrix(orientation).T
+    return rot_t @ np.asarray(linear_world), rot_t @ np.asarray(angular_world)
+
+
 def odometry_msg(
     ns: int, position: np.ndarray, orientation: np.ndarray, linear_world: np.ndarray, angular_world: np.ndarray
 ) -> Odometry:
@@ -108,8 +116,7 @@ def odometry_msg(
     p.x, p.y, p.z = (float(v) for v in position)
     o = msg.pose.pose.orientation
     o.x, o.y, o.z, o.w = (float(v) for v in orientation)
-    rot_t = quat_to_matrix(orientation).T
-    lin, ang = rot_t @ np.asarray(linear_world), rot_t @ np.asarray(angular_world)
+    lin, ang = base_twist(orientation, linear_world, angular_world)
     msg.twist.twist.linear = Vector3(x=float(lin[0]), y=float(lin[1]), z=float(lin[2]))
     msg.twist.twist.angular = Vector3(x=float(ang[0]), y=float(ang[1]), z=float(ang[2]))
     return msg

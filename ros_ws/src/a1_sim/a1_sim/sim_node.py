@@ -153,24 +153,26 @@ class SimNode(Node):
         return self.episode_offset_ns + self.sim.tick * self.tick_ns
 
     def publish_sample(self) -> None:
+        """One sensor sample; odometry and ground truth only every `truth_rate_hz` (always at control
+        instants). Odometry goes first: the estimator's sample is complete when the last sensor arrives."""
         ns = self.now_ns()
         raw = self.sim.read_sensors()
+        truth = None if self.sim.tick % self.ticks_per_truth else self.sim.ground_truth()
+        if truth is not None:
+            angular = truth.base_angular_velocity
+            self.pub_odom.publish(
+                self.templates.odometry(ns, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, angular)
+            )
         contact = self.contact(raw.foot_forces)
         clock, joints, imu, contacts = self.templates.sample(ns, raw, contact)  # serialised bytes
         self.pub_clock.publish(clock)
         self.pub_joints.publish(joints)
         self.pub_imu.publish(imu)
         self.pub_contacts.publish(contacts)
-        if self.sim.tick % self.ticks_per_truth:
-            return  # odometry and ground truth only every `truth_rate_hz` (always at control instants)
-        truth = self.sim.ground_truth()
-        self.pub_odom.publish(
-            ros_io.odometry_msg(
-                ns, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, truth.base_angular_velocity
-            )
-        )
+        if truth is None:
+            return
         self.pub_gt_odom.publish(
-            ros_io.odometry_msg(
+            self.templates.odometry(
                 ns, truth.base_position, truth.base_orientation, truth.base_linear_velocity, truth.base_angular_velocity
             )
         )
