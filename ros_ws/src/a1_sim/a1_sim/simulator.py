@@ -183,20 +183,28 @@ class A1Simulator:
         imu_tick = ticks - min(self.config.imu_average_ticks, ticks)
         tau = self._tau_urdf
         tick = self.tick
+        # the filter's difference equation y = b (x + x_prev) - a y, inlined; from the second tick on
+        # x_prev is the target, so b (x + x_prev) is the constant `drive` (the same floating-point value)
+        drive = fb * (target + target)
+        y_next = fb * (target + x_prev) - fa * y
         for i in range(ticks):
             if armed and tick >= launch_tick:
                 self.tick, self.time = tick, tick * self.dt
                 self._launch_box()
                 armed = False
-            y = fb * (target + x_prev) - fa * y  # the filter's difference equation, inlined
-            x_prev = target
-            q, dq = np.array([s[:2] for s in get_states(robot, ids, physicsClientId=cid)]).T
+            y = y_next
+            states = get_states(robot, ids, physicsClientId=cid)
+            q = np.array([s[0] for s in states])
+            dq = np.array([s[1] for s in states])
             tau = np.minimum(np.maximum(kp * (y - q) - kd * dq, -limit), limit)
-            set_control(robot, ids, torque_mode, forces=tau, physicsClientId=cid)
+            set_control(robot, ids, torque_mode, forces=tau.tolist(), physicsClientId=cid)  # lists convert faster
             if i == imu_tick:
                 v_before = pybullet.getBaseVelocity(robot, physicsClientId=cid)[0]
             step(physicsClientId=cid)
             tick += 1
+            y_next = drive - fa * y
+        if ticks > 0:
+            x_prev = target
         self.tick, self.time = tick, tick * self.dt
         filt.set_state(x_prev, y)
         if ticks > 0:
