@@ -16,6 +16,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "ros_ws/src/a1_policy/config"
+SPLIT = r"physics ([0-9.]+) ms, publishing ([0-9.]+) ms, waiting for the targets ([0-9.]+) ms"  # the sim's summary
 
 
 def _policy() -> Path:
@@ -55,10 +56,16 @@ def _stack(tmp: Path, config: Path, *extra: str, env: dict[str, str] | None = No
 
 def lockstep_rtf() -> dict:
     """Full graph (sim + estimator + policy + recorder), 10 s episode, sensors at 25 Hz and at 500 Hz, on the
-    stack's LeanExecutor; and at 25 Hz on rclpy's SingleThreadedExecutor, the baseline of the ratio."""
+    stack's LeanExecutor; at 25 Hz on rclpy's SingleThreadedExecutor, the baseline of the ratio; and at 25 Hz
+    with the estimator and the policy node composed in one process (--compose)."""
     out: dict = {"goal_rtf": 5.0}
-    runs = (("publish_25hz", 25, "lean"), ("publish_25hz_rclpy_executor", 25, "rclpy"), ("publish_500hz", 500, "lean"))
-    for key, rate, executor in runs:
+    runs = (
+        ("publish_25hz", 25, "lean", False),
+        ("publish_25hz_rclpy_executor", 25, "rclpy", False),
+        ("publish_25hz_composed", 25, "lean", True),
+        ("publish_500hz", 500, "lean", False),
+    )
+    for key, rate, executor, compose in runs:
         with tempfile.TemporaryDirectory() as d:
             tmp = Path(d)
             config = tmp / "params.yaml"
@@ -69,15 +76,33 @@ def lockstep_rtf() -> dict:
             )
             env = _env(tmp)
             env["A1_EXECUTOR"] = executor
-            log = _stack(tmp, config, "--duration", "10", "--record", str(tmp / "bag"), env=env)
+            extra = ["--compose"] if compose else []
+            log = _stack(tmp, config, "--duration", "10", "--record", str(tmp / "bag"), *extra, env=env)
             match = re.search(r"in ([0-9.]+) s \(([0-9.]+)x real time\)", log)
-            out[key] = {"wall_s": float(match.group(1)), "rtf": float(match.group(2)), "executor": executor}
+            split = re.search(SPLIT, log)
+            out[key] = {
+                "wall_s": float(match.group(1)),
+                "rtf": float(match.group(2)),
+                "executor": executor,
+                "composed": compose,
+                "per_step_ms": dict(
+                    zip(("physics", "publishing", "graph_answer"), map(float, split.groups()), strict=True)
+                ),  # noqa: E501
+            }
     out["lean_vs_rclpy_executor"] = round(out["publish_25hz"]["rtf"] / out["publish_25hz_rclpy_executor"]["rtf"], 2)
     return out
 
 
 def realtime_latency(duration: float = 10.0) -> dict:
-    """Sensor publication to the joint targets that answer it (median, p99), and control-period jitter."""
+    """Sensor publication to the joint targets that answer it (median, p99), and control-period jitter:
+    the graph as separate processes, and with the estimator and the policy node composed in one."""
+    out = {"separate": _realtime_probe(duration, compose=False), "composed": _realtime_probe(duration, compose=True)}
+    out["goal"] = {"latency_median_ms": 2.0, "latency_p99_ms": 10.0, "jitter_p99_ms": 2.0}
+    out["note"] = "measured by a probe node receiving /a1/joint_states and /a1/joint_targets"
+    return out
+
+
+def _realtime_probe(duration: float, compose: bool) -> dict:
     import rclpy
     from a1_msgs.msg import JointTargets
     from a1_sim import ros_io
@@ -109,7 +134,8 @@ def realtime_latency(duration: float = 10.0) -> dict:
         spinner = threading.Thread(target=executor.spin, daemon=True)
         spinner.start()
         try:
-            _stack(tmp, CONFIG / "stack_realtime.yaml", "--duration", str(duration), env=env)
+            extra = ["--compose"] if compose else []
+            _stack(tmp, CONFIG / "stack_realtime.yaml", "--duration", str(duration), *extra, env=env)
         finally:
             rclpy.try_shutdown(context=context)
             executor.shutdown(timeout_sec=2.0)
@@ -132,8 +158,6 @@ def realtime_latency(duration: float = 10.0) -> dict:
             "median": round(float(np.median(jitter)), 3),
             "p99": round(float(np.percentile(jitter, 99)), 3),
         },
-        "goal": {"latency_median_ms": 2.0, "latency_p99_ms": 10.0, "jitter_p99_ms": 2.0},
-        "note": "measured by a probe node receiving /a1/joint_states and /a1/joint_targets",
     }
 
 

@@ -11,7 +11,9 @@ from graph_helpers import LOCKSTEP_CONFIG, policy_steps, ros_env, stack_run, wob
 pytestmark = pytest.mark.slow
 
 
-def test_lockstep_graph_matches_non_ros_rollout(tmp_path):
+@pytest.mark.parametrize("compose", [False, True], ids=["separate", "composed"])
+def test_lockstep_graph_matches_non_ros_rollout(tmp_path, compose):
+    """Also with the estimator and the policy node composed in one process (`--compose`)."""
     policy = wobbly_policy(tmp_path / "policy")
     bag = tmp_path / "bag"
     result = stack_run(
@@ -25,8 +27,10 @@ def test_lockstep_graph_matches_non_ros_rollout(tmp_path):
         str(bag),
         "--log-dir",
         str(tmp_path / "logs"),
+        *(["--compose"] if compose else []),
     )
     assert result.returncode == 0, result.stdout + result.stderr
+    assert (tmp_path / "logs" / "a1_control.log").exists() == compose
     graph = policy_steps(bag)
     reference = rollout(PolicyController.load(policy), SimConfig(seed=0), InitialPose(), duration=10.0).arrays()
     n = len(reference["observation"])

@@ -22,6 +22,7 @@ setup(
         "console_scripts": [
             "estimator_node = a1_policy.estimator_node:main",
             "policy_node = a1_policy.policy_node:main",
+            "control_node = a1_policy.control_node:main",
             "a1-stack = a1_policy.stack:main",
         ]
     },

@@ -27,6 +27,7 @@ NODES = {  # parameter-file key -> python module of the node
     "a1_policy": "a1_policy.policy_node",
     "a1_sim": "a1_sim.sim_node",
 }
+COMPOSED = "a1_policy.control_node"  # --compose: the estimator and the policy in one process
 
 
 @dataclass
@@ -164,8 +165,11 @@ def run(args: argparse.Namespace) -> int:
     code = 0
     try:
         for name, module in NODES.items():
-            if name not in config:
+            if name not in config or (args.compose and name == "a1_policy"):
                 continue
+            if args.compose and name == "a1_estimator":
+                name, module = "a1_control", COMPOSED
+
             if name == "a1_sim":
                 time.sleep(args.startup_wait)  # let the other nodes subscribe before the first sample
             children.append(start(name, module, params_file, log_dir))
@@ -221,6 +225,9 @@ def main(argv: list[str] | None = None) -> None:
     r.add_argument("--seed", type=int)
     r.add_argument("--record", help="record a bag to this folder")
     r.add_argument("--log-dir", help="where the node logs go (default: a temporary folder)")
+    r.add_argument(
+        "--compose", action="store_true", help="run the estimator and the policy node in one process (one executor)"
+    )
     r.add_argument("--startup-wait", type=float, default=1.5, help="seconds between starting the nodes and the sim")
     args = parser.parse_args(argv)
     os.environ.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")

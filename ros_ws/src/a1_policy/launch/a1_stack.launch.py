@@ -1,6 +1,7 @@
-"""ros2 launch a1_policy a1_stack.launch.py config:=PARAMS.yaml policy:=DIR [record:=BAG_DIR]
+"""ros2 launch a1_policy a1_stack.launch.py config:=PARAMS.yaml policy:=DIR [record:=BAG_DIR] [compose:=true]
 
 The same graph `a1-stack run` starts, for users with a full ROS 2 install (launch, launch_ros).
+compose:=true runs the estimator and the policy node in one process (control_node), like --compose.
 """
 
 import os
@@ -8,7 +9,7 @@ import os
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, EmitEvent, RegisterEventHandler
-from launch.conditions import IfCondition
+from launch.conditions import IfCondition, UnlessCondition
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration, PythonExpression
@@ -21,6 +22,7 @@ def generate_launch_description() -> LaunchDescription:
     policy = LaunchConfiguration("policy")
     record = LaunchConfiguration("record")
     recording = PythonExpression(["'", record, "' != ''"])
+    compose = LaunchConfiguration("compose")
     sim = Node(
         package="a1_sim",
         executable="sim_node",
@@ -33,6 +35,9 @@ def generate_launch_description() -> LaunchDescription:
             DeclareLaunchArgument("config", default_value=default_config, description="ROS 2 parameter file"),
             DeclareLaunchArgument("policy", description="policy folder (policy.json + policy.safetensors)"),
             DeclareLaunchArgument("record", default_value="", description="bag folder to record to (empty: none)"),
+            DeclareLaunchArgument(
+                "compose", default_value="false", description="estimator and policy node in one process"
+            ),
             Node(
                 package="a1_saliency",
                 executable="recorder_node",
@@ -47,6 +52,7 @@ def generate_launch_description() -> LaunchDescription:
                 name="a1_estimator",
                 output="screen",
                 parameters=[config],
+                condition=UnlessCondition(compose),
             ),
             Node(
                 package="a1_policy",
@@ -54,6 +60,14 @@ def generate_launch_description() -> LaunchDescription:
                 name="a1_policy",
                 output="screen",
                 parameters=[config, {"policy": policy}],
+                condition=UnlessCondition(compose),
+            ),
+            Node(  # two nodes in one process: no `name` (it would rename both)
+                package="a1_policy",
+                executable="control_node",
+                output="screen",
+                parameters=[config, {"policy": policy}],
+                condition=IfCondition(compose),
             ),
             sim,
             # the simulation ending (its `duration` reached) ends the launch, which stops every node cleanly

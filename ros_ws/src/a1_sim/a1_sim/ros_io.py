@@ -161,19 +161,21 @@ def make_executor(context: Any = None) -> Any:
     return LeanExecutor(context)
 
 
-def spin_until_shutdown(node: Node) -> None:
-    """Spin until Ctrl-C or shutdown, then destroy the node and shut rclpy down."""
+def spin_until_shutdown(*nodes: Node) -> None:
+    """Spin the nodes on one executor until Ctrl-C or shutdown, then destroy them and shut rclpy down."""
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
-    executor = make_executor(node.context)
-    executor.add_node(node)
+    executor = make_executor(nodes[0].context)
+    for node in nodes:
+        executor.add_node(node)
     try:
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        node.destroy_node()
+        for node in nodes:
+            node.destroy_node()
         rclpy.try_shutdown()
 
 

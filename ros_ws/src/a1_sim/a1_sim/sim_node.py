@@ -114,6 +114,7 @@ class SimNode(Node):
         self.control_step = 0
         self.finished = threading.Event()
         self.run_started = time.monotonic()
+        self.physics_s = self.publish_s = self.wait_s = 0.0  # lockstep wall time split, for the run's summary
         self.get_logger().info(
             f"mode {self.mode}, scenario {self.config.scenario}, publishing at {rate:g} Hz, "
             f"control {self.config.control_rate_hz:g} Hz"
@@ -193,8 +194,12 @@ class SimNode(Node):
     def advance_control_period(self, target: np.ndarray) -> None:
         self.sim.set_target(target)
         for _ in range(self.config.ticks_per_control // self.ticks_per_publish):
+            started = time.monotonic()
             self.sim.advance(self.ticks_per_publish)
+            simulated = time.monotonic()
             self.publish_sample()
+            self.physics_s += simulated - started
+            self.publish_s += time.monotonic() - simulated
         self.control_step += 1
 
     def episode_over(self) -> bool:
@@ -228,6 +233,7 @@ class SimNode(Node):
         self.run_started = time.monotonic()
         self.start_episode()
         while rclpy.ok() and not self.episode_over():
+            waiting_since = time.monotonic()
             with self._lock:
                 deadline = time.monotonic() + self.resend_period
                 while self.control_step not in self._targets and not self._reset_requested:
@@ -243,11 +249,20 @@ class SimNode(Node):
                     target = self._targets.pop(self.control_step)
                     for old in [k for k in self._targets if k < self.control_step]:
                         del self._targets[old]
+            self.wait_s += time.monotonic() - waiting_since
             if target is None:
                 self.start_episode()
             else:
                 self.advance_control_period(target)
         self.finished.set()
+
+    def timing_summary(self) -> str:
+        """Where lockstep wall time went: this node's physics and publishing, and the graph's answer."""
+        steps = max(self.control_step, 1)
+        return (
+            f"per control step: physics {self.physics_s / steps * 1e3:.2f} ms, publishing "
+            f"{self.publish_s / steps * 1e3:.2f} ms, waiting for the targets {self.wait_s / steps * 1e3:.2f} ms"
+        )
 
     def run_realtime(self) -> None:
         self.wait_for_graph()
@@ -297,6 +312,8 @@ def main(args: list[str] | None = None) -> None:
             f"finished after {node.sim.time:.2f} s of simulated time in {wall:.2f} s "
             f"({node.sim.time / wall:.2f}x real time)"
         )
+        if node.mode == "lockstep":
+            node.get_logger().info(node.timing_summary())
         time.sleep(0.5)  # let the last samples (and the answers to them) reach their subscribers
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
