@@ -108,3 +108,63 @@ def test_buffers_saved_without_velocities_are_flagged():
     old["meta"] = np.array([2, 2])
     buffer.load_state(old)
     assert not buffer.has_velocity
+
+
+def test_scripted_gait_follows_the_reference_schedule_and_walks_forward():
+    from a1_policy.tasks import reference_contact
+
+    from training.demos import ScriptedGait, collect_demonstrations
+
+    trot = get_task("trot")
+    gait = ScriptedGait(trot, steps_per_cycle=12, lead=0)
+    swing, progress = gait._schedule
+    for step in range(12):
+        np.testing.assert_array_equal(swing[step], ~reference_contact("trot", step / 12))
+    assert np.all((progress > 0) & (progress < 1))
+    bounds = trot.action_bounds
+    for step in range(12):
+        q = gait.joint_targets(step)
+        assert np.all(q >= bounds.lo - 1e-12) and np.all(q <= bounds.hi + 1e-12)
+    env = A1LocomotionEnv(trot, Layout.named("trot"), init_mode="key", seed=0)
+    env.reset(seed=0, options={"pose": trot.evaluation_case(0)[1]})
+    data, episodes = collect_demonstrations(env, ScriptedGait(trot, 12, lift=0.5), 125, noise=0.0, seed=0)
+    env.close()
+    assert len(data["reward"]) == 125 and data["velocity"].shape == (125, 3)
+    assert data["velocity"][25:, 0].mean() > 0.25  # an open-loop trot, yet it walks forward
+
+
+def test_critic_only_updates_leave_the_actor_alone(tmp_path):
+    trainer = make_trainer(tmp_path)
+    n, size = 64, trainer.layout.size
+    rng = np.random.default_rng(2)
+    trainer.buffer.add_many(
+        obs=rng.normal(size=(n, size)),
+        action=rng.uniform(-1, 1, (n, 12)),
+        reward=rng.uniform(0, 1, n),
+        next_obs=rng.normal(size=(n, size)),
+        done=np.zeros(n),
+        joint_position=np.zeros((n, 12)),
+        velocity=np.zeros((n, 3)),
+    )
+    actor = [p.detach().clone() for p in trainer.sac.actor.parameters()]
+    critic = [p.detach().clone() for p in trainer.sac.critic.parameters()]
+    trainer.sac.update(trainer.sample_batch(), actor=False)
+    assert all(torch.equal(a, b) for a, b in zip(actor, trainer.sac.actor.parameters(), strict=True))
+    assert not all(torch.equal(a, b) for a, b in zip(critic, trainer.sac.critic.parameters(), strict=True))
+
+
+def test_behaviour_cloning_fits_the_scripted_actions():
+    from a1_policy.network import GaussianActor
+
+    from training.demos import behaviour_clone
+
+    torch.manual_seed(0)
+    rng = np.random.default_rng(3)
+    obs = rng.normal(size=(512, 8)).astype(np.float32)
+    actions = np.tanh(obs[:, :1] * np.linspace(-1, 1, 12)).astype(np.float32)  # a smooth function of obs
+    actor = GaussianActor(8, (64, 64))
+    before = float(((torch.tanh(actor(torch.as_tensor(obs))[0]) - torch.as_tensor(actions)) ** 2).mean())
+    after = behaviour_clone(actor, obs, actions, updates=400)
+    assert after < 0.1 * before
+    log_std = actor(torch.as_tensor(obs))[1]
+    assert abs(float(log_std.mean()) - np.log(0.1)) < 0.5

@@ -35,6 +35,12 @@ def main(argv: list[str] | None = None) -> None:
         help="desired forward speed to start from (m/s), raised as the policy reaches it; 0 = off",
     )
     train.add_argument("--curriculum-increment", type=float, default=0.05, help="m/s per curriculum step")
+    train.add_argument(
+        "--demo-steps", type=int, default=0, help="seed a fresh gait run with this many scripted-gait steps"
+    )
+    train.add_argument("--bc-updates", type=int, default=3000, help="behaviour-cloning updates on the demonstrations")
+    train.add_argument("--critic-warmup", type=int, default=3000, help="critic-only updates after cloning")
+    train.add_argument("--initial-alpha", type=float, default=1.0, help="SAC's starting temperature")
     train.add_argument("--checkpoint-every", type=int, default=25_000)
     train.add_argument("--start-steps", type=int, default=10_000, help="random-action steps before learning")
     train.add_argument("--out", type=Path, required=True, help="run folder (resumed if it holds a checkpoint)")
@@ -82,7 +88,10 @@ def main(argv: list[str] | None = None) -> None:
         start_steps=args.start_steps,
         velocity_curriculum_start=args.velocity_curriculum,
         velocity_curriculum_increment=args.curriculum_increment,
-        sac=SACConfig(smoothing_coef=args.smoothing),
+        demo_steps=args.demo_steps,
+        bc_updates=args.bc_updates,
+        critic_warmup=args.critic_warmup,
+        sac=SACConfig(smoothing_coef=args.smoothing, initial_alpha=args.initial_alpha),
     )
     command = "a1-train " + shlex.join(argv)
     Trainer(cfg, args.out, command, args.resume_from).run()

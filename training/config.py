@@ -36,6 +36,13 @@ class RunConfig:
     velocity_curriculum_start: float = 0.0
     velocity_curriculum_increment: float = 0.05
     velocity_curriculum_ratio: float = 0.8
+    # Demonstrations (gaits): a fresh run first rolls out the scripted reference gait (training/demos.py) for
+    # `demo_steps` steps into the replay buffer, behaviour-clones the actor on it, and trains the critics
+    # alone for `critic_warmup` updates; then SAC runs as usual. 0 = off.
+    demo_steps: int = 0
+    demo_noise: float = 0.03
+    bc_updates: int = 3000
+    critic_warmup: int = 3000
     sac: SACConfig = field(default_factory=SACConfig)
 
     def __post_init__(self) -> None:

@@ -52,8 +52,9 @@ class SAC:
         self._target_params = list(self.critic_target.parameters())
         self.updates = 0
 
-    def update(self, batch: Batch) -> dict[str, torch.Tensor]:
-        """One gradient step on critics, actor and temperature; returns detached losses."""
+    def update(self, batch: Batch, actor: bool = True) -> dict[str, torch.Tensor]:
+        """One gradient step on critics, actor and temperature (critics only with `actor=False`, to
+        evaluate a demonstration-initialised actor before it moves); returns detached losses."""
         cfg = self.config
         alpha = self.log_alpha.exp().detach()
         with torch.no_grad():
@@ -65,6 +66,10 @@ class SAC:
         self.critic_opt.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_opt.step()
+        if not actor:
+            with torch.no_grad():
+                torch._foreach_lerp_(self._target_params, self._critic_params, cfg.tau)
+            return {"critic_loss": critic_loss.detach()}
 
         action, logp, mean_action = self.actor.sample(batch.obs)
         q_pi = self.critic(batch.obs, action, detach_params=True).min(0).values

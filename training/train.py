@@ -207,6 +207,46 @@ class Trainer:
         )
         save_policy(folder, self.sac.actor, metadata)
 
+    # ---------------------------------------------------------------- demonstrations
+    def seed_with_demonstrations(self) -> None:
+        """Scripted-gait transitions into the replay buffer, behaviour cloning, then critic-only updates."""
+        from a1_policy.estimator import EstimatorConfig
+        from a1_sim.config import SimConfig
+
+        from training.demos import ScriptedGait, behaviour_clone, collect_demonstrations
+        from training.env import A1LocomotionEnv
+
+        cfg = self.cfg
+        env = A1LocomotionEnv(
+            cfg.task,
+            self.layout,
+            SimConfig(scenario=cfg.scenario, seed=cfg.seed + 7),
+            EstimatorConfig(contact_mode=cfg.contact_mode, gait_period=cfg.gait_period),
+            init_mode=cfg.init_mode,
+            seed=cfg.seed + 7,
+        )
+        steps_per_cycle = int(round(cfg.gait_period * env.sim_config.control_rate_hz))
+        gait = ScriptedGait(self.task, steps_per_cycle)
+        data, episodes = collect_demonstrations(env, gait, cfg.demo_steps, cfg.demo_noise, seed=cfg.seed + 7)
+        env.close()
+        clean = data.pop("clean_action")
+        self.buffer.add_many(**data)
+        self.env_steps += len(data["reward"])
+        self.episodes += len(episodes)  # not in `recent`: those returns are the script's, not the policy's
+        mse = behaviour_clone(self.sac.actor, data["obs"], clean, cfg.bc_updates, seed=cfg.seed)
+        critic_loss = float("nan")
+        for _ in tqdm(range(cfg.critic_warmup), desc="critic warm-up", unit="update", leave=False):
+            critic_loss = float(self.sac.update(self.sample_batch(), actor=False)["critic_loss"])
+        cfg.start_steps = min(cfg.start_steps, self.env_steps)  # the cloned actor acts from here on
+        returns = [r for r, _, _ in episodes]
+        speeds = [v for _, _, v in episodes]
+        print(
+            f"a1-train: {self.env_steps} demonstration steps ({len(episodes)} episodes, mean return "
+            f"{np.mean(returns):.1f}, mean speed {np.mean(speeds):.2f} m/s); behaviour-cloning MSE {mse:.4f}; "
+            f"critic loss after warm-up {critic_loss:.4f}",
+            flush=True,
+        )
+
     # ---------------------------------------------------------------- loop
     def run(self) -> None:
         cfg = self.cfg
@@ -218,6 +258,8 @@ class Trainer:
         elif self.resume_from is not None:
             self.load_light(self.resume_from)
             print(f"a1-train: continued from {self.resume_from} at {self.env_steps} steps (replay buffer refilled)")
+        elif cfg.demo_steps > 0:
+            self.seed_with_demonstrations()
         columns = _log_columns(self.run_dir / LOG_FILE)
         log_file = open(self.run_dir / LOG_FILE, "a", newline="")  # noqa: SIM115 - kept open for the run
         log = csv.DictWriter(log_file, columns, extrasaction="ignore")

@@ -1,0 +1,124 @@
+"""Scripted reference gaits: demonstrations that seed SAC's replay buffer and initialise its actor.
+
+Why: from the standing start, SAC with the paper's reward finds trotting in place (reference foot
+contact, upright, no fall) long before forward motion. The velocity RBF (alpha -18.42 around
+0.5 m/s) is nearly flat at 0 m/s, so two 2-core sessions (440k steps) never left the spot. An
+open-loop gait built from the task's own reference contact schedule walks forward at about 0.4 m/s
+in this simulator and scores more than the in-place trot (return 147-150 against 141). Its
+transitions show the critic what forward motion is worth, and behaviour cloning gives the actor a
+starting gait. The reward, the action space and SAC are unchanged; the scripted gait only seeds.
+
+The gait, per leg: while the reference schedule has the leg in swing, the hip pitch moves from
+`stride` behind the nominal pose to `stride` ahead and the knee bends by up to `lift`; in stance the
+hip pitch moves back. Commands lead the schedule by `lead` control steps (the PD loop lags).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import torch
+from a1_policy.tasks import TaskSpec, reference_contact
+from a1_sim import convention as cv
+from tqdm import tqdm
+
+from training.rewards import heading_velocity
+
+_GRID = 480  # phase samples for finding each leg's swing and stance windows
+
+
+@dataclass(frozen=True)
+class ScriptedGait:
+    task: TaskSpec
+    steps_per_cycle: int
+    stride: float = 0.3  # rad of hip pitch either side of nominal
+    lift: float = 0.35  # rad of extra knee bend at mid-swing
+    lead: int = 1  # control steps the commands run ahead of the schedule
+
+    def __post_init__(self) -> None:
+        if self.task.gait is None:
+            raise ValueError("scripted demonstrations exist for gaits only, not for balance recovery")
+
+    @cached_property
+    def _schedule(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per control step of the cycle and per leg: in swing, and progress 0..1 through the window."""
+        grid = (np.arange(_GRID) + 0.5) / _GRID
+        contact = np.array([reference_contact(self.task.gait, p) for p in grid])  # [grid, 4]
+        swing = np.zeros((self.steps_per_cycle, cv.NUM_LEGS), dtype=bool)
+        progress = np.zeros((self.steps_per_cycle, cv.NUM_LEGS))
+        for step in range(self.steps_per_cycle):
+            index = int(step / self.steps_per_cycle * _GRID) % _GRID
+            swing[step] = ~contact[index]
+            for leg in range(cv.NUM_LEGS):
+                same = contact[:, leg] == contact[index, leg]
+                back = next((k for k in range(_GRID) if not same[(index - k - 1) % _GRID]), _GRID)
+                ahead = next((k for k in range(_GRID) if not same[(index + k + 1) % _GRID]), _GRID)
+                progress[step, leg] = (back + 0.5) / (back + ahead + 1)
+        return swing, progress
+
+    def joint_targets(self, step: int) -> np.ndarray:
+        swing_table, progress_table = self._schedule
+        index = (step + self.lead) % self.steps_per_cycle
+        swing, progress = swing_table[index], progress_table[index]
+        q = cv.NOMINAL_POSE.astype(np.float64).copy().reshape(4, 3)
+        q[:, 0] = 0.0
+        hip = np.where(swing, -np.cos(np.pi * progress), np.cos(np.pi * progress))
+        q[:, 1] += self.stride * hip
+        q[:, 2] += np.where(swing, self.lift * np.sin(np.pi * progress), 0.0)
+        return q.ravel()
+
+
+def collect_demonstrations(env, gait: ScriptedGait, steps: int, noise: float, seed: int) -> tuple[dict, list]:
+    """Roll the scripted gait out with Gaussian action noise; transitions in the replay buffer's fields,
+    the clean scripted actions (for behaviour cloning) and the episodes' (return, length, speed)."""
+    rng = np.random.default_rng(seed)
+    out: dict[str, list] = {k: [] for k in ("obs", "action", "reward", "next_obs", "done", "joint_position")}
+    out["velocity"], out["clean_action"] = [], []
+    episodes: list[tuple[float, int, float]] = []
+    obs, info = env.reset(seed=seed)
+    ret, length, distance = 0.0, 0, 0.0
+    for _ in tqdm(range(steps), desc="demonstrations", unit="step", leave=False):
+        clean = np.clip(env.bounds.to_action(gait.joint_targets(info["step"])), -1.0, 1.0)
+        action = np.clip(clean + rng.normal(0.0, noise, clean.shape), -1.0, 1.0)
+        next_obs, reward, terminated, truncated, next_info = env.step(action)
+        velocity = heading_velocity(next_info["truth"])
+        for key, value in (
+            ("obs", obs),
+            ("action", action),
+            ("reward", reward),
+            ("next_obs", next_obs),
+            ("done", float(terminated)),
+            ("joint_position", info["joint_position"]),
+            ("velocity", velocity),
+            ("clean_action", clean),
+        ):
+            out[key].append(value)
+        ret, length, distance = ret + reward, length + 1, distance + float(velocity[0])
+        obs, info = next_obs, next_info
+        if terminated or truncated:
+            episodes.append((ret, length, distance / length))
+            ret, length, distance = 0.0, 0, 0.0
+            obs, info = env.reset()
+    return {k: np.asarray(v, dtype=np.float32) for k, v in out.items()}, episodes
+
+
+def behaviour_clone(
+    actor, obs: np.ndarray, actions: np.ndarray, updates: int, log_std: float = np.log(0.1), seed: int = 0
+) -> float:
+    """Fit the actor's deterministic action tanh(mean) to the scripted actions, and its log-std to
+    `log_std` (a modest exploration noise, so SAC's first samples still walk). Returns the final MSE."""
+    generator = torch.Generator().manual_seed(seed)
+    x, y = torch.as_tensor(obs), torch.as_tensor(actions)
+    optimiser = torch.optim.Adam(actor.parameters(), lr=1e-3)
+    mse = torch.tensor(float("nan"))
+    for _ in tqdm(range(updates), desc="behaviour cloning", unit="update", leave=False):
+        idx = torch.randint(0, len(x), (256,), generator=generator)
+        mean, std_log = actor(x[idx])
+        mse = ((torch.tanh(mean) - y[idx]) ** 2).mean()
+        loss = mse + 0.1 * ((std_log - log_std) ** 2).mean()
+        optimiser.zero_grad(set_to_none=True)
+        loss.backward()
+        optimiser.step()
+    return float(mse)
