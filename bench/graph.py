@@ -98,7 +98,10 @@ def realtime_latency(duration: float = 10.0) -> dict:
     the graph as separate processes, and with the estimator and the policy node composed in one."""
     out = {"separate": _realtime_probe(duration, compose=False), "composed": _realtime_probe(duration, compose=True)}
     out["goal"] = {"latency_median_ms": 2.0, "latency_p99_ms": 10.0, "jitter_p99_ms": 2.0}
-    out["note"] = "measured by a probe node receiving /a1/joint_states and /a1/joint_targets"
+    out["note"] = (
+        "measured by a probe node receiving /a1/joint_states and /a1/joint_targets, from 1 s after the first "
+        "answer; a missed answer shows as a 40 ms period error"
+    )
     return out
 
 
@@ -140,16 +143,24 @@ def _realtime_probe(duration: float, compose: bool) -> dict:
             rclpy.try_shutdown(context=context)
             executor.shutdown(timeout_sec=2.0)
             spinner.join(timeout=2.0)
-    latency = np.array([(t - sensor_at[s]) * 1e3 for s, t in answers if s in sensor_at])
-    if len(latency) == 0:
+    matched = sorted((s, t) for s, t in answers if s in sensor_at)
+    if len(matched) < 2:
         raise SystemExit(
-            f"bench: the probe saw {len(sensor_at)} sensor samples and {len(answers)} answers, none matched"
+            f"bench: the probe saw {len(sensor_at)} sensor samples and {len(answers)} answers, too few matched"
         )
-    times = np.array([t for _, t in answers])
+    # steady state: from 1 s after the first answer (the policy joins a free-running simulator, as on a robot)
+    start = matched[0][0] + 10**9
+    steady = [(s, t) for s, t in matched if s >= start]
+    latency = np.array([(t - sensor_at[s]) * 1e3 for s, t in steady])
+    stamps = np.array([s for s, _ in steady])
+    times = np.array([t for _, t in steady])
     periods = np.diff(times) * 1e3
     jitter = np.abs(periods - 40.0)
+    expected = int(round((stamps[-1] - stamps[0]) / 40e6)) + 1
     return {
-        "answers": int(len(latency)),
+        "answers": len(matched),
+        "steady_state_answers": len(steady),
+        "steady_state_missed": expected - len(steady),
         "latency_ms": {
             "median": round(float(np.median(latency)), 3),
             "p99": round(float(np.percentile(latency, 99)), 3),
