@@ -25,6 +25,7 @@ def _ours(updates: int) -> float:
         next_obs=rng.normal(size=(n, OBS)).astype("f"),
         done=np.zeros(n, "f"),
         joint_position=rng.normal(size=(n, 12)).astype("f"),
+        velocity=rng.normal(size=(n, 3)).astype("f"),
     )
     sac = SAC(OBS, torch.full((ACT,), -1.0), torch.full((ACT,), 1.0), SACConfig())
     for _ in range(20):
