@@ -38,6 +38,8 @@ def main(argv: list[str] | None = None) -> None:
     train.add_argument(
         "--demo-steps", type=int, default=0, help="seed a fresh gait run with this many scripted-gait steps"
     )
+    train.add_argument("--demo-stride", type=float, default=0.3, help="scripted gait: hip pitch swing (rad)")
+    train.add_argument("--demo-lift", type=float, default=0.35, help="scripted gait: extra knee bend in swing (rad)")
     train.add_argument("--bc-updates", type=int, default=3000, help="behaviour-cloning updates on the demonstrations")
     train.add_argument("--critic-warmup", type=int, default=3000, help="critic-only updates after cloning")
     train.add_argument("--initial-alpha", type=float, default=1.0, help="SAC's starting temperature")
@@ -89,6 +91,8 @@ def main(argv: list[str] | None = None) -> None:
         velocity_curriculum_start=args.velocity_curriculum,
         velocity_curriculum_increment=args.curriculum_increment,
         demo_steps=args.demo_steps,
+        demo_stride=args.demo_stride,
+        demo_lift=args.demo_lift,
         bc_updates=args.bc_updates,
         critic_warmup=args.critic_warmup,
         sac=SACConfig(smoothing_coef=args.smoothing, initial_alpha=args.initial_alpha),

@@ -41,6 +41,8 @@ class RunConfig:
     # alone for `critic_warmup` updates; then SAC runs as usual. 0 = off.
     demo_steps: int = 0
     demo_noise: float = 0.03
+    demo_stride: float = 0.3  # rad of hip pitch either side of nominal (training/demos.py)
+    demo_lift: float = 0.35  # rad of extra knee bend at mid-swing
     bc_updates: int = 3000
     critic_warmup: int = 3000
     sac: SACConfig = field(default_factory=SACConfig)

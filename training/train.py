@@ -226,7 +226,7 @@ class Trainer:
             seed=cfg.seed + 7,
         )
         steps_per_cycle = int(round(cfg.gait_period * env.sim_config.control_rate_hz))
-        gait = ScriptedGait(self.task, steps_per_cycle)
+        gait = ScriptedGait(self.task, steps_per_cycle, stride=cfg.demo_stride, lift=cfg.demo_lift)
         data, episodes = collect_demonstrations(env, gait, cfg.demo_steps, cfg.demo_noise, seed=cfg.seed + 7)
         env.close()
         clean = data.pop("clean_action")
