@@ -54,10 +54,32 @@ def _stack(tmp: Path, config: Path, *extra: str, env: dict[str, str] | None = No
     return (tmp / "logs" / "a1_sim.log").read_text()
 
 
-def lockstep_rtf() -> dict:
+def _lockstep_trial(rate: int, executor: str, compose: bool) -> dict:
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        config = tmp / "params.yaml"
+        config.write_text(
+            (CONFIG / "stack_lockstep.yaml").read_text().replace("publish_rate_hz: 25.0", f"publish_rate_hz: {rate}.0")
+        )
+        env = _env(tmp)
+        env["A1_EXECUTOR"] = executor
+        extra = ["--compose"] if compose else []
+        log = _stack(tmp, config, "--duration", "10", "--record", str(tmp / "bag"), *extra, env=env)
+    match = re.search(r"in ([0-9.]+) s \(([0-9.]+)x real time\)", log)
+    split = re.search(SPLIT, log)
+    names = ("physics", "publishing", "graph_answer")
+    return {
+        "wall_s": float(match.group(1)),
+        "rtf": float(match.group(2)),
+        "per_step_ms": dict(zip(names, map(float, split.groups()), strict=True)),
+    }
+
+
+def lockstep_rtf(repeats: int = 3) -> dict:
     """Full graph (sim + estimator + policy + recorder), 10 s episode, sensors at 25 Hz and at 500 Hz, on the
     stack's LeanExecutor; at 25 Hz on rclpy's SingleThreadedExecutor, the baseline of the ratio; and at 25 Hz
-    with the estimator and the policy node composed in one process (--compose)."""
+    with the estimator and the policy node composed in one process (--compose). Each the median of `repeats`
+    runs (the spread between runs is about 0.2x here)."""
     out: dict = {"goal_rtf": 5.0}
     runs = (
         ("publish_25hz", 25, "lean", False),
@@ -66,29 +88,9 @@ def lockstep_rtf() -> dict:
         ("publish_500hz", 500, "lean", False),
     )
     for key, rate, executor, compose in runs:
-        with tempfile.TemporaryDirectory() as d:
-            tmp = Path(d)
-            config = tmp / "params.yaml"
-            config.write_text(
-                (CONFIG / "stack_lockstep.yaml")
-                .read_text()
-                .replace("publish_rate_hz: 25.0", f"publish_rate_hz: {rate}.0")
-            )
-            env = _env(tmp)
-            env["A1_EXECUTOR"] = executor
-            extra = ["--compose"] if compose else []
-            log = _stack(tmp, config, "--duration", "10", "--record", str(tmp / "bag"), *extra, env=env)
-            match = re.search(r"in ([0-9.]+) s \(([0-9.]+)x real time\)", log)
-            split = re.search(SPLIT, log)
-            out[key] = {
-                "wall_s": float(match.group(1)),
-                "rtf": float(match.group(2)),
-                "executor": executor,
-                "composed": compose,
-                "per_step_ms": dict(
-                    zip(("physics", "publishing", "graph_answer"), map(float, split.groups()), strict=True)
-                ),  # noqa: E501
-            }
+        trials = [_lockstep_trial(rate, executor, compose) for _ in range(repeats)]
+        middle = sorted(trials, key=lambda t: t["rtf"])[len(trials) // 2]
+        out[key] = {**middle, "executor": executor, "composed": compose, "rtf_trials": [t["rtf"] for t in trials]}
     out["lean_vs_rclpy_executor"] = round(out["publish_25hz"]["rtf"] / out["publish_25hz_rclpy_executor"]["rtf"], 2)
     return out
 
