@@ -163,8 +163,10 @@ def test_behaviour_cloning_fits_the_scripted_actions():
     obs = rng.normal(size=(512, 8)).astype(np.float32)
     actions = np.tanh(obs[:, :1] * np.linspace(-1, 1, 12)).astype(np.float32)  # a smooth function of obs
     actor = GaussianActor(8, (64, 64))
-    before = float(((torch.tanh(actor(torch.as_tensor(obs))[0]) - torch.as_tensor(actions)) ** 2).mean())
+    with torch.no_grad():
+        before = float(((torch.tanh(actor(torch.as_tensor(obs))[0]) - torch.as_tensor(actions)) ** 2).mean())
     after = behaviour_clone(actor, obs, actions, updates=400)
     assert after < 0.1 * before
-    log_std = actor(torch.as_tensor(obs))[1]
+    with torch.no_grad():
+        log_std = actor(torch.as_tensor(obs))[1]
     assert abs(float(log_std.mean()) - np.log(0.1)) < 0.5

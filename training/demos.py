@@ -121,4 +121,4 @@ def behaviour_clone(
         optimiser.zero_grad(set_to_none=True)
         loss.backward()
         optimiser.step()
-    return float(mse)
+    return float(mse.detach())
