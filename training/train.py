@@ -217,6 +217,7 @@ class Trainer:
         from training.env import A1LocomotionEnv
 
         cfg = self.cfg
+        started = time.perf_counter()
         env = A1LocomotionEnv(
             cfg.task,
             self.layout,
@@ -238,6 +239,7 @@ class Trainer:
         for _ in tqdm(range(cfg.critic_warmup), desc="critic warm-up", unit="update", leave=False):
             critic_loss = float(self.sac.update(self.sample_batch(), actor=False)["critic_loss"])
         cfg.start_steps = min(cfg.start_steps, self.env_steps)  # the cloned actor acts from here on
+        self.wall_s += time.perf_counter() - started
         returns = [r for r, _, _ in episodes]
         speeds = [v for _, _, v in episodes]
         print(
