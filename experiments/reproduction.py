@@ -64,9 +64,13 @@ def _policy_status() -> list[dict[str, Any]]:
         evaluation = folder / "eval.json"
         if evaluation.exists():
             data = json.loads(evaluation.read_text())
+            made = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
+            demos = int(made.get("run_config", {}).get("demo_steps", 0) or 0)
             rows.append(
                 {
                     "policy": folder.name,
+                    "training": f"SAC seeded with {demos} scripted-gait steps" if demos else "SAC",
+                    "env_steps": made.get("env_steps"),
                     "successes": f"{data['successes']}/{data['episodes']}",
                     "overall": data["mean_metrics"]["overall"],
                     "forward_velocity": data["mean_metrics"].get("mean_forward_velocity"),
@@ -176,6 +180,14 @@ def _why(status: list[dict[str, Any]], episodes: int | None) -> list[str]:
         done, total = (int(v) for v in r["successes"].split("/"))
         return done < total
 
+    for task in sorted({r["task"] for r in status}):
+        methods = {r["policy"]: r.get("training", "SAC") for r in status if r["task"] == task}
+        if len(set(methods.values())) > 1:
+            listed = "; ".join(f"{name}: {how}" for name, how in sorted(methods.items()))
+            notes.append(
+                f"The {task} policies were trained differently ({listed}), so their ratios mix the effect of the "
+                "inputs with that of the training method."
+            )
     if any(r["task"] == "recovery" and failing(r) for r in status):
         notes.append("The recovery policy does not stand up yet, so its importance ranking describes lying still.")
     return [f"<p>{html.escape(n)}</p>" for n in notes]
@@ -201,13 +213,14 @@ def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path
             [
                 [
                     r["policy"],
+                    f"{r.get('training', 'SAC')}, {r.get('env_steps') or '?'} steps",
                     r["successes"],
                     f"{r['overall']:.3f}",
                     "–" if r["forward_velocity"] is None else f"{r['forward_velocity']:.3f} m/s",
                 ]
                 for r in status
             ],
-            ["policy", "successful test episodes", "overall", "mean forward velocity"],
+            ["policy", "training", "successful test episodes", "overall", "mean forward velocity"],
         ),
         *_why(status, episodes),
         "<h2>Figures beside the paper's</h2>",
