@@ -20,9 +20,13 @@ def recorded(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("recorded")
     policy = wobbly_policy(tmp / "policy", scale=0.2)
     bag = tmp / "bag"
+    # chunks close on wall time; at 4x real time a 3 s episode takes under a second, so close them every 0.1 s
+    # to give the truncation test several chunks to cut between
+    config = tmp / "params.yaml"
+    config.write_text(LOCKSTEP_CONFIG.read_text().replace("flush_period: 0.5", "flush_period: 0.1"))
     result = stack_run(
         ros_env(tmp),
-        str(LOCKSTEP_CONFIG),
+        str(config),
         "--policy",
         str(policy),
         "--duration",
