@@ -62,7 +62,13 @@ def test_topics_and_rates_in_lockstep(tmp_path, truth_rate):
     ):
         assert counts[f"/a1/feedback/{name}"] == 26, name
     assert counts["/a1/policy_step"] == 26 and counts["/a1/joint_targets"] == 26
-    assert Counter(m.topic for m in messages)["/a1/joint_states"] <= 501 + 5  # re-sends are rare
+    # re-sends are rare once the policy answers; the episode's first sample may be re-sent while it starts up
+    per_stamp = Counter(
+        (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        for msg in (deserialize(m) for m in messages if m.topic == "/a1/joint_states")
+    )
+    first = min(per_stamp)
+    assert sum(n - 1 for stamp, n in per_stamp.items() if stamp != first) <= 5, per_stamp.most_common(3)
     types = {m.topic: m.type for m in messages}
     assert types["/a1/joint_states"] == "sensor_msgs/msg/JointState"
     assert types["/a1/imu"] == "sensor_msgs/msg/Imu"

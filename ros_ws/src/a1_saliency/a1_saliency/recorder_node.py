@@ -30,8 +30,8 @@ STACK_TYPES = {
     **{ros_io.feedback_topic(n): ["a1_msgs/msg/FeedbackState"] for n in FEEDBACK_NAMES},
 }
 DEFAULT_TOPICS = list(STACK_TYPES)
-SENSOR = {ros_io.TOPICS[k] for k in ros_io.SENSOR_TOPICS} | {ros_io.feedback_topic(n) for n in FEEDBACK_NAMES}
-LATCHED = {ros_io.TOPICS[k] for k in ros_io.LATCHED_TOPICS}
+SENSOR = {ros_io.TOPICS[k] for k in ros_io.SENSOR_TOPICS}
+LATCHED = {ros_io.TOPICS[k] for k in ros_io.LATCHED_TOPICS} | {ros_io.feedback_topic(n) for n in FEEDBACK_NAMES}
 
 
 class RecorderNode(Node):

@@ -40,16 +40,10 @@ COMMAND_QOS = QoSProfile(  # reliable; a late joiner gets the latest commands; a
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
     history=HistoryPolicy.KEEP_LAST,
 )
-# feedback states are a filtered sensor stream, 10 messages per sample: best effort, as sensor data. A
-# reliable writer costs about four times as much per message (measured on this machine, 74 vs 18 us to one
-# reader), and the graph already survives a lost sample: the simulator re-sends it and the estimator
-# answers again. Subscribers must be best effort (or match the offered QoS) too.
-STATE_QOS = QoSProfile(
-    depth=10,
-    reliability=ReliabilityPolicy.BEST_EFFORT,
-    durability=DurabilityPolicy.VOLATILE,
-    history=HistoryPolicy.KEEP_LAST,
-)
+# feedback states: reliable, latest sample kept for late joiners. Best effort costs a quarter per message
+# (18 vs 74 us to one reader, measured here) but lost the first samples to a policy that matched late, which
+# cost lockstep a 0.2 s re-send each time (six in a one-second 500 Hz test); reliable delivery is kept.
+STATE_QOS = COMMAND_QOS
 # policy steps are for recording and analysis: reliable, and a late recorder still gets the last 20 s
 RECORD_QOS = QoSProfile(
     depth=500,

@@ -29,7 +29,7 @@ TOPIC_TYPES = {
     "clock": "rosgraph_msgs/msg/Clock",
 }
 SENSOR_TOPICS = ("joint_states", "imu", "foot_contacts", "odom", "ground_truth_odom", "ground_truth_feet")
-LATCHED_TOPICS = ("joint_targets", "policy_step", "episode")  # reliable, last samples kept for late joiners
+LATCHED_TOPICS = ("joint_targets", "policy_step", "episode")  # besides the feedback states
 
 
 def feedback_topic(name: str) -> str:
