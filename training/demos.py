@@ -24,7 +24,7 @@ from a1_policy.tasks import TaskSpec, reference_contact
 from a1_sim import convention as cv
 from tqdm import tqdm
 
-from training.rewards import heading_velocity
+from training.collect import Collector
 
 _GRID = 480  # phase samples for finding each leg's swing and stance windows
 
@@ -72,36 +72,19 @@ class ScriptedGait:
 
 def collect_demonstrations(env, gait: ScriptedGait, steps: int, noise: float, seed: int) -> tuple[dict, list]:
     """Roll the scripted gait out with Gaussian action noise; transitions in the replay buffer's fields,
-    the clean scripted actions (for behaviour cloning) and the episodes' (return, length, speed)."""
+    the clean scripted actions (for behaviour cloning, as `clean_action`) and the episodes'
+    (return, length, speed)."""
     rng = np.random.default_rng(seed)
-    out: dict[str, list] = {k: [] for k in ("obs", "action", "reward", "next_obs", "done", "joint_position")}
-    out["velocity"], out["clean_action"] = [], []
-    episodes: list[tuple[float, int, float]] = []
-    obs, info = env.reset(seed=seed)
-    ret, length, distance = 0.0, 0, 0.0
-    for _ in tqdm(range(steps), desc="demonstrations", unit="step", leave=False):
+    clean_actions: list[np.ndarray] = []
+
+    def act(obs: np.ndarray, info: dict) -> np.ndarray:
         clean = np.clip(env.bounds.to_action(gait.joint_targets(info["step"])), -1.0, 1.0)
-        action = np.clip(clean + rng.normal(0.0, noise, clean.shape), -1.0, 1.0)
-        next_obs, reward, terminated, truncated, next_info = env.step(action)
-        velocity = heading_velocity(next_info["truth"])
-        for key, value in (
-            ("obs", obs),
-            ("action", action),
-            ("reward", reward),
-            ("next_obs", next_obs),
-            ("done", float(terminated)),
-            ("joint_position", info["joint_position"]),
-            ("velocity", velocity),
-            ("clean_action", clean),
-        ):
-            out[key].append(value)
-        ret, length, distance = ret + reward, length + 1, distance + float(velocity[0])
-        obs, info = next_obs, next_info
-        if terminated or truncated:
-            episodes.append((ret, length, distance / length))
-            ret, length, distance = 0.0, 0, 0.0
-            obs, info = env.reset()
-    return {k: np.asarray(v, dtype=np.float32) for k, v in out.items()}, episodes
+        clean_actions.append(clean)
+        return np.clip(clean + rng.normal(0.0, noise, clean.shape), -1.0, 1.0)
+
+    data, episodes = Collector(env, seed=seed).collect(steps, act, desc="demonstrations")
+    data["clean_action"] = np.asarray(clean_actions, dtype=np.float32)
+    return data, episodes
 
 
 def behaviour_clone(

@@ -7,7 +7,7 @@ Action: 12 values in [-1, 1] mapped linearly onto the task's joint-target bounds
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -18,6 +18,9 @@ from a1_sim.config import SimConfig
 from a1_sim.simulator import A1Simulator, InitialPose
 
 from training.rewards import StepContext, task_reward
+
+if TYPE_CHECKING:
+    from training.config import RunConfig
 
 
 class A1LocomotionEnv(gym.Env):
@@ -89,3 +92,15 @@ class A1LocomotionEnv(gym.Env):
 
     def close(self) -> None:
         self.sim.close()
+
+
+def make_env(cfg: RunConfig, seed: int) -> A1LocomotionEnv:
+    """The environment a training run steps: its task, layout, scenario, contact mode and gait period."""
+    return A1LocomotionEnv(
+        cfg.task,
+        cfg.layout,
+        SimConfig(scenario=cfg.scenario, seed=seed),
+        EstimatorConfig(contact_mode=cfg.contact_mode, gait_period=cfg.gait_period),
+        init_mode=cfg.init_mode,
+        seed=seed,
+    )

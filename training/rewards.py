@@ -104,7 +104,7 @@ def reward_terms(task: TaskSpec, ctx: StepContext) -> dict[str, float]:
     """Every term's value in [0, 1] (before weighting)."""
     truth = ctx.truth
     heading = yaw_matrix(yaw_of(truth.base_orientation))
-    velocity = heading.T @ truth.base_linear_velocity
+    velocity = heading_velocity(truth)
     feet_rel = (heading.T @ (truth.foot_positions - truth.base_position).T).T
     height_error = max(task.desired_height - truth.base_position[2], 0.0)  # only too low is penalised
     terms = {

@@ -67,8 +67,7 @@ class SAC:
         critic_loss.backward()
         self.critic_opt.step()
         if not actor:
-            with torch.no_grad():
-                torch._foreach_lerp_(self._target_params, self._critic_params, cfg.tau)
+            self._update_targets()
             return {"critic_loss": critic_loss.detach()}
 
         action, logp, mean_action = self.actor.sample(batch.obs)
@@ -85,8 +84,7 @@ class SAC:
         alpha_loss.backward()
         self.alpha_opt.step()
 
-        with torch.no_grad():
-            torch._foreach_lerp_(self._target_params, self._critic_params, cfg.tau)
+        self._update_targets()
         self.updates += 1
         return {
             "critic_loss": critic_loss.detach(),
@@ -95,6 +93,11 @@ class SAC:
             "alpha": alpha,
             "entropy": -logp.detach().mean(),
         }
+
+    def _update_targets(self) -> None:
+        """Target critics move towards the critics by the soft-update rate tau."""
+        with torch.no_grad():
+            torch._foreach_lerp_(self._target_params, self._critic_params, self.config.tau)
 
     def state_dict(self) -> dict:
         return {

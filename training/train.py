@@ -89,6 +89,13 @@ class Trainer:
         self.target_velocity = cfg.velocity_curriculum_start if self.curriculum else self.task.desired_velocity
         self.episodes_at_target = 0
 
+    def recent_means(self) -> tuple[float, float, float]:
+        """Mean return, length and forward speed of the last 20 episodes (NaN before the first)."""
+        if not self.recent:
+            return float("nan"), float("nan"), float("nan")
+        mean_return, mean_length, mean_speed = np.mean(np.array(self.recent, dtype=np.float64), axis=0)
+        return float(mean_return), float(mean_length), float(mean_speed)
+
     # ---------------------------------------------------------------- curriculum
     def curriculum_state(self) -> torch.Tensor:
         return torch.tensor([self.target_velocity, self.episodes_at_target], dtype=torch.float64)
@@ -113,8 +120,7 @@ class Trainer:
             return
         if self.episodes_at_target < RECENT_EPISODES:
             return
-        speed = float(np.mean([v for _, _, v in self.recent]))
-        if speed >= self.cfg.velocity_curriculum_ratio * self.target_velocity:
+        if self.recent_means()[2] >= self.cfg.velocity_curriculum_ratio * self.target_velocity:
             raised = self.target_velocity + self.cfg.velocity_curriculum_increment
             self.target_velocity = min(round(raised, 6), self.task.desired_velocity)
             self.episodes_at_target = 0
@@ -183,7 +189,7 @@ class Trainer:
         self.env_steps, self.episodes, self.resumes = (int(v) for v in state["counters"])
         self.resumes += 1
         self.wall_s = float(state["wall_s"])
-        self.recent.extend((float(r), int(n), float(v)) for r, n, v, *_ in _recent_rows(state["recent"]))
+        self.recent.extend((float(r), int(n), float(v)) for r, n, v in _recent_rows(state["recent"]))
         self.best_return = float(state["best_return"])
         self.load_curriculum(state)
 
@@ -210,22 +216,12 @@ class Trainer:
     # ---------------------------------------------------------------- demonstrations
     def seed_with_demonstrations(self) -> None:
         """Scripted-gait transitions into the replay buffer, behaviour cloning, then critic-only updates."""
-        from a1_policy.estimator import EstimatorConfig
-        from a1_sim.config import SimConfig
-
         from training.demos import ScriptedGait, behaviour_clone, collect_demonstrations
-        from training.env import A1LocomotionEnv
+        from training.env import make_env
 
         cfg = self.cfg
         started = time.perf_counter()
-        env = A1LocomotionEnv(
-            cfg.task,
-            self.layout,
-            SimConfig(scenario=cfg.scenario, seed=cfg.seed + 7),
-            EstimatorConfig(contact_mode=cfg.contact_mode, gait_period=cfg.gait_period),
-            init_mode=cfg.init_mode,
-            seed=cfg.seed + 7,
-        )
+        env = make_env(cfg, cfg.seed + 7)
         steps_per_cycle = int(round(cfg.gait_period * env.sim_config.control_rate_hz))
         gait = ScriptedGait(self.task, steps_per_cycle, stride=cfg.demo_stride, lift=cfg.demo_lift)
         data, episodes = collect_demonstrations(env, gait, cfg.demo_steps, cfg.demo_noise, seed=cfg.seed + 7)
@@ -329,9 +325,7 @@ class Trainer:
                     owed_updates += cfg.updates_per_step * collected
                 elapsed = time.perf_counter() - started
                 self.wall_s += elapsed
-                mean_return = float(np.mean([r for r, _, _ in self.recent])) if self.recent else float("nan")
-                mean_length = float(np.mean([n for _, n, _ in self.recent])) if self.recent else float("nan")
-                mean_speed = float(np.mean([v for _, _, v in self.recent])) if self.recent else float("nan")
+                mean_return, mean_length, mean_speed = self.recent_means()
                 row = {
                     "env_steps": self.env_steps,
                     "updates": self.sac.updates,
