@@ -91,3 +91,10 @@ def test_policy_output_templates_decode_to_the_built_messages():
         assert targets == joint_targets_msg(ns, step, q, safe_hold=False)
         packed = deserialize_message(templates.policy_step(ns, step, obs, net, action, q), PolicyStep)
         assert packed == policy_step_msg(ns, step, labels, sizes, obs, net, action, q)
+
+
+def test_every_cut_of_a_feedback_state_is_a_value_error():
+    data = FeedbackTemplates("base").pack("joint_position", 10, 1, np.zeros(12))
+    for length in range(len(data)):
+        with pytest.raises(ValueError, match="truncated|holds fewer"):
+            decode_feedback_state(data[:length])

@@ -11,7 +11,9 @@ import numpy as np
 from a1_msgs.msg import JointTargets, PolicyStep
 from a1_sim import convention as cv
 from a1_sim import ros_io
-from a1_sim.cdr_templates import SENTINEL_STEP, STAMP_BLOCK, CdrTemplate, sentinel_stamp, sentinels
+from a1_sim.cdr_templates import SENTINEL_STEP, STAMP_BLOCK, CdrTemplate, sentinel_stamp, sentinels, stamp_fields
+
+STEP_ARRAYS = ("observation", "network_output", "action", "joint_targets")  # PolicyStep's float64 arrays
 
 
 def joint_targets_msg(ns: int, step: int, q: np.ndarray, safe_hold: bool) -> JointTargets:
@@ -40,10 +42,6 @@ def policy_step_msg(
     return msg
 
 
-def _stamp(ns: int) -> tuple[int, int]:
-    return int(ns // ros_io.NS), int(ns % ros_io.NS)
-
-
 class PolicyOutputTemplates:
     """Serialised /a1/joint_targets (not safe-hold) and /a1/policy_step for one policy layout."""
 
@@ -59,20 +57,20 @@ class PolicyOutputTemplates:
 
     def targets(self, ns: int, step: int, q: np.ndarray) -> bytes:
         position = cv.clamp_to_limits(q).tolist()
-        return self._targets.pack(stamp=_stamp(ns), step=(int(step),), position=position)
+        return self._targets.pack(stamp=stamp_fields(ns), step=(int(step),), position=position)
 
     def policy_step(self, ns: int, step: int, obs, network_output, action, joint_targets) -> bytes:
         arrays = [np.asarray(a, dtype=np.float64).ravel() for a in (obs, network_output, action, joint_targets)]
         sizes = tuple(len(a) for a in arrays)
         if self._step is None or sizes != self._step_sizes:
             self._step, self._step_sizes = self._policy_step_template(sizes), sizes
-        names = ("observation", "network_output", "action", "joint_targets")
-        fields = {name: a.tolist() for name, a in zip(names, arrays, strict=True) if len(a)}
-        return self._step.pack(stamp=_stamp(ns), step=(int(step),), **fields)
+        fields = {name: a.tolist() for name, a in zip(STEP_ARRAYS, arrays, strict=True) if len(a)}
+        return self._step.pack(stamp=stamp_fields(ns), step=(int(step),), **fields)
 
     def _policy_step_template(self, sizes: tuple[int, ...]) -> CdrTemplate:
-        names = ("observation", "network_output", "action", "joint_targets")
-        values = {name: sentinels(1.6e6 + 1e5 * i, n) for i, (name, n) in enumerate(zip(names, sizes, strict=True))}
+        values = {
+            name: sentinels(1.6e6 + 1e5 * i, n) for i, (name, n) in enumerate(zip(STEP_ARRAYS, sizes, strict=True))
+        }
         msg = PolicyStep(step=SENTINEL_STEP, layout_names=self.labels, layout_sizes=self.sizes, **values)
         msg.header.stamp = sentinel_stamp()
         blocks = {"stamp": STAMP_BLOCK, "step": ("I", [SENTINEL_STEP])}

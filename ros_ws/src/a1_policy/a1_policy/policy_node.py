@@ -9,8 +9,6 @@ resumes when fresh, finite inputs return.
 
 from __future__ import annotations
 
-import struct
-
 import numpy as np
 import rclpy
 from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
@@ -80,7 +78,7 @@ class PolicyNode(Node):
     def _on_state(self, name: str, data: bytes) -> None:
         try:
             msg = decode_feedback_state(data)
-        except (ValueError, UnicodeDecodeError, struct.error) as err:
+        except ValueError as err:
             self._hold(f"malformed message on /a1/feedback/{name}: {err}")
             return
         step = msg.step

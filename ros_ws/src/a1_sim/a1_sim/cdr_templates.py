@@ -33,6 +33,11 @@ _SEC, _NANOSEC = 0x1234567, 0x2468ACE  # sentinel stamp (distinct from every oth
 STAMP_BLOCK = ("iI", [_SEC, _NANOSEC])
 
 
+def stamp_fields(ns: int) -> tuple[int, int]:
+    """(sec, nanosec) of a stamp in ns, the values a template's STAMP_BLOCK takes."""
+    return int(ns // NS), int(ns % NS)
+
+
 def sentinels(base: float, count: int) -> list[float]:
     return [base + 0.125 * i for i in range(count)]
 
@@ -129,7 +134,7 @@ class SensorTemplates:
         """nav_msgs/Odometry bytes equal to ros_io.odometry_msg's (twist in the base frame)."""
         linear, angular = base_twist(orientation, linear_world, angular)
         return self.odom.pack(
-            stamp=(int(ns // NS), int(ns % NS)),
+            stamp=stamp_fields(ns),
             position=np.asarray(position, dtype=np.float64).tolist(),
             orientation=np.asarray(orientation, dtype=np.float64).tolist(),
             linear=linear.tolist(),
@@ -138,7 +143,7 @@ class SensorTemplates:
 
     def sample(self, ns: int, raw: RawSensors, contact: np.ndarray) -> tuple[bytes, bytes, bytes, bytes]:
         """(clock, joint_states, imu, foot_contacts) bytes for the sample at `ns`."""
-        stamp = (int(ns // NS), int(ns % NS))
+        stamp = stamp_fields(ns)
         return (
             self.clock.pack(stamp=stamp),
             self.joints.pack(
@@ -173,11 +178,11 @@ class FeedbackTemplates:
         if template is None:
             msg = FeedbackState(name=name, step=SENTINEL_STEP, values=sentinels(9e5, len(values)))
             msg.header.stamp, msg.header.frame_id = sentinel_stamp(), self.frame_id
-            blocks = {"stamp": ("iI", [_SEC, _NANOSEC]), "step": ("I", [SENTINEL_STEP])}
+            blocks = {"stamp": STAMP_BLOCK, "step": ("I", [SENTINEL_STEP])}
             if len(values):
                 blocks["values"] = (f"{len(values)}d", msg.values.tolist())
             template = self._templates[key] = CdrTemplate(msg, blocks)
-        fields = {"stamp": (int(ns // NS), int(ns % NS)), "step": (int(step),)}
+        fields = {"stamp": stamp_fields(ns), "step": (int(step),)}
         if len(values):
             fields["values"] = np.asarray(values, dtype=np.float64).tolist()
         return template.pack(**fields)
@@ -200,7 +205,8 @@ def _string(data: bytes | memoryview, offset: int, little: bool) -> tuple[str, i
 
 
 def decode_feedback_state(data: bytes) -> FeedbackSample:
-    """Decode serialised a1_msgs/FeedbackState bytes (XCDR1 or XCDR2, either byte order).
+    """Decode serialised a1_msgs/FeedbackState bytes (XCDR1 or XCDR2, either byte order); malformed
+    bytes raise ValueError (UnicodeDecodeError, a ValueError, for a name that is not UTF-8).
 
     Offsets count from the end of the 4-byte encapsulation header; XCDR1 aligns float64 to 8
     bytes, XCDR2 to 4.
@@ -215,11 +221,14 @@ def decode_feedback_state(data: bytes) -> FeedbackSample:
     def align(pos: int, n: int) -> int:
         return (pos + n - 1) // n * n
 
-    sec, nanosec = struct.unpack_from(e + "iI", body, 0)
-    _, pos = _string(body, 8, little)  # frame_id
-    name, pos = _string(body, align(pos, 4), little)
-    pos = align(pos, 4)
-    step, count = struct.unpack_from(e + "II", body, pos)
+    try:
+        sec, nanosec = struct.unpack_from(e + "iI", body, 0)
+        _, pos = _string(body, 8, little)  # frame_id
+        name, pos = _string(body, align(pos, 4), little)
+        pos = align(pos, 4)
+        step, count = struct.unpack_from(e + "II", body, pos)
+    except struct.error as err:  # a length that runs past the end
+        raise ValueError(f"FeedbackState of {len(data)} bytes is truncated: {err}") from None
     pos = align(pos + 8, align8) if count else pos + 8
     if pos + 8 * count > len(body):
         raise ValueError(f"FeedbackState '{name}' declares {count} values but holds fewer")

@@ -55,7 +55,6 @@ class _Entities:
             self.guards.extend(node.guards)
             self.waitables.extend(node.waitables)
         self.key = self.identity(nodes, guards)
-        events = sum(w.get_num_entities().num_events for w in self.waitables)
         extra = [w.get_num_entities() for w in self.waitables]
         with context.handle:
             self.wait_set = _rclpy.WaitSet(
@@ -64,7 +63,7 @@ class _Entities:
                 len(self.timers) + sum(e.num_timers for e in extra),
                 len(self.clients) + sum(e.num_clients for e in extra),
                 len(self.services) + sum(e.num_services for e in extra),
-                events,
+                sum(e.num_events for e in extra),
                 context.handle,
             )
         self.subscription_of = {s.handle.pointer: s for s in self.subscriptions}
