@@ -41,7 +41,8 @@ def test_relabelled_reward_equals_the_reward_of_the_other_speed():
 
 
 def make_trainer(tmp_path, **changes) -> Trainer:
-    cfg = RunConfig(task="trot", states="key", replay_capacity=64, velocity_curriculum_start=0.1, **changes)
+    changes.setdefault("velocity_curriculum_start", 0.1)
+    cfg = RunConfig(task="trot", states="key", replay_capacity=64, **changes)
     return Trainer(cfg, tmp_path / "run", "test")
 
 
@@ -170,3 +171,91 @@ def test_behaviour_cloning_fits_the_scripted_actions():
     with torch.no_grad():
         log_std = actor(torch.as_tensor(obs))[1]
     assert abs(float(log_std.mean()) - np.log(0.1)) < 0.5
+
+
+def _fill(buffer: ReplayBuffer, n: int, seed: int, reward: float = 0.5) -> None:
+    rng = np.random.default_rng(seed)
+    size = buffer.obs.shape[1]
+    buffer.add_many(
+        obs=rng.normal(size=(n, size)),
+        action=rng.uniform(-1, 1, (n, 12)),
+        reward=np.full(n, reward),
+        next_obs=rng.normal(size=(n, size)),
+        done=np.zeros(n),
+        joint_position=np.zeros((n, 12)),
+        velocity=np.zeros((n, 3)),
+    )
+
+
+def test_batches_mix_in_the_demonstrations_at_the_configured_share(tmp_path):
+    trainer = make_trainer(tmp_path, demo_steps=40, demo_fraction=0.25, velocity_curriculum_start=0.0)
+    _fill(trainer.buffer, 64, seed=1, reward=0.0)
+    _fill(trainer.demo_buffer, 40, seed=2, reward=1.0)
+    seen = {}
+
+    def spy(batch, actor=True, demo=None):
+        seen["policy"], seen["demo"] = batch.reward.numpy(), demo.reward.numpy()
+        return {}
+
+    trainer.sac.update = spy
+    trainer.update()
+    assert len(seen["policy"]) == 96 and len(seen["demo"]) == 32  # 25% of 128
+    assert np.all(seen["policy"] == 0.0) and np.all(seen["demo"] == 1.0)  # each from its own buffer
+
+
+def test_demonstrations_survive_a_checkpoint(tmp_path):
+    trainer = make_trainer(tmp_path, demo_steps=40, demo_fraction=0.25)
+    trainer.run_dir.mkdir(parents=True)
+    _fill(trainer.buffer, 64, seed=1)
+    _fill(trainer.demo_buffer, 40, seed=2)
+    trainer.save()
+    resumed = make_trainer(tmp_path, demo_steps=40, demo_fraction=0.25)
+    resumed.load()
+    assert resumed.demo_buffer.size == 40
+    np.testing.assert_array_equal(resumed.demo_buffer.obs, trainer.demo_buffer.obs)
+    assert (trainer.run_dir / "snapshots" / f"{trainer.env_steps:08d}" / "policy.json").exists()
+
+
+def test_behaviour_cloning_is_kept_only_where_the_critics_prefer_the_demonstration(tmp_path):
+    from training.replay import Batch
+
+    trainer = make_trainer(tmp_path, demo_steps=40, demo_fraction=0.25)
+    trainer.sac.config.bc_weight = 1.0
+    _fill(trainer.demo_buffer, 40, seed=3)
+    demo = trainer.demo_buffer.sample(32)
+    sac = trainer.sac
+    own = torch.tanh(sac.actor(demo.obs)[0]).detach()
+    loss, kept = sac._behaviour_cloning(demo, own, 32)
+    with torch.no_grad():
+        prefer = sac.critic(demo.obs, demo.action).min(0).values > sac.critic(demo.obs, own).min(0).values
+    expected = (prefer.float() * ((own - demo.action) ** 2).sum(-1)).mean()
+    assert float(kept) == pytest.approx(float(prefer.float().mean()))
+    assert float(loss) == pytest.approx(float(expected), rel=1e-5)
+    assert 0.0 < float(kept) < 1.0  # an untrained critic prefers some demonstrations, not all
+    both = Batch.concat(trainer.demo_buffer.sample(8), demo)
+    assert len(both.reward) == 40 and torch.equal(both.obs[8:], demo.obs)
+
+
+def test_cloning_term_pulls_the_actor_to_the_demonstrated_actions(tmp_path):
+    trainer = make_trainer(tmp_path, demo_steps=64, demo_fraction=0.5)
+    trainer.sac.config.bc_weight = 10.0
+    trainer.sac.config.smoothing_coef = 0.0
+    _fill(trainer.buffer, 64, seed=4)
+    _fill(trainer.demo_buffer, 64, seed=5)
+    trainer.sac._behaviour_cloning = (
+        lambda batch, mean, n: (  # Q-filter off: every sample is kept
+            ((mean[-n:] - batch.action[-n:]) ** 2).sum(-1).mean(),
+            torch.tensor(1.0),
+        )
+    )
+    demo = trainer.demo_buffer
+
+    def distance() -> float:
+        with torch.no_grad():
+            own = torch.tanh(trainer.sac.actor(torch.as_tensor(demo.obs))[0])
+        return float(((own - torch.as_tensor(demo.action)) ** 2).sum(-1).mean())
+
+    before = distance()
+    for _ in range(300):
+        trainer.update()
+    assert distance() < 0.5 * before

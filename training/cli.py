@@ -42,6 +42,13 @@ def main(argv: list[str] | None = None) -> None:
     train.add_argument("--demo-lift", type=float, default=0.35, help="scripted gait: extra knee bend in swing (rad)")
     train.add_argument("--bc-updates", type=int, default=3000, help="behaviour-cloning updates on the demonstrations")
     train.add_argument("--critic-warmup", type=int, default=3000, help="critic-only updates after cloning")
+    train.add_argument(
+        "--demo-fraction", type=float, default=0.0, help="share of each batch drawn from the demonstrations"
+    )
+    train.add_argument(
+        "--bc-weight", type=float, default=0.0, help="Q-filtered behaviour cloning on demonstration samples"
+    )
+    train.add_argument("--target-entropy", type=float, default=-12.0, help="SAC's entropy target")
     train.add_argument("--initial-alpha", type=float, default=1.0, help="SAC's starting temperature")
     train.add_argument("--checkpoint-every", type=int, default=25_000)
     train.add_argument("--start-steps", type=int, default=10_000, help="random-action steps before learning")
@@ -95,7 +102,13 @@ def main(argv: list[str] | None = None) -> None:
         demo_lift=args.demo_lift,
         bc_updates=args.bc_updates,
         critic_warmup=args.critic_warmup,
-        sac=SACConfig(smoothing_coef=args.smoothing, initial_alpha=args.initial_alpha),
+        demo_fraction=args.demo_fraction,
+        sac=SACConfig(
+            smoothing_coef=args.smoothing,
+            initial_alpha=args.initial_alpha,
+            bc_weight=args.bc_weight,
+            target_entropy=args.target_entropy,
+        ),
     )
     command = "a1-train " + shlex.join(argv)
     Trainer(cfg, args.out, command, args.resume_from).run()

@@ -45,6 +45,9 @@ class RunConfig:
     demo_lift: float = 0.35  # rad of extra knee bend at mid-swing
     bc_updates: int = 3000
     critic_warmup: int = 3000
+    # Share of every SAC batch drawn from the demonstrations, which are kept apart and never overwritten;
+    # with sac.bc_weight > 0 the actor is also cloned (Q-filtered) on those samples. 0 = off.
+    demo_fraction: float = 0.0
     sac: SACConfig = field(default_factory=SACConfig)
 
     def __post_init__(self) -> None:

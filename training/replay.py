@@ -18,6 +18,11 @@ class Batch:
     joint_position: torch.Tensor  # measured filtered joint positions at obs, for the smoothing loss
     velocity: torch.Tensor  # true heading-frame base velocity after the step, for relabelling the reward
 
+    @classmethod
+    def concat(cls, first: Batch, second: Batch) -> Batch:
+        """One batch holding `first`'s samples, then `second`'s."""
+        return cls(*(torch.cat([getattr(first, f), getattr(second, f)]) for f in ReplayBuffer.FIELDS))
+
 
 class ReplayBuffer:
     FIELDS = ("obs", "action", "reward", "next_obs", "done", "joint_position", "velocity")

@@ -4,6 +4,11 @@ Twin critics are one batched ensemble; the actor loss reads the critics with det
 (no wasted critic gradients); target networks move by a fused foreach lerp. The smoothing loss
 c * ||mu(s_t) - q_m||^2 pulls the mapped deterministic action towards the measured (filtered)
 joint positions, which keeps the targets near where the legs are and the motion smooth.
+
+With demonstrations (`update(..., demo=batch)`), part of every batch comes from a fixed set of
+scripted-gait transitions and the actor also pays a behaviour-cloning term on them, kept only where
+the critics rate the demonstrated action above the actor's own (the Q-filter of Nair et al. 2018):
+the demonstration holds the actor near a gait that moves forward until the critics find better.
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ class SACConfig:
     target_entropy: float = -12.0
     initial_alpha: float = 1.0
     smoothing_coef: float = 1.0
+    bc_weight: float = 0.0  # behaviour-cloning weight on demonstration samples (0 = off)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -52,10 +58,14 @@ class SAC:
         self._target_params = list(self.critic_target.parameters())
         self.updates = 0
 
-    def update(self, batch: Batch, actor: bool = True) -> dict[str, torch.Tensor]:
+    def update(self, batch: Batch, actor: bool = True, demo: Batch | None = None) -> dict[str, torch.Tensor]:
         """One gradient step on critics, actor and temperature (critics only with `actor=False`, to
-        evaluate a demonstration-initialised actor before it moves); returns detached losses."""
+        evaluate a demonstration-initialised actor before it moves); `demo` samples join the batch and
+        carry the behaviour-cloning term. Returns detached losses."""
         cfg = self.config
+        demo_count = 0 if demo is None else len(demo.reward)
+        if demo is not None:
+            batch = Batch.concat(batch, demo)
         alpha = self.log_alpha.exp().detach()
         with torch.no_grad():
             next_action, next_logp, _ = self.actor.sample(batch.next_obs)
@@ -75,6 +85,11 @@ class SAC:
         targets = self.action_lo + (mean_action + 1.0) * 0.5 * self.action_span
         smoothing = ((targets - batch.joint_position) ** 2).sum(-1).mean()
         actor_loss = (alpha * logp - q_pi).mean() + cfg.smoothing_coef * smoothing
+        bc_stats: dict[str, torch.Tensor] = {}
+        if demo_count and cfg.bc_weight > 0.0:
+            bc, kept = self._behaviour_cloning(batch, mean_action, demo_count)
+            actor_loss = actor_loss + cfg.bc_weight * bc
+            bc_stats = {"bc": bc.detach(), "bc_kept": kept}
         self.actor_opt.zero_grad(set_to_none=True)
         actor_loss.backward()
         self.actor_opt.step()
@@ -92,7 +107,21 @@ class SAC:
             "smoothing": smoothing.detach(),
             "alpha": alpha,
             "entropy": -logp.detach().mean(),
+            **bc_stats,
         }
+
+    def _behaviour_cloning(
+        self, batch: Batch, mean_action: torch.Tensor, demo_count: int
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Squared distance of the deterministic action from the demonstrated one on the last
+        `demo_count` samples, where the critics prefer the demonstration; and the share kept."""
+        obs, demo_action = batch.obs[-demo_count:], batch.action[-demo_count:]
+        own = mean_action[-demo_count:]
+        with torch.no_grad():
+            q = self.critic(torch.cat([obs, obs]), torch.cat([demo_action, own])).min(0).values
+            keep = (q[:demo_count] > q[demo_count:]).float()
+        error = ((own - demo_action) ** 2).sum(-1)
+        return (keep * error).mean(), keep.mean()
 
     def _update_targets(self) -> None:
         """Target critics move towards the critics by the soft-update rate tau."""

@@ -49,6 +49,8 @@ LOG_COLUMNS = (
     "wall_s",
     "forward_velocity",
     "target_velocity",
+    "bc",
+    "bc_kept",
 )
 RECENT_EPISODES = 20
 
@@ -79,6 +81,9 @@ class Trainer:
         torch.manual_seed(cfg.seed)
         self.sac = SAC(self.layout.size, torch.as_tensor(self.bounds.lo), torch.as_tensor(self.bounds.hi), sac_cfg)
         self.buffer = ReplayBuffer(cfg.replay_capacity, self.layout.size, seed=cfg.seed)
+        use_demos = cfg.demo_fraction > 0.0 and cfg.demo_steps > 0
+        self.demo_buffer = ReplayBuffer(cfg.demo_steps, self.layout.size, seed=cfg.seed + 1) if use_demos else None
+        self.demo_batch_size = round(cfg.sac.batch_size * cfg.demo_fraction) if use_demos else 0
         self.env_steps = 0
         self.episodes = 0
         self.wall_s = 0.0
@@ -105,13 +110,20 @@ class Trainer:
             self.target_velocity, episodes = state["curriculum"].tolist()
             self.episodes_at_target = int(episodes)
 
-    def sample_batch(self) -> Batch:
+    def sample_batch(self, buffer: ReplayBuffer | None = None, size: int | None = None) -> Batch:
         """A replay batch, its rewards relabelled for the curriculum's current desired speed."""
-        batch = self.buffer.sample(self.cfg.sac.batch_size)
+        batch = (buffer or self.buffer).sample(size or self.cfg.sac.batch_size)
         if self.curriculum and self.target_velocity < self.task.desired_velocity:
             reward = relabel_velocity(self.task, batch.reward.numpy(), batch.velocity.numpy(), self.target_velocity)
             batch.reward = torch.from_numpy(reward.astype(np.float32))
         return batch
+
+    def update(self) -> dict[str, torch.Tensor]:
+        """One SAC update; with demonstrations kept apart, a fixed share of the batch comes from them."""
+        if self.demo_buffer is None or self.demo_buffer.size == 0:
+            return self.sac.update(self.sample_batch())
+        policy = self.sample_batch(size=self.cfg.sac.batch_size - self.demo_batch_size)
+        return self.sac.update(policy, demo=self.sample_batch(self.demo_buffer, self.demo_batch_size))
 
     def advance_curriculum(self, new_episodes: int) -> None:
         """Raise the desired speed once the last 20 episodes (all at this speed) come close to it."""
@@ -167,10 +179,15 @@ class Trainer:
             "best_return": torch.tensor(float(self.best_return), dtype=torch.float64),
             "curriculum": self.curriculum_state(),
         }
+        if self.demo_buffer is not None:
+            demo = self.demo_buffer.state()
+            state["demo_buffer"] = {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in demo.items()}
+            state["demo_buffer_rng"] = json.dumps(self.demo_buffer.rng.bit_generator.state)
         tmp = self.run_dir / (STATE_FILE + ".tmp")
         torch.save(state, tmp)
         os.replace(tmp, self.run_dir / STATE_FILE)
         self.export_policy(self.run_dir / "policy")
+        self.export_policy(self.run_dir / "snapshots" / f"{self.env_steps:08d}")  # for choosing by evaluation
 
     def load(self) -> None:
         state = torch.load(self.run_dir / STATE_FILE, weights_only=True)
@@ -185,6 +202,9 @@ class Trainer:
                 "relabels; start a new --out with --resume-from RUN/state_light.pt"
             )
         self.buffer.rng.bit_generator.state = json.loads(state["buffer_rng"])
+        if self.demo_buffer is not None and "demo_buffer" in state:
+            self.demo_buffer.load_state({k: v.numpy() for k, v in state["demo_buffer"].items()})
+            self.demo_buffer.rng.bit_generator.state = json.loads(state["demo_buffer_rng"])
         torch.set_rng_state(state["torch_rng"])
         self.env_steps, self.episodes, self.resumes = (int(v) for v in state["counters"])
         self.resumes += 1
@@ -228,6 +248,8 @@ class Trainer:
         env.close()
         clean = data.pop("clean_action")
         self.buffer.add_many(**data)
+        if self.demo_buffer is not None:
+            self.demo_buffer.add_many(**data)
         self.env_steps += len(data["reward"])
         self.episodes += len(episodes)  # not in `recent`: those returns are the script's, not the policy's
         mse = behaviour_clone(self.sac.actor, data["obs"], clean, cfg.bc_updates, seed=cfg.seed)
@@ -305,7 +327,7 @@ class Trainer:
                     owed_updates -= n
                     sums: dict[str, float] = {}
                     for _ in range(n):
-                        stats = self.sac.update(self.sample_batch())
+                        stats = self.update()
                         for key, value in stats.items():
                             sums[key] = sums.get(key, 0.0) + float(value)
                     if n:
@@ -337,7 +359,7 @@ class Trainer:
                     "forward_velocity": f"{mean_speed:.4f}",
                     "target_velocity": f"{self.target_velocity:.3f}",
                 }
-                for key in ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing"):
+                for key in ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing", "bc", "bc_kept"):
                     row[key] = f"{losses.get(key, float('nan')):.5g}"
                 log.writerow(row)
                 log_file.flush()
