@@ -259,3 +259,24 @@ def test_cloning_term_pulls_the_actor_to_the_demonstrated_actions(tmp_path):
     for _ in range(300):
         trainer.update()
     assert distance() < 0.5 * before
+
+
+def test_select_ranks_a_runs_policies_by_evaluation(tmp_path):
+    import json
+
+    from training.select import candidates, select
+
+    trainer = make_trainer(tmp_path, velocity_curriculum_start=0.0)
+    run = trainer.run_dir
+    trainer.export_policy(run / "snapshots" / "00000250")
+    trainer.env_steps = 500
+    trainer.export_policy(run / "snapshots" / "00000500")
+    trainer.export_policy(run / "best")
+    assert [p.name for p in candidates(run)] == ["00000250", "00000500", "best"]
+    summary = select(run, episodes=1)
+    rows = summary["candidates"]
+    assert [r["env_steps"] for r in rows] == [0, 500, 500]
+    best = max(rows, key=lambda r: (r["successes"], r["overall"]))
+    assert summary["selected"] == best
+    assert json.loads((run / "selection.json").read_text())["selected"] == best
+    assert (run / "selected" / "policy.safetensors").exists()

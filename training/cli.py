@@ -58,6 +58,9 @@ def main(argv: list[str] | None = None) -> None:
     ev.add_argument("policy", help="policy folder")
     ev.add_argument("--episodes", type=int, default=10, help="seeded episodes for gaits")
     ev.add_argument("--out", help="JSON path (default: POLICY/eval.json)")
+    pick = sub.add_parser("select", help="evaluate a run's snapshots; copy the best by the task criterion")
+    pick.add_argument("run", help="run folder")
+    pick.add_argument("--episodes", type=int, default=3, help="seeded episodes per policy for gaits")
     args = parser.parse_args(argv)
 
     import torch
@@ -72,6 +75,12 @@ def main(argv: list[str] | None = None) -> None:
             evaluate_main(args.policy, args.out, args.episodes)
         except CheckpointError as err:
             raise SystemExit(f"a1-train: {err}") from None
+        return
+    if args.command == "select":
+        from training.select import main as select_main
+
+        torch.set_num_threads(1)
+        select_main(args.run, args.episodes)
         return
 
     torch.set_num_threads(1)

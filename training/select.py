@@ -1,0 +1,68 @@
+"""Choose a run's policy by evaluation rather than by training return.
+
+`best/` holds the policy with the best mean return of 20 stochastic training episodes; that is
+not the same as the deterministic policy meeting the task's criterion (a gait that trots in place
+can out-score one that walks but stumbles now and then). This evaluates `best/`, `policy/` and
+every checkpoint snapshot on the same seeded test episodes, ranks them by successes, then by the
+overall task metric, writes `selection.json` and copies the winner to `selected/`.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+from tqdm import tqdm
+
+from training.evaluate import evaluate
+
+
+def candidates(run: Path) -> list[Path]:
+    """Policy folders of a run: the snapshots in step order, then the latest and the best-return one."""
+    snapshots = sorted(p for p in (run / "snapshots").glob("*") if (p / "policy.json").exists())
+    named = [run / name for name in ("policy", "best") if (run / name / "policy.json").exists()]
+    return snapshots + named
+
+
+def select(run: Path, episodes: int = 3) -> dict:
+    folders = candidates(run)
+    if not folders:
+        raise SystemExit(f"a1-train: {run} holds no policy folders; train it first (a1-train train --out {run})")
+    rows, folder_of = [], {}
+    for folder in tqdm(folders, desc="evaluating", unit="policy"):
+        result = evaluate(folder, episodes)
+        mean = result["mean_metrics"]
+        folder_of[folder.name] = folder
+        produced = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
+        rows.append(
+            {
+                "policy": folder.name,
+                "env_steps": produced.get("env_steps"),
+                "successes": result["successes"],
+                "episodes": result["episodes"],
+                "overall": mean["overall"],
+                "mean_forward_velocity": mean.get("mean_forward_velocity"),
+            }
+        )
+    winner = max(rows, key=lambda r: (r["successes"], r["overall"]))
+    selected = run / "selected"
+    if selected.exists():
+        shutil.rmtree(selected)
+    shutil.copytree(
+        run / (f"snapshots/{winner['policy']}" if winner["policy"].isdigit() else winner["policy"]), selected
+    )
+    summary = {"run": str(run), "episodes": episodes, "selected": winner, "candidates": rows}
+    (run / "selection.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def main(run: str, episodes: int) -> None:
+    summary = select(Path(run), episodes)
+    for row in summary["candidates"]:
+        speed = row["mean_forward_velocity"]
+        print(
+            f"{row['policy']:>10} {row['env_steps'] or 0:>8} steps: {row['successes']}/{row['episodes']} "
+            f"overall {row['overall']:.3f}" + ("" if speed is None else f" speed {speed:.3f} m/s")
+        )
+    print(f"a1-train: selected {summary['selected']['policy']}, copied to {run}/selected")
