@@ -252,7 +252,10 @@ class Trainer:
             self.demo_buffer.add_many(**data)
         self.env_steps += len(data["reward"])
         self.episodes += len(episodes)  # not in `recent`: those returns are the script's, not the policy's
-        mse = behaviour_clone(self.sac.actor, data["obs"], clean, cfg.bc_updates, seed=cfg.seed)
+        # the cloned exploration noise is the Gaussian whose entropy is SAC's target (tanh ignored), so
+        # the temperature need not first shrink a wider one (0.09 rad-units at -12, 0.03 at -24)
+        log_std = cfg.sac.target_entropy / 12 - 0.5 * np.log(2 * np.pi * np.e)
+        mse = behaviour_clone(self.sac.actor, data["obs"], clean, cfg.bc_updates, log_std=log_std, seed=cfg.seed)
         critic_loss = float("nan")
         for _ in tqdm(range(cfg.critic_warmup), desc="critic warm-up", unit="update", leave=False):
             critic_loss = float(self.sac.update(self.sample_batch(), actor=False)["critic_loss"])

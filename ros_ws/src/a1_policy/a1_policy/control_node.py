@@ -2,9 +2,11 @@
 
 They remain two nodes (/a1_estimator and /a1_policy, with their own parameters and topics, so a bag or
 a tool sees the same graph), as a ROS 2 component container would hold them. One executor serves
-both: a sample's feedback states reach the policy inside this process, without waking another one, and
-the two nodes no longer compete for the cores with each other. `a1-stack run --compose` starts this
-instead of two processes.
+both, and the two nodes no longer compete for the cores with each other. The feedback states reach the
+policy in-process, as intra-process communication would deliver them: the estimator hands the values
+the messages carry to the policy node before publishing them on /a1/feedback/* for everyone else (the
+recorder, tools), so the policy answers a sample without a DDS round trip. `a1-stack run --compose`
+starts this instead of two processes.
 """
 
 from __future__ import annotations
@@ -23,7 +25,10 @@ def main(args: list[str] | None = None) -> None:
     torch.set_num_threads(1)  # as in policy_node: one small MLP per control step
     rclpy.init(args=args)
     estimator = ros_io.create_or_exit("control_node", EstimatorNode)
-    policy = ros_io.create_or_exit("control_node", PolicyNode, (CheckpointError, LayoutMismatchError))
+    policy = ros_io.create_or_exit(
+        "control_node", lambda: PolicyNode(subscribe_feedback=False), (CheckpointError, LayoutMismatchError)
+    )
+    estimator.connect_local(policy.on_sample, policy.inputs)
     ros_io.spin_until_shutdown(estimator, policy)
 
 

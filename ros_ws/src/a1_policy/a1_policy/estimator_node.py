@@ -7,19 +7,22 @@ the control step counter k, which is the phase clock and what the policy answers
 
 from __future__ import annotations
 
+from collections.abc import Callable, Collection
+
+import numpy as np
 import rclpy
 from a1_msgs.msg import FeedbackState, FootContacts
 from a1_sim import ros_io
-from a1_sim.cdr_templates import FeedbackTemplates
+from a1_sim.cdr_templates import FeedbackSample, FeedbackTemplates
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Header
 
 from a1_policy.estimator import EstimatorConfig, FeedbackEstimator
 from a1_policy.layouts import Layout
-from a1_policy.messages import MessageError, raw_sensors_from_messages, stamp_ns
+from a1_policy.messages import MessageError, assemble_parts, raw_sensors_from_parts, stamp_ns
+from a1_policy.sensor_cdr import decode_input
 from a1_policy.states import PHASE, STATE_NAMES
 
 INPUTS = ("joint_states", "imu", "foot_contacts", "odom")
@@ -44,7 +47,9 @@ class EstimatorNode(Node):
         self._episode_start_ns: int | None = None
         self._last_sample_ns: int | None = None
         self._last_raw: tuple[int, object] | None = None
-        self._published: list[tuple[str, bytes]] = []  # the last sample's messages, for re-sending
+        self._published: list[FeedbackSample] = []  # the last sample's states, for re-sending
+        self._published_data: list[bytes] = []  # and their serialised messages
+        self._local: list[tuple[Callable[[str, FeedbackSample], None], Collection[str]]] = []
         self.templates = FeedbackTemplates(ros_io.BASE_FRAME)
         self.pubs = {
             name: self.create_publisher(FeedbackState, ros_io.feedback_topic(name), ros_io.STATE_QOS)
@@ -52,7 +57,8 @@ class EstimatorNode(Node):
         }
         self.types = {"joint_states": JointState, "imu": Imu, "foot_contacts": FootContacts, "odom": Odometry}
         for key, msg_type in self.types.items():
-            # raw: the stamp is read from the CDR bytes, and only samples that can be used are decoded
+            # raw: the stamp is read from the CDR bytes, and only samples that can be used are decoded,
+            # straight from the bytes (a1_policy.sensor_cdr)
             self.create_subscription(
                 msg_type,
                 ros_io.TOPICS[key],
@@ -91,18 +97,27 @@ class EstimatorNode(Node):
         elif key == "joint_states" and self._waiting_for_odom is not None and stamp > self._waiting_for_odom:
             self._sample_with_held_odom()
         if stamp == self._last_sample_ns or self._due(stamp):
-            self._on_input(key, deserialize_message(data, self.types[key]))
+            fields = self._decode(key, data)
+            if fields is not None:
+                self._on_input(key, fields)
 
-    def _on_input(self, key: str, msg) -> None:
-        stamp = stamp_ns(msg.header)
+    def _decode(self, key: str, data: bytes) -> tuple | None:
+        try:
+            return decode_input(key, data, self.types[key])
+        except ValueError as err:
+            self.get_logger().error(f"dropped a {key} message: {err}", throttle_duration_sec=1.0)
+            return None
+
+    def _on_input(self, key: str, fields: tuple) -> None:
+        """One input's fields (stamp first, see a1_policy.messages.joint_fields & co.)."""
+        stamp = fields[0]
         if self._episode_start_ns is not None and stamp < self._episode_start_ns:
             return
         if self._last_sample_ns is not None and stamp == self._last_sample_ns:
             if key == "joint_states":  # the simulator re-sent a sample: re-send our answer to it
-                for name, data in self._published:
-                    self.pubs[name].publish(data)
+                self._send()
             return
-        self._pending.setdefault(stamp, {})[key] = msg
+        self._pending.setdefault(stamp, {})[key] = fields
         self._try_sample(stamp)
 
     def _sample_with_held_odom(self) -> None:
@@ -112,8 +127,10 @@ class EstimatorNode(Node):
         held = self._latest_odom
         if sample is None or held is None or held[0] > stamp or stamp - held[0] > self.odom_hold_ns:
             return
-        sample["odom"] = deserialize_message(held[1], Odometry)
-        self._try_sample(stamp)
+        odom = self._decode("odom", held[1])
+        if odom is not None:
+            sample["odom"] = odom
+            self._try_sample(stamp)
 
     def _try_sample(self, stamp: int) -> None:
         sample = self._pending.get(stamp)
@@ -129,7 +146,7 @@ class EstimatorNode(Node):
         if not first and (stamp <= self._last_sample_ns or stamp < self._next_sample_ns - self.tolerance_ns):
             return  # before the next sample time, or already taken
         try:
-            raw = raw_sensors_from_messages(*(sample[k] for k in INPUTS))
+            raw = raw_sensors_from_parts(assemble_parts(*(sample[k] for k in INPUTS)))
         except MessageError as err:
             self.get_logger().error(f"dropped sample at {stamp} ns: {err}", throttle_duration_sec=1.0)
             return
@@ -155,9 +172,28 @@ class EstimatorNode(Node):
         values = dict(self.estimator.states)
         values[PHASE] = self.estimator.phase()
         step = self.estimator.step_count
-        self._published = [(name, self.templates.pack(name, stamp, step, value)) for name, value in values.items()]
-        for name, data in self._published:
-            self.pubs[name].publish(data)
+        self._published = [
+            FeedbackSample(stamp, name, step, np.array(value, dtype=np.float64)) for name, value in values.items()
+        ]
+        self._published_data = []
+        self._send()
+
+    def connect_local(self, callback: Callable[[str, FeedbackSample], None], names: Collection[str]) -> None:
+        """Hand the named feedback states to `callback` in this process, as intra-process communication
+        would: the values the messages carry (float64, so exactly what a subscriber decodes), before
+        they go out over DDS, so a composed policy answers without a DDS round trip through itself."""
+        self._local.append((callback, frozenset(names)))
+
+    def _send(self) -> None:
+        """The last sample's states: to in-process subscribers first, then packed and published."""
+        for callback, names in self._local:
+            for sample in self._published:
+                if sample.name in names:
+                    callback(sample.name, sample)
+        if not self._published_data:
+            self._published_data = [self.templates.pack(m.name, m.stamp_ns, m.step, m.values) for m in self._published]
+        for sample, data in zip(self._published, self._published_data, strict=True):
+            self.pubs[sample.name].publish(data)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -6,6 +6,9 @@ the nodes use, which keeps one definition of every field's meaning.
 
 from __future__ import annotations
 
+from functools import lru_cache
+from typing import NamedTuple
+
 import numpy as np
 from a1_sim import convention as cv
 from a1_sim.rotations import quat_to_matrix
@@ -32,44 +35,121 @@ def _finite(values: np.ndarray, what: str) -> np.ndarray:
     return values
 
 
-def joint_arrays(joint_state) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Canonical position, velocity, effort from a sensor_msgs/JointState (any name order)."""
-    names = list(joint_state.name)
+class SensorParts(NamedTuple):
+    """The numbers the estimator takes from its four input messages, whatever decoded them (an
+    rclpy or rosbags message here, raw CDR bytes in `a1_policy.sensor_cdr`)."""
+
+    stamp_ns: int  # of the joint states
+    joint_names: tuple[str, ...]
+    joint_position: np.ndarray
+    joint_velocity: np.ndarray
+    joint_effort: np.ndarray
+    imu_orientation: np.ndarray  # x, y, z, w
+    imu_angular_velocity: np.ndarray
+    imu_linear_acceleration: np.ndarray
+    foot_forces: np.ndarray  # one row per foot
+    odom_position: np.ndarray
+    odom_orientation: np.ndarray  # x, y, z, w
+    odom_velocity_base: np.ndarray  # twist linear, base frame
+
+
+@lru_cache(maxsize=8)
+def canonical_order(names: tuple[str, ...]) -> np.ndarray:
+    """Index of each canonical joint in `names` (any order of the 12 canonical joints)."""
     if sorted(names) != sorted(cv.JOINT_NAMES):
-        raise MessageError(f"joint_states names {names} are not the 12 canonical joints {list(cv.JOINT_NAMES)}")
-    order = [names.index(n) for n in cv.JOINT_NAMES]
-    pos = np.asarray(joint_state.position, dtype=np.float64)[order]
-    vel = np.asarray(joint_state.velocity, dtype=np.float64)[order]
-    eff = np.asarray(joint_state.effort, dtype=np.float64)[order]
-    return _finite(pos, "joint position"), _finite(vel, "joint velocity"), _finite(eff, "joint effort")
+        raise MessageError(f"joint_states names {list(names)} are not the 12 canonical joints {list(cv.JOINT_NAMES)}")
+    order = np.array([names.index(n) for n in cv.JOINT_NAMES])
+    order.flags.writeable = False  # shared by every caller through the cache
+    return order
+
+
+def _vector(v) -> list[float]:
+    return [v.x, v.y, v.z]
+
+
+def _f64(values) -> np.ndarray:
+    return np.asarray(values, dtype=np.float64)
+
+
+# Each input message's share of SensorParts, stamp first (see `assemble_parts`).
+def joint_fields(msg) -> tuple:
+    return stamp_ns(msg.header), tuple(msg.name), _f64(msg.position), _f64(msg.velocity), _f64(msg.effort)
+
+
+def imu_fields(msg) -> tuple:
+    o = msg.orientation
+    return (
+        stamp_ns(msg.header),
+        _f64([o.x, o.y, o.z, o.w]),
+        _f64(_vector(msg.angular_velocity)),
+        _f64(_vector(msg.linear_acceleration)),
+    )
+
+
+def contact_fields(msg) -> tuple:
+    return stamp_ns(msg.header), _f64([_vector(f) for f in msg.force]).reshape(-1, 3)
+
+
+def odom_fields(msg) -> tuple:
+    q = msg.pose.pose.orientation
+    return (
+        stamp_ns(msg.header),
+        _f64(_vector(msg.pose.pose.position)),
+        _f64([q.x, q.y, q.z, q.w]),
+        _f64(_vector(msg.twist.twist.linear)),
+    )
+
+
+def assemble_parts(joints: tuple, imu: tuple, contacts: tuple, odom: tuple) -> SensorParts:
+    """SensorParts from the four messages' fields (the joint states' stamp is the sample's)."""
+    return SensorParts(*joints, *imu[1:], *contacts[1:], *odom[1:])
+
+
+def parts_from_messages(joint_state, imu, foot_contacts, odom) -> SensorParts:
+    return assemble_parts(joint_fields(joint_state), imu_fields(imu), contact_fields(foot_contacts), odom_fields(odom))
+
+
+_CHECKED = (  # SensorParts field, and its name in an error
+    ("joint_position", "joint position"),
+    ("joint_velocity", "joint velocity"),
+    ("joint_effort", "joint effort"),
+    ("imu_orientation", "imu orientation"),
+    ("imu_angular_velocity", "imu gyro"),
+    ("imu_linear_acceleration", "imu acceleration"),
+    ("foot_forces", "foot force"),
+    ("odom_position", "odometry position"),
+    ("odom_velocity_base", "odometry velocity"),
+)
+
+
+def raw_sensors_from_parts(p: SensorParts) -> RawSensors:
+    """RawSensors in canonical joint order, world-frame base velocity; every value checked finite."""
+    order = canonical_order(p.joint_names)
+    if not (len(p.joint_position) == len(p.joint_velocity) == len(p.joint_effort) == len(order)):
+        raise MessageError(
+            f"joint_states carries {len(p.joint_position)} positions, {len(p.joint_velocity)} velocities and "
+            f"{len(p.joint_effort)} efforts for 12 joints"
+        )
+    if len(p.foot_forces) != cv.NUM_LEGS:
+        raise MessageError(f"foot_contacts has {len(p.foot_forces)} forces, expected 4")
+    checked = [getattr(p, field) for field, _ in _CHECKED]
+    if not np.isfinite(np.concatenate([c.ravel() for c in checked])).all():  # one check; the culprit named below
+        for (_, what), values in zip(_CHECKED, checked, strict=True):
+            _finite(values, what)
+    return RawSensors(
+        stamp=p.stamp_ns / NS,
+        joint_position=p.joint_position[order],
+        joint_velocity=p.joint_velocity[order],
+        joint_torque=p.joint_effort[order],
+        imu_orientation=p.imu_orientation,
+        imu_angular_velocity=p.imu_angular_velocity,
+        imu_linear_acceleration=p.imu_linear_acceleration,
+        foot_forces=p.foot_forces,
+        base_position=p.odom_position,
+        base_linear_velocity=quat_to_matrix(p.odom_orientation) @ p.odom_velocity_base,
+    )
 
 
 def raw_sensors_from_messages(joint_state, imu, foot_contacts, odom) -> RawSensors:
     """RawSensors from JointState, Imu, a1_msgs/FootContacts and nav_msgs/Odometry (twist in base frame)."""
-    q, dq, tau = joint_arrays(joint_state)
-    o = imu.orientation
-    orientation = _finite(np.array([o.x, o.y, o.z, o.w], dtype=np.float64), "imu orientation")
-    gyro = _finite(np.array([imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z]), "imu gyro")
-    acc = imu.linear_acceleration
-    accel = _finite(np.array([acc.x, acc.y, acc.z]), "imu acceleration")
-    if len(foot_contacts.force) != cv.NUM_LEGS:
-        raise MessageError(f"foot_contacts has {len(foot_contacts.force)} forces, expected 4")
-    forces = _finite(np.array([[f.x, f.y, f.z] for f in foot_contacts.force], dtype=np.float64), "foot force")
-    p = odom.pose.pose.position
-    position = _finite(np.array([p.x, p.y, p.z], dtype=np.float64), "odometry position")
-    q_odom = odom.pose.pose.orientation
-    v = odom.twist.twist.linear
-    velocity_base = _finite(np.array([v.x, v.y, v.z], dtype=np.float64), "odometry velocity")
-    velocity_world = quat_to_matrix(np.array([q_odom.x, q_odom.y, q_odom.z, q_odom.w])) @ velocity_base
-    return RawSensors(
-        stamp=stamp_ns(joint_state.header) / NS,
-        joint_position=q,
-        joint_velocity=dq,
-        joint_torque=tau,
-        imu_orientation=orientation,
-        imu_angular_velocity=gyro,
-        imu_linear_acceleration=accel,
-        foot_forces=forces,
-        base_position=position,
-        base_linear_velocity=velocity_world,
-    )
+    return raw_sensors_from_parts(parts_from_messages(joint_state, imu, foot_contacts, odom))

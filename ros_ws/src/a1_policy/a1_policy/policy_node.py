@@ -29,7 +29,9 @@ class LayoutMismatchError(ValueError):
 
 
 class PolicyNode(Node):
-    def __init__(self) -> None:
+    def __init__(self, subscribe_feedback: bool = True) -> None:
+        """`subscribe_feedback=False`: the feedback states come from an estimator in this process
+        (`EstimatorNode.connect_local(node.on_sample, node.inputs)`), not from DDS subscriptions."""
         super().__init__("a1_policy")
         params = ros_io.declare_and_read(self, {"policy": "", "stale_periods": 3.0})
         requested = self.declare_parameter("feedback_states", [""]).value
@@ -57,11 +59,11 @@ class PolicyNode(Node):
         self.holding = False
         self.pub_targets = self.create_publisher(JointTargets, ros_io.TOPICS["joint_targets"], ros_io.COMMAND_QOS)
         self.pub_step = self.create_publisher(PolicyStep, ros_io.TOPICS["policy_step"], ros_io.RECORD_QOS)
-        for name in self.inputs:  # raw bytes, decoded without building Python messages
+        for name in self.inputs if subscribe_feedback else ():  # raw bytes, decoded without Python messages
             self.create_subscription(
                 FeedbackState,
                 ros_io.feedback_topic(name),
-                lambda data, n=name: self._on_state(n, data),
+                lambda data, n=name: self.on_state(n, data),
                 ros_io.STATE_QOS,
                 raw=True,
             )
@@ -75,12 +77,17 @@ class PolicyNode(Node):
         )
 
     # ------------------------------------------------------------------ inputs
-    def _on_state(self, name: str, data: bytes) -> None:
+    def on_state(self, name: str, data: bytes) -> None:
+        """One serialised FeedbackState of input `name`, from its subscription."""
         try:
             msg = decode_feedback_state(data)
         except ValueError as err:
             self._hold(f"malformed message on /a1/feedback/{name}: {err}")
             return
+        self.on_sample(name, msg)
+
+    def on_sample(self, name: str, msg: FeedbackSample) -> None:
+        """One feedback state of input `name`; acts when step k's inputs are all in."""
         step = msg.step
         if step in self._answered and len(self._pending.get(step, {})) == 0:
             self.pub_targets.publish(self._answered[step])  # a re-sent input: answer again, identically

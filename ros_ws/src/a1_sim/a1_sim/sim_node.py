@@ -166,10 +166,10 @@ class SimNode(Node):
             )
         contact = self.contact(raw.foot_forces)
         clock, joints, imu, contacts = self.templates.sample(ns, raw, contact)  # serialised bytes
-        self.pub_clock.publish(clock)
         self.pub_joints.publish(joints)
         self.pub_imu.publish(imu)
         self.pub_contacts.publish(contacts)
+        self.pub_clock.publish(clock)  # after the estimator's inputs: it samples by their stamps, not the clock
         if truth is None:
             return
         self.pub_gt_odom.publish(

@@ -1,0 +1,36 @@
+import numpy as np
+import pytest
+import torch
+from a1_policy.controller import PolicyController
+from a1_policy.network import GaussianActor
+from a1_sim.convention import JOINT_LOWER, JOINT_UPPER
+
+
+def test_numpy_forward_equals_the_torch_network():
+    controller = PolicyController.load("policies/trot_full")
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        obs = rng.normal(size=controller.layout.size)
+        out = controller.act(obs)
+        with torch.no_grad():
+            raw = controller.actor.raw_output(torch.as_tensor(obs, dtype=torch.float32)[None])[0].double().numpy()
+        np.testing.assert_allclose(out.network_output, raw, rtol=1e-5, atol=1e-5)
+        np.testing.assert_allclose(out.action, np.tanh(raw[:12]), atol=1e-5)
+        assert np.all(out.joint_targets >= JOINT_LOWER) and np.all(out.joint_targets <= JOINT_UPPER)
+
+
+def test_controller_keeps_its_own_copy_of_the_weights():
+    controller = PolicyController.load("policies/trot_full")
+    obs = np.zeros(controller.layout.size)
+    before = controller.act(obs).network_output
+    with torch.no_grad():
+        for p in controller.actor.parameters():
+            p.add_(1.0)
+    np.testing.assert_array_equal(controller.act(obs).network_output, before)
+
+
+def test_a_network_the_numpy_path_cannot_run_is_refused():
+    actor = GaussianActor(4, (8,))
+    actor.net[1] = torch.nn.Tanh()
+    with pytest.raises(TypeError, match="Linear/ReLU"):
+        PolicyController(actor, PolicyController.load("policies/trot_full").metadata)
