@@ -228,7 +228,8 @@ def test_behaviour_cloning_is_kept_only_where_the_critics_prefer_the_demonstrati
     loss, kept = sac._behaviour_cloning(demo, own, 32)
     with torch.no_grad():
         prefer = sac.critic(demo.obs, demo.action).min(0).values > sac.critic(demo.obs, own).min(0).values
-    expected = (prefer.float() * ((own - demo.action) ** 2).sum(-1)).mean()
+    in_rad = (own - demo.action) * 0.5 * (sac.action_span)  # joint-target units, as the smoothing loss
+    expected = (prefer.float() * (in_rad**2).sum(-1)).mean()
     assert float(kept) == pytest.approx(float(prefer.float().mean()))
     assert float(loss) == pytest.approx(float(expected), rel=1e-5)
     assert 0.0 < float(kept) < 1.0  # an untrained critic prefers some demonstrations, not all

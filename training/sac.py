@@ -114,13 +114,17 @@ class SAC:
         self, batch: Batch, mean_action: torch.Tensor, demo_count: int
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """Squared distance of the deterministic action from the demonstrated one on the last
-        `demo_count` samples, where the critics prefer the demonstration; and the share kept."""
+        `demo_count` samples, where the critics prefer the demonstration; and the share kept.
+
+        Measured in joint targets (rad), the smoothing loss's units: in action units a hip pitch
+        (range 5.2 rad) would weigh 7x less than in the smoothing loss, which then pulls every
+        demonstrated stride back towards the measured joint positions."""
         obs, demo_action = batch.obs[-demo_count:], batch.action[-demo_count:]
         own = mean_action[-demo_count:]
         with torch.no_grad():
             q = self.critic(torch.cat([obs, obs]), torch.cat([demo_action, own])).min(0).values
             keep = (q[:demo_count] > q[demo_count:]).float()
-        error = ((own - demo_action) ** 2).sum(-1)
+        error = (((own - demo_action) * (0.5 * self.action_span)) ** 2).sum(-1)
         return (keep * error).mean(), keep.mean()
 
     def _update_targets(self) -> None:
