@@ -17,6 +17,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "ros_ws/src/a1_policy/config"
 SPLIT = r"physics ([0-9.]+) ms, publishing ([0-9.]+) ms, waiting for the targets ([0-9.]+) ms"  # the sim's summary
+RESENDS = r"; ([0-9]+) samples re-sent"
 
 
 def _policy() -> Path:
@@ -68,7 +69,9 @@ def _lockstep_trial(rate: int, executor: str, compose: bool) -> dict:
     match = re.search(r"in ([0-9.]+) s \(([0-9.]+)x real time\)", log)
     split = re.search(SPLIT, log)
     names = ("physics", "publishing", "graph_answer")
+    resends = re.search(RESENDS, log)
     return {
+        "resends": int(resends.group(1)) if resends else None,
         "wall_s": float(match.group(1)),
         "rtf": float(match.group(2)),
         "per_step_ms": dict(zip(names, map(float, split.groups()), strict=True)),

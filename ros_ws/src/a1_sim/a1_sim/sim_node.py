@@ -114,6 +114,7 @@ class SimNode(Node):
         self.control_step = 0
         self.finished = threading.Event()
         self.run_started = time.monotonic()
+        self.resends = 0
         self.physics_s = self.publish_s = self.wait_s = 0.0  # lockstep wall time split, for the run's summary
         self.get_logger().info(
             f"mode {self.mode}, scenario {self.config.scenario}, publishing at {rate:g} Hz, "
@@ -241,6 +242,7 @@ class SimNode(Node):
                         if not rclpy.ok():
                             return
                         self.publish_sample()  # a lost sample must not stall the graph
+                        self.resends += 1
                         deadline = time.monotonic() + self.resend_period
                 if self._reset_requested:
                     self._reset_requested = False
@@ -261,7 +263,8 @@ class SimNode(Node):
         steps = max(self.control_step, 1)
         return (
             f"per control step: physics {self.physics_s / steps * 1e3:.2f} ms, publishing "
-            f"{self.publish_s / steps * 1e3:.2f} ms, waiting for the targets {self.wait_s / steps * 1e3:.2f} ms"
+            f"{self.publish_s / steps * 1e3:.2f} ms, waiting for the targets {self.wait_s / steps * 1e3:.2f} ms; "
+            f"{self.resends} samples re-sent after {self.resend_period:g} s without an answer"
         )
 
     def run_realtime(self) -> None:
