@@ -243,12 +243,7 @@ def test_cloning_term_pulls_the_actor_to_the_demonstrated_actions(tmp_path):
     trainer.sac.config.smoothing_coef = 0.0
     _fill(trainer.buffer, 64, seed=4)
     _fill(trainer.demo_buffer, 64, seed=5)
-    trainer.sac._behaviour_cloning = (
-        lambda batch, mean, n: (  # Q-filter off: every sample is kept
-            ((mean[-n:] - batch.action[-n:]) ** 2).sum(-1).mean(),
-            torch.tensor(1.0),
-        )
-    )
+    trainer.sac.config.q_filter = False  # every demonstration sample is cloned
     demo = trainer.demo_buffer
 
     def distance() -> float:
@@ -281,3 +276,15 @@ def test_select_ranks_a_runs_policies_by_evaluation(tmp_path):
     assert summary["selected"] == best
     assert json.loads((run / "selection.json").read_text())["selected"] == best
     assert (run / "selected" / "policy.safetensors").exists()
+
+
+def test_without_the_q_filter_every_demonstration_is_cloned(tmp_path):
+    trainer = make_trainer(tmp_path, demo_steps=40, demo_fraction=0.25)
+    trainer.sac.config.q_filter = False
+    _fill(trainer.demo_buffer, 40, seed=6)
+    demo = trainer.demo_buffer.sample(32)
+    own = torch.tanh(trainer.sac.actor(demo.obs)[0]).detach()
+    loss, kept = trainer.sac._behaviour_cloning(demo, own, 32)
+    assert float(kept) == 1.0
+    in_rad = (own - demo.action) * 0.5 * trainer.sac.action_span
+    assert float(loss) == pytest.approx(float((in_rad**2).sum(-1).mean()), rel=1e-5)

@@ -48,6 +48,9 @@ def main(argv: list[str] | None = None) -> None:
     train.add_argument(
         "--bc-weight", type=float, default=0.0, help="Q-filtered behaviour cloning on demonstration samples"
     )
+    train.add_argument(
+        "--q-filter", choices=["on", "off"], default="on", help="clone only where the critics prefer the demonstration"
+    )
     train.add_argument("--target-entropy", type=float, default=-12.0, help="SAC's entropy target")
     train.add_argument("--initial-alpha", type=float, default=1.0, help="SAC's starting temperature")
     train.add_argument("--checkpoint-every", type=int, default=25_000)
@@ -116,6 +119,7 @@ def main(argv: list[str] | None = None) -> None:
             smoothing_coef=args.smoothing,
             initial_alpha=args.initial_alpha,
             bc_weight=args.bc_weight,
+            q_filter=args.q_filter == "on",
             target_entropy=args.target_entropy,
         ),
     )

@@ -36,6 +36,7 @@ class SACConfig:
     initial_alpha: float = 1.0
     smoothing_coef: float = 1.0
     bc_weight: float = 0.0  # behaviour-cloning weight on demonstration samples (0 = off)
+    q_filter: bool = True  # clone only where the critics prefer the demonstration
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -121,9 +122,12 @@ class SAC:
         demonstrated stride back towards the measured joint positions."""
         obs, demo_action = batch.obs[-demo_count:], batch.action[-demo_count:]
         own = mean_action[-demo_count:]
-        with torch.no_grad():
-            q = self.critic(torch.cat([obs, obs]), torch.cat([demo_action, own])).min(0).values
-            keep = (q[:demo_count] > q[demo_count:]).float()
+        if not self.config.q_filter:
+            keep = torch.ones(demo_count)
+        else:
+            with torch.no_grad():
+                q = self.critic(torch.cat([obs, obs]), torch.cat([demo_action, own])).min(0).values
+                keep = (q[:demo_count] > q[demo_count:]).float()
         error = (((own - demo_action) * (0.5 * self.action_span)) ** 2).sum(-1)
         return (keep * error).mean(), keep.mean()
 
