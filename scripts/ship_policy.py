@@ -1,8 +1,9 @@
 """Copy a training run's policy into policies/<name>/ with its evaluation, log and how it was made.
 
   python -m scripts.ship_policy runs/trot_full_s0 trot_full
-Evaluates the run's `best/` and `policy/` (latest) folders with `a1-train evaluate` and ships the one with the
-higher overall score, with eval.json, the learning curve, the CSV log, a light training state to continue from,
+Evaluates the run's `selected/` (what `a1-train select` chose among the snapshots, if it ran), `best/` and
+`policy/` (latest) folders with `a1-train evaluate` and ships the one with the most successes, then the higher
+overall score, with eval.json, the learning curve, the CSV log, a light training state to continue from,
 and a README that gives the exact command, steps and wall time.
 """
 
@@ -35,7 +36,7 @@ def _state_steps(path: Path) -> int:
 def main(run_dir: str, name: str) -> None:
     run = Path(run_dir)
     candidates = {}
-    for sub in ("best", "policy"):
+    for sub in ("selected", "best", "policy"):
         if (run / sub / "policy.json").exists():
             candidates[sub] = evaluate(run / sub)
     chosen = max(candidates, key=lambda k: (candidates[k]["successes"], candidates[k]["mean_metrics"]["overall"]))
@@ -65,7 +66,7 @@ def main(run_dir: str, name: str) -> None:
         made["command"],
         "```",
         "",
-        f"Snapshot `{chosen}/` of that run at {made['env_steps']} environment steps ({made['updates']} SAC updates), "
+        f"The `{chosen}/` policy of that run, at {made['env_steps']} environment steps ({made['updates']} SAC updates), "
         f"{made['wall_time_s'] / 3600:.2f} h of wall time on the 2-core development machine (sharing it with a "
         "second run), git commit " + str(made.get("git_commit")) + ".",
         "",
