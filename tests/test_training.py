@@ -288,3 +288,35 @@ def test_without_the_q_filter_every_demonstration_is_cloned(tmp_path):
     assert float(kept) == 1.0
     in_rad = (own - demo.action) * 0.5 * trainer.sac.action_span
     assert float(loss) == pytest.approx(float((in_rad**2).sum(-1).mean()), rel=1e-5)
+
+
+def test_velocity_in_the_initial_heading_sees_a_turn():
+    from types import SimpleNamespace
+
+    from a1_sim.rotations import yaw_matrix
+
+    yaw = 0.5
+    quat = np.array([0.0, 0.0, np.sin(yaw / 2), np.cos(yaw / 2)])
+    truth = SimpleNamespace(base_orientation=quat, base_linear_velocity=yaw_matrix(yaw) @ np.array([0.4, 0.0, 0.0]))
+    np.testing.assert_allclose(heading_velocity(truth), [0.4, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(heading_velocity(truth, 0.0), [0.4 * np.cos(yaw), 0.4 * np.sin(yaw), 0.0], atol=1e-12)
+
+
+def test_initial_frame_env_rewards_the_velocity_it_reports():
+    from training.rewards import velocity_term
+
+    trot = get_task("trot")
+    env = A1LocomotionEnv(trot, Layout.named("trot"), init_mode="key", seed=0, velocity_frame="initial")
+    env.reset(seed=0, options={"pose": trot.evaluation_case(0)[1]})
+    reference = env._reference_yaw
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        _, _, terminated, _, info = env.step(rng.uniform(-0.3, 0.3, 12))
+        expected = heading_velocity(info["truth"], reference)
+        np.testing.assert_array_equal(info["velocity"], expected)
+        assert info["terms"]["base_linear_velocity"] == pytest.approx(float(velocity_term(trot, expected)))
+        if terminated:
+            break
+    env.close()
+    with pytest.raises(ValueError, match="velocity_frame"):
+        A1LocomotionEnv(trot, Layout.named("trot"), velocity_frame="world")

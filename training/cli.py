@@ -28,6 +28,12 @@ def main(argv: list[str] | None = None) -> None:
     train.add_argument("--contact", default="sigmoid", choices=["sigmoid", "normalized"])
     train.add_argument("--gait-period", type=float, default=0.48)
     train.add_argument(
+        "--velocity-frame",
+        choices=["heading", "initial"],
+        default="heading",
+        help="measure the velocity reward in the current heading or in the episode's initial heading",
+    )
+    train.add_argument(
         "--velocity-curriculum",
         type=float,
         default=0.0,
@@ -105,6 +111,7 @@ def main(argv: list[str] | None = None) -> None:
         scenario=args.scenario,
         contact_mode=args.contact,
         gait_period=args.gait_period,
+        velocity_frame=args.velocity_frame,
         checkpoint_every=args.checkpoint_every,
         start_steps=args.start_steps,
         velocity_curriculum_start=args.velocity_curriculum,

@@ -35,7 +35,9 @@ class Collector:
         for _ in counter:
             action = act(self.obs, self.info)
             next_obs, reward, terminated, truncated, next_info = self.env.step(action)
-            velocity = heading_velocity(next_info["truth"])
+            velocity = next_info.get("velocity")
+            if velocity is None:
+                velocity = heading_velocity(next_info["truth"])
             for name, value in (
                 ("obs", self.obs),
                 ("action", action),

@@ -30,6 +30,7 @@ class RunConfig:
     scenario: str = "flat"
     contact_mode: str = "sigmoid"
     gait_period: float = 0.48
+    velocity_frame: str = "heading"  # the velocity term's frame: current heading, or the episode's "initial"
     # Velocity curriculum (0 = off): the desired forward speed starts here and rises by `increment`
     # whenever the last 20 episodes average `ratio` of it, until it reaches the task's own. Replayed
     # rewards are relabelled for the current speed, so the critic sees one reward at a time.

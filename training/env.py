@@ -15,9 +15,10 @@ from a1_policy.estimator import EstimatorConfig, FeedbackEstimator
 from a1_policy.layouts import Layout
 from a1_policy.tasks import TaskSpec, fallen, get_task
 from a1_sim.config import SimConfig
+from a1_sim.rotations import yaw_of
 from a1_sim.simulator import A1Simulator, InitialPose
 
-from training.rewards import StepContext, task_reward
+from training.rewards import StepContext, heading_velocity, task_reward
 
 if TYPE_CHECKING:
     from training.config import RunConfig
@@ -35,7 +36,14 @@ class A1LocomotionEnv(gym.Env):
         episode_seconds: float = 10.0,
         init_mode: str = "mixed",
         seed: int = 0,
+        velocity_frame: str = "heading",
     ) -> None:
+        """`velocity_frame`: the velocity term measures the base velocity in the current heading
+        ("heading") or in the episode's initial heading ("initial")."""
+        if velocity_frame not in ("heading", "initial"):
+            raise ValueError(f"velocity_frame {velocity_frame!r} is not heading or initial")
+        self.velocity_frame = velocity_frame
+        self._reference_yaw: float | None = None
         self.task = get_task(task) if isinstance(task, str) else task
         self.layout = layout
         self.sim_config = sim_config or SimConfig(seed=seed)
@@ -61,6 +69,8 @@ class A1LocomotionEnv(gym.Env):
         self.sim.reset(pose, rebuild_world=self.sim_config.scenario == "rubble")
         obs = self.estimator.reset(self.sim.read_sensors())
         self.steps = 0
+        if self.velocity_frame == "initial":
+            self._reference_yaw = yaw_of(self.sim.ground_truth().base_orientation)
         return obs, self._info()
 
     def _info(self) -> dict[str, Any]:
@@ -80,6 +90,7 @@ class A1LocomotionEnv(gym.Env):
             self.estimator.step_count,
             self.estimator_config.gait_period,
             self.estimator_config.control_rate_hz,
+            self._reference_yaw,
         )
         reward, terms = task_reward(self.task, ctx)
         terminated = bool(self.task.terminate_early and fallen(truth))
@@ -88,6 +99,7 @@ class A1LocomotionEnv(gym.Env):
         info["terms"] = terms
         info["joint_targets"] = targets
         info["truth"] = truth
+        info["velocity"] = heading_velocity(truth, self._reference_yaw)  # the velocity term's, for relabelling
         return obs, reward, terminated, truncated, info
 
     def close(self) -> None:
@@ -103,4 +115,5 @@ def make_env(cfg: RunConfig, seed: int) -> A1LocomotionEnv:
         EstimatorConfig(contact_mode=cfg.contact_mode, gait_period=cfg.gait_period),
         init_mode=cfg.init_mode,
         seed=seed,
+        velocity_frame=cfg.velocity_frame,
     )

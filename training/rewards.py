@@ -72,11 +72,15 @@ class StepContext:
     step: int  # control step counter k after this step
     gait_period: float
     control_rate_hz: float
+    reference_yaw: float | None = None  # the velocity term's frame: None = the current heading
 
 
-def heading_velocity(truth: GroundTruth) -> np.ndarray:
-    """Base linear velocity in the heading frame (yaw only): x forward, y left, z up; m/s."""
-    return yaw_matrix(yaw_of(truth.base_orientation)).T @ truth.base_linear_velocity
+def heading_velocity(truth: GroundTruth, reference_yaw: float | None = None) -> np.ndarray:
+    """Base linear velocity in a yaw-only frame: x forward, y left, z up; m/s. The frame is the current
+    heading, or the heading `reference_yaw` (rad, e.g. the episode's first) when given: measured there, a
+    gait that slowly turns loses velocity reward, which in the current heading it never would."""
+    yaw = yaw_of(truth.base_orientation) if reference_yaw is None else reference_yaw
+    return yaw_matrix(yaw).T @ truth.base_linear_velocity
 
 
 def velocity_term(task: TaskSpec, velocity: np.ndarray, desired: float | None = None) -> np.ndarray:
@@ -104,7 +108,7 @@ def reward_terms(task: TaskSpec, ctx: StepContext) -> dict[str, float]:
     """Every term's value in [0, 1] (before weighting)."""
     truth = ctx.truth
     heading = yaw_matrix(yaw_of(truth.base_orientation))
-    velocity = heading_velocity(truth)
+    velocity = heading_velocity(truth, ctx.reference_yaw)
     feet_rel = (heading.T @ (truth.foot_positions - truth.base_position).T).T
     height_error = max(task.desired_height - truth.base_position[2], 0.0)  # only too low is penalised
     terms = {
