@@ -65,11 +65,20 @@ def _policy_status() -> list[dict[str, Any]]:
         if evaluation.exists():
             data = json.loads(evaluation.read_text())
             made = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
-            demos = int(made.get("run_config", {}).get("demo_steps", 0) or 0)
+            run_config = made.get("run_config", {})
+            demos = int(run_config.get("demo_steps", 0) or 0)
+            bc_weight = float((run_config.get("sac") or {}).get("bc_weight", 0.0) or 0.0)
+            training = "SAC"
+            if demos and bc_weight:
+                training = (
+                    f"cloned from {demos} scripted-gait steps, then SAC with a cloning term (weight {bc_weight:g})"
+                )
+            elif demos:
+                training = f"SAC seeded with {demos} scripted-gait steps"
             rows.append(
                 {
                     "policy": folder.name,
-                    "training": f"SAC seeded with {demos} scripted-gait steps" if demos else "SAC",
+                    "training": training,
                     "env_steps": made.get("env_steps"),
                     "successes": f"{data['successes']}/{data['episodes']}",
                     "overall": data["mean_metrics"]["overall"],
@@ -84,26 +93,38 @@ def _policy_status() -> list[dict[str, Any]]:
 def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = []
     for task in ("trot", "recovery"):
-        imp = summaries[f"{task}_importance"]["importance"].get("full_s0")
-        if imp is None:
+        importance = summaries[f"{task}_importance"]["importance"]
+        seeds = {name: imp for name, imp in sorted(importance.items()) if name.startswith("full_s")}
+        if not seeds:
             continue
-        overlap = sorted(set(imp["key_states"]) & set(PAPER_KEY_STATES))
+        found = "; ".join(
+            f"{name}: " + ", ".join(pretty(n) for n in imp["key_states"]) + f" ({_pct(imp['key_share'])})"
+            for name, imp in seeds.items()
+        )
+        overlaps = [len(set(imp["key_states"]) & set(PAPER_KEY_STATES)) for imp in seeds.values()]
+        episodes = sum(int(imp["runs"]) for imp in seeds.values())
         rows.append(
             {
                 "figure": f"key states, {task}",
                 "paper": ", ".join(pretty(n) for n in PAPER_KEY_STATES) + " (about 80%)",
-                "project": ", ".join(pretty(n) for n in imp["key_states"]) + f" ({_pct(imp['key_share'])})",
-                "difference": f"{len(overlap)} of the paper's 4 among ours; {imp['runs']} episode(s) of 1 policy",
+                "project": found,
+                "difference": f"{'/'.join(map(str, overlaps))} of the paper's 4 among each policy's; "
+                f"{episodes} episodes of {len(seeds)} full-state {'policy' if len(seeds) == 1 else 'policies'}",
             }
         )
-    imp = summaries["trot_importance"]["importance"].get("full_s0")
-    if imp is not None:
+    trot_seeds = [
+        imp for name, imp in sorted(summaries["trot_importance"]["importance"].items()) if name.startswith("full_s")
+    ]
+    if trot_seeds:
+        shares = [imp["phase_share_mean"] or 0.0 for imp in trot_seeds]
+        mean_share = sum(shares) / len(shares)
         rows.append(
             {
                 "figure": "phase-vector share, trot",
                 "paper": _pct(PAPER["phase_share"]["trot"]),
-                "project": _pct(imp["phase_share_mean"]),
-                "difference": f"{100 * ((imp['phase_share_mean'] or 0) - PAPER['phase_share']['trot']):+.1f} points",
+                "project": _pct(mean_share)
+                + (f" (per policy {', '.join(_pct(v) for v in shares)})" if len(shares) > 1 else ""),
+                "difference": f"{100 * (mean_share - PAPER['phase_share']['trot']):+.1f} points",
             }
         )
     not_yet = "not measured: needs a trained key-state (or irrelevant-state) policy, not shipped yet"
@@ -188,6 +209,12 @@ def _why(status: list[dict[str, Any]], episodes: int | None) -> list[str]:
                 f"The {task} policies were trained differently ({listed}), so their ratios mix the effect of the "
                 "inputs with that of the training method."
             )
+    if any(r.get("training", "SAC").startswith("cloned") for r in status):
+        notes.append(
+            "The trot policies were cloned from a scripted gait driven by the phase and fine-tuned with the cloning "
+            "term kept; the paper's were trained by SAC from scratch, so a larger phase share here can come from "
+            "the training method as much as from the task."
+        )
     if any(r["task"] == "recovery" and failing(r) for r in status):
         notes.append("The recovery policy does not stand up yet, so its importance ranking describes lying still.")
     return [f"<p>{html.escape(n)}</p>" for n in notes]
