@@ -167,7 +167,14 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
     for task, value in PAPER["irrelevant_forward_velocity"].items():
         rows.append({"figure": f"irrelevant-state forward velocity, {task}", "paper": _pct(value), "project": not_yet})
     for task, value in PAPER["key_forward_velocity"].items():
-        rows.append({"figure": f"key-state forward velocity, {task}", "paper": f"{value} m/s", "project": not_yet})
+        row = {"figure": f"key-state forward velocity, {task}", "paper": f"{value} m/s", "project": not_yet}
+        evaluation = ROOT / "policies" / f"{task}_key" / "eval.json"
+        if evaluation.exists():  # from the policy's own evaluation (a1-train evaluate), not a study
+            data = json.loads(evaluation.read_text())
+            speed = data["mean_metrics"]["mean_forward_velocity"]
+            row["project"] = f"{speed:.2f} m/s (policies/{task}_key, {data['episodes']} test episodes from the stand)"
+            row["difference"] = f"{100 * (speed / value - 1):+.1f}%"
+        rows.append(row)
     rows.append(
         {
             "figure": "phase-vector share, bound",
