@@ -1,6 +1,6 @@
 # Which feedback states a trotting policy relies on: integrated-gradients importance per episode,
 # box plots across runs, key states at 80%. The paper analysed 12 policies per skill; list every
-# trained full-state seed here (only seed 0 is shipped so far).
+# trained full-state seed here (seeds 0-2 of the shipped recipe so far).
 name: trot_importance
 path: rollout
 duration: 10.0
@@ -8,5 +8,6 @@ episodes: 3
 saliency: true
 settings:
   - {name: full_s0, policy: policies/trot_full}
+  - {name: full_s1, policy: policies/trot_full_s1}
 scenarios:
   - {name: flat}
