@@ -195,3 +195,29 @@ def test_a_retrained_policy_in_the_same_folder_is_a_new_run(tmp_path):
     (folder / "policy.json").write_text(json.dumps(meta))
     after = {r.run_id for r in load_study(path).expand()}
     assert before.isdisjoint(after)
+
+
+def test_reproduction_rows_pool_the_full_state_seeds():
+    from experiments.reproduction import compare
+
+    def seed(keys, phase):
+        return {"key_states": keys, "key_share": 0.8, "runs": 3, "phase_share_mean": phase}
+
+    importance = {
+        "full_s0": seed(["joint_position", "gravity_vector"], 0.30),
+        "full_s1": seed(["joint_position", "foot_contact"], 0.40),
+        "key": seed(["joint_position"], 0.9),  # not a full-state seed: left out
+    }
+    empty = {"importance": {}, "cells": []}
+    summaries = {
+        "trot_importance": {"importance": importance, "cells": []},
+        "recovery_importance": empty,
+        "trot_robustness": empty,
+        "recovery_robustness": empty,
+    }
+    rows = {r["figure"]: r for r in compare(summaries)}
+    assert "full_s0:" in rows["key states, trot"]["project"] and "full_s1:" in rows["key states, trot"]["project"]
+    assert "2/1 of the paper's 4" in rows["key states, trot"]["difference"]
+    assert "6 episodes of 2 full-state policies" in rows["key states, trot"]["difference"]
+    assert rows["phase-vector share, trot"]["project"].startswith("35.0%")
+    assert rows["phase-vector share, trot"]["difference"] == "+7.0 points"
