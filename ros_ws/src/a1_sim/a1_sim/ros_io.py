@@ -164,6 +164,18 @@ def make_executor(context: Any = None) -> Any:
     return LeanExecutor(context)
 
 
+def freeze_startup_objects() -> None:
+    """Move everything allocated so far (imported modules, torch, messages' type support) out of the
+    garbage collector's reach, so a collection in the control loop only scans what the loop allocates:
+    a full collection over the startup objects takes milliseconds, which lands in the tail latency.
+    A1_GC_FREEZE=0 leaves the collector as it is."""
+    import gc
+
+    if os.environ.get("A1_GC_FREEZE", "1") != "0":
+        gc.collect()
+        gc.freeze()
+
+
 def spin_until_shutdown(*nodes: Node) -> None:
     """Spin the nodes on one executor until Ctrl-C or shutdown, then destroy them and shut rclpy down."""
     import rclpy
@@ -172,6 +184,7 @@ def spin_until_shutdown(*nodes: Node) -> None:
     executor = make_executor(nodes[0].context)
     for node in nodes:
         executor.add_node(node)
+    freeze_startup_objects()
     try:
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):

@@ -306,6 +306,7 @@ def main(args: list[str] | None = None) -> None:
         with contextlib.suppress(ExternalShutdownException):
             executor.spin()
 
+    ros_io.freeze_startup_objects()
     spinner = threading.Thread(target=spin, daemon=True)
     spinner.start()
     try:
