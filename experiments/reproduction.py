@@ -165,7 +165,17 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
         if task not in measured:
             rows.append({"figure": f"key vs full overall, {task}", "paper": _pct(value), "project": not_yet})
     for task, value in PAPER["irrelevant_forward_velocity"].items():
-        rows.append({"figure": f"irrelevant-state forward velocity, {task}", "paper": _pct(value), "project": not_yet})
+        row = {"figure": f"irrelevant-state forward velocity, {task}", "paper": _pct(value), "project": not_yet}
+        summary = summaries.get(f"{task}_robustness", {"cells": []})
+        full, irrelevant = _cell(summary, "full", "flat"), _cell(summary, "irrelevant", "flat")
+        if full and irrelevant and full["metrics"].get("mean_forward_velocity"):
+            ratio = irrelevant["metrics"]["mean_forward_velocity"] / full["metrics"]["mean_forward_velocity"]
+            row["project"] = (
+                f"{_pct(ratio)} ({irrelevant['metrics']['mean_forward_velocity']:.2f} against "
+                f"{full['metrics']['mean_forward_velocity']:.2f} m/s, {irrelevant['runs']} episodes, flat)"
+            )
+            row["difference"] = f"{100 * (ratio - value):+.1f} points"
+        rows.append(row)
     for task, value in PAPER["key_forward_velocity"].items():
         row = {"figure": f"key-state forward velocity, {task}", "paper": f"{value} m/s", "project": not_yet}
         evaluation = ROOT / "policies" / f"{task}_key" / "eval.json"

@@ -172,6 +172,13 @@ def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
     assert rows["key vs full overall, trot"]["project"].startswith("90.0%")
     assert rows["key vs full overall, trot"]["difference"] == "-9.1 points"
     assert rows["rubble attack, trot: key / full overall"]["project"].startswith("110.0%")
+    assert rows["irrelevant-state forward velocity, trot"]["project"].startswith("not measured")
+    flat["metrics"]["mean_forward_velocity"] = 0.5
+    irrelevant = {"setting": "irrelevant", "scenario": "flat", "runs": 6, "metrics": {"mean_forward_velocity": 0.05}}
+    summaries["trot_robustness"]["cells"].append(irrelevant)
+    rows = {r["figure"]: r for r in compare(summaries)}
+    assert rows["irrelevant-state forward velocity, trot"]["project"].startswith("10.0% (0.05 against 0.50 m/s")
+    assert rows["irrelevant-state forward velocity, trot"]["difference"] == "-1.7 points"
 
 
 def test_graph_runs_lease_distinct_ros_domains():
