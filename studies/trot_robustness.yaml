@@ -1,6 +1,6 @@
 # Trotting: performance and robustness of the shipped policies (the paper's Fig. 4-5 settings).
-# Settings: full-state and key-state policies, and open-loop replays of each (the paper's five settings
-# less the irrelevant-state policy, which is not trained yet).
+# Settings: the paper's five: full-state, key-state and irrelevant-state policies (all three trained with
+# the same recipe, see training/README.md), and open-loop replays of the full- and key-state policies.
 name: trot_robustness
 path: rollout          # or graph: the lockstep node graph, analysed from recorded bags
 duration: 10.0
@@ -9,6 +9,7 @@ baseline: full
 settings:
   - {name: full, policy: policies/trot_full}
   - {name: key, policy: policies/trot_key}
+  - {name: irrelevant, policy: policies/trot_irrelevant}
   - {name: open_loop_full, open_loop_of: full}   # two gait periods of its targets, replayed
   - {name: open_loop_key, open_loop_of: key}
 scenarios:
