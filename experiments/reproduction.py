@@ -230,7 +230,8 @@ def _why(status: list[dict[str, Any]], episodes: int | None) -> list[str]:
         notes.append(
             "The trot policies were cloned from a scripted gait driven by the phase and fine-tuned with the cloning "
             "term kept; the paper's were trained by SAC from scratch, so a larger phase share here can come from "
-            "the training method as much as from the task."
+            "the training method as much as from the task, and an irrelevant-state policy trained the same way walks "
+            "on the phase alone (the paper's irrelevant-state finding rests on training from scratch)."
         )
     if any(r["task"] == "recovery" and failing(r) for r in status):
         notes.append("The recovery policy does not stand up yet, so its importance ranking describes lying still.")
