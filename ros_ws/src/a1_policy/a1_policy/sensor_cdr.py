@@ -3,7 +3,7 @@
 rclpy's deserialisation builds a full Python message (twelve joint-name strings, three 9-element
 covariances, two 36-element ones) only for the estimator to copy a few numbers out of it: about
 0.3 ms of the control step's critical path per sample. These readers take the same numbers from
-the bytes with `struct` and `numpy.frombuffer`, for plain CDR (XCDR1, what rmw_fastrtps sends).
+the bytes with `a1_sim.cdr_templates.CdrReader`, for plain CDR (XCDR1, what rmw_fastrtps sends).
 Any other encapsulation goes through rclpy and `a1_policy.messages`, so every input is still read;
 either way the result is the tuple `messages.joint_fields` & co. return, tested equal.
 """
@@ -12,70 +12,20 @@ from __future__ import annotations
 
 import struct
 
-import numpy as np
+from a1_sim.cdr_templates import CdrReader
 
 from a1_policy import messages
 
-NS = messages.NS
 _PLAIN_CDR = (0, 1)  # encapsulation ids CDR_BE, CDR_LE
 
 
-class _Reader:
-    """A cursor over one CDR body (after the 4-byte encapsulation header), XCDR1 alignment."""
-
-    __slots__ = ("body", "pos", "e")
-
-    def __init__(self, data: bytes) -> None:
-        self.body = memoryview(data)[4:]
-        self.e = "<" if data[1] & 1 else ">"
-        self.pos = 0
-
-    def stamp_and_frame(self) -> int:
-        sec, nanosec = struct.unpack_from(self.e + "iI", self.body, 0)
-        self.pos = 8
-        self.skip_string()
-        return sec * NS + nanosec
-
-    def u32(self) -> int:
-        self.pos = (self.pos + 3) & ~3
-        (value,) = struct.unpack_from(self.e + "I", self.body, self.pos)
-        self.pos += 4
-        return value
-
-    def string(self) -> str:
-        length = self.u32()
-        start = self.pos
-        self.pos += length
-        if self.pos > len(self.body):
-            raise ValueError("a string runs past the end of the message")
-        return bytes(self.body[start : self.pos - 1]).decode()
-
-    def skip_string(self) -> None:
-        length = self.u32()  # read first: `self.pos += self.u32()` would add to the unaligned position
-        self.pos += length
-
-    def f64(self, count: int) -> np.ndarray:
-        if count == 0:
-            return np.zeros(0)
-        self.pos = (self.pos + 7) & ~7
-        values = np.frombuffer(self.body, self.e + "f8", count, self.pos).astype(np.float64)
-        self.pos += 8 * count
-        return values
-
-    def f64_sequence(self) -> np.ndarray:
-        return self.f64(self.u32())
-
-    def skip_f64(self, count: int) -> None:
-        self.pos = ((self.pos + 7) & ~7) + 8 * count
-
-
-def _joint_states(r: _Reader) -> tuple:
+def _joint_states(r: CdrReader) -> tuple:
     stamp = r.stamp_and_frame()
     names = tuple(r.string() for _ in range(r.u32()))
     return stamp, names, r.f64_sequence(), r.f64_sequence(), r.f64_sequence()
 
 
-def _imu(r: _Reader) -> tuple:
+def _imu(r: CdrReader) -> tuple:
     stamp = r.stamp_and_frame()
     orientation = r.f64(4)
     r.skip_f64(9)
@@ -84,7 +34,7 @@ def _imu(r: _Reader) -> tuple:
     return stamp, orientation, angular, r.f64(3)
 
 
-def _foot_contacts(r: _Reader) -> tuple:
+def _foot_contacts(r: CdrReader) -> tuple:
     stamp = r.stamp_and_frame()
     for _ in range(r.u32()):  # leg names
         r.skip_string()
@@ -92,7 +42,7 @@ def _foot_contacts(r: _Reader) -> tuple:
     return stamp, r.f64(3 * count).reshape(count, 3)
 
 
-def _odometry(r: _Reader) -> tuple:
+def _odometry(r: CdrReader) -> tuple:
     stamp = r.stamp_and_frame()
     r.skip_string()  # child_frame_id
     position, orientation = r.f64(3), r.f64(4)
@@ -122,8 +72,8 @@ def decode_input(key: str, data: bytes, message_type=None) -> tuple:
 
         return _FROM_MESSAGE[key](deserialize_message(data, message_type))
     try:
-        return _READERS[key](_Reader(data))
+        return _READERS[key](CdrReader(data))
     except (struct.error, UnicodeDecodeError) as err:
         raise ValueError(f"{key} message of {len(data)} bytes is malformed: {err}") from None
-    except ValueError as err:  # numpy: a sequence longer than the bytes
+    except ValueError as err:  # CdrOverrunError: a string or a sequence longer than the bytes
         raise ValueError(f"{key} message of {len(data)} bytes is truncated: {err}") from None

@@ -1,5 +1,6 @@
 """Pre-serialised messages: the sim node's sensor stream and the estimator's feedback states
-without building Python messages, and a decoder for feedback states.
+without building Python messages; and `CdrReader`, the one cursor the raw decoders (feedback states
+here, the estimator's inputs in a1_policy.sensor_cdr) read CDR bytes with.
 
 Building a Python JointState/Imu/FootContacts and converting it for publication costs tens of
 microseconds per message; at 500 Hz and four messages per sample that is a large share of a core.
@@ -198,39 +199,79 @@ class FeedbackSample:
     values: np.ndarray
 
 
-def _string(data: bytes | memoryview, offset: int, little: bool) -> tuple[str, int]:
-    (length,) = struct.unpack_from("<I" if little else ">I", data, offset)
-    start = offset + 4
-    return bytes(data[start : start + length - 1]).decode(), start + length
+class CdrOverrunError(ValueError):
+    """A string or an array that runs past the end of the message."""
+
+
+class CdrReader:
+    """A cursor over one serialised message's body (after the 4-byte encapsulation header), either byte
+    order. Plain CDR (XCDR1) aligns float64 to 8 bytes, XCDR2 to 4; offsets count from the body's start.
+    Reading past the end raises struct.error (a number) or CdrOverrunError (a string or an array)."""
+
+    __slots__ = ("body", "pos", "e", "align8")
+
+    def __init__(self, data: bytes) -> None:
+        self.body = memoryview(data)[4:]
+        self.e = "<" if data[1] & 1 else ">"
+        self.align8 = 8 if data[1] in (0, 1) else 4
+        self.pos = 0
+
+    def stamp_and_frame(self) -> int:
+        """The std_msgs/Header that opens the message: its stamp in ns (the frame id is skipped)."""
+        sec, nanosec = struct.unpack_from(self.e + "iI", self.body, 0)
+        self.pos = 8
+        self.skip_string()
+        return sec * NS + nanosec
+
+    def u32(self) -> int:
+        self.pos = (self.pos + 3) & ~3
+        (value,) = struct.unpack_from(self.e + "I", self.body, self.pos)
+        self.pos += 4
+        return value
+
+    def string(self) -> str:
+        length = self.u32()
+        start = self.pos
+        self.pos += length
+        if self.pos > len(self.body):
+            raise CdrOverrunError("a string runs past the end of the message")
+        return bytes(self.body[start : self.pos - 1]).decode()
+
+    def skip_string(self) -> None:
+        length = self.u32()  # read first: `self.pos += self.u32()` would add to the unaligned position
+        self.pos += length
+
+    def f64(self, count: int) -> np.ndarray:
+        if count == 0:
+            return np.zeros(0)
+        self.pos = (self.pos + self.align8 - 1) // self.align8 * self.align8
+        if self.pos + 8 * count > len(self.body):
+            raise CdrOverrunError(f"{count} float64 values run past the end of the message")
+        values = np.frombuffer(self.body, self.e + "f8", count, self.pos).astype(np.float64)
+        self.pos += 8 * count
+        return values
+
+    def f64_sequence(self) -> np.ndarray:
+        return self.f64(self.u32())
+
+    def skip_f64(self, count: int) -> None:
+        self.pos = (self.pos + self.align8 - 1) // self.align8 * self.align8 + 8 * count
 
 
 def decode_feedback_state(data: bytes) -> FeedbackSample:
     """Decode serialised a1_msgs/FeedbackState bytes (XCDR1 or XCDR2, either byte order); malformed
-    bytes raise ValueError (UnicodeDecodeError, a ValueError, for a name that is not UTF-8).
-
-    Offsets count from the end of the 4-byte encapsulation header; XCDR1 aligns float64 to 8
-    bytes, XCDR2 to 4.
-    """
+    bytes raise ValueError (UnicodeDecodeError, a ValueError, for a name that is not UTF-8)."""
     if len(data) < 24:
         raise ValueError(f"FeedbackState of {len(data)} bytes is truncated")
-    little = bool(data[1] & 1)
-    align8 = 8 if data[1] in (0, 1) else 4
-    e = "<" if little else ">"
-    body = memoryview(data)[4:]
-
-    def align(pos: int, n: int) -> int:
-        return (pos + n - 1) // n * n
-
+    reader = CdrReader(data)
     try:
-        sec, nanosec = struct.unpack_from(e + "iI", body, 0)
-        _, pos = _string(body, 8, little)  # frame_id
-        name, pos = _string(body, align(pos, 4), little)
-        pos = align(pos, 4)
-        step, count = struct.unpack_from(e + "II", body, pos)
-    except struct.error as err:  # a length that runs past the end
+        stamp = reader.stamp_and_frame()
+        name = reader.string()
+        step, count = reader.u32(), reader.u32()
+    except (struct.error, CdrOverrunError) as err:  # a length that runs past the end
         raise ValueError(f"FeedbackState of {len(data)} bytes is truncated: {err}") from None
-    pos = align(pos + 8, align8) if count else pos + 8
-    if pos + 8 * count > len(body):
-        raise ValueError(f"FeedbackState '{name}' declares {count} values but holds fewer")
-    values = np.frombuffer(body, dtype=e + "f8", count=count, offset=pos).astype(np.float64)
-    return FeedbackSample(sec * NS + nanosec, name, int(step), values)
+    try:
+        values = reader.f64(count)
+    except CdrOverrunError:
+        raise ValueError(f"FeedbackState '{name}' declares {count} values but holds fewer") from None
+    return FeedbackSample(stamp, name, int(step), values)
