@@ -16,7 +16,7 @@ from pathlib import Path
 
 import torch
 
-from training.evaluate import evaluate
+from training.evaluate import evaluate, ranking
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -39,7 +39,7 @@ def main(run_dir: str, name: str) -> None:
     for sub in ("selected", "best", "policy"):
         if (run / sub / "policy.json").exists():
             candidates[sub] = evaluate(run / sub)
-    chosen = max(candidates, key=lambda k: (candidates[k]["successes"], candidates[k]["mean_metrics"]["overall"]))
+    chosen = max(candidates, key=lambda k: ranking(candidates[k]))
     target = ROOT / "policies" / name
     shutil.rmtree(target, ignore_errors=True)
     shutil.copytree(run / chosen, target)
@@ -66,7 +66,8 @@ def main(run_dir: str, name: str) -> None:
         made["command"],
         "```",
         "",
-        f"The `{chosen}/` policy of that run, at {made['env_steps']} environment steps ({made['updates']} SAC updates), "
+        f"The `{chosen}/` policy of that run, at {made['env_steps']} environment steps "
+        f"({made['updates']} SAC updates), "
         f"{made['wall_time_s'] / 3600:.2f} h of wall time on the 2-core development machine (sharing it with a "
         "second run), git commit " + str(made.get("git_commit")) + ".",
         "",

@@ -90,6 +90,11 @@ def evaluate(policy: str | Path, episodes: int = 10, duration: float = 10.0) -> 
     }
 
 
+def ranking(result: dict) -> tuple[int, float]:
+    """How evaluations of rival policies compare: successes first, then the overall task metric."""
+    return result["successes"], result["mean_metrics"]["overall"]
+
+
 def main(policy: str, out: str | None, episodes: int) -> None:
     result = evaluate(policy, episodes)
     text = json.dumps(result, indent=2) + "\n"

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from training.evaluate import evaluate
+from training.evaluate import evaluate, ranking
 
 
 def candidates(run: Path) -> list[Path]:
@@ -29,11 +29,9 @@ def select(run: Path, episodes: int = 3) -> dict:
     folders = candidates(run)
     if not folders:
         raise SystemExit(f"a1-train: {run} holds no policy folders; train it first (a1-train train --out {run})")
-    rows, folder_of = [], {}
-    for folder in tqdm(folders, desc="evaluating", unit="policy"):
-        result = evaluate(folder, episodes)
-        mean = result["mean_metrics"]
-        folder_of[folder.name] = folder
+    results = {folder: evaluate(folder, episodes) for folder in tqdm(folders, desc="evaluating", unit="policy")}
+    rows = []
+    for folder, result in results.items():
         produced = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
         rows.append(
             {
@@ -41,17 +39,16 @@ def select(run: Path, episodes: int = 3) -> dict:
                 "env_steps": produced.get("env_steps"),
                 "successes": result["successes"],
                 "episodes": result["episodes"],
-                "overall": mean["overall"],
-                "mean_forward_velocity": mean.get("mean_forward_velocity"),
+                "overall": result["mean_metrics"]["overall"],
+                "mean_forward_velocity": result["mean_metrics"].get("mean_forward_velocity"),
             }
         )
-    winner = max(rows, key=lambda r: (r["successes"], r["overall"]))
+    best_folder = max(results, key=lambda folder: ranking(results[folder]))
+    winner = rows[folders.index(best_folder)]
     selected = run / "selected"
     if selected.exists():
         shutil.rmtree(selected)
-    shutil.copytree(
-        run / (f"snapshots/{winner['policy']}" if winner["policy"].isdigit() else winner["policy"]), selected
-    )
+    shutil.copytree(best_folder, selected)
     summary = {"run": str(run), "episodes": episodes, "selected": winner, "candidates": rows}
     (run / "selection.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
