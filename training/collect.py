@@ -14,7 +14,6 @@ import numpy as np
 from tqdm import tqdm
 
 from training.replay import ReplayBuffer
-from training.rewards import heading_velocity
 
 Episode = tuple[float, int, float]  # return, length, mean forward velocity (m/s)
 
@@ -35,9 +34,7 @@ class Collector:
         for _ in counter:
             action = act(self.obs, self.info)
             next_obs, reward, terminated, truncated, next_info = self.env.step(action)
-            velocity = next_info.get("velocity")
-            if velocity is None:
-                velocity = heading_velocity(next_info["truth"])
+            velocity = next_info["velocity"]  # the velocity term's frame (training/env.py)
             for name, value in (
                 ("obs", self.obs),
                 ("action", action),

@@ -170,8 +170,6 @@ class Trainer:
         state = {
             "config": json.dumps(self.cfg.to_dict()),
             "sac": self.sac.state_dict(),
-            "buffer": {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in self.buffer.state().items()},
-            "buffer_rng": json.dumps(self.buffer.rng.bit_generator.state),
             "torch_rng": torch.get_rng_state(),
             "counters": torch.tensor([self.env_steps, self.episodes, self.resumes], dtype=torch.int64),
             "wall_s": torch.tensor(self.wall_s, dtype=torch.float64),
@@ -179,10 +177,9 @@ class Trainer:
             "best_return": torch.tensor(float(self.best_return), dtype=torch.float64),
             "curriculum": self.curriculum_state(),
         }
+        _save_buffer(state, "buffer", self.buffer)
         if self.demo_buffer is not None:
-            demo = self.demo_buffer.state()
-            state["demo_buffer"] = {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in demo.items()}
-            state["demo_buffer_rng"] = json.dumps(self.demo_buffer.rng.bit_generator.state)
+            _save_buffer(state, "demo_buffer", self.demo_buffer)
         tmp = self.run_dir / (STATE_FILE + ".tmp")
         torch.save(state, tmp)
         os.replace(tmp, self.run_dir / STATE_FILE)
@@ -195,16 +192,14 @@ class Trainer:
         if saved.layout != self.layout or saved.task != self.cfg.task:
             raise SystemExit(f"a1-train: {self.run_dir} holds a {saved.task}/{saved.states} run; use another --out")
         self.sac.load_state_dict(state["sac"])
-        self.buffer.load_state({k: v.numpy() for k, v in state["buffer"].items()})
+        _load_buffer(state, "buffer", self.buffer)
         if self.curriculum and not self.buffer.has_velocity:
             raise SystemExit(
                 f"a1-train: {self.run_dir} was saved without replayed velocities, which the velocity curriculum "
                 "relabels; start a new --out with --resume-from RUN/state_light.pt"
             )
-        self.buffer.rng.bit_generator.state = json.loads(state["buffer_rng"])
         if self.demo_buffer is not None and "demo_buffer" in state:
-            self.demo_buffer.load_state({k: v.numpy() for k, v in state["demo_buffer"].items()})
-            self.demo_buffer.rng.bit_generator.state = json.loads(state["demo_buffer_rng"])
+            _load_buffer(state, "demo_buffer", self.demo_buffer)
         torch.set_rng_state(state["torch_rng"])
         self.env_steps, self.episodes, self.resumes = (int(v) for v in state["counters"])
         self.resumes += 1
@@ -396,6 +391,18 @@ class Trainer:
                 proc.join(timeout=10)
                 if proc.is_alive():
                     proc.terminate()
+
+
+def _save_buffer(state: dict, key: str, buffer: ReplayBuffer) -> None:
+    """A replay buffer's filled part under `key` and its sampling RNG under `key`_rng, in a checkpoint."""
+    state[key] = {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in buffer.state().items()}
+    state[f"{key}_rng"] = json.dumps(buffer.rng.bit_generator.state)
+
+
+def _load_buffer(state: dict, key: str, buffer: ReplayBuffer) -> None:
+    """The inverse of `_save_buffer`."""
+    buffer.load_state({k: v.numpy() for k, v in state[key].items()})
+    buffer.rng.bit_generator.state = json.loads(state[f"{key}_rng"])
 
 
 def _log_columns(path: Path) -> tuple[str, ...]:
