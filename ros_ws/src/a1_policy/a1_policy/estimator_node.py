@@ -115,7 +115,8 @@ class EstimatorNode(Node):
             return
         if self._last_sample_ns is not None and stamp == self._last_sample_ns:
             if key == "joint_states":  # the simulator re-sent a sample: re-send our answer to it
-                self._send()
+                self._deliver_local()
+                self._publish_dds()
             return
         self._pending.setdefault(stamp, {})[key] = fields
         self._try_sample(stamp)
@@ -175,8 +176,9 @@ class EstimatorNode(Node):
         self._published = [
             FeedbackSample(stamp, name, step, np.array(value, dtype=np.float64)) for name, value in values.items()
         ]
-        self._published_data = []
-        self._send()
+        self._deliver_local()  # before packing: a composed policy answers first
+        self._published_data = [self.templates.pack(m.name, m.stamp_ns, m.step, m.values) for m in self._published]
+        self._publish_dds()
 
     def connect_local(self, callback: Callable[[str, FeedbackSample], None], names: Collection[str]) -> None:
         """Hand the named feedback states to `callback` in this process, as intra-process communication
@@ -184,14 +186,15 @@ class EstimatorNode(Node):
         they go out over DDS, so a composed policy answers without a DDS round trip through itself."""
         self._local.append((callback, frozenset(names)))
 
-    def _send(self) -> None:
-        """The last sample's states: to in-process subscribers first, then packed and published."""
+    def _deliver_local(self) -> None:
+        """The last sample's states to the in-process subscribers."""
         for callback, names in self._local:
             for sample in self._published:
                 if sample.name in names:
                     callback(sample.name, sample)
-        if not self._published_data:
-            self._published_data = [self.templates.pack(m.name, m.stamp_ns, m.step, m.values) for m in self._published]
+
+    def _publish_dds(self) -> None:
+        """The last sample's serialised states on their topics."""
         for sample, data in zip(self._published, self._published_data, strict=True):
             self.pubs[sample.name].publish(data)
 
