@@ -90,11 +90,15 @@ def _policy_status() -> list[dict[str, Any]]:
     return rows
 
 
+def _full_state_seeds(summary: dict) -> dict[str, dict]:
+    """An importance study's full-state seeds (settings full_s0, full_s1, ...), by name."""
+    return {name: imp for name, imp in sorted(summary["importance"].items()) if name.startswith("full_s")}
+
+
 def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = []
     for task in ("trot", "recovery"):
-        importance = summaries[f"{task}_importance"]["importance"]
-        seeds = {name: imp for name, imp in sorted(importance.items()) if name.startswith("full_s")}
+        seeds = _full_state_seeds(summaries[f"{task}_importance"])
         if not seeds:
             continue
         found = "; ".join(
@@ -112,11 +116,9 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
                 f"{episodes} episodes of {len(seeds)} full-state {'policy' if len(seeds) == 1 else 'policies'}",
             }
         )
-    trot_seeds = [
-        imp for name, imp in sorted(summaries["trot_importance"]["importance"].items()) if name.startswith("full_s")
-    ]
+    trot_seeds = _full_state_seeds(summaries["trot_importance"])
     if trot_seeds:
-        shares = [imp["phase_share_mean"] or 0.0 for imp in trot_seeds]
+        shares = [imp["phase_share_mean"] or 0.0 for imp in trot_seeds.values()]
         mean_share = sum(shares) / len(shares)
         rows.append(
             {
