@@ -7,6 +7,7 @@ import pytest
 import torch
 from a1_policy.layouts import Layout
 from a1_policy.tasks import get_task
+from a1_sim import convention as cv
 
 from training.config import RunConfig
 from training.env import A1LocomotionEnv
@@ -132,6 +133,34 @@ def test_scripted_gait_follows_the_reference_schedule_and_walks_forward():
     env.close()
     assert len(data["reward"]) == 125 and data["velocity"].shape == (125, 3)
     assert data["velocity"][25:, 0].mean() > 0.25  # an open-loop trot, yet it walks forward
+
+
+def test_scripted_recovery_mirrors_its_sides_and_stands_up_from_the_back():
+    from a1_policy.tasks import RECOVERY_KEY_POSE
+    from a1_saliency.metrics import STAND_HEIGHT
+
+    from training.demos import ScriptedRecovery, demonstration_script
+
+    recovery = get_task("recovery")
+    script = demonstration_script(recovery, 12, stride=0.3, lift=0.35)
+    assert isinstance(script, ScriptedRecovery)
+    with pytest.raises(ValueError, match="closed-loop"):
+        script.joint_targets(0)
+    upright = script.joint_targets(0, {"gravity_vector": np.array([0.0, 0.0, -1.0])})
+    np.testing.assert_array_equal(upright, cv.NOMINAL_POSE)
+    left = script.joint_targets(0, {"gravity_vector": np.array([0.0, 0.9, -0.1])}).reshape(4, 3)
+    right = script.joint_targets(0, {"gravity_vector": np.array([0.0, -0.9, -0.1])}).reshape(4, 3)
+    # lying on the left side is the mirror image of lying on the right: legs swap, hip rolls flip sign
+    mirror = right[[1, 0, 3, 2]] * np.array([-1.0, 1.0, 1.0])
+    np.testing.assert_allclose(left, mirror)
+    env = A1LocomotionEnv(recovery, Layout.named("recovery"), seed=0)
+    env.reset(options={"pose": recovery.key_poses[RECOVERY_KEY_POSE["back"]]})
+    heights = []
+    for step in range(75):  # 3 s, the recovery criterion's limit
+        env.step(env.bounds.to_action(script.joint_targets(step, env.estimator.states)))
+        heights.append(env.sim.ground_truth().base_position[2])
+    env.close()
+    assert max(heights) >= STAND_HEIGHT and env.estimator.states["gravity_vector"][2] < -0.95
 
 
 def test_critic_only_updates_leave_the_actor_alone(tmp_path):

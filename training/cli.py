@@ -42,7 +42,10 @@ def main(argv: list[str] | None = None) -> None:
     )
     train.add_argument("--curriculum-increment", type=float, default=0.05, help="m/s per curriculum step")
     train.add_argument(
-        "--demo-steps", type=int, default=0, help="seed a fresh gait run with this many scripted-gait steps"
+        "--demo-steps",
+        type=int,
+        default=0,
+        help="seed a fresh run with this many scripted steps (gait or self-righting)",
     )
     train.add_argument("--demo-stride", type=float, default=0.3, help="scripted gait: hip pitch swing (rad)")
     train.add_argument("--demo-lift", type=float, default=0.35, help="scripted gait: extra knee bend in swing (rad)")

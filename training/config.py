@@ -37,7 +37,8 @@ class RunConfig:
     velocity_curriculum_start: float = 0.0
     velocity_curriculum_increment: float = 0.05
     velocity_curriculum_ratio: float = 0.8
-    # Demonstrations (gaits): a fresh run first rolls out the scripted reference gait (training/demos.py) for
+    # Demonstrations: a fresh run first rolls out the scripted controller (training/demos.py: the reference
+    # gait, or the self-righting routine for recovery) for
     # `demo_steps` steps into the replay buffer, behaviour-clones the actor on it, and trains the critics
     # alone for `critic_warmup` updates; then SAC runs as usual. 0 = off.
     demo_steps: int = 0

@@ -1,4 +1,5 @@
-"""Scripted reference gaits: demonstrations that seed SAC's replay buffer and initialise its actor.
+"""Scripted controllers (reference gaits, a self-righting routine): demonstrations that seed SAC's
+replay buffer and initialise its actor.
 
 Why: from the standing start, SAC with the paper's reward finds trotting in place (reference foot
 contact, upright, no fall) long before forward motion. The velocity RBF (alpha -18.42 around
@@ -11,12 +12,17 @@ starting gait. The reward, the action space and SAC are unchanged; the scripted 
 The gait, per leg: while the reference schedule has the leg in swing, the hip pitch moves from
 `stride` behind the nominal pose to `stride` ahead and the knee bends by up to `lift`; in stance the
 hip pitch moves back. Commands lead the schedule by `lead` control steps (the PD loop lags).
+
+Balance recovery has no schedule to follow, so its script is closed-loop on the gravity vector
+(`ScriptedRecovery`): SAC from random poses found no way up in 200k steps (0 of 3 test poses),
+while this routine rolls the robot onto its feet from the back and both sides.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Protocol
 
 import numpy as np
 import torch
@@ -27,6 +33,13 @@ from tqdm import tqdm
 from training.collect import Collector
 
 _GRID = 480  # phase samples for finding each leg's swing and stance windows
+
+
+class Script(Protocol):
+    """A scripted controller: canonical joint targets for control step `step` (of the episode) given
+    the estimator's feedback states (what a deployed policy could also see)."""
+
+    def joint_targets(self, step: int, states: dict[str, np.ndarray] | None = None) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -58,7 +71,8 @@ class ScriptedGait:
                 progress[step, leg] = (back + 0.5) / (back + ahead + 1)
         return swing, progress
 
-    def joint_targets(self, step: int) -> np.ndarray:
+    def joint_targets(self, step: int, states: dict[str, np.ndarray] | None = None) -> np.ndarray:
+        """Open loop: `states` is ignored."""
         swing_table, progress_table = self._schedule
         index = (step + self.lead) % self.steps_per_cycle
         swing, progress = swing_table[index], progress_table[index]
@@ -70,15 +84,61 @@ class ScriptedGait:
         return q.ravel()
 
 
-def collect_demonstrations(env, gait: ScriptedGait, steps: int, noise: float, seed: int) -> tuple[dict, list]:
-    """Roll the scripted gait out with Gaussian action noise; transitions in the replay buffer's fields,
+_LEFT_LEGS, _RIGHT_LEGS = np.array([0, 2]), np.array([1, 3])  # FL RL, FR RR
+
+
+@dataclass(frozen=True)
+class ScriptedRecovery:
+    """Self-righting by the gravity vector g (body frame): upright enough, stand in the nominal pose;
+    on its back, or on a side, one leg pose for the legs on the lower side and one for the upper.
+
+    The lower side is the one g points to (left when g_y >= 0); hip rolls are mirrored for the right
+    side. Each leg pose is (hip roll, hip pitch, knee) in rad for the left side. The poses were found
+    by random search in this simulator over the three test poses and twelve random drops
+    (`scripts/search_recovery_script.py`)."""
+
+    back_lower: tuple[float, float, float] = (-0.8, -4.05, 2.61)
+    back_upper: tuple[float, float, float] = (0.37, -2.22, 1.61)
+    side_lower: tuple[float, float, float] = (0.74, -2.57, 2.57)
+    side_upper: tuple[float, float, float] = (0.0, -1.91, 2.61)
+    upright_cos: float = 0.7  # stand once -g_z (cosine of the tilt) exceeds this
+    back_cos: float = 0.5  # on its back while g_z exceeds this
+
+    def joint_targets(self, step: int, states: dict[str, np.ndarray] | None = None) -> np.ndarray:
+        if states is None:
+            raise ValueError("ScriptedRecovery is closed-loop: it needs the estimator's states")
+        g = np.asarray(states["gravity_vector"], dtype=np.float64)
+        q = cv.NOMINAL_POSE.astype(np.float64).copy().reshape(4, 3)
+        if -g[2] > self.upright_cos:
+            return q.ravel()
+        side = 1.0 if g[1] >= 0.0 else -1.0
+        lower, upper = (_LEFT_LEGS, _RIGHT_LEGS) if side > 0 else (_RIGHT_LEGS, _LEFT_LEGS)
+        on_back = g[2] > self.back_cos
+        for legs, pose in (
+            (lower, self.back_lower if on_back else self.side_lower),
+            (upper, self.back_upper if on_back else self.side_upper),
+        ):
+            q[legs] = (side * pose[0], pose[1], pose[2])
+        return cv.clamp_to_limits(q.ravel())
+
+
+def demonstration_script(task: TaskSpec, steps_per_cycle: int, stride: float, lift: float) -> Script:
+    """The task's scripted controller: the reference gait, or the self-righting routine for recovery."""
+    if task.gait is None:
+        return ScriptedRecovery()
+    return ScriptedGait(task, steps_per_cycle, stride=stride, lift=lift)
+
+
+def collect_demonstrations(env, gait: Script, steps: int, noise: float, seed: int) -> tuple[dict, list]:
+    """Roll the scripted controller out with Gaussian action noise; transitions in the replay buffer's fields,
     the clean scripted actions (for behaviour cloning, as `clean_action`) and the episodes'
     (return, length, speed)."""
     rng = np.random.default_rng(seed)
     clean_actions: list[np.ndarray] = []
 
     def act(obs: np.ndarray, info: dict) -> np.ndarray:
-        clean = np.clip(env.bounds.to_action(gait.joint_targets(info["step"])), -1.0, 1.0)
+        targets = gait.joint_targets(info["step"], env.estimator.states)
+        clean = np.clip(env.bounds.to_action(targets), -1.0, 1.0)
         clean_actions.append(clean)
         return np.clip(clean + rng.normal(0.0, noise, clean.shape), -1.0, 1.0)
 

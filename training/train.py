@@ -230,16 +230,16 @@ class Trainer:
 
     # ---------------------------------------------------------------- demonstrations
     def seed_with_demonstrations(self) -> None:
-        """Scripted-gait transitions into the replay buffer, behaviour cloning, then critic-only updates."""
-        from training.demos import ScriptedGait, behaviour_clone, collect_demonstrations
+        """Scripted-controller transitions into the replay buffer, behaviour cloning, then critic-only updates."""
+        from training.demos import behaviour_clone, collect_demonstrations, demonstration_script
         from training.env import make_env
 
         cfg = self.cfg
         started = time.perf_counter()
         env = make_env(cfg, cfg.seed + 7)
         steps_per_cycle = int(round(cfg.gait_period * env.sim_config.control_rate_hz))
-        gait = ScriptedGait(self.task, steps_per_cycle, stride=cfg.demo_stride, lift=cfg.demo_lift)
-        data, episodes = collect_demonstrations(env, gait, cfg.demo_steps, cfg.demo_noise, seed=cfg.seed + 7)
+        script = demonstration_script(self.task, steps_per_cycle, cfg.demo_stride, cfg.demo_lift)
+        data, episodes = collect_demonstrations(env, script, cfg.demo_steps, cfg.demo_noise, seed=cfg.seed + 7)
         env.close()
         clean = data.pop("clean_action")
         self.buffer.add_many(**data)
