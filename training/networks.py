@@ -32,7 +32,7 @@ class EnsembleCritic(nn.Module):
         self.b2 = nn.ParameterList([uniform((h2,), h1) for _ in range(n)])
         self.w3 = uniform((n, h2), h2)
         self.b3 = uniform((n,), h2)
-        self.n, self.h1 = n, h1
+        self.n, self.h1, self.action_dim = n, h1, action_dim
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor, detach_params: bool = False) -> torch.Tensor:
         """Q values, shape [n, batch]. `detach_params` lets the actor loss skip critic weight gradients."""

@@ -20,6 +20,7 @@ import torch
 import torch.nn.functional as F
 from a1_policy.network import GaussianActor
 
+from training import backprop as bp
 from training.networks import EnsembleCritic
 from training.replay import Batch
 
@@ -52,17 +53,104 @@ class SAC:
         opt = {"lr": config.lr, "weight_decay": config.weight_decay, "fused": True}
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), **opt)
         self.critic_opt = torch.optim.Adam(self.critic.parameters(), **opt)
-        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr)
+        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr, fused=True)
         self.action_lo = action_lo.float()
         self.action_span = (action_hi - action_lo).float()
         self._critic_params = list(self.critic.parameters())
+        self._actor_params = list(self.actor.parameters())
         self._target_params = list(self.critic_target.parameters())
         self.updates = 0
 
     def update(self, batch: Batch, actor: bool = True, demo: Batch | None = None) -> dict[str, torch.Tensor]:
         """One gradient step on critics, actor and temperature (critics only with `actor=False`, to
         evaluate a demonstration-initialised actor before it moves); `demo` samples join the batch and
-        carry the behaviour-cloning term. Returns detached losses."""
+        carry the behaviour-cloning term. Returns detached losses.
+
+        The gradients are hand-written (training/backprop.py) and equal `update_autograd`'s, which is
+        the readable definition: same losses, same order (critics first, then the actor against the
+        updated critics, then the temperature), same noise draws."""
+        with torch.no_grad():
+            return self._update_manual(batch, actor, demo)
+
+    def _update_manual(self, batch: Batch, actor: bool, demo: Batch | None) -> dict[str, torch.Tensor]:
+        cfg = self.config
+        demo_count = 0 if demo is None else len(demo.reward)
+        if demo is not None:
+            batch = Batch.concat(batch, demo)
+        n = len(batch.reward)
+        alpha = self.log_alpha.exp()
+        following = bp.sample_action(bp.actor_forward(self.actor, batch.next_obs))
+        q_next = bp.critic_forward(self.critic_target, batch.next_obs, following.action).q.min(0).values
+        target = batch.reward + cfg.discount * (1.0 - batch.done) * (q_next - alpha * following.log_prob)
+        critic_pass = bp.critic_forward(self.critic, batch.obs, batch.action)
+        error = critic_pass.q - target
+        critic_loss = error.square().mean(1).sum()
+        self._step(
+            self.critic_opt, self._critic_params, bp.critic_backward(self.critic, critic_pass, error * (2.0 / n))
+        )
+        if not actor:
+            self._update_targets()
+            return {"critic_loss": critic_loss}
+
+        actor_pass = bp.actor_forward(self.actor, batch.obs)
+        sample = bp.sample_action(actor_pass)
+        q_pass = bp.critic_forward(self.critic, batch.obs, sample.action)
+        q_pi, head = q_pass.q.min(0)
+        grad_q = torch.zeros_like(q_pass.q).scatter_(0, head[None], -1.0 / n)
+        grad_action = bp.critic_action_grad(self.critic, q_pass, grad_q)
+        grad_pre, grad_log_std = bp.sample_backward(actor_pass, sample, grad_action, (alpha / n).expand(n))
+        mean_action = sample.mean_action
+        half_span = 0.5 * self.action_span
+        offset = self.action_lo + (mean_action + 1.0) * half_span - batch.joint_position
+        smoothing = offset.square().sum(-1).mean()
+        grad_mean_action = offset * half_span * (2.0 * cfg.smoothing_coef / n)
+        actor_loss = (alpha * sample.log_prob - q_pi).mean() + cfg.smoothing_coef * smoothing
+        bc_stats: dict[str, torch.Tensor] = {}
+        if demo_count and cfg.bc_weight > 0.0:
+            obs, demo_action = batch.obs[-demo_count:], batch.action[-demo_count:]
+            own = mean_action[-demo_count:]
+            keep = self._q_filter(obs, demo_action, own)
+            scaled = (own - demo_action) * half_span
+            bc = (keep * scaled.square().sum(-1)).mean()
+            grad_mean_action[-demo_count:] += (scaled * half_span) * (keep * (2.0 * cfg.bc_weight / demo_count))[
+                :, None
+            ]
+            actor_loss = actor_loss + cfg.bc_weight * bc
+            bc_stats = {"bc": bc, "bc_kept": keep.mean()}
+        grad_mean = grad_pre + grad_mean_action * (1.0 - mean_action.square())
+        grads = bp.actor_backward(self.actor, actor_pass, torch.cat([grad_mean, grad_log_std], dim=-1))
+        self._step(self.actor_opt, self._actor_params, grads)
+
+        log_prob = sample.log_prob
+        self.log_alpha.grad = -(log_prob + cfg.target_entropy).mean()  # of -(log_alpha (logp + H)).mean()
+        self.alpha_opt.step()
+        self._update_targets()
+        self.updates += 1
+        return {
+            "critic_loss": critic_loss,
+            "actor_loss": actor_loss,
+            "smoothing": smoothing,
+            "alpha": alpha,
+            "entropy": -log_prob.mean(),
+            **bc_stats,
+        }
+
+    def _q_filter(self, obs: torch.Tensor, demo_action: torch.Tensor, own: torch.Tensor) -> torch.Tensor:
+        """1 where the critics rate the demonstrated action above the actor's own (all 1 when off)."""
+        if not self.config.q_filter:
+            return torch.ones(len(obs))
+        with torch.no_grad():
+            q = self.critic(torch.cat([obs, obs]), torch.cat([demo_action, own])).min(0).values
+        return (q[: len(obs)] > q[len(obs) :]).float()
+
+    @staticmethod
+    def _step(optimiser: torch.optim.Optimizer, params: list[torch.Tensor], grads: list[torch.Tensor]) -> None:
+        for param, grad in zip(params, grads, strict=True):
+            param.grad = grad
+        optimiser.step()
+
+    def update_autograd(self, batch: Batch, actor: bool = True, demo: Batch | None = None) -> dict[str, torch.Tensor]:
+        """`update` written with autograd: the definition the hand-written gradients are tested against."""
         cfg = self.config
         demo_count = 0 if demo is None else len(demo.reward)
         if demo is not None:
@@ -122,12 +210,7 @@ class SAC:
         demonstrated stride back towards the measured joint positions."""
         obs, demo_action = batch.obs[-demo_count:], batch.action[-demo_count:]
         own = mean_action[-demo_count:]
-        if not self.config.q_filter:
-            keep = torch.ones(demo_count)
-        else:
-            with torch.no_grad():
-                q = self.critic(torch.cat([obs, obs]), torch.cat([demo_action, own])).min(0).values
-                keep = (q[:demo_count] > q[demo_count:]).float()
+        keep = self._q_filter(obs, demo_action, own.detach())
         error = (((own - demo_action) * (0.5 * self.action_span)) ** 2).sum(-1)
         return (keep * error).mean(), keep.mean()
 
