@@ -349,3 +349,17 @@ def test_initial_frame_env_rewards_the_velocity_it_reports():
     env.close()
     with pytest.raises(ValueError, match="velocity_frame"):
         A1LocomotionEnv(trot, Layout.named("trot"), velocity_frame="world")
+
+
+def test_random_drops_score_the_shipped_recovery_policy_and_refuse_gaits():
+    from a1_policy.controller import PolicyController
+
+    from training.evaluate import random_drops
+
+    controller = PolicyController.load("policies/recovery_key")
+    result = random_drops(controller, 2, seed=1000)
+    assert result["episodes"] == 2 and len(result["stand_times"]) == 2
+    # the shipped policy stands from both of these drops (20/20 on the first twenty), well within 3 s
+    assert result["successes"] == 2 and max(result["stand_times"]) < 3.0
+    with pytest.raises(ValueError, match="gait"):
+        random_drops(PolicyController.load("policies/trot_key"), 1)

@@ -70,6 +70,9 @@ def main(argv: list[str] | None = None) -> None:
     ev.add_argument("policy", help="policy folder")
     ev.add_argument("--episodes", type=int, default=10, help="seeded episodes for gaits")
     ev.add_argument("--out", help="JSON path (default: POLICY/eval.json)")
+    ev.add_argument(
+        "--random-drops", type=int, default=0, help="recovery: also stand up from this many seeded random-pose drops"
+    )
     pick = sub.add_parser("select", help="evaluate a run's snapshots; copy the best by the task criterion")
     pick.add_argument("run", help="run folder")
     pick.add_argument("--episodes", type=int, default=3, help="seeded episodes per policy for gaits")
@@ -84,7 +87,7 @@ def main(argv: list[str] | None = None) -> None:
 
         torch.set_num_threads(1)
         try:
-            evaluate_main(args.policy, args.out, args.episodes)
+            evaluate_main(args.policy, args.out, args.episodes, args.random_drops)
         except CheckpointError as err:
             raise SystemExit(f"a1-train: {err}") from None
         return

@@ -72,13 +72,30 @@ def run_case(
     return case, record
 
 
-def evaluate(policy: str | Path, episodes: int = 10, duration: float = 10.0) -> dict:
+def random_drops(controller: PolicyController, count: int, duration: float = 4.0, seed: int = 1000) -> dict:
+    """Recovery beyond the three test poses: stand within 3 s after `count` random-pose drops (the
+    training initialisation's distribution, from seed `seed`, which training never uses)."""
+    task = get_task(controller.metadata.task)
+    if task.gait is not None:
+        raise ValueError("random drops are a balance-recovery evaluation; this policy is for a gait")
+    rng = np.random.default_rng(seed)
+    dt = 1.0 / controller.metadata.estimator.control_rate_hz
+    times = []
+    for _ in range(count):
+        record = rollout(controller, SimConfig(seed=0), task.random_pose(rng), duration)
+        times.append(task_metrics(trajectory_of(record, dt), task.name)["time_to_stand"])
+    stood = [t for t in times if np.isfinite(t) and t <= STAND_WITHIN]
+    return {"episodes": count, "seed": seed, "successes": len(stood), "stand_times": times}
+
+
+def evaluate(policy: str | Path, episodes: int = 10, duration: float = 10.0, drops: int = 0) -> dict:
     controller = PolicyController.load(policy)
     task = get_task(controller.metadata.task)
     count = len(RECOVERY_TEST_CASES) if task.gait is None else episodes
     cases = [run_case(controller, index, duration=duration)[0] for index in range(count)]
     keys = [k for k in cases[0]["metrics"] if not k.endswith("_deg") and k != "time_to_stand"]
     summary = {k: float(np.nanmean([c["metrics"][k] for c in cases])) for k in keys}
+    extra = {"random_drops": random_drops(controller, drops)} if drops else {}
     return {
         "policy": str(policy),
         "task": task.name,
@@ -87,6 +104,7 @@ def evaluate(policy: str | Path, episodes: int = 10, duration: float = 10.0) -> 
         "successes": int(sum(c["success"] for c in cases)),
         "mean_metrics": summary,
         "cases": cases,
+        **extra,
     }
 
 
@@ -95,8 +113,8 @@ def ranking(result: dict) -> tuple[int, float]:
     return result["successes"], result["mean_metrics"]["overall"]
 
 
-def main(policy: str, out: str | None, episodes: int) -> None:
-    result = evaluate(policy, episodes)
+def main(policy: str, out: str | None, episodes: int, drops: int = 0) -> None:
+    result = evaluate(policy, episodes, drops=drops)
     text = json.dumps(result, indent=2) + "\n"
     Path(out or Path(policy) / "eval.json").write_text(text)
     m = result["mean_metrics"]
@@ -104,3 +122,5 @@ def main(policy: str, out: str | None, episodes: int) -> None:
         f"{result['task']}: {result['successes']}/{result['episodes']} successful, overall {m['overall']:.3f}, "
         + ", ".join(f"{k} {v:.3f}" for k, v in m.items() if k != "overall")
     )
+    if drops:
+        print(f"random drops: stood within {STAND_WITHIN:.0f} s in {result['random_drops']['successes']}/{drops}")

@@ -1,12 +1,15 @@
 """Soft actor-critic with the smoothing loss, written for one CPU core.
 
 Twin critics are one batched ensemble; the actor loss reads the critics with detached weights
-(no wasted critic gradients); target networks move by a fused foreach lerp. The smoothing loss
+(no wasted critic gradients); target networks move by a fused foreach lerp. `update` runs
+hand-written backward passes (training/backprop.py): the GEMMs are the same as autograd's, and the
+engine's bookkeeping, which cost about a quarter of an update, is gone. `update_autograd` is the
+readable definition it is tested against. The smoothing loss
 c * ||mu(s_t) - q_m||^2 pulls the mapped deterministic action towards the measured (filtered)
 joint positions, which keeps the targets near where the legs are and the motion smooth.
 
 With demonstrations (`update(..., demo=batch)`), part of every batch comes from a fixed set of
-scripted-gait transitions and the actor also pays a behaviour-cloning term on them, kept only where
+scripted-controller transitions and the actor also pays a behaviour-cloning term on them, kept only where
 the critics rate the demonstrated action above the actor's own (the Q-filter of Nair et al. 2018):
 the demonstration holds the actor near a gait that moves forward until the critics find better.
 """
