@@ -20,7 +20,13 @@ from experiments.study import load_study
 from experiments.summary import load_results, summarise, write_tables
 
 ROOT = Path(__file__).resolve().parents[1]
-REPRODUCTION_STUDIES = ("trot_importance", "recovery_importance", "trot_robustness", "recovery_robustness")
+REPRODUCTION_STUDIES = (
+    "trot_importance",
+    "recovery_importance",
+    "trot_robustness",
+    "recovery_robustness",
+    "trot_circumstances",
+)
 PAPER_KEY_STATES = ["joint_position", "gravity_vector", "base_linear_velocity", "base_angular_velocity"]
 
 # the paper's headline figures (Yu, Yang et al., Nature Machine Intelligence 2023)
@@ -69,12 +75,11 @@ def _policy_status() -> list[dict[str, Any]]:
             demos = int(run_config.get("demo_steps", 0) or 0)
             bc_weight = float((run_config.get("sac") or {}).get("bc_weight", 0.0) or 0.0)
             training = "SAC"
+            script = "scripted self-righting" if data["task"] == "recovery" else "scripted-gait"
             if demos and bc_weight:
-                training = (
-                    f"cloned from {demos} scripted-gait steps, then SAC with a cloning term (weight {bc_weight:g})"
-                )
+                training = f"cloned from {demos} {script} steps, then SAC with a cloning term (weight {bc_weight:g})"
             elif demos:
-                training = f"SAC seeded with {demos} scripted-gait steps"
+                training = f"SAC seeded with {demos} {script} steps"
             rows.append(
                 {
                     "policy": folder.name,
@@ -197,6 +202,81 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
     return rows
 
 
+def circumstance_of(run_config: dict[str, Any]) -> str:
+    """What a training variant changed against the shipped trot recipe, in words."""
+    changes = []
+    if run_config.get("scenario", "flat") != "flat":
+        changes.append("trained on rough terrain (0-3 cm)")
+    if int(run_config.get("history_length", 0) or 0):
+        step = 1.0 / 25.0 * int(run_config.get("history_spacing", 1))
+        changes.append(f"history: {run_config['history_length']} past samples, {step:.2f} s apart")
+    if run_config.get("contact_mode", "sigmoid") != "sigmoid":
+        changes.append("normalised contact force instead of the sigmoid contact")
+    period = float(run_config.get("gait_period", 0.48) or 0.48)
+    if abs(period - 0.48) > 1e-6:
+        changes.append(f"gait period {period:g} s ({1.0 / period:.0f} Hz)")
+    return "; ".join(changes) or "the shipped recipe (flat, sigmoid contact, 0.48 s gait period, no history)"
+
+
+def circumstance_rows(summary: dict, study_file: Path) -> list[dict[str, Any]]:
+    """Per training variant of the circumstance study: what changed, how it walks, what it relies on."""
+    study = load_study(study_file, ROOT)
+    rows = []
+    for setting in study.settings:
+        importance = summary["importance"].get(setting.name)
+        cell = _cell(summary, setting.name, study.scenarios[0].name)
+        if importance is None or cell is None:
+            continue
+        meta = json.loads((Path(study.root) / setting.policy / "policy.json").read_text())
+        history = importance.get("history_shares_mean") or {}
+        rows.append(
+            {
+                "setting": setting.name,
+                "circumstance": circumstance_of(meta.get("produced_by", {}).get("run_config", {})),
+                "successes": f"{cell['successes']}/{cell['runs']}",
+                "forward_velocity": cell["metrics"].get("mean_forward_velocity"),
+                "key_states": ", ".join(pretty(n) for n in importance["key_states"]),
+                "key_share": importance["key_share"],
+                "phase_share": importance["phase_share_mean"],
+                "phase_share_swing": importance["phase_share_swing_mean"],
+                "phase_share_stance": importance["phase_share_stance_mean"],
+                "history_shares": history if len(history) > 1 else None,
+            }
+        )
+    return rows
+
+
+def _circumstance_table(rows: list[dict[str, Any]]) -> str:
+    def history(row: dict[str, Any]) -> str:
+        shares = row["history_shares"]
+        return "–" if not shares else " / ".join(_pct(shares[k]) for k in sorted(shares))
+
+    return html_table(
+        [
+            [
+                r["setting"],
+                r["circumstance"],
+                r["successes"],
+                "–" if r["forward_velocity"] is None else f"{r['forward_velocity']:.2f} m/s",
+                f"{r['key_states']} ({_pct(r['key_share'])})",
+                f"{_pct(r['phase_share'])} (swing {_pct(r['phase_share_swing'])}, "
+                f"stance {_pct(r['phase_share_stance'])})",
+                history(r),
+            ]
+            for r in rows
+        ],
+        [
+            "setting",
+            "training circumstance",
+            "successful episodes",
+            "forward velocity",
+            "key states (share)",
+            "phase share",
+            "history: now / 0.16 s / 0.32 s",
+        ],
+    )
+
+
 def _why(status: list[dict[str, Any]], episodes: int | None) -> list[str]:
     """Why the figures differ, from the policies' own evaluations."""
     notes = []
@@ -228,12 +308,19 @@ def _why(status: list[dict[str, Any]], episodes: int | None) -> list[str]:
                 f"The {task} policies were trained differently ({listed}), so their ratios mix the effect of the "
                 "inputs with that of the training method."
             )
-    if any(r.get("training", "SAC").startswith("cloned") for r in status):
+    cloned = sorted({r["task"] for r in status if r.get("training", "SAC").startswith("cloned")})
+    if "trot" in cloned:
         notes.append(
             "The trot policies were cloned from a scripted gait driven by the phase and fine-tuned with the cloning "
             "term kept; the paper's were trained by SAC from scratch, so a larger phase share here can come from "
             "the training method as much as from the task, and an irrelevant-state policy trained the same way walks "
             "on the phase alone (the paper's irrelevant-state finding rests on training from scratch)."
+        )
+    if "recovery" in cloned:
+        notes.append(
+            "The recovery policies were cloned from a scripted self-righting routine that switches its leg poses on "
+            "the gravity vector, then fine-tuned by SAC with the cloning term kept; a large gravity-vector share can "
+            "come from that script as much as from the task."
         )
     if any(r["task"] == "recovery" and failing(r) for r in status):
         notes.append("The recovery policy does not stand up yet, so its importance ranking describes lying still.")
@@ -243,8 +330,21 @@ def _why(status: list[dict[str, Any]], episodes: int | None) -> list[str]:
 def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path, episodes: int | None = None) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     status = _policy_status()
+    circumstances = []
+    if "trot_circumstances" in summaries:
+        circumstances = circumstance_rows(summaries["trot_circumstances"], ROOT / "studies" / "trot_circumstances.yaml")
     (out / "reproduction.json").write_text(
-        json.dumps({"rows": rows, "policies": status, "paper": PAPER, "studies": list(summaries)}, indent=2) + "\n"
+        json.dumps(
+            {
+                "rows": rows,
+                "circumstances": circumstances,
+                "policies": status,
+                "paper": PAPER,
+                "studies": list(summaries),
+            },
+            indent=2,
+        )
+        + "\n"
     )
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>Reproduction</title>",
@@ -274,6 +374,17 @@ def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path
         html_table(
             [[r["figure"], r["paper"], r["project"], r.get("difference", "–")] for r in rows],
             ["figure", "paper", "this project", "difference"],
+        ),
+        *(
+            [
+                "<h2>Circumstances: trot, full state, one training variant each</h2>",
+                "<p>From studies/trot_circumstances.yaml: each policy was trained with the shipped trot recipe and "
+                "one change, and analysed on flat ground from the stand. History shares are the saliency carried "
+                "by the current sample and the past ones.</p>",
+                _circumstance_table(circumstances),
+            ]
+            if circumstances
+            else []
         ),
         "</body></html>",
     ]

@@ -83,6 +83,7 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
         key = sal.key_states(mean, study.threshold)
         phase = [r["result"]["saliency"]["phase_share"] for r in runs]
         by_contact = [r["result"]["saliency"].get("phase_share_by_contact") or {} for r in runs]
+        history = [r["result"]["saliency"].get("history_shares") or {} for r in runs]
         importance[setting.name] = {
             "runs": len(runs),
             "states": names,
@@ -96,6 +97,8 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
             "phase_share_mean": _mean(phase),
             "phase_share_swing_mean": _mean([b.get("swing") for b in by_contact]),
             "phase_share_stance_mean": _mean([b.get("stance") for b in by_contact]),
+            # per sample ("0" current, "1", "2" past), for history layouts; empty without history
+            "history_shares_mean": {k: _mean([h.get(k) for h in history]) for k in history[0]} if history[0] else {},
             "threshold": study.threshold,
         }
     return {

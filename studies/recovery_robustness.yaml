@@ -6,6 +6,7 @@ episodes: 6
 baseline: full
 settings:
   - {name: full, policy: policies/recovery_full}
+  - {name: key, policy: policies/recovery_key}   # joint position and gravity vector, key-pose initialisation
 scenarios:
   - {name: flat}
   - {name: box_right, sim: {box_attack: {enabled: true, direction: right}}}

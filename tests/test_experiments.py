@@ -228,3 +228,38 @@ def test_reproduction_rows_pool_the_full_state_seeds():
     assert "6 episodes of 2 full-state policies" in rows["key states, trot"]["difference"]
     assert rows["phase-vector share, trot"]["project"].startswith("35.0%")
     assert rows["phase-vector share, trot"]["difference"] == "+7.0 points"
+
+
+def test_circumstance_rows_name_each_variants_change_and_history_shares(tmp_path):
+    from experiments.reproduction import circumstance_of, circumstance_rows
+
+    assert circumstance_of({}).startswith("the shipped recipe")
+    assert circumstance_of({"scenario": "rough"}) == "trained on rough terrain (0-3 cm)"
+    assert circumstance_of({"history_length": 2, "history_spacing": 4}) == "history: 2 past samples, 0.16 s apart"
+    assert circumstance_of({"gait_period": 0.2}) == "gait period 0.2 s (5 Hz)"
+    assert "normalised contact" in circumstance_of({"contact_mode": "normalized"})
+    study = tmp_path / "circumstances.yaml"
+    study.write_text(
+        "name: trot_circumstances\nsaliency: true\nsettings:\n  - {name: full, policy: policies/trot_full}\n"
+        "  - {name: missing, policy: policies/trot_key}\nscenarios:\n  - {name: flat}\n"
+    )
+
+    def importance(history):
+        return {
+            "key_states": ["joint_position", "foot_contact"],
+            "key_share": 0.82,
+            "phase_share_mean": 0.5,
+            "phase_share_swing_mean": 0.6,
+            "phase_share_stance_mean": 0.4,
+            "history_shares_mean": history,
+        }
+
+    cell = {"setting": "full", "scenario": "flat", "runs": 3, "successes": 2, "metrics": {"mean_forward_velocity": 0.5}}
+    summary = {"importance": {"full": importance({"0": 0.7, "1": 0.2, "2": 0.1})}, "cells": [cell]}
+    rows = circumstance_rows(summary, study)
+    assert len(rows) == 1  # the setting without results is left out, not shown as zeros
+    row = rows[0]
+    assert row["successes"] == "2/3" and row["circumstance"].startswith("the shipped recipe")
+    assert row["history_shares"] == {"0": 0.7, "1": 0.2, "2": 0.1}
+    summary["importance"]["full"] = importance({"0": 1.0})
+    assert circumstance_rows(summary, study)[0]["history_shares"] is None  # no history layout, no history column
