@@ -32,6 +32,11 @@ class ActorPass:
     mean: torch.Tensor
     raw_log_std: torch.Tensor
 
+    def rows(self, start: int, stop: int | None = None) -> ActorPass:
+        """The pass of the batch rows [start, stop), as views: one forward serves two batches."""
+        cut = slice(start, stop)
+        return ActorPass([x[cut] for x in self.inputs], self.mean[cut], self.raw_log_std[cut])
+
 
 def actor_forward(actor: GaussianActor, obs: torch.Tensor) -> ActorPass:
     layers = [m for m in actor.net if isinstance(m, torch.nn.Linear)]
@@ -70,11 +75,12 @@ class SampledAction:
     mean_action: torch.Tensor  # tanh(mean)
 
 
-def sample_action(state: ActorPass) -> SampledAction:
-    """As GaussianActor.sample, with the unit noise drawn the same way (randn_like of the means)."""
+def sample_action(state: ActorPass, noise: torch.Tensor | None = None) -> SampledAction:
+    """As GaussianActor.sample, with the unit noise drawn the same way (randn_like of the means)
+    unless given."""
     log_std = state.raw_log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
     std = log_std.exp()
-    noise = torch.randn_like(state.mean)
+    noise = torch.randn_like(state.mean) if noise is None else noise
     pre = state.mean + std * noise
     action = torch.tanh(pre)
     # log N(pre; mean, std) - log(1 - tanh(pre)^2), the latter as 2 (log 2 - pre - softplus(-2 pre))

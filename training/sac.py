@@ -82,7 +82,12 @@ class SAC:
             batch = Batch.concat(batch, demo)
         n = len(batch.reward)
         alpha = self.log_alpha.exp()
-        following = bp.sample_action(bp.actor_forward(self.actor, batch.next_obs))
+        # one actor pass serves both the next observations (target) and the observations (actor loss):
+        # the critic step in between leaves the actor alone; the noise is drawn in autograd's order
+        noise_next = torch.randn(n, self.actor.action_dim)
+        noise = torch.randn(n, self.actor.action_dim) if actor else None
+        stacked = bp.actor_forward(self.actor, torch.cat([batch.next_obs, batch.obs]) if actor else batch.next_obs)
+        following = bp.sample_action(stacked.rows(0, n), noise_next)
         q_next = bp.critic_forward(self.critic_target, batch.next_obs, following.action).q.min(0).values
         target = batch.reward + cfg.discount * (1.0 - batch.done) * (q_next - alpha * following.log_prob)
         critic_pass = bp.critic_forward(self.critic, batch.obs, batch.action)
@@ -95,8 +100,8 @@ class SAC:
             self._update_targets()
             return {"critic_loss": critic_loss}
 
-        actor_pass = bp.actor_forward(self.actor, batch.obs)
-        sample = bp.sample_action(actor_pass)
+        actor_pass = stacked.rows(n)
+        sample = bp.sample_action(actor_pass, noise)
         q_pass = bp.critic_forward(self.critic, batch.obs, sample.action)
         q_pi, head = q_pass.q.min(0)
         grad_q = torch.zeros_like(q_pass.q).scatter_(0, head[None], -1.0 / n)
@@ -125,8 +130,8 @@ class SAC:
         self._step(self.actor_opt, self._actor_params, grads)
 
         log_prob = sample.log_prob
-        self.log_alpha.grad = -(log_prob + cfg.target_entropy).mean()  # of -(log_alpha (logp + H)).mean()
-        self.alpha_opt.step()
+        alpha_grad = -(log_prob + cfg.target_entropy).mean()  # of -(log_alpha (logp + H)).mean()
+        self._step(self.alpha_opt, [self.log_alpha], [alpha_grad])
         self._update_targets()
         self.updates += 1
         return {
@@ -148,9 +153,34 @@ class SAC:
 
     @staticmethod
     def _step(optimiser: torch.optim.Optimizer, params: list[torch.Tensor], grads: list[torch.Tensor]) -> None:
+        """Adam's fused kernel on the optimiser's own state (so checkpoints are unchanged), without the
+        Optimizer.step wrapper, which costs as much as the kernel at these sizes; the first step, which
+        creates the state, goes through the wrapper."""
         for param, grad in zip(params, grads, strict=True):
             param.grad = grad
-        optimiser.step()
+        state = optimiser.state
+        if any(p not in state for p in params):
+            optimiser.step()
+            return
+        group = optimiser.param_groups[0]
+        beta1, beta2 = group["betas"]
+        steps = [state[p]["step"] for p in params]
+        torch._foreach_add_(steps, 1)
+        torch._fused_adam_(
+            params,
+            grads,
+            [state[p]["exp_avg"] for p in params],
+            [state[p]["exp_avg_sq"] for p in params],
+            [],
+            steps,
+            amsgrad=False,
+            lr=group["lr"],
+            beta1=beta1,
+            beta2=beta2,
+            weight_decay=group["weight_decay"],
+            eps=group["eps"],
+            maximize=False,
+        )
 
     def update_autograd(self, batch: Batch, actor: bool = True, demo: Batch | None = None) -> dict[str, torch.Tensor]:
         """`update` written with autograd: the definition the hand-written gradients are tested against."""
