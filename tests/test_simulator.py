@@ -94,13 +94,24 @@ def test_scenarios_build_and_are_deterministic(make_sim, name):
     np.testing.assert_array_equal(sensors[0], sensors[1])
 
 
-def test_seeds_change_terrain(make_sim):
+def _ground_height(sim, x: float, y: float) -> float:
+    hit = sim._client.rayTest([x, y, 1.0], [x, y, -1.0])[0]
+    assert hit[0] in sim.ground_ids
+    return hit[3][2]
+
+
+def test_seeds_change_terrain_and_cells_have_flat_tops(make_sim):
     a = make_sim(seed=1, scenario="rough")
     b = make_sim(seed=2, scenario="rough")
-    assert len(a.ground_ids) == 4097  # plane + 4096 cubes
-    pa = a._client.getBasePositionAndOrientation(a.ground_ids[100])[0]
-    pb = b._client.getBasePositionAndOrientation(b.ground_ids[100])[0]
-    assert pa[2] != pb[2] and -0.1 <= pa[2] <= -0.07
+    assert len(a.ground_ids) == 2  # the plane and one heightfield patch
+    # a cell 1 m from the robot, sampled at two points of its flat top, 2 cm apart
+    top_a = [_ground_height(a, 1.04 + dx, 1.04) for dx in (0.0, 0.02)]
+    top_b = _ground_height(b, 1.04, 1.04)
+    assert top_a[0] == pytest.approx(top_a[1], abs=1e-6) and 0.0 <= top_a[0] <= 0.03
+    assert top_a[0] != pytest.approx(top_b, abs=1e-6)
+    heights = [_ground_height(a, x, -1.5) for x in np.arange(-1.45, 1.5, 0.1)]
+    assert 0.0 <= min(heights) < max(heights) <= 0.03 and max(heights) - min(heights) > 0.015
+    assert _ground_height(a, 4.0, 4.0) == pytest.approx(0.0, abs=1e-9)  # the plane beyond the 6.4 m patch
 
 
 def test_rubble_has_200_cubes_in_area(make_sim):

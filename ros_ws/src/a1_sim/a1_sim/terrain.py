@@ -1,11 +1,12 @@
-"""Ground scenarios: flat plane, rough terrain of cubes, and a pile of rubble. Seeded."""
+"""Ground scenarios: flat plane, rough terrain (a heightfield of flat-topped cells), and a pile of rubble. Seeded."""
 
 from __future__ import annotations
 
 import numpy as np
 
-ROUGH_GRID = 64  # 64 x 64 = 4096 cubes
+ROUGH_GRID = 64  # 64 x 64 = 4096 cells
 ROUGH_FOOTPRINT = 0.1  # m, so the patch is 6.4 m x 6.4 m
+ROUGH_UPSAMPLE = 4  # heightfield samples per cell edge
 RUBBLE_EDGE = 0.03  # m
 RUBBLE_MASS = 0.05  # kg per rubble cube
 
@@ -19,33 +20,31 @@ def build_plane(client, friction: float) -> list[int]:
 
 
 def build_rough(client, rng: np.random.Generator, max_height: float, friction: float) -> list[int]:
-    """4096 static cubes of 0.1 m footprint whose tops lie uniformly in [0, max_height] m.
+    """A 6.4 m x 6.4 m patch of 0.1 m cells whose flat tops lie uniformly in [0, max_height] m, on the plane.
 
-    The patch is centred on the origin, so the robot starts in its middle. Each cube is 0.2 m tall
-    and sunk into the plane so only its top matters.
+    One heightfield rather than 4096 cube bodies: the cubes made a control step cost 350 ms against
+    5 ms on flat ground, which ruled out training on it. Each cell is ROUGH_UPSAMPLE x ROUGH_UPSAMPLE
+    samples of the same height, so tops are flat and the step between two cells is a ramp one sample
+    (2.5 cm) wide. The patch is centred on the origin, so the robot starts in its middle.
     """
     bodies = build_plane(client, friction)
-    half = ROUGH_FOOTPRINT / 2
-    tall = 0.1
-    shape = client.createCollisionShape(client.GEOM_BOX, halfExtents=[half, half, tall])
-    visual = client.createVisualShape(client.GEOM_BOX, halfExtents=[half, half, tall], rgbaColor=[0.5, 0.5, 0.45, 1])
-    tops = rng.uniform(0.0, max_height, size=ROUGH_GRID * ROUGH_GRID)
-    coords = (np.arange(ROUGH_GRID) - (ROUGH_GRID - 1) / 2) * ROUGH_FOOTPRINT
-    xs, ys = np.meshgrid(coords, coords, indexing="ij")
-    positions = np.stack([xs.ravel(), ys.ravel(), tops - tall], axis=1)
-    batch = 512  # createMultiBody batches keep start-up under a second
-    for start in range(0, len(positions), batch):
-        ids = client.createMultiBody(
-            baseMass=0,
-            baseCollisionShapeIndex=shape,
-            baseVisualShapeIndex=visual,
-            batchPositions=positions[start : start + batch].tolist(),
-        )
-        ids = list(ids) if isinstance(ids, (list, tuple)) else [ids]
-        for body in ids:
-            client.changeDynamics(body, -1, lateralFriction=friction)
-        bodies.extend(ids)
-    return bodies
+    tops = rng.uniform(0.0, max_height, size=(ROUGH_GRID, ROUGH_GRID))
+    heights = np.kron(tops, np.ones((ROUGH_UPSAMPLE, ROUGH_UPSAMPLE)))
+    samples = heights.shape[0]
+    spacing = ROUGH_FOOTPRINT * ROUGH_GRID / (samples - 1)
+    shape = client.createCollisionShape(
+        client.GEOM_HEIGHTFIELD,
+        meshScale=[spacing, spacing, 1.0],
+        heightfieldData=heights.ravel().tolist(),
+        numHeightfieldRows=samples,
+        numHeightfieldColumns=samples,
+    )
+    field = client.createMultiBody(baseMass=0, baseCollisionShapeIndex=shape)
+    # bullet centres a heightfield vertically between its lowest and highest sample
+    centre = 0.5 * (heights.min() + heights.max())
+    client.resetBasePositionAndOrientation(field, [0.0, 0.0, centre], [0.0, 0.0, 0.0, 1.0])
+    client.changeDynamics(field, -1, lateralFriction=friction)
+    return [*bodies, field]
 
 
 def build_rubble(client, rng: np.random.Generator, count: int, area: tuple[float, float], friction: float) -> list[int]:
