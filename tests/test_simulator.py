@@ -153,3 +153,10 @@ def test_bad_settings_are_rejected():
         SimConfig.from_dict({"kpp": 1})
     with pytest.raises(ValueError, match="whole multiple"):
         SimConfig(control_rate_hz=33.0)
+
+
+def test_a_reset_on_rough_terrain_starts_above_the_cells(make_sim):
+    for seed in range(3):
+        sim = make_sim(seed=seed, scenario="rough")
+        sim.reset(InitialPose())
+        assert not sim.ground_truth().body_ground_contact  # no leg starts inside a cell

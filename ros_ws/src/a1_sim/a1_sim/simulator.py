@@ -126,7 +126,10 @@ class A1Simulator:
             self._box_id = None
         self._box_launched = False
         orientation = quat_from_rpy(pose.roll, pose.pitch, pose.yaw)
-        com = np.array([pose.x, pose.y, pose.height]) + quat_to_matrix(orientation) @ self._com_offset
+        # heights are above z = 0; on rough terrain the robot starts above the highest cell and drops
+        # onto it while settling, so no leg starts inside a cell (a body contact, an instant fall)
+        lift = self.config.rough_max_height if self.config.scenario == "rough" else 0.0
+        com = np.array([pose.x, pose.y, pose.height + lift]) + quat_to_matrix(orientation) @ self._com_offset
         c.resetBasePositionAndOrientation(self.robot, com.tolist(), orientation.tolist())
         c.resetBaseVelocity(self.robot, [0, 0, 0], [0, 0, 0])
         joints_urdf = cv.to_urdf(np.asarray(pose.joints, dtype=np.float64))
