@@ -1,0 +1,13 @@
+# The paper's circumstance studies for trotting: the same skill trained under one change each, and what each
+# policy relies on. Every variant uses the shipped trot_full recipe (training/README.md) plus the change
+# (studies/README.md lists the commands); all are analysed on flat ground from the stand.
+name: trot_circumstances
+path: rollout
+duration: 10.0
+episodes: 3
+saliency: true
+settings:
+  - {name: baseline, policy: policies/trot_full}
+  - {name: history, policy: policies/trot_full_hist}        # now, 0.16 s and 0.32 s back
+scenarios:
+  - {name: flat}
