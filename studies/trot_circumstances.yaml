@@ -9,5 +9,6 @@ saliency: true
 settings:
   - {name: baseline, policy: policies/trot_full}
   - {name: history, policy: policies/trot_full_hist}        # now, 0.16 s and 0.32 s back
+  - {name: normalized_contact, policy: policies/trot_full_normcontact}   # |F| / (m g) capped to 1, not the sigmoid of |F|
 scenarios:
   - {name: flat}
