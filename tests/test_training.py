@@ -135,6 +135,19 @@ def test_scripted_gait_follows_the_reference_schedule_and_walks_forward():
     assert data["velocity"][25:, 0].mean() > 0.25  # an open-loop trot, yet it walks forward
 
 
+def test_scripted_gait_pitch_feedback_moves_every_hip_pitch_by_the_gain():
+    from training.demos import ScriptedGait, demonstration_script
+
+    pace = get_task("pace")
+    open_loop = ScriptedGait(pace, 12, stride=0.2, lift=0.5)
+    closed = demonstration_script(pace, 12, stride=0.2, lift=0.5, pitch_gain=-1.0)
+    states = {"gravity_vector": np.array([0.3, 0.0, -0.95])}
+    delta = (closed.joint_targets(4, states) - open_loop.joint_targets(4)).reshape(4, 3)
+    np.testing.assert_allclose(delta, np.tile([0.0, -0.3, 0.0], (4, 1)), atol=1e-12)
+    with pytest.raises(ValueError, match="closed-loop"):
+        closed.joint_targets(4)
+
+
 def test_scripted_recovery_mirrors_its_sides_and_stands_up_from_the_back():
     from a1_policy.tasks import RECOVERY_KEY_POSE
     from a1_saliency.metrics import STAND_HEIGHT

@@ -49,6 +49,9 @@ def main(argv: list[str] | None = None) -> None:
     )
     train.add_argument("--demo-stride", type=float, default=0.3, help="scripted gait: hip pitch swing (rad)")
     train.add_argument("--demo-lift", type=float, default=0.35, help="scripted gait: extra knee bend in swing (rad)")
+    train.add_argument(
+        "--demo-pitch-gain", type=float, default=0.0, help="scripted gait: hip pitch per unit of g_x (0: open loop)"
+    )
     train.add_argument("--bc-updates", type=int, default=3000, help="behaviour-cloning updates on the demonstrations")
     train.add_argument("--critic-warmup", type=int, default=3000, help="critic-only updates after cloning")
     train.add_argument(
@@ -125,6 +128,7 @@ def main(argv: list[str] | None = None) -> None:
         demo_steps=args.demo_steps,
         demo_stride=args.demo_stride,
         demo_lift=args.demo_lift,
+        demo_pitch_gain=args.demo_pitch_gain,
         bc_updates=args.bc_updates,
         critic_warmup=args.critic_warmup,
         demo_fraction=args.demo_fraction,

@@ -45,6 +45,7 @@ class RunConfig:
     demo_noise: float = 0.03
     demo_stride: float = 0.3  # rad of hip pitch either side of nominal (training/demos.py)
     demo_lift: float = 0.35  # rad of extra knee bend at mid-swing
+    demo_pitch_gain: float = 0.0  # rad of hip pitch per unit forward gravity component (0: open loop)
     bc_updates: int = 3000
     critic_warmup: int = 3000
     # Share of every SAC batch drawn from the demonstrations, which are kept apart and never overwritten;

@@ -49,6 +49,10 @@ class ScriptedGait:
     stride: float = 0.3  # rad of hip pitch either side of nominal
     lift: float = 0.35  # rad of extra knee bend at mid-swing
     lead: int = 1  # control steps the commands run ahead of the schedule
+    pitch_gain: float = 0.0  # rad of hip pitch per unit of the gravity vector's forward component
+
+    # With `pitch_gain`, every hip pitch also moves by pitch_gain * g_x (g in the body frame): the pace
+    # falls backwards from two of its key poses open loop, and -1 keeps it up from four of five starts.
 
     def __post_init__(self) -> None:
         if self.task.gait is None:
@@ -72,7 +76,7 @@ class ScriptedGait:
         return swing, progress
 
     def joint_targets(self, step: int, states: dict[str, np.ndarray] | None = None) -> np.ndarray:
-        """Open loop: `states` is ignored."""
+        """Open loop unless `pitch_gain` is set, which reads the gravity vector from `states`."""
         swing_table, progress_table = self._schedule
         index = (step + self.lead) % self.steps_per_cycle
         swing, progress = swing_table[index], progress_table[index]
@@ -81,6 +85,10 @@ class ScriptedGait:
         hip = np.where(swing, -np.cos(np.pi * progress), np.cos(np.pi * progress))
         q[:, 1] += self.stride * hip
         q[:, 2] += np.where(swing, self.lift * np.sin(np.pi * progress), 0.0)
+        if self.pitch_gain:
+            if states is None:
+                raise ValueError("a ScriptedGait with pitch_gain is closed-loop: it needs the estimator's states")
+            q[:, 1] += self.pitch_gain * float(states["gravity_vector"][0])
         return q.ravel()
 
 
@@ -122,11 +130,13 @@ class ScriptedRecovery:
         return cv.clamp_to_limits(q.ravel())
 
 
-def demonstration_script(task: TaskSpec, steps_per_cycle: int, stride: float, lift: float) -> Script:
+def demonstration_script(
+    task: TaskSpec, steps_per_cycle: int, stride: float, lift: float, pitch_gain: float = 0.0
+) -> Script:
     """The task's scripted controller: the reference gait, or the self-righting routine for recovery."""
     if task.gait is None:
         return ScriptedRecovery()
-    return ScriptedGait(task, steps_per_cycle, stride=stride, lift=lift)
+    return ScriptedGait(task, steps_per_cycle, stride=stride, lift=lift, pitch_gain=pitch_gain)
 
 
 def collect_demonstrations(env, gait: Script, steps: int, noise: float, seed: int) -> tuple[dict, list]:

@@ -238,7 +238,9 @@ class Trainer:
         started = time.perf_counter()
         env = make_env(cfg, cfg.seed + 7)
         steps_per_cycle = int(round(cfg.gait_period * env.sim_config.control_rate_hz))
-        script = demonstration_script(self.task, steps_per_cycle, cfg.demo_stride, cfg.demo_lift)
+        script = demonstration_script(
+            self.task, steps_per_cycle, cfg.demo_stride, cfg.demo_lift, pitch_gain=cfg.demo_pitch_gain
+        )
         data, episodes = collect_demonstrations(env, script, cfg.demo_steps, cfg.demo_noise, seed=cfg.seed + 7)
         env.close()
         clean = data.pop("clean_action")
