@@ -26,7 +26,10 @@ REPRODUCTION_STUDIES = (
     "trot_robustness",
     "recovery_robustness",
     "trot_circumstances",
+    "bound_importance",
+    "bound_robustness",
 )
+_EMPTY = {"importance": {}, "cells": []}
 PAPER_KEY_STATES = ["joint_position", "gravity_vector", "base_linear_velocity", "base_angular_velocity"]
 
 # the paper's headline figures (Yu, Yang et al., Nature Machine Intelligence 2023)
@@ -102,8 +105,9 @@ def _full_state_seeds(summary: dict) -> dict[str, dict]:
 
 def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = []
-    for task in ("trot", "recovery"):
-        seeds = _full_state_seeds(summaries[f"{task}_importance"])
+    late_rows: list[dict[str, Any]] = []  # figures not measured yet, listed last
+    for task in ("trot", "recovery", "bound"):
+        seeds = _full_state_seeds(summaries.get(f"{task}_importance", _EMPTY))
         if not seeds:
             continue
         found = "; ".join(
@@ -121,23 +125,32 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
                 f"{episodes} episodes of {len(seeds)} full-state {'policy' if len(seeds) == 1 else 'policies'}",
             }
         )
-    trot_seeds = _full_state_seeds(summaries["trot_importance"])
-    if trot_seeds:
-        shares = [imp["phase_share_mean"] or 0.0 for imp in trot_seeds.values()]
-        mean_share = sum(shares) / len(shares)
-        rows.append(
-            {
-                "figure": "phase-vector share, trot",
-                "paper": _pct(PAPER["phase_share"]["trot"]),
-                "project": _pct(mean_share)
-                + (f" (per policy {', '.join(_pct(v) for v in shares)})" if len(shares) > 1 else ""),
-                "difference": f"{100 * (mean_share - PAPER['phase_share']['trot']):+.1f} points",
-            }
-        )
+    for task in ("trot", "bound"):
+        gait_seeds = _full_state_seeds(summaries.get(f"{task}_importance", _EMPTY))
+        row = {
+            "figure": f"phase-vector share, {task}",
+            "paper": _pct(PAPER["phase_share"][task]),
+            "project": f"not measured: no {task} policy trained yet",
+        }
+        if gait_seeds:
+            shares = [imp["phase_share_mean"] or 0.0 for imp in gait_seeds.values()]
+            mean_share = sum(shares) / len(shares)
+            row["project"] = _pct(mean_share) + (
+                f" (per policy {', '.join(_pct(v) for v in shares)})" if len(shares) > 1 else ""
+            )
+            row["difference"] = f"{100 * (mean_share - PAPER['phase_share'][task]):+.1f} points"
+        if gait_seeds or task == "trot":
+            rows.append(row)
+        else:
+            late_rows.append(row)
     not_yet = "not measured: needs a trained key-state (or irrelevant-state) policy, not shipped yet"
     measured = set()
-    for task, study in (("trot", "trot_robustness"), ("recovery", "recovery_robustness")):
-        summary = summaries[study]
+    for task, study in (
+        ("trot", "trot_robustness"),
+        ("recovery", "recovery_robustness"),
+        ("bound", "bound_robustness"),
+    ):
+        summary = summaries.get(study, _EMPTY)
         flat_full, flat_key = _cell(summary, "full", "flat"), _cell(summary, "key", "flat")
         if flat_full and flat_key and flat_full["metrics"]["overall"]:
             ratio = flat_key["metrics"]["overall"] / flat_full["metrics"]["overall"]
@@ -150,7 +163,7 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
                 }
             )
             measured.add(task)
-        for scenario in ("box_above" if task == "trot" else "box_right", "rubble"):
+        for scenario in ("box_right" if task == "recovery" else "box_above", "rubble"):
             kind = "box" if scenario.startswith("box") else "rubble"
             full, key = _cell(summary, "full", scenario), _cell(summary, "key", scenario)
             if full is None:
@@ -192,14 +205,7 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
             row["project"] = f"{speed:.2f} m/s (policies/{task}_key, {data['episodes']} test episodes from the stand)"
             row["difference"] = f"{100 * (speed / value - 1):+.1f}%"
         rows.append(row)
-    rows.append(
-        {
-            "figure": "phase-vector share, bound",
-            "paper": _pct(PAPER["phase_share"]["bound"]),
-            "project": "not measured: no bounding policy trained yet",
-        }
-    )
-    return rows
+    return rows + late_rows
 
 
 def circumstance_of(run_config: dict[str, Any]) -> str:

@@ -263,3 +263,22 @@ def test_circumstance_rows_name_each_variants_change_and_history_shares(tmp_path
     assert row["history_shares"] == {"0": 0.7, "1": 0.2, "2": 0.1}
     summary["importance"]["full"] = importance({"0": 1.0})
     assert circumstance_rows(summary, study)[0]["history_shares"] is None  # no history layout, no history column
+
+
+def test_bound_rows_come_from_the_bound_studies_when_they_exist():
+    from experiments.reproduction import compare
+
+    empty = {"importance": {}, "cells": []}
+    summaries = {name: empty for name in ("trot_importance", "recovery_importance", "trot_robustness")}
+    summaries["recovery_robustness"] = empty
+    rows = {r["figure"]: r for r in compare(summaries)}
+    assert rows["phase-vector share, bound"]["project"].startswith("not measured")
+    seed = {"key_states": ["joint_position"], "key_share": 0.85, "runs": 3, "phase_share_mean": 0.42}
+    flat = {"setting": "full", "scenario": "flat", "runs": 6, "metrics": {"overall": 0.8}}
+    key = {"setting": "key", "scenario": "flat", "runs": 6, "metrics": {"overall": 0.76}}
+    summaries["bound_importance"] = {"importance": {"full_s0": seed}, "cells": []}
+    summaries["bound_robustness"] = {"importance": {}, "cells": [flat, key]}
+    rows = {r["figure"]: r for r in compare(summaries)}
+    assert rows["phase-vector share, bound"]["difference"] == "+4.0 points"
+    assert rows["key vs full overall, bound"]["project"].startswith("95.0%")
+    assert "key states, bound" in rows
