@@ -44,15 +44,16 @@ class Script(Protocol):
 
 @dataclass(frozen=True)
 class ScriptedGait:
+    """The task's reference schedule as joint targets. With `pitch_gain`, every hip pitch also moves by
+    pitch_gain * g_x (g in the body frame): open loop, the pace falls backwards from two of its key
+    poses, and -1 keeps it up from four of its five starts."""
+
     task: TaskSpec
     steps_per_cycle: int
     stride: float = 0.3  # rad of hip pitch either side of nominal
     lift: float = 0.35  # rad of extra knee bend at mid-swing
     lead: int = 1  # control steps the commands run ahead of the schedule
     pitch_gain: float = 0.0  # rad of hip pitch per unit of the gravity vector's forward component
-
-    # With `pitch_gain`, every hip pitch also moves by pitch_gain * g_x (g in the body frame): the pace
-    # falls backwards from two of its key poses open loop, and -1 keeps it up from four of five starts.
 
     def __post_init__(self) -> None:
         if self.task.gait is None:
