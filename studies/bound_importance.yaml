@@ -1,0 +1,11 @@
+# Which feedback states a bounding policy relies on. One full-state seed so far (cloned from the searched
+# scripted bound, training/README.md); the paper analysed 12 per skill.
+name: bound_importance
+path: rollout
+duration: 10.0
+episodes: 3
+saliency: true
+settings:
+  - {name: full_s0, policy: policies/bound_full}
+scenarios:
+  - {name: flat}
