@@ -12,6 +12,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from a1_policy.estimator import EstimatorConfig
 from a1_saliency.figures import pretty
 from a1_saliency.report import STYLE, html_table
 
@@ -208,20 +209,24 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
     return rows + late_rows
 
 
-def circumstance_of(run_config: dict[str, Any]) -> str:
-    """What a training variant changed against the shipped trot recipe, in words."""
+def circumstance_of(run_config: dict[str, Any], control_rate_hz: float | None = None) -> str:
+    """What a training variant changed against the shipped trot recipe (the estimator's defaults), in words."""
+    default = EstimatorConfig()
+    rate = control_rate_hz or default.control_rate_hz
     changes = []
     if run_config.get("scenario", "flat") != "flat":
         changes.append("trained on rough terrain (0-3 cm)")
     if int(run_config.get("history_length", 0) or 0):
-        step = 1.0 / 25.0 * int(run_config.get("history_spacing", 1))
+        step = int(run_config.get("history_spacing", 1)) / rate
         changes.append(f"history: {run_config['history_length']} past samples, {step:.2f} s apart")
-    if run_config.get("contact_mode", "sigmoid") != "sigmoid":
+    if run_config.get("contact_mode", default.contact_mode) != default.contact_mode:
         changes.append("normalised contact force instead of the sigmoid contact")
-    period = float(run_config.get("gait_period", 0.48) or 0.48)
-    if abs(period - 0.48) > 1e-6:
+    period = float(run_config.get("gait_period") or default.gait_period)
+    if abs(period - default.gait_period) > 1e-6:
         changes.append(f"gait period {period:g} s ({1.0 / period:.0f} Hz)")
-    return "; ".join(changes) or "the shipped recipe (flat, sigmoid contact, 0.48 s gait period, no history)"
+    return "; ".join(changes) or (
+        f"the shipped recipe (flat, {default.contact_mode} contact, {default.gait_period:g} s gait period, no history)"
+    )
 
 
 def circumstance_rows(summary: dict, study_file: Path) -> list[dict[str, Any]]:
@@ -238,7 +243,9 @@ def circumstance_rows(summary: dict, study_file: Path) -> list[dict[str, Any]]:
         rows.append(
             {
                 "setting": setting.name,
-                "circumstance": circumstance_of(meta.get("produced_by", {}).get("run_config", {})),
+                "circumstance": circumstance_of(
+                    meta.get("produced_by", {}).get("run_config", {}), meta.get("rates", {}).get("control_hz")
+                ),
                 "successes": f"{cell['successes']}/{cell['runs']}",
                 "forward_velocity": cell["metrics"].get("mean_forward_velocity"),
                 "key_states": ", ".join(pretty(n) for n in importance["key_states"]),

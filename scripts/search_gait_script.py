@@ -65,8 +65,9 @@ def main() -> None:
     parser.add_argument("--fresh", type=float, default=0.2, help="share of fresh uniform draws")
     args = parser.parse_args()
     task = get_task(args.task)
-    env = A1LocomotionEnv(task, Layout.named(args.task, phase=True), init_mode="key", seed=args.seed)
-    env.velocity_frame = "initial"
+    env = A1LocomotionEnv(
+        task, Layout.named(args.task, phase=True), init_mode="key", seed=args.seed, velocity_frame="initial"
+    )
     steps_per_cycle = int(round(env.estimator_config.gait_period * env.sim_config.control_rate_hz))
     target = GAIT_SPEED[args.task]
     rng = np.random.default_rng(args.seed)

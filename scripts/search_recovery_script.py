@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import argparse
 import json
-from dataclasses import asdict, fields
+from dataclasses import asdict
 
 import numpy as np
 from a1_policy.layouts import Layout
 from a1_policy.tasks import RECOVERY_KEY_POSE, get_task
-from a1_saliency.metrics import STAND_HEIGHT, STAND_TILT
+from a1_saliency.metrics import is_standing
 from a1_sim import convention as cv
 from a1_sim.simulator import InitialPose
 from tqdm import tqdm
@@ -49,8 +49,7 @@ def run_case(env: A1LocomotionEnv, script: ScriptedRecovery, pose: InitialPose) 
     first, held = None, 0
     for k in range(steps):
         truth = env.sim.ground_truth()
-        tilt = np.arccos(np.clip(-env.estimator.states["gravity_vector"][2], -1.0, 1.0))
-        standing = truth.base_position[2] >= STAND_HEIGHT and tilt < STAND_TILT
+        standing = bool(is_standing(truth.base_position[2], env.estimator.states["gravity_vector"]))
         if standing and first is None:
             first = k / env.sim_config.control_rate_hz
         held += standing and k >= steps - last
@@ -98,7 +97,6 @@ def main() -> None:
         "score": best_score,
         "stand_times": best_times,
         "script": {k: v for k, v in asdict(script_of(best)).items() if k in POSE_FIELDS},
-        "fields": [f.name for f in fields(ScriptedRecovery)],
     }
     print(json.dumps(result, indent=2))
 

@@ -59,11 +59,15 @@ def torque_metric(torque: np.ndarray) -> float:
     return _clip(1.0 - np.mean(np.abs(torque)) / MAX_TORQUE)
 
 
+def is_standing(height: np.ndarray | float, gravity: np.ndarray) -> np.ndarray:
+    """The recovery criterion: base height >= 0.22 m and tilt < 15 deg; `gravity` is the body-frame
+    gravity direction ([..., 3]), so the tilt is the angle between it and the body's -z."""
+    tilt = np.arccos(np.clip(-np.asarray(gravity)[..., 2], -1.0, 1.0))
+    return (np.asarray(height) >= STAND_HEIGHT) & (tilt < STAND_TILT)
+
+
 def time_to_stand(traj: Trajectory) -> float | None:
-    up = traj.gravity @ np.array([0.0, 0.0, -1.0])
-    tilt = np.arccos(np.clip(up, -1.0, 1.0))
-    standing = (traj.base_position[:, 2] >= STAND_HEIGHT) & (tilt < STAND_TILT)
-    hits = np.flatnonzero(standing)
+    hits = np.flatnonzero(is_standing(traj.base_position[:, 2], traj.gravity))
     return None if len(hits) == 0 else float(hits[0] * traj.dt)
 
 
