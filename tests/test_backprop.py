@@ -79,3 +79,42 @@ def test_manual_and_autograd_learners_stay_together_over_updates():
         torch.testing.assert_close(a, b, rtol=0, atol=1e-5)
     for a, b in zip(manual.critic.parameters(), reference.critic.parameters(), strict=True):
         torch.testing.assert_close(a, b, rtol=0, atol=1e-5)
+
+
+def gradient_gaps(first: torch.nn.Module, second: torch.nn.Module) -> dict[str, float]:
+    """Per parameter, ||grad_first - grad_second|| / ||grad_second||."""
+    return {
+        name: float((a.grad - b.grad).norm() / (b.grad.norm() + 1e-12))
+        for (name, a), (_, b) in zip(first.named_parameters(), second.named_parameters(), strict=True)
+    }
+
+
+def test_bf16_products_perturb_gradients_far_less_than_minibatch_sampling():
+    """With bf16 inputs (8 mantissa bits) the products round, so gradients move: they must move
+    (the switch took effect) by much less than drawing another batch of the same size moves them,
+    which is the noise SAC already lives with; the losses stay close and the switch is scoped."""
+    options = {"bc_weight": 8.0, "q_filter": False}
+    manual, reference = twin_learners(matmul="bf16", **options)
+    other_batch, _ = twin_learners(**options)
+    batch, demo = random_batch(96, seed=1), random_batch(32, seed=2)
+    before = torch.backends.mkldnn.matmul.fp32_precision
+    torch.manual_seed(7)
+    ours = manual.update(batch, demo=demo)
+    assert torch.backends.mkldnn.matmul.fp32_precision == before
+    torch.manual_seed(7)
+    theirs = reference.update_autograd(batch, demo=demo)
+    torch.manual_seed(7)
+    other_batch.update_autograd(random_batch(96, seed=3), demo=random_batch(32, seed=4))
+    for key in ours:
+        torch.testing.assert_close(ours[key], theirs[key].detach(), rtol=2e-2, atol=1e-3)
+    for name in ("critic", "actor"):
+        rounding = gradient_gaps(getattr(manual, name), getattr(reference, name))
+        sampling = gradient_gaps(getattr(other_batch, name), getattr(reference, name))
+        assert max(rounding.values()) > 1e-4, name  # the large products did run in bf16
+        for parameter, gap in rounding.items():
+            assert gap < 0.1 * sampling[parameter], (name, parameter, gap, sampling[parameter])
+
+
+def test_unknown_matmul_precision_is_refused():
+    with pytest.raises(ValueError, match="matmul"):
+        SAC(OBS, -torch.ones(12), torch.ones(12), SACConfig(matmul="fp16"))
