@@ -14,9 +14,8 @@ from training.sac import SAC, SACConfig
 OBS, ACT = 66, 12
 
 
-def _ours(updates: int, autograd: bool = False, matmul: str = "fp32") -> float:
-    """Updates per second of training.sac (its hand-written gradients, or `update_autograd`), with
-    its large products in `matmul` precision."""
+def _ours(updates: int, autograd: bool = False) -> float:
+    """Updates per second of training.sac (its hand-written gradients, or `update_autograd`)."""
     buffer = ReplayBuffer(20_000, OBS, seed=0)
     n = 20_000
     rng = np.random.default_rng(0)
@@ -29,7 +28,7 @@ def _ours(updates: int, autograd: bool = False, matmul: str = "fp32") -> float:
         joint_position=rng.normal(size=(n, 12)).astype("f"),
         velocity=rng.normal(size=(n, 3)).astype("f"),
     )
-    sac = SAC(OBS, torch.full((ACT,), -1.0), torch.full((ACT,), 1.0), SACConfig(matmul=matmul))
+    sac = SAC(OBS, torch.full((ACT,), -1.0), torch.full((ACT,), 1.0), SACConfig())
     update = sac.update_autograd if autograd else sac.update
     for _ in range(20):
         update(buffer.sample(128))
@@ -87,20 +86,17 @@ def _sb3(updates: int) -> float:
 
 def sac_vs_sb3(updates: int = 300, repeats: int = 3) -> dict:
     torch.set_num_threads(1)
-    ours, bf16, autograd, sb3 = [], [], [], []
-    for _ in range(repeats):  # interleaved, so a slow spell of the shared machine hits every learner
+    ours, autograd, sb3 = [], [], []
+    for _ in range(repeats):
         ours.append(_ours(updates))
-        bf16.append(_ours(updates, matmul="bf16"))
         autograd.append(_ours(updates, autograd=True))
         sb3.append(_sb3(updates))
-    o, b, a, s = (float(np.median(x)) for x in (ours, bf16, autograd, sb3))
+    o, a, s = float(np.median(ours)), float(np.median(autograd)), float(np.median(sb3))
     return {
         "ours_updates_per_s": round(o, 1),
-        "ours_bf16_updates_per_s": round(b, 1),
         "autograd_updates_per_s": round(a, 1),
         "sb3_updates_per_s": round(s, 1),
         "ratio": round(o / s, 3),
-        "bf16_ratio": round(b / s, 3),
         "autograd_ratio": round(a / s, 3),
         "goal_ratio": 2.0,
         "batch": 128,

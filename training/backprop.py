@@ -12,8 +12,6 @@ Layouts follow the modules: `GaussianActor` layers are nn.Linear (weight [out, i
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 import torch
@@ -24,56 +22,6 @@ from training.networks import EnsembleCritic
 _HALF_LOG_2PI = 0.9189385332046727  # 0.5 * log(2 pi)
 _relu_backward = torch.ops.aten.threshold_backward  # grad where the ReLU's output > 0, as autograd's own
 _LOG_2 = 0.6931471805599453
-
-# Products whose every dimension is at least this large run with bfloat16 inputs when reduced
-# precision is on (fp32 accumulation and output, oneDNN's AMX kernels): measured on this machine's
-# core, 2-3x faster for the 256x256 hidden layers and slower below it (the conversions dominate).
-BF16_MIN_DIM = 64
-PRECISIONS = ("fp32", "bf16")
-_MKLDNN_MATMUL = torch.backends.mkldnn.matmul
-_reduced = False
-
-
-@contextlib.contextmanager
-def products(precision: str) -> Iterator[None]:
-    """Run the passes' large matrix products in `precision` ("fp32" or "bf16") inside the block.
-
-    Why a switch rather than bf16 tensors: only the inputs are rounded (to 8 mantissa bits); the
-    products accumulate and return fp32, so every other operation, the weights and the optimiser
-    state stay fp32."""
-    if precision not in PRECISIONS:
-        raise ValueError(f"matmul precision {precision!r} is not one of {', '.join(PRECISIONS)}")
-    global _reduced
-    before = _reduced
-    _reduced = precision == "bf16"
-    try:
-        yield
-    finally:
-        _reduced = before
-
-
-def _large(*dims: int) -> bool:
-    return _reduced and min(dims) >= BF16_MIN_DIM
-
-
-def _mm(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    if not _large(a.shape[0], a.shape[1], b.shape[1]):
-        return a.mm(b)
-    before, _MKLDNN_MATMUL.fp32_precision = _MKLDNN_MATMUL.fp32_precision, "bf16"
-    try:
-        return a.mm(b)
-    finally:
-        _MKLDNN_MATMUL.fp32_precision = before
-
-
-def _addmm(bias: torch.Tensor, a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    if not _large(a.shape[0], a.shape[1], b.shape[1]):
-        return torch.addmm(bias, a, b)
-    before, _MKLDNN_MATMUL.fp32_precision = _MKLDNN_MATMUL.fp32_precision, "bf16"
-    try:
-        return torch.addmm(bias, a, b)
-    finally:
-        _MKLDNN_MATMUL.fp32_precision = before
 
 
 @dataclass
@@ -94,7 +42,7 @@ def actor_forward(actor: GaussianActor, obs: torch.Tensor) -> ActorPass:
     layers = [m for m in actor.net if isinstance(m, torch.nn.Linear)]
     inputs, x = [obs], obs
     for index, layer in enumerate(layers):
-        x = _addmm(layer.bias, x, layer.weight.t())
+        x = torch.addmm(layer.bias, x, layer.weight.t())
         if index < len(layers) - 1:
             x = x.relu_()
             inputs.append(x)
@@ -109,9 +57,9 @@ def actor_backward(actor: GaussianActor, state: ActorPass, grad_out: torch.Tenso
     g = grad_out
     for index in reversed(range(len(layers))):
         x = state.inputs[index]
-        grads += [g.sum(0), _mm(g.t(), x)]  # bias, weight (reversed below)
+        grads += [g.sum(0), g.t().mm(x)]  # bias, weight (reversed below)
         if index > 0:
-            g = _relu_backward(_mm(g, layers[index].weight), x, 0.0)
+            g = _relu_backward(g.mm(layers[index].weight), x, 0.0)
     return grads[::-1]
 
 
@@ -167,9 +115,9 @@ class CriticPass:
 
 def critic_forward(critic: EnsembleCritic, obs: torch.Tensor, action: torch.Tensor) -> CriticPass:
     x = torch.cat([obs, action], dim=-1)
-    hidden1 = _addmm(critic.b1, x, critic.w1).relu_()
+    hidden1 = torch.addmm(critic.b1, x, critic.w1).relu_()
     heads = hidden1.split(critic.h1, dim=-1)
-    hidden2 = [_addmm(critic.b2[i], heads[i], critic.w2[i]).relu_() for i in range(critic.n)]
+    hidden2 = [torch.addmm(critic.b2[i], heads[i], critic.w2[i]).relu_() for i in range(critic.n)]
     q = torch.stack([torch.addmv(critic.b3[i], hidden2[i], critic.w3[i]) for i in range(critic.n)])
     return CriticPass(x, hidden1, hidden2, q)
 
@@ -177,7 +125,7 @@ def critic_forward(critic: EnsembleCritic, obs: torch.Tensor, action: torch.Tens
 def _hidden1_grad(critic: EnsembleCritic, state: CriticPass, grad_q: torch.Tensor) -> tuple[list, torch.Tensor]:
     """Per head d/d(second-layer pre-activation), and d/d(first-layer pre-activation)."""
     grad_z2 = [_relu_backward(torch.outer(grad_q[i], critic.w3[i]), state.hidden2[i], 0.0) for i in range(critic.n)]
-    grad_h1 = torch.cat([_mm(grad_z2[i], critic.w2[i].t()) for i in range(critic.n)], dim=-1)
+    grad_h1 = torch.cat([grad_z2[i].mm(critic.w2[i].t()) for i in range(critic.n)], dim=-1)
     return grad_z2, _relu_backward(grad_h1, state.hidden1, 0.0)
 
 
@@ -186,13 +134,13 @@ def critic_backward(critic: EnsembleCritic, state: CriticPass, grad_q: torch.Ten
     grad_z2, grad_z1 = _hidden1_grad(critic, state, grad_q)
     heads = state.hidden1.split(critic.h1, dim=-1)
     by_name = {
-        "w1": _mm(state.x.t(), grad_z1),
+        "w1": state.x.t().mm(grad_z1),
         "b1": grad_z1.sum(0),
         "w3": torch.stack([state.hidden2[i].t().mv(grad_q[i]) for i in range(critic.n)]),
         "b3": grad_q.sum(1),
     }
     for i in range(critic.n):
-        by_name[f"w2.{i}"] = _mm(heads[i].t(), grad_z2[i])
+        by_name[f"w2.{i}"] = heads[i].t().mm(grad_z2[i])
         by_name[f"b2.{i}"] = grad_z2[i].sum(0)
     return [by_name[name] for name, _ in critic.named_parameters()]
 
@@ -200,4 +148,4 @@ def critic_backward(critic: EnsembleCritic, state: CriticPass, grad_q: torch.Ten
 def critic_action_grad(critic: EnsembleCritic, state: CriticPass, grad_q: torch.Tensor) -> torch.Tensor:
     """d loss / d action for d loss / d q, without the critic's own parameter gradients."""
     _, grad_z1 = _hidden1_grad(critic, state, grad_q)
-    return _mm(grad_z1, critic.w1[-critic.action_dim :].t())
+    return grad_z1.mm(critic.w1[-critic.action_dim :].t())

@@ -64,12 +64,6 @@ def main(argv: list[str] | None = None) -> None:
         "--q-filter", choices=["on", "off"], default="on", help="clone only where the critics prefer the demonstration"
     )
     train.add_argument("--target-entropy", type=float, default=-12.0, help="SAC's entropy target")
-    train.add_argument(
-        "--matmul",
-        choices=["fp32", "bf16"],
-        default="fp32",
-        help="precision of the learner's large matrix products (bf16: rounded inputs, fp32 accumulation)",
-    )
     train.add_argument("--initial-alpha", type=float, default=1.0, help="SAC's starting temperature")
     train.add_argument("--checkpoint-every", type=int, default=25_000)
     train.add_argument("--start-steps", type=int, default=10_000, help="random-action steps before learning")
@@ -144,7 +138,6 @@ def main(argv: list[str] | None = None) -> None:
             bc_weight=args.bc_weight,
             q_filter=args.q_filter == "on",
             target_entropy=args.target_entropy,
-            matmul=args.matmul,
         ),
     )
     command = "a1-train " + shlex.join(argv)

@@ -41,7 +41,6 @@ class SACConfig:
     smoothing_coef: float = 1.0
     bc_weight: float = 0.0  # behaviour-cloning weight on demonstration samples (0 = off)
     q_filter: bool = True  # clone only where the critics prefer the demonstration
-    matmul: str = "fp32"  # "bf16": the large products of `update` take bfloat16 inputs (backprop.products)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -49,8 +48,6 @@ class SACConfig:
 
 class SAC:
     def __init__(self, obs_dim: int, action_lo: torch.Tensor, action_hi: torch.Tensor, config: SACConfig) -> None:
-        if config.matmul not in bp.PRECISIONS:
-            raise ValueError(f"SACConfig.matmul is {config.matmul!r}; use one of {', '.join(bp.PRECISIONS)}")
         self.config = config
         self.actor = GaussianActor(obs_dim, config.hidden)
         self.critic = EnsembleCritic(obs_dim, 12, config.hidden)
@@ -75,7 +72,7 @@ class SAC:
         The gradients are hand-written (training/backprop.py) and equal `update_autograd`'s, which is
         the readable definition: same losses, same order (critics first, then the actor against the
         updated critics, then the temperature), same noise draws."""
-        with torch.no_grad(), bp.products(self.config.matmul):
+        with torch.no_grad():
             return self._update_manual(batch, actor, demo)
 
     def _update_manual(self, batch: Batch, actor: bool, demo: Batch | None) -> dict[str, torch.Tensor]:
