@@ -1,5 +1,5 @@
-# Which feedback states a bounding policy relies on. One full-state seed so far (cloned from the searched
-# scripted bound, training/README.md); the paper analysed 12 per skill.
+# Which feedback states a bounding policy relies on. Full-state seeds 0-2 of one recipe (cloned from the
+# searched scripted bound, training/README.md); the paper analysed 12 per skill.
 name: bound_importance
 path: rollout
 duration: 10.0
@@ -7,5 +7,6 @@ episodes: 3
 saliency: true
 settings:
   - {name: full_s0, policy: policies/bound_full}
+  - {name: full_s1, policy: policies/bound_full_s1}
 scenarios:
   - {name: flat}

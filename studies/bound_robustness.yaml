@@ -1,13 +1,22 @@
-# Bounding: full-state and key-state policies (same recipe) in the paper's box and rubble tests.
+# Bounding: performance and robustness of the full-state and key-state policies (same recipe, cloned from the
+# searched scripted bound; training/README.md) and open-loop replays of both, in the paper's perturbations.
+# No irrelevant-state bound: cloning a phase-driven gait lets any layout with the phase bound (studies/README.md).
 name: bound_robustness
 path: rollout
 duration: 10.0
-episodes: 6
+episodes: 10
 baseline: full
 settings:
   - {name: full, policy: policies/bound_full}
   - {name: key, policy: policies/bound_key}
+  - {name: open_loop_full, open_loop_of: full}   # two gait periods of its targets, replayed
+  - {name: open_loop_key, open_loop_of: key}
 scenarios:
   - {name: flat}
   - {name: box_above, sim: {box_attack: {enabled: true, direction: above}}}   # 10 kg, 11 m/s, from 1 m
   - {name: rubble, sim: {scenario: rubble}}                                  # 200 cubes of 3 cm
+  - {name: sensor_noise, sim: {noise: {enabled: true}}}
+  - {name: mass_plus_10, sim: {mass_scale: 1.1}}
+  - {name: mass_minus_10, sim: {mass_scale: 0.9}}
+  - {name: kp_plus_10, sim: {kp_scale: 1.1}}
+  - {name: kp_minus_10, sim: {kp_scale: 0.9}}

@@ -2,7 +2,7 @@
 name: recovery_robustness
 path: rollout
 duration: 10.0
-episodes: 6
+episodes: 10
 baseline: full
 settings:
   - {name: full, policy: policies/recovery_full}
@@ -13,4 +13,6 @@ scenarios:
   - {name: rubble, sim: {scenario: rubble}}
   - {name: sensor_noise, sim: {noise: {enabled: true}}}
   - {name: mass_plus_10, sim: {mass_scale: 1.1}}
+  - {name: mass_minus_10, sim: {mass_scale: 0.9}}
+  - {name: kp_plus_10, sim: {kp_scale: 1.1}}
   - {name: kp_minus_10, sim: {kp_scale: 0.9}}
