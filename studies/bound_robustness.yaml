@@ -1,6 +1,6 @@
 # Bounding: performance and robustness of the full-state and key-state policies (same recipe, cloned from the
-# searched scripted bound; training/README.md) and open-loop replays of both, in the paper's perturbations.
-# No irrelevant-state bound: cloning a phase-driven gait lets any layout with the phase bound (studies/README.md).
+# searched scripted bound; training/README.md), the irrelevant-state control trained the same way (it bounds on the
+# phase alone, studies/README.md), and open-loop replays of the first two, in the paper's perturbations.
 name: bound_robustness
 path: rollout
 duration: 10.0
@@ -9,6 +9,7 @@ baseline: full
 settings:
   - {name: full, policy: policies/bound_full}
   - {name: key, policy: policies/bound_key}
+  - {name: irrelevant, policy: policies/bound_irrelevant}
   - {name: open_loop_full, open_loop_of: full}   # two gait periods of its targets, replayed
   - {name: open_loop_key, open_loop_of: key}
 scenarios:
