@@ -282,3 +282,19 @@ def test_bound_rows_come_from_the_bound_studies_when_they_exist():
     assert rows["phase-vector share, bound"]["difference"] == "+4.0 points"
     assert rows["key vs full overall, bound"]["project"].startswith("95.0%")
     assert "key states, bound" in rows
+
+
+def test_every_shipped_study_loads_with_shipped_policies_of_its_task():
+    """The study files `make reproduce` runs name policies that exist, load, and were trained for the
+    study's task (a bound study must not pick up a trot policy by a copy-paste slip)."""
+    from a1_policy.controller import PolicyController
+
+    from experiments.reproduction import REPRODUCTION_STUDIES
+
+    files = sorted((ROOT / "studies").glob("*.yaml"))
+    assert {f.stem for f in files} >= set(REPRODUCTION_STUDIES)
+    for path in files:
+        study = load_study(path, ROOT)
+        assert study.expand(), path.name
+        tasks = {PolicyController.load(s.policy).metadata.task for s in study.settings}
+        assert tasks == {path.stem.split("_")[0]}, (path.name, tasks)
