@@ -80,7 +80,9 @@ def _policy_status() -> list[dict[str, Any]]:
             bc_weight = float((run_config.get("sac") or {}).get("bc_weight", 0.0) or 0.0)
             training = "SAC"
             script = "scripted self-righting" if data["task"] == "recovery" else "scripted-gait"
-            if demos and bc_weight:
+            if demos and made.get("updates") == 0:  # the snapshot chosen is the cloned actor itself
+                training = f"cloned from {demos} {script} steps (no SAC updates)"
+            elif demos and bc_weight:
                 training = f"cloned from {demos} {script} steps, then SAC with a cloning term (weight {bc_weight:g})"
             elif demos:
                 training = f"SAC seeded with {demos} {script} steps"
@@ -315,7 +317,8 @@ def _why(status: list[dict[str, Any]], episodes: int | None) -> list[str]:
 
     for task in sorted({r["task"] for r in status}):
         methods = {r["policy"]: r.get("training", "SAC") for r in status if r["task"] == task}
-        if len(set(methods.values())) > 1:
+        # the same recipe whether its chosen snapshot was fine-tuned or not: compare what came before the comma
+        if len({how.split(",")[0].split(" (")[0] for how in methods.values()}) > 1:
             listed = "; ".join(f"{name}: {how}" for name, how in sorted(methods.items()))
             notes.append(
                 f"The {task} policies were trained differently ({listed}), so their ratios mix the effect of the "
@@ -328,6 +331,14 @@ def _why(status: list[dict[str, Any]], episodes: int | None) -> list[str]:
             "term kept; the paper's were trained by SAC from scratch, so a larger phase share here can come from "
             "the training method as much as from the task, and an irrelevant-state policy trained the same way walks "
             "on the phase alone (the paper's irrelevant-state finding rests on training from scratch)."
+        )
+    others = [task for task in ("bound", "pace", "gallop") if task in cloned]
+    if others:
+        notes.append(
+            f"The {', '.join(others)} policies were cloned from scripted gaits found by a random search "
+            "(scripts/search_gait_script.py) that follow the contact schedule but have no flight phase; where the "
+            "cloned actor rated best, it ships without SAC updates, and an irrelevant-state policy cloned the same "
+            "way moves on the phase alone."
         )
     if "recovery" in cloned:
         notes.append(
