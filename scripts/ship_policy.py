@@ -68,8 +68,8 @@ def main(run_dir: str, name: str) -> None:
         "",
         f"The `{chosen}/` policy of that run, at {made['env_steps']} environment steps "
         f"({made['updates']} SAC updates), "
-        f"{made['wall_time_s'] / 3600:.2f} h of wall time on the 2-core development machine (sharing it with a "
-        "second run), git commit " + str(made.get("git_commit")) + ".",
+        f"{made['wall_time_s'] / 3600:.2f} h of wall time on the 2-core development machine (wall time "
+        "counts whatever else ran there), git commit " + str(made.get("git_commit")) + ".",
         "",
         f"Continue the run from its latest state ({_state_steps(target / 'training_state.pt')} environment steps; "
         "the replay buffer is refilled):",
