@@ -328,7 +328,12 @@ def test_estimator_holds_odometry_from_a_slower_unsynchronised_source(tmp_path):
         node.create_subscription(FeedbackState, topic, received.append, ros_io.STATE_QOS)
         executor = rclpy.executors.SingleThreadedExecutor(context=context)
         executor.add_node(node)
-        assert wait_for(lambda: pubs["joint_states"].get_subscription_count() > 0, 30), procs.log("estimator")
+
+        # every input matched and the output too, so no early sample is lost to discovery on a busy machine
+        def matched() -> bool:
+            return all(p.get_subscription_count() > 0 for p in pubs.values()) and node.count_publishers(topic) > 0
+
+        assert wait_for(matched, 30), procs.log("estimator")
         raw = RawSensors(
             stamp=0.0,
             joint_position=np.tile([0.0, -0.785, 1.57], 4),
