@@ -78,17 +78,21 @@ def _policy_status() -> list[dict[str, Any]]:
             run_config = made.get("run_config", {})
             demos = int(run_config.get("demo_steps", 0) or 0)
             bc_weight = float((run_config.get("sac") or {}).get("bc_weight", 0.0) or 0.0)
-            training = "SAC"
+            # the recipe, and what the chosen snapshot of it went through (its display adds the latter)
             script = "scripted self-righting" if data["task"] == "recovery" else "scripted-gait"
-            if demos and made.get("updates") == 0:  # the snapshot chosen is the cloned actor itself
-                training = f"cloned from {demos} {script} steps (no SAC updates)"
-            elif demos and bc_weight:
-                training = f"cloned from {demos} {script} steps, then SAC with a cloning term (weight {bc_weight:g})"
+            recipe, training = "SAC", "SAC"
+            if demos and (bc_weight or made.get("updates") == 0):
+                recipe = f"cloned from {demos} {script} steps"
+                if made.get("updates") == 0:  # the snapshot chosen is the cloned actor itself
+                    training = f"{recipe} (no SAC updates)"
+                else:
+                    training = f"{recipe}, then SAC with a cloning term (weight {bc_weight:g})"
             elif demos:
-                training = f"SAC seeded with {demos} {script} steps"
+                recipe = training = f"SAC seeded with {demos} {script} steps"
             rows.append(
                 {
                     "policy": folder.name,
+                    "recipe": recipe,
                     "training": training,
                     "env_steps": made.get("env_steps"),
                     "successes": f"{data['successes']}/{data['episodes']}",
@@ -317,14 +321,13 @@ def _why(status: list[dict[str, Any]], episodes: int | None) -> list[str]:
 
     for task in sorted({r["task"] for r in status}):
         methods = {r["policy"]: r.get("training", "SAC") for r in status if r["task"] == task}
-        # the same recipe whether its chosen snapshot was fine-tuned or not: compare what came before the comma
-        if len({how.split(",")[0].split(" (")[0] for how in methods.values()}) > 1:
+        if len({r.get("recipe", "SAC") for r in status if r["task"] == task}) > 1:
             listed = "; ".join(f"{name}: {how}" for name, how in sorted(methods.items()))
             notes.append(
                 f"The {task} policies were trained differently ({listed}), so their ratios mix the effect of the "
                 "inputs with that of the training method."
             )
-    cloned = sorted({r["task"] for r in status if r.get("training", "SAC").startswith("cloned")})
+    cloned = sorted({r["task"] for r in status if r.get("recipe", "SAC").startswith("cloned")})
     if "trot" in cloned:
         notes.append(
             "The trot policies were cloned from a scripted gait driven by the phase and fine-tuned with the cloning "
@@ -332,7 +335,7 @@ def _why(status: list[dict[str, Any]], episodes: int | None) -> list[str]:
             "the training method as much as from the task, and an irrelevant-state policy trained the same way walks "
             "on the phase alone (the paper's irrelevant-state finding rests on training from scratch)."
         )
-    others = [task for task in ("bound", "pace", "gallop") if task in cloned]
+    others = [task for task in GAIT_SPEED if task != "trot" and task in cloned]
     if others:
         notes.append(
             f"The {', '.join(others)} policies were cloned from scripted gaits found by a random search "
