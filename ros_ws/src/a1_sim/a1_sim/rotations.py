@@ -78,6 +78,11 @@ def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     )
 
 
+def quat_conjugate(q: np.ndarray) -> np.ndarray:
+    """The inverse rotation of a unit quaternion (x, y, z, w)."""
+    return np.array([-q[0], -q[1], -q[2], q[3]])
+
+
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """3-vector cross product (np.cross costs ~100x more for single vectors)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])

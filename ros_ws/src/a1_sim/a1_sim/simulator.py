@@ -17,13 +17,29 @@ from pybullet_utils import bullet_client
 from a1_sim import convention as cv
 from a1_sim.config import SimConfig
 from a1_sim.filters import ButterworthLowPass
-from a1_sim.rotations import cross, quat_from_rpy, quat_multiply, quat_to_matrix, small_rotation, yaw_matrix, yaw_of
+from a1_sim.rotations import (
+    cross,
+    quat_conjugate,
+    quat_from_rpy,
+    quat_multiply,
+    quat_to_matrix,
+    small_rotation,
+    yaw_matrix,
+    yaw_of,
+)
 from a1_sim.sensors import GroundTruth, RawSensors
 from a1_sim.terrain import build_plane, build_rough, build_rubble
 
 GRAVITY = 9.81
 A1_URDF = Path(pybullet_data.getDataPath()) / "a1" / "a1.urdf"
 RUBBLE_SETTLE_TIME = 0.5  # s of physics to let dropped rubble come to rest
+# The URDF's inertia tensors (PyBullet would otherwise derive them from the collision boxes: trunk pitch
+# inertia 40% low), and self-collision between every pair of links except parent and child.
+URDF_FLAGS = (
+    pybullet.URDF_USE_INERTIA_FROM_FILE
+    | pybullet.URDF_USE_SELF_COLLISION
+    | pybullet.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
+)
 
 
 @dataclass
@@ -69,7 +85,8 @@ class A1Simulator:
             for _ in range(int(RUBBLE_SETTLE_TIME / self.dt)):
                 c.stepSimulation()
         self._ground_set = frozenset(self.ground_ids)
-        self.robot = c.loadURDF(str(A1_URDF), [0, 0, 0.5], useFixedBase=False)
+        self.robot = c.loadURDF(str(A1_URDF), [0, 0, 0.5], useFixedBase=False, flags=URDF_FLAGS)
+        self._exclude_adjacent_self_collisions()
         names = {c.getJointInfo(self.robot, j)[1].decode(): j for j in range(c.getNumJoints(self.robot))}
         links = {c.getJointInfo(self.robot, j)[12].decode(): j for j in range(c.getNumJoints(self.robot))}
         self._link_names = {index: name for name, index in links.items()}
@@ -92,8 +109,12 @@ class A1Simulator:
                 )
         for link in self._foot_links:
             c.changeDynamics(self.robot, link, lateralFriction=cfg.lateral_friction)
-        # PyBullet reports the base's centre of mass; the base frame is the URDF trunk link frame
-        self._com_offset = np.asarray(c.getDynamicsInfo(self.robot, -1)[3])
+        # PyBullet reports (and resets) the base's inertial frame: the centre of mass, turned onto the
+        # principal axes of the URDF's inertia tensor. The base frame is the URDF trunk link frame.
+        inertial = c.getDynamicsInfo(self.robot, -1)
+        self._com_offset = np.asarray(inertial[3])
+        self._inertial_orientation = np.asarray(inertial[4])  # principal axes in the link frame
+        self._link_from_inertial = quat_conjugate(self._inertial_orientation)
         self.total_mass = sum(
             c.getDynamicsInfo(self.robot, link)[0] for link in [-1, *range(c.getNumJoints(self.robot))]
         )
@@ -109,6 +130,23 @@ class A1Simulator:
         self._contacts_tick = -1
         self._base: tuple | None = None
         self._base_tick = -1
+
+    def _exclude_adjacent_self_collisions(self) -> None:
+        """Siblings under one joint frame (a hip's shoulder cylinder and its thigh) overlap by design
+        in the URDF and would push each other apart forever; parent-child pairs are already excluded
+        by the load flag. Every other pair (a calf against the trunk, one leg against another) collides."""
+        c = self._client
+        parents = {j: c.getJointInfo(self.robot, j)[16] for j in range(c.getNumJoints(self.robot))}
+        for a, parent_a in parents.items():
+            for b, parent_b in parents.items():
+                if a < b and parent_a == parent_b and parent_a >= 0:
+                    c.setCollisionFilterPair(self.robot, self.robot, a, b, 0)
+
+    def self_contacts(self) -> list[tuple[str, str]]:
+        """Pairs of the robot's own links that touch now (after a reset or a step)."""
+        self._client.performCollisionDetection()
+        points = self._client.getContactPoints(bodyA=self.robot, bodyB=self.robot)
+        return sorted({tuple(sorted((self._link_names[p[3]], self._link_names[p[4]]))) for p in points})
 
     def close(self) -> None:
         """Disconnect from the physics server."""
@@ -130,7 +168,8 @@ class A1Simulator:
         # onto it while settling, so no leg starts inside a cell (a body contact, an instant fall)
         lift = self.config.rough_max_height if self.config.scenario == "rough" else 0.0
         com = np.array([pose.x, pose.y, pose.height + lift]) + quat_to_matrix(orientation) @ self._com_offset
-        c.resetBasePositionAndOrientation(self.robot, com.tolist(), orientation.tolist())
+        principal = quat_multiply(orientation, self._inertial_orientation)
+        c.resetBasePositionAndOrientation(self.robot, com.tolist(), principal.tolist())
         c.resetBaseVelocity(self.robot, [0, 0, 0], [0, 0, 0])
         joints_urdf = cv.to_urdf(np.asarray(pose.joints, dtype=np.float64))
         for joint_id, angle in zip(self._urdf_joint_ids, joints_urdf, strict=True):
@@ -219,9 +258,8 @@ class A1Simulator:
         """Throw the configured box at the base from `distance` away (side or above)."""
         c = self._client
         box = self.config.box_attack
-        base, orientation = c.getBasePositionAndOrientation(self.robot)
-        base = np.asarray(base)
-        heading = yaw_matrix(yaw_of(np.asarray(orientation)))
+        base, orientation = self._base_state()[:2]
+        heading = yaw_matrix(yaw_of(orientation))
         if box.direction == "above":
             start = base + np.array([0.0, 0.0, box.distance])
             velocity = np.array([0.0, 0.0, -box.speed])
@@ -244,9 +282,9 @@ class A1Simulator:
         if self._base_tick == self.tick and self._base is not None:
             return self._base
         c = self._client
-        com, orientation = c.getBasePositionAndOrientation(self.robot)
+        com, principal = c.getBasePositionAndOrientation(self.robot)
         linear, angular = c.getBaseVelocity(self.robot)
-        orientation = np.asarray(orientation)
+        orientation = quat_multiply(np.asarray(principal), self._link_from_inertial)
         angular = np.asarray(angular)
         lever = quat_to_matrix(orientation) @ self._com_offset
         self._base = (np.asarray(com) - lever, orientation, np.asarray(linear) - cross(angular, lever), angular)

@@ -1,0 +1,97 @@
+"""The simulated robot is the one its URDF describes: inertia, self-collision, contact forces."""
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from a1_sim import convention as cv
+from a1_sim.rotations import quat_to_matrix
+from a1_sim.simulator import A1_URDF, InitialPose
+
+
+def _rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    cr, sr, cp, sp, cy, sy = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def urdf_inertials() -> dict[str, tuple[float, np.ndarray, np.ndarray]]:
+    """Per link: mass, centre of mass and inertia tensor about it, in the link frame, from the URDF."""
+    out = {}
+    for link in ET.parse(A1_URDF).getroot().findall("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        origin = inertial.find("origin")
+        attrib = {} if origin is None else origin.attrib
+        xyz = np.array([float(v) for v in attrib.get("xyz", "0 0 0").split()])
+        rot = _rpy_matrix(*[float(v) for v in attrib.get("rpy", "0 0 0").split()])
+        i = {k: float(v) for k, v in inertial.find("inertia").attrib.items()}
+        tensor = np.array(
+            [[i["ixx"], i["ixy"], i["ixz"]], [i["ixy"], i["iyy"], i["iyz"]], [i["ixz"], i["iyz"], i["izz"]]]
+        )
+        out[link.get("name")] = (float(inertial.find("mass").get("value")), xyz, rot @ tensor @ rot.T)
+    return out
+
+
+def test_every_link_has_the_urdf_mass_and_inertia_tensor(make_sim):
+    sim = make_sim()
+    c, robot = sim._client, sim.robot
+    expected = urdf_inertials()
+    links = [-1, *range(c.getNumJoints(robot))]
+    assert len(links) == len(expected) == 22
+    for link in links:
+        name = "trunk" if link == -1 else c.getJointInfo(robot, link)[12].decode()
+        mass, com, tensor = expected[name]
+        info = c.getDynamicsInfo(robot, link)
+        rot = quat_to_matrix(np.asarray(info[4]))
+        simulated = rot @ np.diag(info[2]) @ rot.T  # PyBullet keeps the principal axes and moments
+        assert info[0] == pytest.approx(mass, rel=1e-9), name
+        np.testing.assert_allclose(info[3], com, atol=1e-9, err_msg=name)
+        np.testing.assert_allclose(simulated, tensor, rtol=0, atol=1e-6 * np.abs(tensor).max(), err_msg=name)
+
+
+def test_a_calf_driven_into_the_trunk_collides_with_it(make_sim):
+    # weightless, high above the ground: the FL leg rolls inward and swings back and up, a target whose
+    # foot lies inside the trunk
+    sim = make_sim(settle_time=0.0)
+    sim._client.setGravity(0, 0, 0)
+    sim.reset(InitialPose(height=1.0))
+    assert sim.self_contacts() == []
+    target = cv.NOMINAL_POSE.copy()
+    target[0:3] = -0.78, -2.6, 1.93
+    for _ in range(25):
+        sim.step(target)
+    assert ("FL_toe", "trunk") in sim.self_contacts()
+    assert sim.ground_truth().base_position[2] > 0.5  # nothing touched the ground: the contact is the robot's own
+    # the trunk stopped the leg short of its target
+    assert np.abs(sim.read_sensors().joint_position[0:3] - target[0:3]).max() > 0.05
+
+
+def test_no_self_contact_in_any_key_pose_or_the_stand(make_sim):
+    from a1_policy.tasks import TASKS
+
+    sim = make_sim(settle_time=0.0)
+    poses = [InitialPose(height=1.0)] + [p for t in TASKS.values() for p in t.key_poses]
+    for pose in poses:
+        pose.height += 1.0
+        sim.reset(pose)
+        assert sim.self_contacts() == [], pose
+
+
+def test_foot_force_is_the_full_3d_contact_force(make_sim):
+    """The foot-contact state uses |F| of the whole contact force (normal and both friction directions):
+    on ground tilted against gravity the friction share is what holds the robot, so the feet's forces add
+    up to the weight vector only when friction is counted."""
+    sim = make_sim(settle_time=0.0)
+    g = np.array([1.5, -1.0, -9.6])  # equivalent to standing on a slope of about 10 degrees
+    sim._client.setGravity(*g)
+    sim.reset(InitialPose())
+    for _ in range(25):
+        sim.step(cv.NOMINAL_POSE)
+    forces = sim.read_sensors().foot_forces
+    assert sim.ground_truth().foot_contacts.all()
+    np.testing.assert_allclose(forces.sum(axis=0), -sim.total_mass * g, rtol=0, atol=0.05 * sim.total_mass * 9.81)
+    assert abs(forces.sum(axis=0)[0]) > 10.0  # a lateral share the normal force alone would not have
