@@ -95,3 +95,30 @@ def test_foot_force_is_the_full_3d_contact_force(make_sim):
     assert sim.ground_truth().foot_contacts.all()
     np.testing.assert_allclose(forces.sum(axis=0), -sim.total_mass * g, rtol=0, atol=0.05 * sim.total_mass * 9.81)
     assert abs(forces.sum(axis=0)[0]) > 10.0  # a lateral share the normal force alone would not have
+
+
+@pytest.mark.parametrize("case", ["back", "left_side", "right_side"])
+def test_recovery_test_poses_lie_as_named_and_the_settle_leaves_them_there(make_sim, case):
+    from a1_policy.tasks import get_task
+
+    name, pose = get_task("recovery").evaluation_case(("back", "left_side", "right_side").index(case))
+    assert name == case
+    sim = make_sim(settle_time=0.0)
+    sim.reset(pose)
+    placed = sim.ground_truth()
+    c = sim._client
+    lowest = min(c.getAABB(sim.robot, link)[0][2] for link in range(-1, c.getNumJoints(sim.robot)))
+    assert -0.002 < lowest < 0.002  # resting on the ground, neither inside it nor dropped onto it
+    rot = quat_to_matrix(placed.base_orientation)
+    left_axis_up, top_axis_up = rot[2, 1], rot[2, 2]  # world z of the base's y (left) and z (top) axes
+    expected = {"back": (0.0, -1.0), "left_side": (-1.0, 0.0), "right_side": (1.0, 0.0)}[case]
+    np.testing.assert_allclose([left_axis_up, top_axis_up], expected, atol=0.01)
+
+    # the default 50 ms settle a test episode starts from (at zero velocity, then under PD hold); the side poses
+    # stand on the lower legs' toes and start to tip within it, as they do on a real floor
+    settled = make_sim()
+    settled.reset(pose)
+    truth = settled.ground_truth()
+    turned = np.degrees(np.arccos(np.clip((np.trace(rot.T @ quat_to_matrix(truth.base_orientation)) - 1) / 2, -1, 1)))
+    assert turned < 1.0
+    assert np.linalg.norm(truth.base_position - placed.base_position) < 0.01

@@ -39,8 +39,10 @@ CONTACT_SCHEDULES: dict[str, tuple[tuple[float, float, tuple[int, ...]], ...]] =
 }
 
 
+# recovery test starts, named by what touches the ground: a roll of +90 deg about x turns the left side up,
+# so the robot lies on its right side
 RECOVERY_TEST_CASES = ("back", "left_side", "right_side")
-RECOVERY_KEY_POSE = {"back": 2, "left_side": 3, "right_side": 4}  # indices into the recovery key poses
+RECOVERY_KEY_POSE = {"back": 2, "right_side": 3, "left_side": 4}  # indices into the recovery key poses
 
 
 def fallen(truth: GroundTruth) -> bool:
@@ -89,13 +91,16 @@ def _pairs(first: tuple[int, ...], other: tuple[int, ...], mixes) -> list[Initia
 
 def _key_poses(task: str) -> list[InitialPose]:
     if task == "recovery":
+        # base heights put the lowest point of the collision geometry on flat ground (within 1 mm), so the
+        # settle after a reset neither drops the robot nor pushes it out of the floor (which rolled the
+        # side poses 15 deg towards the back at the old 0.16 m)
         side = 1.57
         return [
-            _pose((N,) * 4, 0.3),
-            _pose(((0.0, -1.66, 2.6),) * 4, 0.2),
-            _pose(((0.0, -0.74, 1.69),) * 4, 0.07, roll=3.14),
-            _pose(((0.39, -0.785, 0.916),) * 4, 0.16, roll=side),
-            _pose(((-0.39, -0.785, 0.916),) * 4, 0.16, roll=-side),
+            _pose((N,) * 4, 0.303),
+            _pose(((0.0, -1.66, 2.6),) * 4, 0.12),
+            _pose(((0.0, -0.74, 1.69),) * 4, 0.062, roll=3.14),
+            _pose(((0.39, -0.785, 0.916),) * 4, 0.275, roll=side),  # on its right side
+            _pose(((-0.39, -0.785, 0.916),) * 4, 0.275, roll=-side),  # on its left side
         ]
     if task == "trot":
         return _pairs((FL, RR), (FR, RL), [(0.0, -1.185, 1.61), (0.0, -1.047, 1.525), (0.0, -0.744, 1.759)])
