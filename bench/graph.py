@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import json
 import os
 import random
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -27,6 +29,19 @@ def _policy() -> Path:
     raise SystemExit("bench: no policy in policies/")
 
 
+def _policy_filtering_at(rate_hz: float, tmp: Path) -> Path:
+    """The shipped policy with its state filters set to `rate_hz` (the checkpoint owns the rate): 25 Hz is
+    the filter once per control step, 500 Hz every sensor sample. The same network either way."""
+    source = _policy()
+    folder = tmp / f"policy_{rate_hz:g}hz"
+    shutil.copytree(source, folder)
+    meta = json.loads((folder / "policy.json").read_text())
+    meta["estimator"].pop("rate_hz", None)
+    meta["estimator"]["filter_rate_hz"] = float(rate_hz)
+    (folder / "policy.json").write_text(json.dumps(meta, indent=1))
+    return folder
+
+
 def _env(tmp: Path) -> dict[str, str]:
     env = dict(os.environ)
     env.update(
@@ -38,7 +53,7 @@ def _env(tmp: Path) -> dict[str, str]:
     return env
 
 
-def _stack(tmp: Path, config: Path, *extra: str, env: dict[str, str] | None = None) -> str:
+def _stack(tmp: Path, config: Path, *extra: str, env: dict[str, str] | None = None, filter_rate: float = 500.0) -> str:
     cmd = [
         sys.executable,
         "-m",
@@ -46,7 +61,7 @@ def _stack(tmp: Path, config: Path, *extra: str, env: dict[str, str] | None = No
         "run",
         str(config),
         "--policy",
-        str(_policy()),
+        str(_policy_filtering_at(filter_rate, tmp)),
         "--log-dir",
         str(tmp / "logs"),
         *extra,
@@ -55,17 +70,16 @@ def _stack(tmp: Path, config: Path, *extra: str, env: dict[str, str] | None = No
     return (tmp / "logs" / "a1_sim.log").read_text()
 
 
-def _lockstep_trial(rate: int, executor: str, compose: bool) -> dict:
+def _lockstep_trial(filter_rate: int, executor: str, compose: bool) -> dict:
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
-        config = tmp / "params.yaml"
-        config.write_text(
-            (CONFIG / "stack_lockstep.yaml").read_text().replace("publish_rate_hz: 25.0", f"publish_rate_hz: {rate}.0")
-        )
         env = _env(tmp)
         env["A1_EXECUTOR"] = executor
         extra = ["--compose"] if compose else []
-        log = _stack(tmp, config, "--duration", "10", "--record", str(tmp / "bag"), *extra, env=env)
+        config = CONFIG / "stack_lockstep.yaml"
+        log = _stack(
+            tmp, config, "--duration", "10", "--record", str(tmp / "bag"), *extra, env=env, filter_rate=filter_rate
+        )
     match = re.search(r"in ([0-9.]+) s \(([0-9.]+)x real time\)", log)
     split = re.search(SPLIT, log)
     names = ("physics", "publishing", "graph_answer")
@@ -79,22 +93,30 @@ def _lockstep_trial(rate: int, executor: str, compose: bool) -> dict:
 
 
 def lockstep_rtf(repeats: int = 3) -> dict:
-    """Full graph (sim + estimator + policy + recorder), 10 s episode, sensors at 25 Hz and at 500 Hz, on the
-    stack's LeanExecutor; at 25 Hz on rclpy's SingleThreadedExecutor, the baseline of the ratio; and at 25 Hz
-    with the estimator and the policy node composed in one process (--compose). Each the median of `repeats`
-    runs (the spread between runs is about 0.2x here)."""
+    """Full graph (sim + estimator + policy + recorder), 10 s episode, sensors sampled at 500 Hz and sent once
+    per control period as /a1/sensor_samples. The policy's filters at 500 Hz (every sample; the default) as
+    separate processes and composed (--compose), on rclpy's SingleThreadedExecutor (the baseline of the
+    executor ratio), and at 25 Hz (once per control step, how policies before the sensor-rate filter were
+    trained). Each the median of `repeats` runs (the spread between runs is about 0.2x here)."""
     out: dict = {"goal_rtf": 5.0}
     runs = (
-        ("publish_25hz", 25, "lean", False),
-        ("publish_25hz_rclpy_executor", 25, "rclpy", False),
-        ("publish_25hz_composed", 25, "lean", True),
-        ("publish_500hz", 500, "lean", False),
+        ("filter_500hz", 500, "lean", False),
+        ("filter_500hz_composed", 500, "lean", True),
+        ("filter_500hz_rclpy_executor", 500, "rclpy", False),
+        ("filter_25hz", 25, "lean", False),
     )
     for key, rate, executor, compose in runs:
         trials = [_lockstep_trial(rate, executor, compose) for _ in range(repeats)]
         middle = sorted(trials, key=lambda t: t["rtf"])[len(trials) // 2]
-        out[key] = {**middle, "executor": executor, "composed": compose, "rtf_trials": [t["rtf"] for t in trials]}
-    out["lean_vs_rclpy_executor"] = round(out["publish_25hz"]["rtf"] / out["publish_25hz_rclpy_executor"]["rtf"], 2)
+        out[key] = {
+            **middle,
+            "filter_rate_hz": rate,
+            "executor": executor,
+            "composed": compose,
+            "rtf_trials": [t["rtf"] for t in trials],
+        }
+    out["lean_vs_rclpy_executor"] = round(out["filter_500hz"]["rtf"] / out["filter_500hz_rclpy_executor"]["rtf"], 2)
+    out["filter_500hz_vs_25hz"] = round(out["filter_500hz"]["rtf"] / out["filter_25hz"]["rtf"], 2)
     return out
 
 

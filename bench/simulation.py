@@ -43,10 +43,13 @@ def _bare_loop(steps: int) -> float:
     return steps / wall
 
 
-def _env_loop(steps: int) -> float:
+def _env_loop(steps: int, filter_rate_hz: float = 500.0) -> float:
+    from a1_policy.estimator import EstimatorConfig
+
     from training.env import A1LocomotionEnv
 
-    env = A1LocomotionEnv("trot", Layout.named("full", phase=True), init_mode="key")
+    estimator = EstimatorConfig(filter_rate_hz=filter_rate_hz)
+    env = A1LocomotionEnv("trot", Layout.named("full", phase=True), estimator_config=estimator, init_mode="key")
     env.reset(seed=0)
     action = env.bounds.to_action(cv.NOMINAL_POSE)
     start = time.perf_counter()
@@ -60,15 +63,20 @@ def _env_loop(steps: int) -> float:
 
 
 def env_vs_bare(steps: int = 500, repeats: int = 3) -> dict:
-    """Environment steps per second (full PD loop, sensors, estimator, rewards) over the bare loop's."""
-    bare, env = [], []
-    for _ in range(repeats):  # interleaved, so load changes hit both
+    """Environment steps per second (full PD loop, sensors, estimator, rewards) over the bare loop's: with
+    the state filters at the sensor rate (500 Hz, 20 sensor reads per step: the default), and once per
+    control step (25 Hz, how policies were trained before)."""
+    bare, env, env_25 = [], [], []
+    for _ in range(repeats):  # interleaved, so load changes hit all three
         bare.append(_bare_loop(steps))
         env.append(_env_loop(steps))
-    b, e = float(np.median(bare)), float(np.median(env))
+        env_25.append(_env_loop(steps, filter_rate_hz=25.0))
+    b, e, e25 = float(np.median(bare)), float(np.median(env)), float(np.median(env_25))
     return {
         "bare_steps_per_s": round(b, 1),
         "env_steps_per_s": round(e, 1),
         "ratio": round(e / b, 3),
+        "env_filter_25hz_steps_per_s": round(e25, 1),
+        "ratio_filter_25hz": round(e25 / b, 3),
         "goal_ratio": 0.8,
     }

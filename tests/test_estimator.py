@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 from a1_policy.estimator import EstimatorConfig, FeedbackEstimator
@@ -29,8 +31,7 @@ def test_states_while_standing(make_sim):
     obs = est.reset(sim.read_sensors())
     assert obs.shape == (66,)
     for _ in range(10):
-        sim.step(cv.NOMINAL_POSE)
-        obs = est.update(sim.read_sensors())
+        obs = est.update(sim.step_sampled(cv.NOMINAL_POSE, est.config.samples_per_control))
     s = est.states
     np.testing.assert_allclose(s["gravity_vector"], [0, 0, -1], atol=0.01)
     np.testing.assert_allclose(s["joint_position"], cv.NOMINAL_POSE, atol=0.05)
@@ -46,17 +47,52 @@ def test_states_while_standing(make_sim):
     np.testing.assert_array_equal(est.observation(layout), builder.observation(est.phase()))
 
 
-def test_filter_starts_at_first_sample_and_lags_steps(make_sim):
+def _shifted(raw, offset: float):
+    return dataclasses.replace(raw, joint_position=raw.joint_position + offset)
+
+
+def test_filter_starts_at_first_sample_and_follows_a_step_sample_by_sample(make_sim):
+    """The filter runs at the sensor rate: a step that arrives halfway through a control period shows as
+    the 500 Hz filter's response to 10 samples, which a filter run once per control step cannot tell."""
+    sim = make_sim()
+    sim.reset(InitialPose())
+    est = FeedbackEstimator(EstimatorConfig())
+    assert est.config.filter_rate_hz == 500.0 and est.config.samples_per_control == 20
+    raw = sim.read_sensors()
+    est.reset(raw)
+    np.testing.assert_array_equal(est.states["joint_position"], raw.joint_position)
+    samples = [_shifted(raw, 0.0 if i < 10 else 1.0) for i in range(20)]
+    est.update(samples)
+    response = est.states["joint_position"] - raw.joint_position
+    k = np.tan(np.pi * 10.0 / 500.0)
+    b, a = k / (1 + k), (k - 1) / (k + 1)
+    expected, previous = 0.0, 0.0
+    for _ in range(10):  # the discrete first-order step response over the 10 samples since the step
+        expected, previous = b * (1.0 + previous) - a * expected, 1.0
+    np.testing.assert_allclose(response, expected, rtol=1e-9)
+    assert expected == pytest.approx(1 - np.exp(-2 * np.pi * 10.0 * 0.02), abs=0.03)  # the continuous 10 Hz lag
+    late = FeedbackEstimator(EstimatorConfig())
+    late.reset(raw)
+    late.update([_shifted(raw, 0.0 if i < 15 else 1.0) for i in range(20)])
+    assert (late.states["joint_position"] - raw.joint_position < response - 0.1).all()  # when the step came matters
+
+
+def test_state_filter_at_500_hz_is_3_db_down_at_10_hz(make_sim):
+    """Measured through the estimator at the control instants: a 10 Hz sine on the joint positions,
+    sampled at 500 Hz, comes out at -3 dB (25 Hz sampling lands on five evenly spread phases)."""
     sim = make_sim()
     sim.reset(InitialPose())
     est = FeedbackEstimator(EstimatorConfig())
     raw = sim.read_sensors()
-    est.reset(raw)
-    np.testing.assert_array_equal(est.states["joint_position"], raw.joint_position)
-    raw.joint_position = raw.joint_position + 1.0
-    est.update(raw)
-    step = est.states["joint_position"] - (raw.joint_position - 1.0)
-    assert np.all((step > 0.5) & (step < 1.0))  # low-passed, not passed through
+    est.reset(_shifted(raw, 0.0))
+    out = []
+    for k in range(400):
+        t = (k * 20 + np.arange(1, 21)) / 500.0
+        est.update([_shifted(raw, np.sin(2 * np.pi * 10.0 * ti)) for ti in t])
+        out.append(est.states["joint_position"][0] - raw.joint_position[0])
+    tail = np.array(out[200:])
+    amplitude = np.sqrt(2 * np.mean(tail**2))
+    assert 20 * np.log10(amplitude) == pytest.approx(-3.01, abs=0.1)
 
 
 def test_history_holds_past_samples(make_sim):
@@ -67,8 +103,7 @@ def test_history_holds_past_samples(make_sim):
     est.reset(sim.read_sensors())
     seen = []
     for _ in range(12):
-        sim.step(cv.NOMINAL_POSE + 0.2)
-        obs = est.update(sim.read_sensors())
+        obs = est.update(sim.step_sampled(cv.NOMINAL_POSE + 0.2, est.config.samples_per_control))
         seen.append(est.states["joint_position"].copy())
     np.testing.assert_array_equal(obs[layout.slice_of("joint_position", 1)], seen[-5])
     np.testing.assert_array_equal(obs[layout.slice_of("joint_position", 2)], seen[-9])
@@ -82,8 +117,7 @@ def test_velocity_estimate_tracks_ground_truth_after_a_push(make_sim):
     est.reset(sim.read_sensors())
     errors, speeds = [], []
     for _ in range(40):
-        sim.step(cv.NOMINAL_POSE)
-        est.update(sim.read_sensors())
+        est.update(sim.step_sampled(cv.NOMINAL_POSE, est.config.samples_per_control))
         truth = sim.ground_truth().base_linear_velocity
         errors.append(np.linalg.norm(est.last_velocity_world - truth))
         speeds.append(np.linalg.norm(truth))
@@ -96,3 +130,12 @@ def test_bad_config():
         EstimatorConfig(velocity_source="gps")
     with pytest.raises(ValueError, match="unknown estimator settings"):
         EstimatorConfig.from_dict({"cutof_hz": 3})
+    with pytest.raises(ValueError, match="Nyquist"):
+        EstimatorConfig(filter_rate_hz=25.0, cutoff_hz=12.5)
+    with pytest.raises(ValueError, match="whole multiple"):
+        EstimatorConfig(filter_rate_hz=60.0)
+
+
+def test_policies_saved_with_the_filter_at_the_control_rate_keep_it():
+    legacy = EstimatorConfig.from_dict({"rate_hz": 25.0, "cutoff_hz": 10.0})
+    assert legacy.filter_rate_hz == 25.0 and legacy.samples_per_control == 1

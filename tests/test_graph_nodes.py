@@ -13,18 +13,15 @@ from graph_helpers import LOCKSTEP_CONFIG, Procs, node_cmd, ros_env, stack_run, 
 pytestmark = pytest.mark.slow
 
 
-@pytest.mark.parametrize("truth_rate", [0.0, 100.0])
-def test_topics_and_rates_in_lockstep(tmp_path, truth_rate):
-    """At 500 Hz sensors and a 25 Hz policy, 1 s of sim time holds exactly 501 and 26 samples;
-    odometry and ground truth at `truth_rate_hz` when it is set (0: the sensor rate)."""
+def test_topics_and_rates_in_lockstep(tmp_path):
+    """At 500 Hz sensors and a 25 Hz policy, 1 s of sim time holds 501 sensor samples, all of them in the
+    /a1/sensor_samples batches (one per control period), and 26 control steps; the sensor topics, odometry
+    and ground truth carry the control instants' samples."""
     policy = wobbly_policy(tmp_path / "policy")
-    params = tmp_path / "params.yaml"
-    rates = f"publish_rate_hz: 500.0\n    truth_rate_hz: {truth_rate}"
-    params.write_text(LOCKSTEP_CONFIG.read_text().replace("publish_rate_hz: 25.0", rates))
     bag = tmp_path / "bag"
     result = stack_run(
         ros_env(tmp_path),
-        str(params),
+        str(LOCKSTEP_CONFIG),
         "--policy",
         str(policy),
         "--duration",
@@ -39,15 +36,20 @@ def test_topics_and_rates_in_lockstep(tmp_path, truth_rate):
     assert report.finalised and not report.warnings
     # lockstep may re-send a sample (and the answers to it) while it waits: count distinct stamps
     stamps: dict[str, set] = {}
+    sample_stamps: set[int] = set()
     for m in messages:
         msg = deserialize(m)
         stamp = msg.clock if m.topic == "/clock" else msg.header.stamp
         stamps.setdefault(m.topic, set()).add((stamp.sec, stamp.nanosec))
+        if m.topic == "/a1/sensor_samples":
+            assert len(msg.joint_position) == 12 * len(msg.stamp_ns)
+            sample_stamps.update(int(ns) for ns in msg.stamp_ns)
     counts = {topic: len(s) for topic, s in stamps.items()}
-    for topic in ("/a1/joint_states", "/a1/imu", "/a1/foot_contacts", "/clock"):
-        assert counts[topic] == 501, topic
-    for topic in ("/a1/odom", "/a1/ground_truth/odom", "/a1/ground_truth/feet"):
-        assert counts[topic] == (501 if truth_rate == 0 else 101), topic
+    assert sorted(sample_stamps) == [i * 2_000_000 for i in range(501)]
+    assert counts["/a1/sensor_samples"] == 26
+    for topic in ("/a1/joint_states", "/a1/imu", "/a1/foot_contacts", "/clock", "/a1/odom", "/a1/ground_truth/odom"):
+        assert counts[topic] == 26, topic
+    assert counts["/a1/ground_truth/feet"] == 26
     for name in (
         "joint_position",
         "gravity_vector",
@@ -73,10 +75,10 @@ def test_topics_and_rates_in_lockstep(tmp_path, truth_rate):
     assert types["/a1/joint_states"] == "sensor_msgs/msg/JointState"
     assert types["/a1/imu"] == "sensor_msgs/msg/Imu"
     assert types["/a1/ground_truth/odom"] == "nav_msgs/msg/Odometry"
+    assert types["/a1/sensor_samples"] == "a1_msgs/msg/SensorSamples"
     assert types["/clock"] == "rosgraph_msgs/msg/Clock"
-    # distinct stamps: the first sample may be re-sent while the graph answers its first step
-    stamps = sorted({deserialize(m).header.stamp.nanosec for m in messages if m.topic == "/a1/joint_states"})[:3]
-    assert stamps == [0, 2_000_000, 4_000_000]
+    stamps_js = sorted({deserialize(m).header.stamp.nanosec for m in messages if m.topic == "/a1/joint_states"})[:3]
+    assert stamps_js == [0, 40_000_000, 80_000_000]
     joint_state = deserialize(next(m for m in messages if m.topic == "/a1/joint_states"))
     assert list(joint_state.name)[:3] == ["FL_hip_roll", "FL_hip_pitch", "FL_knee"]
 

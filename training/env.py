@@ -2,7 +2,8 @@
 
 Observation: the chosen layout from the estimator core (exactly what the policy node builds).
 Action: 12 values in [-1, 1] mapped linearly onto the task's joint-target bounds. One step is one
-25 Hz control period over the 1 kHz PD loop; episodes last 10 s.
+25 Hz control period over the 1 kHz PD loop, with the sensors read and filtered at the estimator's
+filter rate in it; episodes last 10 s.
 """
 
 from __future__ import annotations
@@ -78,10 +79,10 @@ class A1LocomotionEnv(gym.Env):
 
     def step(self, action: np.ndarray):
         targets = self.bounds.to_joint_targets(action)
-        self.sim.step(targets)
-        raw = self.sim.read_sensors()
+        samples = self.sim.step_sampled(targets, self.estimator_config.samples_per_control)
+        raw = samples[-1]
         truth = self.sim.ground_truth()
-        obs = self.estimator.update(raw)
+        obs = self.estimator.update(samples)
         self.steps += 1
         ctx = StepContext(
             raw,

@@ -12,6 +12,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/JointTargets.msg"
   "msg/PolicyStep.msg"
   "msg/GroundTruthFeet.msg"
+  "msg/SensorSamples.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

@@ -1,7 +1,10 @@
 """`estimator_node`: raw sensor topics in, the nine filtered feedback states (and phase) out.
 
-Samples once per estimator period: when joint states, IMU, foot contacts and odometry with one
-stamp are all in, and that stamp is due. Each state goes out on /a1/feedback/<name> tagged with
+Every sensor sample on the filter grid (`filter_rate_hz`, 500 Hz) passes the state filters; a sample
+is complete when joint states, IMU, foot contacts and odometry with one stamp are all in, or when it
+arrives in an a1_msgs/SensorSamples batch (lockstep simulation). The samples of a control period are
+filtered one by one, in stamp order, when the control instant's sample completes them, so batched and
+per-topic delivery give the same numbers. Each state then goes out on /a1/feedback/<name> tagged with
 the control step counter k, which is the phase clock and what the policy answers.
 """
 
@@ -11,7 +14,7 @@ from collections.abc import Callable, Collection
 
 import numpy as np
 import rclpy
-from a1_msgs.msg import FeedbackState, FootContacts
+from a1_msgs.msg import FeedbackState, FootContacts, SensorSamples
 from a1_sim import ros_io
 from a1_sim.cdr_templates import FeedbackSample, FeedbackTemplates
 from nav_msgs.msg import Odometry
@@ -21,7 +24,13 @@ from std_msgs.msg import Header
 
 from a1_policy.estimator import EstimatorConfig, FeedbackEstimator
 from a1_policy.layouts import Layout
-from a1_policy.messages import MessageError, assemble_parts, raw_sensors_from_parts, stamp_ns
+from a1_policy.messages import (
+    MessageError,
+    assemble_parts,
+    parts_from_samples_message,
+    raw_sensors_from_parts,
+    stamp_ns,
+)
 from a1_policy.sensor_cdr import decode_input
 from a1_policy.states import PHASE, STATE_NAMES
 
@@ -41,9 +50,14 @@ class EstimatorNode(Node):
         self._latest_odom: tuple[int, bytes] | None = None
         self._waiting_for_odom: int | None = None
         self.estimator = FeedbackEstimator(self.config, Layout.named("full", phase=True))
-        self.period_ns = int(round(1e9 / self.config.rate_hz))
+        self.period_ns = int(round(1e9 / self.config.control_rate_hz))  # control steps
+        self.filter_period_ns = int(round(1e9 / self.config.filter_rate_hz))  # filtered samples
         self._pending: dict[int, dict[str, object]] = {}
-        self._next_sample_ns: int | None = None
+        self._queue: list = []  # this control period's samples so far, oldest first
+        self._batched = False  # samples come in a1_msgs/SensorSamples: the per-topic copies are ignored
+        self._next_sample_ns: int | None = None  # next control instant
+        self._next_filter_ns: int | None = None  # next sample the filters take
+        self._last_taken_ns: int | None = None
         self._episode_start_ns: int | None = None
         self._last_sample_ns: int | None = None
         self._last_raw: tuple[int, object] | None = None
@@ -66,10 +80,11 @@ class EstimatorNode(Node):
                 ros_io.SENSOR_INPUT_QOS,
                 raw=True,
             )
+        self.create_subscription(SensorSamples, ros_io.TOPICS["sensor_samples"], self._on_samples, ros_io.SAMPLES_QOS)
         self.create_subscription(Header, ros_io.TOPICS["episode"], self._on_episode, ros_io.COMMAND_QOS)
         self.get_logger().info(
-            f"sampling at {self.config.rate_hz:g} Hz, {self.config.cutoff_hz:g} Hz low-pass, velocity from "
-            f"{self.config.velocity_source}"
+            f"filtering at {self.config.filter_rate_hz:g} Hz ({self.config.cutoff_hz:g} Hz low-pass), states at "
+            f"{self.config.control_rate_hz:g} Hz, velocity from {self.config.velocity_source}"
         )
 
     def _on_episode(self, msg: Header) -> None:
@@ -82,15 +97,42 @@ class EstimatorNode(Node):
         last = self._last_raw
         if last is not None and last[0] >= start:
             # its first sample arrived before this notice and was taken as a continuation: redo it
-            self._sample(last[0], last[1], first=True)
+            self._start(last[0], last[1])
         else:
             self._last_sample_ns = None
 
     def _due(self, stamp: int) -> bool:
-        """Whether a sample with this stamp can be the next estimator sample."""
-        return self._last_sample_ns is None or stamp >= self._next_sample_ns - self.tolerance_ns
+        """Whether a sample with this stamp is the next one the filters take."""
+        return self._last_sample_ns is None or stamp >= self._next_filter_ns - self.tolerance_ns
+
+    def _on_samples(self, msg: SensorSamples) -> None:
+        """A batch of samples (lockstep): each goes through the same path as a sample assembled from topics."""
+        self._batched = True
+        try:
+            parts = parts_from_samples_message(msg)
+        except MessageError as err:
+            self.get_logger().error(f"dropped a sensor_samples message: {err}", throttle_duration_sec=1.0)
+            return
+        if parts and parts[-1].stamp_ns == self._last_sample_ns:  # the simulator re-sent: re-send the answer
+            self._deliver_local()
+            self._publish_dds()
+            return
+        for part in parts:
+            stamp = part.stamp_ns
+            if self._episode_start_ns is not None and stamp < self._episode_start_ns:
+                continue
+            if self._last_sample_ns is not None and (not self._due(stamp) or stamp <= self._last_taken_ns):
+                continue
+            try:
+                raw = raw_sensors_from_parts(part)
+            except MessageError as err:
+                self.get_logger().error(f"dropped sample at {stamp} ns: {err}", throttle_duration_sec=1.0)
+                return
+            self._take(stamp, raw)
 
     def _on_raw(self, key: str, data: bytes) -> None:
+        if self._batched:
+            return
         stamp = ros_io.header_stamp_ns(data)
         if key == "odom" and (self._latest_odom is None or stamp >= self._latest_odom[0]):
             self._latest_odom = (stamp, data)
@@ -144,28 +186,49 @@ class EstimatorNode(Node):
         for old in [k for k in self._pending if k <= stamp]:
             del self._pending[old]
         first = self._last_sample_ns is None
-        if not first and (stamp <= self._last_sample_ns or stamp < self._next_sample_ns - self.tolerance_ns):
-            return  # before the next sample time, or already taken
+        if not first and (stamp <= self._last_taken_ns or stamp < self._next_filter_ns - self.tolerance_ns):
+            return  # between the samples the filters take, or already taken
         try:
             raw = raw_sensors_from_parts(assemble_parts(*(sample[k] for k in INPUTS)))
         except MessageError as err:
             self.get_logger().error(f"dropped sample at {stamp} ns: {err}", throttle_duration_sec=1.0)
             return
-        self._sample(stamp, raw, first)
+        self._take(stamp, raw)
 
-    def _sample(self, stamp: int, raw, first: bool) -> None:
-        if first:
-            self.estimator.reset(raw)
-        else:
-            self.estimator.update(raw)
+    @staticmethod
+    def _next_on_grid(grid_ns: int, period_ns: int, stamp: int, tolerance_ns: int) -> int:
+        """The first grid point after `stamp`: sample times stay on a grid anchored at the episode's first
+        sample, so a late or lost sample shifts neither the filter nor the phase clock."""
+        grid_ns += period_ns
+        while grid_ns <= stamp + tolerance_ns:
+            grid_ns += period_ns
+        return grid_ns
+
+    def _start(self, stamp: int, raw) -> None:
+        """The episode's first sample: the filters start from it, and it is control step 0."""
+        self.estimator.reset(raw)
+        self._queue = []
         self._last_raw = (stamp, raw)
+        self._last_sample_ns = self._last_taken_ns = stamp
+        self._next_filter_ns = self._next_on_grid(stamp, self.filter_period_ns, stamp, self.tolerance_ns)
+        self._next_sample_ns = self._next_on_grid(stamp, self.period_ns, stamp, self.tolerance_ns)
+        self._publish(stamp)
+
+    def _take(self, stamp: int, raw) -> None:
+        """One complete sample, in stamp order, due for the filters; at a control instant, the step's states."""
+        if self._last_sample_ns is None:
+            self._start(stamp, raw)
+            return
+        self._queue.append(raw)
+        self._last_raw = (stamp, raw)
+        self._last_taken_ns = stamp
+        self._next_filter_ns = self._next_on_grid(self._next_filter_ns, self.filter_period_ns, stamp, self.tolerance_ns)
+        if stamp < self._next_sample_ns - self.tolerance_ns:
+            return
+        self.estimator.update(self._queue)
+        self._queue = []
         self._last_sample_ns = stamp
-        # sample times stay on a grid anchored at the episode's first sample: a late or lost sample
-        # does not shift the phase clock
-        grid = stamp if first else self._next_sample_ns
-        self._next_sample_ns = grid + self.period_ns
-        while self._next_sample_ns <= stamp + self.tolerance_ns:
-            self._next_sample_ns += self.period_ns
+        self._next_sample_ns = self._next_on_grid(self._next_sample_ns, self.period_ns, stamp, self.tolerance_ns)
         self._publish(stamp)
 
     def _publish(self, stamp: int) -> None:

@@ -12,6 +12,7 @@ from typing import NamedTuple
 import numpy as np
 from a1_sim import convention as cv
 from a1_sim.rotations import quat_to_matrix
+from a1_sim.sensor_samples import SAMPLE_FIELDS
 from a1_sim.sensors import RawSensors
 
 NS = 1_000_000_000
@@ -147,6 +148,41 @@ def raw_sensors_from_parts(p: SensorParts) -> RawSensors:
         foot_forces=p.foot_forces,
         base_position=p.odom_position,
         base_linear_velocity=quat_to_matrix(p.odom_orientation) @ p.odom_velocity_base,
+    )
+
+
+def parts_from_sample_arrays(stamps: np.ndarray, arrays: dict[str, np.ndarray]) -> list[SensorParts]:
+    """The SensorParts of each sample in a1_msgs/SensorSamples arrays (rclpy, rosbags or raw decoding)."""
+    n = len(stamps)
+    split = {}
+    for name, width in SAMPLE_FIELDS:
+        values = np.asarray(arrays[name], dtype=np.float64)
+        if values.shape != (n * width,):
+            raise MessageError(f"sensor_samples field {name} holds {values.size} values for {n} samples of {width}")
+        split[name] = values.reshape(n, width)
+    return [
+        SensorParts(
+            int(stamps[i]),
+            cv.JOINT_NAMES,
+            split["joint_position"][i],
+            split["joint_velocity"][i],
+            split["joint_effort"][i],
+            split["imu_orientation"][i],
+            split["imu_angular_velocity"][i],
+            split["imu_linear_acceleration"][i],
+            split["foot_force"][i].reshape(cv.NUM_LEGS, 3),
+            split["odom_position"][i],
+            split["odom_orientation"][i],
+            split["odom_linear_velocity"][i],
+        )
+        for i in range(n)
+    ]
+
+
+def parts_from_samples_message(msg) -> list[SensorParts]:
+    """SensorParts of each sample of an a1_msgs/SensorSamples message (rclpy or rosbags)."""
+    return parts_from_sample_arrays(
+        np.asarray(msg.stamp_ns, dtype=np.int64), {name: msg.__getattribute__(name) for name, _ in SAMPLE_FIELDS}
     )
 
 

@@ -63,10 +63,9 @@ def rollout(
             record.network_outputs.append(out.network_output)
             record.actions.append(out.action)
             record.joint_targets.append(np.asarray(targets, dtype=np.float64))
-            sim.step(targets)
-            raw = sim.read_sensors()
-            record.joint_torques.append(raw.joint_torque)
-            obs = estimator.update(raw)
+            samples = sim.step_sampled(targets, estimator.config.samples_per_control)
+            record.joint_torques.append(samples[-1].joint_torque)
+            obs = estimator.update(samples)
             truth = sim.ground_truth()
             record.truths.append(truth)
             if stop_on_fall and fallen(truth):

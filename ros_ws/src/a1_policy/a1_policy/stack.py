@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import os
 import signal
 import subprocess
@@ -63,6 +64,8 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
         candidates = [Path.cwd() / policy_dir, path.parent / policy_dir]
         policy_dir = next((c for c in candidates if c.exists()), candidates[0])
     policy["policy"] = str(policy_dir.resolve())
+    config.setdefault("a1_estimator", {}).setdefault("ros__parameters", {})
+    configure_estimator_from_policy(config["a1_estimator"]["ros__parameters"], policy_dir, path)
     if args.record:
         config.setdefault("a1_recorder", {}).setdefault("ros__parameters", {})["output"] = str(
             Path(args.record).resolve()
@@ -70,6 +73,26 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
     else:
         config.pop("a1_recorder", None)
     return config
+
+
+def configure_estimator_from_policy(params: dict, policy_dir: Path, config_path: Path) -> None:
+    """The policy's checkpoint owns how its inputs are made (filter rate and cutoff, contact model, gait
+    period, velocity source, control rate): copy its settings into the estimator's parameters, and refuse
+    a parameter file that says otherwise instead of feeding the policy inputs it was not trained on."""
+    from a1_policy.checkpoint import CheckpointError, PolicyMetadata
+
+    source = policy_dir / "policy.json"
+    try:
+        trained = PolicyMetadata.from_dict(json.loads(source.read_text()), str(source)).estimator.to_dict()
+    except (OSError, ValueError, CheckpointError) as err:
+        raise SystemExit(f"a1-stack: cannot read the policy's settings: {err}") from None
+    for key, value in trained.items():
+        if key in params and params[key] != value:
+            raise SystemExit(
+                f"a1-stack: {config_path}: a1_estimator.{key} is {params[key]!r} but {policy_dir} was trained "
+                f"with {value!r}; remove it from the parameter file (the policy sets it)"
+            )
+        params[key] = value
 
 
 def start(name: str, module: str, params_file: Path, log_dir: Path) -> Child:

@@ -5,11 +5,13 @@ One definition serves the training environment, the estimator node and the offli
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from a1_sim import convention as cv
 from a1_sim.contact import CONTACT_MODES, ContactModel  # noqa: F401 - re-exported
 from a1_sim.kinematics import foot_positions_base
-from a1_sim.rotations import quat_to_matrix, yaw_matrix, yaw_of
+from a1_sim.rotations import quat_to_matrices
 from a1_sim.sensors import RawSensors
 
 # canonical order: names and sizes (64 in all); the phase vector is separate and never filtered
@@ -48,29 +50,60 @@ def dimension_labels(name: str) -> tuple[str, ...]:
     return _DIM_LABELS[name]
 
 
+STATE_SLICES: dict[str, slice] = {}
+_offset = 0
+for _name, _dim in STATE_DIMS.items():
+    STATE_SLICES[_name] = slice(_offset, _offset + _dim)
+    _offset += _dim
+STATE_SIZE = _offset  # 64: all nine states side by side, in STATE_NAMES order
+
+
+def compute_state_matrix(
+    samples: Sequence[RawSensors], base_linear_velocity_world: np.ndarray, contact: ContactModel
+) -> np.ndarray:
+    """The nine unfiltered feedback states of each raw sample, one row [STATE_SIZE] per sample.
+
+    Vectorised over the samples of a control period (20 at 500 Hz), so filtering at the sensor rate
+    costs little more than filtering once per step. `base_linear_velocity_world` [n, 3] is passed in so
+    the caller chooses its source (odometry or the IMU/leg-kinematics estimate).
+    """
+    n = len(samples)
+    orientation = np.array([r.imu_orientation for r in samples], dtype=np.float64)
+    joints = np.array([r.joint_position for r in samples], dtype=np.float64)
+    rot = quat_to_matrices(orientation)  # base to world
+    x, y, z, w = orientation.T
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    c, s = np.cos(yaw), np.sin(yaw)
+
+    def to_heading(v: np.ndarray) -> np.ndarray:  # world vectors [n, ..., 3] into each sample's heading frame
+        cc, ss = c.reshape(n, *([1] * (v.ndim - 2))), s.reshape(n, *([1] * (v.ndim - 2)))
+        return np.stack([cc * v[..., 0] + ss * v[..., 1], cc * v[..., 1] - ss * v[..., 0], v[..., 2]], axis=-1)
+
+    feet_world = np.einsum("nij,nlj->nli", rot, foot_positions_base(joints))  # foot minus base, world axes
+    out = np.empty((n, STATE_SIZE))
+    out[:, STATE_SLICES["joint_position"]] = joints
+    out[:, STATE_SLICES["gravity_vector"]] = -rot[:, 2, :]  # R^T (0, 0, -1)
+    out[:, STATE_SLICES["base_linear_velocity"]] = to_heading(np.asarray(base_linear_velocity_world, np.float64))
+    out[:, STATE_SLICES["base_angular_velocity"]] = [r.imu_angular_velocity for r in samples]
+    out[:, STATE_SLICES["foot_position"]] = to_heading(feet_world).reshape(n, -1)
+    out[:, STATE_SLICES["base_position"]] = [r.base_position for r in samples]
+    out[:, STATE_SLICES["foot_contact"]] = contact(np.array([r.foot_forces for r in samples], dtype=np.float64))
+    out[:, STATE_SLICES["joint_torque"]] = np.array([r.joint_torque for r in samples]) / cv.MAX_TORQUE
+    out[:, STATE_SLICES["joint_velocity"]] = np.array([r.joint_velocity for r in samples]) / cv.MAX_JOINT_VELOCITY
+    return out
+
+
+def split_states(row: np.ndarray) -> dict[str, np.ndarray]:
+    """One STATE_SIZE row as the nine named states (views)."""
+    return {name: row[cut] for name, cut in STATE_SLICES.items()}
+
+
 def compute_states(
     raw: RawSensors, base_linear_velocity_world: np.ndarray, contact: ContactModel
 ) -> dict[str, np.ndarray]:
-    """The nine unfiltered feedback states from one raw sample.
-
-    `base_linear_velocity_world` is passed in so the caller chooses its source (odometry or the
-    IMU/leg-kinematics estimate).
-    """
-    rot = quat_to_matrix(raw.imu_orientation)
-    heading = yaw_matrix(yaw_of(raw.imu_orientation))
-    feet_base = foot_positions_base(raw.joint_position)  # [4, 3]
-    feet_heading = heading.T @ (rot @ feet_base.T)  # foot minus base, heading frame
-    return {
-        "joint_position": np.asarray(raw.joint_position, dtype=np.float64),
-        "gravity_vector": rot.T @ np.array([0.0, 0.0, -1.0]),
-        "base_linear_velocity": heading.T @ np.asarray(base_linear_velocity_world, dtype=np.float64),
-        "base_angular_velocity": np.asarray(raw.imu_angular_velocity, dtype=np.float64),
-        "foot_position": feet_heading.T.reshape(-1),
-        "base_position": np.asarray(raw.base_position, dtype=np.float64),
-        "foot_contact": contact(raw.foot_forces),
-        "joint_torque": np.asarray(raw.joint_torque, dtype=np.float64) / cv.MAX_TORQUE,
-        "joint_velocity": np.asarray(raw.joint_velocity, dtype=np.float64) / cv.MAX_JOINT_VELOCITY,
-    }
+    """The nine unfiltered feedback states of one raw sample, by name."""
+    velocity = np.asarray(base_linear_velocity_world, dtype=np.float64).reshape(1, 3)
+    return split_states(compute_state_matrix([raw], velocity, contact)[0])
 
 
 def phase_vector(step: int, gait_period: float, control_rate_hz: float) -> np.ndarray:

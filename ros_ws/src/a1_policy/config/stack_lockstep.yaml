@@ -1,10 +1,10 @@
 # The A1 stack in lockstep: deterministic, as fast as the CPU allows (a1-stack run / ros2 launch).
-# Sensors are published once per control period here (publish_rate_hz 25); set 500 for the full
-# sensor stream (slower in lockstep, since every sample crosses DDS).
+# Sensors are sampled at 500 Hz; in lockstep each control period's samples travel as one
+# /a1/sensor_samples message and the sensor topics carry the control instant's sample.
 a1_sim:
   ros__parameters:
     mode: lockstep
-    publish_rate_hz: 25.0
+    publish_rate_hz: 500.0
     duration: 10.0
     sim:
       scenario: flat
@@ -14,9 +14,8 @@ a1_sim:
 a1_estimator:
   ros__parameters:
     use_sim_time: true
-    rate_hz: 25.0
-    cutoff_hz: 10.0
-    velocity_source: odometry
+    # filter rate and cutoff, contact model, gait period and velocity source come from the policy's
+    # checkpoint (a1-stack sets them; a value here that contradicts the policy is a startup error)
 a1_policy:
   ros__parameters:
     use_sim_time: true

@@ -3,7 +3,7 @@ a1_sim:
   ros__parameters:
     mode: realtime
     publish_rate_hz: 500.0
-    truth_rate_hz: 25.0   # /a1/odom and ground truth once per control period (what the estimator and metrics use)
+    truth_rate_hz: 25.0   # ground truth once per control period (what the metrics use); /a1/odom at 500 Hz
     duration: 10.0
     sim:
       scenario: flat
@@ -13,9 +13,8 @@ a1_sim:
 a1_estimator:
   ros__parameters:
     use_sim_time: true
-    rate_hz: 25.0
-    cutoff_hz: 10.0
-    velocity_source: odometry
+    # filter rate and cutoff, contact model, gait period and velocity source come from the policy's
+    # checkpoint (a1-stack sets them; a value here that contradicts the policy is a startup error)
 a1_policy:
   ros__parameters:
     use_sim_time: true

@@ -5,10 +5,13 @@ compose:=true runs the estimator and the policy node in one process (control_nod
 """
 
 import os
+from pathlib import Path
 
+import yaml
+from a1_policy.stack import configure_estimator_from_policy
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, RegisterEventHandler
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
 from launch.conditions import IfCondition, UnlessCondition
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
@@ -16,13 +19,56 @@ from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
 
 
+def _estimator_settings(context) -> dict:
+    """The estimator's settings from the policy's checkpoint (its one owner); a parameter file that
+    contradicts them stops the launch with both values named."""
+    config_path = Path(LaunchConfiguration("config").perform(context))
+    params = (yaml.safe_load(config_path.read_text()) or {}).get("a1_estimator", {}).get("ros__parameters", {})
+    params = dict(params)
+    policy_dir = Path(LaunchConfiguration("policy").perform(context)).expanduser().resolve()
+    configure_estimator_from_policy(params, policy_dir, config_path)
+    return {k: v for k, v in params.items() if k != "use_sim_time"}
+
+
+def _control_nodes(context):
+    config, policy, compose = (
+        LaunchConfiguration("config"),
+        LaunchConfiguration("policy"),
+        LaunchConfiguration("compose"),
+    )
+    settings = _estimator_settings(context)
+    return [
+        Node(
+            package="a1_policy",
+            executable="estimator_node",
+            name="a1_estimator",
+            output="screen",
+            parameters=[config, settings],
+            condition=UnlessCondition(compose),
+        ),
+        Node(
+            package="a1_policy",
+            executable="policy_node",
+            name="a1_policy",
+            output="screen",
+            parameters=[config, {"policy": policy}],
+            condition=UnlessCondition(compose),
+        ),
+        Node(  # two nodes in one process: no `name` (it would rename both)
+            package="a1_policy",
+            executable="control_node",
+            output="screen",
+            parameters=[config, {"policy": policy}, settings],
+            condition=IfCondition(compose),
+        ),
+    ]
+
+
 def generate_launch_description() -> LaunchDescription:
     default_config = os.path.join(get_package_share_directory("a1_policy"), "config", "stack_lockstep.yaml")
     config = LaunchConfiguration("config")
-    policy = LaunchConfiguration("policy")
     record = LaunchConfiguration("record")
     recording = PythonExpression(["'", record, "' != ''"])
-    compose = LaunchConfiguration("compose")
     sim = Node(
         package="a1_sim",
         executable="sim_node",
@@ -46,29 +92,7 @@ def generate_launch_description() -> LaunchDescription:
                 parameters=[config, {"output": record}],
                 condition=IfCondition(recording),
             ),
-            Node(
-                package="a1_policy",
-                executable="estimator_node",
-                name="a1_estimator",
-                output="screen",
-                parameters=[config],
-                condition=UnlessCondition(compose),
-            ),
-            Node(
-                package="a1_policy",
-                executable="policy_node",
-                name="a1_policy",
-                output="screen",
-                parameters=[config, {"policy": policy}],
-                condition=UnlessCondition(compose),
-            ),
-            Node(  # two nodes in one process: no `name` (it would rename both)
-                package="a1_policy",
-                executable="control_node",
-                output="screen",
-                parameters=[config, {"policy": policy}],
-                condition=IfCondition(compose),
-            ),
+            OpaqueFunction(function=_control_nodes),
             sim,
             # the simulation ending (its `duration` reached) ends the launch, which stops every node cleanly
             RegisterEventHandler(OnProcessExit(target_action=sim, on_exit=[EmitEvent(event=Shutdown())])),

@@ -13,8 +13,15 @@ import numpy as np
 from a1_policy.checkpoint import PolicyMetadata
 from a1_policy.estimator import FeedbackEstimator
 from a1_policy.layouts import Layout, LayoutEntry
-from a1_policy.messages import MessageError, raw_sensors_from_messages, stamp_ns
+from a1_policy.messages import (
+    MessageError,
+    parts_from_samples_message,
+    raw_sensors_from_messages,
+    raw_sensors_from_parts,
+    stamp_ns,
+)
 from a1_sim.rotations import quat_to_matrix
+from a1_sim.sensors import RawSensors
 from a1_sim.topics import SENSOR_TOPICS, TOPIC_TYPES, TOPICS
 
 from a1_saliency.bagfile import BagError, BagMessage, deserialize, read_messages
@@ -96,7 +103,7 @@ def load_episode(path: str | Path, metadata: PolicyMetadata | None = None, warn=
                 )
     else:
         missing = [t for t in RAW_TOPICS if t not in topics]
-        if missing:
+        if missing and TOPICS["sensor_samples"] not in topics:
             raise BagError(
                 f"{path}: no /a1/policy_step and no raw topics {missing} to rebuild it from; "
                 "record /a1/policy_step (a1-record records it by default)"
@@ -112,23 +119,53 @@ def load_episode(path: str | Path, metadata: PolicyMetadata | None = None, warn=
     return episode
 
 
-def rebuild_from_raw(path: Path, topics, layout: Layout, metadata: PolicyMetadata) -> Episode:
+def _raw_samples(path: Path, topics) -> dict[int, RawSensors]:
+    """Every complete sensor sample in the bag by stamp: from /a1/sensor_samples (lockstep batches) when
+    recorded, else from the four sensor topics where all four share a stamp."""
+    batches = TOPICS["sensor_samples"]
+    if batches in topics:
+        out: dict[int, RawSensors] = {}
+        for message in topics[batches]:
+            for part in parts_from_samples_message(deserialize(message)):
+                out.setdefault(part.stamp_ns, raw_sensors_from_parts(part))
+        return out
     per_topic = {t: _by_stamp(topics[t]) for t in RAW_TOPICS}
     common = sorted(set.intersection(*(set(v) for v in per_topic.values())))
-    if not common:
-        raise BagError(f"{path}: the raw topics share no stamp; cannot rebuild observations")
-    period = int(round(1e9 / metadata.estimator.rate_hz))
-    t0 = common[0]
-    due = [ns for ns in common if (ns - t0) % period == 0]
-    estimator = FeedbackEstimator(metadata.estimator, layout)
-    obs = []
+    return {ns: raw_sensors_from_messages(*(per_topic[t][ns] for t in RAW_TOPICS)) for ns in common}
+
+
+def rebuild_from_raw(path: Path, topics, layout: Layout, metadata: PolicyMetadata) -> Episode:
+    """Observations as the estimator made them: every sample on the policy's filter grid passes the filters,
+    and each control instant closes a step. A bag without the samples the filters need is an error."""
     try:
-        for i, ns in enumerate(due):
-            raw = raw_sensors_from_messages(*(per_topic[t][ns] for t in RAW_TOPICS))
-            obs.append(estimator.reset(raw) if i == 0 else estimator.update(raw))
+        samples = _raw_samples(path, topics)
     except MessageError as err:
         raise BagError(f"{path}: {err}") from None
-    return Episode(path, list(layout.entries), np.array(obs), np.array(due), None, "rebuilt from raw topics")
+    if not samples:
+        raise BagError(f"{path}: the raw topics share no stamp; cannot rebuild observations")
+    config = metadata.estimator
+    filter_ns = int(round(1e9 / config.filter_rate_hz))
+    control_ns = int(round(1e9 / config.control_rate_hz))
+    stamps = sorted(samples)
+    t0 = stamps[0]
+    on_grid = [ns for ns in stamps if (ns - t0) % filter_ns == 0]
+    steps = [ns for ns in on_grid if (ns - t0) % control_ns == 0]
+    needed = (len(steps) - 1) * config.samples_per_control + 1
+    if len(on_grid) < needed:
+        raise BagError(
+            f"{path}: the policy filters its inputs at {config.filter_rate_hz:g} Hz, but the bag holds "
+            f"{len(on_grid)} sensor samples for {len(steps)} control steps ({needed} needed); record "
+            "/a1/sensor_samples (lockstep) or the sensor topics at the sensor rate"
+        )
+    estimator = FeedbackEstimator(config, layout)
+    obs = [estimator.reset(samples[t0])]
+    batch: list[RawSensors] = []
+    for ns in on_grid[1:]:
+        batch.append(samples[ns])
+        if (ns - t0) % control_ns == 0:
+            obs.append(estimator.update(batch))
+            batch = []
+    return Episode(path, list(layout.entries), np.array(obs), np.array(steps), None, "rebuilt from raw topics")
 
 
 def load_trajectory(topics, stamps_ns: np.ndarray, path: Path) -> Trajectory | None:

@@ -25,7 +25,12 @@ class ContactModel:
             raise ValueError(f"foot contact mode '{self.mode}' must be one of {CONTACT_MODES}")
 
     def __call__(self, forces: np.ndarray) -> np.ndarray:
-        magnitude = np.linalg.norm(np.asarray(forces).reshape(cv.NUM_LEGS, 3), axis=1)
+        """Contact per foot from foot forces [..., 4, 3]: |F| is the magnitude of the whole 3D contact force
+        (normal and friction), as the simulator and a force sensor report it."""
+        forces = np.asarray(forces, dtype=np.float64)
+        if forces.shape[-2:] != (cv.NUM_LEGS, 3):
+            forces = forces.reshape(*forces.shape[:-1], cv.NUM_LEGS, 3)
+        magnitude = np.linalg.norm(forces, axis=-1)
         if self.mode == "sigmoid":
             return 1.0 / (1.0 + np.exp(-self.c1 * (magnitude - self.c2)))
         return np.clip(magnitude / self.robot_weight, 0.0, 1.0)

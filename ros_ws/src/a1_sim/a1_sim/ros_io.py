@@ -44,6 +44,9 @@ COMMAND_QOS = QoSProfile(  # reliable; a late joiner gets the latest commands; a
 # (18 vs 74 us to one reader, measured here) but lost the first samples to a policy that matched late, which
 # cost lockstep a 0.2 s re-send each time (six in a one-second 500 Hz test); reliable delivery is kept.
 STATE_QOS = COMMAND_QOS
+SAMPLES_QOS = QoSProfile(  # lockstep's sample batches: every one is needed, one per control period
+    history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE
+)
 # policy steps are for recording and analysis: reliable, and a late recorder still gets the last 20 s
 RECORD_QOS = QoSProfile(
     depth=500,

@@ -17,6 +17,19 @@ def quat_to_matrix(q: np.ndarray) -> np.ndarray:
     )
 
 
+def quat_to_matrices(q: np.ndarray) -> np.ndarray:
+    """Rotation matrices [n, 3, 3] of unit quaternions [n, 4] (x, y, z, w); `quat_to_matrix` row by row."""
+    x, y, z, w = np.asarray(q, dtype=np.float64).T
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], axis=-1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], axis=-1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=-1),
+        ],
+        axis=-2,
+    )
+
+
 def yaw_of(q: np.ndarray) -> float:
     """Heading (yaw about world z) of a quaternion (x, y, z, w)."""
     x, y, z, w = (float(v) for v in q)

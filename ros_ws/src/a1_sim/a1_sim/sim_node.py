@@ -1,11 +1,14 @@
 """`sim_node`: the A1 simulation as a ROS 2 node, like a robot driver with ground truth on top.
 
 Publishes joint states, IMU, foot contacts, odometry, ground truth and /clock; applies
-/a1/joint_targets through the PD loop. Modes:
+/a1/joint_targets through the PD loop. Sensors are sampled at `publish_rate_hz` (500 Hz). Modes:
 - lockstep: advances one control period only once the targets answering the last published
-  control step have arrived (deterministic, as fast as the CPU allows); while waiting it
-  re-publishes the last sample so a lost best-effort message cannot stall the graph.
-- realtime: free-running at wall-clock rate; the latest targets apply whenever they arrive.
+  control step have arrived (deterministic, as fast as the CPU allows). The period's samples go
+  out together on /a1/sensor_samples (one message instead of four per 2 ms sample), and the four
+  sensor topics carry the control instant's sample; while waiting it re-publishes the last ones
+  so a lost message cannot stall the graph.
+- realtime: free-running at wall-clock rate, every sample on the sensor topics as it happens; the
+  latest targets apply whenever they arrive.
 """
 
 from __future__ import annotations
@@ -16,9 +19,10 @@ import time
 
 import numpy as np
 import rclpy
-from a1_msgs.msg import JointTargets
+from a1_msgs.msg import JointTargets, SensorSamples
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
 from std_srvs.srv import Trigger
@@ -28,6 +32,8 @@ from a1_sim import ros_io
 from a1_sim.cdr_templates import SensorTemplates
 from a1_sim.config import SimConfig
 from a1_sim.contact import ContactModel
+from a1_sim.rotations import quat_to_matrix
+from a1_sim.sensor_samples import sample_arrays
 from a1_sim.simulator import A1Simulator, InitialPose
 
 MODES = ("lockstep", "realtime")
@@ -98,6 +104,9 @@ class SimNode(Node):
         self.pub_imu = self.create_publisher(ros_io.Imu, ros_io.TOPICS["imu"], qos)
         self.pub_contacts = self.create_publisher(ros_io.FootContacts, ros_io.TOPICS["foot_contacts"], qos)
         self.pub_odom = self.create_publisher(ros_io.Odometry, ros_io.TOPICS["odom"], qos)
+        self.pub_samples = self.create_publisher(SensorSamples, ros_io.TOPICS["sensor_samples"], ros_io.SAMPLES_QOS)
+        self._period_samples: list[tuple[int, object, np.ndarray]] = []  # lockstep: this period's samples
+        self._samples_data: bytes | None = None  # and their last message, for re-sending
         self.pub_gt_odom = self.create_publisher(ros_io.Odometry, ros_io.TOPICS["ground_truth_odom"], qos)
         self.pub_gt_feet = self.create_publisher(ros_io.GroundTruthFeet, ros_io.TOPICS["ground_truth_feet"], qos)
         self.pub_clock = self.create_publisher(Clock, ros_io.TOPICS["clock"], 10)
@@ -154,17 +163,40 @@ class SimNode(Node):
     def now_ns(self) -> int:
         return self.episode_offset_ns + self.sim.tick * self.tick_ns
 
-    def publish_sample(self) -> None:
-        """One sensor sample; odometry and ground truth only every `truth_rate_hz` (always at control
-        instants). Odometry goes first: the estimator's sample is complete when the last sensor arrives."""
-        ns = self.now_ns()
+    def read_sample(self):
+        """Read the sensors once (noise draws included) and keep the sample for this period's batch."""
         raw = self.sim.read_sensors()
+        velocity_base, _ = ros_io.base_twist(raw.imu_orientation, raw.base_linear_velocity, np.zeros(3))
+        self._period_samples.append((self.now_ns(), raw, velocity_base))
+        return raw
+
+    def publish_samples(self) -> None:
+        """Lockstep: the samples read since the last call, as one a1_msgs/SensorSamples, before the sensor topics."""
+        msg = SensorSamples()
+        arrays = sample_arrays(self._period_samples)
+        msg.header.stamp = ros_io.to_time(int(arrays["stamp_ns"][-1]))
+        msg.header.frame_id = ros_io.BASE_FRAME
+        for name, values in arrays.items():
+            setattr(msg, name, values)
+        self._samples_data = serialize_message(msg)
+        self._period_samples = []
+        self.pub_samples.publish(self._samples_data)
+
+    def resend(self) -> None:
+        """Lockstep: the last samples again, after `resend_period` without an answer."""
+        if self._samples_data is not None:
+            self.pub_samples.publish(self._samples_data)
+        self.publish_sample(self._period_raw)
+
+    def publish_sample(self, raw) -> None:
+        """One sensor sample on the four sensor topics; ground truth only every `truth_rate_hz` (always at
+        control instants). Odometry goes first: the estimator's sample is complete when the last sensor arrives."""
+        ns = self.now_ns()
         truth = None if self.sim.tick % self.ticks_per_truth else self.sim.ground_truth()
-        if truth is not None:
-            angular = truth.base_angular_velocity
-            self.pub_odom.publish(
-                self.templates.odometry(ns, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, angular)
-            )
+        angular = quat_to_matrix(raw.imu_orientation) @ raw.imu_angular_velocity  # the gyro, world axes
+        self.pub_odom.publish(
+            self.templates.odometry(ns, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, angular)
+        )
         contact = self.contact(raw.foot_forces)
         clock, joints, imu, contacts = self.templates.sample(ns, raw, contact)  # serialised bytes
         self.pub_joints.publish(joints)
@@ -190,17 +222,24 @@ class SimNode(Node):
         header = Header(frame_id="episode")
         header.stamp = ros_io.to_time(self.now_ns())
         self.pub_episode.publish(header)
-        self.publish_sample()
+        self._period_samples = []
+        self._period_raw = self.read_sample()
+        if self.mode == "lockstep":
+            self.publish_samples()
+        self.publish_sample(self._period_raw)
 
     def advance_control_period(self, target: np.ndarray) -> None:
+        """Lockstep: one control period of physics, its sensor samples read at the publish rate."""
         self.sim.set_target(target)
+        started = time.monotonic()
         for _ in range(self.config.ticks_per_control // self.ticks_per_publish):
-            started = time.monotonic()
             self.sim.advance(self.ticks_per_publish)
-            simulated = time.monotonic()
-            self.publish_sample()
-            self.physics_s += simulated - started
-            self.publish_s += time.monotonic() - simulated
+            self._period_raw = self.read_sample()
+        simulated = time.monotonic()
+        self.publish_samples()
+        self.publish_sample(self._period_raw)
+        self.physics_s += simulated - started
+        self.publish_s += time.monotonic() - simulated
         self.control_step += 1
 
     def episode_over(self) -> bool:
@@ -241,7 +280,7 @@ class SimNode(Node):
                     if not self._lock.wait(timeout=max(deadline - time.monotonic(), 0.0)):
                         if not rclpy.ok():
                             return
-                        self.publish_sample()  # a lost sample must not stall the graph
+                        self.resend()  # a lost sample must not stall the graph
                         self.resends += 1
                         deadline = time.monotonic() + self.resend_period
                 if self._reset_requested:
@@ -288,7 +327,9 @@ class SimNode(Node):
                 start, published = time.monotonic(), 0
                 continue
             self.sim.advance(self.ticks_per_publish)
-            self.publish_sample()
+            raw = self.read_sample()
+            self._period_samples = []  # realtime: every sample goes out on its own as it happens
+            self.publish_sample(raw)
             published += 1
             delay = start + published * period - time.monotonic()
             if delay > 0:

@@ -200,6 +200,19 @@ class A1Simulator:
         self.set_target(q_target)
         self.advance(self.config.ticks_per_control)
 
+    def step_sampled(self, q_target: np.ndarray, samples: int) -> list[RawSensors]:
+        """Hold `q_target` for one control period and read the sensors `samples` times in it, evenly
+        (the last at the control instant): what a robot driver streams at the sensor rate."""
+        ticks = self.config.ticks_per_control
+        if samples < 1 or ticks % samples:
+            raise ValueError(f"{samples} sensor samples do not divide the {ticks} physics ticks of a control period")
+        self.set_target(q_target)
+        out = []
+        for _ in range(samples):
+            self.advance(ticks // samples)
+            out.append(self.read_sensors())
+        return out
+
     def advance(self, ticks: int) -> None:
         """Run `ticks` physics ticks of filtered-target PD control (the hot loop).
 
@@ -281,9 +294,9 @@ class A1Simulator:
         """Base-frame origin position, orientation, linear and angular velocity (world frame)."""
         if self._base_tick == self.tick and self._base is not None:
             return self._base
-        c = self._client
-        com, principal = c.getBasePositionAndOrientation(self.robot)
-        linear, angular = c.getBaseVelocity(self.robot)
+        cid = self._client._client  # direct calls: read_sensors runs at the sensor rate (500 Hz)
+        com, principal = pybullet.getBasePositionAndOrientation(self.robot, physicsClientId=cid)
+        linear, angular = pybullet.getBaseVelocity(self.robot, physicsClientId=cid)
         orientation = quat_multiply(np.asarray(principal), self._link_from_inertial)
         angular = np.asarray(angular)
         lever = quat_to_matrix(orientation) @ self._com_offset
@@ -293,10 +306,9 @@ class A1Simulator:
 
     def read_sensors(self) -> RawSensors:
         """The robot's own sensors now, with the configured noise applied."""
-        c = self._client
-        states = c.getJointStates(self.robot, self._urdf_joint_ids)
-        q = cv.from_urdf(np.array([s[0] for s in states]))
-        dq = cv.from_urdf(np.array([s[1] for s in states]))
+        states = pybullet.getJointStates(self.robot, self._urdf_joint_ids, physicsClientId=self._client._client)
+        q_dq = cv.from_urdf(np.array([s[:2] for s in states]).T)
+        q, dq = q_dq[0], q_dq[1]
         tau = cv.from_urdf(self._tau_urdf)
         position, orientation, linear, angular = self._base_state()
         rot = quat_to_matrix(orientation)
@@ -327,21 +339,22 @@ class A1Simulator:
     def _contact_points(self) -> tuple:
         """The robot's contact points now (one PyBullet query per physics tick, shared by all readers)."""
         if self._contacts_tick != self.tick or self._contacts is None:
-            self._contacts = self._client.getContactPoints(bodyA=self.robot)
+            self._contacts = pybullet.getContactPoints(bodyA=self.robot, physicsClientId=self._client._client)
             self._contacts_tick = self.tick
         return self._contacts
 
     def _foot_forces(self) -> np.ndarray:
         """Sum of contact forces on each foot (world frame), from every body it touches."""
-        forces = np.zeros((cv.NUM_LEGS, 3))
+        forces = [[0.0, 0.0, 0.0] for _ in range(cv.NUM_LEGS)]
         for point in self._contact_points():
             leg = self._foot_index.get(point[3])
             if leg is None:
                 continue
-            forces[leg] += (
-                point[9] * np.asarray(point[7]) + point[10] * np.asarray(point[11]) + point[12] * np.asarray(point[13])
-            )
-        return forces
+            normal, f1, f2 = point[9], point[10], point[12]
+            n, d1, d2, total = point[7], point[11], point[13], forces[leg]
+            for axis in range(3):  # normal force plus both friction components, on python floats
+                total[axis] += normal * n[axis] + f1 * d1[axis] + f2 * d2[axis]
+        return np.array(forces)
 
     def ground_truth(self) -> GroundTruth:
         """Exact base state, feet and ground contacts (simulation only, for evaluation)."""

@@ -7,6 +7,7 @@ TOPICS = {
     "imu": "/a1/imu",
     "foot_contacts": "/a1/foot_contacts",
     "odom": "/a1/odom",
+    "sensor_samples": "/a1/sensor_samples",
     "ground_truth_odom": "/a1/ground_truth/odom",
     "ground_truth_feet": "/a1/ground_truth/feet",
     "joint_targets": "/a1/joint_targets",
@@ -21,6 +22,7 @@ TOPIC_TYPES = {
     "imu": "sensor_msgs/msg/Imu",
     "foot_contacts": "a1_msgs/msg/FootContacts",
     "odom": "nav_msgs/msg/Odometry",
+    "sensor_samples": "a1_msgs/msg/SensorSamples",
     "ground_truth_odom": "nav_msgs/msg/Odometry",
     "ground_truth_feet": "a1_msgs/msg/GroundTruthFeet",
     "joint_targets": "a1_msgs/msg/JointTargets",
@@ -28,7 +30,15 @@ TOPIC_TYPES = {
     "episode": "std_msgs/msg/Header",
     "clock": "rosgraph_msgs/msg/Clock",
 }
-SENSOR_TOPICS = ("joint_states", "imu", "foot_contacts", "odom", "ground_truth_odom", "ground_truth_feet")
+SENSOR_TOPICS = (
+    "joint_states",
+    "imu",
+    "foot_contacts",
+    "odom",
+    "sensor_samples",
+    "ground_truth_odom",
+    "ground_truth_feet",
+)
 LATCHED_TOPICS = ("joint_targets", "policy_step", "episode")  # besides the feedback states
 
 

@@ -1,0 +1,23 @@
+# One control period's sensor samples, oldest first, the last at the control instant: what
+# joint_states, imu, foot_contacts and odom carry at the sensor rate, sample by sample. The lockstep
+# simulator sends them as one message per control period, so the estimator filters every 500 Hz sample
+# without a DDS round trip per sample; a robot driver streams the four topics instead. Joints and legs
+# in canonical order (FL, FR, RL, RR; hip roll, hip pitch, knee), SI units.
+std_msgs/Header header
+# Stamp of each sample (ns since the clock's epoch); header.stamp is the last one's.
+int64[] stamp_ns
+# Per sample: 12 joint positions (rad), velocities (rad/s) and efforts (N m).
+float64[] joint_position
+float64[] joint_velocity
+float64[] joint_effort
+# Per sample: IMU orientation (x, y, z, w, base to world), angular velocity and specific force (base frame).
+float64[] imu_orientation
+float64[] imu_angular_velocity
+float64[] imu_linear_acceleration
+# Per sample: contact force on each of the 4 feet (x, y, z, world frame, N).
+float64[] foot_force
+# Per sample: odometry position and orientation (world frame) and linear velocity (base frame, as
+# nav_msgs/Odometry's twist).
+float64[] odom_position
+float64[] odom_orientation
+float64[] odom_linear_velocity
