@@ -164,10 +164,11 @@ class SimNode(Node):
         return self.episode_offset_ns + self.sim.tick * self.tick_ns
 
     def read_sample(self):
-        """Read the sensors once (noise draws included) and keep the sample for this period's batch."""
+        """Read the sensors once (noise draws included); lockstep keeps the sample for this period's batch."""
         raw = self.sim.read_sensors()
-        velocity_base, _ = ros_io.base_twist(raw.imu_orientation, raw.base_linear_velocity, np.zeros(3))
-        self._period_samples.append((self.now_ns(), raw, velocity_base))
+        if self.mode == "lockstep":
+            velocity_base, _ = ros_io.base_twist(raw.imu_orientation, raw.base_linear_velocity, np.zeros(3))
+            self._period_samples.append((self.now_ns(), raw, velocity_base))
         return raw
 
     def publish_samples(self) -> None:
@@ -327,9 +328,7 @@ class SimNode(Node):
                 start, published = time.monotonic(), 0
                 continue
             self.sim.advance(self.ticks_per_publish)
-            raw = self.read_sample()
-            self._period_samples = []  # realtime: every sample goes out on its own as it happens
-            self.publish_sample(raw)
+            self.publish_sample(self.read_sample())  # realtime: every sample on its own, as it happens
             published += 1
             delay = start + published * period - time.monotonic()
             if delay > 0:
