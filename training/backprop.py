@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import torch
-from a1_policy.network import LOG_STD_MAX, LOG_STD_MIN, GaussianActor
+from a1_policy.network import LOG_STD_MAX, GaussianActor
 
 from training.networks import EnsembleCritic
 
@@ -31,11 +31,12 @@ class ActorPass:
     inputs: list[torch.Tensor]  # the input of each linear layer (obs, then the hidden activations)
     mean: torch.Tensor
     raw_log_std: torch.Tensor
+    log_std_min: float  # the actor's floor on the log-std
 
     def rows(self, start: int, stop: int | None = None) -> ActorPass:
         """The pass of the batch rows [start, stop), as views: one forward serves two batches."""
         cut = slice(start, stop)
-        return ActorPass([x[cut] for x in self.inputs], self.mean[cut], self.raw_log_std[cut])
+        return ActorPass([x[cut] for x in self.inputs], self.mean[cut], self.raw_log_std[cut], self.log_std_min)
 
 
 def actor_forward(actor: GaussianActor, obs: torch.Tensor) -> ActorPass:
@@ -47,7 +48,7 @@ def actor_forward(actor: GaussianActor, obs: torch.Tensor) -> ActorPass:
             x = x.relu_()
             inputs.append(x)
     mean, raw = x.split(actor.action_dim, dim=-1)
-    return ActorPass(inputs, mean, raw)
+    return ActorPass(inputs, mean, raw, actor.log_std_min)
 
 
 def actor_backward(actor: GaussianActor, state: ActorPass, grad_out: torch.Tensor) -> list[torch.Tensor]:
@@ -78,7 +79,7 @@ class SampledAction:
 def sample_action(state: ActorPass, noise: torch.Tensor | None = None) -> SampledAction:
     """As GaussianActor.sample, with the unit noise drawn the same way (randn_like of the means)
     unless given."""
-    log_std = state.raw_log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
+    log_std = state.raw_log_std.clamp(state.log_std_min, LOG_STD_MAX)
     std = log_std.exp()
     noise = torch.randn_like(state.mean) if noise is None else noise
     pre = state.mean + std * noise
@@ -101,7 +102,7 @@ def sample_backward(
     grad_pre = grad_action * (1.0 - a * a) + grad_log_prob[:, None] * (2.0 * a)
     grad_log_std = grad_pre * sample.std * sample.noise - grad_log_prob[:, None]
     raw = state.raw_log_std
-    grad_log_std = grad_log_std.mul_((raw >= LOG_STD_MIN) & (raw <= LOG_STD_MAX))
+    grad_log_std = grad_log_std.mul_((raw >= state.log_std_min) & (raw <= LOG_STD_MAX))
     return grad_pre, grad_log_std
 
 

@@ -20,7 +20,15 @@ def main(argv: list[str] | None = None) -> None:
     train.add_argument("--history-spacing", type=int, default=1, help="control steps between past samples")
     train.add_argument("--init", choices=["random", "key", "mixed"], default=None)
     train.add_argument("--seed", type=int, default=0)
-    train.add_argument("--steps", type=int, default=1_000_000)
+    train.add_argument(
+        "--recipe",
+        choices=["project", "paper"],
+        default="project",
+        help="paper: the authors' published SAC recipe from scratch (training/recipes.py); it fixes every "
+        "learning setting, so only the task, states, layout, seed, steps, scenario and estimator flags apply",
+    )
+    train.add_argument("--steps", type=int, default=None, help="environment steps (default 1M; paper: 2.5M)")
+    train.add_argument("--learner-threads", type=int, default=None, help="paper recipe: threads for updates (2)")
     train.add_argument("--workers", type=int, default=1)
     train.add_argument("--updates-per-step", type=float, default=1.0)
     train.add_argument("--smoothing", type=float, default=1.0, help="smoothing-loss coefficient c")
@@ -106,6 +114,10 @@ def main(argv: list[str] | None = None) -> None:
     from training.sac import SACConfig
     from training.train import Trainer
 
+    command = "a1-train " + shlex.join(argv)
+    if args.recipe == "paper":
+        Trainer(_paper_config(train, args), args.out, command, args.resume_from).run()
+        return
     cfg = RunConfig(
         task=args.task,
         states=args.states,
@@ -114,7 +126,7 @@ def main(argv: list[str] | None = None) -> None:
         history_spacing=args.history_spacing,
         init_mode=args.init,
         seed=args.seed,
-        total_steps=args.steps,
+        total_steps=args.steps or 1_000_000,
         workers=args.workers,
         updates_per_step=args.updates_per_step,
         scenario=args.scenario,
@@ -140,8 +152,44 @@ def main(argv: list[str] | None = None) -> None:
             target_entropy=args.target_entropy,
         ),
     )
-    command = "a1-train " + shlex.join(argv)
     Trainer(cfg, args.out, command, args.resume_from).run()
+
+
+# command-line flag -> RunConfig field, for the settings a paper-recipe run may choose
+_PAPER_FLAGS = {
+    "task": "task",
+    "states": "states",
+    "phase": "phase",
+    "history": "history_length",
+    "history_spacing": "history_spacing",
+    "init": "init_mode",
+    "seed": "seed",
+    "steps": "total_steps",
+    "scenario": "scenario",
+    "contact": "contact_mode",
+    "gait_period": "gait_period",
+    "checkpoint_every": "checkpoint_every",
+    "learner_threads": "learner_threads",
+}
+_RUN_FLAGS = {"command", "recipe", "out", "resume_from"}
+
+
+def _paper_config(parser: argparse.ArgumentParser, args: argparse.Namespace):
+    """The paper recipe with the flags it allows; any other flag given is one clear error."""
+    from training.recipes import paper_config
+
+    fixed = [
+        name
+        for name, value in vars(args).items()
+        if name not in _PAPER_FLAGS and name not in _RUN_FLAGS and value != parser.get_default(name)
+    ]
+    if fixed:
+        flags = ", ".join("--" + name.replace("_", "-") for name in fixed)
+        raise SystemExit(f"a1-train: --recipe paper fixes {flags}; drop them, or use --recipe project to set them")
+    choices = {field: getattr(args, flag) for flag, field in _PAPER_FLAGS.items() if getattr(args, flag) is not None}
+    if "phase" in choices:
+        choices["phase"] = choices["phase"] == "on"
+    return paper_config(**choices)
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ from tqdm import tqdm
 from training.replay import ReplayBuffer
 
 Episode = tuple[float, int, float]  # return, length, mean forward velocity (m/s)
+Act = Callable[[np.ndarray, dict[str, Any]], np.ndarray]
 
 
 class Collector:
@@ -24,14 +25,37 @@ class Collector:
         self.obs, self.info = env.reset(seed=seed)
         self._return, self._length, self._distance = 0.0, 0, 0.0
 
-    def collect(
-        self, steps: int, act: Callable[[np.ndarray, dict[str, Any]], np.ndarray], desc: str | None = None
-    ) -> tuple[dict[str, np.ndarray], list[Episode]]:
+    def collect(self, steps: int, act: Act, desc: str | None = None) -> tuple[dict[str, np.ndarray], list[Episode]]:
         """`steps` transitions with actions from act(obs, info); `desc` shows a progress bar."""
+        counter = tqdm(range(steps), desc=desc, unit="step", leave=False) if desc else range(steps)
+        return self._run(act, iter(counter).__next__, stop_at_episode_end=False)
+
+    def collect_episodes(self, min_steps: int, act: Act, seed: int) -> tuple[dict[str, np.ndarray], list[Episode]]:
+        """Whole episodes, starting afresh from a reset seeded with `seed`, until at least `min_steps`
+        transitions: what one epoch of the paper's loop collects. The result depends only on the
+        policy, `seed` and the action function's own seeding, so a resumed run repeats it exactly."""
+        self.env.sim.seed_noise(seed)
+        self.obs, self.info = self.env.reset(seed=seed)
+        self._return, self._length, self._distance = 0.0, 0, 0.0
+        remaining = iter(range(min_steps))
+        return self._run(act, remaining.__next__, stop_at_episode_end=True)
+
+    def _run(
+        self, act: Act, tick: Callable[[], int], stop_at_episode_end: bool
+    ) -> tuple[dict[str, np.ndarray], list[Episode]]:
+        """Step until `tick` runs out (StopIteration), and with `stop_at_episode_end` on to the end of
+        that episode."""
         out: dict[str, list] = {name: [] for name in ReplayBuffer.FIELDS}
         episodes: list[Episode] = []
-        counter = tqdm(range(steps), desc=desc, unit="step", leave=False) if desc else range(steps)
-        for _ in counter:
+        exhausted = False
+        while True:
+            if not exhausted:
+                try:
+                    tick()
+                except StopIteration:
+                    exhausted = True
+            if exhausted and (not stop_at_episode_end or self._length == 0):
+                break
             action = act(self.obs, self.info)
             next_obs, reward, terminated, truncated, next_info = self.env.step(action)
             velocity = next_info["velocity"]  # the velocity term's frame (training/env.py)
@@ -54,3 +78,21 @@ class Collector:
                 self._return, self._length, self._distance = 0.0, 0, 0.0
                 self.obs, self.info = self.env.reset()
         return {name: np.asarray(values, dtype=np.float32) for name, values in out.items()}, episodes
+
+
+def run_test_episodes(env, count: int, act: Act) -> list[Episode]:
+    """`count` episodes from the task's test starts (gaits: the stand; recovery: back and sides), acting
+    with `act` (the deterministic policy); environment rewards, before any scaling."""
+    episodes: list[Episode] = []
+    for index in range(count):
+        _, pose = env.task.evaluation_case(index)
+        obs, info = env.reset(options={"pose": pose})
+        total, length, distance, done = 0.0, 0, 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(act(obs, info))
+            total += reward
+            length += 1
+            distance += float(info["velocity"][0])
+            done = terminated or truncated
+        episodes.append((total, length, distance / length))
+    return episodes

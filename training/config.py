@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from a1_policy.actions import ActionBounds
 from a1_policy.layouts import Layout
 from a1_policy.tasks import get_task
 
@@ -51,16 +52,38 @@ class RunConfig:
     # Share of every SAC batch drawn from the demonstrations, which are kept apart and never overwritten;
     # with sac.bc_weight > 0 the actor is also cloned (Q-filtered) on those samples. 0 = off.
     demo_fraction: float = 0.0
+    # The recipe this run follows ("project" or "paper", see training/recipes.py) and the settings it fixes:
+    recipe: str = "project"
+    reward: str = "project"  # "project": training/rewards.py's weights; "paper": 0.5 task + 0.5 imitation
+    reward_scale: float = 1.0  # rewards are multiplied by this before they enter the replay buffer
+    action_mapping: str = "bounds"  # "bounds": onto the task's bounds; "full_range_clip": the paper's map
+    # The paper's loop when > 0: collect at least `epoch_steps` environment steps of whole episodes, then as
+    # many gradient steps, then `test_episodes` deterministic test episodes (their mean return picks best/).
+    epoch_steps: int = 0
+    test_episodes: int = 0
+    learner_threads: int = 1  # torch threads for the epoch loop's updates (the workers wait meanwhile)
     sac: SACConfig = field(default_factory=SACConfig)
 
     def __post_init__(self) -> None:
         task = get_task(self.task)
+        if self.reward not in ("project", "paper"):
+            raise ValueError(f"reward {self.reward!r} is not project or paper")
+        if self.action_mapping not in ("bounds", "full_range_clip"):
+            raise ValueError(f"action_mapping {self.action_mapping!r} is not bounds or full_range_clip")
         if self.phase is None:
             self.phase = task.gait is not None
         if self.init_mode is None:
             self.init_mode = "random" if self.states == "full" else "key"
         if isinstance(self.sac, dict):
             self.sac = SACConfig(**{k: tuple(v) if k == "hidden" else v for k, v in self.sac.items()})
+
+    @property
+    def action_bounds(self) -> ActionBounds:
+        """How this run's actions become joint targets (the exported policy stores the same)."""
+        task = get_task(self.task)
+        if self.action_mapping == "full_range_clip":
+            return ActionBounds.full_range_clipped(task.hip_roll_bound)
+        return task.action_bounds
 
     @property
     def layout(self) -> Layout:

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
+from a1_policy.actions import ActionBounds
 from a1_policy.estimator import EstimatorConfig, FeedbackEstimator
 from a1_policy.layouts import Layout
 from a1_policy.tasks import TaskSpec, fallen, get_task
@@ -19,7 +20,7 @@ from a1_sim.config import SimConfig
 from a1_sim.rotations import yaw_of
 from a1_sim.simulator import A1Simulator, InitialPose
 
-from training.rewards import StepContext, heading_velocity, task_reward
+from training.rewards import StepContext, heading_velocity, paper_reward, task_reward
 
 if TYPE_CHECKING:
     from training.config import RunConfig
@@ -38,9 +39,12 @@ class A1LocomotionEnv(gym.Env):
         init_mode: str = "mixed",
         seed: int = 0,
         velocity_frame: str = "heading",
+        reward: str = "project",
+        action_bounds: ActionBounds | None = None,
     ) -> None:
         """`velocity_frame`: the velocity term measures the base velocity in the current heading
-        ("heading") or in the episode's initial heading ("initial")."""
+        ("heading") or in the episode's initial heading ("initial"). `reward`: "project" or "paper"
+        (training/rewards.py). `action_bounds`: the action mapping (default: the task's bounds)."""
         if velocity_frame not in ("heading", "initial"):
             raise ValueError(f"velocity_frame {velocity_frame!r} is not heading or initial")
         self.velocity_frame = velocity_frame
@@ -53,7 +57,8 @@ class A1LocomotionEnv(gym.Env):
             raise ValueError("estimator and simulator control rates differ")
         self.sim = A1Simulator(self.sim_config)
         self.estimator = FeedbackEstimator(self.estimator_config, layout)
-        self.bounds = self.task.action_bounds
+        self.bounds = action_bounds or self.task.action_bounds
+        self.reward_kind = reward
         self.max_steps = int(round(episode_seconds * self.sim_config.control_rate_hz))
         self.init_mode = init_mode
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (layout.size,), np.float64)
@@ -93,7 +98,7 @@ class A1LocomotionEnv(gym.Env):
             self.estimator_config.control_rate_hz,
             self._reference_yaw,
         )
-        reward, terms = task_reward(self.task, ctx)
+        reward, terms = (paper_reward if self.reward_kind == "paper" else task_reward)(self.task, ctx)
         terminated = bool(self.task.terminate_early and fallen(truth))
         truncated = self.steps >= self.max_steps
         info = self._info()
@@ -117,4 +122,6 @@ def make_env(cfg: RunConfig, seed: int) -> A1LocomotionEnv:
         init_mode=cfg.init_mode,
         seed=seed,
         velocity_frame=cfg.velocity_frame,
+        reward=cfg.reward,
+        action_bounds=cfg.action_bounds,
     )

@@ -13,7 +13,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from a1_policy.tasks import TaskSpec, reference_contact
+from a1_policy.tasks import TaskSpec, fallen, reference_contact
+from a1_sim import convention as cv
 from a1_sim.rotations import gravity_in_base, yaw_matrix, yaw_of
 from a1_sim.sensors import GroundTruth, RawSensors
 
@@ -143,3 +144,81 @@ def task_reward(task: TaskSpec, ctx: StepContext) -> tuple[float, dict[str, floa
     terms = reward_terms(task, ctx)
     weights = WEIGHTS["recovery" if task.gait is None else "gait"]
     return float(sum(weights[name] * terms[name] for name in weights)), terms
+
+
+# ------------------------------------------------------------------------------------------------
+# The authors' published reward (their trotting and stand-up environments), for `--recipe paper`.
+# phi(e) = exp(ln(0.01) (e / c)^2): 0.01 at an error of c. Gaits: 0.5 task + 0.5 imitation, task =
+# (10/28) sum(w phi) + 1 while not fallen, imitation = 10 on the reference contact pattern. Recovery:
+# (10/22) sum(w phi) + 1 with at least two feet on the ground + 1 while not fallen, no imitation.
+LN_001 = math.log(0.01)
+PAPER_SCALE = {"velocity_gait": 0.25, "velocity_recovery": 1.0, "base_over_feet": 0.3, "height": 0.3}
+PAPER_SCALE |= {"yaw_rate": 0.785, "orientation": 1.4, "foot_placement": 0.3}
+PAPER_GAIT_WEIGHTS = {"velocity_x": 8.0, "velocity_y": 1.0, "velocity_z": 1.0, "base_over_feet": 2.0}
+PAPER_GAIT_WEIGHTS |= {"height": 4.0, "yaw_rate": 4.0, "orientation": 4.0, "joint_velocity": 1.0}
+PAPER_GAIT_WEIGHTS |= {"joint_torque": 1.0, "swing": 2.0}  # swing: 0.5 for each of the four feet
+PAPER_RECOVERY_WEIGHTS = {"velocity_x": 1.0, "velocity_y": 1.0, "velocity_z": 1.0, "height": 5.0}
+PAPER_RECOVERY_WEIGHTS |= {"foot_placement": 5.0, "orientation": 5.0, "joint_velocity": 2.0, "joint_torque": 2.0}
+PAPER_SWING_HEIGHT = 0.1  # m
+
+
+def phi(error: float, scale: float) -> float:
+    """The authors' radial basis: exp(ln(0.01) (error / scale)^2)."""
+    return math.exp(LN_001 * (error / scale) ** 2)
+
+
+def paper_reward_terms(task: TaskSpec, ctx: StepContext) -> dict[str, float]:
+    """Every term of the authors' reward, each in [0, 1] (the imitation and bonus terms 0 or 1)."""
+    truth = ctx.truth
+    yaw = yaw_matrix(yaw_of(truth.base_orientation))
+    velocity = yaw.T @ truth.base_linear_velocity
+    gravity_error = float(np.linalg.norm(np.array([0.0, 0.0, -1.0]) - gravity_in_base(truth.base_orientation)))
+    normalised_speed = float(np.mean(np.square(ctx.raw.joint_velocity / cv.MAX_JOINT_VELOCITY)))
+    normalised_torque = float(np.mean(np.square(ctx.raw.joint_torque / cv.MAX_TORQUE)))
+    height_error = max(task.desired_height - float(truth.base_position[2]), 0.0)
+    terms = {
+        "height": phi(height_error, PAPER_SCALE["height"]),
+        "orientation": phi(gravity_error, PAPER_SCALE["orientation"]),
+        "joint_velocity": math.exp(LN_001 * normalised_speed),
+        "joint_torque": math.exp(LN_001 * normalised_torque),
+        "not_fallen": 0.0 if fallen(truth) else 1.0,
+    }
+    if task.gait is None:
+        scale = PAPER_SCALE["velocity_recovery"]
+        feet = (yaw.T @ (truth.foot_positions - truth.base_position).T).T[:, :2]
+        placement = float(np.linalg.norm(feet - SYMMETRIC_FEET_XY))
+        terms |= {
+            "velocity_x": phi(max(-float(velocity[0]), 0.0), scale),  # only moving backwards is penalised
+            "velocity_y": phi(float(velocity[1]), scale),
+            "velocity_z": phi(float(velocity[2]), scale),
+            "foot_placement": phi(placement, PAPER_SCALE["foot_placement"]) * terms["orientation"] * terms["height"],
+            "feet_down": 1.0 if int(np.count_nonzero(truth.foot_contacts)) >= 2 else 0.0,
+        }
+        return terms
+    scale = PAPER_SCALE["velocity_gait"]
+    over_feet = float(np.linalg.norm(truth.base_position[:2] - truth.foot_positions[:, :2].mean(axis=0)))
+    foot_speed = np.sqrt(np.square(ctx.foot_velocities[:, :2]).sum(axis=1))
+    swing_error = (truth.foot_positions[:, 2] - PAPER_SWING_HEIGHT) / PAPER_SWING_HEIGHT * foot_speed
+    steps_per_cycle = ctx.gait_period * ctx.control_rate_hz
+    phase = (ctx.step % steps_per_cycle) / steps_per_cycle
+    terms |= {
+        "velocity_x": phi(task.desired_velocity - float(velocity[0]), scale),
+        "velocity_y": phi(float(velocity[1]), scale),
+        "velocity_z": phi(float(velocity[2]), scale),
+        "base_over_feet": phi(over_feet, PAPER_SCALE["base_over_feet"]),
+        "yaw_rate": phi(float(truth.base_angular_velocity[2]), PAPER_SCALE["yaw_rate"]),
+        "swing": float(np.mean(np.exp(LN_001 * np.square(swing_error)))),
+        "imitation": 1.0 if np.array_equal(reference_contact(task.gait, phase), truth.foot_contacts) else 0.0,
+    }
+    return terms
+
+
+def paper_reward(task: TaskSpec, ctx: StepContext) -> tuple[float, dict[str, float]]:
+    """The authors' reward of one step (before their 0.1 replay scale): gaits in [0, 10.5], recovery in [0, 12]."""
+    terms = paper_reward_terms(task, ctx)
+    if task.gait is None:
+        weighted = sum(w * terms[name] for name, w in PAPER_RECOVERY_WEIGHTS.items())
+        return 10.0 / 22.0 * weighted + terms["feet_down"] + terms["not_fallen"], terms
+    weighted = sum(w * terms[name] for name, w in PAPER_GAIT_WEIGHTS.items())
+    task_part = 10.0 / 28.0 * weighted + terms["not_fallen"]
+    return 0.5 * task_part + 0.5 * 10.0 * terms["imitation"], terms

@@ -17,6 +17,7 @@ the demonstration holds the actor near a gait that moves forward until the criti
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import asdict, dataclass
 
 import torch
@@ -41,6 +42,19 @@ class SACConfig:
     smoothing_coef: float = 1.0
     bc_weight: float = 0.0  # behaviour-cloning weight on demonstration samples (0 = off)
     q_filter: bool = True  # clone only where the critics prefer the demonstration
+    optimizer: str = "adam"  # "adam" (weight decay as L2 in the gradient) or "adamw" (decoupled, the paper's)
+    alpha_min: float = 0.0  # the temperature is kept in [alpha_min, alpha_max] (the paper: 0.001 and 5)
+    alpha_max: float | None = None
+    log_std_min: float = -20.0  # the actor's log-std floor (the paper: -10)
+    init: str = "torch"  # "torch" (nn.Linear's default) or "paper" (small actor, He-scaled critics)
+
+    def __post_init__(self) -> None:
+        if self.optimizer not in ("adam", "adamw"):
+            raise ValueError(f"optimizer {self.optimizer!r} is not adam or adamw")
+        if self.init not in ("torch", "paper"):
+            raise ValueError(f"init {self.init!r} is not torch or paper")
+        if self.alpha_max is not None and not 0.0 <= self.alpha_min < self.alpha_max:
+            raise ValueError("the temperature bounds need 0 <= alpha_min < alpha_max")
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -49,13 +63,20 @@ class SACConfig:
 class SAC:
     def __init__(self, obs_dim: int, action_lo: torch.Tensor, action_hi: torch.Tensor, config: SACConfig) -> None:
         self.config = config
-        self.actor = GaussianActor(obs_dim, config.hidden)
+        self.actor = GaussianActor(obs_dim, config.hidden, log_std_min=config.log_std_min)
         self.critic = EnsembleCritic(obs_dim, 12, config.hidden)
+        if config.init == "paper":
+            paper_initialisation(self.actor, self.critic)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.log_alpha = torch.tensor(float(torch.log(torch.tensor(config.initial_alpha))), requires_grad=True)
+        self._log_alpha_bounds = (
+            math.log(config.alpha_min) if config.alpha_min > 0.0 else -math.inf,
+            math.log(config.alpha_max) if config.alpha_max is not None else math.inf,
+        )
         opt = {"lr": config.lr, "weight_decay": config.weight_decay, "fused": True}
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), **opt)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), **opt)
+        optimiser = torch.optim.AdamW if config.optimizer == "adamw" else torch.optim.Adam
+        self.actor_opt = optimiser(self.actor.parameters(), **opt)
+        self.critic_opt = optimiser(self.critic.parameters(), **opt)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr, fused=True)
         self.action_lo = action_lo.float()
         self.action_span = (action_hi - action_lo).float()
@@ -132,6 +153,7 @@ class SAC:
         log_prob = sample.log_prob
         alpha_grad = -(log_prob + cfg.target_entropy).mean()  # of -(log_alpha (logp + H)).mean()
         self._step(self.alpha_opt, [self.log_alpha], [alpha_grad])
+        self._clip_temperature()
         self._update_targets()
         self.updates += 1
         return {
@@ -151,6 +173,13 @@ class SAC:
             q = self.critic(torch.cat([obs, obs]), torch.cat([demo_action, own])).min(0).values
         return (q[: len(obs)] > q[len(obs) :]).float()
 
+    def _clip_temperature(self) -> None:
+        """Keep alpha in the configured bounds (a no-op without them)."""
+        low, high = self._log_alpha_bounds
+        if low > -math.inf or high < math.inf:
+            with torch.no_grad():
+                self.log_alpha.clamp_(low, high)
+
     @staticmethod
     def _step(optimiser: torch.optim.Optimizer, params: list[torch.Tensor], grads: list[torch.Tensor]) -> None:
         """Adam's fused kernel on the optimiser's own state (so checkpoints are unchanged), without the
@@ -166,7 +195,8 @@ class SAC:
         beta1, beta2 = group["betas"]
         steps = [state[p]["step"] for p in params]
         torch._foreach_add_(steps, 1)
-        torch._fused_adam_(
+        kernel = torch._fused_adamw_ if isinstance(optimiser, torch.optim.AdamW) else torch._fused_adam_
+        kernel(
             params,
             grads,
             [state[p]["exp_avg"] for p in params],
@@ -220,6 +250,7 @@ class SAC:
         self.alpha_opt.zero_grad(set_to_none=True)
         alpha_loss.backward()
         self.alpha_opt.step()
+        self._clip_temperature()
 
         self._update_targets()
         self.updates += 1
@@ -274,3 +305,24 @@ class SAC:
         self.critic_opt.load_state_dict(state["critic_opt"])
         self.alpha_opt.load_state_dict(state["alpha_opt"])
         self.updates = int(state["updates"])
+
+
+def paper_initialisation(actor: GaussianActor, critic: EnsembleCritic) -> None:
+    """The authors' initialisation: truncated normals (cut at two standard deviations) with standard
+    deviations 0.1, 0.1 and 0.01 for the actor's layers (so the first actions sit near the middle of
+    the joint ranges with log-stds near 0) and sqrt(2 / fan_in) for the critics'; all biases zero."""
+
+    def truncated(weight: torch.Tensor, std: float) -> None:
+        torch.nn.init.trunc_normal_(weight, std=std, a=-2.0 * std, b=2.0 * std)
+
+    with torch.no_grad():
+        linears = [m for m in actor.net if isinstance(m, torch.nn.Linear)]
+        stds = [0.1] * (len(linears) - 1) + [0.01]
+        for layer, std in zip(linears, stds, strict=True):
+            truncated(layer.weight, std)
+            layer.bias.zero_()
+        for weight in [critic.w1, *critic.w2]:
+            truncated(weight, math.sqrt(2.0 / weight.shape[0]))  # stored [in, out]
+        truncated(critic.w3, math.sqrt(2.0 / critic.w3.shape[1]))  # [heads, in]
+        for bias in [critic.b1, *critic.b2, critic.b3]:
+            bias.zero_()

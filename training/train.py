@@ -26,6 +26,7 @@ from a1_policy.tasks import get_task
 from tqdm import tqdm
 
 from training.config import RunConfig
+from training.epochs import run_epochs
 from training.plots import plot_learning_curve
 from training.replay import Batch, ReplayBuffer
 from training.rewards import relabel_velocity
@@ -52,6 +53,28 @@ LOG_COLUMNS = (
     "bc",
     "bc_kept",
 )
+EPOCH_LOG_COLUMNS = (
+    "env_steps",
+    "updates",
+    "episodes",
+    "epoch",
+    "return_mean",
+    "length_mean",
+    "test_return",
+    "test_length",
+    "test_velocity",
+    "critic_loss",
+    "actor_loss",
+    "alpha",
+    "entropy",
+    "smoothing",
+    "env_steps_per_s",
+    "collect_s",
+    "update_s",
+    "wall_s",
+    "forward_velocity",
+    "target_velocity",
+)
 RECENT_EPISODES = 20
 
 
@@ -75,7 +98,7 @@ class Trainer:
         self.refill_until = 0
         self.layout = cfg.layout
         self.task = get_task(cfg.task)
-        self.bounds = self.task.action_bounds
+        self.bounds = cfg.action_bounds
         sac_cfg = cfg.sac
         sac_cfg.discount = self.task.discount
         torch.manual_seed(cfg.seed)
@@ -86,6 +109,7 @@ class Trainer:
         self.demo_batch_size = round(cfg.sac.batch_size * cfg.demo_fraction) if use_demos else 0
         self.env_steps = 0
         self.episodes = 0
+        self.epochs = 0  # completed epochs of the paper's loop
         self.wall_s = 0.0
         self.resumes = 0
         self.recent: deque[tuple[float, int, float]] = deque(maxlen=RECENT_EPISODES)  # return, length, speed
@@ -144,7 +168,7 @@ class Trainer:
         return {
             "config": json.dumps(self.cfg.to_dict()),
             "sac": self.sac.state_dict(),
-            "counters": torch.tensor([self.env_steps, self.episodes, self.resumes], dtype=torch.int64),
+            "counters": torch.tensor([self.env_steps, self.episodes, self.resumes, self.epochs], dtype=torch.int64),
             "wall_s": torch.tensor(self.wall_s, dtype=torch.float64),
             "best_return": torch.tensor(float(self.best_return), dtype=torch.float64),
             "curriculum": self.curriculum_state(),
@@ -157,7 +181,7 @@ class Trainer:
         if saved.layout != self.layout or saved.task != self.cfg.task:
             raise SystemExit(f"a1-train: {path} holds a {saved.task}/{saved.states} run, not {self.cfg.task}")
         self.sac.load_state_dict(state["sac"])
-        self.env_steps, self.episodes, self.resumes = (int(v) for v in state["counters"])
+        self._load_counters(state["counters"])
         self.resumes += 1
         self.wall_s = float(state["wall_s"])
         self.best_return = float(state["best_return"])
@@ -165,13 +189,23 @@ class Trainer:
         self.cfg.start_steps = min(self.cfg.start_steps, self.env_steps)  # the policy refills the buffer
         self.refill_until = self.env_steps + self.cfg.sac.batch_size * 20
 
+    def _load_counters(self, counters: torch.Tensor) -> None:
+        """Steps, episodes, resumes and epochs (states saved before the epoch loop lack the last)."""
+        values = [int(v) for v in counters] + [0]
+        self.env_steps, self.episodes, self.resumes, self.epochs = values[:4]
+
+    def checkpoint(self) -> None:
+        """Save everything and redraw the learning curve."""
+        self.save()
+        plot_learning_curve(self.run_dir / LOG_FILE, self.run_dir / "learning_curve.png")
+
     def save(self) -> None:
         torch.save(self.light_state(), self.run_dir / "state_light.pt")
         state = {
             "config": json.dumps(self.cfg.to_dict()),
             "sac": self.sac.state_dict(),
             "torch_rng": torch.get_rng_state(),
-            "counters": torch.tensor([self.env_steps, self.episodes, self.resumes], dtype=torch.int64),
+            "counters": torch.tensor([self.env_steps, self.episodes, self.resumes, self.epochs], dtype=torch.int64),
             "wall_s": torch.tensor(self.wall_s, dtype=torch.float64),
             "recent": torch.tensor(list(self.recent), dtype=torch.float64).reshape(-1, 3),
             "best_return": torch.tensor(float(self.best_return), dtype=torch.float64),
@@ -201,12 +235,13 @@ class Trainer:
         if self.demo_buffer is not None and "demo_buffer" in state:
             _load_buffer(state, "demo_buffer", self.demo_buffer)
         torch.set_rng_state(state["torch_rng"])
-        self.env_steps, self.episodes, self.resumes = (int(v) for v in state["counters"])
+        self._load_counters(state["counters"])
         self.resumes += 1
         self.wall_s = float(state["wall_s"])
         self.recent.extend((float(r), int(n), float(v)) for r, n, v in _recent_rows(state["recent"]))
         self.best_return = float(state["best_return"])
         self.load_curriculum(state)
+        _truncate_log(self.run_dir / LOG_FILE, self.env_steps)
 
     def export_policy(self, folder: Path) -> None:
         metadata = PolicyMetadata(
@@ -280,16 +315,20 @@ class Trainer:
             print(f"a1-train: continued from {self.resume_from} at {self.env_steps} steps (replay buffer refilled)")
         elif cfg.demo_steps > 0:
             self.seed_with_demonstrations()
-        columns = _log_columns(self.run_dir / LOG_FILE)
+        epochs = cfg.epoch_steps > 0
+        fresh_columns = EPOCH_LOG_COLUMNS if epochs else LOG_COLUMNS
+        columns = _log_columns(self.run_dir / LOG_FILE, fresh_columns)
         log_file = open(self.run_dir / LOG_FILE, "a", newline="")  # noqa: SIM115 - kept open for the run
         log = csv.DictWriter(log_file, columns, extrasaction="ignore")
-        if columns is LOG_COLUMNS:
+        if columns is fresh_columns:
             log.writeheader()
         ctx = mp.get_context("spawn")
         pipes, procs = [], []
-        for w in range(cfg.workers):
+        # the epoch loop seeds every request itself, so its workers need no per-resume seeds
+        worker_count = (2 if cfg.test_episodes else 1) if epochs else cfg.workers
+        for w in range(worker_count):
             parent, child = ctx.Pipe()
-            seed = cfg.seed * 1000 + w + 100_003 * self.resumes
+            seed = cfg.seed * 1000 + w + (0 if epochs else 100_003 * self.resumes)
             proc = ctx.Process(target=worker_main, args=(child, cfg.to_dict(), seed), daemon=True)
             proc.start()
             pipes.append(parent)
@@ -311,7 +350,18 @@ class Trainer:
             desc=f"{cfg.task}/{cfg.states}",
         )
         try:
-            while self.env_steps < cfg.total_steps and not stop_requested:
+            if epochs:
+
+                def write_row(row: dict[str, object]) -> None:
+                    log.writerow(row)
+                    log_file.flush()
+
+                def progress(collected: int, postfix: dict[str, str]) -> None:
+                    bar.update(collected)
+                    bar.set_postfix(postfix)
+
+                run_epochs(self, pipes, write_row, stop_requested, progress)
+            while not epochs and self.env_steps < cfg.total_steps and not stop_requested:
                 started = time.perf_counter()
                 random_actions = self.env_steps < cfg.start_steps
                 weights = (
@@ -320,7 +370,8 @@ class Trainer:
                     else {k: v.detach().numpy().copy() for k, v in self.sac.actor.state_dict().items()}
                 )
                 for pipe in pipes:
-                    pipe.send((weights, cfg.collect_chunk, random_actions))
+                    request = {"kind": "steps", "weights": weights, "steps": cfg.collect_chunk}
+                    pipe.send(request | {"random_actions": random_actions})
                 learning = self.env_steps >= cfg.start_steps and self.env_steps >= self.refill_until
                 if learning and self.buffer.size >= cfg.sac.batch_size:
                     n = int(owed_updates)
@@ -378,8 +429,8 @@ class Trainer:
                     plot_learning_curve(self.run_dir / LOG_FILE, self.run_dir / "learning_curve.png")
                     next_checkpoint += cfg.checkpoint_every
             if stop_requested:
-                self.save()
-                plot_learning_curve(self.run_dir / LOG_FILE, self.run_dir / "learning_curve.png")
+                if not epochs:  # the epoch loop saved at the end of the epoch it finished
+                    self.checkpoint()
                 print(f"a1-train: stopped at {self.env_steps} steps; checkpoint saved, run again to resume")
         finally:
             for sig, handler in previous.items():
@@ -407,12 +458,29 @@ def _load_buffer(state: dict, key: str, buffer: ReplayBuffer) -> None:
     buffer.rng.bit_generator.state = json.loads(state[f"{key}_rng"])
 
 
-def _log_columns(path: Path) -> tuple[str, ...]:
-    """The columns of an existing log (older runs lack the newer ones), or LOG_COLUMNS for a new one."""
+def _log_columns(path: Path, fresh: tuple[str, ...] = LOG_COLUMNS) -> tuple[str, ...]:
+    """The columns of an existing log (older runs lack the newer ones), or `fresh` for a new one."""
     if not path.exists() or path.stat().st_size == 0:
-        return LOG_COLUMNS
+        return fresh
     with open(path, newline="") as f:
         return tuple(next(csv.reader(f)))
+
+
+def _truncate_log(path: Path, env_steps: int) -> None:
+    """Drop log rows written after the checkpoint a run resumes from, which the resumed run writes again."""
+    if not path.exists():
+        return
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return
+    step_column = rows[0].index("env_steps")
+    kept = [rows[0], *(r for r in rows[1:] if r and int(r[step_column]) <= env_steps)]
+    if len(kept) < len(rows):
+        tmp = path.with_suffix(".tmp")
+        with open(tmp, "w", newline="") as f:
+            csv.writer(f).writerows(kept)
+        os.replace(tmp, path)
 
 
 def _recent_rows(recent: torch.Tensor) -> list[list[float]]:

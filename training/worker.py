@@ -1,7 +1,10 @@
-"""Environment worker process: steps its own simulator with the latest actor weights.
+"""Environment worker process: steps its own simulator with the actor weights the learner sends.
 
-The learner sends weights and a step count; the worker answers with the transitions. Episodes
-continue across requests, so a request is a slice of experience, not an episode.
+Requests are dicts. {"kind": "steps"}: the next `steps` transitions (episodes continue across
+requests, so a request is a slice of experience). {"kind": "episodes"}: whole episodes from a reset
+seeded by the request, at least `steps` transitions (one epoch of the paper's loop; the action
+noise is seeded by the request too, so the answer depends on the request alone). {"kind": "test"}:
+`episodes` deterministic episodes from the task's test starts. None ends the worker.
 """
 
 from __future__ import annotations
@@ -20,29 +23,44 @@ def worker_main(conn: Connection, run: dict[str, Any], worker_seed: int) -> None
     torch.set_num_threads(1)
     from a1_policy.network import GaussianActor
 
-    from training.collect import Collector
+    from training.collect import Collector, run_test_episodes
     from training.config import RunConfig
     from training.env import make_env
 
     cfg = RunConfig.from_dict(run)
     env = make_env(cfg, worker_seed)
-    actor = GaussianActor(cfg.layout.size, cfg.sac.hidden)
+    actor = GaussianActor(cfg.layout.size, cfg.sac.hidden, log_std_min=cfg.sac.log_std_min)
     torch.manual_seed(worker_seed)
     rng = np.random.default_rng(worker_seed + 1)
     collector = Collector(env)
     while True:
-        message = conn.recv()
-        if message is None:
+        request = conn.recv()
+        if request is None:
             break
-        weights, steps, random_actions = message
-        if weights is not None:
-            actor.load_state_dict({k: torch.from_numpy(v) for k, v in weights.items()})
+        if request.get("weights") is not None:
+            actor.load_state_dict({k: torch.from_numpy(v) for k, v in request["weights"].items()})
+        random_actions = bool(request.get("random_actions", False))
+        if request["kind"] == "episodes":
+            torch.manual_seed(request["seed"])
+            rng = np.random.default_rng(request["seed"] + 1)
 
-        def act(obs, info, random_actions=random_actions):
+        def act(obs, info, random_actions=random_actions, rng=rng):
             if random_actions:
                 return rng.uniform(-1.0, 1.0, 12)
             with torch.no_grad():
                 return actor.sample(torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0))[0][0].numpy()
 
-        conn.send(collector.collect(steps, act))
+        def act_deterministic(obs, info):
+            with torch.no_grad():
+                return actor.deterministic(torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0))[0].numpy()
+
+        if request["kind"] == "steps":
+            conn.send(collector.collect(request["steps"], act))
+        elif request["kind"] == "episodes":
+            conn.send(collector.collect_episodes(request["steps"], act, request["seed"]))
+        elif request["kind"] == "test":
+            env.sim.seed_noise(request["seed"])
+            conn.send(run_test_episodes(env, request["episodes"], act_deterministic))
+        else:
+            raise ValueError(f"unknown worker request {request['kind']!r}")
     env.close()

@@ -69,7 +69,7 @@ class PolicyMetadata:
             )
         try:
             layout = Layout.from_dict(data["layout"])
-            bounds = ActionBounds(tuple(data["action_bounds"]["lower"]), tuple(data["action_bounds"]["upper"]))
+            bounds = ActionBounds.from_dict(data["action_bounds"])
             estimator = EstimatorConfig.from_dict(data["estimator"])
             hidden = tuple(int(h) for h in data["network"]["hidden"])
             return cls(

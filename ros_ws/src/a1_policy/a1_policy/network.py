@@ -16,7 +16,15 @@ class GaussianActor(nn.Module):
     The network output is 24 values; `deterministic` is tanh of the means, in [-1, 1].
     """
 
-    def __init__(self, obs_dim: int, hidden: tuple[int, ...] = (256, 256), action_dim: int = NUM_JOINTS) -> None:
+    def __init__(
+        self,
+        obs_dim: int,
+        hidden: tuple[int, ...] = (256, 256),
+        action_dim: int = NUM_JOINTS,
+        log_std_min: float = LOG_STD_MIN,
+    ) -> None:
+        """`log_std_min` only shapes training's exploration noise (the paper's recipe clips at -10);
+        the deployed deterministic action never reads it, so checkpoints do not store it."""
         super().__init__()
         layers: list[nn.Module] = []
         width = obs_dim
@@ -28,11 +36,12 @@ class GaussianActor(nn.Module):
         self.obs_dim = obs_dim
         self.action_dim = action_dim
         self.hidden = tuple(hidden)
+        self.log_std_min = float(log_std_min)
 
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         out = self.net(obs)
         mean, log_std = out.split(self.action_dim, dim=-1)
-        return mean, log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
+        return mean, log_std.clamp(self.log_std_min, LOG_STD_MAX)
 
     def raw_output(self, obs: torch.Tensor) -> torch.Tensor:
         """The 24 unprocessed outputs (means, then unclamped log-stds), as PolicyStep records them."""

@@ -67,6 +67,11 @@ class A1Simulator:
         self._noise_rng = np.random.default_rng(self.config.seed + 7919)
         self._build_world()
 
+    def seed_noise(self, seed: int) -> None:
+        """Restart the sensor-noise generator, so that what follows depends on `seed` alone (a resumed
+        training epoch repeats the interrupted one)."""
+        self._noise_rng = np.random.default_rng(seed + 7919)
+
     # ------------------------------------------------------------------ world
     def _build_world(self) -> None:
         c = self._client

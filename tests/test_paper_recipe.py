@@ -1,0 +1,176 @@
+"""`--recipe paper`: the authors' action mapping, reward and loop, and a run that resumes exactly."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+from a1_policy.actions import PAPER_HIP_PITCH_FLOOR, ActionBounds
+from a1_policy.checkpoint import PolicyMetadata, load_policy, save_policy
+from a1_policy.controller import PolicyController
+from a1_policy.estimator import EstimatorConfig
+from a1_policy.layouts import Layout
+from a1_policy.network import GaussianActor
+from a1_policy.tasks import get_task
+from a1_sim import convention as cv
+from a1_sim.sensors import GroundTruth
+from safetensors.torch import load_file
+
+from training.cli import main as train_main
+from training.recipes import paper_config
+from training.rewards import StepContext, paper_reward
+from training.sac import SAC
+from training.train import Trainer
+
+
+def test_paper_mapping_spans_the_full_range_then_clips_hip_roll_and_pitch():
+    bounds = ActionBounds.full_range_clipped(0.087)
+    top, middle, bottom = (bounds.to_joint_targets(np.full(12, a)) for a in (1.0, 0.0, -1.0))
+    assert np.allclose(top[0::3], 0.087) and np.allclose(bottom[0::3], -0.087)  # hip roll saturates
+    assert np.allclose(top[1::3], cv.JOINT_UPPER[1]) and np.allclose(bottom[1::3], PAPER_HIP_PITCH_FLOOR)
+    assert np.allclose(middle[2::3], (cv.JOINT_LOWER[2] + cv.JOINT_UPPER[2]) / 2)  # the knee's mid-range
+    small = bounds.to_joint_targets(np.full(12, 0.05))  # inside the clip: the full-range map itself
+    assert np.allclose(small[0::3], 0.05 * cv.JOINT_UPPER[0])
+    assert ActionBounds.from_dict(bounds.to_dict()) == bounds
+
+
+def test_policy_folder_keeps_the_clip_and_the_deployed_controller_applies_it(tmp_path):
+    bounds = ActionBounds.full_range_clipped(0.087)
+    layout = Layout.named("trot")
+    actor = GaussianActor(layout.size)
+    with torch.no_grad():
+        actor.net[-1].weight.zero_()
+        actor.net[-1].bias.fill_(5.0)  # tanh(5) ~ 1: every joint at the top of its map
+    metadata = PolicyMetadata("trot", layout, bounds, EstimatorConfig())
+    save_policy(tmp_path / "p", actor, metadata)
+    loaded_actor, loaded = load_policy(tmp_path / "p")
+    assert loaded.action_bounds == bounds
+    targets = PolicyController(loaded_actor, loaded).act(np.zeros(layout.size)).joint_targets
+    assert np.allclose(targets[0::3], 0.087, atol=1e-6)
+
+
+def _truth(**changes) -> GroundTruth:
+    feet = np.array([[0.18, 0.13, 0.02], [0.18, -0.13, 0.02], [-0.18, 0.13, 0.02], [-0.18, -0.13, 0.02]])
+    fields = dict(
+        stamp=0.0,
+        base_position=np.array([0.0, 0.0, 0.3]),
+        base_orientation=np.array([0.0, 0.0, 0.0, 1.0]),
+        base_linear_velocity=np.array([0.5, 0.0, 0.0]),
+        base_angular_velocity=np.zeros(3),
+        foot_positions=feet,
+        foot_velocities=np.zeros((4, 3)),
+        foot_contacts=np.ones(4, dtype=bool),
+        body_ground_contact=False,
+    )
+    return GroundTruth(**(fields | changes))
+
+
+class _Raw:
+    joint_velocity = np.zeros(12)
+    joint_torque = np.zeros(12)
+
+
+def _context(truth: GroundTruth, step: int = 0) -> StepContext:
+    return StepContext(_Raw(), truth, truth.foot_velocities, step, 0.48, 25.0)  # type: ignore[arg-type]
+
+
+def test_paper_gait_reward_is_ten_and_a_half_at_best_and_each_term_falls_to_a_hundredth_at_its_scale():
+    trot = get_task("trot")
+    best, terms = paper_reward(trot, _context(_truth()))  # phase 0: all four feet down, as scheduled
+    assert terms["imitation"] == 1.0 and best == pytest.approx(10.5)
+    slow, slow_terms = paper_reward(trot, _context(_truth(base_linear_velocity=np.array([0.25, 0.0, 0.0]))))
+    assert slow_terms["velocity_x"] == pytest.approx(0.01)
+    assert best - slow == pytest.approx(0.5 * 10 / 28 * 8 * 0.99)  # weight 8 of 28 on forward speed
+    mistimed, mistimed_terms = paper_reward(trot, _context(_truth(), step=3))  # phase 0.25: only FL and RR down
+    assert mistimed_terms["imitation"] == 0.0 and mistimed == pytest.approx(best - 5.0)
+    fallen_reward, _ = paper_reward(trot, _context(_truth(body_ground_contact=True)))
+    assert fallen_reward == pytest.approx(best - 0.5)
+
+
+def test_paper_recovery_reward_is_twelve_standing_and_has_no_imitation_term():
+    recovery = get_task("recovery")
+    standing, terms = paper_reward(recovery, _context(_truth(base_linear_velocity=np.zeros(3))))
+    assert standing == pytest.approx(12.0) and "imitation" not in terms
+    backwards, _ = paper_reward(recovery, _context(_truth(base_linear_velocity=np.array([-1.0, 0.0, 0.0]))))
+    assert standing - backwards == pytest.approx(10 / 22 * 0.99)  # only backwards motion costs (scale 1 m/s)
+
+
+def test_paper_sac_keeps_the_temperature_in_bounds_and_initialises_small():
+    cfg = paper_config(task="trot", states="key")
+    sac = SAC(10, torch.full((12,), -1.0), torch.full((12,), 1.0), cfg.sac)
+    assert isinstance(sac.actor_opt, torch.optim.AdamW) and isinstance(sac.critic_opt, torch.optim.AdamW)
+    last = sac.actor.net[-1].weight
+    assert float(last.std()) == pytest.approx(0.01 * 0.88, rel=0.1)  # a normal cut at 2 std keeps 0.88 of it
+    assert float(last.abs().max()) <= 0.02 + 1e-7
+    assert float(sac.critic.w1.std()) == pytest.approx(math.sqrt(2.0 / 22) * 0.88, rel=0.1)
+    batch_size = 128
+    from training.replay import ReplayBuffer
+
+    buffer = ReplayBuffer(batch_size, 10)
+    rng = np.random.default_rng(0)
+    n = batch_size
+    buffer.add_many(
+        obs=rng.normal(size=(n, 10)).astype("f"),
+        action=rng.uniform(-1, 1, (n, 12)).astype("f"),
+        reward=rng.random(n).astype("f"),
+        next_obs=rng.normal(size=(n, 10)).astype("f"),
+        done=np.zeros(n, "f"),
+        joint_position=rng.normal(size=(n, 12)).astype("f"),
+        velocity=np.zeros((n, 3), "f"),
+    )
+    with torch.no_grad():
+        sac.log_alpha.fill_(4.0)  # alpha e^4 = 55
+    sac.update(buffer.sample(batch_size))
+    assert float(sac.log_alpha.exp()) == pytest.approx(5.0)
+    with torch.no_grad():
+        sac.log_alpha.fill_(-12.0)
+    sac.update(buffer.sample(batch_size))
+    assert float(sac.log_alpha.exp()) == pytest.approx(0.001)
+
+
+def test_paper_recipe_refuses_the_flags_it_fixes(tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        train_main(["train", "--recipe", "paper", "--demo-steps", "100", "--out", str(tmp_path / "run")])
+    assert "--recipe paper fixes --demo-steps" in str(stop.value)
+    assert not (tmp_path / "run").exists()
+
+
+def _small(total: int):
+    """The paper recipe shrunk to seconds: 100-step epochs, one test episode."""
+    cfg = paper_config(task="trot", states="key", seed=3, learner_threads=2)
+    return replace(
+        cfg,
+        epoch_steps=100,
+        start_steps=150,
+        total_steps=total,
+        replay_capacity=2000,
+        checkpoint_every=10_000,
+        test_episodes=1,
+    )
+
+
+def _log_rows(run) -> list[dict[str, str]]:
+    with open(run / "log.csv", newline="") as f:
+        return [
+            {k: v for k, v in row.items() if k not in ("env_steps_per_s", "collect_s", "update_s", "wall_s")}
+            for row in csv.DictReader(f)
+        ]
+
+
+@pytest.mark.slow
+def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path):
+    straight, interrupted = tmp_path / "straight", tmp_path / "interrupted"
+    Trainer(_small(450), straight, "test").run()
+    Trainer(_small(250), interrupted, "test").run()  # stops (and saves) after the epoch that passes 250
+    first_leg = len(_log_rows(interrupted))
+    Trainer(_small(450), interrupted, "test").run()  # resumes from state.pt
+    rows = _log_rows(interrupted)
+    assert 1 < first_leg < len(rows) and int(rows[-1]["updates"]) > 0
+    assert rows == _log_rows(straight)
+    a, b = (load_file(str(run / "policy" / "policy.safetensors")) for run in (straight, interrupted))
+    assert all(torch.equal(a[name], b[name]) for name in a)
+    assert (straight / "best" / "policy.json").is_file()

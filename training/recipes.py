@@ -1,0 +1,61 @@
+"""Named training recipes: every setting a recipe fixes, in one place.
+
+"paper" is the authors' published training configuration (facts from their released configuration
+and environment; training/README.md lists each one and every deviation): reward 0.5 task + 0.5
+imitation scaled by 0.1 into the replay buffer; epochs of 5000 environment steps of whole episodes,
+5000 gradient steps, 4 deterministic test episodes; batch 128, tau 0.001, AdamW 3e-4 with weight
+decay 1e-6, 256x256 ReLU; temperature from 1 kept in [0.001, 5], target entropy -12; log-std
+clipped to [-10, 2]; small actor and He-scaled critic initialisation; the smoothing loss as a mean
+over the 12 joints with coefficient 0.5 for gaits and 1 for recovery (the project's sum with c / 12); actions mapped onto the full joint range and
+then clipped to the task's bounds; 2.5M steps; no demonstrations, no cloning, no curriculum.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from training.config import RunConfig
+from training.sac import SACConfig
+
+RECIPES = ("project", "paper")
+
+# the only settings a paper-recipe run takes from the command line
+PAPER_FREE = {"task", "states", "phase", "history_length", "history_spacing", "init_mode", "seed", "total_steps"}
+PAPER_FREE |= {"scenario", "contact_mode", "gait_period", "checkpoint_every", "learner_threads"}
+
+
+def paper_config(**choices: Any) -> RunConfig:
+    """The paper's recipe for `choices` (task, states, seed, ...: only the PAPER_FREE settings)."""
+    unknown = set(choices) - PAPER_FREE
+    if unknown:
+        raise ValueError(f"--recipe paper fixes {', '.join(sorted(unknown))}; drop them or use --recipe project")
+    values: dict[str, Any] = dict(
+        recipe="paper",
+        reward="paper",
+        reward_scale=0.1,
+        action_mapping="full_range_clip",
+        epoch_steps=5000,
+        test_episodes=4,
+        start_steps=10_000,
+        total_steps=2_500_000,
+        replay_capacity=1_000_000,
+        checkpoint_every=25_000,
+        learner_threads=2,
+        sac=SACConfig(
+            lr=3e-4,
+            weight_decay=1e-6,
+            tau=0.001,
+            batch_size=128,
+            hidden=(256, 256),
+            target_entropy=-12.0,
+            initial_alpha=1.0,
+            smoothing_coef=(1.0 if choices.get("task", "trot") == "recovery" else 0.5) / 12.0,
+            optimizer="adamw",
+            alpha_min=0.001,
+            alpha_max=5.0,
+            log_std_min=-10.0,
+            init="paper",
+        ),
+    )
+    values.update(choices)
+    return RunConfig(**values)
