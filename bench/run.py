@@ -1,8 +1,8 @@
 """`make bench`: speed benchmarks, each written as JSON under bench/results/ (ratios measured in-process).
 
   python -m bench.run [--only NAME ...] [--out DIR]
-Benchmarks: pd_loop, env_vs_bare, sac_vs_sb3, ig_vs_captum, graph_lockstep, graph_realtime, sim_sample_cost,
-long_bag.
+Benchmarks: pd_loop, env_vs_bare, sac_vs_sb3, paper_recipe_throughput, ig_vs_captum, graph_lockstep,
+graph_realtime, sim_sample_cost, long_bag.
 """
 
 from __future__ import annotations
@@ -14,12 +14,13 @@ import platform
 import time
 from pathlib import Path
 
-from bench import graph, learners, saliency_bench, simulation
+from bench import graph, learners, saliency_bench, simulation, training_throughput
 
 BENCHMARKS = {
     "pd_loop": simulation.pd_loop,
     "env_vs_bare": simulation.env_vs_bare,
     "sac_vs_sb3": learners.sac_vs_sb3,
+    "paper_recipe_throughput": training_throughput.paper_recipe,
     "ig_vs_captum": saliency_bench.ig_vs_captum,
     "graph_lockstep": graph.lockstep_rtf,
     "graph_realtime": graph.realtime_latency,

@@ -6,8 +6,9 @@ imitation scaled by 0.1 into the replay buffer; epochs of 5000 environment steps
 5000 gradient steps, 4 deterministic test episodes; batch 128, tau 0.001, AdamW 3e-4 with weight
 decay 1e-6, 256x256 ReLU; temperature from 1 kept in [0.001, 5], target entropy -12; log-std
 clipped to [-10, 2]; small actor and He-scaled critic initialisation; the smoothing loss as a mean
-over the 12 joints with coefficient 0.5 for gaits and 1 for recovery (the project's sum with c / 12); actions mapped onto the full joint range and
-then clipped to the task's bounds; 2.5M steps; no demonstrations, no cloning, no curriculum.
+over the 12 joints with coefficient 0.5 for gaits and 1 for recovery (the project's sum with c / 12);
+actions mapped onto the full joint range and then clipped to the task's bounds; 2.5M steps; no
+demonstrations, no cloning, no curriculum.
 """
 
 from __future__ import annotations

@@ -8,6 +8,8 @@ settings, action bounds, joint order, task, gait period, rates and provenance.
 from __future__ import annotations
 
 import json
+import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -15,6 +17,7 @@ from typing import Any
 import numpy as np
 import torch
 from a1_sim.convention import JOINT_NAMES
+from safetensors import safe_open
 from safetensors.torch import load_file, save_file
 
 from a1_policy.actions import ActionBounds
@@ -61,30 +64,129 @@ class PolicyMetadata:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], source: str = "policy.json") -> PolicyMetadata:
+        """Parse and validate policy.json: every field's type and value, before anything is allocated."""
+        if not isinstance(data, dict):
+            raise CheckpointError(f"{source}: holds {type(data).__name__}, not a JSON object; re-export the policy")
         if data.get("format") != FORMAT:
             raise CheckpointError(f"{source}: format '{data.get('format')}' is not '{FORMAT}'; re-export the policy")
         if list(data.get("joint_names", [])) != list(JOINT_NAMES):
             raise CheckpointError(
                 f"{source}: joint order {data.get('joint_names')} differs from the canonical {list(JOINT_NAMES)}"
             )
-        try:
-            layout = Layout.from_dict(data["layout"])
-            bounds = ActionBounds.from_dict(data["action_bounds"])
-            estimator = EstimatorConfig.from_dict(data["estimator"])
-            hidden = tuple(int(h) for h in data["network"]["hidden"])
-            return cls(
-                task=str(data["task"]),
-                layout=layout,
-                action_bounds=bounds,
-                estimator=estimator,
-                hidden=hidden,
-                physics_rate_hz=float(data.get("rates", {}).get("physics_hz", 1000.0)),
-                produced_by=dict(data.get("produced_by", {})),
+        for key in ("task", "layout", "action_bounds", "estimator", "network"):
+            if key not in data:
+                raise CheckpointError(f"{source}: metadata lacks '{key}'; re-export the policy")
+        task = _field(source, "task", lambda: _task_name(data["task"]))
+        layout = _field(source, "layout", lambda: _layout(data["layout"]))
+        bounds = _field(source, "action_bounds", lambda: ActionBounds.from_dict(_object(data["action_bounds"])))
+        estimator = _field(source, "estimator", lambda: _estimator(data["estimator"]))
+        network = _field(source, "network", lambda: _object(data["network"]))
+        hidden = _field(source, "network.hidden", lambda: _hidden(network.get("hidden")))
+        obs_dim = network.get("obs_dim", layout.size)
+        if not _is_int(obs_dim) or obs_dim != layout.size:
+            raise CheckpointError(
+                f"{source}: field 'network.obs_dim' is {obs_dim!r} but the layout makes {layout.size} inputs; "
+                "re-export the policy"
             )
-        except KeyError as missing:
-            raise CheckpointError(f"{source}: metadata lacks {missing}; re-export the policy") from None
-        except ValueError as bad:
-            raise CheckpointError(f"{source}: {bad}") from None
+        if network.get("action_dim", len(JOINT_NAMES)) != len(JOINT_NAMES):
+            raise CheckpointError(f"{source}: field 'network.action_dim' must be {len(JOINT_NAMES)}")
+        rates = _field(source, "rates", lambda: _object(data.get("rates", {})))
+        physics = rates.get("physics_hz", 1000.0)
+        if not _is_number(physics) or not math.isfinite(physics) or physics <= 0:
+            raise CheckpointError(f"{source}: field 'rates.physics_hz' must be a positive number, not {physics!r}")
+        control = rates.get("control_hz", estimator.control_rate_hz)
+        if not _is_number(control) or abs(control - estimator.control_rate_hz) > 1e-9:
+            raise CheckpointError(
+                f"{source}: field 'rates.control_hz' {control!r} differs from estimator.control_rate_hz "
+                f"{estimator.control_rate_hz:g}; re-export the policy"
+            )
+        produced_by = data.get("produced_by", {})
+        if not isinstance(produced_by, dict):
+            raise CheckpointError(f"{source}: field 'produced_by' must be a JSON object")
+        return cls(task, layout, bounds, estimator, hidden, float(physics), dict(produced_by))
+
+
+MAX_HIDDEN_WIDTH = 4096  # wider layers are refused before anything is allocated
+MAX_HIDDEN_LAYERS = 8
+
+
+def _field(source: str, name: str, parse: Callable[[], Any]) -> Any:
+    """parse(), with any error turned into one line naming the file and the field."""
+    try:
+        return parse()
+    except CheckpointError:
+        raise
+    except (KeyError, TypeError, ValueError) as err:
+        reason = f"lacks {err}" if isinstance(err, KeyError) else str(err)
+        raise CheckpointError(f"{source}: field '{name}': {reason}; fix the field or re-export the policy") from None
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _is_int(value: object) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _object(value: object) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise TypeError(f"must be a JSON object, not {type(value).__name__}")
+    return value
+
+
+def _task_name(value: object) -> str:
+    from a1_policy.tasks import TASKS
+
+    if not isinstance(value, str) or value not in TASKS:
+        raise ValueError(f"{value!r} is not a task ({', '.join(TASKS)})")
+    return value
+
+
+def _layout(value: object) -> Layout:
+    data = _object(value)
+    states = data["states"]
+    if not isinstance(states, list) or not all(isinstance(s, str) for s in states):
+        raise TypeError("states must be a list of state names")
+    if not isinstance(data.get("phase", False), bool):
+        raise TypeError("phase must be true or false")
+    for key, low in (("history_length", 0), ("history_spacing", 1)):
+        if key in data and (not _is_int(data[key]) or data[key] < low):
+            raise ValueError(f"{key} must be an integer >= {low}, not {data[key]!r}")
+    return Layout.from_dict(data)
+
+
+def _estimator(value: object) -> EstimatorConfig:
+    data = _object(value)
+    for key, item in data.items():
+        if key in ("contact_mode", "velocity_source"):
+            if not isinstance(item, str):
+                raise TypeError(f"{key} must be a string, not {item!r}")
+        elif not _is_number(item) or not math.isfinite(item) or item <= 0:
+            raise ValueError(f"{key} must be a positive number, not {item!r}")
+    return EstimatorConfig.from_dict(data)
+
+
+def _hidden(value: object) -> tuple[int, ...]:
+    if (
+        not isinstance(value, list)
+        or not 1 <= len(value) <= MAX_HIDDEN_LAYERS
+        or not all(_is_int(h) and 1 <= h <= MAX_HIDDEN_WIDTH for h in value)
+    ):
+        raise ValueError(
+            f"must list 1 to {MAX_HIDDEN_LAYERS} layer widths, integers in 1..{MAX_HIDDEN_WIDTH}, not {value!r}"
+        )
+    return tuple(value)
+
+
+def expected_shapes(obs_dim: int, hidden: tuple[int, ...], action_dim: int = len(JOINT_NAMES)) -> dict[str, tuple]:
+    """The weight shapes of GaussianActor(obs_dim, hidden), computed without building it."""
+    shapes: dict[str, tuple] = {}
+    widths = [obs_dim, *hidden, 2 * action_dim]
+    for index, (fan_in, fan_out) in enumerate(zip(widths[:-1], widths[1:], strict=True)):
+        shapes[f"net.{2 * index}.weight"] = (fan_out, fan_in)
+        shapes[f"net.{2 * index}.bias"] = (fan_out,)
+    return shapes
 
 
 def save_policy(folder: str | Path, actor: GaussianActor, metadata: PolicyMetadata) -> Path:
@@ -110,18 +212,28 @@ def load_policy(folder: str | Path) -> tuple[GaussianActor, PolicyMetadata]:
     except json.JSONDecodeError as err:
         raise CheckpointError(f"{meta_path}: not valid JSON ({err.msg} at line {err.lineno})") from None
     metadata = PolicyMetadata.from_dict(data, str(meta_path))
-    actor = GaussianActor(metadata.layout.size, metadata.hidden)
+    expected = expected_shapes(metadata.layout.size, metadata.hidden)
     try:
+        with safe_open(str(weights_path), framework="pt") as handle:  # reads the header only
+            found = {name: tuple(handle.get_slice(name).get_shape()) for name in handle.keys()}  # noqa: SIM118
+        if expected != found:
+            raise CheckpointError(
+                f"{weights_path}: weights {found} do not fit layout size {metadata.layout.size} "
+                f"with hidden {list(metadata.hidden)} (expected {expected}); re-export the policy"
+            )
         tensors = load_file(str(weights_path))
+    except CheckpointError:
+        raise
     except Exception as err:  # safetensors raises several types for corrupt files
         raise CheckpointError(f"{weights_path}: unreadable safetensors file ({err})") from None
-    expected = {k: tuple(v.shape) for k, v in actor.state_dict().items()}
-    found = {k: tuple(v.shape) for k, v in tensors.items()}
-    if expected != found:
-        raise CheckpointError(
-            f"{weights_path}: weights {found} do not fit layout size {metadata.layout.size} "
-            f"with hidden {list(metadata.hidden)} (expected {expected})"
-        )
+    for name, tensor in tensors.items():
+        if not bool(torch.isfinite(tensor).all()):
+            count = int((~torch.isfinite(tensor)).sum())
+            raise CheckpointError(
+                f"{weights_path}: tensor '{name}' holds {count} non-finite values; the policy is corrupt, "
+                "re-export or retrain it"
+            )
+    actor = GaussianActor(metadata.layout.size, metadata.hidden)
     actor.load_state_dict(tensors)
     actor.eval()
     return actor, metadata

@@ -2,9 +2,15 @@
 
 Subscribes only to /a1/feedback/<name> for the states its checkpoint was trained on (and the
 phase if it uses one). When every input of control step k has arrived it runs the network once
-and publishes the targets for step k. A watchdog holds the last safe command when an input goes
-stale (older than `stale_periods` control periods) or carries a non-finite value, logs once, and
-resumes when fresh, finite inputs return.
+and publishes the targets for step k.
+
+Nothing unsafe leaves this node. It holds the last safe command (and logs the reason once) when:
+an input is malformed, carries another state's name or the wrong number of values, or holds a
+non-finite or implausible value (states.PLAUSIBLE_RANGE); the inputs of a step are older, by their
+stamps against the node's clock, than `stale_periods` control periods (so after a stall no command
+is made from old inputs); no good input has arrived for that long (a timer restarted by every good
+step, so the hold starts at the limit, not a period later); or the network's targets are not finite
+and inside the joint limits. It resumes when good, fresh inputs return.
 """
 
 from __future__ import annotations
@@ -12,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 import rclpy
 from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
+from a1_sim import convention as cv
 from a1_sim import ros_io
 from a1_sim.cdr_templates import FeedbackSample, decode_feedback_state
 from rclpy.node import Node
@@ -21,7 +28,7 @@ from a1_policy.checkpoint import CheckpointError
 from a1_policy.controller import PolicyController
 from a1_policy.observation import ObservationBuilder
 from a1_policy.output_templates import PolicyOutputTemplates, joint_targets_msg
-from a1_policy.states import PHASE
+from a1_policy.states import PHASE, implausible
 
 
 class LayoutMismatchError(ValueError):
@@ -68,6 +75,8 @@ class PolicyNode(Node):
                 raw=True,
             )
         self.create_timer(self.period, self._watchdog)
+        # fires `stale_limit` after the last good step (each good step restarts it): the hold's onset
+        self._stale_timer = self.create_timer(self.stale_limit, self._on_no_good_step)
         self.labels = [e.label for e in layout.entries]
         self.sizes = [e.stop - e.start for e in layout.entries]
         self.templates = PolicyOutputTemplates(self.labels, self.sizes)
@@ -82,7 +91,7 @@ class PolicyNode(Node):
         try:
             msg = decode_feedback_state(data)
         except ValueError as err:
-            self._hold(f"malformed message on /a1/feedback/{name}: {err}")
+            self._hold(f"malformed message on {ros_io.feedback_topic(name)}: {err}")
             return
         self.on_sample(name, msg)
 
@@ -92,8 +101,12 @@ class PolicyNode(Node):
         if step in self._answered and len(self._pending.get(step, {})) == 0:
             self.pub_targets.publish(self._answered[step])  # a re-sent input: answer again, identically
             return
-        if not np.all(np.isfinite(msg.values)):
-            self._hold(f"non-finite values in /a1/feedback/{name}")
+        if msg.name != name:
+            self._hold(f"{ros_io.feedback_topic(name)} carries state '{msg.name}', not '{name}'")
+            return
+        problem = implausible(name, np.asarray(msg.values))
+        if problem is not None:
+            self._hold(f"{ros_io.feedback_topic(name)} (step {step}): {problem}")
             return
         self._pending.setdefault(step, {})[name] = msg
         if len(self._pending[step]) == len(self.inputs):
@@ -102,6 +115,11 @@ class PolicyNode(Node):
                 del self._pending[old]
 
     def _act(self, step: int, msgs: dict[str, FeedbackSample]) -> None:
+        stamp_ns = min(m.stamp_ns for m in msgs.values())
+        age = (self.get_clock().now().nanoseconds - stamp_ns) / 1e9
+        if age > self.stale_limit:
+            self._hold(f"inputs of step {step} are {age:.3f} s old (limit {self.stale_limit:.3f} s)")
+            return
         states = {name: m.values for name, m in msgs.items()}
         if self._last_step is None or step <= self._last_step:
             if self._last_step is not None:
@@ -113,7 +131,11 @@ class PolicyNode(Node):
         obs = self.builder.observation(states.get(PHASE))
         out = self.controller.act(obs)
         self._last_step = step
+        if not safe_command(out.joint_targets):
+            self._hold(f"the policy's targets for step {step} are not finite joint angles within the limits")
+            return
         stamp_ns = msgs[self.inputs[0]].stamp_ns
+        self._stale_timer.reset()
         self._last_input_time = Time(nanoseconds=stamp_ns, clock_type=self.get_clock().clock_type)
         if self._last_targets is None:
             self.get_logger().info(f"first observation at control step {step}: policy running")
@@ -145,6 +167,22 @@ class PolicyNode(Node):
         age = (self.get_clock().now() - self._last_input_time).nanoseconds / 1e9
         if age > self.stale_limit:
             self._hold(f"inputs are {age:.3f} s old (limit {self.stale_limit:.3f} s)")
+
+    def _on_no_good_step(self) -> None:
+        """`stale_limit` has passed since the last good step (the timer restarts at each one)."""
+        if self._last_input_time is not None:
+            self._hold(f"no good input for {self.stale_limit:.3f} s")
+
+
+def safe_command(targets: np.ndarray) -> bool:
+    """The final guard on every published command: 12 finite angles inside the joint limits."""
+    q = np.asarray(targets, dtype=np.float64)
+    return bool(
+        q.shape == (cv.NUM_JOINTS,)
+        and np.all(np.isfinite(q))
+        and np.all(q >= cv.JOINT_LOWER - 1e-9)
+        and np.all(q <= cv.JOINT_UPPER + 1e-9)
+    )
 
 
 def main(args: list[str] | None = None) -> None:

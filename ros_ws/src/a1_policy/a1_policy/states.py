@@ -30,6 +30,38 @@ STATE_NAMES: tuple[str, ...] = tuple(STATE_DIMS)
 PHASE = "phase"
 PHASE_DIM = 2
 
+# What a working robot can report for each state (SI units, every dimension): a deployed policy treats
+# a value outside its state's range like a non-finite one (safe hold), since the float32 network
+# overflows on garbage such as 1e30 long before any real reading gets there. Wide on purpose: a fall
+# or a hard impact is in range; a corrupt message or a broken driver is not.
+PLAUSIBLE_RANGE: dict[str, tuple[float, float]] = {
+    "joint_position": (-2.0 * np.pi, 2.0 * np.pi),  # rad
+    "gravity_vector": (-1.5, 1.5),  # unit vector in the base frame
+    "base_linear_velocity": (-20.0, 20.0),  # m/s
+    "base_angular_velocity": (-60.0, 60.0),  # rad/s
+    "foot_position": (-2.0, 2.0),  # m, base frame
+    "base_position": (-1.0e4, 1.0e4),  # m, odometry frame
+    "foot_contact": (-0.5, 50.0),  # sigmoid in [0, 1], or force / body weight
+    "joint_torque": (-200.0, 200.0),  # N m (the motors saturate at 33.5)
+    "joint_velocity": (-200.0, 200.0),  # rad/s
+    PHASE: (-1.0 - 1e-6, 1.0 + 1e-6),  # sin and cos
+}
+
+
+def implausible(name: str, values: np.ndarray) -> str | None:
+    """Why `values` cannot be a reading of state `name` (wrong size, non-finite, out of range), or None."""
+    expected = PHASE_DIM if name == PHASE else STATE_DIMS[name]
+    if values.shape != (expected,):
+        return f"{values.size} values where {name} has {expected}"
+    if not np.all(np.isfinite(values)):
+        return f"non-finite values {values.tolist()}"
+    low, high = PLAUSIBLE_RANGE[name]
+    if np.any(values < low) or np.any(values > high):
+        worst = float(values[np.argmax(np.maximum(low - values, values - high))])
+        return f"value {worst:g} outside the plausible range [{low:g}, {high:g}]"
+    return None
+
+
 _AXES = ("x", "y", "z")
 _DIM_LABELS: dict[str, tuple[str, ...]] = {
     "joint_position": cv.JOINT_NAMES,

@@ -1,0 +1,56 @@
+"""The paper recipe's end-to-end training speed on this machine: environment steps and updates per
+second, and the hours 1M environment steps take, with the learner on two threads against one (the
+baseline, in the same run).
+
+Each configuration trains a real paper-recipe run for three 2000-step epochs (updates from the
+second), so the figures include collection with the stochastic policy, the test episodes, replay
+sampling and the epoch loop's idle hand-overs. Early policies fall within ~10 steps, so collection
+here resets far more often than a trained gait's 250-step episodes do.
+"""
+
+from __future__ import annotations
+
+import csv
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+from training.recipes import paper_config
+from training.train import Trainer
+
+EPOCH = 2000
+
+
+def _measure(threads: int) -> dict[str, float]:
+    cfg = paper_config(task="trot", states="full", seed=0, learner_threads=threads)
+    cfg = replace(cfg, epoch_steps=EPOCH, start_steps=EPOCH, total_steps=3 * EPOCH, checkpoint_every=10**9)
+    with tempfile.TemporaryDirectory() as folder:
+        Trainer(cfg, Path(folder) / "run", "bench").run()
+        with open(Path(folder) / "run" / "log.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+    learning = rows[1:]  # the first epoch only fills the buffer
+    steps = sum(int(r["env_steps"]) - int(p["env_steps"]) for p, r in zip(rows, learning, strict=False))
+    collect_s = sum(float(r["collect_s"]) for r in learning)
+    update_s = sum(float(r["update_s"]) for r in learning)
+    updates = int(rows[-1]["updates"])
+    end_to_end = steps / (collect_s + update_s)
+    return {
+        "env_steps_per_s_collecting": round(steps / collect_s, 1),
+        "updates_per_s": round(updates / update_s, 1),
+        "env_steps_per_s_end_to_end": round(end_to_end, 1),
+        "hours_to_1M_steps": round(1e6 / end_to_end / 3600, 2),
+        "hours_to_2_5M_steps": round(2.5e6 / end_to_end / 3600, 2),
+    }
+
+
+def paper_recipe() -> dict[str, object]:
+    two, one = _measure(2), _measure(1)
+    return {
+        "learner_2_threads": two,
+        "learner_1_thread": one,
+        "end_to_end_ratio_2_vs_1_threads": round(
+            two["env_steps_per_s_end_to_end"] / one["env_steps_per_s_end_to_end"], 2
+        ),
+        "goal_env_steps_per_s": 140,
+        "epoch_steps": EPOCH,
+    }

@@ -1,0 +1,138 @@
+"""The policy node never commands garbage: bad policy folders are refused at start, bad or stale inputs
+hold the last safe command (logged once, no traceback), and every published command is finite and
+inside the joint limits. Real processes, a real policy folder, a real DDS feeder."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+import pytest
+from a1_policy.layouts import Layout
+from a1_sim import convention as cv
+from safetensors.torch import load_file, save_file
+
+from tests.graph_helpers import Procs, node_cmd, ros_env, wait_for, wobbly_policy
+
+pytestmark = pytest.mark.slow
+
+GRAVITY_LAYOUT = Layout(("gravity_vector",), False)  # one input, no phase: simple to feed by hand
+
+
+def _start_policy(procs: Procs, policy, *params: str):
+    return procs.start("policy", node_cmd("a1_policy.policy_node", "-p", f"policy:={policy}", *params))
+
+
+@pytest.mark.parametrize(
+    ("corrupt", "expected"),
+    [
+        ("nan_weight", "tensor 'net.4.weight' holds 1 non-finite values"),
+        ("nan_bound", "field 'action_bounds'"),
+        ("hidden_string", "field 'network.hidden'"),
+        ("huge_hidden", "field 'network.hidden'"),
+        ("obs_dim", "field 'network.obs_dim'"),
+    ],
+)
+def test_a_bad_policy_folder_is_one_error_line_and_exit_2(tmp_path, corrupt, expected):
+    policy = wobbly_policy(tmp_path / "policy", GRAVITY_LAYOUT)
+    meta_path = policy / "policy.json"
+    meta = json.loads(meta_path.read_text())
+    if corrupt == "nan_weight":
+        tensors = load_file(str(policy / "policy.safetensors"))
+        tensors["net.4.weight"][3, 1] = float("nan")
+        save_file(tensors, str(policy / "policy.safetensors"))
+    elif corrupt == "nan_bound":
+        meta["action_bounds"]["upper"][4] = float("nan")
+    elif corrupt == "hidden_string":
+        meta["network"]["hidden"] = ["256", 256]
+    elif corrupt == "huge_hidden":
+        meta["network"]["hidden"] = [10**9, 256]  # would allocate 4 GB before noticing the weights differ
+    elif corrupt == "obs_dim":
+        meta["network"]["obs_dim"] = 7
+    meta_path.write_text(json.dumps(meta))
+    procs = Procs(ros_env(tmp_path), tmp_path / "logs")
+    assert _start_policy(procs, policy).wait(timeout=60) == 2
+    out = procs.log("policy")
+    errors = [line for line in out.splitlines() if line.startswith("policy_node:")]
+    assert len(errors) == 1 and expected in errors[0], out
+    assert "Traceback" not in out
+
+
+def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
+    import rclpy
+    from a1_msgs.msg import FeedbackState, JointTargets
+    from a1_sim import ros_io
+    from rclpy.executors import SingleThreadedExecutor
+
+    policy = wobbly_policy(tmp_path / "policy", GRAVITY_LAYOUT)
+    env = ros_env(tmp_path)
+    procs = Procs(env, tmp_path / "logs")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    received: list = []
+    good_steps: list[int] = []
+    try:
+        node = rclpy.create_node("feeder", context=context)
+        pub = node.create_publisher(FeedbackState, "/a1/feedback/gravity_vector", ros_io.STATE_QOS)
+        node.create_subscription(JointTargets, "/a1/joint_targets", received.append, ros_io.COMMAND_QOS)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        proc = _start_policy(procs, policy)
+
+        def spin(seconds: float) -> None:
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.01)
+
+        def discovered() -> bool:
+            spin(0.05)
+            return pub.get_subscription_count() > 0 and node.count_publishers("/a1/joint_targets") > 0
+
+        assert wait_for(discovered, 60), procs.log("policy")
+        step = 0
+
+        def send(values, name: str = "gravity_vector", age: float = 0.0, good: bool = False) -> None:
+            nonlocal step
+            step += 1
+            msg = FeedbackState(name=name, step=step, values=[float(v) for v in values])
+            now = node.get_clock().now().nanoseconds - int(age * 1e9)
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 10**9)
+            pub.publish(msg)
+            if good:
+                good_steps.append(step)
+            spin(0.04)
+
+        upright = [0.0, 0.0, -1.0]
+        faults = [
+            ("huge", lambda: send([1e30, 0.0, -1.0]), "outside the plausible range"),
+            ("nan", lambda: send([float("nan"), 0.0, -1.0]), "non-finite values"),
+            ("length", lambda: send([0.0, 0.0, -1.0, 0.0]), "4 values where gravity_vector has 3"),
+            ("name", lambda: send(upright, name="joint_position"), "carries state 'joint_position'"),
+            ("bytes", lambda: (pub.publish(b"\x00\x01\x00\x00\x05\x00"), spin(0.04)), "malformed message"),
+            ("stale", lambda: send(upright, age=1.0), "s old (limit 0.120 s)"),
+        ]
+        for _ in range(5):
+            send(upright, good=True)
+        for _, fault, _ in faults:
+            fault()
+            for _ in range(3):
+                send(upright, good=True)
+        spin(0.5)  # inputs stop: the watchdog holds
+        assert proc.poll() is None, procs.log("policy")  # no fault killed the node
+    finally:
+        procs.stop_all()
+        rclpy.try_shutdown(context=context)
+    log = procs.log("policy")
+    assert "Traceback" not in log
+    for name, _, reason in faults:
+        assert reason in log, f"{name}: {reason!r} not logged\n{log}"
+    assert log.count("safe hold") == len(faults) + 1, log  # each outage logged once, then the final stop
+    assert log.count("policy resumed") == len(faults), log
+    for msg in received:  # the final guard: nothing unsafe ever left the node
+        q = np.asarray(msg.position)
+        assert q.shape == (12,) and np.all(np.isfinite(q))
+        assert np.all(q >= cv.JOINT_LOWER - 1e-9) and np.all(q <= cv.JOINT_UPPER + 1e-9)
+    normal_steps = [m.step for m in received if not m.safe_hold]
+    assert normal_steps == good_steps  # a command for every good step, never for a bad or stale one
+    assert received[-1].safe_hold
