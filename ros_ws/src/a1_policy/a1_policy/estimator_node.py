@@ -35,6 +35,12 @@ from a1_policy.sensor_cdr import decode_input
 from a1_policy.states import PHASE, STATE_NAMES
 
 INPUTS = ("joint_states", "imu", "foot_contacts", "odom")
+# besides the estimator settings (EstimatorConfig, which the policy's checkpoint owns)
+PARAMETERS = {"sample_tolerance": 0.0005, "odom_max_age": 0.1}
+
+
+def known_parameters() -> set[str]:
+    return set(EstimatorConfig().to_dict()) | set(PARAMETERS)
 
 
 class EstimatorNode(Node):
@@ -43,10 +49,11 @@ class EstimatorNode(Node):
         values = ros_io.declare_and_read(self, EstimatorConfig().to_dict())
         self.config = EstimatorConfig.from_dict(values)
         # how early a stamp may be and still count as the sample due (sim stamps are exact; a driver's jitter)
-        self.tolerance_ns = int(ros_io.declare_and_read(self, {"sample_tolerance": 0.0005})["sample_tolerance"] * 1e9)
+        own = ros_io.declare_and_read(self, PARAMETERS)
+        self.tolerance_ns = int(own["sample_tolerance"] * 1e9)
         # odometry is an external source (mocap, VIO, the sim's truth stream): when the sample's own
         # odometry has not come by the next driver cycle, the latest one up to this old is used
-        self.odom_hold_ns = int(ros_io.declare_and_read(self, {"odom_max_age": 0.1})["odom_max_age"] * 1e9)
+        self.odom_hold_ns = int(own["odom_max_age"] * 1e9)
         self._latest_odom: tuple[int, bytes] | None = None
         self._waiting_for_odom: int | None = None
         self.estimator = FeedbackEstimator(self.config, Layout.named("full", phase=True))

@@ -30,6 +30,8 @@ from a1_policy.observation import ObservationBuilder
 from a1_policy.output_templates import PolicyOutputTemplates, joint_targets_msg
 from a1_policy.states import PHASE, implausible
 
+PARAMETERS = {"policy": "", "stale_periods": 3.0, "feedback_states": [""]}
+
 
 class LayoutMismatchError(ValueError):
     pass
@@ -40,8 +42,8 @@ class PolicyNode(Node):
         """`subscribe_feedback=False`: the feedback states come from an estimator in this process
         (`EstimatorNode.connect_local(node.on_sample, node.inputs)`), not from DDS subscriptions."""
         super().__init__("a1_policy")
-        params = ros_io.declare_and_read(self, {"policy": "", "stale_periods": 3.0})
-        requested = self.declare_parameter("feedback_states", [""]).value
+        params = ros_io.declare_and_read(self, PARAMETERS)
+        requested = params["feedback_states"]
         if not params["policy"]:
             raise CheckpointError("parameter 'policy' is empty: set it to a policy folder (e.g. policies/trot_full)")
         self.controller = PolicyController.load(params["policy"])

@@ -38,11 +38,105 @@ class Child:
     log_path: Path
 
 
+class ConfigError(SystemExit):
+    """A setting the launcher refuses: one line on stderr and exit code 2, before any process starts."""
+
+    def __init__(self, message: str) -> None:
+        print(f"a1-stack: {message}", file=sys.stderr, flush=True)
+        super().__init__(2)
+
+
+COMMON_PARAMETERS = {"use_sim_time"}  # every ROS 2 node has it
+
+
+def known_parameters() -> dict[str, set[str]]:
+    """Each node's parameter names, from the nodes' own declarations (nested names joined with '.')."""
+    from a1_saliency import recorder_node
+    from a1_sim import sim_parameters
+
+    from a1_policy import estimator_node, policy_node
+
+    return {
+        "a1_sim": sim_parameters.known_parameters(),
+        "a1_estimator": estimator_node.known_parameters(),
+        "a1_policy": set(policy_node.PARAMETERS),
+        "a1_recorder": set(recorder_node.PARAMETERS),
+    }
+
+
+def _flatten(params: dict, prefix: str = "") -> dict[str, object]:
+    out: dict[str, object] = {}
+    for key, value in params.items():
+        if isinstance(value, dict):
+            out |= _flatten(value, f"{prefix}{key}.")
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def validate_config(config: object, path: Path) -> None:
+    """Unknown nodes or parameters (a typo), a missing ros__parameters section, an unknown scenario
+    or a duration that is not a number of seconds: one error each, before anything starts."""
+    import difflib
+
+    if not isinstance(config, dict):
+        raise ConfigError(f"{path}: holds {type(config).__name__}, not a mapping of node names to parameters")
+    known = known_parameters()
+    for node, section in config.items():
+        if node not in known:
+            hint = difflib.get_close_matches(str(node), known, n=1)
+            raise ConfigError(
+                f"{path}: unknown node '{node}'"
+                + (f" (did you mean '{hint[0]}'?)" if hint else f"; the nodes are {', '.join(known)}")
+            )
+        if not isinstance(section, dict) or set(section) != {"ros__parameters"}:
+            raise ConfigError(f"{path}: {node} must hold exactly one key, 'ros__parameters'")
+        params = section["ros__parameters"] or {}
+        if not isinstance(params, dict):
+            raise ConfigError(f"{path}: {node}.ros__parameters must be a mapping of parameter names to values")
+        names = known[node] | COMMON_PARAMETERS
+        for name in _flatten(params):
+            if name not in names:
+                hint = difflib.get_close_matches(name, names, n=1)
+                raise ConfigError(
+                    f"{path}: unknown parameter {node}.{name}"
+                    + (f" (did you mean '{hint[0]}'?)" if hint else "")
+                    + "; remove it or fix its name"
+                )
+
+
+def validate_sim(sim: dict, path: Path) -> None:
+    """The sim's settings as the node will read them: a known scenario and mode, a sensible duration."""
+    from a1_sim import sim_parameters as sim_node
+    from a1_sim.config import SimConfig
+
+    mode = sim.get("mode", sim_node.PARAMETERS["mode"])
+    if mode not in sim_node.MODES:
+        raise ConfigError(f"{path}: a1_sim.mode '{mode}' is not one of {', '.join(sim_node.MODES)}")
+    duration = sim.get("duration", sim_node.PARAMETERS["duration"])
+    if isinstance(duration, bool) or not isinstance(duration, int | float) or not duration >= 0:
+        raise ConfigError(f"{path}: a1_sim.duration {duration!r} must be a number of seconds >= 0")
+    if duration == 0 and mode == "lockstep":
+        raise ConfigError(
+            f"{path}: a1_sim.duration is 0 in lockstep, which would run as fast as the CPU allows without end; "
+            "give the simulated seconds (--duration S)"
+        )
+    try:
+        SimConfig.from_dict(sim.get("sim", {}))
+    except (TypeError, ValueError) as err:
+        raise ConfigError(f"{path}: a1_sim.sim: {err}") from None
+
+
 def load_config(path: Path, args: argparse.Namespace) -> dict:
     try:
         config = yaml.safe_load(path.read_text()) or {}
     except (OSError, yaml.YAMLError) as err:
-        raise SystemExit(f"a1-stack: cannot read {path}: {err}") from None
+        raise ConfigError(f"cannot read {path}: {err}") from None
+    validate_config(config, path)
+    if args.duration is not None and not args.duration > 0:
+        raise ConfigError(f"--duration {args.duration:g} must be a positive number of simulated seconds")
+    if args.record and Path(args.record).exists():
+        raise ConfigError(f"--record {args.record} already exists; choose a new bag folder or remove it")
     for key in ("a1_sim", "a1_estimator", "a1_policy"):
         config.setdefault(key, {}).setdefault("ros__parameters", {})
     sim = config["a1_sim"]["ros__parameters"]
@@ -54,11 +148,12 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
         sim.setdefault("sim", {})["scenario"] = args.scenario
     if args.seed is not None:
         sim.setdefault("sim", {})["seed"] = int(args.seed)
+    validate_sim(sim, path)
     policy = config["a1_policy"]["ros__parameters"]
     if args.policy:
         policy["policy"] = str(args.policy)
     if not policy.get("policy"):
-        raise SystemExit("a1-stack: no policy: pass --policy DIR or set a1_policy.policy in the config")
+        raise ConfigError("no policy: pass --policy DIR or set a1_policy.policy in the config")
     policy_dir = Path(policy["policy"]).expanduser()
     if not policy_dir.is_absolute():
         candidates = [Path.cwd() / policy_dir, path.parent / policy_dir]
@@ -85,11 +180,11 @@ def configure_estimator_from_policy(params: dict, policy_dir: Path, config_path:
     try:
         trained = PolicyMetadata.from_dict(json.loads(source.read_text()), str(source)).estimator.to_dict()
     except (OSError, ValueError, CheckpointError) as err:
-        raise SystemExit(f"a1-stack: cannot read the policy's settings: {err}") from None
+        raise ConfigError(f"cannot read the policy's settings: {err}") from None
     for key, value in trained.items():
         if key in params and params[key] != value:
-            raise SystemExit(
-                f"a1-stack: {config_path}: a1_estimator.{key} is {params[key]!r} but {policy_dir} was trained "
+            raise ConfigError(
+                f"{config_path}: a1_estimator.{key} is {params[key]!r} but {policy_dir} was trained "
                 f"with {value!r}; remove it from the parameter file (the policy sets it)"
             )
         params[key] = value
@@ -101,8 +196,20 @@ def start(name: str, module: str, params_file: Path, log_dir: Path) -> Child:
     profile_dir = os.environ.get("A1_PROFILE_DIR")  # developer hook: one cProfile file per node
     profiler = ["-m", "cProfile", "-o", str(Path(profile_dir) / f"{name}.prof")] if profile_dir else []
     cmd = [sys.executable, "-u", *profiler, "-m", module, "--ros-args", "--params-file", str(params_file)]
-    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    proc = subprocess.Popen(
+        cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=_stop_with_parent
+    )
     return Child(name, proc, log_path)
+
+
+def _stop_with_parent() -> None:
+    """In the child before exec: the kernel sends SIGINT (a clean stop: the recorder finalises its bag)
+    when the launcher dies, even by SIGKILL, so no node outlives it (Linux; elsewhere a no-op)."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        pr_set_pdeathsig = 1
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(pr_set_pdeathsig, signal.SIGINT)
 
 
 def stop(children: list[Child], timeout: float = 10.0) -> None:

@@ -34,12 +34,15 @@ SENSOR = {ros_io.TOPICS[k] for k in ros_io.SENSOR_TOPICS}
 LATCHED = {ros_io.TOPICS[k] for k in ros_io.LATCHED_TOPICS} | {ros_io.feedback_topic(n) for n in FEEDBACK_NAMES}
 
 
+PARAMETERS = {"output": "", "topics": DEFAULT_TOPICS, "flush_period": 0.5}
+
+
 class RecorderNode(Node):
     def __init__(self, output: str | None = None, topics: list[str] | None = None) -> None:
         super().__init__("a1_recorder")
-        out = self.declare_parameter("output", output or "").value
-        wanted = self.declare_parameter("topics", topics or DEFAULT_TOPICS).value
-        self.flush_period = float(self.declare_parameter("flush_period", 0.5).value)
+        out = self.declare_parameter("output", output or PARAMETERS["output"]).value
+        wanted = self.declare_parameter("topics", topics or PARAMETERS["topics"]).value
+        self.flush_period = float(self.declare_parameter("flush_period", PARAMETERS["flush_period"]).value)
         if not out:
             raise ValueError("parameter 'output' is empty: give the bag folder to write")
         self.writer = BagWriter(out, flush_period=self.flush_period)

@@ -34,35 +34,16 @@ from a1_sim.config import SimConfig
 from a1_sim.contact import ContactModel
 from a1_sim.rotations import quat_to_matrix
 from a1_sim.sensor_samples import sample_arrays
+from a1_sim.sim_parameters import INITIAL_POSE_PARAMETERS, MODES, PARAMETERS
 from a1_sim.simulator import A1Simulator, InitialPose
-
-MODES = ("lockstep", "realtime")
 
 
 class SimNode(Node):
     def __init__(self) -> None:
         super().__init__("a1_sim")
-        params = ros_io.declare_and_read(
-            self,
-            {
-                "mode": "lockstep",
-                "publish_rate_hz": 500.0,
-                "truth_rate_hz": 0.0,
-                "duration": 0.0,
-                "resend_period": 0.2,
-                "contact_c1": 2.0,
-                "contact_c2": 2.0,
-                "wait_for_subscribers": 0,
-                "wait_for_recorder": False,
-                "wait_timeout": 10.0,
-            },
-        )
+        params = ros_io.declare_and_read(self, PARAMETERS)
         sim_values = ros_io.declare_and_read(self, ros_io.flatten_dataclass(SimConfig()), "sim.")
-        pose_values = ros_io.declare_and_read(
-            self,
-            {"height": cv.NOMINAL_HEIGHT, "roll": 0.0, "pitch": 0.0, "yaw": 0.0, "joints": cv.NOMINAL_POSE.tolist()},
-            "initial_pose.",
-        )
+        pose_values = ros_io.declare_and_read(self, INITIAL_POSE_PARAMETERS, "initial_pose.")
         if params["mode"] not in MODES:
             raise ValueError(f"parameter mode '{params['mode']}' must be one of {MODES}")
         self.mode = params["mode"]
