@@ -5,8 +5,9 @@ as received. Chunks are flushed to disk at least every `flush_period` seconds an
 rewritten then, so a recorder killed with SIGKILL loses at most the last chunk; a clean close
 writes the MCAP summary and final metadata, as `ros2 bag record -s mcap` leaves them.
 
-Reader: reads finished bags and salvages unfinished ones (no summary, torn last record),
-reporting how much was lost.
+Reader: reads the files metadata.yaml lists (split bags in order), checks every chunk's CRC (a
+corrupt chunk is skipped and named, the rest is used), and salvages unfinished files (no summary, torn
+last record), reporting how much was lost.
 """
 
 from __future__ import annotations
@@ -19,8 +20,8 @@ from pathlib import Path
 
 import yaml
 from mcap.exceptions import McapError
-from mcap.records import Channel, Message, Schema
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Chunk, Message, Schema
+from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 
 from a1_saliency.typestore import message_definition, typestore
@@ -166,70 +167,157 @@ class ReadReport:
     messages: int = 0
     expected: int | None = None
     lost_bytes: int = 0
+    corrupt_chunks: int = 0
     warnings: list[str] = field(default_factory=list)
 
 
-def mcap_path(path: str | Path) -> Path:
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+
+
+def bag_files(path: str | Path, report: ReadReport | None = None) -> list[Path]:
+    """The MCAP files of a bag, in order: exactly those metadata.yaml lists (split bags included; an extra
+    unlisted file is ignored, a listed one that is missing is an error); without metadata.yaml every
+    .mcap file in the folder by the time of its first message, with a warning; or the one file given."""
     path = Path(path)
     if path.is_file():
-        return path
+        return [path]
     if not path.is_dir():
         raise BagError(f"{path}: no such bag (give a bag folder or an .mcap file)")
+    meta = path / METADATA
+    if meta.exists():
+        listed = _listed_files(meta)
+        missing = [name for name in listed if not (path / name).is_file()]
+        if missing:
+            raise BagError(
+                f"{path}: metadata.yaml lists {', '.join(missing)}, which the folder lacks; restore the file "
+                "or remove it from metadata.yaml's relative_file_paths and files"
+            )
+        if listed:
+            unlisted = sorted({f.name for f in path.glob("*.mcap")} - set(listed))
+            if unlisted and report is not None:
+                report.warnings.append(f"ignoring {', '.join(unlisted)}: not listed in metadata.yaml")
+            return [path / name for name in listed]
     files = sorted(path.glob("*.mcap"))
     if not files:
         raise BagError(f"{path}: no .mcap file in the bag folder; is it an MCAP bag (ros2 bag record -s mcap)?")
-    return files[0]
+    if report is not None and meta.exists() is False:
+        report.warnings.append(
+            f"{path} has no metadata.yaml: reading all {len(files)} .mcap files by the time of their first message"
+        )
+    return sorted(files, key=_first_log_time)
+
+
+def _listed_files(meta: Path) -> list[str]:
+    try:
+        info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+        listed = info.get("relative_file_paths") or [f["path"] for f in info.get("files") or []]
+    except (yaml.YAMLError, KeyError, TypeError) as err:
+        raise BagError(f"{meta}: unreadable ({type(err).__name__}: {err}); fix or remove metadata.yaml") from None
+    if not isinstance(listed, list) or not all(isinstance(name, str) for name in listed):
+        raise BagError(f"{meta}: relative_file_paths must list file names; fix or remove metadata.yaml")
+    return listed
+
+
+def _first_log_time(file: Path) -> int:
+    """The log time of a file's first message (for ordering files without metadata); unreadable: last."""
+    try:
+        with open(file, "rb") as stream:
+            for record in StreamReader(stream, emit_chunks=False).records:
+                if isinstance(record, Message):
+                    return record.log_time
+    except (McapError, EOFError, ValueError, OSError, struct.error):
+        pass
+    return 2**63
 
 
 def read_messages(path: str | Path, topics: set[str] | None = None) -> tuple[list[BagMessage], ReadReport]:
-    """All messages of `topics` (all when None) in log-time order, salvaging unfinished files."""
-    file = mcap_path(path)
+    """All messages of `topics` (all when None) in log-time order, from every file of the bag.
+
+    Every chunk's CRC is checked: a corrupt chunk is skipped with a warning naming the time range it
+    held, and the rest of the file is used (channels and schemas defined in a lost chunk come back from
+    the summary, which repeats them). Unfinished files (no summary, a torn last record) are salvaged;
+    the report says what was lost."""
     report = ReadReport(Path(path))
+    files = bag_files(path, report)
     meta = Path(path) / METADATA if Path(path).is_dir() else None
     if meta is not None and meta.exists():
-        try:
-            info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
-            report.expected = int(info.get("message_count", 0))
-            report.finalised = str((info.get("custom_data") or {}).get("finalised", "true")) == "true"
-        except (yaml.YAMLError, KeyError, TypeError):
-            report.warnings.append("metadata.yaml is unreadable; reading the MCAP file alone")
+        info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+        report.expected = int(info.get("message_count", 0) or 0)
+        report.finalised = str((info.get("custom_data") or {}).get("finalised", "true")) == "true"
+    out: list[BagMessage] = []
+    for file in files:
+        out.extend(_read_file(file, topics, report))
+    out.sort(key=lambda m: m.log_time_ns)
+    return out, report
+
+
+def _read_file(file: Path, topics: set[str] | None, report: ReadReport) -> list[BagMessage]:
+    with open(file, "rb") as stream:
+        head = stream.read(len(MCAP_MAGIC))
+        if head != MCAP_MAGIC:
+            raise BagError(
+                f"{file}: not an MCAP file (it starts with {head[:8]!r}); record bags with ros2 bag record -s mcap "
+                "or a1-stack --record"
+            )
+        stream.seek(0)
     schemas: dict[int, Schema] = {}
     channels: dict[int, Channel] = {}
-    out: list[BagMessage] = []
+    raw: list[Message] = []
     size = file.stat().st_size
     with open(file, "rb") as stream:
-        reader = StreamReader(stream, skip_magic=False, emit_chunks=False)
+        reader = StreamReader(stream, skip_magic=False, emit_chunks=True)
         try:
             saw_footer = False
             for record in reader.records:
-                if isinstance(record, Schema):
-                    schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    channels[record.id] = record
-                elif isinstance(record, Message):
-                    channel = channels.get(record.channel_id)
-                    if channel is None:
-                        continue
-                    if topics is None or channel.topic in topics:
-                        schema = schemas.get(channel.schema_id)
-                        out.append(
-                            BagMessage(channel.topic, schema.name if schema else "", record.log_time, record.data)
+                if isinstance(record, Chunk):
+                    try:
+                        inner = breakup_chunk(record, validate_crc=True)
+                    except (CRCValidationError, McapError, EOFError, ValueError, struct.error) as err:
+                        start, stop = record.message_start_time, record.message_end_time
+                        report.corrupt_chunks += 1
+                        report.warnings.append(
+                            f"{file.name}: skipped a corrupt chunk ({type(err).__name__}) holding the messages "
+                            f"logged from {start / 1e9:.3f} s to {stop / 1e9:.3f} s ({(stop - start) / 1e9:.3f} s lost)"
                         )
-                    report.messages += 1
+                        continue
+                    for item in inner:
+                        _collect(item, schemas, channels, raw)
                 elif type(record).__name__ == "Footer":
                     saw_footer = True
+                else:
+                    _collect(record, schemas, channels, raw)
             if not saw_footer:
                 raise McapError("file ends without a footer")
         except (McapError, EOFError, ValueError, OSError, struct.error) as err:  # a torn last record
             report.finalised = False
-            report.lost_bytes = max(size - stream.tell(), 0)
+            report.lost_bytes += max(size - stream.tell(), 0)
             report.warnings.append(
                 f"{file.name} is unfinished ({type(err).__name__}: {err or 'truncated'}); "
-                f"salvaged {report.messages} complete messages"
-                + (f" of {report.expected} listed" if report.expected else "")
+                f"salvaged {len(raw)} complete messages" + (f" of {report.expected} listed" if report.expected else "")
             )
-    out.sort(key=lambda m: m.log_time_ns)
-    return out, report
+    out: list[BagMessage] = []
+    orphans = 0
+    for record in raw:
+        channel = channels.get(record.channel_id)
+        if channel is None:
+            orphans += 1
+            continue
+        report.messages += 1
+        if topics is None or channel.topic in topics:
+            schema = schemas.get(channel.schema_id)
+            out.append(BagMessage(channel.topic, schema.name if schema else "", record.log_time, record.data))
+    if orphans:
+        report.warnings.append(f"{file.name}: {orphans} messages of channels whose definition was lost are skipped")
+    return out
+
+
+def _collect(record, schemas: dict[int, Schema], channels: dict[int, Channel], raw: list[Message]) -> None:
+    if isinstance(record, Schema):
+        schemas[record.id] = record
+    elif isinstance(record, Channel):
+        channels[record.id] = record
+    elif isinstance(record, Message):
+        raw.append(record)
 
 
 def deserialize(message: BagMessage):

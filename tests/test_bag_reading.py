@@ -1,0 +1,112 @@
+"""Bags are read as rosbag2 wrote them: the files metadata.yaml lists, in order; corrupt chunks are
+skipped and named, never silently; a file that is not MCAP says so. Real bags written to disk."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+
+import pytest
+import yaml
+from a1_msgs.msg import JointTargets
+from a1_saliency.bagfile import METADATA, BagError, BagWriter, deserialize, read_messages
+from rclpy.serialization import serialize_message
+
+TOPIC = "/a1/joint_targets"
+
+
+def _write(folder, steps: range, chunk_size: int = 1 << 20):
+    writer = BagWriter(folder, chunk_size=chunk_size)
+    writer.add_topic(TOPIC, "a1_msgs/msg/JointTargets")
+    for step in steps:
+        msg = JointTargets(joint_names=["j"] * 12, position=[0.01 * step] * 12, step=step)
+        writer.write(TOPIC, serialize_message(msg), log_time_ns=step * 40_000_000)
+    writer.close()
+    return folder
+
+
+def _steps(messages) -> list[int]:
+    return [deserialize(m).step for m in messages]
+
+
+def _split_bag(tmp_path):
+    """One bag folder in two files, as `ros2 bag record --max-bag-size` leaves it."""
+    first, second = _write(tmp_path / "a", range(0, 50)), _write(tmp_path / "b", range(50, 100))
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    shutil.copy(first / "a_0.mcap", bag / "bag_0.mcap")
+    shutil.copy(second / "b_0.mcap", bag / "bag_1.mcap")
+    info = yaml.safe_load((first / METADATA).read_text())
+    info["rosbag2_bagfile_information"]["relative_file_paths"] = ["bag_0.mcap", "bag_1.mcap"]
+    info["rosbag2_bagfile_information"]["message_count"] = 100
+    (bag / METADATA).write_text(yaml.safe_dump(info))
+    return bag
+
+
+def test_a_split_bag_is_read_whole_in_the_listed_order(tmp_path):
+    messages, report = read_messages(_split_bag(tmp_path))
+    assert _steps(messages) == list(range(100)) and not report.warnings
+
+
+def test_an_unlisted_mcap_file_in_the_folder_changes_nothing(tmp_path):
+    bag = _split_bag(tmp_path)
+    _write(tmp_path / "other", range(1000, 1010))
+    shutil.copy(tmp_path / "other" / "other_0.mcap", bag / "zz_extra.mcap")
+    messages, report = read_messages(bag)
+    assert _steps(messages) == list(range(100))
+    assert any("zz_extra.mcap" in w and "not listed" in w for w in report.warnings)
+
+
+def test_a_listed_file_that_is_missing_is_an_error(tmp_path):
+    bag = _split_bag(tmp_path)
+    (bag / "bag_1.mcap").unlink()
+    with pytest.raises(BagError, match="lists bag_1.mcap, which the folder lacks"):
+        read_messages(bag)
+
+
+def test_without_metadata_every_file_is_read_by_start_time_with_a_warning(tmp_path):
+    bag = _split_bag(tmp_path)
+    (bag / METADATA).unlink()
+    (bag / "bag_0.mcap").rename(bag / "z_first.mcap")  # the name order is now the wrong order
+    messages, report = read_messages(bag)
+    assert _steps(messages) == list(range(100))
+    assert any("no metadata.yaml" in w for w in report.warnings)
+
+
+def _first_chunk_payload_offset(path) -> int:
+    """Somewhere inside the first chunk's records (past its 8-byte magic and the header record)."""
+    data = path.read_bytes()
+    opcode_chunk = 0x06
+    offset = 8
+    while data[offset] != opcode_chunk:
+        length = int.from_bytes(data[offset + 1 : offset + 9], "little")
+        offset += 9 + length
+    return offset + 9 + 8 * 4 + 4 + 200  # past the chunk's fixed fields and into its records
+
+
+def test_a_corrupt_chunk_is_skipped_and_named_and_the_rest_is_used(tmp_path):
+    bag = _write(tmp_path / "bag", range(0, 300), chunk_size=4096)  # many small chunks
+    file = bag / "bag_0.mcap"
+    data = bytearray(file.read_bytes())
+    data[_first_chunk_payload_offset(file)] ^= 0xFF
+    file.write_bytes(bytes(data))
+    messages, report = read_messages(bag)
+    steps = _steps(messages)
+    assert report.corrupt_chunks == 1
+    (warning,) = [w for w in report.warnings if "corrupt chunk" in w]
+    assert "from 0.000 s" in warning  # the first chunk: the messages logged from t = 0
+    assert 0 < len(steps) < 300 and steps == list(range(300 - len(steps), 300))  # only the first chunk lost
+    assert steps[-1] == 299  # the channel defined in the lost chunk came back from the summary
+
+
+def test_a_file_that_is_not_mcap_says_so(tmp_path):
+    fake = tmp_path / "notes.mcap"
+    fake.write_text("these are my notes, not a bag\n" * 10)
+    with pytest.raises(BagError, match="not an MCAP file"):
+        read_messages(fake)
+    cmd = [sys.executable, "-m", "a1_saliency.cli", "analyze", str(fake), "--policy", "policies/trot_full"]
+    cmd += ["--out", str(tmp_path / "out")]
+    result = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "not an MCAP file" in result.stderr + result.stdout
+    assert not (tmp_path / "out").exists()  # no half-written output
