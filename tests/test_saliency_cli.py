@@ -197,3 +197,89 @@ def test_bad_paths(tmp_path):
     )
     assert_clean_failure(saliency("metrics", str(tmp_path / "none")), "no such bag")
     assert_clean_failure(saliency("report", str(tmp_path)), "no analysis.json")
+
+
+def test_a_bag_of_other_weights_with_the_same_layout_is_refused(recorded, tmp_path):
+    policy, bag = recorded
+    other = wobbly_policy(tmp_path / "other", seed=1, scale=0.2)  # same layout, other weights
+    assert_clean_failure(
+        saliency("analyze", str(bag), "--policy", str(other), "--out", str(tmp_path / "o")),
+        "the recorded actions are not this policy's (largest difference",
+        "--allow-other-policy",
+    )
+    assert not (tmp_path / "o").exists()
+    deliberate = saliency(
+        "analyze", str(bag), "--policy", str(other), "--out", str(tmp_path / "o"), "--allow-other-policy"
+    )
+    assert deliberate.returncode == 0 and "not this policy's" in deliberate.stderr
+    assert saliency("analyze", str(bag), "--policy", str(policy), "--out", str(tmp_path / "own")).returncode == 0
+
+
+@pytest.mark.parametrize("where", ["one", "all"])
+def test_observations_of_the_wrong_length_are_one_error_line(recorded, tmp_path, where):
+    policy, bag = recorded
+
+    def shorten(topic, t, msg):
+        if topic == "/a1/policy_step" and (where == "all" or msg.step == 10):
+            msg.observation = msg.observation[:-1].copy()
+        return t, msg
+
+    short = tmp_path / "short"
+    rewrite(bag, short, shorten)
+    step = "10" if where == "one" else "0"
+    result = saliency("analyze", str(short), "--policy", str(policy), "--out", str(tmp_path / "o"))
+    assert_clean_failure(result, f"at control step {step} holds 65 observation values", "needs 66")
+
+
+def _two_runs(src, dst, shift_s: float, change_second=None):
+    """The recording twice in one bag: the second run's steps restart at 0, its stamps shifted by `shift_s`."""
+    messages, _ = read_messages(src)
+    store = typestore()
+    writer = BagWriter(dst)
+    shift = int(shift_s * 1e9)
+    last = max(m.log_time_ns for m in messages)
+    for run in (0, 1):
+        for m in messages:
+            msg = store.deserialize_cdr(bytes(m.data), m.type)
+            if run and hasattr(msg, "header"):
+                ns = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec + shift
+                msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 10**9)
+            if run and change_second is not None and m.topic == "/a1/policy_step":
+                change_second(msg)
+            writer.add_topic(m.topic, m.type)
+            writer.write(m.topic, bytes(store.serialize_cdr(msg, m.type)), m.log_time_ns + run * (last + 1))
+    writer.close()
+
+
+def test_two_runs_in_one_bag_are_analysed_one_by_one(recorded, tmp_path):
+    policy, bag = recorded
+    double = tmp_path / "double"
+    _two_runs(bag, double, shift_s=100.0)
+    result = saliency("analyze", str(double), "--policy", str(policy), "--out", str(tmp_path / "o"))
+    assert result.returncode == 0, result.stderr
+    assert "holds 2 episodes" in result.stderr
+    names = [b["bag"] for b in json.loads((tmp_path / "o" / "analysis.json").read_text())["bags"]]
+    assert names == ["double_episode1", "double_episode2"]
+
+
+def test_colliding_stamps_are_an_error(recorded, tmp_path):
+    policy, bag = recorded
+
+    def nudge(msg):
+        msg.observation = msg.observation + 1e-3  # a different run, at the very same stamps
+
+    double = tmp_path / "collide"
+    _two_runs(bag, double, shift_s=0.0, change_second=nudge)
+    assert_clean_failure(
+        saliency("analyze", str(double), "--policy", str(policy), "--out", str(tmp_path / "o"), "--allow-other-policy"),
+        "share stamps",
+    )
+
+
+def test_a_recording_that_missed_the_start_says_so(recorded, tmp_path):
+    policy, bag = recorded
+    late = tmp_path / "late"
+    rewrite(bag, late, lambda topic, t, msg: None if topic == "/a1/policy_step" and msg.step < 10 else (t, msg))
+    result = saliency("metrics", str(late), "--task", "trot")
+    assert result.returncode == 0, result.stderr
+    assert "begin at control step 10, not 0" in result.stderr

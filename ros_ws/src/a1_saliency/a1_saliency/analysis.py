@@ -75,7 +75,7 @@ def analyze_episode(
     names, over_time = sal.importance_over_time(s, groups)
     corr, blocks = sal.correlation(episode.observations, groups)
     return BagAnalysis(
-        name=episode.path.name,
+        name=episode_name(episode),
         groups=groups,
         g=g,
         s=s,
@@ -107,3 +107,8 @@ def aggregate(analyses: list[BagAnalysis], threshold: float = 0.8) -> dict:
         "key_share": float(sum(mean[n] for n in sal.key_states(mean, threshold))),
         "threshold": threshold,
     }
+
+
+def episode_name(episode: Episode) -> str:
+    """The bag's name, with the episode's number when its bag holds several."""
+    return episode.path.name if episode.episodes_in_bag == 1 else f"{episode.path.name}_episode{episode.index + 1}"

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from a1_policy.checkpoint import PolicyMetadata
@@ -41,9 +42,12 @@ class Episode:
     source: str = "policy_step"  # or "rebuilt from raw topics"
     trajectory: Trajectory | None = None
     notes: list[str] = field(default_factory=list)
+    first_step: int = 0  # the control step of the first recorded policy step (0: from the episode's start)
+    index: int = 0  # the episode's place in its bag (a bag can hold several)
+    episodes_in_bag: int = 1
 
 
-def _by_stamp(messages: list[BagMessage]) -> dict[int, object]:
+def _by_stamp(messages: list[BagMessage]) -> dict[int, Any]:
     """Decoded messages keyed by header stamp; lockstep re-sends (same stamp) keep the first copy."""
     out: dict[int, object] = {}
     for m in messages:
@@ -76,31 +80,35 @@ def layout_entries(labels: list[str], sizes: list[int]) -> list[LayoutEntry]:
 
 
 def load_episode(path: str | Path, metadata: PolicyMetadata | None = None, warn=print) -> Episode:
-    """Load one bag. `metadata` (the policy's) is needed to rebuild observations and to check layouts."""
+    """Load a bag that holds one episode (a bag of several is an error that says so)."""
+    episodes = load_episodes(path, metadata, warn)
+    if len(episodes) > 1:
+        raise BagError(
+            f"{path}: holds {len(episodes)} episodes (the control step restarts); analyse them with "
+            "a1-saliency, which takes each episode of a bag separately"
+        )
+    return episodes[0]
+
+
+def load_episodes(path: str | Path, metadata: PolicyMetadata | None = None, warn=print) -> list[Episode]:
+    """Every episode of one bag. `metadata` (the policy's) is needed to rebuild observations and to check
+    layouts. A restart of the control step (a reset, two runs in one bag) begins a new episode; a step
+    re-sent unchanged counts once; two different steps with one stamp are an error."""
     path = Path(path)
     messages, report = read_messages(path, set(EXPECTED_TYPES))
     for warning in report.warnings:
         warn(f"warning: {warning}")
     topics = _check_types(messages, path)
     if "/a1/policy_step" in topics:
-        steps = list(_by_stamp(topics["/a1/policy_step"]).items())
-        steps.sort(key=lambda kv: kv[0])
-        steps = [(ns, s) for ns, s in steps if not s.safe_hold]
-        if not steps:
-            raise BagError(f"{path}: /a1/policy_step holds no policy output (only safe-hold steps)")
-        first = steps[0][1]
-        entries = layout_entries(list(first.layout_names), list(first.layout_sizes))
-        obs = np.array([s.observation for _, s in steps], dtype=np.float64)
-        actions = np.array([s.action for _, s in steps], dtype=np.float64)
-        episode = Episode(path, entries, obs, np.array([ns for ns, _ in steps]), actions)
-        if metadata is not None:
-            expected = [(e.label, e.stop - e.start) for e in metadata.layout.entries]
-            found = [(e.label, e.stop - e.start) for e in entries]
-            if expected != found:
-                raise BagError(
-                    f"{path}: the bag's inputs {[f'{n}({k})' for n, k in found]} do not match the policy's layout "
-                    f"{[f'{n}({k})' for n, k in expected]}; analyse the bag with the policy that drove it"
-                )
+        episodes = [
+            _episode_from_steps(path, segment, metadata, index, warn)
+            for index, segment in enumerate(_policy_step_segments(path, topics["/a1/policy_step"]))
+        ]
+        for episode in episodes:
+            episode.episodes_in_bag = len(episodes)
+        if len(episodes) > 1:
+            warn(f"note: {path} holds {len(episodes)} episodes (the control step restarts); each is analysed alone")
+            _refuse_shared_stamps(path, episodes)
     else:
         missing = [t for t in RAW_TOPICS if t not in topics]
         if missing and TOPICS["sensor_samples"] not in topics:
@@ -110,13 +118,87 @@ def load_episode(path: str | Path, metadata: PolicyMetadata | None = None, warn=
             )
         if metadata is None:
             raise BagError(f"{path}: no /a1/policy_step; pass --policy so observations can be rebuilt")
-        episode = rebuild_from_raw(path, topics, metadata.layout, metadata)
+        episodes = [rebuild_from_raw(path, topics, metadata.layout, metadata)]
         warn(f"note: {path} has no /a1/policy_step: observations rebuilt from the raw topics with the estimator")
-    if not np.all(np.isfinite(episode.observations)):
-        bad = np.argwhere(~np.isfinite(episode.observations))[0]
-        raise BagError(f"{path}: NaN or infinite input at step {bad[0]}, dimension {bad[1]}; the run was faulty")
-    episode.trajectory = load_trajectory(topics, episode.stamps_ns, path)
+    for episode in episodes:
+        if not np.all(np.isfinite(episode.observations)):
+            bad = np.argwhere(~np.isfinite(episode.observations))[0]
+            raise BagError(f"{path}: NaN or infinite input at step {bad[0]}, dimension {bad[1]}; the run was faulty")
+        episode.trajectory = load_trajectory(topics, episode.stamps_ns, path)
+    return episodes
+
+
+def _policy_step_segments(path: Path, messages: list[BagMessage]) -> list[list]:
+    """The policy steps in recording order, cut where the control step or the stamp goes back."""
+    segments: list[list] = [[]]
+    for message in messages:
+        step = deserialize(message)
+        if step.safe_hold:
+            continue
+        ns = stamp_ns(step.header)
+        current = segments[-1]
+        if current and (ns, step.step) == (stamp_ns(current[-1].header), current[-1].step):
+            previous = current[-1]
+            if list(previous.observation) != list(step.observation) or list(previous.action) != list(step.action):
+                raise BagError(
+                    f"{path}: two different policy steps {step.step} share the stamp {ns / 1e9:.3f} s "
+                    "(two runs recorded into one bag?); record each run in its own bag"
+                )
+            continue  # the same step re-sent
+        if current and (step.step <= current[-1].step or ns < stamp_ns(current[-1].header)):
+            segments.append(current := [])
+        current.append(step)
+    if not segments[0]:
+        raise BagError(f"{path}: /a1/policy_step holds no policy output (only safe-hold steps)")
+    return segments
+
+
+def _episode_from_steps(path: Path, steps: list, metadata: PolicyMetadata | None, index: int, warn) -> Episode:
+    first = steps[0]
+    entries = layout_entries(list(first.layout_names), list(first.layout_sizes))
+    size = entries[-1].stop if entries else 0
+    if metadata is not None:
+        expected = [(e.label, e.stop - e.start) for e in metadata.layout.entries]
+        found = [(e.label, e.stop - e.start) for e in entries]
+        if expected != found:
+            raise BagError(
+                f"{path}: the bag's inputs {[f'{n}({k})' for n, k in found]} do not match the policy's layout "
+                f"{[f'{n}({k})' for n, k in expected]}; analyse the bag with the policy that drove it"
+            )
+    for s in steps:
+        if len(s.observation) != size or len(s.action) != 12:
+            raise BagError(
+                f"{path}: /a1/policy_step at control step {s.step} holds {len(s.observation)} observation values "
+                f"and {len(s.action)} actions; its layout needs {size} and 12 (a corrupt or foreign recording)"
+            )
+    obs = np.array([s.observation for s in steps], dtype=np.float64)
+    actions = np.array([s.action for s in steps], dtype=np.float64)
+    stamps = np.array([stamp_ns(s.header) for s in steps])
+    episode = Episode(path, entries, obs, stamps, actions)
+    episode.first_step = int(first.step)
+    episode.index = index
+    if first.step > 0:
+        note = (
+            f"the policy steps of {path} begin at control step {first.step}, not 0: the recording missed the "
+            "episode's start, and metrics that need the whole episode (the recovery time, a fall at the start) "
+            "describe only the recorded part"
+        )
+        episode.notes.append(note)
+        warn(f"note: {note}")
     return episode
+
+
+def _refuse_shared_stamps(path: Path, episodes: list[Episode]) -> None:
+    """Ground truth is matched by stamp: episodes whose stamps overlap cannot be told apart."""
+    seen: set[int] = set()
+    for episode in episodes:
+        stamps = set(episode.stamps_ns.tolist())
+        if stamps & seen:
+            raise BagError(
+                f"{path}: two episodes in the bag share stamps (two runs with one clock recorded together); "
+                "record each run in its own bag"
+            )
+        seen |= stamps
 
 
 def _raw_samples(path: Path, topics) -> dict[int, RawSensors]:

@@ -34,12 +34,15 @@ def cmd_analyze(args: argparse.Namespace) -> None:
     from a1_policy.controller import PolicyController
 
     from a1_saliency import figures
-    from a1_saliency.analysis import aggregate, analyze_episode
-    from a1_saliency.bagdata import load_episode
+    from a1_saliency.analysis import aggregate, analyze_episode, episode_name
+    from a1_saliency.bagdata import load_episodes
     from a1_saliency.metrics import GAIT_METRICS, RECOVERY_METRICS, task_metrics
 
+    _check_out(args.out)
     controller = PolicyController.load(args.policy)
-    episodes = [load_episode(bag, controller.metadata, _warn) for bag in args.bags]
+    episodes = [e for bag in args.bags for e in load_episodes(bag, controller.metadata, _warn)]
+    for episode in episodes:
+        _check_recorded_actions(episode, controller, episode_name(episode), args.allow_other_policy)
     dtype = torch.float64 if args.dtype == "float64" else torch.float32
     analyses = [
         analyze_episode(e, controller, args.threshold, args.steps, dtype, method=args.ig_method) for e in episodes
@@ -138,6 +141,33 @@ def cmd_analyze(args: argparse.Namespace) -> None:
     )
 
 
+ACTION_TOLERANCE = 1e-5  # float32 rounding of tanh(network output), with room for summation order
+
+
+def _check_out(out: str | None) -> None:
+    if out is not None and Path(out).exists() and not Path(out).is_dir():
+        _fail(f"--out {out} is a file; give a folder for the results")
+
+
+def _check_recorded_actions(episode, controller, name: str, allowed: bool) -> None:
+    """The recorded actions must be this policy's own on the recorded observations: a bag made by other
+    weights of the same layout would otherwise be analysed as if this policy had driven it."""
+    if episode.actions is None:
+        return
+    own = np.tanh(np.array([controller.raw_output(o)[:12] for o in episode.observations], dtype=np.float64))
+    gap = np.abs(own - episode.actions)
+    worst = np.unravel_index(int(np.argmax(gap)), gap.shape)
+    if gap[worst] > ACTION_TOLERANCE:
+        message = (
+            f"{name}: the recorded actions are not this policy's (largest difference {gap[worst]:.3g} at step "
+            f"{worst[0]}, joint {worst[1]}); analyse the bag with the policy that recorded it, or pass "
+            "--allow-other-policy to analyse it with this one deliberately"
+        )
+        if not allowed:
+            _fail(message)
+        _warn(f"warning: {message}")
+
+
 def _write_metrics(out: Path, metrics: dict, names: list[str], baseline: str | None, s_key: float | None) -> None:
     out.mkdir(parents=True, exist_ok=True)
     (out / "metrics.json").write_text(
@@ -152,16 +182,18 @@ def _write_metrics(out: Path, metrics: dict, names: list[str], baseline: str | N
 
 def cmd_metrics(args: argparse.Namespace) -> None:
     from a1_saliency import figures
-    from a1_saliency.bagdata import load_episode
+    from a1_saliency.analysis import episode_name
+    from a1_saliency.bagdata import load_episode, load_episodes
     from a1_saliency.metrics import GAIT_METRICS, RECOVERY_METRICS, key_ratio, task_metrics
 
+    _check_out(args.out)
     task = args.task
     metrics = {}
     for bag in args.bags:
-        episode = load_episode(bag, None, _warn)
-        if episode.trajectory is None:
-            _fail(f"{bag}: no ground-truth topics (/a1/ground_truth/odom, /a1/ground_truth/feet) for the metrics")
-        metrics[Path(bag).name] = task_metrics(episode.trajectory, task)
+        for episode in load_episodes(bag, None, _warn):
+            if episode.trajectory is None:
+                _fail(f"{bag}: no ground-truth topics (/a1/ground_truth/odom, /a1/ground_truth/feet) for the metrics")
+            metrics[episode_name(episode)] = task_metrics(episode.trajectory, task)
     names = list(RECOVERY_METRICS if task == "recovery" else GAIT_METRICS)
     s_key = None
     if args.baseline:
@@ -198,6 +230,11 @@ def main(argv: list[str] | None = None) -> None:
     a.add_argument("bags", nargs="+")
     a.add_argument("--policy", required=True, help="the policy folder that drove the bags")
     a.add_argument("--out", required=True)
+    a.add_argument(
+        "--allow-other-policy",
+        action="store_true",
+        help="analyse bags whose recorded actions differ from this policy's (another policy of the same layout)",
+    )
     a.add_argument("--threshold", type=float, default=0.8, help="combined share that defines the key states")
     a.add_argument("--steps", type=int, default=25, help="integrated-gradients path points p")
     a.add_argument("--dtype", choices=["float64", "float32"], default="float64")
