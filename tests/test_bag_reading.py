@@ -110,3 +110,20 @@ def test_a_file_that_is_not_mcap_says_so(tmp_path):
     result = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and "not an MCAP file" in result.stderr + result.stdout
     assert not (tmp_path / "out").exists()  # no half-written output
+
+
+def test_a_killed_writer_loses_at_most_one_flush_period_of_log_time(tmp_path):
+    """In lockstep the sim runs faster than real time: flushing by wall time alone would lose seconds of
+    sim time to a SIGKILL. Here 20 s of log time are written in well under a second of wall time; a copy
+    of the file taken before close (what a SIGKILL leaves) still holds all but the last 0.5 s."""
+    writer = BagWriter(tmp_path / "bag", flush_period=0.5)
+    writer.add_topic(TOPIC, "a1_msgs/msg/JointTargets")
+    for step in range(2000):  # 10 ms of log time each
+        msg = JointTargets(joint_names=["j"] * 12, position=[0.0] * 12, step=step)
+        writer.write(TOPIC, serialize_message(msg), log_time_ns=step * 10_000_000)
+    killed = tmp_path / "killed"
+    shutil.copytree(tmp_path / "bag", killed)  # the files as they are on disk now
+    writer.close()
+    messages, report = read_messages(killed)
+    assert not report.finalised
+    assert max(m.log_time_ns for m in messages) >= 19.99e9 - 0.5e9

@@ -42,7 +42,13 @@ class TopicInfo:
 
 
 class BagWriter:
-    def __init__(self, path: str | Path, flush_period: float = 0.5, chunk_size: int = 1 << 20) -> None:
+    """A rosbag2 MCAP bag that stays readable if the process dies: the open chunk goes to disk once
+    `flush_period` seconds have passed on the wall clock *or* on the messages' own log clock (sim time in
+    a lockstep run, which may race ahead of the wall clock), or after `flush_messages` messages."""
+
+    def __init__(
+        self, path: str | Path, flush_period: float = 0.5, chunk_size: int = 1 << 20, flush_messages: int = 0
+    ) -> None:
         self.path = Path(path)
         if self.path.exists() and any(self.path.iterdir()):
             raise BagError(f"bag folder {self.path} exists and is not empty: choose a new folder")
@@ -57,7 +63,10 @@ class BagWriter:
         self.first_ns: int | None = None
         self.last_ns: int | None = None
         self.flush_period = flush_period
+        self.flush_messages = flush_messages
         self._last_flush = time.monotonic()
+        self._last_flush_log_ns: int | None = None
+        self._since_flush = 0
         self._closed = False
         self._write_metadata()
 
@@ -84,7 +93,14 @@ class BagWriter:
         self.topics[topic].count += 1
         self.first_ns = log_time_ns if self.first_ns is None else min(self.first_ns, log_time_ns)
         self.last_ns = log_time_ns if self.last_ns is None else max(self.last_ns, log_time_ns)
-        if time.monotonic() - self._last_flush >= self.flush_period:
+        self._since_flush += 1
+        if self._last_flush_log_ns is None:
+            self._last_flush_log_ns = log_time_ns
+        if (
+            time.monotonic() - self._last_flush >= self.flush_period
+            or log_time_ns - self._last_flush_log_ns >= self.flush_period * 1e9
+            or (self.flush_messages and self._since_flush >= self.flush_messages)
+        ):
             self.flush()
 
     def flush(self) -> None:
@@ -94,6 +110,8 @@ class BagWriter:
         os.fsync(self._stream.fileno())
         self._write_metadata()
         self._last_flush = time.monotonic()
+        self._last_flush_log_ns = self.last_ns
+        self._since_flush = 0
 
     @property
     def message_count(self) -> int:

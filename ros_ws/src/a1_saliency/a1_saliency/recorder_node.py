@@ -34,7 +34,7 @@ SENSOR = {ros_io.TOPICS[k] for k in ros_io.SENSOR_TOPICS}
 LATCHED = {ros_io.TOPICS[k] for k in ros_io.LATCHED_TOPICS} | {ros_io.feedback_topic(n) for n in FEEDBACK_NAMES}
 
 
-PARAMETERS = {"output": "", "topics": DEFAULT_TOPICS, "flush_period": 0.5}
+PARAMETERS = {"output": "", "topics": DEFAULT_TOPICS, "flush_period": 0.5, "flush_messages": 5000}
 
 
 class RecorderNode(Node):
@@ -45,7 +45,10 @@ class RecorderNode(Node):
         self.flush_period = float(self.declare_parameter("flush_period", PARAMETERS["flush_period"]).value)
         if not out:
             raise ValueError("parameter 'output' is empty: give the bag folder to write")
-        self.writer = BagWriter(out, flush_period=self.flush_period)
+        flush_messages = int(self.declare_parameter("flush_messages", PARAMETERS["flush_messages"]).value)
+        # chunks reach the disk every flush_period seconds of wall *or* sim time (lockstep runs faster than
+        # real time), or every flush_messages messages: a SIGKILL loses at most about that much
+        self.writer = BagWriter(out, flush_period=self.flush_period, flush_messages=flush_messages)
         self.wanted = [t for t in wanted if t]
         self.subscribed: set[str] = set()
         self.create_timer(0.1, self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))  # not sim time
