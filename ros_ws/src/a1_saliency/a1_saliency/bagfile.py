@@ -33,11 +33,33 @@ class BagError(ValueError):
     """A bag that cannot be read, with the reason and the fix."""
 
 
+INFINITE = {"sec": 9223372036, "nsec": 854775807}  # rmw's "infinite" duration, as rosbag2 writes it
+
+
+def qos_profile(
+    reliable: bool, transient_local: bool, depth: int, keep_all: bool = False, durations: dict | None = None
+) -> dict:
+    """One complete QoS profile as rosbag2 (Jazzy, metadata version 9) records a publisher's offer."""
+    durations = durations or {}
+    return {
+        "history": "keep_all" if keep_all else "keep_last",
+        "depth": int(depth),
+        "reliability": "reliable" if reliable else "best_effort",
+        "durability": "transient_local" if transient_local else "volatile",
+        "deadline": dict(durations.get("deadline", INFINITE)),
+        "lifespan": dict(durations.get("lifespan", INFINITE)),
+        "liveliness": "automatic",
+        "liveliness_lease_duration": dict(durations.get("liveliness_lease_duration", INFINITE)),
+        "avoid_ros_namespace_conventions": False,
+    }
+
+
 @dataclass
 class TopicInfo:
     name: str
     type: str
-    qos: str = ""
+    offered_qos: list[dict] = field(default_factory=list)  # one complete profile per publisher
+    type_hash: str = ""  # RIHS01_<sha256>, as rosidl computes it
     count: int = 0
 
 
@@ -70,26 +92,46 @@ class BagWriter:
         self._closed = False
         self._write_metadata()
 
-    def add_topic(self, name: str, type_name: str, qos: str = "") -> None:
-        if name in self._channels:
+    def add_topic(
+        self, name: str, type_name: str, offered_qos: list[dict] | None = None, type_hash: str | None = None
+    ) -> None:
+        """Register a topic. `offered_qos`: each publisher's complete profile (`qos_profile`), as rosbag2
+        records them; `type_hash`: the RIHS01 hash the publishers report (computed from the definition
+        when not given). The MCAP channel is written with the topic's first message, so the offers may
+        still be completed (`update_topic`) once the publishers are discovered."""
+        if name in self.topics:
             return
-        if type_name not in self._schemas:
-            self._schemas[type_name] = self._writer.register_schema(
-                name=type_name, encoding="ros2msg", data=message_definition(type_name).encode()
+        digest = type_hash or typestore().hash_rihs01(type_name)
+        self.topics[name] = TopicInfo(name, type_name, list(offered_qos or []), digest)
+
+    def update_topic(self, name: str, offered_qos: list[dict], type_hash: str | None = None) -> None:
+        """The publishers' offers and type hash, known once they are discovered (before the first message)."""
+        info = self.topics[name]
+        info.offered_qos = list(offered_qos)
+        if type_hash:
+            info.type_hash = type_hash
+
+    def has_channel(self, name: str) -> bool:
+        return name in self._channels
+
+    def _channel(self, name: str) -> int:
+        if name not in self._channels:
+            info = self.topics[name]
+            if info.type not in self._schemas:
+                self._schemas[info.type] = self._writer.register_schema(
+                    name=info.type, encoding="ros2msg", data=message_definition(info.type).encode()
+                )
+            self._channels[name] = self._writer.register_channel(
+                topic=name,
+                message_encoding="cdr",
+                schema_id=self._schemas[info.type],
+                metadata={"offered_qos_profiles": _qos_yaml(info.offered_qos), "topic_type_hash": info.type_hash},
             )
-        self._channels[name] = self._writer.register_channel(
-            topic=name,
-            message_encoding="cdr",
-            schema_id=self._schemas[type_name],
-            metadata={"offered_qos_profiles": qos},
-        )
-        self.topics[name] = TopicInfo(name, type_name, qos)
+        return self._channels[name]
 
     def write(self, topic: str, data: bytes, log_time_ns: int) -> None:
         """Append one serialized message (CDR bytes, as received)."""
-        self._writer.add_message(
-            self._channels[topic], log_time=log_time_ns, data=bytes(data), publish_time=log_time_ns
-        )
+        self._writer.add_message(self._channel(topic), log_time=log_time_ns, data=bytes(data), publish_time=log_time_ns)
         self.topics[topic].count += 1
         self.first_ns = log_time_ns if self.first_ns is None else min(self.first_ns, log_time_ns)
         self.last_ns = log_time_ns if self.last_ns is None else max(self.last_ns, log_time_ns)
@@ -118,6 +160,13 @@ class BagWriter:
         return sum(t.count for t in self.topics.values())
 
     def _write_metadata(self) -> None:
+        info = self._metadata()
+        tmp = self.path / (METADATA + ".tmp")
+        tmp.write_text(yaml.safe_dump({"rosbag2_bagfile_information": info}, sort_keys=False))
+        os.replace(tmp, self.path / METADATA)
+
+    def _metadata(self) -> dict:
+        """metadata.yaml's content, laid out as rosbag2 (Jazzy, version 9) writes it."""
         start = self.first_ns or 0
         duration = (self.last_ns - self.first_ns) if self.first_ns is not None else 0
         info = {
@@ -132,8 +181,8 @@ class BagWriter:
                         "name": t.name,
                         "type": t.type,
                         "serialization_format": "cdr",
-                        "offered_qos_profiles": t.qos,
-                        "type_description_hash": "",
+                        "offered_qos_profiles": t.offered_qos,
+                        "type_description_hash": t.type_hash,
                     },
                     "message_count": t.count,
                 }
@@ -153,18 +202,19 @@ class BagWriter:
             "custom_data": {"finalised": str(self._closed).lower()},
             "ros_distro": "jazzy",
         }
-        tmp = self.path / (METADATA + ".tmp")
-        tmp.write_text(yaml.safe_dump({"rosbag2_bagfile_information": info}, sort_keys=False))
-        os.replace(tmp, self.path / METADATA)
+        return info
 
     def close(self) -> None:
         if self._closed:
             return
+        self._closed = True
+        # rosbag2 leaves its metadata inside the MCAP file too (a metadata record named "rosbag2")
+        serialized = yaml.safe_dump(self._metadata(), sort_keys=False)
+        self._writer.add_metadata("rosbag2", {"serialized_metadata": serialized})
         self._writer.finish()
         self._stream.flush()
         os.fsync(self._stream.fileno())
         self._stream.close()
-        self._closed = True
         self._write_metadata()
 
 
@@ -223,6 +273,11 @@ def bag_files(path: str | Path, report: ReadReport | None = None) -> list[Path]:
             f"{path} has no metadata.yaml: reading all {len(files)} .mcap files by the time of their first message"
         )
     return sorted(files, key=_first_log_time)
+
+
+def _qos_yaml(profiles: list[dict]) -> str:
+    """Profiles as the YAML text rosbag2 stores in an MCAP channel's metadata ("" for none)."""
+    return yaml.safe_dump(profiles, sort_keys=False).rstrip("\n") if profiles else ""
 
 
 def _listed_files(meta: Path) -> list[str]:

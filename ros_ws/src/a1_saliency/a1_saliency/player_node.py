@@ -12,16 +12,27 @@ import sys
 import time
 
 import rclpy
+import yaml
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from a1_saliency.bagfile import BagError, read_messages
 from a1_saliency.msgtypes import get_message
 
+_ENUM = {"reliable": "1", "transient_local": "1"}  # older metadata writes the rmw enum values
 
-def _qos_from_yaml(text: str) -> QoSProfile:
-    reliable = "reliability: reliable" in text
-    latched = "durability: transient_local" in text
+
+def replay_qos(offers: list | str) -> QoSProfile:
+    """The QoS to replay a topic with, from the publishers' offers the bag recorded (a list of profiles, or
+    the YAML text of one, as older bags hold): reliable or latched only if every publisher offered it,
+    as `ros2 bag play` decides."""
+    profiles = yaml.safe_load(offers) if isinstance(offers, str) else offers
+    profiles = [p for p in profiles or [] if isinstance(p, dict)]
+
+    def every(key: str, value: str) -> bool:
+        return bool(profiles) and all(str(p.get(key, "")).lower() in (value, _ENUM[value]) for p in profiles)
+
+    reliable, latched = every("reliability", "reliable"), every("durability", "transient_local")
     return QoSProfile(
         depth=1000,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
@@ -65,7 +76,7 @@ def main(args: list[str] | None = None) -> None:
     for m in messages:
         if m.topic not in publishers:
             publishers[m.topic] = node.create_publisher(
-                get_message(m.type), m.topic, _qos_from_yaml(qos_text.get(m.topic, ""))
+                get_message(m.type), m.topic, replay_qos(qos_text.get(m.topic, []))
             )
     clock_pub = node.create_publisher(Clock, "/clock", 10) if opts.clock and "/clock" not in publishers else None
     time.sleep(opts.wait_subscribers)
@@ -89,10 +100,8 @@ def main(args: list[str] | None = None) -> None:
         rclpy.try_shutdown()
 
 
-def _offered_qos(bag: str) -> dict[str, str]:
+def _offered_qos(bag: str) -> dict[str, list | str]:
     from pathlib import Path
-
-    import yaml
 
     meta = Path(bag) / "metadata.yaml"
     if not meta.exists():

@@ -17,10 +17,10 @@ from a1_sim import ros_io
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from a1_saliency.bagfile import BagWriter
+from a1_saliency.bagfile import BagWriter, qos_profile
 from a1_saliency.msgtypes import get_message
 
 FEEDBACK_NAMES = (*STATE_NAMES, PHASE)
@@ -80,13 +80,17 @@ class RecorderNode(Node):
                 continue
             type_name = types[topic][0]
             qos = self._qos_for(topic)
-            self.writer.add_topic(topic, type_name, _qos_yaml(qos))
+            self.writer.add_topic(topic, type_name)
             self.create_subscription(
                 get_message(type_name), topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True
             )
             self.subscribed.add(topic)
 
     def _on_message(self, topic: str, data: bytes) -> None:
+        if not self.writer.has_channel(topic):  # the first message: its publishers are known by now
+            infos = self.get_publishers_info_by_topic(topic)
+            hashes = [str(i.topic_type_hash) for i in infos if str(i.topic_type_hash).startswith("RIHS01_")]
+            self.writer.update_topic(topic, offered_profiles(infos), hashes[0] if hashes else None)
         self.writer.write(topic, data, self.get_clock().now().nanoseconds)
 
     def close(self) -> None:
@@ -94,10 +98,30 @@ class RecorderNode(Node):
         self.get_logger().info(f"bag closed: {self.writer.message_count} messages in {self.writer.path}")
 
 
-def _qos_yaml(qos: QoSProfile) -> str:
-    reliability = "reliable" if qos.reliability == ReliabilityPolicy.RELIABLE else "best_effort"
-    durability = "transient_local" if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL else "volatile"
-    return f"- history: keep_last\n  depth: {qos.depth}\n  reliability: {reliability}\n  durability: {durability}\n"
+def offered_profiles(infos) -> list[dict]:
+    """Each publisher's offered QoS as a complete rosbag2 profile (what `ros2 bag record` stores)."""
+    out = []
+    for info in infos:
+        qos = info.qos_profile
+
+        def duration(d) -> dict:
+            sec, nsec = divmod(int(d.nanoseconds), 10**9)
+            return {"sec": sec, "nsec": nsec}
+
+        out.append(
+            qos_profile(
+                qos.reliability == ReliabilityPolicy.RELIABLE,
+                qos.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+                qos.depth,
+                keep_all=qos.history == HistoryPolicy.KEEP_ALL,
+                durations={
+                    "deadline": duration(qos.deadline),
+                    "lifespan": duration(qos.lifespan),
+                    "liveliness_lease_duration": duration(qos.liveliness_lease_duration),
+                },
+            )
+        )
+    return out
 
 
 def main(args: list[str] | None = None) -> None:
