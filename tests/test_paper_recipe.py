@@ -174,3 +174,34 @@ def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path):
     a, b = (load_file(str(run / "policy" / "policy.safetensors")) for run in (straight, interrupted))
     assert all(torch.equal(a[name], b[name]) for name in a)
     assert (straight / "best" / "policy.json").is_file()
+
+
+def test_random_start_poses_with_a_leg_inside_the_body_are_drawn_again():
+    from training.env import make_env
+
+    cfg = paper_config(task="recovery", states="full")
+    env = make_env(cfg, 0)
+    try:
+        drawn = [env._draw_pose("random") for _ in range(40)]
+        assert not any(env.sim.pose_self_contacts(pose) for pose in drawn)
+        env.reject_self_intersecting = False  # as runs started before the check: some do intersect
+        assert any(env.sim.pose_self_contacts(env._draw_pose("random")) for _ in range(40))
+    finally:
+        env.close()
+
+
+def test_a_run_folder_resumes_with_the_settings_it_started_with(tmp_path):
+    import json
+
+    from training.train import STATE_FILE, resumed_config
+
+    started = _small(450)
+    legacy = started.to_dict()
+    del legacy["reject_self_intersecting"]  # a run started before the field existed
+    (tmp_path / "config.json").write_text(json.dumps(legacy))
+    (tmp_path / STATE_FILE).write_bytes(b"")
+    later = replace(started, total_steps=900, epoch_steps=300)  # today's command, with a changed default
+    resumed = resumed_config(later, tmp_path)
+    assert resumed.total_steps == 900 and resumed.epoch_steps == started.epoch_steps
+    assert resumed.reject_self_intersecting is False  # it keeps starting as it did
+    assert resumed_config(later, tmp_path / "fresh") is later

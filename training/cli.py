@@ -112,11 +112,12 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(1)
     from training.config import RunConfig
     from training.sac import SACConfig
-    from training.train import Trainer
+    from training.train import Trainer, resumed_config
 
     command = "a1-train " + shlex.join(argv)
     if args.recipe == "paper":
-        Trainer(_paper_config(train, args), args.out, command, args.resume_from).run()
+        cfg = resumed_config(_paper_config(train, args), args.out)
+        Trainer(cfg, args.out, command, args.resume_from).run()
         return
     cfg = RunConfig(
         task=args.task,
@@ -152,7 +153,7 @@ def main(argv: list[str] | None = None) -> None:
             target_entropy=args.target_entropy,
         ),
     )
-    Trainer(cfg, args.out, command, args.resume_from).run()
+    Trainer(resumed_config(cfg, args.out), args.out, command, args.resume_from).run()
 
 
 # command-line flag -> RunConfig field, for the settings a paper-recipe run may choose

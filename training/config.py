@@ -62,6 +62,7 @@ class RunConfig:
     epoch_steps: int = 0
     test_episodes: int = 0
     learner_threads: int = 1  # torch threads for the epoch loop's updates (the workers wait meanwhile)
+    reject_self_intersecting: bool = True  # random start poses with a leg inside the body are drawn again
     sac: SACConfig = field(default_factory=SACConfig)
 
     def __post_init__(self) -> None:
@@ -100,4 +101,7 @@ class RunConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RunConfig:
+        data = dict(data)
+        # runs saved before start poses were checked for self-intersection resume as they started
+        data.setdefault("reject_self_intersecting", False)
         return cls(**data)

@@ -41,10 +41,13 @@ class A1LocomotionEnv(gym.Env):
         velocity_frame: str = "heading",
         reward: str = "project",
         action_bounds: ActionBounds | None = None,
+        reject_self_intersecting: bool = True,
     ) -> None:
         """`velocity_frame`: the velocity term measures the base velocity in the current heading
         ("heading") or in the episode's initial heading ("initial"). `reward`: "project" or "paper"
-        (training/rewards.py). `action_bounds`: the action mapping (default: the task's bounds)."""
+        (training/rewards.py). `action_bounds`: the action mapping (default: the task's bounds).
+        `reject_self_intersecting`: draw random start poses again while a leg lies inside the body
+        (18-25% of the random poses do; off only for runs started before the check existed)."""
         if velocity_frame not in ("heading", "initial"):
             raise ValueError(f"velocity_frame {velocity_frame!r} is not heading or initial")
         self.velocity_frame = velocity_frame
@@ -59,6 +62,7 @@ class A1LocomotionEnv(gym.Env):
         self.estimator = FeedbackEstimator(self.estimator_config, layout)
         self.bounds = action_bounds or self.task.action_bounds
         self.reward_kind = reward
+        self.reject_self_intersecting = reject_self_intersecting
         self.max_steps = int(round(episode_seconds * self.sim_config.control_rate_hz))
         self.init_mode = init_mode
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (layout.size,), np.float64)
@@ -71,13 +75,21 @@ class A1LocomotionEnv(gym.Env):
             self._rng = np.random.default_rng(seed)
         pose = (options or {}).get("pose")
         if not isinstance(pose, InitialPose):
-            pose = self.task.initial_pose(self._rng, (options or {}).get("init_mode", self.init_mode))
+            pose = self._draw_pose((options or {}).get("init_mode", self.init_mode))
         self.sim.reset(pose, rebuild_world=self.sim_config.scenario == "rubble")
         obs = self.estimator.reset(self.sim.read_sensors())
         self.steps = 0
         if self.velocity_frame == "initial":
             self._reference_yaw = yaw_of(self.sim.ground_truth().base_orientation)
         return obs, self._info()
+
+    def _draw_pose(self, mode: str, attempts: int = 100) -> InitialPose:
+        """A start pose of the task's initialisation, drawn again while the robot would intersect itself."""
+        for _ in range(attempts):
+            pose = self.task.initial_pose(self._rng, mode)
+            if not self.reject_self_intersecting or not self.sim.pose_self_contacts(pose):
+                return pose
+        raise RuntimeError(f"no start pose without self-intersection in {attempts} draws ({self.task.name}, {mode})")
 
     def _info(self) -> dict[str, Any]:
         return {"joint_position": self.estimator.states["joint_position"].copy(), "step": self.steps}
@@ -124,4 +136,5 @@ def make_env(cfg: RunConfig, seed: int) -> A1LocomotionEnv:
         velocity_frame=cfg.velocity_frame,
         reward=cfg.reward,
         action_bounds=cfg.action_bounds,
+        reject_self_intersecting=cfg.reject_self_intersecting,
     )

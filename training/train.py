@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import dataclasses
 import json
 import multiprocessing as mp
 import os
@@ -306,7 +307,8 @@ class Trainer:
     def run(self) -> None:
         cfg = self.cfg
         self.run_dir.mkdir(parents=True, exist_ok=True)
-        (self.run_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
+        if not (self.run_dir / STATE_FILE).exists():
+            (self.run_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
         if (self.run_dir / STATE_FILE).exists():
             self.load()
             print(f"a1-train: resumed {self.run_dir} at {self.env_steps} steps")
@@ -444,6 +446,20 @@ class Trainer:
                 proc.join(timeout=10)
                 if proc.is_alive():
                     proc.terminate()
+
+
+def resumed_config(cfg: RunConfig, run_dir: Path) -> RunConfig:
+    """The settings of a run to resume: a folder that holds a checkpoint keeps those it started with (its
+    config.json), so a later change of defaults never alters a running experiment; only the total steps
+    come from the new command. A fresh folder takes `cfg`."""
+    saved_path = run_dir / "config.json"
+    if not (run_dir / STATE_FILE).exists() or not saved_path.exists():
+        return cfg
+    saved = RunConfig.from_dict(json.loads(saved_path.read_text()))
+    changed = sorted(k for k, v in cfg.to_dict().items() if k != "total_steps" and saved.to_dict().get(k) != v)
+    if changed:
+        print(f"a1-train: resuming {run_dir} with its own settings (the command differs in {', '.join(changed)})")
+    return dataclasses.replace(saved, total_steps=cfg.total_steps)
 
 
 def _save_buffer(state: dict, key: str, buffer: ReplayBuffer) -> None:

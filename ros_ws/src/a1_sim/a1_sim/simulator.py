@@ -158,11 +158,26 @@ class A1Simulator:
         self._client.disconnect()
 
     # ------------------------------------------------------------------ reset
+    def pose_self_contacts(self, pose: InitialPose) -> list[tuple[str, str]]:
+        """The pairs of the robot's own links that touch when it is placed at `pose` (nothing simulated):
+        a start pose with any is a leg inside the body, which the physics would resolve violently."""
+        self._place(pose)
+        return self.self_contacts()
+
     def reset(self, pose: InitialPose | None = None, rebuild_world: bool = False) -> None:
         """Place the robot at `pose` with zero velocities, then settle briefly under PD hold."""
         pose = pose or InitialPose()
         if rebuild_world:
             self._build_world()
+        self._place(pose)
+        settle_ticks = int(round(self.config.settle_time / self.dt))
+        self.advance(settle_ticks)
+        self.time = 0.0
+        self.tick = 0
+        self._contacts = self._base = None
+
+    def _place(self, pose: InitialPose) -> None:
+        """Put the robot at `pose` with zero velocities and hold targets there (no physics step)."""
         c = self._client
         if self._box_id is not None:
             c.removeBody(self._box_id)
@@ -183,11 +198,6 @@ class A1Simulator:
         self._target_urdf = joints_urdf.copy()
         self._tau_urdf = np.zeros(cv.NUM_JOINTS)
         self._accel_world = np.zeros(3)
-        self.time = 0.0
-        self.tick = 0
-        self._contacts = self._base = None
-        settle_ticks = int(round(self.config.settle_time / self.dt))
-        self.advance(settle_ticks)
         self.time = 0.0
         self.tick = 0
         self._contacts = self._base = None
