@@ -1,0 +1,103 @@
+"""Copy a training run's light part into the repository, with a README generated from its own files.
+
+  python scripts/stage_run.py RUN DEST [--full-state-note TEXT]
+
+DEST gets the best policy so far (policy.json, policy.safetensors), `training_state.pt` (networks,
+optimisers, temperature, counters: no replay buffer), config.json, log.csv and the learning curve, and a
+README whose figures all come from those files: how far the run is, how to resume it exactly (from the run
+folder's state.pt, which stays outside the repository) or approximately (from training_state.pt with a
+refilled buffer). Run it again to refresh DEST as the run goes on.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import shutil
+from pathlib import Path
+
+FILES = ("config.json", "log.csv", "learning_curve.png")
+
+
+def _rows(log: Path) -> list[dict[str, str]]:
+    with open(log, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _with_out(command: str, folder: str) -> str:
+    """`command` with its --out value replaced by `folder`."""
+    words = command.split()
+    if "--out" in words:
+        words[words.index("--out") + 1] = folder
+    return " ".join(words)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(prog="stage_run", description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path)
+    parser.add_argument("dest", type=Path)
+    args = parser.parse_args()
+    run, dest = args.run.resolve(), args.dest
+    if not (run / "state_light.pt").is_file() or not (run / "best" / "policy.json").is_file():
+        raise SystemExit(f"stage_run: {run} has no checkpoint yet (state_light.pt and best/)")
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in FILES:
+        if (run / name).exists():
+            shutil.copy2(run / name, dest / name)
+    for name in ("policy.json", "policy.safetensors"):
+        shutil.copy2(run / "best" / name, dest / name)
+    shutil.copy2(run / "state_light.pt", dest / "training_state.pt")
+    config = json.loads((run / "config.json").read_text())
+    produced = json.loads((run / "best" / "policy.json").read_text())["produced_by"]
+    rows = _rows(run / "log.csv")
+    last = rows[-1]
+    total = int(config["total_steps"])
+    best = max(rows, key=lambda r: float(r["test_return"]) if r.get("test_return") not in (None, "", "nan") else -1)
+    command = produced["command"]
+    import torch
+
+    light_steps = int(torch.load(run / "state_light.pt", weights_only=True)["counters"][0])
+    task, states = config["task"], config["states"]
+    lines = [
+        f"# {dest.name}: {task} from scratch ({config['recipe']} recipe), in progress",
+        "",
+        f"Task `{task}`, states `{states}`; SAC from scratch with `--recipe {config['recipe']}` (training/README.md):",
+        "no demonstrations, no cloning term, no scripted controller. **Not finished, not evaluated, not used by any",
+        "comparison yet.**",
+        "",
+        "Made by:",
+        "",
+        "```bash",
+        command,
+        "```",
+        "",
+        f"Progress when staged: {int(last['env_steps'])} of {total} environment steps ({int(last['updates'])} updates,",
+        f"epoch {last.get('epoch', '?')}), {float(last['wall_s']) / 3600:.2f} h of wall time on the 2-core machine.",
+        f"Last epoch's 4 test episodes: mean return {float(last['test_return']):.1f}, length",
+        f"{float(last['test_length']):.0f} steps, forward speed {float(last['test_velocity']):.3f} m/s.",
+        f"The policy here is the run's `best/` (best mean test return {float(best['test_return']):.1f}, after epoch",
+        f"{best.get('epoch', '?')}, {int(best['env_steps'])} steps).",
+        "",
+        "Resume exactly (the run folder's `state.pt` holds the replay buffer, RNG states and counters; it is kept",
+        "outside the repository, at the path in the command's `--out`): run the command again. A stopped and",
+        "resumed run repeats the uninterrupted one (tests/test_paper_recipe.py).",
+        "",
+        "If that folder is gone, continue approximately from the light state here (the replay buffer is refilled",
+        "by the policy):",
+        "",
+        "```bash",
+        f"{_with_out(command, 'NEW_RUN_FOLDER')} --resume-from {dest}/training_state.pt",
+        "```",
+        "",
+        f"`training_state.pt` is the run's last checkpoint, at {light_steps} environment steps.",
+        "",
+        "![learning curve](learning_curve.png)",
+        "",
+    ]
+    (dest / "README.md").write_text("\n".join(lines))
+    print(f"stage_run: {run} -> {dest} at {last['env_steps']} steps")
+
+
+if __name__ == "__main__":
+    main()
