@@ -135,7 +135,9 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
     controller = PolicyController.load(spec["policy"])
     task = get_task(controller.metadata.task)
     name, pose = task.evaluation_case(spec["episode"])
-    config = yaml.safe_load(STACK_CONFIG.read_text())
+    from a1_policy.stack import node_key
+
+    config = {node_key(k): v for k, v in yaml.safe_load(STACK_CONFIG.read_text()).items()}
     sim = config["a1_sim"]["ros__parameters"]
     sim["duration"] = float(spec["duration"])
     sim["sim"] = {**sim.get("sim", {}), "seed": spec["episode"], **spec["sim"]}

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from a1_policy.stack import node_key
 
 from tests.graph_helpers import LOCKSTEP_CONFIG, REALTIME_CONFIG, ROOT, ros_env, wait_for, wobbly_policy
 
@@ -21,7 +22,7 @@ def _stack(env: dict[str, str], *args: str) -> subprocess.CompletedProcess:
 
 
 def _edited(tmp_path: Path, edit) -> Path:
-    config = yaml.safe_load(LOCKSTEP_CONFIG.read_text())
+    config = {node_key(k): v for k, v in yaml.safe_load(LOCKSTEP_CONFIG.read_text()).items()}
     edit(config)
     path = tmp_path / "stack.yaml"
     path.write_text(yaml.safe_dump(config))

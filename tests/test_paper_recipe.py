@@ -103,7 +103,7 @@ def test_paper_sac_keeps_the_temperature_in_bounds_and_initialises_small():
     cfg = paper_config(task="trot", states="key")
     sac = SAC(10, torch.full((12,), -1.0), torch.full((12,), 1.0), cfg.sac)
     assert isinstance(sac.actor_opt, torch.optim.AdamW) and isinstance(sac.critic_opt, torch.optim.AdamW)
-    last = sac.actor.net[-1].weight
+    last = sac.actor.net[-1].weight.detach()
     assert float(last.std()) == pytest.approx(0.01 * 0.88, rel=0.1)  # a normal cut at 2 std keeps 0.88 of it
     assert float(last.abs().max()) <= 0.02 + 1e-7
     assert float(sac.critic.w1.std()) == pytest.approx(math.sqrt(2.0 / 22) * 0.88, rel=0.1)

@@ -64,6 +64,7 @@ class PolicyNode(Node):
         self._answered: dict[int, bytes] = {}  # the serialised targets of the last step answered
         self._last_step: int | None = None
         self._last_input_time: Time | None = None
+        self._last_good_ns: int | None = None  # node-clock time of the last good step
         self._last_targets: np.ndarray | None = None
         self.holding = False
         self.pub_targets = self.create_publisher(JointTargets, ros_io.TOPICS["joint_targets"], ros_io.COMMAND_QOS)
@@ -138,6 +139,9 @@ class PolicyNode(Node):
             return
         stamp_ns = msgs[self.inputs[0]].stamp_ns
         self._stale_timer.reset()
+        # the later of the node clock and the inputs' stamp: a /clock stream that lags the inputs (both
+        # queued in one executor) must not make a fresh step look old when the clock catches up
+        self._last_good_ns = max(self.get_clock().now().nanoseconds, min(m.stamp_ns for m in msgs.values()))
         self._last_input_time = Time(nanoseconds=stamp_ns, clock_type=self.get_clock().clock_type)
         if self._last_targets is None:
             self.get_logger().info(f"first observation at control step {step}: policy running")
@@ -171,9 +175,13 @@ class PolicyNode(Node):
             self._hold(f"inputs are {age:.3f} s old (limit {self.stale_limit:.3f} s)")
 
     def _on_no_good_step(self) -> None:
-        """`stale_limit` has passed since the last good step (the timer restarts at each one)."""
-        if self._last_input_time is not None:
-            self._hold(f"no good input for {self.stale_limit:.3f} s")
+        """`stale_limit` has passed since the last good step (the timer restarts at each one). The node
+        clock decides: a timer on simulated time can fire early when /clock jumps."""
+        if self._last_good_ns is None:
+            return
+        quiet = (self.get_clock().now().nanoseconds - self._last_good_ns) / 1e9
+        if quiet >= self.stale_limit:
+            self._hold(f"no good input for {quiet:.3f} s (limit {self.stale_limit:.3f} s)")
 
 
 def safe_command(targets: np.ndarray) -> bool:

@@ -127,11 +127,25 @@ def validate_sim(sim: dict, path: Path) -> None:
         raise ConfigError(f"{path}: a1_sim.sim: {err}") from None
 
 
+WILDCARD = "/**/"  # parameter-file keys that match the node in any namespace
+
+
+def node_key(key: object) -> object:
+    """A parameter file's node key without a leading /**/ or / (so `a1_sim`, `/a1_sim` and `/**/a1_sim` agree)."""
+    if isinstance(key, str):
+        for prefix in (WILDCARD, "/"):
+            if key.startswith(prefix):
+                return key[len(prefix) :]
+    return key
+
+
 def load_config(path: Path, args: argparse.Namespace) -> dict:
     try:
         config = yaml.safe_load(path.read_text()) or {}
     except (OSError, yaml.YAMLError) as err:
         raise ConfigError(f"cannot read {path}: {err}") from None
+    if isinstance(config, dict):
+        config = {node_key(k): v for k, v in config.items()}
     validate_config(config, path)
     if args.duration is not None and not args.duration > 0:
         raise ConfigError(f"--duration {args.duration:g} must be a positive number of simulated seconds")
@@ -190,12 +204,14 @@ def configure_estimator_from_policy(params: dict, policy_dir: Path, config_path:
         params[key] = value
 
 
-def start(name: str, module: str, params_file: Path, log_dir: Path) -> Child:
+def start(name: str, module: str, params_file: Path, log_dir: Path, namespace: str = "") -> Child:
     log_path = log_dir / f"{name}.log"
     log = open(log_path, "w")  # noqa: SIM115 - the child owns it until it exits
     profile_dir = os.environ.get("A1_PROFILE_DIR")  # developer hook: one cProfile file per node
     profiler = ["-m", "cProfile", "-o", str(Path(profile_dir) / f"{name}.prof")] if profile_dir else []
     cmd = [sys.executable, "-u", *profiler, "-m", module, "--ros-args", "--params-file", str(params_file)]
+    if namespace:  # the graph and its simulated clock move under the namespace: each robot keeps its own time
+        cmd += ["-r", f"__ns:={namespace}", "-r", f"/clock:={namespace}/clock"]
     proc = subprocess.Popen(
         cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=_stop_with_parent
     )
@@ -237,7 +253,7 @@ class ClockWatcher:
     (500 Hz in realtime mode), so the launcher costs the graph next to nothing.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, namespace: str = "") -> None:
         import rclpy
         from a1_msgs.msg import FeedbackState
         from a1_sim import ros_io
@@ -246,7 +262,7 @@ class ClockWatcher:
         self._rclpy = rclpy
         self.context = rclpy.Context()
         rclpy.init(context=self.context, args=["a1-stack"])
-        self.node = rclpy.create_node("a1_stack_monitor", context=self.context)
+        self.node = rclpy.create_node("a1_stack_monitor", context=self.context, namespace=namespace or None)
         self._stamp_ns = ros_io.header_stamp_ns
         topic = ros_io.feedback_topic("phase")
         self.node.create_subscription(FeedbackState, topic, self._on_stamp, ros_io.STATE_QOS, raw=True)
@@ -272,6 +288,7 @@ class ClockWatcher:
 def run(args: argparse.Namespace) -> int:
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+    namespace = _namespace(args.namespace)
     config = load_config(Path(args.config), args)
     sim = config["a1_sim"]["ros__parameters"]
     duration = float(sim.get("duration", 0.0))
@@ -281,7 +298,8 @@ def run(args: argparse.Namespace) -> int:
     sim.setdefault("wait_for_subscribers", expected)
     sim.setdefault("wait_for_recorder", "a1_recorder" in config)
     params_file = log_dir / "params.yaml"
-    params_file.write_text(yaml.safe_dump(config, sort_keys=False))
+    # /**/ keys: the file configures the nodes in whatever namespace they run
+    params_file.write_text(yaml.safe_dump({WILDCARD + k: v for k, v in config.items()}, sort_keys=False))
     children: list[Child] = []
     interrupted = False
 
@@ -291,7 +309,7 @@ def run(args: argparse.Namespace) -> int:
 
     previous = signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    watcher = ClockWatcher()
+    watcher = ClockWatcher(namespace)
     code = 0
     try:
         for name, module in NODES.items():
@@ -302,7 +320,7 @@ def run(args: argparse.Namespace) -> int:
 
             if name == "a1_sim":
                 time.sleep(args.startup_wait)  # let the other nodes subscribe before the first sample
-            children.append(start(name, module, params_file, log_dir))
+            children.append(start(name, module, params_file, log_dir, namespace))
         sim_child = children[-1]
         print(f"a1-stack: {len(children)} processes, logs in {log_dir}", flush=True)
         with Progress(
@@ -343,6 +361,19 @@ def run(args: argparse.Namespace) -> int:
     return code
 
 
+def _namespace(value: str | None) -> str:
+    """`--namespace robot2` as the absolute namespace /robot2 ("" for the root)."""
+    if not value or value.strip("/") == "":
+        return ""
+    name = "/" + value.strip("/")
+    if not all(
+        part and (part[0].isalpha() or part[0] == "_") and part.replace("_", "").isalnum()
+        for part in name[1:].split("/")
+    ):
+        raise ConfigError(f"--namespace {value!r} is not a ROS namespace (letters, digits and _, separated by /)")
+    return name
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="a1-stack", description="Run the A1 node graph without ros2 launch.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -358,6 +389,7 @@ def main(argv: list[str] | None = None) -> None:
     r.add_argument(
         "--compose", action="store_true", help="run the estimator and the policy node in one process (one executor)"
     )
+    r.add_argument("--namespace", help="run the whole graph under this namespace (two robots can share a domain)")
     r.add_argument("--startup-wait", type=float, default=1.5, help="seconds between starting the nodes and the sim")
     args = parser.parse_args(argv)
     os.environ.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")

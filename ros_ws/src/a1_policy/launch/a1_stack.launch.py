@@ -1,4 +1,5 @@
 """ros2 launch a1_policy a1_stack.launch.py config:=PARAMS.yaml policy:=DIR [record:=BAG_DIR] [compose:=true]
+    [namespace:=robot2]
 
 The same graph `a1-stack run` starts, for users with a full ROS 2 install (launch, launch_ros).
 compose:=true runs the estimator and the policy node in one process (control_node), like --compose.
@@ -8,7 +9,7 @@ import os
 from pathlib import Path
 
 import yaml
-from a1_policy.stack import configure_estimator_from_policy
+from a1_policy.stack import configure_estimator_from_policy, node_key
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
@@ -23,7 +24,8 @@ def _estimator_settings(context) -> dict:
     """The estimator's settings from the policy's checkpoint (its one owner); a parameter file that
     contradicts them stops the launch with both values named."""
     config_path = Path(LaunchConfiguration("config").perform(context))
-    params = (yaml.safe_load(config_path.read_text()) or {}).get("a1_estimator", {}).get("ros__parameters", {})
+    nodes = {node_key(k): v for k, v in (yaml.safe_load(config_path.read_text()) or {}).items()}
+    params = nodes.get("a1_estimator", {}).get("ros__parameters", {})
     params = dict(params)
     policy_dir = Path(LaunchConfiguration("policy").perform(context)).expanduser().resolve()
     configure_estimator_from_policy(params, policy_dir, config_path)
@@ -44,6 +46,7 @@ def _control_nodes(context):
             name="a1_estimator",
             output="screen",
             parameters=[config, settings],
+            namespace=LaunchConfiguration("namespace"),
             condition=UnlessCondition(compose),
         ),
         Node(
@@ -52,6 +55,7 @@ def _control_nodes(context):
             name="a1_policy",
             output="screen",
             parameters=[config, {"policy": policy}],
+            namespace=LaunchConfiguration("namespace"),
             condition=UnlessCondition(compose),
         ),
         Node(  # two nodes in one process: no `name` (it would rename both)
@@ -59,6 +63,7 @@ def _control_nodes(context):
             executable="control_node",
             output="screen",
             parameters=[config, {"policy": policy}, settings],
+            namespace=LaunchConfiguration("namespace"),
             condition=IfCondition(compose),
         ),
     ]
@@ -75,12 +80,16 @@ def generate_launch_description() -> LaunchDescription:
         name="a1_sim",
         output="screen",
         parameters=[config, {"wait_for_subscribers": 1}],
+        namespace=LaunchConfiguration("namespace"),
     )
     return LaunchDescription(
         [
             DeclareLaunchArgument("config", default_value=default_config, description="ROS 2 parameter file"),
             DeclareLaunchArgument("policy", description="policy folder (policy.json + policy.safetensors)"),
             DeclareLaunchArgument("record", default_value="", description="bag folder to record to (empty: none)"),
+            DeclareLaunchArgument(
+                "namespace", default_value="", description="namespace of the whole graph (e.g. robot2)"
+            ),
             DeclareLaunchArgument(
                 "compose", default_value="false", description="estimator and policy node in one process"
             ),
@@ -90,6 +99,7 @@ def generate_launch_description() -> LaunchDescription:
                 name="a1_recorder",
                 output="screen",
                 parameters=[config, {"output": record}],
+                namespace=LaunchConfiguration("namespace"),
                 condition=IfCondition(recording),
             ),
             OpaqueFunction(function=_control_nodes),

@@ -23,13 +23,38 @@ from a1_policy.messages import (
 )
 from a1_sim.rotations import quat_to_matrix
 from a1_sim.sensors import RawSensors
-from a1_sim.topics import SENSOR_TOPICS, TOPIC_TYPES, TOPICS
+from a1_sim.topics import SENSOR_TOPICS, TOPIC_TYPES, TOPICS, bag_namespace, in_namespace
 
-from a1_saliency.bagfile import BagError, BagMessage, deserialize, read_messages
+from a1_saliency.bagfile import BagError, BagMessage, bag_topics, deserialize, read_messages
 from a1_saliency.metrics import Trajectory
 
-EXPECTED_TYPES = {TOPICS[k]: TOPIC_TYPES[k] for k in ("policy_step", *SENSOR_TOPICS)}
-RAW_TOPICS = tuple(TOPICS[k] for k in ("joint_states", "imu", "foot_contacts", "odom"))
+STACK_KEYS = ("policy_step", *SENSOR_TOPICS)
+RAW_KEYS = ("joint_states", "imu", "foot_contacts", "odom")
+
+
+@dataclass(frozen=True)
+class BagTopics:
+    """The stack's topic names as one bag recorded them (under the namespace its graph ran in)."""
+
+    namespace: str = "/"
+
+    def __getitem__(self, key: str) -> str:
+        return in_namespace(TOPICS[key], self.namespace)
+
+    @property
+    def expected_types(self) -> dict[str, str]:
+        return {self[k]: TOPIC_TYPES[k] for k in STACK_KEYS}
+
+    @property
+    def raw(self) -> tuple[str, ...]:
+        return tuple(self[k] for k in RAW_KEYS)
+
+
+def bag_stack_topics(path: Path) -> BagTopics:
+    try:
+        return BagTopics(bag_namespace(bag_topics(path)))
+    except ValueError as err:
+        raise BagError(f"{path}: {err}; record one robot per bag") from None
 
 
 @dataclass
@@ -56,10 +81,11 @@ def _by_stamp(messages: list[BagMessage]) -> dict[int, Any]:
     return out
 
 
-def _check_types(messages: list[BagMessage], path: Path) -> dict[str, list[BagMessage]]:
+def _check_types(messages: list[BagMessage], path: Path, names: BagTopics) -> dict[str, list[BagMessage]]:
     topics: dict[str, list[BagMessage]] = {}
+    expected_types = names.expected_types
     for m in messages:
-        expected = EXPECTED_TYPES.get(m.topic)
+        expected = expected_types.get(m.topic)
         if expected and m.type != expected:
             raise BagError(
                 f"{path}: topic {m.topic} holds {m.type}, expected {expected}; was it recorded from this stack?"
@@ -95,14 +121,15 @@ def load_episodes(path: str | Path, metadata: PolicyMetadata | None = None, warn
     layouts. A restart of the control step (a reset, two runs in one bag) begins a new episode; a step
     re-sent unchanged counts once; two different steps with one stamp are an error."""
     path = Path(path)
-    messages, report = read_messages(path, set(EXPECTED_TYPES))
+    names = bag_stack_topics(path)
+    messages, report = read_messages(path, set(names.expected_types))
     for warning in report.warnings:
         warn(f"warning: {warning}")
-    topics = _check_types(messages, path)
-    if "/a1/policy_step" in topics:
+    topics = _check_types(messages, path, names)
+    if names["policy_step"] in topics:
         episodes = [
             _episode_from_steps(path, segment, metadata, index, warn)
-            for index, segment in enumerate(_policy_step_segments(path, topics["/a1/policy_step"]))
+            for index, segment in enumerate(_policy_step_segments(path, topics[names["policy_step"]]))
         ]
         for episode in episodes:
             episode.episodes_in_bag = len(episodes)
@@ -110,21 +137,21 @@ def load_episodes(path: str | Path, metadata: PolicyMetadata | None = None, warn
             warn(f"note: {path} holds {len(episodes)} episodes (the control step restarts); each is analysed alone")
             _refuse_shared_stamps(path, episodes)
     else:
-        missing = [t for t in RAW_TOPICS if t not in topics]
-        if missing and TOPICS["sensor_samples"] not in topics:
+        missing = [t for t in names.raw if t not in topics]
+        if missing and names["sensor_samples"] not in topics:
             raise BagError(
-                f"{path}: no /a1/policy_step and no raw topics {missing} to rebuild it from; "
-                "record /a1/policy_step (a1-record records it by default)"
+                f"{path}: no {names['policy_step']} and no raw topics {missing} to rebuild it from; "
+                f"record {names['policy_step']} (a1-record records it by default)"
             )
         if metadata is None:
-            raise BagError(f"{path}: no /a1/policy_step; pass --policy so observations can be rebuilt")
-        episodes = [rebuild_from_raw(path, topics, metadata.layout, metadata)]
+            raise BagError(f"{path}: no {names['policy_step']}; pass --policy so observations can be rebuilt")
+        episodes = [rebuild_from_raw(path, topics, metadata.layout, metadata, names)]
         warn(f"note: {path} has no /a1/policy_step: observations rebuilt from the raw topics with the estimator")
     for episode in episodes:
         if not np.all(np.isfinite(episode.observations)):
             bad = np.argwhere(~np.isfinite(episode.observations))[0]
             raise BagError(f"{path}: NaN or infinite input at step {bad[0]}, dimension {bad[1]}; the run was faulty")
-        episode.trajectory = load_trajectory(topics, episode.stamps_ns, path)
+        episode.trajectory = load_trajectory(topics, episode.stamps_ns, path, names)
     return episodes
 
 
@@ -201,26 +228,28 @@ def _refuse_shared_stamps(path: Path, episodes: list[Episode]) -> None:
         seen |= stamps
 
 
-def _raw_samples(path: Path, topics) -> dict[int, RawSensors]:
+def _raw_samples(path: Path, topics, names: BagTopics) -> dict[int, RawSensors]:
     """Every complete sensor sample in the bag by stamp: from /a1/sensor_samples (lockstep batches) when
     recorded, else from the four sensor topics where all four share a stamp."""
-    batches = TOPICS["sensor_samples"]
+    batches = names["sensor_samples"]
     if batches in topics:
         out: dict[int, RawSensors] = {}
         for message in topics[batches]:
             for part in parts_from_samples_message(deserialize(message)):
                 out.setdefault(part.stamp_ns, raw_sensors_from_parts(part))
         return out
-    per_topic = {t: _by_stamp(topics[t]) for t in RAW_TOPICS}
+    per_topic = {t: _by_stamp(topics[t]) for t in names.raw}
     common = sorted(set.intersection(*(set(v) for v in per_topic.values())))
-    return {ns: raw_sensors_from_messages(*(per_topic[t][ns] for t in RAW_TOPICS)) for ns in common}
+    return {ns: raw_sensors_from_messages(*(per_topic[t][ns] for t in names.raw)) for ns in common}
 
 
-def rebuild_from_raw(path: Path, topics, layout: Layout, metadata: PolicyMetadata) -> Episode:
+def rebuild_from_raw(
+    path: Path, topics, layout: Layout, metadata: PolicyMetadata, names: BagTopics | None = None
+) -> Episode:
     """Observations as the estimator made them: every sample on the policy's filter grid passes the filters,
     and each control instant closes a step. A bag without the samples the filters need is an error."""
     try:
-        samples = _raw_samples(path, topics)
+        samples = _raw_samples(path, topics, names or BagTopics())
     except MessageError as err:
         raise BagError(f"{path}: {err}") from None
     if not samples:
@@ -250,13 +279,15 @@ def rebuild_from_raw(path: Path, topics, layout: Layout, metadata: PolicyMetadat
     return Episode(path, list(layout.entries), np.array(obs), np.array(steps), None, "rebuilt from raw topics")
 
 
-def load_trajectory(topics, stamps_ns: np.ndarray, path: Path) -> Trajectory | None:
+def load_trajectory(topics, stamps_ns: np.ndarray, path: Path, names: BagTopics | None = None) -> Trajectory | None:
     """Ground truth at the policy steps' stamps, from the sim's ground-truth topics (None without them)."""
-    if "/a1/ground_truth/odom" not in topics or "/a1/ground_truth/feet" not in topics:
+    names = names or BagTopics()
+    odom_topic, feet_topic, joints_topic = names["ground_truth_odom"], names["ground_truth_feet"], names["joint_states"]
+    if odom_topic not in topics or feet_topic not in topics:
         return None
-    odom = _by_stamp(topics["/a1/ground_truth/odom"])
-    feet = _by_stamp(topics["/a1/ground_truth/feet"])
-    joints = _by_stamp(topics["/a1/joint_states"]) if "/a1/joint_states" in topics else {}
+    odom = _by_stamp(topics[odom_topic])
+    feet = _by_stamp(topics[feet_topic])
+    joints = _by_stamp(topics[joints_topic]) if joints_topic in topics else {}
     rows = [ns for ns in stamps_ns if ns in odom and ns in feet]
     if len(rows) < 2:
         raise BagError(f"{path}: ground-truth topics do not cover the policy steps; record /a1/ground_truth/*")

@@ -303,6 +303,27 @@ def _first_log_time(file: Path) -> int:
     return 2**63
 
 
+def bag_topics(path: str | Path) -> set[str]:
+    """The topic names a bag holds: from metadata.yaml, else from its files' channel records."""
+    path = Path(path)
+    meta = path / METADATA if path.is_dir() else None
+    if meta is not None and meta.exists():
+        info = yaml.safe_load(meta.read_text()).get("rosbag2_bagfile_information", {})
+        names = {t["topic_metadata"]["name"] for t in info.get("topics_with_message_count") or []}
+        if names:
+            return names
+    names = set()
+    for file in bag_files(path):
+        try:
+            with open(file, "rb") as stream:
+                for record in StreamReader(stream, emit_chunks=False).records:
+                    if isinstance(record, Channel):
+                        names.add(record.topic)
+        except (McapError, EOFError, ValueError, OSError, struct.error):
+            continue  # a torn file: the channels read so far
+    return names
+
+
 def read_messages(path: str | Path, topics: set[str] | None = None) -> tuple[list[BagMessage], ReadReport]:
     """All messages of `topics` (all when None) in log-time order, from every file of the bag.
 

@@ -49,7 +49,11 @@ class RecorderNode(Node):
         # chunks reach the disk every flush_period seconds of wall *or* sim time (lockstep runs faster than
         # real time), or every flush_messages messages: a SIGKILL loses at most about that much
         self.writer = BagWriter(out, flush_period=self.flush_period, flush_messages=flush_messages)
-        self.wanted = [t for t in wanted if t]
+        # names as the node resolves them: the stack's relative names land in this node's namespace
+        self.wanted = [self.resolve_topic_name(t) for t in wanted if t]
+        self.stack_types = {self.resolve_topic_name(t): v for t, v in STACK_TYPES.items()}
+        self.sensor = {self.resolve_topic_name(t) for t in SENSOR}
+        self.latched = {self.resolve_topic_name(t) for t in LATCHED}
         self.subscribed: set[str] = set()
         self.create_timer(0.1, self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))  # not sim time
         self._discover()
@@ -58,8 +62,8 @@ class RecorderNode(Node):
     def _qos_for(self, topic: str) -> QoSProfile:
         """Match what the publishers offer, as ros2 bag does: reliable only if all are."""
         infos = self.get_publishers_info_by_topic(topic)
-        if not infos and topic in STACK_TYPES:  # not discovered yet: what the stack will offer
-            sensor, latched = topic in SENSOR, topic in LATCHED
+        if not infos and topic in self.stack_types:  # not discovered yet: what the stack will offer
+            sensor, latched = topic in self.sensor, topic in self.latched
             return QoSProfile(
                 depth=1000,
                 reliability=ReliabilityPolicy.BEST_EFFORT if sensor else ReliabilityPolicy.RELIABLE,
@@ -74,7 +78,7 @@ class RecorderNode(Node):
         )
 
     def _discover(self) -> None:
-        types = {**STACK_TYPES, **dict(self.get_topic_names_and_types())}
+        types = {**self.stack_types, **dict(self.get_topic_names_and_types())}
         for topic in self.wanted:
             if topic in self.subscribed or topic not in types:
                 continue

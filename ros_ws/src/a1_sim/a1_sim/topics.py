@@ -1,18 +1,23 @@
-"""Topic names and types of the stack: what users script against (no ROS imports)."""
+"""Topic names and types of the stack: what users script against (no ROS imports).
+
+Names are relative (`a1/joint_states`), so a node's namespace moves the whole graph: in the root
+namespace they resolve to `/a1/joint_states`, under `-r __ns:=/robot2` to `/robot2/a1/joint_states`, and
+two robots run side by side on one domain. `/clock` stays global, as ROS time requires.
+"""
 
 from __future__ import annotations
 
 TOPICS = {
-    "joint_states": "/a1/joint_states",
-    "imu": "/a1/imu",
-    "foot_contacts": "/a1/foot_contacts",
-    "odom": "/a1/odom",
-    "sensor_samples": "/a1/sensor_samples",
-    "ground_truth_odom": "/a1/ground_truth/odom",
-    "ground_truth_feet": "/a1/ground_truth/feet",
-    "joint_targets": "/a1/joint_targets",
-    "policy_step": "/a1/policy_step",
-    "episode": "/a1/sim/episode_start",
+    "joint_states": "a1/joint_states",
+    "imu": "a1/imu",
+    "foot_contacts": "a1/foot_contacts",
+    "odom": "a1/odom",
+    "sensor_samples": "a1/sensor_samples",
+    "ground_truth_odom": "a1/ground_truth/odom",
+    "ground_truth_feet": "a1/ground_truth/feet",
+    "joint_targets": "a1/joint_targets",
+    "policy_step": "a1/policy_step",
+    "episode": "a1/sim/episode_start",
     "clock": "/clock",
 }
 
@@ -43,4 +48,22 @@ LATCHED_TOPICS = ("joint_targets", "policy_step", "episode")  # besides the feed
 
 
 def feedback_topic(name: str) -> str:
-    return f"/a1/feedback/{name}"
+    return f"a1/feedback/{name}"
+
+
+def in_namespace(name: str, namespace: str = "/") -> str:
+    """A stack topic's full name for a node in `namespace` (absolute names, such as /clock, stay)."""
+    if name.startswith("/"):
+        return name
+    return f"{namespace.rstrip('/')}/{name}"
+
+
+def bag_namespace(topic_names) -> str:
+    """The namespace a bag's stack topics were recorded under ("/" for the root), found from where its
+    policy steps or joint states live; ValueError when the bag holds several robots."""
+    anchors = (TOPICS["policy_step"], TOPICS["joint_states"], TOPICS["joint_targets"])
+    found = {name[: -len(anchor)] or "/" for name in topic_names for anchor in anchors if name.endswith("/" + anchor)}
+    found = {ns if ns == "/" else ns.rstrip("/") for ns in found}
+    if len(found) > 1:
+        raise ValueError(f"the bag holds the topics of several robots (namespaces {', '.join(sorted(found))})")
+    return found.pop() if found else "/"
