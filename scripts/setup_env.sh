@@ -53,6 +53,20 @@ if [ "$(cat "$msgs_stamp" 2>/dev/null)" != "$msgs_want" ]; then
   echo "$msgs_want" > "$msgs_stamp"
 fi
 
+# Interfaces the PyPI wheels lack (scripts/ros_fallback/README.md), built only where they are missing.
+fallback_stamp="ros_ws/install/.ros_fallback.sha"
+fallback_want=$(cat scripts/ros_fallback/*/CMakeLists.txt scripts/ros_fallback/*/package.xml scripts/ros_fallback/*/msg/*.msg | sha256sum | cut -d' ' -f1)
+if ! python -c "import tf2_msgs.msg" 2>/dev/null || [ "$(cat "$fallback_stamp" 2>/dev/null)" != "$fallback_want" ]; then
+  if [ -f "$fallback_stamp" ] || ! python -c "import tf2_msgs.msg" 2>/dev/null; then
+    echo "[setup] building the fallback interfaces (tf2_msgs) with colcon"
+    (cd ros_ws && colcon --log-base log build --merge-install --base-paths ../scripts/ros_fallback \
+       --build-base build_fallback --event-handlers console_direct- \
+       --cmake-args -DBUILD_TESTING=OFF -DPython3_EXECUTABLE="$venv/bin/python" \
+         "-DCMAKE_INSTALL_RPATH=$root/ros_ws/install/lib" >/dev/null)
+    echo "$fallback_want" > "$fallback_stamp"
+  fi
+fi
+
 # Make the workspace visible to the venv's Python without sourcing setup.bash: the ROS wheels'
 # bootstrapper re-executes Python with LD_LIBRARY_PATH, so set ours before it runs (a1_ sorts first).
 site=$(python -c "import sysconfig; print(sysconfig.get_paths()['purelib'])")
@@ -60,4 +74,4 @@ cat > "$site/a1_ros_ws.pth" <<PTH
 $root/ros_ws/install/lib/python3.11/site-packages
 import os; os.environ["LD_LIBRARY_PATH"] = "$root/ros_ws/install/lib" + ((":" + os.environ["LD_LIBRARY_PATH"]) if os.environ.get("LD_LIBRARY_PATH") else ""); os.environ.setdefault("AMENT_PREFIX_PATH", "$root/ros_ws/install:$venv")
 PTH
-python -c "import a1_msgs.msg, rclpy" && echo "[setup] ready: . .venv/bin/activate"
+python -c "import a1_msgs.msg, tf2_msgs.msg, rclpy" && echo "[setup] ready: . .venv/bin/activate"

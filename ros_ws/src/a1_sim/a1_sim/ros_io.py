@@ -56,6 +56,34 @@ RECORD_QOS = QoSProfile(
 )
 
 
+TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)  # as tf2's broadcasters offer
+LATCHED_QOS = QoSProfile(  # /tf_static and /robot_description: one message, for every late joiner
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
+
+
+def tf_message(ns: int, transforms) -> Any:
+    """tf2_msgs/TFMessage of `robot_frames.FrameTransform`s, all stamped `ns`."""
+    from geometry_msgs.msg import TransformStamped
+    from tf2_msgs.msg import TFMessage
+
+    stamp = to_time(ns)
+    out = []
+    for t in transforms:
+        msg = TransformStamped()
+        msg.header.stamp, msg.header.frame_id, msg.child_frame_id = stamp, t.parent, t.child
+        msg.transform.translation.x, msg.transform.translation.y, msg.transform.translation.z = (
+            float(v) for v in t.translation
+        )
+        r = msg.transform.rotation
+        r.x, r.y, r.z, r.w = (float(v) for v in t.rotation)
+        out.append(msg)
+    return TFMessage(transforms=out)
+
+
 def to_time(ns: int) -> Time:
     return Time(sec=int(ns // NS), nanosec=int(ns % NS))
 

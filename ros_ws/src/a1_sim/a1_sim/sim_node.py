@@ -24,18 +24,20 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Header
+from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
+from tf2_msgs.msg import TFMessage
 
 from a1_sim import convention as cv
 from a1_sim import ros_io
 from a1_sim.cdr_templates import SensorTemplates
 from a1_sim.config import SimConfig
 from a1_sim.contact import ContactModel
+from a1_sim.robot_frames import RobotFrames
 from a1_sim.rotations import quat_to_matrix
 from a1_sim.sensor_samples import sample_arrays
 from a1_sim.sim_parameters import INITIAL_POSE_PARAMETERS, MODES, PARAMETERS
-from a1_sim.simulator import A1Simulator, InitialPose
+from a1_sim.simulator import A1_URDF, A1Simulator, InitialPose
 
 
 class SimNode(Node):
@@ -96,6 +98,13 @@ class SimNode(Node):
         self.create_service(Trigger, "~/reset", self._on_reset)
 
         self.sim = A1Simulator(self.config)
+        # the robot as tools see it: the URDF PyBullet loads, latched, and its frames on /tf and /tf_static
+        self.frames = RobotFrames(self.sim.joint_tree())
+        self.pub_tf = self.create_publisher(TFMessage, ros_io.TOPICS["tf"], ros_io.TF_QOS)
+        self.pub_tf_static = self.create_publisher(TFMessage, ros_io.TOPICS["tf_static"], ros_io.LATCHED_QOS)
+        self.pub_description = self.create_publisher(String, ros_io.TOPICS["robot_description"], ros_io.LATCHED_QOS)
+        self.pub_description.publish(String(data=A1_URDF.read_text()))
+        self._static_sent = False
         self._lock = threading.Condition()
         self._targets: dict[int, np.ndarray] = {}
         self._latest_target: np.ndarray | None = None
@@ -193,6 +202,14 @@ class SimNode(Node):
             )
         )
         self.pub_gt_feet.publish(ros_io.ground_truth_feet_msg(ns, truth))
+        if self.sim.tick % self.config.ticks_per_control == 0:  # the frames at each control instant
+            frames = self.sim.link_frames()
+            if not self._static_sent:
+                self.pub_tf_static.publish(ros_io.tf_message(ns, self.frames.static(frames)))
+                self._static_sent = True
+            self.pub_tf.publish(
+                ros_io.tf_message(ns, self.frames.dynamic(frames, raw.base_position, raw.imu_orientation))
+            )
 
     def start_episode(self) -> None:
         self.episode_offset_ns = self.now_ns() if self.sim.tick or self.episode_offset_ns else 0

@@ -147,6 +147,25 @@ class A1Simulator:
                 if a < b and parent_a == parent_b and parent_a >= 0:
                     c.setCollisionFilterPair(self.robot, self.robot, a, b, 0)
 
+    def joint_tree(self) -> list[tuple[str, str, str, bool]]:
+        """Every URDF joint as (joint name, parent link, child link, fixed), in the URDF's order."""
+        c, out = self._client, []
+        for j in range(c.getNumJoints(self.robot)):
+            info = c.getJointInfo(self.robot, j)
+            out.append(
+                (info[1].decode(), self._link_names[info[16]], info[12].decode(), info[2] == pybullet.JOINT_FIXED)
+            )
+        return out
+
+    def link_frames(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """World pose (position, quaternion x y z w) of every URDF link frame now, the trunk's included."""
+        position, orientation, _, _ = self._base_state()
+        frames = {"trunk": (position, orientation)}
+        indices = list(range(self._client.getNumJoints(self.robot)))
+        for index, state in zip(indices, self._client.getLinkStates(self.robot, indices), strict=True):
+            frames[self._link_names[index]] = (np.asarray(state[4]), np.asarray(state[5]))
+        return frames
+
     def self_contacts(self) -> list[tuple[str, str]]:
         """Pairs of the robot's own links that touch now (after a reset or a step)."""
         self._client.performCollisionDetection()

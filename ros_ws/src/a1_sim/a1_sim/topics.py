@@ -18,6 +18,9 @@ TOPICS = {
     "joint_targets": "a1/joint_targets",
     "policy_step": "a1/policy_step",
     "episode": "a1/sim/episode_start",
+    "tf": "tf",
+    "tf_static": "tf_static",
+    "robot_description": "robot_description",
     "clock": "/clock",
 }
 
@@ -33,6 +36,9 @@ TOPIC_TYPES = {
     "joint_targets": "a1_msgs/msg/JointTargets",
     "policy_step": "a1_msgs/msg/PolicyStep",
     "episode": "std_msgs/msg/Header",
+    "tf": "tf2_msgs/msg/TFMessage",
+    "tf_static": "tf2_msgs/msg/TFMessage",
+    "robot_description": "std_msgs/msg/String",
     "clock": "rosgraph_msgs/msg/Clock",
 }
 SENSOR_TOPICS = (
@@ -44,7 +50,7 @@ SENSOR_TOPICS = (
     "ground_truth_odom",
     "ground_truth_feet",
 )
-LATCHED_TOPICS = ("joint_targets", "policy_step", "episode")  # besides the feedback states
+LATCHED_TOPICS = ("joint_targets", "policy_step", "episode", "tf_static", "robot_description")  # and feedback
 
 
 def feedback_topic(name: str) -> str:
