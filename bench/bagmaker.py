@@ -32,7 +32,7 @@ def write_rollout_bag(policy: Path, out: Path, steps: int) -> None:
 
     def header(ns: int):
         return T["std_msgs/msg/Header"](
-            stamp=T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9), frame_id="world"
+            stamp=T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9), frame_id="odom"
         )
 
     vec, point = T["geometry_msgs/msg/Vector3"], T["geometry_msgs/msg/Point"]
@@ -63,7 +63,7 @@ def write_rollout_bag(policy: Path, out: Path, steps: int) -> None:
         twist = T["geometry_msgs/msg/TwistWithCovariance"](
             twist=T["geometry_msgs/msg/Twist"](linear=vec(*lin), angular=vec(*ang)), covariance=np.zeros(36)
         )
-        odom = T["nav_msgs/msg/Odometry"](header=header(ns), child_frame_id="base", pose=pose, twist=twist)
+        odom = T["nav_msgs/msg/Odometry"](header=header(ns), child_frame_id="base_link", pose=pose, twist=twist)
         writer.write("/a1/ground_truth/odom", bytes(ts.serialize_cdr(odom, "nav_msgs/msg/Odometry")), ns)
         feet = T["a1_msgs/msg/GroundTruthFeet"](
             header=header(ns),

@@ -25,8 +25,8 @@ from a1_sim.sensors import GroundTruth, RawSensors
 from a1_sim.topics import LATCHED_TOPICS, SENSOR_TOPICS, TOPIC_TYPES, TOPICS, feedback_topic  # noqa: F401 - re-exported
 
 NS = 1_000_000_000
-WORLD_FRAME = "world"
-BASE_FRAME = "base"
+WORLD_FRAME = "odom"  # REP 105; in simulation the odometry source is the truth, so odom is the world frame
+BASE_FRAME = "base_link"  # REP 105 (the URDF root link trunk, see robot_frames)
 
 SENSOR_QOS = qos_profile_sensor_data  # best effort, shallow: a late sample is worth less than a new one
 SENSOR_INPUT_QOS = QoSProfile(  # best effort, but deep enough for a 500 Hz burst in lockstep
