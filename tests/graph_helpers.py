@@ -32,11 +32,17 @@ def ros_env(tmp_path: Path) -> dict[str, str]:
     return env
 
 
-def wobbly_policy(folder: Path, layout: Layout | None = None, seed: int = 0, scale: float = 0.02) -> Path:
+def wobbly_policy(
+    folder: Path,
+    layout: Layout | None = None,
+    seed: int = 0,
+    scale: float = 0.02,
+    estimator: EstimatorConfig | None = None,
+) -> Path:
     """A standing policy whose output also depends (a little) on every input: a known, non-trivial policy."""
     task = get_task("trot")
     layout = layout or Layout.named("full", phase=True)
-    estimator = EstimatorConfig()
+    estimator = estimator or EstimatorConfig()
     actor = standing_policy(task.name, layout, task.action_bounds, estimator)
     gen = torch.Generator().manual_seed(seed)
     with torch.no_grad():

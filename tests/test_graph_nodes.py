@@ -39,7 +39,7 @@ def test_topics_and_rates_in_lockstep(tmp_path):
     sample_stamps: set[int] = set()
     for m in messages:
         msg = deserialize(m)
-        if m.topic in ("/robot_description", "/tf", "/tf_static"):  # unstamped, or stamped per transform
+        if not hasattr(msg, "header") and m.topic != "/clock":  # unstamped (descriptions) or stamped per transform
             continue
         stamp = msg.clock if m.topic == "/clock" else msg.header.stamp
         stamps.setdefault(m.topic, set()).add((stamp.sec, stamp.nanosec))

@@ -106,7 +106,7 @@ def test_paper_sac_keeps_the_temperature_in_bounds_and_initialises_small():
     last = sac.actor.net[-1].weight.detach()
     assert float(last.std()) == pytest.approx(0.01 * 0.88, rel=0.1)  # a normal cut at 2 std keeps 0.88 of it
     assert float(last.abs().max()) <= 0.02 + 1e-7
-    assert float(sac.critic.w1.std()) == pytest.approx(math.sqrt(2.0 / 22) * 0.88, rel=0.1)
+    assert float(sac.critic.w1.detach().std()) == pytest.approx(math.sqrt(2.0 / 22) * 0.88, rel=0.1)
     batch_size = 128
     from training.replay import ReplayBuffer
 

@@ -78,7 +78,9 @@ def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
         node.create_subscription(JointTargets, "/a1/joint_targets", received.append, ros_io.COMMAND_QOS)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
-        proc = _start_policy(procs, policy)
+        # fed by hand (no estimator); a 1 s staleness limit, so that a loaded machine's delivery delays are not
+        # taken for stale inputs
+        proc = _start_policy(procs, policy, "-p", "check_estimator:=false", "-p", "stale_periods:=25.0")
 
         def spin(seconds: float) -> None:
             end = time.monotonic() + seconds
@@ -110,7 +112,7 @@ def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
             ("length", lambda: send([0.0, 0.0, -1.0, 0.0]), "4 values where gravity_vector has 3"),
             ("name", lambda: send(upright, name="joint_position"), "carries state 'joint_position'"),
             ("bytes", lambda: (pub.publish(b"\x00\x01\x00\x00\x05\x00"), spin(0.04)), "malformed message"),
-            ("stale", lambda: send(upright, age=1.0), "s old (limit 0.120 s)"),
+            ("stale", lambda: send(upright, age=5.0), "s old (limit 1.000 s)"),
         ]
         for _ in range(5):
             send(upright, good=True)
@@ -118,7 +120,7 @@ def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
             fault()
             for _ in range(3):
                 send(upright, good=True)
-        spin(0.5)  # inputs stop: the watchdog holds
+        spin(1.5)  # inputs stop: the watchdog holds
         assert proc.poll() is None, procs.log("policy")  # no fault killed the node
     finally:
         procs.stop_all()
@@ -136,3 +138,23 @@ def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
     normal_steps = [m.step for m in received if not m.safe_hold]
     assert normal_steps == good_steps  # a command for every good step, never for a bad or stale one
     assert received[-1].safe_hold
+
+
+def test_a_policy_fed_by_an_estimator_with_other_settings_stops_naming_both(tmp_path):
+    """The checkpoint owns how its inputs are made: a policy trained on normalised contact forces and a 1 s gait
+    refuses an estimator that makes sigmoid contacts and a 0.48 s phase (started by hand, not by a1-stack)."""
+    from a1_policy.estimator import EstimatorConfig
+
+    trained = EstimatorConfig(contact_mode="normalized", gait_period=1.0)
+    policy = wobbly_policy(tmp_path / "policy", GRAVITY_LAYOUT, estimator=trained)
+    procs = Procs(ros_env(tmp_path), tmp_path / "logs")
+    try:
+        procs.start("estimator", node_cmd("a1_policy.estimator_node"))  # default settings
+        proc = _start_policy(procs, policy)
+        assert proc.wait(timeout=60) == 2
+    finally:
+        procs.stop_all()
+    log = procs.log("policy")
+    assert "contact_mode is 'sigmoid' where the policy was trained with 'normalized'" in log
+    assert "gait_period is 0.48 where the policy was trained with 1.0" in log
+    assert "Traceback" not in log

@@ -114,9 +114,12 @@ def ranking(result: dict) -> tuple[int, float]:
 
 
 def main(policy: str, out: str | None, episodes: int, drops: int = 0) -> None:
+    target = Path(out or Path(policy) / "eval.json")
+    if target.is_dir() or not target.parent.is_dir():  # checked before minutes of rollouts, not after
+        raise SystemExit(f"a1-train: --out {target} must be a file path in an existing folder")
     result = evaluate(policy, episodes, drops=drops)
     text = json.dumps(result, indent=2) + "\n"
-    Path(out or Path(policy) / "eval.json").write_text(text)
+    target.write_text(text)
     m = result["mean_metrics"]
     print(
         f"{result['task']}: {result['successes']}/{result['episodes']} successful, overall {m['overall']:.3f}, "

@@ -15,6 +15,7 @@ import rclpy
 from a1_sim import ros_io
 
 from a1_policy.checkpoint import CheckpointError
+from a1_policy.estimator import settings_mismatch
 from a1_policy.estimator_node import EstimatorNode
 from a1_policy.policy_node import LayoutMismatchError, PolicyNode
 
@@ -28,6 +29,11 @@ def main(args: list[str] | None = None) -> None:
     policy = ros_io.create_or_exit(
         "control_node", lambda: PolicyNode(subscribe_feedback=False), (CheckpointError, LayoutMismatchError)
     )
+    problem = settings_mismatch(policy.controller.metadata.estimator, estimator.config.to_dict())
+    if problem is not None:  # composed: the estimator is in this process, so check it directly
+        print(f"control_node: the estimator does not make the inputs the policy was trained on: {problem}", flush=True)
+        rclpy.try_shutdown()
+        raise SystemExit(2)
     estimator.connect_local(policy.on_sample, policy.inputs)
     ros_io.spin_until_shutdown(estimator, policy)
 

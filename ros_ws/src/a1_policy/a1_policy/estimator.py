@@ -74,6 +74,17 @@ class EstimatorConfig:
         return cls(**data)
 
 
+def settings_mismatch(trained: EstimatorConfig, running: dict[str, Any]) -> str | None:
+    """How a running estimator's settings differ from those a policy was trained with (None: they agree)."""
+    wanted = trained.to_dict()
+    differences = [
+        f"{key} is {running.get(key)!r} where the policy was trained with {value!r}"
+        for key, value in wanted.items()
+        if running.get(key) != value
+    ]
+    return "; ".join(differences) or None
+
+
 class FeedbackEstimator:
     """Turns raw sensor samples into filtered feedback states and one observation per control step."""
 

@@ -10,6 +10,7 @@ the control step counter k, which is the phase clock and what the policy answers
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable, Collection
 
 import numpy as np
@@ -20,7 +21,7 @@ from a1_sim.cdr_templates import FeedbackSample, FeedbackTemplates
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Header
+from std_msgs.msg import Header, String
 
 from a1_policy.estimator import EstimatorConfig, FeedbackEstimator
 from a1_policy.layouts import Layout
@@ -72,6 +73,9 @@ class EstimatorNode(Node):
         self._published_data: list[bytes] = []  # and their serialised messages
         self._local: list[tuple[Callable[[str, FeedbackSample], None], Collection[str]]] = []
         self.templates = FeedbackTemplates(ros_io.BASE_FRAME)
+        # how the inputs are made, latched: a policy node checks it against its checkpoint before acting
+        self.pub_config = self.create_publisher(String, ros_io.TOPICS["estimator_config"], ros_io.LATCHED_QOS)
+        self.pub_config.publish(String(data=json.dumps(self.config.to_dict(), sort_keys=True)))
         self.pubs = {
             name: self.create_publisher(FeedbackState, ros_io.feedback_topic(name), ros_io.STATE_QOS)
             for name in (*STATE_NAMES, PHASE)

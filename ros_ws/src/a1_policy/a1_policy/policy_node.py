@@ -15,6 +15,8 @@ and inside the joint limits. It resumes when good, fresh inputs return.
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import rclpy
 from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
@@ -23,14 +25,16 @@ from a1_sim import ros_io
 from a1_sim.cdr_templates import FeedbackSample, decode_feedback_state
 from rclpy.node import Node
 from rclpy.time import Time
+from std_msgs.msg import String
 
 from a1_policy.checkpoint import CheckpointError
 from a1_policy.controller import PolicyController
+from a1_policy.estimator import settings_mismatch
 from a1_policy.observation import ObservationBuilder
 from a1_policy.output_templates import PolicyOutputTemplates, joint_targets_msg
 from a1_policy.states import PHASE, implausible
 
-PARAMETERS = {"policy": "", "stale_periods": 3.0, "feedback_states": [""]}
+PARAMETERS = {"policy": "", "stale_periods": 3.0, "feedback_states": [""], "check_estimator": True}
 
 
 class LayoutMismatchError(ValueError):
@@ -47,6 +51,7 @@ class PolicyNode(Node):
         if not params["policy"]:
             raise CheckpointError("parameter 'policy' is empty: set it to a policy folder (e.g. policies/trot_full)")
         self.controller = PolicyController.load(params["policy"])
+        self.policy_path = params["policy"]
         layout = self.controller.layout
         requested = [s for s in requested if s]
         if requested and sorted(requested) != sorted(layout.states):
@@ -76,6 +81,14 @@ class PolicyNode(Node):
                 lambda data, n=name: self.on_state(n, data),
                 ros_io.STATE_QOS,
                 raw=True,
+            )
+        # the checkpoint owns how its inputs are made: act only once the estimator's latched settings agree
+        self.check_estimator = bool(params["check_estimator"]) and subscribe_feedback
+        self._estimator_checked = not self.check_estimator
+        self._deferred: tuple[int, dict[str, FeedbackSample]] | None = None
+        if self.check_estimator:
+            self.create_subscription(
+                String, ros_io.TOPICS["estimator_config"], self._on_estimator_config, ros_io.LATCHED_QOS
             )
         self.create_timer(self.period, self._watchdog)
         # fires `stale_limit` after the last good step (each good step restarts it): the hold's onset
@@ -117,7 +130,32 @@ class PolicyNode(Node):
             for old in [k for k in self._pending if k < step]:
                 del self._pending[old]
 
+    def _on_estimator_config(self, msg: String) -> None:
+        """The estimator's settings: a contradiction of the checkpoint's is fatal (exit 2), agreement lets
+        the policy act (on the step that waited for it, if any)."""
+        try:
+            running = json.loads(msg.data)
+            problem = settings_mismatch(self.controller.metadata.estimator, running)
+        except (ValueError, AttributeError) as err:
+            problem = f"its settings message is unreadable ({err})"
+        if problem is not None:
+            self.get_logger().fatal(
+                f"the estimator does not make the inputs policy {self.policy_path} was trained on: {problem}; "
+                "configure the estimator from the policy (a1-stack and the launch file do)"
+            )
+            raise SystemExit(2)
+        if not self._estimator_checked:
+            self._estimator_checked = True
+            self.get_logger().info("estimator settings match the policy's checkpoint")
+        if self._deferred is not None:
+            step, msgs = self._deferred
+            self._deferred = None
+            self._act(step, msgs)
+
     def _act(self, step: int, msgs: dict[str, FeedbackSample]) -> None:
+        if not self._estimator_checked:
+            self._deferred = (step, msgs)  # answered once the estimator's settings are known to agree
+            return
         stamp_ns = min(m.stamp_ns for m in msgs.values())
         age = (self.get_clock().now().nanoseconds - stamp_ns) / 1e9
         if age > self.stale_limit:

@@ -10,9 +10,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pybullet
-import pybullet_data
-from pybullet_utils import bullet_client
+
+from a1_sim.quiet import quiet_fds
+
+with quiet_fds():  # PyBullet prints its build time on import
+    import pybullet
+    import pybullet_data
+    from pybullet_utils import bullet_client
 
 from a1_sim import convention as cv
 from a1_sim.config import SimConfig
@@ -60,7 +64,8 @@ class A1Simulator:
 
     def __init__(self, config: SimConfig | None = None, gui: bool = False) -> None:
         self.config = config or SimConfig()
-        self._client = bullet_client.BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        with quiet_fds():  # and "argv[0]=" on connecting
+            self._client = bullet_client.BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         self.dt = 1.0 / self.config.physics_rate_hz
         self.kp = self.config.kp * self.config.kp_scale
         self.kd = self.config.kd

@@ -18,6 +18,7 @@ TOPICS = {
     "joint_targets": "a1/joint_targets",
     "policy_step": "a1/policy_step",
     "episode": "a1/sim/episode_start",
+    "estimator_config": "a1/estimator/config",
     "tf": "tf",
     "tf_static": "tf_static",
     "robot_description": "robot_description",
@@ -36,6 +37,7 @@ TOPIC_TYPES = {
     "joint_targets": "a1_msgs/msg/JointTargets",
     "policy_step": "a1_msgs/msg/PolicyStep",
     "episode": "std_msgs/msg/Header",
+    "estimator_config": "std_msgs/msg/String",
     "tf": "tf2_msgs/msg/TFMessage",
     "tf_static": "tf2_msgs/msg/TFMessage",
     "robot_description": "std_msgs/msg/String",
@@ -50,7 +52,8 @@ SENSOR_TOPICS = (
     "ground_truth_odom",
     "ground_truth_feet",
 )
-LATCHED_TOPICS = ("joint_targets", "policy_step", "episode", "tf_static", "robot_description")  # and feedback
+# besides the feedback states
+LATCHED_TOPICS = ("joint_targets", "policy_step", "episode", "estimator_config", "tf_static", "robot_description")
 
 
 def feedback_topic(name: str) -> str:
