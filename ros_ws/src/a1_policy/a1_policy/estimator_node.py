@@ -18,6 +18,7 @@ import rclpy
 from a1_msgs.msg import FeedbackState, FootContacts, SensorSamples
 from a1_sim import ros_io
 from a1_sim.cdr_templates import FeedbackSample, FeedbackTemplates
+from a1_sim.node_params import Param
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
@@ -37,7 +38,14 @@ from a1_policy.states import PHASE, STATE_NAMES
 
 INPUTS = ("joint_states", "imu", "foot_contacts", "odom")
 # besides the estimator settings (EstimatorConfig, which the policy's checkpoint owns)
-PARAMETERS = {"sample_tolerance": 0.0005, "odom_max_age": 0.1}
+PARAMETERS = {
+    "sample_tolerance": Param(
+        0.0005, "how early (s) a stamp may be and still count as the sample due", low=0.0, high=0.1
+    ),
+    "odom_max_age": Param(
+        0.1, "the latest odometry up to this old (s) stands in for a sample's own", low=0.0, high=10.0
+    ),
+}
 
 
 def known_parameters() -> set[str]:
@@ -47,7 +55,9 @@ def known_parameters() -> set[str]:
 class EstimatorNode(Node):
     def __init__(self) -> None:
         super().__init__("a1_estimator")
-        values = ros_io.declare_and_read(self, EstimatorConfig().to_dict())
+        values = ros_io.declare_and_read(
+            self, EstimatorConfig().to_dict(), owner="owned by the policy's checkpoint; a1-stack sets it; read at start"
+        )
         self.config = EstimatorConfig.from_dict(values)
         # how early a stamp may be and still count as the sample due (sim stamps are exact; a driver's jitter)
         own = ros_io.declare_and_read(self, PARAMETERS)

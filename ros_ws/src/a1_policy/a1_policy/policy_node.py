@@ -23,6 +23,8 @@ from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
 from a1_sim import convention as cv
 from a1_sim import ros_io
 from a1_sim.cdr_templates import FeedbackSample, decode_feedback_state
+from a1_sim.node_params import Param
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.time import Time
 from std_msgs.msg import String
@@ -34,7 +36,18 @@ from a1_policy.observation import ObservationBuilder
 from a1_policy.output_templates import PolicyOutputTemplates, joint_targets_msg
 from a1_policy.states import PHASE, implausible
 
-PARAMETERS = {"policy": "", "stale_periods": 3.0, "feedback_states": [""], "check_estimator": True}
+PARAMETERS = {
+    "policy": Param("", "policy folder (policy.json + policy.safetensors) to run"),
+    "stale_periods": Param(
+        3.0,
+        "hold when no good input came for this many control periods (changes take effect at once)",
+        read_only=False,
+        low=0.5,
+        high=1000.0,
+    ),
+    "feedback_states": Param([""], "the checkpoint's input states, as a check (empty: take them from the policy)"),
+    "check_estimator": Param(True, "act only once the estimator's latched settings agree with the checkpoint"),
+}
 
 
 class LayoutMismatchError(ValueError):
@@ -93,6 +106,7 @@ class PolicyNode(Node):
         self.create_timer(self.period, self._watchdog)
         # fires `stale_limit` after the last good step (each good step restarts it): the hold's onset
         self._stale_timer = self.create_timer(self.stale_limit, self._on_no_good_step)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         self.labels = [e.label for e in layout.entries]
         self.sizes = [e.stop - e.start for e in layout.entries]
         self.templates = PolicyOutputTemplates(self.labels, self.sizes)
@@ -129,6 +143,16 @@ class PolicyNode(Node):
             self._act(step, self._pending.pop(step))
             for old in [k for k in self._pending if k < step]:
                 del self._pending[old]
+
+    def _on_set_parameters(self, changes) -> SetParametersResult:
+        """stale_periods may change while running (its descriptor refuses values out of range)."""
+        for change in changes:
+            if change.name == "stale_periods":
+                self.stale_limit = float(change.value) * self.period
+                self.destroy_timer(self._stale_timer)
+                self._stale_timer = self.create_timer(self.stale_limit, self._on_no_good_step)
+                self.get_logger().info(f"stale limit now {self.stale_limit:.3f} s")
+        return SetParametersResult(successful=True)
 
     def _on_estimator_config(self, msg: String) -> None:
         """The estimator's settings: a contradiction of the checkpoint's is fatal (exit 2), agreement lets

@@ -110,10 +110,10 @@ def validate_sim(sim: dict, path: Path) -> None:
     from a1_sim import sim_parameters as sim_node
     from a1_sim.config import SimConfig
 
-    mode = sim.get("mode", sim_node.PARAMETERS["mode"])
+    mode = sim.get("mode", sim_node.PARAMETERS["mode"].default)
     if mode not in sim_node.MODES:
         raise ConfigError(f"{path}: a1_sim.mode '{mode}' is not one of {', '.join(sim_node.MODES)}")
-    duration = sim.get("duration", sim_node.PARAMETERS["duration"])
+    duration = sim.get("duration", sim_node.PARAMETERS["duration"].default)
     if isinstance(duration, bool) or not isinstance(duration, int | float) or not duration >= 0:
         raise ConfigError(f"{path}: a1_sim.duration {duration!r} must be a number of seconds >= 0")
     if duration == 0 and mode == "lockstep":

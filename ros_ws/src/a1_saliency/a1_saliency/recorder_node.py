@@ -14,6 +14,7 @@ import sys
 import rclpy
 from a1_policy.states import PHASE, STATE_NAMES
 from a1_sim import ros_io
+from a1_sim.node_params import Param
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -34,18 +35,30 @@ SENSOR = {ros_io.TOPICS[k] for k in ros_io.SENSOR_TOPICS}
 LATCHED = {ros_io.TOPICS[k] for k in ros_io.LATCHED_TOPICS} | {ros_io.feedback_topic(n) for n in FEEDBACK_NAMES}
 
 
-PARAMETERS = {"output": "", "topics": DEFAULT_TOPICS, "flush_period": 0.5, "flush_messages": 5000}
+PARAMETERS = {
+    "output": Param("", "bag folder to create (it must not exist)"),
+    "topics": Param(DEFAULT_TOPICS, "topics to record (relative names resolve in the recorder's namespace)"),
+    "flush_period": Param(
+        0.5, "seconds of wall or sim time between flushes to disk (what a SIGKILL may lose)", low=0.01, high=60.0
+    ),
+    "flush_messages": Param(5000, "messages between flushes to disk", low=1, high=10**7),
+}
 
 
 class RecorderNode(Node):
     def __init__(self, output: str | None = None, topics: list[str] | None = None) -> None:
         super().__init__("a1_recorder")
-        out = self.declare_parameter("output", output or PARAMETERS["output"]).value
-        wanted = self.declare_parameter("topics", topics or PARAMETERS["topics"]).value
-        self.flush_period = float(self.declare_parameter("flush_period", PARAMETERS["flush_period"]).value)
+        specs = dict(PARAMETERS)
+        if output:
+            specs["output"] = Param(output, PARAMETERS["output"].description)
+        if topics:
+            specs["topics"] = Param(list(topics), PARAMETERS["topics"].description)
+        params = ros_io.declare_and_read(self, specs)
+        out, wanted = params["output"], params["topics"]
+        self.flush_period = float(params["flush_period"])
         if not out:
             raise ValueError("parameter 'output' is empty: give the bag folder to write")
-        flush_messages = int(self.declare_parameter("flush_messages", PARAMETERS["flush_messages"]).value)
+        flush_messages = int(params["flush_messages"])
         # chunks reach the disk every flush_period seconds of wall *or* sim time (lockstep runs faster than
         # real time), or every flush_messages messages: a SIGKILL loses at most about that much
         self.writer = BagWriter(out, flush_period=self.flush_period, flush_messages=flush_messages)

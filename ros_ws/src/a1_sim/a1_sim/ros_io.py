@@ -20,6 +20,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from sensor_msgs.msg import Imu, JointState
 
 from a1_sim import convention as cv
+from a1_sim.node_params import as_param
 from a1_sim.rotations import quat_to_matrix
 from a1_sim.sensors import GroundTruth, RawSensors
 from a1_sim.topics import LATCHED_TOPICS, SENSOR_TOPICS, TOPIC_TYPES, TOPICS, feedback_topic  # noqa: F401 - re-exported
@@ -172,10 +173,11 @@ def ground_truth_feet_msg(ns: int, truth: GroundTruth) -> GroundTruthFeet:
 def create_or_exit(program: str, factory, errors: tuple[type[BaseException], ...] = (ValueError,)) -> Node:
     """Build a node after rclpy.init; a bad setting ends the process with one line and exit code 2."""
     import rclpy
+    from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
     try:
         return factory()
-    except errors as err:
+    except (*errors, InvalidParameterValueException, InvalidParameterTypeException) as err:
         print(f"{program}: {err}", flush=True)
         rclpy.try_shutdown()
         raise SystemExit(2) from None
@@ -251,11 +253,26 @@ def unflatten(values: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def declare_and_read(node: Node, defaults: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Declare each default as parameter `prefix + name` and return the values in effect."""
+def declare_and_read(node: Node, defaults: dict[str, Any], prefix: str = "", owner: str = "read at start") -> dict:
+    """Declare each entry (a node_params.Param, or a plain default: read-only, described by `owner`) as
+    parameter `prefix + name` with its descriptor, and return the values in effect."""
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+
     values = {}
-    for name, default in defaults.items():
-        value = node.declare_parameter(prefix + name, default).value
+    for name, entry in defaults.items():
+        spec = as_param(prefix + name, entry, owner)
+        default = spec.default
+        descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
+        if spec.low is not None and spec.high is not None:
+            if isinstance(default, bool) or not isinstance(default, int | float):
+                raise TypeError(f"parameter {prefix + name}: a range needs a number")
+            if isinstance(default, int):
+                descriptor.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high), step=0)]
+            else:
+                descriptor.floating_point_range = [
+                    FloatingPointRange(from_value=float(spec.low), to_value=float(spec.high), step=0.0)
+                ]
+        value = node.declare_parameter(prefix + name, default, descriptor).value
         if isinstance(default, float) and isinstance(value, int):
             value = float(value)
         values[name] = list(value) if isinstance(value, tuple | list) else value

@@ -44,7 +44,12 @@ class SimNode(Node):
     def __init__(self) -> None:
         super().__init__("a1_sim")
         params = ros_io.declare_and_read(self, PARAMETERS)
-        sim_values = ros_io.declare_and_read(self, ros_io.flatten_dataclass(SimConfig()), "sim.")
+        sim_values = ros_io.declare_and_read(
+            self,
+            ros_io.flatten_dataclass(SimConfig()),
+            "sim.",
+            owner="simulator setting, a1_sim/config.py; read at start",
+        )
         pose_values = ros_io.declare_and_read(self, INITIAL_POSE_PARAMETERS, "initial_pose.")
         if params["mode"] not in MODES:
             raise ValueError(f"parameter mode '{params['mode']}' must be one of {MODES}")

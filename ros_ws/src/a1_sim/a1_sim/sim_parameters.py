@@ -6,26 +6,31 @@ from __future__ import annotations
 from a1_sim import convention as cv
 from a1_sim import ros_io
 from a1_sim.config import SimConfig
+from a1_sim.node_params import Param
 
 MODES = ("lockstep", "realtime")
 PARAMETERS = {  # the node's own parameters (the simulator's are "sim.*", the start pose's "initial_pose.*")
-    "mode": "lockstep",
-    "publish_rate_hz": 500.0,
-    "truth_rate_hz": 0.0,
-    "duration": 0.0,
-    "resend_period": 0.2,
-    "contact_c1": 2.0,
-    "contact_c2": 2.0,
-    "wait_for_subscribers": 0,
-    "wait_for_recorder": False,
-    "wait_timeout": 10.0,
+    "mode": Param("lockstep", "lockstep (advance only when the targets of the last control step came) or realtime"),
+    "publish_rate_hz": Param(500.0, "sensor sample rate (Hz): divides the physics rate", low=1.0, high=1000.0),
+    "truth_rate_hz": Param(0.0, "ground-truth rate (Hz) between control and publish rate; 0: the publish rate"),
+    "duration": Param(
+        0.0, "simulated seconds before the node exits (0: until stopped; realtime only)", low=0.0, high=1e9
+    ),
+    "resend_period": Param(
+        0.2, "lockstep: wall seconds without an answer before the samples are sent again", low=0.01, high=60.0
+    ),
+    "contact_c1": Param(2.0, "foot-contact sigmoid steepness on /a1/foot_contacts"),
+    "contact_c2": Param(2.0, "foot-contact sigmoid threshold (N) on /a1/foot_contacts"),
+    "wait_for_subscribers": Param(0, "wait for this many control subscribers before the first sample", low=0, high=100),
+    "wait_for_recorder": Param(False, "also wait until a recorder subscribes to the policy steps"),
+    "wait_timeout": Param(10.0, "seconds to wait for them before starting anyway", low=0.0, high=3600.0),
 }
 INITIAL_POSE_PARAMETERS = {
-    "height": cv.NOMINAL_HEIGHT,
-    "roll": 0.0,
-    "pitch": 0.0,
-    "yaw": 0.0,
-    "joints": cv.NOMINAL_POSE.tolist(),
+    "height": Param(cv.NOMINAL_HEIGHT, "start height of the base (m)"),
+    "roll": Param(0.0, "start roll (rad)"),
+    "pitch": Param(0.0, "start pitch (rad)"),
+    "yaw": Param(0.0, "start yaw (rad)"),
+    "joints": Param(cv.NOMINAL_POSE.tolist(), "start joint angles (rad, canonical order)"),
 }
 
 
