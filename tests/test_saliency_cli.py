@@ -283,3 +283,28 @@ def test_a_recording_that_missed_the_start_says_so(recorded, tmp_path):
     result = saliency("metrics", str(late), "--task", "trot")
     assert result.returncode == 0, result.stderr
     assert "begin at control step 10, not 0" in result.stderr
+
+
+def test_a_sqlite3_bag_recorded_elsewhere_gives_the_same_analysis(recorded, tmp_path):
+    """rosbag2's default storage (what a robot records without -s mcap): the same messages in a .db3 bag, written
+    by rosbags (an implementation of rosbag2's formats), analyse exactly as the MCAP original."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    policy, bag = recorded
+    messages, _ = read_messages(bag)
+    db3 = tmp_path / "db3_bag"
+    with Writer(db3, version=9, storage_plugin=StoragePlugin.SQLITE3) as writer:
+        connections = {}
+        for m in messages:
+            if m.topic not in connections:
+                connections[m.topic] = writer.add_connection(m.topic, m.type, typestore=typestore())
+            writer.write(connections[m.topic], m.log_time_ns, bytes(m.data))
+    assert not list(db3.glob("*.mcap")) and list(db3.glob("*.db3"))
+    results = {}
+    for name, source in (("mcap", bag), ("db3", db3)):
+        out = tmp_path / f"out_{name}"
+        result = saliency("analyze", str(source), "--policy", str(policy), "--out", str(out))
+        assert result.returncode == 0, result.stderr
+        results[name] = {k: v for k, v in json.loads((out / "analysis.json").read_text())["aggregate"].items()}
+        results[name].pop("bags")  # the bag's own name
+    assert results["db3"] == results["mcap"] and results["mcap"]["key_states"]

@@ -332,6 +332,8 @@ def read_messages(path: str | Path, topics: set[str] | None = None) -> tuple[lis
     the summary, which repeats them). Unfinished files (no summary, a torn last record) are salvaged;
     the report says what was lost."""
     report = ReadReport(Path(path))
+    if _storage(Path(path)) == "sqlite3":  # rosbag2's default storage, as recorded on a robot
+        return _read_sqlite3(Path(path), topics, report)
     files = bag_files(path, report)
     meta = Path(path) / METADATA if Path(path).is_dir() else None
     if meta is not None and meta.exists():
@@ -341,6 +343,34 @@ def read_messages(path: str | Path, topics: set[str] | None = None) -> tuple[lis
     out: list[BagMessage] = []
     for file in files:
         out.extend(_read_file(file, topics, report))
+    out.sort(key=lambda m: m.log_time_ns)
+    return out, report
+
+
+def _storage(path: Path) -> str:
+    """The bag's storage plugin from metadata.yaml ("mcap" when it says nothing or is not a folder)."""
+    meta = path / METADATA
+    if not path.is_dir() or not meta.exists():
+        return "sqlite3" if path.suffix == ".db3" else "mcap"
+    try:
+        info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+        return str(info.get("storage_identifier", "mcap"))
+    except (yaml.YAMLError, KeyError, TypeError):
+        return "mcap"
+
+
+def _read_sqlite3(path: Path, topics: set[str] | None, report: ReadReport) -> tuple[list[BagMessage], ReadReport]:
+    """A complete sqlite3 (.db3) bag through rosbags, which implements rosbag2's storage (split files included)."""
+    from rosbags.highlevel import AnyReader, AnyReaderError
+
+    try:
+        with AnyReader([path if path.is_dir() else path.parent], default_typestore=typestore()) as reader:
+            connections = [c for c in reader.connections if topics is None or c.topic in topics]
+            out = [BagMessage(c.topic, c.msgtype, t, bytes(raw)) for c, t, raw in reader.messages(connections)]
+            report.messages = sum(c.msgcount for c in reader.connections)
+            report.expected = report.messages
+    except AnyReaderError as err:
+        raise BagError(f"{path}: cannot read the sqlite3 bag ({err})") from None
     out.sort(key=lambda m: m.log_time_ns)
     return out, report
 
