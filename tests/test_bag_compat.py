@@ -31,18 +31,20 @@ def _check_opens_everywhere(bag) -> dict[str, list]:
             assert connection.digest == typestore().hash_rihs01(connection.msgtype)
     info = yaml.safe_load((bag / METADATA).read_text())["rosbag2_bagfile_information"]
     assert info["version"] == 9
+    per_file = {f["path"]: f["message_count"] for f in info["files"]}
+    assert sum(per_file.values()) == info["message_count"]
     for name in info["relative_file_paths"]:
         with open(bag / name, "rb") as stream:
             reader = make_reader(stream, validate_crcs=True)
             summary = reader.get_summary()
-            assert summary is not None and summary.statistics.message_count == info["message_count"]
+            assert summary is not None and summary.statistics.message_count == per_file[name]
             for channel in summary.channels.values():
                 assert channel.metadata["topic_type_hash"].startswith("RIHS01_")
                 assert "offered_qos_profiles" in channel.metadata
             records = {m.name: m.metadata for m in reader.iter_metadata()}
             inner = yaml.safe_load(records["rosbag2"]["serialized_metadata"])
-            assert inner["message_count"] == info["message_count"] and inner["version"] == 9
-            assert sum(1 for _ in reader.iter_messages()) == info["message_count"]
+            assert inner["version"] == 9 and name in inner["relative_file_paths"]
+            assert sum(1 for _ in reader.iter_messages()) == per_file[name]
     return decoded
 
 
@@ -79,3 +81,23 @@ def test_a_recorded_stack_bag_opens_with_rosbags_and_carries_each_publishers_off
     assert targets.reliability == QosReliability.RELIABLE and targets.durability == QosDurability.TRANSIENT_LOCAL
     (joint_states,) = offers["/a1/joint_states"]  # the simulator's sensor stream: best effort
     assert joint_states.reliability == QosReliability.BEST_EFFORT
+
+
+def test_a_split_bag_opens_whole_with_rosbags_and_each_file_with_mcap(tmp_path):
+    """--max-bag-duration: 3.5 s of log time in 1 s files, each a complete MCAP file, all listed in metadata.yaml."""
+    from a1_saliency.bagfile import read_messages
+
+    bag = tmp_path / "bag"
+    writer = BagWriter(bag, max_bag_duration=1.0)
+    writer.add_topic("/a1/joint_targets", "a1_msgs/msg/JointTargets", [qos_profile(True, True, 10)])
+    for step in range(88):  # 40 ms apart: 3.48 s
+        msg = JointTargets(joint_names=["j"] * 12, position=[0.0] * 12, step=step)
+        writer.write("/a1/joint_targets", serialize_message(msg), step * 40_000_000)
+    writer.close()
+    info = yaml.safe_load((bag / METADATA).read_text())["rosbag2_bagfile_information"]
+    assert info["relative_file_paths"] == [f"bag_{i}.mcap" for i in range(4)]
+    assert [f["message_count"] for f in info["files"]] == [25, 25, 25, 13]
+    decoded = _check_opens_everywhere(bag)
+    assert [m.step for m in decoded["/a1/joint_targets"]] == list(range(88))
+    messages, report = read_messages(bag)
+    assert len(messages) == 88 and not report.warnings

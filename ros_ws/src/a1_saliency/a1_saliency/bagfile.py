@@ -55,6 +55,16 @@ def qos_profile(
 
 
 @dataclass
+class FileInfo:
+    """One file of a (split) bag: its name and the log times and count of the messages it holds."""
+
+    path: str
+    first_ns: int | None = None
+    last_ns: int | None = None
+    count: int = 0
+
+
+@dataclass
 class TopicInfo:
     name: str
     type: str
@@ -66,21 +76,29 @@ class TopicInfo:
 class BagWriter:
     """A rosbag2 MCAP bag that stays readable if the process dies: the open chunk goes to disk once
     `flush_period` seconds have passed on the wall clock *or* on the messages' own log clock (sim time in
-    a lockstep run, which may race ahead of the wall clock), or after `flush_messages` messages."""
+    a lockstep run, which may race ahead of the wall clock), or after `flush_messages` messages. With
+    `max_bag_duration` (s of log time) or `max_bag_size` (bytes), the bag is split into files
+    `<name>_0.mcap`, `<name>_1.mcap`, ..., each a complete MCAP file, all listed in metadata.yaml, as
+    `ros2 bag record --max-bag-duration/--max-bag-size` leaves them."""
 
     def __init__(
-        self, path: str | Path, flush_period: float = 0.5, chunk_size: int = 1 << 20, flush_messages: int = 0
+        self,
+        path: str | Path,
+        flush_period: float = 0.5,
+        chunk_size: int = 1 << 20,
+        flush_messages: int = 0,
+        max_bag_duration: float = 0.0,
+        max_bag_size: int = 0,
     ) -> None:
         self.path = Path(path)
         if self.path.exists() and any(self.path.iterdir()):
             raise BagError(f"bag folder {self.path} exists and is not empty: choose a new folder")
         self.path.mkdir(parents=True, exist_ok=True)
-        self.file_name = f"{self.path.name}_0.mcap"
-        self._stream = open(self.path / self.file_name, "wb")  # noqa: SIM115 - closed in close()
-        self._writer = Writer(self._stream, chunk_size=chunk_size, compression=CompressionType.NONE)
-        self._writer.start(profile="ros2", library="a1_saliency")
-        self._schemas: dict[str, int] = {}
-        self._channels: dict[str, int] = {}
+        self.chunk_size = chunk_size
+        self.max_bag_duration_ns = int(max_bag_duration * 1e9)
+        self.max_bag_size = int(max_bag_size)
+        self.files: list[FileInfo] = []
+        self._open_file()
         self.topics: dict[str, TopicInfo] = {}
         self.first_ns: int | None = None
         self.last_ns: int | None = None
@@ -112,7 +130,37 @@ class BagWriter:
             info.type_hash = type_hash
 
     def has_channel(self, name: str) -> bool:
-        return name in self._channels
+        """Whether the topic has had a message (its publishers' offers are then fixed in the bag)."""
+        return self.topics[name].count > 0 if name in self.topics else False
+
+    @property
+    def file_name(self) -> str:
+        return self.files[-1].path
+
+    def _open_file(self) -> None:
+        """Start the next file of the bag (schemas and channels are written again in each, as rosbag2 does)."""
+        self.files.append(FileInfo(f"{self.path.name}_{len(self.files)}.mcap"))
+        self._stream = open(self.path / self.file_name, "wb")  # noqa: SIM115 - closed in _finish_file()
+        self._writer = Writer(self._stream, chunk_size=self.chunk_size, compression=CompressionType.NONE)
+        self._writer.start(profile="ros2", library="a1_saliency")
+        self._schemas: dict[str, int] = {}
+        self._channels: dict[str, int] = {}
+
+    def _finish_file(self) -> None:
+        """Write the open file's summary and rosbag2's metadata record, and close it."""
+        serialized = yaml.safe_dump(self._metadata(), sort_keys=False)
+        self._writer.add_metadata("rosbag2", {"serialized_metadata": serialized})
+        self._writer.finish()
+        self._stream.flush()
+        os.fsync(self._stream.fileno())
+        self._stream.close()
+
+    def _split_due(self, log_time_ns: int) -> bool:
+        current = self.files[-1]
+        if current.count == 0:
+            return False
+        too_long = self.max_bag_duration_ns and log_time_ns - current.first_ns >= self.max_bag_duration_ns
+        return bool(too_long or (self.max_bag_size and self._stream.tell() >= self.max_bag_size))
 
     def _channel(self, name: str) -> int:
         if name not in self._channels:
@@ -131,8 +179,16 @@ class BagWriter:
 
     def write(self, topic: str, data: bytes, log_time_ns: int) -> None:
         """Append one serialized message (CDR bytes, as received)."""
+        if self._split_due(log_time_ns):
+            self._finish_file()
+            self._open_file()
+            self._write_metadata()
         self._writer.add_message(self._channel(topic), log_time=log_time_ns, data=bytes(data), publish_time=log_time_ns)
         self.topics[topic].count += 1
+        current = self.files[-1]
+        current.first_ns = log_time_ns if current.first_ns is None else min(current.first_ns, log_time_ns)
+        current.last_ns = log_time_ns if current.last_ns is None else max(current.last_ns, log_time_ns)
+        current.count += 1
         self.first_ns = log_time_ns if self.first_ns is None else min(self.first_ns, log_time_ns)
         self.last_ns = log_time_ns if self.last_ns is None else max(self.last_ns, log_time_ns)
         self._since_flush += 1
@@ -190,14 +246,15 @@ class BagWriter:
             ],
             "compression_format": "",
             "compression_mode": "",
-            "relative_file_paths": [self.file_name],
+            "relative_file_paths": [f.path for f in self.files],
             "files": [
                 {
-                    "path": self.file_name,
-                    "starting_time": {"nanoseconds_since_epoch": start},
-                    "duration": {"nanoseconds": duration},
-                    "message_count": self.message_count,
+                    "path": f.path,
+                    "starting_time": {"nanoseconds_since_epoch": f.first_ns or 0},
+                    "duration": {"nanoseconds": (f.last_ns - f.first_ns) if f.first_ns is not None else 0},
+                    "message_count": f.count,
                 }
+                for f in self.files
             ],
             "custom_data": {"finalised": str(self._closed).lower()},
             "ros_distro": "jazzy",
@@ -208,13 +265,7 @@ class BagWriter:
         if self._closed:
             return
         self._closed = True
-        # rosbag2 leaves its metadata inside the MCAP file too (a metadata record named "rosbag2")
-        serialized = yaml.safe_dump(self._metadata(), sort_keys=False)
-        self._writer.add_metadata("rosbag2", {"serialized_metadata": serialized})
-        self._writer.finish()
-        self._stream.flush()
-        os.fsync(self._stream.fileno())
-        self._stream.close()
+        self._finish_file()  # rosbag2 leaves its metadata inside each MCAP file too (a record named "rosbag2")
         self._write_metadata()
 
 

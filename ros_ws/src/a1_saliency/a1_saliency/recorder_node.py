@@ -42,6 +42,10 @@ PARAMETERS = {
         0.5, "seconds of wall or sim time between flushes to disk (what a SIGKILL may lose)", low=0.01, high=60.0
     ),
     "flush_messages": Param(5000, "messages between flushes to disk", low=1, high=10**7),
+    "max_bag_duration": Param(
+        0.0, "split the bag into files of this many seconds of log time (0: one file)", low=0.0, high=1e9
+    ),
+    "max_bag_size": Param(0, "split the bag into files of about this many bytes (0: one file)", low=0, high=2**62),
 }
 
 
@@ -61,7 +65,13 @@ class RecorderNode(Node):
         flush_messages = int(params["flush_messages"])
         # chunks reach the disk every flush_period seconds of wall *or* sim time (lockstep runs faster than
         # real time), or every flush_messages messages: a SIGKILL loses at most about that much
-        self.writer = BagWriter(out, flush_period=self.flush_period, flush_messages=flush_messages)
+        self.writer = BagWriter(
+            out,
+            flush_period=self.flush_period,
+            flush_messages=flush_messages,
+            max_bag_duration=float(params["max_bag_duration"]),
+            max_bag_size=int(params["max_bag_size"]),
+        )
         # names as the node resolves them: the stack's relative names land in this node's namespace
         self.wanted = [self.resolve_topic_name(t) for t in wanted if t]
         self.stack_types = {self.resolve_topic_name(t): v for t, v in STACK_TYPES.items()}
