@@ -3,13 +3,17 @@ SHELL := /bin/bash
 VENV := .venv
 ACT := . $(VENV)/bin/activate &&
 
-.PHONY: setup test demo bench lint reproduce clean
+.PHONY: setup test test-fast demo bench lint reproduce clean
 
 setup:
 	@bash scripts/setup_env.sh
 
 test: setup
 	@$(ACT) python -m pytest -q tests
+
+# the unit tests: no node graphs over DDS, no Ray cluster (about a minute)
+test-fast: setup
+	@$(ACT) python -m pytest -q -m "not slow" tests
 
 lint: setup
 	@$(ACT) ruff check .

@@ -110,6 +110,7 @@ def test_cli_run_writes_report_and_open_loop_replays_the_source_targets(tmp_path
     assert full["metrics"] != replay["metrics"]  # closing the loop matters, even for this policy
 
 
+@pytest.mark.slow  # a node graph over DDS
 def test_graph_path_equals_rollout_path(tmp_path):
     study = load_study(write_study(tmp_path / "study.yaml", saliency=False, episodes=1))
     spec = study.expand()[0].to_dict()
@@ -122,6 +123,7 @@ def test_graph_path_equals_rollout_path(tmp_path):
     assert graph["result"]["success"] == rollout["result"]["success"]
 
 
+@pytest.mark.slow  # starts a local Ray cluster
 def test_ray_backend_matches_local(tmp_path):
     pytest.importorskip("ray")
     study = load_study(
