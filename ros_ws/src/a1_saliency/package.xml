@@ -10,6 +10,13 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>a1_msgs</exec_depend>
   <exec_depend>a1_policy</exec_depend>
+  <exec_depend>a1_sim</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>
