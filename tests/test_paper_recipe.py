@@ -139,9 +139,9 @@ def test_paper_recipe_refuses_the_flags_it_fixes(tmp_path, capsys):
     assert not (tmp_path / "run").exists()
 
 
-def _small(total: int):
+def _small(total: int, overlap: bool = False):
     """The paper recipe shrunk to seconds: 100-step epochs, one test episode."""
-    cfg = paper_config(task="trot", states="key", seed=3, learner_threads=2)
+    cfg = paper_config(task="trot", states="key", seed=3, learner_threads=1 if overlap else 2, epoch_overlap=overlap)
     return replace(
         cfg,
         epoch_steps=100,
@@ -162,12 +162,13 @@ def _log_rows(run) -> list[dict[str, str]]:
 
 
 @pytest.mark.slow
-def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path):
+@pytest.mark.parametrize("overlap", [False, True], ids=["alternating", "overlapped"])
+def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, overlap):
     straight, interrupted = tmp_path / "straight", tmp_path / "interrupted"
-    Trainer(_small(450), straight, "test").run()
-    Trainer(_small(250), interrupted, "test").run()  # stops (and saves) after the epoch that passes 250
+    Trainer(_small(450, overlap), straight, "test").run()
+    Trainer(_small(250, overlap), interrupted, "test").run()  # stops (and saves) after the epoch that passes 250
     first_leg = len(_log_rows(interrupted))
-    Trainer(_small(450), interrupted, "test").run()  # resumes from state.pt
+    Trainer(_small(450, overlap), interrupted, "test").run()  # resumes from state.pt
     rows = _log_rows(interrupted)
     assert 1 < first_leg < len(rows) and int(rows[-1]["updates"]) > 0
     assert rows == _log_rows(straight)

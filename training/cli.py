@@ -29,6 +29,12 @@ def main(argv: list[str] | None = None) -> None:
     )
     train.add_argument("--steps", type=int, default=None, help="environment steps (default 1M; paper: 2.5M)")
     train.add_argument("--learner-threads", type=int, default=None, help="paper recipe: threads for updates (2)")
+    train.add_argument(
+        "--overlap",
+        action="store_true",
+        default=None,
+        help="paper recipe: update on the last epoch's data while the next is collected (one epoch of policy lag)",
+    )
     train.add_argument("--workers", type=int, default=1)
     train.add_argument("--updates-per-step", type=float, default=1.0)
     train.add_argument("--smoothing", type=float, default=1.0, help="smoothing-loss coefficient c")
@@ -119,6 +125,8 @@ def main(argv: list[str] | None = None) -> None:
         cfg = resumed_config(_paper_config(train, args), args.out)
         Trainer(cfg, args.out, command, args.resume_from).run()
         return
+    if args.overlap or args.learner_threads is not None:
+        raise SystemExit("a1-train: --overlap and --learner-threads belong to the epoch loop of --recipe paper")
     cfg = RunConfig(
         task=args.task,
         states=args.states,
@@ -171,6 +179,7 @@ _PAPER_FLAGS = {
     "gait_period": "gait_period",
     "checkpoint_every": "checkpoint_every",
     "learner_threads": "learner_threads",
+    "overlap": "epoch_overlap",
 }
 _RUN_FLAGS = {"command", "recipe", "out", "resume_from"}
 

@@ -62,6 +62,7 @@ class RunConfig:
     epoch_steps: int = 0
     test_episodes: int = 0
     learner_threads: int = 1  # torch threads for the epoch loop's updates (the workers wait meanwhile)
+    epoch_overlap: bool = False  # update on the last epoch's data while the next is collected (training/epochs.py)
     reject_self_intersecting: bool = True  # random start poses with a leg inside the body are drawn again
     sac: SACConfig = field(default_factory=SACConfig)
 

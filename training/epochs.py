@@ -48,6 +48,10 @@ def run_epochs(
         collector.send({"kind": "episodes", "weights": weights, "steps": cfg.epoch_steps, "seed": seed})
         if tester is not None:
             tester.send({"kind": "test", "weights": weights, "episodes": cfg.test_episodes, "seed": seed})
+        overlapped: dict[str, float] = {}
+        if cfg.epoch_overlap and trainer.owed_updates:  # the last epoch's updates, while this one is collected
+            overlapped = _updates(trainer, trainer.owed_updates)
+            trainer.owed_updates = 0
         data, episodes = collector.recv()
         data["reward"] = data["reward"] * np.float32(cfg.reward_scale)
         trainer.buffer.add_many(**data)
@@ -57,17 +61,17 @@ def run_epochs(
         trainer.env_steps += collected
         test = tester.recv() if tester is not None else []
         test_return = float(np.mean([r for r, _, _ in test])) if test else float("nan")
-        if test and test_return > trainer.best_return:  # the tested weights are still the actor's
+        if test and test_return > trainer.best_return:
             trainer.best_return = test_return
-            trainer.export_policy(trainer.run_dir / "best")
+            tested = {k: torch.from_numpy(v) for k, v in weights.items()}  # (overlap: the actor has moved since)
+            trainer.export_policy(trainer.run_dir / "best", actor_state=tested)
         collect_s = time.perf_counter() - started
-        losses: dict[str, float] = {}
+        losses: dict[str, float] = overlapped
         if trainer.buffer.size >= max(cfg.start_steps, cfg.sac.batch_size):
-            sums: dict[str, float] = {}
-            for _ in range(collected):
-                for key, value in trainer.update().items():
-                    sums[key] = sums.get(key, 0.0) + float(value)
-            losses = {k: v / collected for k, v in sums.items()}
+            if cfg.epoch_overlap:
+                trainer.owed_updates = collected  # made while the next epoch is collected
+            else:
+                losses = _updates(trainer, collected)
         trainer.epochs += 1
         elapsed = time.perf_counter() - started
         trainer.wall_s += elapsed
@@ -96,3 +100,12 @@ def run_epochs(
         if trainer.env_steps >= next_checkpoint or trainer.env_steps >= cfg.total_steps or stop_requested:
             trainer.checkpoint()
             next_checkpoint = (trainer.env_steps // cfg.checkpoint_every + 1) * cfg.checkpoint_every
+
+
+def _updates(trainer: Trainer, count: int) -> dict[str, float]:
+    """`count` SAC updates; their mean losses."""
+    sums: dict[str, float] = {}
+    for _ in range(count):
+        for key, value in trainer.update().items():
+            sums[key] = sums.get(key, 0.0) + float(value)
+    return {k: v / count for k, v in sums.items()}

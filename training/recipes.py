@@ -22,7 +22,7 @@ RECIPES = ("project", "paper")
 
 # the only settings a paper-recipe run takes from the command line
 PAPER_FREE = {"task", "states", "phase", "history_length", "history_spacing", "init_mode", "seed", "total_steps"}
-PAPER_FREE |= {"scenario", "contact_mode", "gait_period", "checkpoint_every", "learner_threads"}
+PAPER_FREE |= {"scenario", "contact_mode", "gait_period", "checkpoint_every", "learner_threads", "epoch_overlap"}
 
 
 def paper_config(**choices: Any) -> RunConfig:
@@ -58,5 +58,7 @@ def paper_config(**choices: Any) -> RunConfig:
             init="paper",
         ),
     )
+    if choices.get("epoch_overlap") and "learner_threads" not in choices:
+        values["learner_threads"] = 1  # the workers run beside the learner: one core each
     values.update(choices)
     return RunConfig(**values)

@@ -8,6 +8,7 @@ State (networks, optimisers, replay, counters) is checkpointed so a later sessio
 from __future__ import annotations
 
 import contextlib
+import copy
 import csv
 import dataclasses
 import json
@@ -111,6 +112,7 @@ class Trainer:
         self.env_steps = 0
         self.episodes = 0
         self.epochs = 0  # completed epochs of the paper's loop
+        self.owed_updates = 0  # the epoch loop with overlap: updates owed for the last epoch's data
         self.wall_s = 0.0
         self.resumes = 0
         self.recent: deque[tuple[float, int, float]] = deque(maxlen=RECENT_EPISODES)  # return, length, speed
@@ -169,7 +171,9 @@ class Trainer:
         return {
             "config": json.dumps(self.cfg.to_dict()),
             "sac": self.sac.state_dict(),
-            "counters": torch.tensor([self.env_steps, self.episodes, self.resumes, self.epochs], dtype=torch.int64),
+            "counters": torch.tensor(
+                [self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates], dtype=torch.int64
+            ),
             "wall_s": torch.tensor(self.wall_s, dtype=torch.float64),
             "best_return": torch.tensor(float(self.best_return), dtype=torch.float64),
             "curriculum": self.curriculum_state(),
@@ -192,8 +196,8 @@ class Trainer:
 
     def _load_counters(self, counters: torch.Tensor) -> None:
         """Steps, episodes, resumes and epochs (states saved before the epoch loop lack the last)."""
-        values = [int(v) for v in counters] + [0]
-        self.env_steps, self.episodes, self.resumes, self.epochs = values[:4]
+        values = [int(v) for v in counters] + [0, 0]
+        self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates = values[:5]
 
     def checkpoint(self) -> None:
         """Save everything and redraw the learning curve."""
@@ -206,7 +210,9 @@ class Trainer:
             "config": json.dumps(self.cfg.to_dict()),
             "sac": self.sac.state_dict(),
             "torch_rng": torch.get_rng_state(),
-            "counters": torch.tensor([self.env_steps, self.episodes, self.resumes, self.epochs], dtype=torch.int64),
+            "counters": torch.tensor(
+                [self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates], dtype=torch.int64
+            ),
             "wall_s": torch.tensor(self.wall_s, dtype=torch.float64),
             "recent": torch.tensor(list(self.recent), dtype=torch.float64).reshape(-1, 3),
             "best_return": torch.tensor(float(self.best_return), dtype=torch.float64),
@@ -244,7 +250,8 @@ class Trainer:
         self.load_curriculum(state)
         _truncate_log(self.run_dir / LOG_FILE, self.env_steps)
 
-    def export_policy(self, folder: Path) -> None:
+    def export_policy(self, folder: Path, actor_state: dict | None = None) -> None:
+        """The actor (or the weights `actor_state`, e.g. those a test episode ran) as a policy folder."""
         metadata = PolicyMetadata(
             task=self.cfg.task,
             layout=self.layout,
@@ -262,7 +269,11 @@ class Trainer:
                 "desired_velocity": self.target_velocity,
             },
         )
-        save_policy(folder, self.sac.actor, metadata)
+        actor = self.sac.actor
+        if actor_state is not None:
+            actor = copy.deepcopy(actor)
+            actor.load_state_dict(actor_state)
+        save_policy(folder, actor, metadata)
 
     # ---------------------------------------------------------------- demonstrations
     def seed_with_demonstrations(self) -> None:
