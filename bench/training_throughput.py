@@ -1,6 +1,6 @@
-"""The paper recipe's end-to-end training speed on this machine: environment steps and updates per
-second, and the hours 1M environment steps take, with the learner on two threads against one (the
-baseline, in the same run).
+"""The paper recipe's end-to-end training speed on this machine: environment steps per second and the
+hours 1M environment steps take, with the learner on two threads against one (the baseline, in the same
+run), and with --overlap (updates beside the collection).
 
 Each configuration trains a real paper-recipe run for three 2000-step epochs (updates from the
 second), so the figures include collection with the stochastic policy, the test episodes, replay
@@ -21,8 +21,8 @@ from training.train import Trainer
 EPOCH = 2000
 
 
-def _measure(threads: int) -> dict[str, float]:
-    cfg = paper_config(task="trot", states="full", seed=0, learner_threads=threads)
+def _measure(threads: int, overlap: bool = False) -> dict[str, float]:
+    cfg = paper_config(task="trot", states="full", seed=0, learner_threads=threads, epoch_overlap=overlap)
     cfg = replace(cfg, epoch_steps=EPOCH, start_steps=EPOCH, total_steps=3 * EPOCH, checkpoint_every=10**9)
     with tempfile.TemporaryDirectory() as folder:
         Trainer(cfg, Path(folder) / "run", "bench").run()
@@ -30,13 +30,11 @@ def _measure(threads: int) -> dict[str, float]:
             rows = list(csv.DictReader(f))
     learning = rows[1:]  # the first epoch only fills the buffer
     steps = sum(int(r["env_steps"]) - int(p["env_steps"]) for p, r in zip(rows, learning, strict=False))
-    collect_s = sum(float(r["collect_s"]) for r in learning)
+    collect_s = sum(float(r["collect_s"]) for r in learning)  # with --overlap this includes the updates
     update_s = sum(float(r["update_s"]) for r in learning)
-    updates = int(rows[-1]["updates"])
     end_to_end = steps / (collect_s + update_s)
     return {
         "env_steps_per_s_collecting": round(steps / collect_s, 1),
-        "updates_per_s": round(updates / update_s, 1),
         "env_steps_per_s_end_to_end": round(end_to_end, 1),
         "hours_to_1M_steps": round(1e6 / end_to_end / 3600, 2),
         "hours_to_2_5M_steps": round(2.5e6 / end_to_end / 3600, 2),
@@ -44,12 +42,16 @@ def _measure(threads: int) -> dict[str, float]:
 
 
 def paper_recipe() -> dict[str, object]:
-    two, one = _measure(2), _measure(1)
+    two, one, overlapped = _measure(2), _measure(1), _measure(1, overlap=True)
     return {
         "learner_2_threads": two,
         "learner_1_thread": one,
+        "overlap_1_thread": overlapped,
         "end_to_end_ratio_2_vs_1_threads": round(
             two["env_steps_per_s_end_to_end"] / one["env_steps_per_s_end_to_end"], 2
+        ),
+        "end_to_end_ratio_overlap_vs_2_threads": round(
+            overlapped["env_steps_per_s_end_to_end"] / two["env_steps_per_s_end_to_end"], 2
         ),
         "goal_env_steps_per_s": 140,
         "epoch_steps": EPOCH,
