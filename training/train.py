@@ -37,45 +37,24 @@ from training.worker import worker_main
 
 STATE_FILE = "state.pt"
 LOG_FILE = "log.csv"
-LOG_COLUMNS = (
-    "env_steps",
-    "updates",
-    "episodes",
-    "return_mean",
-    "length_mean",
-    "critic_loss",
-    "actor_loss",
-    "alpha",
-    "entropy",
-    "smoothing",
-    "env_steps_per_s",
-    "wall_s",
-    "forward_velocity",
-    "target_velocity",
-    "bc",
-    "bc_kept",
-)
+_COUNTS = ("env_steps", "updates", "episodes")
+_LOSSES = ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing")
+_PROGRESS = ("env_steps_per_s", "wall_s", "forward_velocity", "target_velocity")
+LOG_COLUMNS = (*_COUNTS, "return_mean", "length_mean", *_LOSSES, *_PROGRESS, "bc", "bc_kept")
+# the paper's loop: per epoch, with the test episodes and where the time went
 EPOCH_LOG_COLUMNS = (
-    "env_steps",
-    "updates",
-    "episodes",
+    *_COUNTS,
     "epoch",
     "return_mean",
     "length_mean",
     "test_return",
     "test_length",
     "test_velocity",
-    "critic_loss",
-    "actor_loss",
-    "alpha",
-    "entropy",
-    "smoothing",
-    "env_steps_per_s",
+    *_LOSSES,
+    *_PROGRESS[:1],
     "collect_s",
     "update_s",
-    "wall_s",
-    "forward_velocity",
-    "target_velocity",
+    *_PROGRESS[1:],
 )
 RECENT_EPISODES = 20
 

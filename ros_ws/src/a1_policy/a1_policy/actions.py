@@ -18,8 +18,15 @@ from a1_sim import convention as cv
 PAPER_HIP_PITCH_FLOOR = -2.7923  # rad (-160 deg): the authors clip hip pitch here after the full-range map
 
 
-def _in_limits(lo: np.ndarray, hi: np.ndarray) -> bool:
-    return bool(np.all(lo < hi) and np.all(lo >= cv.JOINT_LOWER - 1e-9) and np.all(hi <= cv.JOINT_UPPER + 1e-9))
+def _check_range(what: str, lower: tuple[float, ...], upper: tuple[float, ...]) -> None:
+    """12 finite lower and upper values in canonical order, joint lower <= lower < upper <= joint upper."""
+    lo, hi = np.asarray(lower, dtype=np.float64), np.asarray(upper, dtype=np.float64)
+    if lo.shape != (cv.NUM_JOINTS,) or hi.shape != (cv.NUM_JOINTS,):
+        raise ValueError(f"{what} need 12 lower and 12 upper values in canonical joint order")
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+        raise ValueError(f"{what} must be finite numbers")
+    if not (np.all(lo < hi) and np.all(lo >= cv.JOINT_LOWER - 1e-9) and np.all(hi <= cv.JOINT_UPPER + 1e-9)):
+        raise ValueError(f"{what} must satisfy joint lower <= lower < upper <= joint upper")
 
 
 @dataclass(frozen=True)
@@ -33,23 +40,11 @@ class ActionBounds:
     clip_upper: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        lo, hi = np.asarray(self.lower, dtype=np.float64), np.asarray(self.upper, dtype=np.float64)
-        if lo.shape != (cv.NUM_JOINTS,) or hi.shape != (cv.NUM_JOINTS,):
-            raise ValueError("action bounds need 12 lower and 12 upper values in canonical joint order")
-        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
-            raise ValueError("action bounds must be finite numbers")
-        if not _in_limits(lo, hi):
-            raise ValueError("action bounds must satisfy joint lower <= lo < hi <= joint upper")
+        _check_range("action bounds", self.lower, self.upper)
         if (self.clip_lower is None) != (self.clip_upper is None):
             raise ValueError("an action clip needs both clip_lower and clip_upper")
-        if self.clip_lower is not None:
-            clo, chi = np.asarray(self.clip_lower, dtype=np.float64), np.asarray(self.clip_upper, dtype=np.float64)
-            if clo.shape != (cv.NUM_JOINTS,) or chi.shape != (cv.NUM_JOINTS,):
-                raise ValueError("an action clip needs 12 lower and 12 upper values in canonical joint order")
-            if not (np.all(np.isfinite(clo)) and np.all(np.isfinite(chi))):
-                raise ValueError("action clip bounds must be finite numbers")
-            if not _in_limits(clo, chi):
-                raise ValueError("action clip bounds must satisfy joint lower <= clip_lower < clip_upper <= upper")
+        if self.clip_lower is not None and self.clip_upper is not None:
+            _check_range("action clip bounds", self.clip_lower, self.clip_upper)
 
     @classmethod
     def joint_limits(cls, hip_roll: float | None = None) -> ActionBounds:
