@@ -93,7 +93,18 @@ def main(argv: list[str] | None = None) -> None:
     pick = sub.add_parser("select", help="evaluate a run's snapshots; copy the best by the task criterion")
     pick.add_argument("run", help="run folder")
     pick.add_argument("--episodes", type=int, default=3, help="seeded episodes per policy for gaits")
+    sweep = sub.add_parser("sweep", help="many resumable runs (seeds, skills, layouts) from a sweep file")
+    sweep.add_argument("file", type=Path, help="sweep YAML (see training/sweep.py)")
+    sweep.add_argument("--backend", choices=["local", "ray"], default="local")
+    sweep.add_argument("--workers", type=int, default=1, help="runs at once (local), or Ray CPUs when it starts Ray")
+    sweep.add_argument("--ray-address", help="an existing Ray cluster (default: start a local Ray instance)")
+    sweep.add_argument("--summary-only", action="store_true", help="only write the summary of what exists")
     args = parser.parse_args(argv)
+    if args.command == "sweep":
+        from training.sweep import main as sweep_main
+
+        sweep_main(args.file, args.backend, args.workers, args.ray_address, args.summary_only)
+        return
 
     import torch
 

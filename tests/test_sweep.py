@@ -1,0 +1,46 @@
+"""`a1-train sweep`: groups crossed into runs, each an independent resumable run, on local processes or Ray,
+gathered in one summary table."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+import yaml
+
+from training.cli import main as train_main
+from training.sweep import load_sweep
+
+TINY = ["--steps", "300", "--start-steps", "100", "--checkpoint-every", "300", "--workers", "1"]
+
+
+def _sweep(tmp_path, runs, recipe="project"):
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump({"recipe": recipe, "out": str(tmp_path / "out"), "runs": runs}))
+    return path
+
+
+def test_groups_are_crossed_into_named_runs(tmp_path):
+    path = _sweep(tmp_path, [{"task": "trot", "states": ["full", "key"], "seed": [0, 1]}, {"task": "recovery"}])
+    recipe, out, runs = load_sweep(path)
+    assert recipe == "project" and out == tmp_path / "out"
+    assert [r.name for r in runs] == ["trot_full_s0", "trot_full_s1", "trot_key_s0", "trot_key_s1", "recovery_full_s0"]
+    bad = _sweep(tmp_path, [{"task": "trot", "seeds": [0, 1]}])
+    with pytest.raises(SystemExit, match="runs\\[0\\] needs task"):
+        load_sweep(bad)
+
+
+@pytest.mark.slow
+def test_two_tiny_runs_on_a_local_ray_instance_are_gathered_in_one_summary(tmp_path):
+    path = _sweep(tmp_path, [{"task": "trot", "states": "key", "seed": [0, 1], "args": TINY}])
+    train_main(["sweep", str(path), "--backend", "ray", "--workers", "2"])
+    out = tmp_path / "out"
+    with open(out / "summary.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["run"] for r in rows] == ["trot_key_s0", "trot_key_s1"]
+    assert all(int(r["env_steps"]) >= 300 for r in rows)
+    for name in ("trot_key_s0", "trot_key_s1"):
+        assert (out / name / "state.pt").exists() and (out / name / "policy" / "policy.json").exists()
+    # run again: each run resumes from its checkpoint and has nothing left to do
+    train_main(["sweep", str(path), "--backend", "local", "--workers", "2"])
+    assert "resumed" in (out / "trot_key_s0.log").read_text()

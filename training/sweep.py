@@ -1,0 +1,161 @@
+"""`a1-train sweep SWEEP.yaml`: many training runs (seeds x skills x layouts) as independent, resumable runs.
+
+A sweep file names a recipe, an output folder and groups of runs; every list in a group is crossed with the
+others (the paper trained 12 policies per skill):
+
+    recipe: paper
+    out: runs/sweep_trot
+    runs:
+      - {task: trot, states: [full, key, irrelevant], seed: [0, 1, 2]}
+      - {task: recovery, states: [full, key], seed: 0, args: [--steps, "1000000"]}
+
+Each run is one `a1-train train` process writing `<out>/<task>_<states>_s<seed>/` (run again, it resumes);
+`--backend local` runs `--workers` of them at once here, `--backend ray` as Ray tasks (one per run, each a
+process on some node of the cluster: the output folder must be on storage every node sees). When the runs
+end (or with `--summary-only`), `<out>/summary.csv` and `summary.md` hold one row per run.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+KEYS = ("task", "states", "seed")
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    task: str
+    states: str
+    seed: int
+    args: tuple[str, ...] = ()
+
+    @property
+    def name(self) -> str:
+        return f"{self.task}_{self.states.replace(',', '+')}_s{self.seed}"
+
+    def argv(self, recipe: str, out: Path) -> list[str]:
+        """The `a1-train` arguments of this run."""
+        return [
+            "train", "--recipe", recipe, "--task", self.task, "--states", self.states, "--seed", str(self.seed),
+            "--out", str(out / self.name), *self.args,
+        ]  # fmt: skip
+
+
+def load_sweep(path: Path) -> tuple[str, Path, list[SweepRun]]:
+    """(recipe, output folder, runs) of a sweep file; a malformed one is one SystemExit line."""
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise SystemExit(f"a1-train sweep: cannot read {path}: {err}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("runs"), list) or "out" not in data:
+        raise SystemExit(f"a1-train sweep: {path} needs 'out' and a list 'runs' (see training/sweep.py)")
+    unknown = set(data) - {"recipe", "out", "runs"}
+    if unknown:
+        raise SystemExit(f"a1-train sweep: {path}: unknown keys {sorted(unknown)}; the keys are recipe, out, runs")
+    runs: list[SweepRun] = []
+    for index, group in enumerate(data["runs"]):
+        if not isinstance(group, dict) or "task" not in group or set(group) - {*KEYS, "args"}:
+            raise SystemExit(f"a1-train sweep: {path}: runs[{index}] needs task (and may give states, seed, args)")
+        lists = [_as_list(group.get(k, default)) for k, default in zip(KEYS, (None, "full", 0), strict=True)]
+        extra = tuple(str(a) for a in group.get("args", []))
+        runs += [SweepRun(str(t), str(s), int(n), extra) for t, s, n in itertools.product(*lists)]
+    names = [r.name for r in runs]
+    if len(set(names)) != len(names):
+        raise SystemExit(
+            f"a1-train sweep: {path} lists a run twice: {sorted({n for n in names if names.count(n) > 1})}"
+        )
+    return str(data.get("recipe", "paper")), Path(data["out"]), runs
+
+
+def _as_list(value: Any) -> list[Any]:
+    return value if isinstance(value, list) else [value]
+
+
+def run_one(argv: list[str], log: str) -> int:
+    """One training run as its own process, its output in `log`; returns the exit code."""
+    with open(log, "a") as out:
+        return subprocess.run(
+            [sys.executable, "-m", "training.cli", *argv], stdout=out, stderr=subprocess.STDOUT
+        ).returncode
+
+
+def run_sweep(
+    recipe: str, out: Path, runs: list[SweepRun], backend: str, workers: int, ray_address: str | None
+) -> dict[str, int]:
+    """Every run, `workers` at a time (local) or as Ray tasks; exit codes by run name."""
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = {r.name: (r.argv(recipe, out), str(out / f"{r.name}.log")) for r in runs}
+    if backend == "local":
+        with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:  # each thread waits on one process
+            futures = {name: pool.submit(run_one, argv, log) for name, (argv, log) in jobs.items()}
+            return {name: f.result() for name, f in futures.items()}
+    import ray
+
+    started_here = not ray.is_initialized()
+    if started_here:
+        root = str(Path(__file__).resolve().parents[1])
+        kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+        kwargs |= {"address": ray_address} if ray_address else {"num_cpus": max(1, workers)}
+        ray.init(runtime_env={"env_vars": {"PYTHONPATH": root}}, **kwargs)
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=0)(run_one)
+        refs = {name: remote.remote(argv, log) for name, (argv, log) in jobs.items()}
+        return {name: int(ray.get(ref)) for name, ref in refs.items()}
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+SUMMARY_COLUMNS = ("run", "task", "states", "seed", "env_steps", "wall_h", "best_test_return", "last_test_velocity")
+
+
+def summarise(out: Path, runs: list[SweepRun]) -> list[dict[str, str]]:
+    """One row per run from its own log.csv (runs without one yet are listed as not started)."""
+    rows = []
+    for run in runs:
+        log = out / run.name / "log.csv"
+        row = {"run": run.name, "task": run.task, "states": run.states, "seed": str(run.seed)}
+        records = list(csv.DictReader(open(log, newline=""))) if log.exists() else []  # noqa: SIM115
+        if records:
+            last = records[-1]
+            tests = [float(r["test_return"]) for r in records if r.get("test_return") not in (None, "", "nan")]
+            row |= {
+                "env_steps": last["env_steps"],
+                "wall_h": f"{float(last['wall_s']) / 3600:.2f}",
+                "best_test_return": f"{max(tests):.1f}" if tests else "",
+                "last_test_velocity": last.get("test_velocity", "") or "",
+            }
+        else:
+            row |= {"env_steps": "not started"}
+        rows.append(row)
+    with open(out / "summary.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, SUMMARY_COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    lines = ["| " + " | ".join(SUMMARY_COLUMNS) + " |", "|" + " --- |" * len(SUMMARY_COLUMNS)]
+    lines += ["| " + " | ".join(r.get(c, "") for c in SUMMARY_COLUMNS) + " |" for r in rows]
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    return rows
+
+
+def main(path: Path, backend: str, workers: int, ray_address: str | None, summary_only: bool) -> None:
+    recipe, out, runs = load_sweep(path)
+    if not summary_only:
+        print(f"a1-train sweep: {len(runs)} runs into {out} ({backend}, {workers} at a time)", flush=True)
+        codes = run_sweep(recipe, out, runs, backend, workers, ray_address)
+        failed = {name: code for name, code in codes.items() if code != 0}
+        for name, code in failed.items():
+            print(f"a1-train sweep: {name} exited with {code}; see {out / (name + '.log')}", flush=True)
+    rows = summarise(out, runs)
+    print(f"a1-train sweep: summary of {len(rows)} runs in {out / 'summary.md'}", flush=True)
+    if not summary_only and failed:
+        raise SystemExit(2)
