@@ -13,7 +13,7 @@ pytestmark = pytest.mark.slow
 EXECUTABLES = {
     "a1_sim": ["sim_node"],
     "a1_policy": ["estimator_node", "policy_node", "control_node", "a1-stack"],
-    "a1_saliency": ["recorder_node", "player_node", "a1-record", "a1-play", "a1-saliency"],
+    "a1_saliency": ["recorder_node", "player_node", "saliency_node", "a1-record", "a1-play", "a1-saliency"],
 }
 
 

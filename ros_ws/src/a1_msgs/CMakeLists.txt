@@ -13,6 +13,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PolicyStep.msg"
   "msg/GroundTruthFeet.msg"
   "msg/SensorSamples.msg"
+  "msg/StateImportance.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

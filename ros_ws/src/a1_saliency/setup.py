@@ -22,6 +22,7 @@ setup(
         "console_scripts": [
             "recorder_node = a1_saliency.recorder_node:main",
             "player_node = a1_saliency.player_node:main",
+            "saliency_node = a1_saliency.saliency_node:main",
             "a1-record = a1_saliency.recorder_node:main",
             "a1-play = a1_saliency.player_node:main",
             "a1-saliency = a1_saliency.cli:main",

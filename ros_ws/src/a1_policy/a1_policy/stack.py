@@ -24,6 +24,7 @@ import yaml
 
 NODES = {  # parameter-file key -> python module of the node
     "a1_recorder": "a1_saliency.recorder_node",
+    "a1_saliency_live": "a1_saliency.saliency_node",
     "a1_estimator": "a1_policy.estimator_node",
     "a1_policy": "a1_policy.policy_node",
     "a1_sim": "a1_sim.sim_node",
@@ -51,7 +52,7 @@ COMMON_PARAMETERS = {"use_sim_time"}  # every ROS 2 node has it
 
 def known_parameters() -> dict[str, set[str]]:
     """Each node's parameter names, from the nodes' own declarations (nested names joined with '.')."""
-    from a1_saliency import recorder_node
+    from a1_saliency import recorder_node, saliency_node
     from a1_sim import sim_parameters
 
     from a1_policy import estimator_node, policy_node
@@ -61,6 +62,7 @@ def known_parameters() -> dict[str, set[str]]:
         "a1_estimator": estimator_node.known_parameters(),
         "a1_policy": set(policy_node.PARAMETERS),
         "a1_recorder": set(recorder_node.PARAMETERS),
+        "a1_saliency_live": set(saliency_node.PARAMETERS),
     }
 
 
@@ -175,6 +177,8 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
     policy["policy"] = str(policy_dir.resolve())
     config.setdefault("a1_estimator", {}).setdefault("ros__parameters", {})
     configure_estimator_from_policy(config["a1_estimator"]["ros__parameters"], policy_dir, path)
+    if args.live_saliency:
+        config.setdefault("a1_saliency_live", {}).setdefault("ros__parameters", {})["policy"] = policy["policy"]
     if args.record:
         config.setdefault("a1_recorder", {}).setdefault("ros__parameters", {})["output"] = str(
             Path(args.record).resolve()
@@ -388,6 +392,9 @@ def main(argv: list[str] | None = None) -> None:
     r.add_argument("--log-dir", help="where the node logs go (default: a temporary folder)")
     r.add_argument(
         "--compose", action="store_true", help="run the estimator and the policy node in one process (one executor)"
+    )
+    r.add_argument(
+        "--live-saliency", action="store_true", help="also publish each step's per-state importance on a1/saliency"
     )
     r.add_argument("--namespace", help="run the whole graph under this namespace (two robots can share a domain)")
     r.add_argument("--startup-wait", type=float, default=1.5, help="seconds between starting the nodes and the sim")

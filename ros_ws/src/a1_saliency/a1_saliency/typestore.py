@@ -7,7 +7,15 @@ from pathlib import Path
 
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-A1_MSG_NAMES = ("FootContacts", "FeedbackState", "JointTargets", "PolicyStep", "GroundTruthFeet", "SensorSamples")
+A1_MSG_NAMES = (
+    "FootContacts",
+    "FeedbackState",
+    "JointTargets",
+    "PolicyStep",
+    "GroundTruthFeet",
+    "SensorSamples",
+    "StateImportance",
+)
 
 
 def a1_msgs_dir() -> Path:
