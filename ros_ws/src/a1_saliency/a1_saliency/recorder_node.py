@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+import time
 
 import rclpy
 from a1_policy.states import PHASE, STATE_NAMES
@@ -27,7 +28,7 @@ from a1_saliency.msgtypes import get_message
 FEEDBACK_NAMES = (*STATE_NAMES, PHASE)
 # the stack's own topics are subscribed at once, without waiting for discovery, so no early sample is lost
 STACK_TYPES = {
-    **{ros_io.TOPICS[key]: [type_name] for key, type_name in ros_io.TOPIC_TYPES.items() if key != "episode"},
+    **{ros_io.TOPICS[key]: [type_name] for key, type_name in ros_io.TOPIC_TYPES.items()},
     **{ros_io.feedback_topic(n): ["a1_msgs/msg/FeedbackState"] for n in FEEDBACK_NAMES},
 }
 DEFAULT_TOPICS = list(STACK_TYPES)
@@ -156,9 +157,13 @@ def main(args: list[str] | None = None) -> None:
     ros_args = argv[argv.index("--ros-args") :] if "--ros-args" in argv else []
     plain = argv[1 : argv.index("--ros-args")] if "--ros-args" in argv else argv[1:]
     parser = argparse.ArgumentParser(prog="a1-record", description="Record topics to a rosbag2 MCAP bag.")
-    parser.add_argument("-o", "--output", help="bag folder to create")
+    parser.add_argument(
+        "-o", "--output", help="bag folder to create (default: rosbag2_YYYY_MM_DD-HH_MM_SS here, as ros2 bag names it)"
+    )
     parser.add_argument("topics", nargs="*", help="topics (default: the whole A1 stack)")
     opts = parser.parse_args(plain)
+    if opts.output is None and not any("output:=" in a for a in ros_args):
+        opts.output = time.strftime("rosbag2_%Y_%m_%d-%H_%M_%S")
     rclpy.init(args=["a1-record", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = RecorderNode(opts.output, opts.topics or None)

@@ -1,0 +1,103 @@
+"""a1-play and a1-record as drop-ins for ros2 bag: --start-offset, --remap, --loop, --clock HZ, a dated default
+output folder."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from a1_msgs.msg import JointTargets
+from a1_saliency.bagfile import BagWriter, qos_profile
+from rclpy.serialization import serialize_message
+
+from tests.graph_helpers import Procs, ros_env, wait_for
+
+pytestmark = pytest.mark.slow
+
+
+def _bag(folder):
+    writer = BagWriter(folder)
+    writer.add_topic("/a1/joint_targets", "a1_msgs/msg/JointTargets", [qos_profile(True, False, 10)])
+    for step in range(50):  # 2 s of bag time
+        msg = JointTargets(joint_names=["j"] * 12, position=[0.0] * 12, step=step)
+        writer.write("/a1/joint_targets", serialize_message(msg), step * 40_000_000)
+    writer.close()
+    return folder
+
+
+def _listen(env, topic: str, received: list):
+    import rclpy
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    node = rclpy.create_node("listener", context=context)
+    node.create_subscription(
+        JointTargets, topic, received.append, QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    )
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    return context, executor
+
+
+def test_start_offset_and_remap_play_the_rest_of_the_bag_on_another_topic(tmp_path):
+    import rclpy
+
+    bag = _bag(tmp_path / "bag")
+    env = ros_env(tmp_path)
+    received: list = []
+    context, executor = _listen(env, "/elsewhere", received)
+    try:
+        cmd = [sys.executable, "-m", "a1_saliency.player_node", str(bag), "--rate", "4", "--start-offset", "1.0"]
+        cmd += ["--remap", "/a1/joint_targets:=/elsewhere", "--wait-subscribers", "5"]
+        player = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        end = time.monotonic() + 60
+        while player.poll() is None and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        for _ in range(20):
+            executor.spin_once(timeout_sec=0.05)
+        assert player.returncode == 0, player.stdout.read()
+    finally:
+        rclpy.try_shutdown(context=context)
+    assert [m.step for m in received] == list(range(25, 50))  # from 1.0 s of bag time on
+
+
+def test_loop_plays_again_until_stopped(tmp_path):
+    import rclpy
+
+    bag = _bag(tmp_path / "bag")
+    env = ros_env(tmp_path)
+    received: list = []
+    context, executor = _listen(env, "/a1/joint_targets", received)
+    procs = Procs(env, tmp_path / "logs")
+    try:
+        cmd = [sys.executable, "-m", "a1_saliency.player_node", str(bag), "--rate", "10", "--loop", "--clock", "50"]
+        player = procs.start("player", [*cmd, "--wait-subscribers", "5"])
+
+        def looped() -> bool:
+            executor.spin_once(timeout_sec=0.05)
+            return len(received) > 60
+
+        assert wait_for(looped, 60, period=0.0)
+        procs.stop(player, signal.SIGINT)
+    finally:
+        procs.stop_all()
+        rclpy.try_shutdown(context=context)
+    steps = [m.step for m in received]
+    assert steps[:50] == list(range(50)) and steps[50:60] == list(range(10))  # the bag again from its start
+
+
+def test_the_recorder_names_its_default_folder_by_date(tmp_path):
+    env = ros_env(tmp_path)
+    procs = Procs(env, tmp_path / "logs")
+    cmd = [sys.executable, "-u", "-m", "a1_saliency.recorder_node"]
+    proc = subprocess.Popen(cmd, env=env, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        assert wait_for(lambda: list(tmp_path.glob("rosbag2_*/metadata.yaml")), 30)
+    finally:
+        procs.stop(proc, signal.SIGINT)
+    (folder,) = tmp_path.glob("rosbag2_*")
+    assert len(folder.name) == len("rosbag2_2026_12_15-23_05_00")
