@@ -125,11 +125,11 @@ def test_paper_sac_keeps_the_temperature_in_bounds_and_initialises_small():
     with torch.no_grad():
         sac.log_alpha.fill_(4.0)  # alpha e^4 = 55
     sac.update(buffer.sample(batch_size))
-    assert float(sac.log_alpha.exp()) == pytest.approx(5.0)
+    assert float(sac.log_alpha.detach().exp()) == pytest.approx(5.0)
     with torch.no_grad():
         sac.log_alpha.fill_(-12.0)
     sac.update(buffer.sample(batch_size))
-    assert float(sac.log_alpha.exp()) == pytest.approx(0.001)
+    assert float(sac.log_alpha.detach().exp()) == pytest.approx(0.001)
 
 
 def test_paper_recipe_refuses_the_flags_it_fixes(tmp_path, capsys):
