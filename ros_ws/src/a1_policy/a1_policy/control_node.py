@@ -31,7 +31,7 @@ def main(args: list[str] | None = None) -> None:
     )
     problem = settings_mismatch(policy.controller.metadata.estimator, estimator.config.to_dict())
     if problem is not None:  # composed: the estimator is in this process, so check it directly
-        print(f"control_node: the estimator does not make the inputs the policy was trained on: {problem}", flush=True)
+        policy.get_logger().fatal(f"the estimator does not make the inputs the policy was trained on: {problem}")
         rclpy.try_shutdown()
         raise SystemExit(2)
     estimator.connect_local(policy.on_sample, policy.inputs)

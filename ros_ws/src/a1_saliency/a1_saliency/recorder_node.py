@@ -168,7 +168,7 @@ def main(args: list[str] | None = None) -> None:
     try:
         node = RecorderNode(opts.output, opts.topics or None)
     except ValueError as err:
-        print(f"a1-record: {err}", flush=True)
+        rclpy.logging.get_logger("a1-record").fatal(str(err))
         rclpy.try_shutdown()
         raise SystemExit(2) from None
 

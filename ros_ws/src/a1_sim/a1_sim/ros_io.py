@@ -171,14 +171,15 @@ def ground_truth_feet_msg(ns: int, truth: GroundTruth) -> GroundTruthFeet:
 
 # ---------------------------------------------------------------------------- running nodes
 def create_or_exit(program: str, factory, errors: tuple[type[BaseException], ...] = (ValueError,)) -> Node:
-    """Build a node after rclpy.init; a bad setting ends the process with one line and exit code 2."""
+    """Build a node after rclpy.init; a bad setting ends the process with one line through the ROS logger
+    (the console and the ROS log file) and exit code 2."""
     import rclpy
     from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
     try:
         return factory()
     except (*errors, InvalidParameterValueException, InvalidParameterTypeException) as err:
-        print(f"{program}: {err}", flush=True)
+        rclpy.logging.get_logger(program).fatal(str(err))
         rclpy.try_shutdown()
         raise SystemExit(2) from None
 
