@@ -47,6 +47,7 @@ def _control_nodes(context):
             output="screen",
             parameters=[config, settings],
             namespace=LaunchConfiguration("namespace"),
+            remappings=_clock_remap(),
             condition=UnlessCondition(compose),
         ),
         Node(
@@ -56,6 +57,7 @@ def _control_nodes(context):
             output="screen",
             parameters=[config, {"policy": policy}],
             namespace=LaunchConfiguration("namespace"),
+            remappings=_clock_remap(),
             condition=UnlessCondition(compose),
         ),
         Node(  # two nodes in one process: no `name` (it would rename both)
@@ -64,9 +66,16 @@ def _control_nodes(context):
             output="screen",
             parameters=[config, {"policy": policy}, settings],
             namespace=LaunchConfiguration("namespace"),
+            remappings=_clock_remap(),
             condition=IfCondition(compose),
         ),
     ]
+
+
+def _clock_remap() -> list:
+    """Under a namespace each graph keeps its own simulated clock (/NS/clock), as a1-stack --namespace does."""
+    namespace = LaunchConfiguration("namespace")
+    return [("/clock", PythonExpression(["'/", namespace, "/clock' if '", namespace, "' else '/clock'"]))]
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -74,13 +83,19 @@ def generate_launch_description() -> LaunchDescription:
     config = LaunchConfiguration("config")
     record = LaunchConfiguration("record")
     recording = PythonExpression(["'", record, "' != ''"])
+    # as a1-stack does: the sim waits for the estimator (and the recorder, when recording) before its first sample
+    waits = {
+        "wait_for_subscribers": PythonExpression(["2 if '", record, "' != '' else 1"]),
+        "wait_for_recorder": recording,
+    }
     sim = Node(
         package="a1_sim",
         executable="sim_node",
         name="a1_sim",
         output="screen",
-        parameters=[config, {"wait_for_subscribers": 1}],
+        parameters=[config, waits],
         namespace=LaunchConfiguration("namespace"),
+        remappings=_clock_remap(),
     )
     return LaunchDescription(
         [
@@ -100,6 +115,7 @@ def generate_launch_description() -> LaunchDescription:
                 output="screen",
                 parameters=[config, {"output": record}],
                 namespace=LaunchConfiguration("namespace"),
+                remappings=_clock_remap(),
                 condition=IfCondition(recording),
             ),
             OpaqueFunction(function=_control_nodes),
