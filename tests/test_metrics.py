@@ -38,7 +38,19 @@ def test_recovery_metrics():
     assert m["s_r"] == pytest.approx(1 - 1.0 / 4.0)
     assert m["s_f"] == pytest.approx(1.0) and m["s_hN"] == 1.0 and m["s_phiN"] == pytest.approx(1.0)
     assert m["s_tau"] == 1.0
-    assert key_ratio(m, m, "recovery") == pytest.approx(1.0)
+
+
+def test_s_key_is_the_mean_of_the_per_metric_ratios_of_two_different_results():
+    """The paper's s_key: mean over the task's five metrics of key / full, worked by hand."""
+    full = {"s_tau": 0.8, "s_v": 1.0, "s_psi": 0.5, "s_h": 0.9, "s_phi": 0.4, "overall": 0.72}
+    key = {"s_tau": 0.6, "s_v": 0.9, "s_psi": 0.5, "s_h": 0.45, "s_phi": 0.6, "overall": 0.61}
+    # 0.6/0.8 = 0.75, 0.9/1.0 = 0.9, 0.5/0.5 = 1.0, 0.45/0.9 = 0.5, 0.6/0.4 = 1.5 -> mean 4.65 / 5 = 0.93
+    assert key_ratio(key, full, "trot") == pytest.approx(0.93)
+    assert key_ratio(key, full, "trot") != pytest.approx(key["overall"] / full["overall"])  # not the overall ratio
+    recovery_full = {"s_tau": 1.0, "s_r": 0.5, "s_f": 0.8, "s_hN": 0.0, "s_phiN": 1.0}
+    recovery_key = {"s_tau": 0.5, "s_r": 0.25, "s_f": 0.8, "s_hN": 0.3, "s_phiN": 0.9}
+    # s_hN is skipped (full is 0): (0.5 + 0.5 + 1.0 + 0.9) / 4 = 0.725
+    assert key_ratio(recovery_key, recovery_full, "recovery") == pytest.approx(0.725)
 
 
 def test_nan_trajectory_is_rejected():
