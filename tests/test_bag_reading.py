@@ -127,3 +127,16 @@ def test_a_killed_writer_loses_at_most_one_flush_period_of_log_time(tmp_path):
     messages, report = read_messages(killed)
     assert not report.finalised
     assert max(m.log_time_ns for m in messages) >= 19.99e9 - 0.5e9
+
+
+def test_a_split_file_begun_as_the_writer_died_loses_nothing_else(tmp_path):
+    """A SIGKILL just after a split can leave the newest listed file empty: the earlier files are still read."""
+    bag = _split_bag(tmp_path)
+    info_path = bag / METADATA
+    info = yaml.safe_load(info_path.read_text())
+    info["rosbag2_bagfile_information"]["relative_file_paths"].append("bag_2.mcap")
+    info_path.write_text(yaml.safe_dump(info))
+    (bag / "bag_2.mcap").write_bytes(b"")
+    messages, report = read_messages(bag)
+    assert _steps(messages) == list(range(100)) and not report.finalised
+    assert any("bag_2.mcap is empty" in w for w in report.warnings)

@@ -202,7 +202,8 @@ def test_a_run_folder_resumes_with_the_settings_it_started_with(tmp_path):
     (tmp_path / "config.json").write_text(json.dumps(legacy))
     (tmp_path / STATE_FILE).write_bytes(b"")
     later = replace(started, total_steps=900, epoch_steps=300)  # today's command, with a changed default
-    resumed = resumed_config(later, tmp_path)
+    resumed = resumed_config(later, tmp_path, total_steps=900)
     assert resumed.total_steps == 900 and resumed.epoch_steps == started.epoch_steps
+    assert resumed_config(later, tmp_path).total_steps == started.total_steps  # no --steps: the run's own
     assert resumed.reject_self_intersecting is False  # it keeps starting as it did
     assert resumed_config(later, tmp_path / "fresh") is later

@@ -133,7 +133,7 @@ def main(argv: list[str] | None = None) -> None:
 
     command = "a1-train " + shlex.join(argv)
     if args.recipe == "paper":
-        cfg = resumed_config(_paper_config(train, args), args.out)
+        cfg = resumed_config(_paper_config(train, args), args.out, args.steps)
         Trainer(cfg, args.out, command, args.resume_from).run()
         return
     if args.overlap or args.learner_threads is not None:
@@ -172,7 +172,7 @@ def main(argv: list[str] | None = None) -> None:
             target_entropy=args.target_entropy,
         ),
     )
-    Trainer(resumed_config(cfg, args.out), args.out, command, args.resume_from).run()
+    Trainer(resumed_config(cfg, args.out, args.steps), args.out, command, args.resume_from).run()
 
 
 # command-line flag -> RunConfig field, for the settings a paper-recipe run may choose

@@ -92,6 +92,7 @@ class Trainer:
         self.episodes = 0
         self.epochs = 0  # completed epochs of the paper's loop
         self.owed_updates = 0  # the epoch loop with overlap: updates owed for the last epoch's data
+        self.checkpointed_steps = -1  # env_steps at the last checkpoint written by this process
         self.wall_s = 0.0
         self.resumes = 0
         self.recent: deque[tuple[float, int, float]] = deque(maxlen=RECENT_EPISODES)  # return, length, speed
@@ -166,6 +167,7 @@ class Trainer:
             raise SystemExit(f"a1-train: {path} holds a {saved.task}/{saved.states} run, not {self.cfg.task}")
         self.sac.load_state_dict(state["sac"])
         self._load_counters(state["counters"])
+        self.owed_updates = 0  # they were owed for data this fresh buffer does not hold
         self.resumes += 1
         self.wall_s = float(state["wall_s"])
         self.best_return = float(state["best_return"])
@@ -181,6 +183,7 @@ class Trainer:
     def checkpoint(self) -> None:
         """Save everything and redraw the learning curve."""
         self.save()
+        self.checkpointed_steps = self.env_steps
         plot_learning_curve(self.run_dir / LOG_FILE, self.run_dir / "learning_curve.png")
 
     def save(self) -> None:
@@ -421,7 +424,7 @@ class Trainer:
                     plot_learning_curve(self.run_dir / LOG_FILE, self.run_dir / "learning_curve.png")
                     next_checkpoint += cfg.checkpoint_every
             if stop_requested:
-                if not epochs:  # the epoch loop saved at the end of the epoch it finished
+                if not epochs or self.checkpointed_steps != self.env_steps:  # (a stop between two epochs)
                     self.checkpoint()
                 print(f"a1-train: stopped at {self.env_steps} steps; checkpoint saved, run again to resume")
         finally:
@@ -438,10 +441,10 @@ class Trainer:
                     proc.terminate()
 
 
-def resumed_config(cfg: RunConfig, run_dir: Path) -> RunConfig:
+def resumed_config(cfg: RunConfig, run_dir: Path, total_steps: int | None = None) -> RunConfig:
     """The settings of a run to resume: a folder that holds a checkpoint keeps those it started with (its
-    config.json), so a later change of defaults never alters a running experiment; only the total steps
-    come from the new command. A fresh folder takes `cfg`."""
+    config.json), so a later change of defaults never alters a running experiment; only `total_steps`, when the
+    new command gives it, changes. A fresh folder takes `cfg`."""
     saved_path = run_dir / "config.json"
     if not (run_dir / STATE_FILE).exists() or not saved_path.exists():
         return cfg
@@ -449,7 +452,7 @@ def resumed_config(cfg: RunConfig, run_dir: Path) -> RunConfig:
     changed = sorted(k for k, v in cfg.to_dict().items() if k != "total_steps" and saved.to_dict().get(k) != v)
     if changed:
         print(f"a1-train: resuming {run_dir} with its own settings (the command differs in {', '.join(changed)})")
-    return dataclasses.replace(saved, total_steps=cfg.total_steps)
+    return dataclasses.replace(saved, total_steps=saved.total_steps if total_steps is None else total_steps)
 
 
 def _save_buffer(state: dict, key: str, buffer: ReplayBuffer) -> None:

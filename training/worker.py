@@ -10,6 +10,7 @@ noise is seeded by the request too, so the answer depends on the request alone).
 from __future__ import annotations
 
 import os
+import signal
 from multiprocessing.connection import Connection
 from typing import Any
 
@@ -17,6 +18,10 @@ import numpy as np
 
 
 def worker_main(conn: Connection, run: dict[str, Any], worker_seed: int) -> None:
+    # Ctrl-C or a `timeout` signals the whole process group: the learner finishes its epoch, saves and then ends
+    # the workers with None; a worker that died with it would lose that checkpoint
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     import torch
 

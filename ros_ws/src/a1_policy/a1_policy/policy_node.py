@@ -36,6 +36,7 @@ from a1_policy.observation import ObservationBuilder
 from a1_policy.output_templates import PolicyOutputTemplates, joint_targets_msg
 from a1_policy.states import PHASE, implausible
 
+PENDING_STEPS = 10  # incomplete control steps kept while their other inputs may still come
 PARAMETERS = {
     "policy": Param("", "policy folder (policy.json + policy.safetensors) to run"),
     "stale_periods": Param(
@@ -139,6 +140,8 @@ class PolicyNode(Node):
             self._hold(f"{ros_io.feedback_topic(name)} (step {step}): {problem}")
             return
         self._pending.setdefault(step, {})[name] = msg
+        for old in [k for k in self._pending if k < step - PENDING_STEPS]:  # an input that never completes a step
+            del self._pending[old]
         if len(self._pending[step]) == len(self.inputs):
             self._act(step, self._pending.pop(step))
             for old in [k for k in self._pending if k < step]:
@@ -178,6 +181,11 @@ class PolicyNode(Node):
 
     def _act(self, step: int, msgs: dict[str, FeedbackSample]) -> None:
         if not self._estimator_checked:
+            if self._deferred is None:
+                self.get_logger().info(
+                    f"step {step} waits for the estimator's settings on {ros_io.TOPICS['estimator_config']} "
+                    "(check_estimator:=false to run without the check)"
+                )
             self._deferred = (step, msgs)  # answered once the estimator's settings are known to agree
             return
         stamp_ns = min(m.stamp_ns for m in msgs.values())
@@ -195,10 +203,10 @@ class PolicyNode(Node):
             self.builder.push(states)
         obs = self.builder.observation(states.get(PHASE))
         out = self.controller.act(obs)
-        self._last_step = step
         if not safe_command(out.joint_targets):
             self._hold(f"the policy's targets for step {step} are not finite joint angles within the limits")
             return
+        self._last_step = step
         stamp_ns = msgs[self.inputs[0]].stamp_ns
         self._stale_timer.reset()
         # the later of the node clock and the inputs' stamp: a /clock stream that lags the inputs (both

@@ -51,8 +51,9 @@ class BagTopics:
 
 
 def bag_stack_topics(path: Path) -> BagTopics:
+    names = bag_topics(path)  # its own BagErrors pass through unchanged
     try:
-        return BagTopics(bag_namespace(bag_topics(path)))
+        return BagTopics(bag_namespace(names))
     except ValueError as err:
         raise BagError(f"{path}: {err}; record one robot per bag") from None
 

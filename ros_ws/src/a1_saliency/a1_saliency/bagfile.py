@@ -143,6 +143,8 @@ class BagWriter:
         self._stream = open(self.path / self.file_name, "wb")  # noqa: SIM115 - closed in _finish_file()
         self._writer = Writer(self._stream, chunk_size=self.chunk_size, compression=CompressionType.NONE)
         self._writer.start(profile="ros2", library="a1_saliency")
+        self._stream.flush()  # the new file's magic and header reach the disk before metadata.yaml lists it
+        os.fsync(self._stream.fileno())
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
 
@@ -359,8 +361,11 @@ def bag_topics(path: str | Path) -> set[str]:
     path = Path(path)
     meta = path / METADATA if path.is_dir() else None
     if meta is not None and meta.exists():
-        info = yaml.safe_load(meta.read_text()).get("rosbag2_bagfile_information", {})
-        names = {t["topic_metadata"]["name"] for t in info.get("topics_with_message_count") or []}
+        try:
+            info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+            names = {t["topic_metadata"]["name"] for t in info.get("topics_with_message_count") or []}
+        except (yaml.YAMLError, KeyError, TypeError, AttributeError) as err:
+            raise BagError(f"{meta}: unreadable ({type(err).__name__}: {err}); fix or remove metadata.yaml") from None
         if names:
             return names
     names = set()
@@ -429,6 +434,10 @@ def _read_sqlite3(path: Path, topics: set[str] | None, report: ReadReport) -> tu
 def _read_file(file: Path, topics: set[str] | None, report: ReadReport) -> list[BagMessage]:
     with open(file, "rb") as stream:
         head = stream.read(len(MCAP_MAGIC))
+        if len(head) < len(MCAP_MAGIC) and MCAP_MAGIC.startswith(head):  # a split file begun as the writer died
+            report.finalised = False
+            report.warnings.append(f"{file.name} is empty or torn before its header; no messages in it")
+            return []
         if head != MCAP_MAGIC:
             raise BagError(
                 f"{file}: not an MCAP file (it starts with {head[:8]!r}); record bags with ros2 bag record -s mcap "
