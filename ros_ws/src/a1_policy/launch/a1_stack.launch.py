@@ -40,36 +40,32 @@ def _control_nodes(context):
     )
     settings = _estimator_settings(context)
     return [
-        Node(
+        _graph_node(
             package="a1_policy",
             executable="estimator_node",
             name="a1_estimator",
-            output="screen",
             parameters=[config, settings],
-            namespace=LaunchConfiguration("namespace"),
-            remappings=_clock_remap(),
             condition=UnlessCondition(compose),
         ),
-        Node(
+        _graph_node(
             package="a1_policy",
             executable="policy_node",
             name="a1_policy",
-            output="screen",
             parameters=[config, {"policy": policy}],
-            namespace=LaunchConfiguration("namespace"),
-            remappings=_clock_remap(),
             condition=UnlessCondition(compose),
         ),
-        Node(  # two nodes in one process: no `name` (it would rename both)
+        _graph_node(  # two nodes in one process: no `name` (it would rename both)
             package="a1_policy",
             executable="control_node",
-            output="screen",
             parameters=[config, {"policy": policy}, settings],
-            namespace=LaunchConfiguration("namespace"),
-            remappings=_clock_remap(),
             condition=IfCondition(compose),
         ),
     ]
+
+
+def _graph_node(**kwargs) -> Node:
+    """A node of the graph: in the launch's namespace, on that namespace's clock, its output on the screen."""
+    return Node(output="screen", namespace=LaunchConfiguration("namespace"), remappings=_clock_remap(), **kwargs)
 
 
 def _clock_remap() -> list:
@@ -88,14 +84,11 @@ def generate_launch_description() -> LaunchDescription:
         "wait_for_subscribers": PythonExpression(["2 if '", record, "' != '' else 1"]),
         "wait_for_recorder": recording,
     }
-    sim = Node(
+    sim = _graph_node(
         package="a1_sim",
         executable="sim_node",
         name="a1_sim",
-        output="screen",
         parameters=[config, waits],
-        namespace=LaunchConfiguration("namespace"),
-        remappings=_clock_remap(),
     )
     return LaunchDescription(
         [
@@ -108,14 +101,11 @@ def generate_launch_description() -> LaunchDescription:
             DeclareLaunchArgument(
                 "compose", default_value="false", description="estimator and policy node in one process"
             ),
-            Node(
+            _graph_node(
                 package="a1_saliency",
                 executable="recorder_node",
                 name="a1_recorder",
-                output="screen",
                 parameters=[config, {"output": record}],
-                namespace=LaunchConfiguration("namespace"),
-                remappings=_clock_remap(),
                 condition=IfCondition(recording),
             ),
             OpaqueFunction(function=_control_nodes),
