@@ -27,3 +27,16 @@ def test_the_staged_from_scratch_run_readme_matches_its_log():
     text = (folder / "README.md").read_text()
     assert f"Progress when staged: {int(last['env_steps'])} of" in text
     assert f"forward speed {float(last['test_velocity']):.3f} m/s" in text
+
+
+def test_training_readme_quotes_the_recorded_paper_recipe_throughput():
+    bench = json.loads((ROOT / "bench/recorded/paper_recipe_throughput.json").read_text())
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    two, one, overlap = bench["learner_2_threads"], bench["learner_1_thread"], bench["overlap_1_thread"]
+    assert f"runs {two['env_steps_per_s_end_to_end']:.1f} environment steps/s end to end" in text
+    assert f"({one['env_steps_per_s_end_to_end']:.1f} with one)" in text
+    assert f"`--overlap` {overlap['env_steps_per_s_end_to_end']:.1f} steps/s" in text
+    assert f"{bench['end_to_end_ratio_overlap_vs_2_threads']:.2f}x the alternation" in text
+    assert f"{overlap['hours_to_1M_steps']:.1f} h per 1M steps" in text
+    assert f"{overlap['hours_to_2_5M_steps']:.2f} h for 2.5M" in text
+    assert overlap["env_steps_per_s_end_to_end"] >= bench["goal_env_steps_per_s"]  # "meets the goal" stays true
