@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import math
 from dataclasses import replace
 
@@ -21,7 +22,7 @@ from a1_sim.sensors import GroundTruth
 from safetensors.torch import load_file
 
 from training.cli import main as train_main
-from training.recipes import paper_config
+from training.recipes import paper_config, recipe_config
 from training.rewards import StepContext, paper_reward
 from training.sac import SAC
 from training.train import Trainer
@@ -139,9 +140,12 @@ def test_paper_recipe_refuses_the_flags_it_fixes(tmp_path, capsys):
     assert not (tmp_path / "run").exists()
 
 
-def _small(total: int, overlap: bool = False):
-    """The paper recipe shrunk to seconds: 100-step epochs, one test episode."""
-    cfg = paper_config(task="trot", states="key", seed=3, learner_threads=1 if overlap else 2, epoch_overlap=overlap)
+def _small(total: int, overlap: bool = False, recipe: str = "paper"):
+    """The paper (or crossq) recipe shrunk to seconds: 100-step epochs, one test episode."""
+    threads = 1 if overlap else 2
+    cfg = recipe_config(recipe, task="trot", states="key", seed=3, learner_threads=threads, epoch_overlap=overlap)
+    if recipe == "crossq":
+        cfg = replace(cfg, sac=replace(cfg.sac, renorm_warmup=100))  # both legs cross the end of the warm-up
     return replace(
         cfg,
         epoch_steps=100,
@@ -162,19 +166,25 @@ def _log_rows(run) -> list[dict[str, str]]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("overlap", [False, True], ids=["alternating", "overlapped"])
-def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, overlap):
+@pytest.mark.parametrize(
+    "overlap, recipe",
+    [(False, "paper"), (True, "paper"), (True, "crossq")],
+    ids=["alternating", "overlapped", "crossq"],
+)
+def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, overlap, recipe):
     straight, interrupted = tmp_path / "straight", tmp_path / "interrupted"
-    Trainer(_small(450, overlap), straight, "test").run()
-    Trainer(_small(250, overlap), interrupted, "test").run()  # stops (and saves) after the epoch that passes 250
+    Trainer(_small(450, overlap, recipe), straight, "test").run()
+    Trainer(_small(250, overlap, recipe), interrupted, "test").run()  # stops (and saves) after the epoch past 250
     first_leg = len(_log_rows(interrupted))
-    Trainer(_small(450, overlap), interrupted, "test").run()  # resumes from state.pt
+    Trainer(_small(450, overlap, recipe), interrupted, "test").run()  # resumes from state.pt
     rows = _log_rows(interrupted)
     assert 1 < first_leg < len(rows) and int(rows[-1]["updates"]) > 0
     assert rows == _log_rows(straight)
     a, b = (load_file(str(run / "policy" / "policy.safetensors")) for run in (straight, interrupted))
     assert all(torch.equal(a[name], b[name]) for name in a)
     assert (straight / "best" / "policy.json").is_file()
+    produced_by = json.loads((straight / "policy" / "policy.json").read_text())["produced_by"]
+    assert (produced_by["recipe"], produced_by["algorithm"]) == (recipe, "crossq" if recipe == "crossq" else "sac")
 
 
 def test_random_start_poses_with_a_leg_inside_the_body_are_drawn_again():

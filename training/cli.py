@@ -22,18 +22,20 @@ def main(argv: list[str] | None = None) -> None:
     train.add_argument("--seed", type=int, default=0)
     train.add_argument(
         "--recipe",
-        choices=["project", "paper"],
+        choices=["project", "paper", "crossq"],
         default="project",
-        help="paper: the authors' published SAC recipe from scratch (training/recipes.py); it fixes every "
-        "learning setting, so only the task, states, layout, seed, steps, scenario and estimator flags apply",
+        help="paper: the authors' published SAC recipe from scratch; crossq: the same problem learned by CrossQ "
+        "(training/recipes.py). Both fix every learning setting, so only the task, states, layout, seed, steps, "
+        "scenario and estimator flags apply",
     )
     train.add_argument("--steps", type=int, default=None, help="environment steps (default 1M; paper: 2.5M)")
-    train.add_argument("--learner-threads", type=int, default=None, help="paper recipe: threads for updates (2)")
+    train.add_argument("--learner-threads", type=int, default=None, help="paper/crossq recipes: threads for updates")
     train.add_argument(
         "--overlap",
         action="store_true",
         default=None,
-        help="paper recipe: update on the last epoch's data while the next is collected (one epoch of policy lag)",
+        help="paper recipe: update on the last epoch's data while the next is collected (one epoch of policy lag; "
+        "crossq always does)",
     )
     train.add_argument("--workers", type=int, default=1)
     train.add_argument("--updates-per-step", type=float, default=1.0)
@@ -132,12 +134,14 @@ def main(argv: list[str] | None = None) -> None:
     from training.train import Trainer, resumed_config
 
     command = "a1-train " + shlex.join(argv)
-    if args.recipe == "paper":
-        cfg = resumed_config(_paper_config(train, args), args.out, args.steps)
+    if args.recipe in ("paper", "crossq"):
+        cfg = resumed_config(_recipe_config(train, args), args.out, args.steps)
         Trainer(cfg, args.out, command, args.resume_from).run()
         return
     if args.overlap or args.learner_threads is not None:
-        raise SystemExit("a1-train: --overlap and --learner-threads belong to the epoch loop of --recipe paper")
+        raise SystemExit(
+            "a1-train: --overlap and --learner-threads belong to the epoch loop of --recipe paper or crossq"
+        )
     cfg = RunConfig(
         task=args.task,
         states=args.states,
@@ -175,7 +179,7 @@ def main(argv: list[str] | None = None) -> None:
     Trainer(resumed_config(cfg, args.out, args.steps), args.out, command, args.resume_from).run()
 
 
-# command-line flag -> RunConfig field, for the settings a paper-recipe run may choose
+# command-line flag -> RunConfig field, for the settings a paper- or crossq-recipe run may choose
 _PAPER_FLAGS = {
     "task": "task",
     "states": "states",
@@ -195,9 +199,9 @@ _PAPER_FLAGS = {
 _RUN_FLAGS = {"command", "recipe", "out", "resume_from"}
 
 
-def _paper_config(parser: argparse.ArgumentParser, args: argparse.Namespace):
-    """The paper recipe with the flags it allows; any other flag given is one clear error."""
-    from training.recipes import paper_config
+def _recipe_config(parser: argparse.ArgumentParser, args: argparse.Namespace):
+    """The named recipe with the flags it allows; any other flag given is one clear error."""
+    from training.recipes import recipe_config
 
     fixed = [
         name
@@ -206,11 +210,13 @@ def _paper_config(parser: argparse.ArgumentParser, args: argparse.Namespace):
     ]
     if fixed:
         flags = ", ".join("--" + name.replace("_", "-") for name in fixed)
-        raise SystemExit(f"a1-train: --recipe paper fixes {flags}; drop them, or use --recipe project to set them")
+        raise SystemExit(
+            f"a1-train: --recipe {args.recipe} fixes {flags}; drop them, or use --recipe project to set them"
+        )
     choices = {field: getattr(args, flag) for flag, field in _PAPER_FLAGS.items() if getattr(args, flag) is not None}
     if "phase" in choices:
         choices["phase"] = choices["phase"] == "on"
-    return paper_config(**choices)
+    return recipe_config(args.recipe, **choices)
 
 
 if __name__ == "__main__":

@@ -77,7 +77,8 @@ class RunConfig:
         if self.init_mode is None:
             self.init_mode = "random" if self.states == "full" else "key"
         if isinstance(self.sac, dict):
-            self.sac = SACConfig(**{k: tuple(v) if k == "hidden" else v for k, v in self.sac.items()})
+            tuples = ("hidden", "adam_betas", "critic_hidden")
+            self.sac = SACConfig(**{k: tuple(v) if k in tuples and v is not None else v for k, v in self.sac.items()})
 
     @property
     def action_bounds(self) -> ActionBounds:

@@ -50,7 +50,7 @@ def run_epochs(
             tester.send({"kind": "test", "weights": weights, "episodes": cfg.test_episodes, "seed": seed})
         overlapped: dict[str, float] = {}
         if cfg.epoch_overlap and trainer.owed_updates:  # the last epoch's updates, while this one is collected
-            overlapped = _updates(trainer, trainer.owed_updates)
+            overlapped = mean_update_losses(trainer, trainer.owed_updates)
             trainer.owed_updates = 0
         data, episodes = collector.recv()
         data["reward"] = data["reward"] * np.float32(cfg.reward_scale)
@@ -71,7 +71,7 @@ def run_epochs(
             if cfg.epoch_overlap:
                 trainer.owed_updates = collected  # made while the next epoch is collected
             else:
-                losses = _updates(trainer, collected)
+                losses = mean_update_losses(trainer, collected)
         trainer.epochs += 1
         elapsed = time.perf_counter() - started
         trainer.wall_s += elapsed
@@ -102,10 +102,13 @@ def run_epochs(
             next_checkpoint = (trainer.env_steps // cfg.checkpoint_every + 1) * cfg.checkpoint_every
 
 
-def _updates(trainer: Trainer, count: int) -> dict[str, float]:
-    """`count` SAC updates; their mean losses."""
+def mean_update_losses(trainer: Trainer, count: int) -> dict[str, float]:
+    """`count` updates; the mean of each loss over the updates that reported it (CrossQ's actor loss
+    comes with every `policy_delay`-th)."""
     sums: dict[str, float] = {}
+    counts: dict[str, int] = {}
     for _ in range(count):
         for key, value in trainer.update().items():
             sums[key] = sums.get(key, 0.0) + float(value)
-    return {k: v / count for k, v in sums.items()}
+            counts[key] = counts.get(key, 0) + 1
+    return {k: v / counts[k] for k, v in sums.items()}

@@ -9,16 +9,26 @@ clipped to [-10, 2]; small actor and He-scaled critic initialisation; the smooth
 over the 12 joints with coefficient 0.5 for gaits and 1 for recovery (the project's sum with c / 12);
 actions mapped onto the full joint range and then clipped to the task's bounds; 2.5M steps; no
 demonstrations, no cloning, no curriculum.
+
+"crossq" keeps everything of "paper" that defines the problem (reward, replay scale, action mapping,
+smoothing loss, actor network and initialisation, discount, target entropy, test episodes picking best/)
+and swaps the learner for CrossQ (training/crossq.py) with its authors' settings: no target networks,
+batch-renormalised critics, Adam 1e-3 with beta1 0.5 and no weight decay, batch 256, the actor every third
+update, no temperature bounds. Epochs are 2500 steps with 2 test episodes and always overlapped (updates on
+one core beside the collection on the other): policy lag of one epoch, for the 1.5x throughput measured on
+the paper recipe. Deviation from CrossQ's publication: critics 256 wide, not 2048 (a CPU update at 2048
+costs about 30x as much).
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 from training.config import RunConfig
 from training.sac import SACConfig
 
-RECIPES = ("project", "paper")
+RECIPES = ("project", "paper", "crossq")
 
 # the only settings a paper-recipe run takes from the command line
 PAPER_FREE = {"task", "states", "phase", "history_length", "history_spacing", "init_mode", "seed", "total_steps"}
@@ -62,3 +72,29 @@ def paper_config(**choices: Any) -> RunConfig:
         values["learner_threads"] = 1  # the workers run beside the learner: one core each
     values.update(choices)
     return RunConfig(**values)
+
+
+def crossq_config(**choices: Any) -> RunConfig:
+    """CrossQ on the paper's problem for `choices` (the PAPER_FREE settings)."""
+    paper = paper_config(**({"epoch_overlap": True} | choices))
+    sac = replace(
+        paper.sac,
+        algorithm="crossq",
+        lr=1e-3,
+        adam_betas=(0.5, 0.999),
+        optimizer="adam",
+        weight_decay=0.0,
+        batch_size=256,
+        policy_delay=3,
+        alpha_min=0.0,
+        alpha_max=None,
+        tau=1.0,  # no target networks (recorded for clarity; CrossQ never reads it)
+    )
+    return replace(paper, recipe="crossq", epoch_steps=2500, test_episodes=2, sac=sac)
+
+
+def recipe_config(recipe: str, **choices: Any) -> RunConfig:
+    """The named recipe's settings ("paper" or "crossq")."""
+    if recipe == "crossq":
+        return crossq_config(**choices)
+    return paper_config(**choices)

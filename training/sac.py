@@ -47,12 +47,26 @@ class SACConfig:
     alpha_max: float | None = None
     log_std_min: float = -20.0  # the actor's log-std floor (the paper: -10)
     init: str = "torch"  # "torch" (nn.Linear's default) or "paper" (small actor, He-scaled critics)
+    adam_betas: tuple[float, float] = (0.9, 0.999)
+    # "sac": twin critics with target networks (this file); "crossq": batch-renormalised critics and no
+    # target networks (training/crossq.py). The rest configure CrossQ only.
+    algorithm: str = "sac"
+    policy_delay: int = 1  # critic updates per actor and temperature update
+    critic_hidden: tuple[int, ...] | None = None  # the critics' widths (None: as the actor's)
+    renorm_momentum: float = 0.01  # batch renormalisation: the running statistics' update rate
+    renorm_warmup: int = 100_000  # updates of plain batch normalisation before the running statistics correct it
 
     def __post_init__(self) -> None:
         if self.optimizer not in ("adam", "adamw"):
             raise ValueError(f"optimizer {self.optimizer!r} is not adam or adamw")
         if self.init not in ("torch", "paper"):
             raise ValueError(f"init {self.init!r} is not torch or paper")
+        if self.algorithm not in ("sac", "crossq"):
+            raise ValueError(f"algorithm {self.algorithm!r} is not sac or crossq")
+        if self.algorithm == "sac" and (self.policy_delay != 1 or self.critic_hidden not in (None, self.hidden)):
+            raise ValueError("policy_delay and critic_hidden are CrossQ settings; plain SAC uses 1 and the actor's")
+        if self.policy_delay < 1:
+            raise ValueError("policy_delay must be at least 1")
         if self.alpha_max is not None and not 0.0 <= self.alpha_min < self.alpha_max:
             raise ValueError("the temperature bounds need 0 <= alpha_min < alpha_max")
 
@@ -73,7 +87,7 @@ class SAC:
             math.log(config.alpha_min) if config.alpha_min > 0.0 else -math.inf,
             math.log(config.alpha_max) if config.alpha_max is not None else math.inf,
         )
-        opt = {"lr": config.lr, "weight_decay": config.weight_decay, "fused": True}
+        opt = {"lr": config.lr, "weight_decay": config.weight_decay, "betas": config.adam_betas, "fused": True}
         optimiser = torch.optim.AdamW if config.optimizer == "adamw" else torch.optim.Adam
         self.actor_opt = optimiser(self.actor.parameters(), **opt)
         self.critic_opt = optimiser(self.critic.parameters(), **opt)
@@ -307,22 +321,29 @@ class SAC:
         self.updates = int(state["updates"])
 
 
-def paper_initialisation(actor: GaussianActor, critic: EnsembleCritic) -> None:
-    """The authors' initialisation: truncated normals (cut at two standard deviations) with standard
-    deviations 0.1, 0.1 and 0.01 for the actor's layers (so the first actions sit near the middle of
-    the joint ranges with log-stds near 0) and sqrt(2 / fan_in) for the critics'; all biases zero."""
+def _truncated(weight: torch.Tensor, std: float) -> None:
+    """A truncated normal cut at two standard deviations, the authors' initialiser."""
+    torch.nn.init.trunc_normal_(weight, std=std, a=-2.0 * std, b=2.0 * std)
 
-    def truncated(weight: torch.Tensor, std: float) -> None:
-        torch.nn.init.trunc_normal_(weight, std=std, a=-2.0 * std, b=2.0 * std)
 
+def paper_actor_initialisation(actor: GaussianActor) -> None:
+    """The authors' actor initialisation: standard deviations 0.1, 0.1 and 0.01 by layer (so the first
+    actions sit near the middle of the joint ranges with log-stds near 0); biases zero."""
     with torch.no_grad():
         linears = [m for m in actor.net if isinstance(m, torch.nn.Linear)]
         stds = [0.1] * (len(linears) - 1) + [0.01]
         for layer, std in zip(linears, stds, strict=True):
-            truncated(layer.weight, std)
+            _truncated(layer.weight, std)
             layer.bias.zero_()
+
+
+def paper_initialisation(actor: GaussianActor, critic: EnsembleCritic) -> None:
+    """The authors' initialisation: the actor's (paper_actor_initialisation) and sqrt(2 / fan_in) for
+    the critics' weights; all biases zero."""
+    paper_actor_initialisation(actor)
+    with torch.no_grad():
         for weight in [critic.w1, *critic.w2]:
-            truncated(weight, math.sqrt(2.0 / weight.shape[0]))  # stored [in, out]
-        truncated(critic.w3, math.sqrt(2.0 / critic.w3.shape[1]))  # [heads, in]
+            _truncated(weight, math.sqrt(2.0 / weight.shape[0]))  # stored [in, out]
+        _truncated(critic.w3, math.sqrt(2.0 / critic.w3.shape[1]))  # [heads, in]
         for bias in [critic.b1, *critic.b2, critic.b3]:
             bias.zero_()

@@ -27,12 +27,12 @@ from a1_policy.estimator import EstimatorConfig
 from a1_policy.tasks import get_task
 from tqdm import tqdm
 
+from training.agents import make_agent
 from training.config import RunConfig
-from training.epochs import run_epochs
+from training.epochs import mean_update_losses, run_epochs
 from training.plots import plot_learning_curve
 from training.replay import Batch, ReplayBuffer
 from training.rewards import relabel_velocity
-from training.sac import SAC
 from training.worker import worker_main
 
 STATE_FILE = "state.pt"
@@ -83,7 +83,9 @@ class Trainer:
         sac_cfg = cfg.sac
         sac_cfg.discount = self.task.discount
         torch.manual_seed(cfg.seed)
-        self.sac = SAC(self.layout.size, torch.as_tensor(self.bounds.lo), torch.as_tensor(self.bounds.hi), sac_cfg)
+        self.sac = make_agent(
+            self.layout.size, torch.as_tensor(self.bounds.lo), torch.as_tensor(self.bounds.hi), sac_cfg
+        )
         self.buffer = ReplayBuffer(cfg.replay_capacity, self.layout.size, seed=cfg.seed)
         use_demos = cfg.demo_fraction > 0.0 and cfg.demo_steps > 0
         self.demo_buffer = ReplayBuffer(cfg.demo_steps, self.layout.size, seed=cfg.seed + 1) if use_demos else None
@@ -242,6 +244,8 @@ class Trainer:
             hidden=self.cfg.sac.hidden,
             produced_by={
                 "command": self.command,
+                "recipe": self.cfg.recipe,
+                "algorithm": self.cfg.sac.algorithm,
                 "env_steps": self.env_steps,
                 "updates": self.sac.updates,
                 "wall_time_s": round(self.wall_s, 1),
@@ -371,13 +375,8 @@ class Trainer:
                 if learning and self.buffer.size >= cfg.sac.batch_size:
                     n = int(owed_updates)
                     owed_updates -= n
-                    sums: dict[str, float] = {}
-                    for _ in range(n):
-                        stats = self.update()
-                        for key, value in stats.items():
-                            sums[key] = sums.get(key, 0.0) + float(value)
                     if n:
-                        losses = {k: v / n for k, v in sums.items()}
+                        losses = mean_update_losses(self, n)
                 collected, new_episodes = 0, 0
                 for pipe in pipes:
                     data, episodes = pipe.recv()

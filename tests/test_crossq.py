@@ -1,0 +1,141 @@
+"""CrossQ (training/crossq.py) and its batch renormalisation: each behaviour checked against an answer
+worked out independently (batch statistics by hand, a bandit whose best action and value are known)."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from training.agents import make_agent
+from training.batch_renorm import BatchRenorm, BatchRenormCritic
+from training.crossq import CrossQ
+from training.recipes import crossq_config
+from training.replay import Batch
+from training.sac import SAC, SACConfig
+
+
+def test_batch_renorm_warms_up_as_batch_norm_then_matches_the_running_statistics_in_its_forward_pass():
+    torch.manual_seed(0)
+    layer = BatchRenorm(3, momentum=0.5, warmup=2)
+    data = torch.randn(64, 3) * torch.tensor([1.0, 4.0, 0.5]) + torch.tensor([2.0, -1.0, 0.0])
+    for _ in range(2):  # warm-up: each batch normalised by its own statistics
+        out = layer(data)
+        assert torch.allclose(out.mean(0), torch.zeros(3), atol=1e-5)
+        assert torch.allclose(out.var(0, unbiased=False), torch.ones(3) - 1e-3 / data.var(0, unbiased=False), atol=1e-3)
+    # running statistics after two updates at momentum 0.5 from (0, 1): 3/4 of the way to the data's
+    assert torch.allclose(layer.running_mean, 0.75 * data.mean(0), atol=1e-5)
+    assert torch.allclose(layer.running_var, 0.25 + 0.75 * data.var(0), atol=1e-4)
+    for _ in range(20):
+        layer(data)  # the running statistics converge to the data's
+    layer.momentum = 0.0  # the pass below leaves the running statistics as they are, for the comparison
+    x = data[:32].clone().requires_grad_(True)  # a batch whose statistics differ from the running ones
+    train_out = layer(x)
+    layer.eval()
+    eval_out = layer(x.detach())
+    assert torch.allclose(train_out, eval_out, atol=1e-4)  # renormalised: the running statistics' values
+    train_out.sum().backward()
+    # ... but the gradient still goes through the batch's mean: a constant shift of x changes nothing
+    assert torch.allclose(x.grad, torch.zeros_like(x), atol=1e-4)
+
+
+def test_batch_renorm_clips_its_correction_for_a_batch_far_from_the_running_statistics():
+    layer = BatchRenorm(1, momentum=0.0, warmup=0)  # running statistics stay (0, 1)
+    far = torch.full((16, 1), 100.0) + torch.linspace(-1, 1, 16)[:, None]
+    out = layer(far)
+    batch_normalised = (far - far.mean()) / torch.sqrt(far.var(unbiased=False) + 1e-3)
+    r = (torch.sqrt(far.var(unbiased=False) + 1e-3) / torch.sqrt(torch.tensor(1.0 + 1e-3))).clamp(1 / 3, 3)
+    assert torch.allclose(out, batch_normalised * r + 5.0, atol=1e-5)  # d clipped at 5
+
+
+def _bandit_batch(n: int, generator: torch.Generator, best: torch.Tensor) -> Batch:
+    """One-step episodes (done = 1) with uniform actions: Q(s, a) = -||a - best||^2 whatever s is."""
+    obs = torch.randn(n, 4, generator=generator)
+    action = torch.rand(n, 12, generator=generator) * 2 - 1
+    reward = -(action - best).square().sum(-1)
+    return Batch(obs, action, reward, obs, torch.ones(n), torch.zeros(n, 12), torch.zeros(n, 3))
+
+
+@pytest.mark.slow
+def test_crossq_learns_a_bandit_whose_best_action_and_value_are_known():
+    """Online: the actor's own samples are the data. Q(s, a) = -||a - best||^2, so the best action is
+    `best` (value 0) and an action 0.15 from it in every joint is worth -12 x 0.15^2 = -0.27; the
+    entropy bonus, kept small, pulls the mean a little towards the middle of the range."""
+    torch.manual_seed(1)
+    generator = torch.Generator().manual_seed(2)
+    best = torch.linspace(-0.6, 0.6, 12)
+    config = SACConfig(
+        algorithm="crossq", hidden=(64, 64), lr=1e-3, adam_betas=(0.5, 0.999), policy_delay=3,
+        batch_size=128, smoothing_coef=0.0, initial_alpha=0.05, alpha_min=0.01, alpha_max=0.05,
+        renorm_warmup=300,
+    )  # fmt: skip
+    agent = CrossQ(4, -torch.ones(12), torch.ones(12), config)
+    for _ in range(1000):
+        obs = torch.randn(128, 4, generator=generator)
+        with torch.no_grad():
+            action = agent.actor.sample(obs)[0]
+        reward = -(action - best).square().sum(-1)
+        agent.update(Batch(obs, action, reward, obs, torch.ones(128), torch.zeros(128, 12), torch.zeros(128, 3)))
+    probe = torch.randn(256, 4, generator=generator)
+    with torch.no_grad():
+        mean_action = agent.actor.deterministic(probe)
+        agent.critic.eval()
+        value_at_best = float(agent.critic(probe, best.expand(256, 12)).mean())
+        aside = best + 0.15 * torch.tensor([1.0, -1.0] * 6)
+        value_aside = float(agent.critic(probe, aside.expand(256, 12)).mean())
+    assert float((mean_action - best).abs().max()) < 0.2
+    assert abs(value_at_best) < 0.15
+    assert abs(value_aside + 0.27) < 0.15
+
+
+def test_crossq_normalises_observations_and_next_observations_in_one_pass_and_delays_the_actor():
+    torch.manual_seed(0)
+    config = SACConfig(algorithm="crossq", hidden=(32, 32), policy_delay=3, renorm_momentum=1.0)
+    agent = CrossQ(4, -torch.ones(12), torch.ones(12), config)
+    obs, next_obs = torch.randn(64, 4), torch.randn(64, 4) + 3.0
+    batch = Batch(
+        obs, torch.zeros(64, 12), torch.zeros(64), next_obs, torch.zeros(64), torch.zeros(64, 12), torch.zeros(64, 3)
+    )
+    actor_before = [p.detach().clone() for p in agent.actor.parameters()]
+    stats = agent.update(batch)
+    first = agent.critic.heads[0][0]
+    # momentum 1: the input layer's running mean is the joint batch's, observations and next observations
+    assert torch.allclose(first.running_mean[:4], torch.cat([obs, next_obs]).mean(0), atol=1e-5)
+    assert "actor_loss" not in stats
+    assert all(torch.equal(a, p) for a, p in zip(actor_before, agent.actor.parameters(), strict=True))
+    agent.update(batch)
+    stats = agent.update(batch)  # the third update moves the actor and the temperature
+    assert "actor_loss" in stats and "alpha" in stats
+    assert not all(torch.equal(a, p) for a, p in zip(actor_before, agent.actor.parameters(), strict=True))
+    assert all(p.requires_grad for p in agent.critic.parameters())  # unfrozen after the actor step
+
+
+def test_crossq_state_round_trips_with_its_running_statistics():
+    torch.manual_seed(0)
+    config = SACConfig(algorithm="crossq", hidden=(16, 16))
+    agent = CrossQ(4, -torch.ones(12), torch.ones(12), config)
+    batch = _bandit_batch(32, torch.Generator().manual_seed(0), torch.zeros(12))
+    agent.update(batch)
+    copy = CrossQ(4, -torch.ones(12), torch.ones(12), config)
+    copy.load_state_dict(agent.state_dict())
+    torch.manual_seed(5)
+    a = agent.update(batch)
+    torch.manual_seed(5)
+    b = copy.update(batch)
+    assert torch.equal(a["critic_loss"], b["critic_loss"])
+    assert torch.equal(agent.critic.heads[1][3].running_var, copy.critic.heads[1][3].running_var)
+
+
+def test_the_recipe_names_crossq_and_the_agent_factory_builds_it():
+    cfg = crossq_config(task="trot", states="key")
+    assert (cfg.recipe, cfg.sac.algorithm, cfg.sac.policy_delay, cfg.epoch_overlap) == ("crossq", "crossq", 3, True)
+    assert cfg.reward == "paper" and cfg.action_mapping == "full_range_clip"  # the paper's problem
+    assert isinstance(make_agent(10, -torch.ones(12), torch.ones(12), cfg.sac), CrossQ)
+    assert isinstance(make_agent(10, -torch.ones(12), torch.ones(12), SACConfig()), SAC)
+    assert isinstance(BatchRenormCritic(10, 12).heads[0][0], BatchRenorm)
+    with pytest.raises(ValueError, match="CrossQ settings"):
+        SACConfig(policy_delay=3)
+    with pytest.raises(ValueError, match="demonstrations"):
+        CrossQ(4, -torch.ones(12), torch.ones(12), cfg.sac).update(
+            _bandit_batch(8, torch.Generator(), torch.zeros(12)),
+            demo=_bandit_batch(8, torch.Generator(), torch.zeros(12)),
+        )

@@ -1,0 +1,131 @@
+"""CrossQ (Bhatt et al., ICLR 2024): soft actor-critic without target networks, whose critics use batch
+renormalisation; one update per environment step reaches the sample efficiency that SAC needs many
+updates per step (or target networks and patience) for.
+
+The critics see (obs, action) and (next_obs, next_action) in one forward pass, so both share one set of
+batch statistics (the bootstrap targets are then read from the same network, with the gradient stopped);
+the actor and temperature are updated every `policy_delay` critic updates, against the critics in
+evaluation mode. The actor is this project's GaussianActor without normalisation, so a CrossQ policy
+exports to the same checkpoint format, and the smoothing loss is the one SAC pays (training/sac.py).
+Written once, with autograd.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from collections.abc import Iterator
+
+import torch
+from a1_policy.network import GaussianActor
+
+from training.batch_renorm import BatchRenormCritic
+from training.replay import Batch
+from training.sac import SACConfig, paper_actor_initialisation
+
+
+class CrossQ:
+    def __init__(self, obs_dim: int, action_lo: torch.Tensor, action_hi: torch.Tensor, config: SACConfig) -> None:
+        self.config = config
+        self.actor = GaussianActor(obs_dim, config.hidden, log_std_min=config.log_std_min)
+        if config.init == "paper":
+            paper_actor_initialisation(self.actor)
+        widths = config.critic_hidden or config.hidden
+        self.critic = BatchRenormCritic(
+            obs_dim, self.actor.action_dim, widths, momentum=config.renorm_momentum, warmup=config.renorm_warmup
+        )
+        self.log_alpha = torch.tensor(math.log(config.initial_alpha), requires_grad=True)
+        self._log_alpha_bounds = (
+            math.log(config.alpha_min) if config.alpha_min > 0.0 else -math.inf,
+            math.log(config.alpha_max) if config.alpha_max is not None else math.inf,
+        )
+        optimiser = torch.optim.AdamW if config.optimizer == "adamw" else torch.optim.Adam
+        opt = {"lr": config.lr, "weight_decay": config.weight_decay, "betas": config.adam_betas}
+        self.actor_opt = optimiser(self.actor.parameters(), **opt)
+        self.critic_opt = optimiser(self.critic.parameters(), **opt)
+        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr, betas=config.adam_betas)
+        self.action_lo = action_lo.float()
+        self.action_span = (action_hi - action_lo).float()
+        self.updates = 0
+
+    def update(self, batch: Batch, actor: bool = True, demo: Batch | None = None) -> dict[str, torch.Tensor]:
+        """One critic step, and every `policy_delay`-th update an actor and temperature step (never with
+        `actor=False`). Returns detached losses; the actor's only on updates that made an actor step."""
+        if demo is not None:
+            raise ValueError("CrossQ learns from scratch: demonstrations are for the project's seeded SAC")
+        cfg = self.config
+        n = len(batch.reward)
+        alpha = self.log_alpha.exp().detach()
+        with torch.no_grad():
+            next_action, next_log_prob, _ = self.actor.sample(batch.next_obs)
+        self.critic.train()
+        q_both = self.critic(torch.cat([batch.obs, batch.next_obs]), torch.cat([batch.action, next_action]))
+        q, q_next = q_both[:, :n], q_both[:, n:].detach()
+        target = batch.reward + cfg.discount * (1.0 - batch.done) * (q_next.min(0).values - alpha * next_log_prob)
+        critic_loss = (q - target).square().mean(1).sum()
+        self.critic_opt.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_opt.step()
+        self.updates += 1
+        stats = {"critic_loss": critic_loss.detach()}
+        if not actor or self.updates % cfg.policy_delay != 0:
+            return stats
+
+        self.critic.eval()
+        action, log_prob, mean_action = self.actor.sample(batch.obs)
+        with frozen(self.critic):
+            q_pi = self.critic(batch.obs, action).min(0).values
+        targets = self.action_lo + (mean_action + 1.0) * 0.5 * self.action_span
+        smoothing = (targets - batch.joint_position).square().sum(-1).mean()
+        actor_loss = (alpha * log_prob - q_pi).mean() + cfg.smoothing_coef * smoothing
+        self.actor_opt.zero_grad(set_to_none=True)
+        actor_loss.backward()
+        self.actor_opt.step()
+
+        alpha_loss = -(self.log_alpha * (log_prob.detach() + cfg.target_entropy)).mean()
+        self.alpha_opt.zero_grad(set_to_none=True)
+        alpha_loss.backward()
+        self.alpha_opt.step()
+        low, high = self._log_alpha_bounds
+        with torch.no_grad():
+            self.log_alpha.clamp_(low, high)
+        return stats | {
+            "actor_loss": actor_loss.detach(),
+            "smoothing": smoothing.detach(),
+            "alpha": alpha,
+            "entropy": -log_prob.detach().mean(),
+        }
+
+    def state_dict(self) -> dict:
+        return {
+            "actor": self.actor.state_dict(),
+            "critic": self.critic.state_dict(),  # with the running statistics and their step counts
+            "log_alpha": self.log_alpha.detach().clone(),
+            "actor_opt": self.actor_opt.state_dict(),
+            "critic_opt": self.critic_opt.state_dict(),
+            "alpha_opt": self.alpha_opt.state_dict(),
+            "updates": self.updates,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.actor.load_state_dict(state["actor"])
+        self.critic.load_state_dict(state["critic"])
+        with torch.no_grad():
+            self.log_alpha.copy_(state["log_alpha"])
+        self.actor_opt.load_state_dict(state["actor_opt"])
+        self.critic_opt.load_state_dict(state["critic_opt"])
+        self.alpha_opt.load_state_dict(state["alpha_opt"])
+        self.updates = int(state["updates"])
+
+
+@contextlib.contextmanager
+def frozen(module: torch.nn.Module) -> Iterator[None]:
+    """The module's parameters take no gradient inside (the actor loss reads the critics, never trains them)."""
+    params = [p for p in module.parameters() if p.requires_grad]
+    for p in params:
+        p.requires_grad_(False)
+    try:
+        yield
+    finally:
+        for p in params:
+            p.requires_grad_(True)
