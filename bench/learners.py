@@ -1,21 +1,23 @@
-"""SAC gradient steps per second on one core at batch 128, ours against stable-baselines3's."""
+"""Gradient steps per second on one core: our SAC at batch 128 against stable-baselines3's, and
+CrossQ (the crossq recipe's batch 256, at several critic widths) against both in the same run."""
 
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
 import torch
 
+from training.agents import make_agent
 from training.replay import ReplayBuffer
-from training.sac import SAC, SACConfig
+from training.sac import SACConfig
 
 OBS, ACT = 66, 12
 
 
-def _ours(updates: int, autograd: bool = False) -> float:
-    """Updates per second of training.sac (its hand-written gradients, or `update_autograd`)."""
+def _filled_buffer() -> ReplayBuffer:
     buffer = ReplayBuffer(20_000, OBS, seed=0)
     n = 20_000
     rng = np.random.default_rng(0)
@@ -28,13 +30,21 @@ def _ours(updates: int, autograd: bool = False) -> float:
         joint_position=rng.normal(size=(n, 12)).astype("f"),
         velocity=rng.normal(size=(n, 3)).astype("f"),
     )
-    sac = SAC(OBS, torch.full((ACT,), -1.0), torch.full((ACT,), 1.0), SACConfig())
-    update = sac.update_autograd if autograd else sac.update
+    return buffer
+
+
+def _ours(updates: int, autograd: bool = False, config: SACConfig | None = None) -> float:
+    """Updates per second of the learner `config` names (SAC's hand-written gradients, or its
+    `update_autograd`; CrossQ)."""
+    config = config or SACConfig()
+    buffer = _filled_buffer()
+    agent = make_agent(OBS, torch.full((ACT,), -1.0), torch.full((ACT,), 1.0), config)
+    update = agent.update_autograd if autograd else agent.update
     for _ in range(20):
-        update(buffer.sample(128))
+        update(buffer.sample(config.batch_size))
     start = time.perf_counter()
     for _ in range(updates):
-        update(buffer.sample(128))
+        update(buffer.sample(config.batch_size))
     return updates / (time.perf_counter() - start)
 
 
@@ -49,13 +59,13 @@ class _Dummy(gym.Env):
         return np.random.normal(size=OBS).astype(np.float32), float(np.random.rand()), False, False, {}
 
 
-def _sb3(updates: int) -> float:
+def _sb3(updates: int, batch: int = 128) -> float:
     from stable_baselines3 import SAC as SB3SAC
 
     model = SB3SAC(
         "MlpPolicy",
         _Dummy(),
-        batch_size=128,
+        batch_size=batch,
         learning_starts=0,
         buffer_size=20_000,
         policy_kwargs={"net_arch": [256, 256]},
@@ -78,9 +88,9 @@ def _sb3(updates: int) -> float:
     from stable_baselines3.common.logger import configure
 
     model.set_logger(configure(folder=None, format_strings=[]))
-    model.train(gradient_steps=20, batch_size=128)
+    model.train(gradient_steps=20, batch_size=batch)
     start = time.perf_counter()
-    model.train(gradient_steps=updates, batch_size=128)
+    model.train(gradient_steps=updates, batch_size=batch)
     return updates / (time.perf_counter() - start)
 
 
@@ -101,5 +111,33 @@ def sac_vs_sb3(updates: int = 300, repeats: int = 3) -> dict:
         "goal_ratio": 2.0,
         "batch": 128,
         "hidden": [256, 256],
+        "threads": 1,
+    }
+
+
+def crossq_vs_sac(updates: int = 200, repeats: int = 3) -> dict:
+    """CrossQ as the crossq recipe runs it (batch 256, actor every third update) at critic widths 256
+    (the recipe's), 512 and 1024, against our SAC at batch 128 (the paper recipe's) and at 256, and
+    stable-baselines3's SAC at 256; medians of `repeats` rounds, all in one run."""
+    from training.recipes import crossq_config
+
+    torch.set_num_threads(1)
+    recipe = crossq_config(task="trot", states="full").sac
+    configs = {
+        "sac_batch_128": SACConfig(),
+        "sac_batch_256": SACConfig(batch_size=256),
+        **{f"crossq_critic_{w}": replace(recipe, critic_hidden=(w, w)) for w in (256, 512, 1024)},
+    }
+    samples: dict[str, list[float]] = {name: [] for name in [*configs, "sb3_sac_batch_256"]}
+    for _ in range(repeats):
+        for name, config in configs.items():
+            samples[name].append(_ours(updates, config=config))
+        samples["sb3_sac_batch_256"].append(_sb3(updates, batch=256))
+    rates = {name: round(float(np.median(v)), 1) for name, v in samples.items()}
+    return {
+        "updates_per_s": rates,
+        "crossq_256_vs_sac_128": round(rates["crossq_critic_256"] / rates["sac_batch_128"], 3),
+        "crossq_256_vs_sb3_256": round(rates["crossq_critic_256"] / rates["sb3_sac_batch_256"], 3),
+        "crossq_1024_vs_256": round(rates["crossq_critic_1024"] / rates["crossq_critic_256"], 3),
         "threads": 1,
     }

@@ -1,7 +1,7 @@
 """`make bench`: speed benchmarks, each written as JSON under bench/results/ (ratios measured in-process).
 
   python -m bench.run [--only NAME ...] [--out DIR]
-Benchmarks: pd_loop, env_vs_bare, sac_vs_sb3, paper_recipe_throughput, ig_vs_captum, graph_lockstep,
+Benchmarks: pd_loop, env_vs_bare, sac_vs_sb3, crossq_vs_sac, paper_recipe_throughput, ig_vs_captum, graph_lockstep,
 graph_realtime, sim_sample_cost, long_bag.
 """
 
@@ -20,6 +20,7 @@ BENCHMARKS = {
     "pd_loop": simulation.pd_loop,
     "env_vs_bare": simulation.env_vs_bare,
     "sac_vs_sb3": learners.sac_vs_sb3,
+    "crossq_vs_sac": learners.crossq_vs_sac,
     "paper_recipe_throughput": training_throughput.paper_recipe,
     "ig_vs_captum": saliency_bench.ig_vs_captum,
     "graph_lockstep": graph.lockstep_rtf,

@@ -1,6 +1,6 @@
 """The paper recipe's end-to-end training speed on this machine: environment steps per second and the
 hours 1M environment steps take, with the learner on two threads against one (the baseline, in the same
-run), and with --overlap (updates beside the collection).
+run), with --overlap (updates beside the collection), and for the crossq recipe (always overlapped).
 
 Each configuration trains a real paper-recipe run for three 2000-step epochs (updates from the
 second), so the figures include collection with the stochastic policy, the test episodes, replay
@@ -15,15 +15,16 @@ import tempfile
 from dataclasses import replace
 from pathlib import Path
 
-from training.recipes import paper_config
+from training.recipes import recipe_config
 from training.train import Trainer
 
 EPOCH = 2000
 
 
-def _measure(threads: int, overlap: bool = False) -> dict[str, float]:
-    cfg = paper_config(task="trot", states="full", seed=0, learner_threads=threads, epoch_overlap=overlap)
+def _measure(threads: int, overlap: bool = False, recipe: str = "paper") -> dict[str, float]:
+    cfg = recipe_config(recipe, task="trot", states="full", seed=0, learner_threads=threads, epoch_overlap=overlap)
     cfg = replace(cfg, epoch_steps=EPOCH, start_steps=EPOCH, total_steps=3 * EPOCH, checkpoint_every=10**9)
+    cfg = replace(cfg, test_episodes=4)  # the same test load for every recipe
     with tempfile.TemporaryDirectory() as folder:
         Trainer(cfg, Path(folder) / "run", "bench").run()
         with open(Path(folder) / "run" / "log.csv", newline="") as f:
@@ -43,10 +44,15 @@ def _measure(threads: int, overlap: bool = False) -> dict[str, float]:
 
 def paper_recipe() -> dict[str, object]:
     two, one, overlapped = _measure(2), _measure(1), _measure(1, overlap=True)
+    crossq = _measure(1, overlap=True, recipe="crossq")
     return {
         "learner_2_threads": two,
         "learner_1_thread": one,
         "overlap_1_thread": overlapped,
+        "crossq_overlap_1_thread": crossq,
+        "end_to_end_ratio_crossq_vs_paper_overlap": round(
+            crossq["env_steps_per_s_end_to_end"] / overlapped["env_steps_per_s_end_to_end"], 2
+        ),
         "end_to_end_ratio_2_vs_1_threads": round(
             two["env_steps_per_s_end_to_end"] / one["env_steps_per_s_end_to_end"], 2
         ),

@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from training.agents import make_agent
-from training.batch_renorm import BatchRenorm, BatchRenormCritic
+from training.batch_renorm import BatchRenorm, RenormLinear
 from training.crossq import CrossQ
 from training.recipes import crossq_config
 from training.replay import Batch
@@ -45,6 +45,33 @@ def test_batch_renorm_clips_its_correction_for_a_batch_far_from_the_running_stat
     batch_normalised = (far - far.mean()) / torch.sqrt(far.var(unbiased=False) + 1e-3)
     r = (torch.sqrt(far.var(unbiased=False) + 1e-3) / torch.sqrt(torch.tensor(1.0 + 1e-3))).clamp(1 / 3, 3)
     assert torch.allclose(out, batch_normalised * r + 5.0, atol=1e-5)  # d clipped at 5
+
+
+@pytest.mark.parametrize("warmup", [10, 0], ids=["batch-norm", "renormalised"])
+def test_the_folded_layer_is_batch_renorm_then_linear_in_value_gradient_and_statistics(warmup):
+    torch.manual_seed(0)
+    folded = RenormLinear(6, 5, momentum=0.1, warmup=warmup)
+    with torch.no_grad():
+        folded.norm.weight.uniform_(0.5, 2.0)
+        folded.norm.bias.uniform_(-1.0, 1.0)
+        folded.norm.running_mean.uniform_(0.0, 4.0)  # (renormalised: r and d both away from 1 and 0)
+    reference = torch.nn.Sequential(BatchRenorm(6, 0.1, warmup), torch.nn.Linear(6, 5))
+    reference[0].load_state_dict(folded.norm.state_dict())
+    reference[1].load_state_dict(folded.linear.state_dict())
+    x = (torch.randn(40, 6) * 3.0 + 2.0).requires_grad_(True)
+    x_ref = x.detach().clone().requires_grad_(True)
+    out, out_ref = folded(x), reference(x_ref)
+    assert torch.allclose(out, out_ref, atol=1e-4)
+    weights = torch.randn(40, 5)
+    (out * weights).sum().backward()
+    (out_ref * weights).sum().backward()
+    assert torch.allclose(x.grad, x_ref.grad, atol=1e-4)
+    assert torch.allclose(folded.norm.weight.grad, reference[0].weight.grad, atol=1e-4)
+    assert torch.allclose(folded.linear.weight.grad, reference[1].weight.grad, atol=1e-4)
+    assert torch.allclose(folded.norm.running_var, reference[0].running_var, atol=1e-5)
+    folded.eval()
+    reference.eval()
+    assert torch.allclose(folded(x.detach()), reference(x.detach()), atol=1e-4)
 
 
 def _bandit_batch(n: int, generator: torch.Generator, best: torch.Tensor) -> Batch:
@@ -97,7 +124,7 @@ def test_crossq_normalises_observations_and_next_observations_in_one_pass_and_de
     )
     actor_before = [p.detach().clone() for p in agent.actor.parameters()]
     stats = agent.update(batch)
-    first = agent.critic.heads[0][0]
+    first = agent.critic.heads[0][0].norm
     # momentum 1: the input layer's running mean is the joint batch's, observations and next observations
     assert torch.allclose(first.running_mean[:4], torch.cat([obs, next_obs]).mean(0), atol=1e-5)
     assert "actor_loss" not in stats
@@ -122,7 +149,7 @@ def test_crossq_state_round_trips_with_its_running_statistics():
     torch.manual_seed(5)
     b = copy.update(batch)
     assert torch.equal(a["critic_loss"], b["critic_loss"])
-    assert torch.equal(agent.critic.heads[1][3].running_var, copy.critic.heads[1][3].running_var)
+    assert torch.equal(agent.critic.heads[1][2].norm.running_var, copy.critic.heads[1][2].norm.running_var)
 
 
 def test_the_recipe_names_crossq_and_the_agent_factory_builds_it():
@@ -131,7 +158,6 @@ def test_the_recipe_names_crossq_and_the_agent_factory_builds_it():
     assert cfg.reward == "paper" and cfg.action_mapping == "full_range_clip"  # the paper's problem
     assert isinstance(make_agent(10, -torch.ones(12), torch.ones(12), cfg.sac), CrossQ)
     assert isinstance(make_agent(10, -torch.ones(12), torch.ones(12), SACConfig()), SAC)
-    assert isinstance(BatchRenormCritic(10, 12).heads[0][0], BatchRenorm)
     with pytest.raises(ValueError, match="CrossQ settings"):
         SACConfig(policy_delay=3)
     with pytest.raises(ValueError, match="demonstrations"):

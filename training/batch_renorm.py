@@ -30,31 +30,56 @@ class BatchRenorm(nn.Module):
         self.register_buffer("running_var", torch.ones(features))
         self.register_buffer("steps", torch.zeros((), dtype=torch.long))  # training batches seen
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
+    def coefficients(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Per-feature (scale, offset) with output = x * scale + offset, the affine map included; in
+        training, functions of the batch's statistics (so the gradient flows through them), and the
+        running statistics are updated."""
         if not self.training:
-            normalised = (x - self.running_mean) / torch.sqrt(self.running_var + self.eps)
-            return normalised * self.weight + self.bias
+            scale = self.weight * torch.rsqrt(self.running_var + self.eps)
+            return scale, self.bias - self.running_mean * scale
         mean = x.mean(0)
-        var = x.var(0, unbiased=False)
-        std = torch.sqrt(var + self.eps)
-        normalised = (x - mean) / std
+        var = (x.square().mean(0) - mean.square()).clamp_min(0.0)
+        inv_std = torch.rsqrt(var + self.eps)
+        scale, shift = inv_std * self.weight, self.bias
         if int(self.steps) >= self.warmup:
             with torch.no_grad():
                 running_std = torch.sqrt(self.running_var + self.eps)
-                r = (std / running_std).clamp(1.0 / R_MAX, R_MAX)
+                r = (torch.reciprocal(inv_std) / running_std).clamp(1.0 / R_MAX, R_MAX)
                 d = ((mean - self.running_mean) / running_std).clamp(-D_MAX, D_MAX)
-            normalised = normalised * r + d
+            scale, shift = scale * r, shift + d * self.weight
         with torch.no_grad():
             count = x.shape[0]
             self.running_mean.lerp_(mean, self.momentum)
             self.running_var.lerp_(var * (count / max(count - 1, 1)), self.momentum)  # unbiased
             self.steps += 1
-        return normalised * self.weight + self.bias
+        return scale, shift - mean * scale
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        scale, offset = self.coefficients(x)
+        return x * scale + offset
+
+
+class RenormLinear(nn.Module):
+    """BatchRenorm followed by a linear layer, the normalisation folded into the layer's weights:
+    W (x * scale + offset) + b = x (W * scale)^T + (b + W offset). The same function (and gradient) as
+    the two layers in sequence, without the elementwise passes over the batch, which cost more than
+    the matrix product at these sizes."""
+
+    def __init__(self, features: int, out: int, momentum: float, warmup: int) -> None:
+        super().__init__()
+        self.norm = BatchRenorm(features, momentum, warmup)
+        self.linear = nn.Linear(features, out)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        scale, offset = self.norm.coefficients(x)
+        weight = self.linear.weight * scale
+        return torch.addmm(torch.addmv(self.linear.bias, self.linear.weight, offset), x, weight.t())
 
 
 class BatchRenormCritic(nn.Module):
     """`n` Q-functions of (obs, action): batch renormalisation before each of three linear layers, ReLU
-    between (the CrossQ critic). Returns Q values of shape [n, batch], as EnsembleCritic does."""
+    between (the CrossQ critic; each pair folded into one RenormLinear). Returns Q values of shape
+    [n, batch], as EnsembleCritic does."""
 
     def __init__(
         self,
@@ -71,7 +96,7 @@ class BatchRenormCritic(nn.Module):
             layers: list[nn.Module] = []
             width = obs_dim + action_dim
             for size in (*hidden, 1):
-                layers += [BatchRenorm(width, momentum, warmup), nn.Linear(width, size), nn.ReLU()]
+                layers += [RenormLinear(width, size, momentum, warmup), nn.ReLU()]
                 width = size
             return nn.Sequential(*layers[:-1])  # no ReLU on the Q value
 

@@ -40,10 +40,10 @@ class CrossQ:
             math.log(config.alpha_max) if config.alpha_max is not None else math.inf,
         )
         optimiser = torch.optim.AdamW if config.optimizer == "adamw" else torch.optim.Adam
-        opt = {"lr": config.lr, "weight_decay": config.weight_decay, "betas": config.adam_betas}
+        opt = {"lr": config.lr, "weight_decay": config.weight_decay, "betas": config.adam_betas, "fused": True}
         self.actor_opt = optimiser(self.actor.parameters(), **opt)
         self.critic_opt = optimiser(self.critic.parameters(), **opt)
-        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr, betas=config.adam_betas)
+        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr, betas=config.adam_betas, fused=True)
         self.action_lo = action_lo.float()
         self.action_span = (action_hi - action_lo).float()
         self.updates = 0
