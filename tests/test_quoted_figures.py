@@ -40,3 +40,17 @@ def test_training_readme_quotes_the_recorded_paper_recipe_throughput():
     assert f"{overlap['hours_to_1M_steps']:.1f} h per 1M steps" in text
     assert f"{overlap['hours_to_2_5M_steps']:.2f} h for 2.5M" in text
     assert overlap["env_steps_per_s_end_to_end"] >= bench["goal_env_steps_per_s"]  # "meets the goal" stays true
+
+
+def test_training_readme_quotes_the_velocity_term_study_as_generated():
+    summary = json.loads((ROOT / "docs/velocity_term/summary.json").read_text())["policies"]
+    seeded, scratch = summary["policies/trot_full"], summary["policies/scratch/trot_full"]
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    assert f"v_x mean {scratch['mean_velocity']:.3f} m/s, standard deviation {scratch['std_velocity']:.3f}" in text
+    assert f"steadily ({seeded['mean_velocity']:.3f} m/s, deviation {seeded['std_velocity']:.3f})" in text
+    inst, avg = "term_instantaneous", "term_gait_period_mean"
+    assert f"mean term is {scratch[inst]['0.25']:.3f} against the steady trot's {seeded[inst]['0.25']:.3f}" in text
+    assert f"score {scratch[avg]['0.25']:.3f} and {seeded[avg]['0.25']:.3f}" in text
+    assert f"velocity, {scratch[inst]['0.5']:.3f} and {seeded[inst]['0.5']:.3f}" in text
+    # the finding itself: per step at sigma 0.25, surging scores at least as well as steady walking
+    assert scratch[inst]["0.25"] >= seeded[inst]["0.25"] and scratch[avg]["0.25"] < seeded[avg]["0.25"]
