@@ -22,6 +22,7 @@ from a1_sim.sensors import GroundTruth
 from safetensors.torch import load_file
 
 from training.cli import main as train_main
+from training.env import make_env
 from training.recipes import paper_config, recipe_config
 from training.rewards import StepContext, paper_reward
 from training.sac import SAC
@@ -90,6 +91,40 @@ def test_paper_gait_reward_is_ten_and_a_half_at_best_and_each_term_falls_to_a_hu
     assert mistimed_terms["imitation"] == 0.0 and mistimed == pytest.approx(best - 5.0)
     fallen_reward, _ = paper_reward(trot, _context(_truth(body_ground_contact=True)))
     assert fallen_reward == pytest.approx(best - 0.5)
+
+
+def test_the_velocity_scale_chosen_on_the_command_line_reaches_the_reward():
+    trot = get_task("trot")
+    half_speed = _context(_truth(base_linear_velocity=np.array([0.0, 0.0, 0.0])))  # 0.5 m/s short of 0.5
+    _, authors = paper_reward(trot, half_speed)
+    _, text = paper_reward(trot, half_speed, velocity_sigma=0.5)
+    assert authors["velocity_x"] == pytest.approx(math.exp(math.log(0.01) * 4.0))  # 0.5 / 0.25 = 2 scales out
+    assert text["velocity_x"] == pytest.approx(0.01)  # one scale out
+    cfg = _recipe_config_from(["--recipe", "paper", "--velocity-sigma", "0.5"])
+    env = make_env(cfg, seed=0)
+    try:
+        assert cfg.velocity_sigma == 0.5 and env.velocity_sigma == 0.5
+    finally:
+        env.close()
+    with pytest.raises(SystemExit, match="--velocity-sigma"):
+        train_main(["train", "--velocity-sigma", "0.5", "--out", "/nonexistent/run"])
+
+
+def _recipe_config_from(flags: list[str]):
+    """The RunConfig `a1-train train FLAGS` would run, without running it."""
+    captured = {}
+
+    class Capture:
+        def __init__(self, cfg, *args, **kwargs):
+            captured["cfg"] = cfg
+
+        def run(self):
+            pass
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr("training.train.Trainer", Capture)
+        train_main(["train", *flags, "--out", "/nonexistent/run"])
+    return captured["cfg"]
 
 
 def test_paper_recovery_reward_is_twelve_standing_and_has_no_imitation_term():

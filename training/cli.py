@@ -37,6 +37,13 @@ def main(argv: list[str] | None = None) -> None:
         help="paper recipe: update on the last epoch's data while the next is collected (one epoch of policy lag; "
         "crossq always does)",
     )
+    train.add_argument(
+        "--velocity-sigma",
+        type=float,
+        default=None,
+        help="paper/crossq recipes: the gait velocity terms' scale in m/s (default 0.25, the authors' code; "
+        "the paper's text has 0.5: docs/velocity_term)",
+    )
     train.add_argument("--workers", type=int, default=1)
     train.add_argument("--updates-per-step", type=float, default=1.0)
     train.add_argument("--smoothing", type=float, default=1.0, help="smoothing-loss coefficient c")
@@ -138,6 +145,8 @@ def main(argv: list[str] | None = None) -> None:
         cfg = resumed_config(_recipe_config(train, args), args.out, args.steps)
         Trainer(cfg, args.out, command, args.resume_from).run()
         return
+    if args.velocity_sigma is not None:
+        raise SystemExit("a1-train: --velocity-sigma scales the paper reward of --recipe paper or crossq")
     if args.overlap or args.learner_threads is not None:
         raise SystemExit(
             "a1-train: --overlap and --learner-threads belong to the epoch loop of --recipe paper or crossq"
@@ -195,6 +204,7 @@ _PAPER_FLAGS = {
     "checkpoint_every": "checkpoint_every",
     "learner_threads": "learner_threads",
     "overlap": "epoch_overlap",
+    "velocity_sigma": "velocity_sigma",
 }
 _RUN_FLAGS = {"command", "recipe", "out", "resume_from"}
 

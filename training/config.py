@@ -56,6 +56,7 @@ class RunConfig:
     recipe: str = "project"
     reward: str = "project"  # "project": training/rewards.py's weights; "paper": 0.5 task + 0.5 imitation
     reward_scale: float = 1.0  # rewards are multiplied by this before they enter the replay buffer
+    velocity_sigma: float | None = None  # the paper reward's gait velocity scale (None: the authors' 0.25 m/s)
     action_mapping: str = "bounds"  # "bounds": onto the task's bounds; "full_range_clip": the paper's map
     # The paper's loop when > 0: collect at least `epoch_steps` environment steps of whole episodes, then as
     # many gradient steps, then `test_episodes` deterministic test episodes (their mean return picks best/).

@@ -42,12 +42,14 @@ class A1LocomotionEnv(gym.Env):
         reward: str = "project",
         action_bounds: ActionBounds | None = None,
         reject_self_intersecting: bool = True,
+        velocity_sigma: float | None = None,
     ) -> None:
         """`velocity_frame`: the velocity term measures the base velocity in the current heading
         ("heading") or in the episode's initial heading ("initial"). `reward`: "project" or "paper"
         (training/rewards.py). `action_bounds`: the action mapping (default: the task's bounds).
         `reject_self_intersecting`: draw random start poses again while a leg lies inside the body
-        (18-25% of the random poses do; off only for runs started before the check existed)."""
+        (18-25% of the random poses do; off only for runs started before the check existed).
+        `velocity_sigma`: the paper reward's gait velocity scale (None: the authors' 0.25 m/s)."""
         if velocity_frame not in ("heading", "initial"):
             raise ValueError(f"velocity_frame {velocity_frame!r} is not heading or initial")
         self.velocity_frame = velocity_frame
@@ -62,6 +64,7 @@ class A1LocomotionEnv(gym.Env):
         self.estimator = FeedbackEstimator(self.estimator_config, layout)
         self.bounds = action_bounds or self.task.action_bounds
         self.reward_kind = reward
+        self.velocity_sigma = velocity_sigma
         self.reject_self_intersecting = reject_self_intersecting
         self.max_steps = int(round(episode_seconds * self.sim_config.control_rate_hz))
         self.init_mode = init_mode
@@ -110,7 +113,10 @@ class A1LocomotionEnv(gym.Env):
             self.estimator_config.control_rate_hz,
             self._reference_yaw,
         )
-        reward, terms = (paper_reward if self.reward_kind == "paper" else task_reward)(self.task, ctx)
+        if self.reward_kind == "paper":
+            reward, terms = paper_reward(self.task, ctx, self.velocity_sigma)
+        else:
+            reward, terms = task_reward(self.task, ctx)
         terminated = bool(self.task.terminate_early and fallen(truth))
         truncated = self.steps >= self.max_steps
         info = self._info()
@@ -137,4 +143,5 @@ def make_env(cfg: RunConfig, seed: int) -> A1LocomotionEnv:
         reward=cfg.reward,
         action_bounds=cfg.action_bounds,
         reject_self_intersecting=cfg.reject_self_intersecting,
+        velocity_sigma=cfg.velocity_sigma,
     )

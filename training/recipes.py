@@ -33,6 +33,7 @@ RECIPES = ("project", "paper", "crossq")
 # the only settings a paper-recipe run takes from the command line
 PAPER_FREE = {"task", "states", "phase", "history_length", "history_spacing", "init_mode", "seed", "total_steps"}
 PAPER_FREE |= {"scenario", "contact_mode", "gait_period", "checkpoint_every", "learner_threads", "epoch_overlap"}
+PAPER_FREE |= {"velocity_sigma"}  # 0.25 m/s in the authors' code, 0.5 in the paper's text (docs/velocity_term)
 
 
 def paper_config(**choices: Any) -> RunConfig:

@@ -167,8 +167,10 @@ def phi(error: float, scale: float) -> float:
     return math.exp(LN_001 * (error / scale) ** 2)
 
 
-def paper_reward_terms(task: TaskSpec, ctx: StepContext) -> dict[str, float]:
-    """Every term of the authors' reward, each in [0, 1] (the imitation and bonus terms 0 or 1)."""
+def paper_reward_terms(task: TaskSpec, ctx: StepContext, velocity_sigma: float | None = None) -> dict[str, float]:
+    """Every term of the authors' reward, each in [0, 1] (the imitation and bonus terms 0 or 1).
+    `velocity_sigma`: the gait velocity terms' scale (default the authors' code's 0.25 m/s; the paper's
+    text has 0.5, see docs/velocity_term)."""
     truth = ctx.truth
     yaw = yaw_matrix(yaw_of(truth.base_orientation))
     velocity = yaw.T @ truth.base_linear_velocity
@@ -195,7 +197,7 @@ def paper_reward_terms(task: TaskSpec, ctx: StepContext) -> dict[str, float]:
             "feet_down": 1.0 if int(np.count_nonzero(truth.foot_contacts)) >= 2 else 0.0,
         }
         return terms
-    scale = PAPER_SCALE["velocity_gait"]
+    scale = PAPER_SCALE["velocity_gait"] if velocity_sigma is None else velocity_sigma
     over_feet = float(np.linalg.norm(truth.base_position[:2] - truth.foot_positions[:, :2].mean(axis=0)))
     foot_speed = np.sqrt(np.square(ctx.foot_velocities[:, :2]).sum(axis=1))
     swing_error = (truth.foot_positions[:, 2] - PAPER_SWING_HEIGHT) / PAPER_SWING_HEIGHT * foot_speed
@@ -213,9 +215,11 @@ def paper_reward_terms(task: TaskSpec, ctx: StepContext) -> dict[str, float]:
     return terms
 
 
-def paper_reward(task: TaskSpec, ctx: StepContext) -> tuple[float, dict[str, float]]:
+def paper_reward(
+    task: TaskSpec, ctx: StepContext, velocity_sigma: float | None = None
+) -> tuple[float, dict[str, float]]:
     """The authors' reward of one step (before their 0.1 replay scale): gaits in [0, 10.5], recovery in [0, 12]."""
-    terms = paper_reward_terms(task, ctx)
+    terms = paper_reward_terms(task, ctx, velocity_sigma)
     if task.gait is None:
         weighted = sum(w * terms[name] for name, w in PAPER_RECOVERY_WEIGHTS.items())
         return 10.0 / 22.0 * weighted + terms["feet_down"] + terms["not_fallen"], terms
