@@ -87,7 +87,7 @@ class PolicyNode(Node):
         self._last_targets: np.ndarray | None = None
         self.holding = False
         self.pub_targets = self.create_publisher(JointTargets, ros_io.TOPICS["joint_targets"], ros_io.COMMAND_QOS)
-        self.pub_step = self.create_publisher(PolicyStep, ros_io.TOPICS["policy_step"], ros_io.RECORD_QOS)
+        self.pub_step = self.create_publisher(PolicyStep, ros_io.TOPICS["policy_step"], ros_io.STREAM_QOS)
         for name in self.inputs if subscribe_feedback else ():  # raw bytes, decoded without Python messages
             self.create_subscription(
                 FeedbackState,

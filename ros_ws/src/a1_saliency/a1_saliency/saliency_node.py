@@ -58,8 +58,8 @@ class SaliencyNode(Node):
         self.actor = self.controller.actor.to(torch.float64)
         self.steps = int(params["steps"])
         self.groups: sal.Groups | None = None
-        self.pub = self.create_publisher(StateImportance, ros_io.TOPICS["saliency"], ros_io.RECORD_QOS)
-        self.create_subscription(PolicyStep, ros_io.TOPICS["policy_step"], self._on_step, ros_io.RECORD_QOS)
+        self.pub = self.create_publisher(StateImportance, ros_io.TOPICS["saliency"], ros_io.STREAM_QOS)
+        self.create_subscription(PolicyStep, ros_io.TOPICS["policy_step"], self._on_step, ros_io.STREAM_QOS)
         self.get_logger().info(f"live saliency of {params['policy']} on {ros_io.TOPICS['saliency']}")
 
     def _on_step(self, msg: PolicyStep) -> None:

@@ -41,18 +41,26 @@ COMMAND_QOS = QoSProfile(  # reliable; a late joiner gets the latest commands; a
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
     history=HistoryPolicy.KEEP_LAST,
 )
-# feedback states: reliable, latest sample kept for late joiners. Best effort costs a quarter per message
-# (18 vs 74 us to one reader, measured here) but lost the first samples to a policy that matched late, which
-# cost lockstep a 0.2 s re-send each time (six in a one-second 500 Hz test); reliable delivery is kept.
-STATE_QOS = COMMAND_QOS
+# feedback states: reliable, and only the latest sample kept for late joiners (a late `ros2 topic echo` prints
+# one sample, never a backlog; one sample per topic is in flight per control period). Best effort costs a
+# quarter per message (18 vs 74 us to one reader, measured here) but lost the first samples to a policy that
+# matched late, which cost lockstep a 0.2 s re-send each time (six in a one-second 500 Hz test).
+STATE_QOS = QoSProfile(
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
 SAMPLES_QOS = QoSProfile(  # lockstep's sample batches: every one is needed, one per control period
     history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE
 )
-# policy steps are for recording and analysis: reliable, and a late recorder still gets the last 20 s
-RECORD_QOS = QoSProfile(
+# policy steps and live saliency stream to recorders and plots: reliable with a deep history, so a slow
+# recorder keeps up, but volatile, so a late joiner gets nothing old (the stack starts the simulation only
+# once its recorder has matched, so a bag still begins at step 0)
+STREAM_QOS = QoSProfile(
     depth=500,
     reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    durability=DurabilityPolicy.VOLATILE,
     history=HistoryPolicy.KEEP_LAST,
 )
 

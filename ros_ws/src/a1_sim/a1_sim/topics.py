@@ -55,7 +55,7 @@ SENSOR_TOPICS = (
     "ground_truth_feet",
 )
 # besides the feedback states
-LATCHED_TOPICS = ("joint_targets", "policy_step", "episode", "estimator_config", "tf_static", "robot_description")
+LATCHED_TOPICS = ("joint_targets", "episode", "estimator_config", "tf_static", "robot_description")
 
 
 def feedback_topic(name: str) -> str:
