@@ -56,3 +56,39 @@ def test_forward_kinematics_matches_pybullet(make_sim):
         predicted = (quat_to_matrix(gt.base_orientation) @ foot_positions_base(q).T).T + gt.base_position
         np.testing.assert_allclose(predicted, gt.foot_positions, atol=1e-6)
     assert pybullet.isNumpyEnabled() in (0, 1)
+
+
+def test_joint_states_carry_the_urdf_joint_names_and_signs_and_parse_back_to_canonical(make_sim):
+    """A tool that knows only the URDF (robot_state_publisher, RViz, Foxglove) reads /a1/joint_states as the
+    simulator's own joints: each name is a URDF joint and each value that joint's URDF angle, rate and effort."""
+    from a1_policy.messages import parts_from_messages, raw_sensors_from_parts
+    from a1_sim import ros_io
+
+    sim = make_sim()
+    c = sim._client
+    rng = np.random.default_rng(4)
+    q = rng.uniform(cv.JOINT_LOWER, cv.JOINT_UPPER)
+    for joint_id, angle in zip(sim._urdf_joint_ids, cv.to_urdf(q), strict=True):
+        c.resetJointState(sim.robot, joint_id, float(angle), 0.5)  # every joint turning at 0.5 rad/s (URDF sign)
+    raw = sim.read_sensors()
+    msg = ros_io.joint_state_msg(0, raw)
+    ids = {c.getJointInfo(sim.robot, j)[1].decode(): j for j in range(c.getNumJoints(sim.robot))}
+    assert set(msg.name) == set(cv.URDF_JOINT_NAMES)
+    for name, position, velocity in zip(msg.name, msg.position, msg.velocity, strict=True):
+        angle, rate = c.getJointState(sim.robot, ids[name])[:2]
+        assert position == pytest.approx(angle, abs=1e-9) and velocity == pytest.approx(rate, abs=1e-9), name
+    parsed = raw_sensors_from_parts(parts_from_messages(msg, ros_io.imu_msg(0, raw), *_contacts_and_odom(raw)))
+    np.testing.assert_allclose(parsed.joint_position, raw.joint_position, atol=1e-12)
+    np.testing.assert_allclose(parsed.joint_torque, raw.joint_torque, atol=1e-12)
+    old = ros_io.joint_state_msg(0, raw)  # bags recorded before: canonical names and signs
+    old.name, old.position = list(cv.JOINT_NAMES), raw.joint_position.tolist()
+    old.velocity, old.effort = raw.joint_velocity.tolist(), raw.joint_torque.tolist()
+    parsed_old = raw_sensors_from_parts(parts_from_messages(old, ros_io.imu_msg(0, raw), *_contacts_and_odom(raw)))
+    np.testing.assert_allclose(parsed_old.joint_position, raw.joint_position, atol=1e-12)
+
+
+def _contacts_and_odom(raw):
+    from a1_sim import ros_io
+
+    odom = ros_io.odometry_msg(0, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, np.zeros(3))
+    return ros_io.foot_contacts_msg(0, raw, np.zeros(4, bool)), odom

@@ -82,7 +82,7 @@ def test_topics_and_rates_in_lockstep(tmp_path):
     stamps_js = sorted({deserialize(m).header.stamp.nanosec for m in messages if m.topic == "/a1/joint_states"})[:3]
     assert stamps_js == [0, 40_000_000, 80_000_000]
     joint_state = deserialize(next(m for m in messages if m.topic == "/a1/joint_states"))
-    assert list(joint_state.name)[:3] == ["FL_hip_roll", "FL_hip_pitch", "FL_knee"]
+    assert list(joint_state.name)[:3] == ["FL_hip_joint", "FL_upper_joint", "FL_lower_joint"]  # the URDF's names
 
 
 def test_layout_mismatch_is_a_clear_startup_error(tmp_path):

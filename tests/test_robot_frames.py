@@ -73,7 +73,8 @@ def test_a_recorded_bag_holds_the_robot_description_and_a_tf_tree_that_matches_t
     (static,) = [msg for _, msg in by_topic["/tf_static"]]
     static_tree = {t.child_frame_id: t for t in static.transforms}
     dynamic = [msg for _, msg in by_topic["/tf"]]
-    assert len(dynamic) == 26  # one per control instant of the 1 s episode (and its start)
+    stamps = {(m.transforms[0].header.stamp.sec, m.transforms[0].header.stamp.nanosec) for m in dynamic}
+    assert len(stamps) == 26  # one per control instant of the 1 s episode (and its start; lockstep may re-send one)
     feet = {(f.header.stamp.sec, f.header.stamp.nanosec): f for _, f in by_topic["/a1/ground_truth/feet"]}
     checked = 0
     for msg in dynamic:

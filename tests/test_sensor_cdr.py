@@ -105,7 +105,7 @@ def test_other_encapsulations_go_through_rclpy(sample_messages, monkeypatch):
     assert seen == [(bytes(data), Imu)]
 
 
-def test_non_canonical_joints_are_a_message_error(sample_messages):
+def test_joints_other_than_the_urdfs_are_a_message_error(sample_messages):
     m = sample_messages
     joints = m["joint_states"]
     joints.name = [*joints.name[:-1], "tail_joint"]
@@ -115,7 +115,7 @@ def test_non_canonical_joints_are_a_message_error(sample_messages):
         messages.contact_fields(m["foot_contacts"]),
         messages.odom_fields(m["odom"]),
     )
-    with pytest.raises(messages.MessageError, match="canonical joints"):
+    with pytest.raises(messages.MessageError, match="URDF.s 12 joints"):
         messages.raw_sensors_from_parts(parts)
 
 

@@ -55,13 +55,17 @@ class SensorParts(NamedTuple):
 
 
 @lru_cache(maxsize=8)
-def canonical_order(names: tuple[str, ...]) -> np.ndarray:
-    """Index of each canonical joint in `names` (any order of the 12 canonical joints)."""
-    if sorted(names) != sorted(cv.JOINT_NAMES):
-        raise MessageError(f"joint_states names {list(names)} are not the 12 canonical joints {list(cv.JOINT_NAMES)}")
-    order = np.array([names.index(n) for n in cv.JOINT_NAMES])
+def canonical_order(names: tuple[str, ...]) -> tuple[np.ndarray, float]:
+    """(index of each canonical joint in `names`, factor to canonical signs): joint states name the URDF's
+    joints (a1_sim.convention.joint_state_mapping), in any order."""
+    mapping = cv.joint_state_mapping(names)
+    if mapping is None:
+        raise MessageError(
+            f"joint_states names {list(names)} are not the A1 URDF's 12 joints {list(cv.JOINT_STATE_NAMES)}"
+        )
+    order, factor = mapping
     order.flags.writeable = False  # shared by every caller through the cache
-    return order
+    return order, factor
 
 
 def _vector(v) -> list[float]:
@@ -125,7 +129,7 @@ _CHECKED = (  # SensorParts field, and its name in an error
 
 def raw_sensors_from_parts(p: SensorParts) -> RawSensors:
     """RawSensors in canonical joint order, world-frame base velocity; every value checked finite."""
-    order = canonical_order(p.joint_names)
+    order, factor = canonical_order(p.joint_names)
     if not (len(p.joint_position) == len(p.joint_velocity) == len(p.joint_effort) == len(order)):
         raise MessageError(
             f"joint_states carries {len(p.joint_position)} positions, {len(p.joint_velocity)} velocities and "
@@ -139,9 +143,9 @@ def raw_sensors_from_parts(p: SensorParts) -> RawSensors:
             _finite(values, what)
     return RawSensors(
         stamp=p.stamp_ns / NS,
-        joint_position=p.joint_position[order],
-        joint_velocity=p.joint_velocity[order],
-        joint_torque=p.joint_effort[order],
+        joint_position=factor * p.joint_position[order],
+        joint_velocity=factor * p.joint_velocity[order],
+        joint_torque=factor * p.joint_effort[order],
         imu_orientation=p.imu_orientation,
         imu_angular_velocity=p.imu_angular_velocity,
         imu_linear_acceleration=p.imu_linear_acceleration,

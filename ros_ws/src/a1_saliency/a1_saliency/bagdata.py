@@ -21,6 +21,7 @@ from a1_policy.messages import (
     raw_sensors_from_parts,
     stamp_ns,
 )
+from a1_sim import convention as cv
 from a1_sim.rotations import quat_to_matrix
 from a1_sim.sensors import RawSensors
 from a1_sim.topics import SENSOR_TOPICS, TOPIC_TYPES, TOPICS, bag_namespace, in_namespace
@@ -280,6 +281,15 @@ def rebuild_from_raw(
     return Episode(path, list(layout.entries), np.array(obs), np.array(steps), None, "rebuilt from raw topics")
 
 
+def _canonical_efforts(joint_state, path: Path) -> np.ndarray:
+    """A JointState's efforts in canonical order and signs (URDF names, or canonical ones in older bags)."""
+    mapping = cv.joint_state_mapping(tuple(joint_state.name))
+    if mapping is None:
+        raise BagError(f"{path}: joint_states names {list(joint_state.name)} are not the A1 URDF's 12 joints")
+    order, factor = mapping
+    return factor * np.asarray(joint_state.effort, dtype=np.float64)[order]
+
+
 def load_trajectory(topics, stamps_ns: np.ndarray, path: Path, names: BagTopics | None = None) -> Trajectory | None:
     """Ground truth at the policy steps' stamps, from the sim's ground-truth topics (None without them)."""
     names = names or BagTopics()
@@ -305,7 +315,7 @@ def load_trajectory(topics, stamps_ns: np.ndarray, path: Path, names: BagTopics 
         foot.append([[p.x, p.y, p.z] for p in feet[ns].position])
         touching.append(bool(feet[ns].body_ground_contact))
         if i > 0 and ns in joints:  # the torques of each control step (the reset sample has none), as rollouts record
-            tau.append(np.asarray(joints[ns].effort, dtype=np.float64))
+            tau.append(_canonical_efforts(joints[ns], path))
     dt = float(np.median(np.diff(rows))) / 1e9
     try:
         return Trajectory(

@@ -81,7 +81,7 @@ class SensorTemplates:
         stamp = STAMP_BLOCK
         joints = JointState()
         joints.header.stamp, joints.header.frame_id = sentinel_stamp(), base_frame
-        joints.name = list(cv.JOINT_NAMES)
+        joints.name = list(cv.JOINT_STATE_NAMES)  # the URDF's names and signs (a1_sim.convention)
         joints.position, joints.velocity, joints.effort = (sentinels(b, 12) for b in (1e5, 2e5, 3e5))
         self.joints = CdrTemplate(
             joints,
@@ -149,9 +149,9 @@ class SensorTemplates:
             self.clock.pack(stamp=stamp),
             self.joints.pack(
                 stamp=stamp,
-                position=raw.joint_position.tolist(),
-                velocity=raw.joint_velocity.tolist(),
-                effort=raw.joint_torque.tolist(),
+                position=(cv.SIGN * raw.joint_position).tolist(),
+                velocity=(cv.SIGN * raw.joint_velocity).tolist(),
+                effort=(cv.SIGN * raw.joint_torque).tolist(),
             ),
             self.imu.pack(
                 stamp=stamp,

@@ -4,6 +4,11 @@ Canonical (paper) convention: legs FL, FR, RL, RR; per leg (hip roll, hip pitch,
 The pybullet_data A1 URDF orders legs FR, FL, RR, RL and its joint axes are the negation of the
 canonical ones, so q_canonical = -q_urdf for every joint. Everything that crosses the URDF
 boundary goes through `to_urdf` / `from_urdf`; nothing else knows the URDF order.
+
+sensor_msgs/JointState is read by tools that know only the URDF (robot_state_publisher, RViz, Foxglove),
+so /a1/joint_states carries the URDF's joint names and signs (JOINT_STATE_NAMES, values SIGN x canonical),
+listed in canonical order; the project's own messages (JointTargets, SensorSamples, PolicyStep) and every
+policy keep the canonical names and signs.
 """
 
 from __future__ import annotations
@@ -26,6 +31,20 @@ URDF_INDEX = np.array([URDF_LEG_ORDER.index(leg) * 3 + k for leg in LEG_NAMES fo
 # URDF index j holds canonical index CANONICAL_INDEX[j]
 CANONICAL_INDEX = np.argsort(URDF_INDEX)
 SIGN = -1.0  # q_canonical = SIGN * q_urdf, for all 12 joints
+# /a1/joint_states: the URDF name of each canonical joint, in canonical order (values in URDF signs)
+JOINT_STATE_NAMES: tuple[str, ...] = tuple(URDF_JOINT_NAMES[j] for j in URDF_INDEX)
+
+
+def joint_state_mapping(names: tuple[str, ...]) -> tuple[np.ndarray, float] | None:
+    """(index of each canonical joint in `names`, factor to canonical signs) for a JointState naming the 12
+    joints by their URDF names (factor SIGN) or, as bags recorded before 2026-12-16 do, by their canonical
+    names (factor 1); None when `names` is neither set."""
+    for known, factor in ((URDF_JOINT_NAMES, SIGN), (JOINT_NAMES, 1.0)):
+        if len(names) == NUM_JOINTS and set(names) == set(known):
+            canonical = JOINT_STATE_NAMES if known is URDF_JOINT_NAMES else JOINT_NAMES
+            return np.array([names.index(n) for n in canonical], dtype=np.int64), factor
+    return None
+
 
 _DEG = np.pi / 180.0
 # per-kind limits in the canonical convention (rad)

@@ -108,10 +108,10 @@ def joint_state_msg(ns: int, raw: RawSensors) -> JointState:
     msg = JointState()
     msg.header.stamp = to_time(ns)
     msg.header.frame_id = BASE_FRAME
-    msg.name = list(cv.JOINT_NAMES)
-    msg.position = raw.joint_position.tolist()
-    msg.velocity = raw.joint_velocity.tolist()
-    msg.effort = raw.joint_torque.tolist()
+    msg.name = list(cv.JOINT_STATE_NAMES)  # the URDF's names and signs (a1_sim.convention)
+    msg.position = (cv.SIGN * raw.joint_position).tolist()
+    msg.velocity = (cv.SIGN * raw.joint_velocity).tolist()
+    msg.effort = (cv.SIGN * raw.joint_torque).tolist()
     return msg
 
 
