@@ -160,3 +160,12 @@ def test_a_reset_on_rough_terrain_starts_above_the_cells(make_sim):
         sim = make_sim(seed=seed, scenario="rough")
         sim.reset(InitialPose())
         assert not sim.ground_truth().body_ground_contact  # no leg starts inside a cell
+
+
+def test_scenarios_are_the_terrain_registry_and_an_unknown_one_is_refused():
+    from a1_sim.config import SCENARIOS, SimConfig
+    from a1_sim.terrain import TERRAINS
+
+    assert SCENARIOS == tuple(TERRAINS) == ("flat", "rough", "rubble")
+    with pytest.raises(ValueError, match="unknown scenario 'gravel'; choose one of flat, rough, rubble"):
+        SimConfig(scenario="gravel")

@@ -5,7 +5,9 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
-SCENARIOS = ("flat", "rough", "rubble")
+from a1_sim.terrain import TERRAINS
+
+SCENARIOS = tuple(TERRAINS)  # a1_sim.terrain is the registry
 
 
 @dataclass

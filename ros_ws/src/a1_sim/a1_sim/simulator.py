@@ -32,11 +32,10 @@ from a1_sim.rotations import (
     yaw_of,
 )
 from a1_sim.sensors import GroundTruth, RawSensors
-from a1_sim.terrain import build_plane, build_rough, build_rubble
+from a1_sim.terrain import TERRAINS
 
 GRAVITY = 9.81
 A1_URDF = Path(pybullet_data.getDataPath()) / "a1" / "a1.urdf"
-RUBBLE_SETTLE_TIME = 0.5  # s of physics to let dropped rubble come to rest
 # The URDF's inertia tensors (PyBullet would otherwise derive them from the collision boxes: trunk pitch
 # inertia 40% low), and self-collision between every pair of links except parent and child.
 URDF_FLAGS = (
@@ -86,14 +85,10 @@ class A1Simulator:
         c.setTimeStep(self.dt)
         c.setPhysicsEngineParameter(numSolverIterations=cfg.solver_iterations, deterministicOverlappingPairs=1)
         terrain_rng = np.random.default_rng(cfg.seed)
-        if cfg.scenario == "flat":
-            self.ground_ids = build_plane(c, cfg.lateral_friction)
-        elif cfg.scenario == "rough":
-            self.ground_ids = build_rough(c, terrain_rng, cfg.rough_max_height, cfg.lateral_friction)
-        else:
-            self.ground_ids = build_rubble(c, terrain_rng, cfg.rubble_count, cfg.rubble_area, cfg.lateral_friction)
-            for _ in range(int(RUBBLE_SETTLE_TIME / self.dt)):
-                c.stepSimulation()
+        terrain = TERRAINS[cfg.scenario]  # SimConfig admits only registered names
+        self.ground_ids = terrain.build(c, terrain_rng, cfg)
+        for _ in range(int(round(terrain.settle_s / self.dt))):
+            c.stepSimulation()
         self._ground_set = frozenset(self.ground_ids)
         self.robot = c.loadURDF(str(A1_URDF), [0, 0, 0.5], useFixedBase=False, flags=URDF_FLAGS)
         self._exclude_adjacent_self_collisions()

@@ -1,6 +1,14 @@
-"""Ground scenarios: flat plane, rough terrain (a heightfield of flat-topped cells), and a pile of rubble. Seeded."""
+"""Ground scenarios: flat plane, rough terrain (a heightfield of flat-topped cells), and a pile of rubble. Seeded.
+
+TERRAINS is the one registry: a new ground is one entry (a builder and how long it settles), and the
+simulator settings accept exactly its names.
+"""
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -65,3 +73,19 @@ def build_rubble(client, rng: np.random.Generator, count: int, area: tuple[float
         client.changeDynamics(body, -1, lateralFriction=friction)
         bodies.append(body)
     return bodies
+
+
+@dataclass(frozen=True)
+class Terrain:
+    build: Callable[[Any, np.random.Generator, Any], list[int]]  # (client, rng, SimConfig) -> ground body ids
+    settle_s: float = 0.0  # s of physics before the robot is placed (loose bodies come to rest)
+
+
+TERRAINS: dict[str, Terrain] = {
+    "flat": Terrain(lambda client, rng, cfg: build_plane(client, cfg.lateral_friction)),
+    "rough": Terrain(lambda client, rng, cfg: build_rough(client, rng, cfg.rough_max_height, cfg.lateral_friction)),
+    "rubble": Terrain(
+        lambda client, rng, cfg: build_rubble(client, rng, cfg.rubble_count, cfg.rubble_area, cfg.lateral_friction),
+        settle_s=0.5,
+    ),
+}
