@@ -7,7 +7,7 @@ from a1_policy.layouts import Layout
 from a1_policy.observation import ObservationBuilder
 from a1_policy.states import ContactModel, phase_vector
 from a1_sim import convention as cv
-from a1_sim.simulator import InitialPose
+from a1_sim.poses import InitialPose
 
 
 def test_phase_vector_formula():

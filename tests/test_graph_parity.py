@@ -5,7 +5,7 @@ import pytest
 from a1_policy.controller import PolicyController
 from a1_policy.rollout import rollout
 from a1_sim.config import SimConfig
-from a1_sim.simulator import InitialPose
+from a1_sim.poses import InitialPose
 from graph_helpers import LOCKSTEP_CONFIG, policy_steps, ros_env, stack_run, wobbly_policy
 
 pytestmark = pytest.mark.slow

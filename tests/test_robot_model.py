@@ -5,8 +5,9 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 from a1_sim import convention as cv
+from a1_sim.poses import InitialPose
 from a1_sim.rotations import quat_to_matrix
-from a1_sim.simulator import A1_URDF, InitialPose
+from a1_sim.simulator import A1_URDF
 
 
 def _rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:

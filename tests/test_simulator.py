@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 from a1_sim import convention as cv
+from a1_sim.poses import InitialPose
 from a1_sim.rotations import gravity_in_base, quat_to_matrix
-from a1_sim.simulator import InitialPose
 from conftest import rollout
 
 

@@ -17,8 +17,9 @@ from a1_policy.estimator import EstimatorConfig, FeedbackEstimator
 from a1_policy.layouts import Layout
 from a1_policy.tasks import TaskSpec, fallen, get_task
 from a1_sim.config import SimConfig
+from a1_sim.poses import InitialPose
 from a1_sim.rotations import yaw_of
-from a1_sim.simulator import A1Simulator, InitialPose
+from a1_sim.simulator import A1Simulator
 
 from training.rewards import StepContext, heading_velocity, paper_reward, task_reward
 

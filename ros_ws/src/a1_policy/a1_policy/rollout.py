@@ -10,8 +10,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from a1_sim.config import SimConfig
+from a1_sim.poses import InitialPose
 from a1_sim.sensors import GroundTruth
-from a1_sim.simulator import A1Simulator, InitialPose
+from a1_sim.simulator import A1Simulator
 
 from a1_policy.controller import PolicyController
 from a1_policy.estimator import FeedbackEstimator

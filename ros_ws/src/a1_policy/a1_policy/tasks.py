@@ -10,9 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from a1_sim import convention as cv
+from a1_sim.poses import InitialPose
 from a1_sim.rotations import quat_to_matrix
 from a1_sim.sensors import GroundTruth
-from a1_sim.simulator import InitialPose
 
 from a1_policy.actions import ActionBounds
 

@@ -33,11 +33,12 @@ from a1_sim import ros_io
 from a1_sim.cdr_templates import SensorTemplates
 from a1_sim.config import SimConfig
 from a1_sim.contact import ContactModel
+from a1_sim.poses import InitialPose
 from a1_sim.robot_frames import RobotFrames
 from a1_sim.rotations import quat_to_matrix
 from a1_sim.sensor_samples import sample_arrays
 from a1_sim.sim_parameters import INITIAL_POSE_PARAMETERS, MODES, PARAMETERS
-from a1_sim.simulator import A1_URDF, A1Simulator, InitialPose
+from a1_sim.simulator import A1_URDF, A1Simulator
 
 
 class SimNode(Node):

@@ -6,7 +6,6 @@ see the same physics tick for tick.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +20,7 @@ with quiet_fds():  # PyBullet prints its build time on import
 from a1_sim import convention as cv
 from a1_sim.config import SimConfig
 from a1_sim.filters import ButterworthLowPass
+from a1_sim.poses import InitialPose
 from a1_sim.rotations import (
     cross,
     quat_conjugate,
@@ -43,19 +43,6 @@ URDF_FLAGS = (
     | pybullet.URDF_USE_SELF_COLLISION
     | pybullet.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
 )
-
-
-@dataclass
-class InitialPose:
-    """Where a reset puts the robot: base height (m), roll/pitch/yaw (rad), canonical joints (rad)."""
-
-    height: float = cv.NOMINAL_HEIGHT
-    roll: float = 0.0
-    pitch: float = 0.0
-    yaw: float = 0.0
-    joints: np.ndarray = field(default_factory=lambda: cv.NOMINAL_POSE.copy())
-    x: float = 0.0
-    y: float = 0.0
 
 
 class A1Simulator:
