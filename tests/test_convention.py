@@ -2,7 +2,7 @@ import numpy as np
 import pybullet
 import pytest
 from a1_sim import convention as cv
-from a1_sim.kinematics import HIP_OFFSETS, foot_positions_base
+from a1_sim.kinematics import HIP_OFFSETS, foot_positions_base, leg_points_base
 from a1_sim.rotations import quat_to_matrix
 
 
@@ -92,3 +92,21 @@ def _contacts_and_odom(raw):
 
     odom = ros_io.odometry_msg(0, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, np.zeros(3))
     return ros_io.foot_contacts_msg(0, raw, np.zeros(4, bool)), odom
+
+
+def test_leg_points_are_the_urdf_link_origins(make_sim):
+    sim = make_sim()
+    c = sim._client
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        q = rng.uniform(cv.JOINT_LOWER, cv.JOINT_UPPER)
+        for joint_id, angle in zip(sim._urdf_joint_ids, cv.to_urdf(q), strict=True):
+            c.resetJointState(sim.robot, joint_id, float(angle))
+        frames = sim.link_frames()
+        base_position, base_orientation = frames["trunk"]
+        rotation = quat_to_matrix(base_orientation)
+        points = leg_points_base(q)
+        for leg, name in enumerate(cv.LEG_NAMES):
+            for k, link in enumerate(("hip", "upper", "lower", "toe")):
+                expected = rotation.T @ (frames[f"{name}_{link}"][0] - base_position)
+                np.testing.assert_allclose(points[leg, k], expected, atol=1e-6, err_msg=f"{name}_{link}")

@@ -7,10 +7,15 @@ import sys
 
 import numpy as np
 import pytest
+from a1_policy.controller import PolicyController
 from a1_policy.layouts import Layout
+from a1_saliency.bagdata import load_episodes
 from a1_saliency.bagfile import BagWriter, read_messages
 from a1_saliency.typestore import typestore
+from a1_sim.kinematics import leg_points_base
+from a1_sim.rotations import quat_to_matrix
 from graph_helpers import LOCKSTEP_CONFIG, ros_env, stack_run, wobbly_policy
+from PIL import Image
 
 pytestmark = pytest.mark.slow
 
@@ -90,6 +95,22 @@ def test_analyze_metrics_report(recorded, tmp_path):
     assert result.returncode == 0
     page = (out / "report.html").read_text()
     assert "data:image/png;base64" in page and "Key states" in page and "Task metrics" in page
+    with Image.open(out / "figures" / "episode_bag.gif") as animation:  # 76 steps of 0.04 s, a frame per 0.2 s
+        assert animation.n_frames == 16
+    assert "data:image/gif;base64" in page
+
+
+def test_the_animated_robot_stands_where_the_recorded_truth_puts_its_feet(recorded):
+    """The animation draws the robot from the recorded joint angles and base pose: its feet land on the
+    ground-truth feet of the same steps."""
+    policy, bag = recorded
+    (episode,) = load_episodes(bag, PolicyController.load(policy).metadata)
+    trajectory = episode.trajectory
+    assert trajectory.joint_position is not None and len(trajectory.joint_position) == len(trajectory.base_position)
+    for i in range(len(trajectory.base_position)):
+        rotation = quat_to_matrix(trajectory.base_orientation[i])
+        feet = leg_points_base(trajectory.joint_position[i])[:, 3, :] @ rotation.T + trajectory.base_position[i]
+        np.testing.assert_allclose(feet, trajectory.foot_positions[i], atol=1e-6)
 
 
 def test_salvage_at_any_cut(recorded, tmp_path):

@@ -169,3 +169,21 @@ def test_scenarios_are_the_terrain_registry_and_an_unknown_one_is_refused():
     assert SCENARIOS == tuple(TERRAINS) == ("flat", "rough", "rubble")
     with pytest.raises(ValueError, match="unknown scenario 'gravel'; choose one of flat, rough, rubble"):
         SimConfig(scenario="gravel")
+
+
+def test_ground_truth_feet_are_those_of_the_current_joint_angles(make_sim):
+    """PyBullet caches link poses from before the last physics tick; ground truth must not lag the joints."""
+    from a1_sim.kinematics import foot_positions_base
+    from a1_sim.rotations import quat_to_matrix
+
+    sim = make_sim(seed=0)
+    sim.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(40):  # legs swinging
+        sim.step(cv.NOMINAL_POSE + rng.uniform(-0.3, 0.3, 12))
+    truth, raw = sim.ground_truth(), sim.read_sensors()
+    from_joints = foot_positions_base(raw.joint_position) @ quat_to_matrix(truth.base_orientation).T
+    np.testing.assert_allclose(truth.foot_positions, from_joints + truth.base_position, atol=1e-9)
+    frames = sim.link_frames()
+    for leg, name in enumerate(cv.LEG_NAMES):
+        np.testing.assert_allclose(frames[f"{name}_toe"][0], truth.foot_positions[leg], atol=1e-9)

@@ -281,13 +281,14 @@ def rebuild_from_raw(
     return Episode(path, list(layout.entries), np.array(obs), np.array(steps), None, "rebuilt from raw topics")
 
 
-def _canonical_efforts(joint_state, path: Path) -> np.ndarray:
-    """A JointState's efforts in canonical order and signs (URDF names, or canonical ones in older bags)."""
+def _canonical(joint_state, field: str, path: Path) -> np.ndarray:
+    """A JointState's `field` (position, velocity, effort) in canonical order and signs (URDF names, or
+    canonical ones in older bags)."""
     mapping = cv.joint_state_mapping(tuple(joint_state.name))
     if mapping is None:
         raise BagError(f"{path}: joint_states names {list(joint_state.name)} are not the A1 URDF's 12 joints")
     order, factor = mapping
-    return factor * np.asarray(joint_state.effort, dtype=np.float64)[order]
+    return factor * np.asarray(getattr(joint_state, field), dtype=np.float64)[order]
 
 
 def load_trajectory(topics, stamps_ns: np.ndarray, path: Path, names: BagTopics | None = None) -> Trajectory | None:
@@ -302,7 +303,7 @@ def load_trajectory(topics, stamps_ns: np.ndarray, path: Path, names: BagTopics 
     rows = [ns for ns in stamps_ns if ns in odom and ns in feet]
     if len(rows) < 2:
         raise BagError(f"{path}: ground-truth topics do not cover the policy steps; record /a1/ground_truth/*")
-    pos, orn, vel, foot, tau, touching = [], [], [], [], [], []
+    pos, orn, vel, foot, tau, touching, angles = [], [], [], [], [], [], []
     for i, ns in enumerate(rows):
         o = odom[ns]
         q = np.array(
@@ -315,7 +316,9 @@ def load_trajectory(topics, stamps_ns: np.ndarray, path: Path, names: BagTopics 
         foot.append([[p.x, p.y, p.z] for p in feet[ns].position])
         touching.append(bool(feet[ns].body_ground_contact))
         if i > 0 and ns in joints:  # the torques of each control step (the reset sample has none), as rollouts record
-            tau.append(_canonical_efforts(joints[ns], path))
+            tau.append(_canonical(joints[ns], "effort", path))
+        if ns in joints:
+            angles.append(_canonical(joints[ns], "position", path))
     dt = float(np.median(np.diff(rows))) / 1e9
     try:
         return Trajectory(
@@ -326,6 +329,7 @@ def load_trajectory(topics, stamps_ns: np.ndarray, path: Path, names: BagTopics 
             np.array(tau) if tau else np.zeros((1, 12)),
             dt,
             np.array(touching),
+            np.array(angles) if len(angles) == len(rows) else None,  # only with every row's joint state
         )
     except ValueError as err:
         raise BagError(f"{path}: {err}") from None

@@ -79,6 +79,9 @@ def cmd_analyze(args: argparse.Namespace) -> None:
             f"correlation_{name}",
             f"Correlation between states: {name}",
         )
+        figures.episode_animation(
+            episode.trajectory, result.over_time_names, result.over_time, dt, fig_dir, f"episode_{name}"
+        )
         np.savez_compressed(out / f"saliency_{name}.npz", G=result.g, S=result.s, observations=episode.observations)
         with open(out / f"over_time_{name}.csv", "w", newline="") as f:
             w = csv.writer(f)

@@ -136,6 +136,61 @@ def over_time(names: list[str], shares: np.ndarray, dt: float, out: Path, stem: 
     return save(fig, out, stem)
 
 
+def episode_animation(
+    trajectory, names: list[str], shares: np.ndarray, dt: float, out: Path, stem: str, fps: float = 5.0
+) -> Path | None:
+    """An animated GIF of the episode at real speed: the robot drawn from the recorded base pose and joint
+    angles (forward kinematics, no renderer), beside the saliency shares over time with a cursor at the
+    frame's instant. None when the bag holds no joint states for the steps."""
+    import matplotlib.animation as animation
+    from a1_sim.kinematics import leg_points_base
+    from a1_sim.rotations import quat_to_matrix
+
+    if trajectory is None or trajectory.joint_position is None:
+        return None
+    steps = min(len(trajectory.base_position), len(shares))
+    stride = max(1, round(1.0 / (fps * dt)))
+    frames = list(range(0, steps, stride))
+    points = leg_points_base(trajectory.joint_position[:steps])  # [N, leg, point, xyz] in the base frame
+    fig = plt.figure(figsize=(9, 3.4), dpi=80)
+    robot = fig.add_subplot(1, 2, 1, projection="3d")
+    timeline = fig.add_subplot(1, 2, 2)
+    t = np.arange(len(shares)) * dt
+    timeline.stackplot(t, shares.T, labels=[pretty(n) for n in names], colors=[COLORS.get(n) for n in names])
+    timeline.set_xlim(0, t[-1] if len(t) > 1 else 1)
+    timeline.set_ylim(0, 1)
+    timeline.set_xlabel("time (s)")
+    timeline.set_ylabel("share of saliency")
+    timeline.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False, fontsize=6)
+    cursor = timeline.axvline(0.0, color="k", lw=1.5)
+    legs = [robot.plot([], [], [], "-o", lw=2, ms=2, color="tab:blue")[0] for _ in range(4)]
+    trunk = robot.plot([], [], [], "-", lw=3, color="tab:gray")[0]
+    robot.set_box_aspect((1, 1, 0.6))
+    robot.set_xlabel("x (m)", fontsize=7)
+    robot.set_ylabel("y (m)", fontsize=7)
+    robot.tick_params(labelsize=6)
+
+    def draw(i: int) -> None:
+        rotation = quat_to_matrix(trajectory.base_orientation[i])
+        base = trajectory.base_position[i]
+        world = points[i] @ rotation.T + base  # [leg, point, xyz]
+        for leg, line in enumerate(legs):
+            line.set_data_3d(world[leg, :, 0], world[leg, :, 1], world[leg, :, 2])
+        hips = world[[0, 1, 3, 2, 0], 0, :]  # FL, FR, RR, RL, FL: the trunk outline
+        trunk.set_data_3d(hips[:, 0], hips[:, 1], hips[:, 2])
+        robot.set_xlim(base[0] - 0.4, base[0] + 0.4)
+        robot.set_ylim(base[1] - 0.4, base[1] + 0.4)
+        robot.set_zlim(0.0, 0.5)
+        robot.set_title(f"t = {i * dt:.1f} s", fontsize=8)
+        cursor.set_xdata([i * dt, i * dt])
+
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{stem}.gif"
+    animation.FuncAnimation(fig, draw, frames=frames).save(path, writer=animation.PillowWriter(fps=fps))
+    plt.close(fig)
+    return path
+
+
 def correlation(blocks: np.ndarray, names: list[str], out: Path, stem: str, title: str) -> list[Path]:
     fig, ax = plt.subplots(figsize=(6.5, 5.5))
     image = ax.imshow(blocks, cmap="viridis", vmin=0, vmax=1)

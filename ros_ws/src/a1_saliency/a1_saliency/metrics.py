@@ -36,6 +36,7 @@ class Trajectory:
     joint_torque: np.ndarray  # [M, 12]
     dt: float  # s between rows
     body_ground_contact: np.ndarray | None = None  # [N] bool: a body segment other than a foot on the ground
+    joint_position: np.ndarray | None = None  # [N, 12] canonical (rad), for drawing the robot; None if unrecorded
 
     def __post_init__(self) -> None:
         for name in ("base_position", "base_orientation", "base_linear_velocity", "foot_positions", "joint_torque"):

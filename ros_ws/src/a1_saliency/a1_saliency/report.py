@@ -19,7 +19,8 @@ img{max-width:100%;margin:0.5em 0}.note{color:#666;font-size:0.9em}
 
 def img_tag(path: Path) -> str:
     data = base64.b64encode(path.read_bytes()).decode()
-    return f'<img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}">'
+    kind = "gif" if path.suffix == ".gif" else "png"
+    return f'<img alt="{html.escape(path.stem)}" src="data:image/{kind};base64,{data}">'
 
 
 def html_table(rows: list[list[str]], header: list[str]) -> str:
@@ -77,6 +78,12 @@ def build_report(folder: str | Path) -> Path:
                 f"<h2>Bag {html.escape(name)}</h2><p>{bag['steps']} policy steps, key states "
                 f"{html.escape(', '.join(pretty(n) for n in bag['key_states']))}.</p>"
             )
+            if (figures / f"episode_{name}.gif").exists():
+                parts.append(
+                    "<p>The episode (drawn from the recorded base pose and joint angles) beside the share of "
+                    "saliency of each state over time; the cursor marks the instant shown.</p>"
+                )
+                parts.append(img_tag(figures / f"episode_{name}.gif"))
             for stem in (f"saliency_map_{name}", f"over_time_{name}", f"correlation_{name}"):
                 if (figures / f"{stem}.png").exists():
                     parts.append(img_tag(figures / f"{stem}.png"))

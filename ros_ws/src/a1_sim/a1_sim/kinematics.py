@@ -20,18 +20,37 @@ CALF_LENGTH = 0.2
 FOOT_RADIUS = 0.02
 
 
-def foot_positions_base(q: np.ndarray) -> np.ndarray:
-    """Foot positions in the base frame, shape [..., 4, 3], from canonical joint angles [..., 12]."""
+def leg_points_base(q: np.ndarray) -> np.ndarray:
+    """Each leg's hip joint, thigh joint, knee and foot in the base frame, shape [..., 4, 4, 3] (leg, point,
+    xyz), from canonical joint angles [..., 12]: the URDF's hip, upper, lower and toe link origins."""
     q = np.asarray(q, dtype=np.float64).reshape(*np.shape(q)[:-1], 4, 3)
     # the URDF axes are the negation of the canonical ones
     roll, pitch, knee = -q[..., 0], -q[..., 1], -q[..., 2]
-    x = -THIGH_LENGTH * np.sin(pitch) - CALF_LENGTH * np.sin(pitch + knee)
-    z = -THIGH_LENGTH * np.cos(pitch) - CALF_LENGTH * np.cos(pitch + knee)
-    y = np.broadcast_to(THIGH_OFFSET_Y, x.shape)
-    # rotate (x, y, z) about the hip x axis by the roll angle
-    cr, sr = np.cos(roll), np.sin(roll)
-    out = np.stack([x, cr * y - sr * z, sr * y + cr * z], axis=-1)
-    return out + HIP_OFFSETS
+    zero = np.zeros_like(pitch)
+    y = np.broadcast_to(THIGH_OFFSET_Y, pitch.shape)
+    knee_x, knee_z = -THIGH_LENGTH * np.sin(pitch), -THIGH_LENGTH * np.cos(pitch)
+    foot_x = knee_x - CALF_LENGTH * np.sin(pitch + knee)
+    foot_z = knee_z - CALF_LENGTH * np.cos(pitch + knee)
+    # in the hip frame before its roll: (x, y, z) of hip, thigh joint, knee, foot
+    points = np.stack(
+        [
+            np.stack([zero, zero, zero], axis=-1),
+            np.stack([zero, y, zero], axis=-1),
+            np.stack([knee_x, y, knee_z], axis=-1),
+            np.stack([foot_x, y, foot_z], axis=-1),
+        ],
+        axis=-2,
+    )
+    # rotate about the hip x axis by the roll angle
+    cr, sr = np.cos(roll)[..., None], np.sin(roll)[..., None]
+    px, py, pz = points[..., 0], points[..., 1], points[..., 2]
+    rolled = np.stack([px, cr * py - sr * pz, sr * py + cr * pz], axis=-1)
+    return rolled + HIP_OFFSETS[:, None, :]
+
+
+def foot_positions_base(q: np.ndarray) -> np.ndarray:
+    """Foot positions in the base frame, shape [..., 4, 3], from canonical joint angles [..., 12]."""
+    return leg_points_base(q)[..., 3, :]
 
 
 def foot_jacobians(q: np.ndarray, step: float = 1e-6) -> np.ndarray:

@@ -149,7 +149,9 @@ class A1Simulator:
         position, orientation, _, _ = self._base_state()
         frames = {"trunk": (position, orientation)}
         indices = list(range(self._client.getNumJoints(self.robot)))
-        for index, state in zip(indices, self._client.getLinkStates(self.robot, indices), strict=True):
+        # computeForwardKinematics: PyBullet's cached link poses are one physics tick behind the joint states
+        states = self._client.getLinkStates(self.robot, indices, computeForwardKinematics=1)
+        for index, state in zip(indices, states, strict=True):
             frames[self._link_names[index]] = (np.asarray(state[4]), np.asarray(state[5]))
         return frames
 
@@ -381,7 +383,8 @@ class A1Simulator:
         """Exact base state, feet and ground contacts (simulation only, for evaluation)."""
         c = self._client
         position, orientation, linear, angular = self._base_state()
-        links = c.getLinkStates(self.robot, self._foot_links, computeLinkVelocity=1)
+        # computeForwardKinematics: the cached link poses are one physics tick (0.75 mm of a swinging foot) stale
+        links = c.getLinkStates(self.robot, self._foot_links, computeLinkVelocity=1, computeForwardKinematics=1)
         feet = np.array([state[0] for state in links])
         foot_velocities = np.array([state[6] for state in links])
         foot_contacts = np.zeros(cv.NUM_LEGS, dtype=bool)
