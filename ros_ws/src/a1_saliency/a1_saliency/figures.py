@@ -163,6 +163,7 @@ def episode_animation(
     timeline.set_ylabel("share of saliency")
     timeline.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False, fontsize=6)
     cursor = timeline.axvline(0.0, color="k", lw=1.5)
+    fig.subplots_adjust(bottom=0.17, right=0.84, wspace=0.25)
     legs = [robot.plot([], [], [], "-o", lw=2, ms=2, color="tab:blue")[0] for _ in range(4)]
     trunk = robot.plot([], [], [], "-", lw=3, color="tab:gray")[0]
     robot.set_box_aspect((1, 1, 0.6))
