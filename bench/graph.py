@@ -124,6 +124,9 @@ def realtime_latency(duration: float = 10.0) -> dict:
     """Sensor publication to the joint targets that answer it (median, p99), and control-period jitter:
     the graph as separate processes, and with the estimator and the policy node composed in one."""
     out = {"separate": _realtime_probe(duration, compose=False), "composed": _realtime_probe(duration, compose=True)}
+    # live saliency (a node of its own, fed by the policy steps): what it does to the command path, and its cost
+    out["composed_with_live_saliency"] = _realtime_probe(duration, compose=True, live_saliency=True)
+    out["live_saliency_ms_per_step"] = _live_saliency_cost()
     out["goal"] = {"latency_median_ms": 2.0, "latency_p99_ms": 10.0, "jitter_p99_ms": 2.0}
     out["note"] = (
         "measured by a probe node receiving /a1/joint_states and /a1/joint_targets, from 1 s after the first "
@@ -132,7 +135,30 @@ def realtime_latency(duration: float = 10.0) -> dict:
     return out
 
 
-def _realtime_probe(duration: float, compose: bool) -> dict:
+def _live_saliency_cost(steps: int = 200) -> dict:
+    """The saliency node's work per policy step (saliency_node.step_importance: 25-point integrated gradients
+    in float64 on the benchmark policy), in-process on one thread: median and p99 over `steps` observations."""
+    import torch
+    from a1_policy.controller import PolicyController
+    from a1_saliency import saliency as sal
+    from a1_saliency.saliency_node import step_importance
+
+    torch.set_num_threads(1)
+    with tempfile.TemporaryDirectory() as d:
+        controller = PolicyController.load(_policy_filtering_at(500.0, Path(d)))
+    actor = controller.actor.to(torch.float64)
+    groups = sal.Groups.from_entries(list(controller.metadata.layout.entries))
+    rng = np.random.default_rng(0)
+    times = []
+    for _ in range(steps):
+        observation = rng.normal(size=controller.metadata.layout.size)
+        started = time.perf_counter()
+        step_importance(actor, observation, groups, 25)
+        times.append((time.perf_counter() - started) * 1e3)
+    return {"median": round(float(np.median(times)), 3), "p99": round(float(np.percentile(times, 99)), 3)}
+
+
+def _realtime_probe(duration: float, compose: bool, live_saliency: bool = False) -> dict:
     import rclpy
     from a1_msgs.msg import JointTargets
     from a1_sim import ros_io
@@ -164,7 +190,7 @@ def _realtime_probe(duration: float, compose: bool) -> dict:
         spinner = threading.Thread(target=executor.spin, daemon=True)
         spinner.start()
         try:
-            extra = ["--compose"] if compose else []
+            extra = (["--compose"] if compose else []) + (["--live-saliency"] if live_saliency else [])
             _stack(tmp, CONFIG / "stack_realtime.yaml", "--duration", str(duration), *extra, env=env)
         finally:
             rclpy.try_shutdown(context=context)
