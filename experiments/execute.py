@@ -90,7 +90,7 @@ def run_rollout(spec: dict[str, Any]) -> dict[str, Any]:
     sim = SimConfig.from_dict({"seed": spec["episode"], **spec["sim"]})
     open_loop = _open_loop_targets(controller, spec) if spec["open_loop"] else None
     case, record = run_case(controller, spec["episode"], sim, spec["duration"], open_loop)
-    result: dict[str, Any] = {"case": case["case"], "metrics": case["metrics"], "fell": case["fell"]}
+    result: dict[str, Any] = {"case": case["case"], "metrics": case["metrics"], "fell": case.get("fell")}
     result["success"] = case["success"]
     if spec["saliency"]:
         result["saliency"] = _saliency_summary(
@@ -175,7 +175,8 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
         # a fall as the rollout path counts it (training.evaluate.fell): any step after the reset sample
         traj = episode.trajectory
         down = any(map(is_fallen, traj.base_orientation[1:], traj.body_ground_contact[1:]))
-        result: dict[str, Any] = {"case": name, "metrics": metrics, "fell": down, "graph_wall_s": wall}
+        fell = down if task.gait is not None else None  # recovery starts fallen (training.evaluate.run_case)
+        result: dict[str, Any] = {"case": name, "metrics": metrics, "fell": fell, "graph_wall_s": wall}
         result["success"] = case_success(task, metrics, down)
         if spec["saliency"]:
             result["saliency"] = _saliency_summary(episode.observations, controller, spec["setting"], spec["threshold"])

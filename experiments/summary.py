@@ -58,7 +58,7 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
                     "runs": len(runs),
                     "successes": int(sum(r["result"]["success"] for r in runs)),
                     "success_rate": float(np.mean([r["result"]["success"] for r in runs])),
-                    "falls": int(sum(r["result"]["fell"] for r in runs)),
+                    "falls": None if task == "recovery" else int(sum(bool(r["result"]["fell"]) for r in runs)),
                     "metrics": metrics,
                     "path": runs[0]["spec"]["path"],
                 }
@@ -129,7 +129,7 @@ def write_tables(summary: dict[str, Any], records: list[dict[str, Any]], out: Pa
                     s["path"],
                     res["case"],
                     res["success"],
-                    res["fell"],
+                    "" if res["fell"] is None else res["fell"],
                     *[res["metrics"].get(m) for m in metric_names],
                 ]
             )

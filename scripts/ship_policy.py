@@ -21,6 +21,15 @@ from training.evaluate import evaluate, ranking
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def evaluation_line(name: str, result: dict) -> str:
+    """The README sentence that quotes a policy's eval.json (tests/test_quoted_figures.py holds every README to it)."""
+    metrics = ", ".join(f"{k} {v:.3f}" for k, v in result["mean_metrics"].items())
+    return (
+        f"Evaluation (`a1-train evaluate policies/{name}`, written to `eval.json`): "
+        f"{result['successes']}/{result['episodes']} episodes meet the success criterion; mean metrics {metrics}."
+    )
+
+
 def light_state(run: Path, out: Path) -> None:
     if (run / "state_light.pt").exists():
         shutil.copy(run / "state_light.pt", out)
@@ -78,10 +87,7 @@ def main(run_dir: str, name: str) -> None:
         made["command"] + f" --resume-from policies/{name}/training_state.pt",
         "```",
         "",
-        f"Evaluation (`a1-train evaluate policies/{name}`, written to `eval.json`): "
-        f"{result['successes']}/{result['episodes']} episodes meet the success criterion; mean metrics "
-        + ", ".join(f"{k} {v:.3f}" for k, v in m.items())
-        + ".",
+        evaluation_line(name, result),
         "",
         "![learning curve](learning_curve.png)",
         "",

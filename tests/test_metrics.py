@@ -59,3 +59,25 @@ def test_nan_trajectory_is_rejected():
     pos[3, 0] = np.nan
     with pytest.raises(ValueError, match="non-finite"):
         Trajectory(pos, traj.base_orientation, traj.base_linear_velocity, traj.foot_positions, traj.joint_torque, 0.04)
+
+
+def _recovery_trajectory(standing: np.ndarray) -> Trajectory:
+    """Upright at 0.3 m where `standing` is True, on its back at 0.07 m elsewhere; 0.04 s steps."""
+    n = len(standing)
+    pos = np.tile([0.0, 0.0, 0.3], (n, 1))
+    pos[~standing, 2] = 0.07
+    orn = np.array([quat_from_rpy(0.0 if up else np.pi, 0, 0) for up in standing])
+    feet = pos[:, None, :] + np.array([[x, y, -0.3] for x, y in FOOT_TARGETS_XY])[None]
+    return Trajectory(pos, orn, np.zeros((n, 3)), feet, np.zeros((n, 12)), 0.04)
+
+
+def test_a_stand_counts_only_once_it_lasts_to_the_end_of_the_episode():
+    standing = np.zeros(101, dtype=bool)
+    standing[12:20] = True  # up for a moment at 0.48 s, then down again
+    standing[50:] = True  # up at 2.0 s and for good
+    m = task_metrics(_recovery_trajectory(standing), "recovery")
+    assert m["time_to_stand"] == pytest.approx(2.0)
+    assert m["s_r"] == pytest.approx(1 - 2.0 / 4.0)
+    standing[90:] = False  # stands at 2.0 s but falls again at 3.6 s: never stands for good
+    m = task_metrics(_recovery_trajectory(standing), "recovery")
+    assert np.isnan(m["time_to_stand"]) and m["s_r"] == 0.0

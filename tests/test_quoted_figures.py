@@ -54,3 +54,57 @@ def test_training_readme_quotes_the_velocity_term_study_as_generated():
     assert f"velocity, {scratch[inst]['0.5']:.3f} and {seeded[inst]['0.5']:.3f}" in text
     # the finding itself: per step at sigma 0.25, surging scores at least as well as steady walking
     assert scratch[inst]["0.25"] >= seeded[inst]["0.25"] and scratch[avg]["0.25"] < seeded[avg]["0.25"]
+
+
+def _policy_folders() -> list[Path]:
+    return sorted(p.parent for p in (ROOT / "policies").glob("*/eval.json"))
+
+
+def test_every_policy_readme_quotes_its_own_eval_json():
+    import re
+
+    from scripts.ship_policy import evaluation_line
+
+    checked = quoted_times = 0
+    for folder in _policy_folders():
+        result = json.loads((folder / "eval.json").read_text())
+        text = (folder / "README.md").read_text()
+        assert evaluation_line(folder.name, result) in text, folder.name
+        drops = result.get("random_drops")
+        for quoted in re.findall(r"stood within 3 s(?:, and stayed standing,)? in \*{0,2}(\d+)/20", text):
+            assert drops is not None and int(quoted) == drops["successes"], folder.name
+        times = re.search(
+            r"Stand times from the test poses(?: \([^)]*\))?: "
+            r"back ([\d.]+) s, left side ([\d.]+) s, right side ([\d.]+)",
+            text,
+        )
+        if times:
+            quoted_times += 1
+            expected = [c["metrics"]["time_to_stand"] for c in result["cases"]]
+            assert [float(v) for v in times.groups()] == [round(v, 2) for v in expected], folder.name
+        checked += 1
+    assert checked >= 20 and quoted_times >= 2
+
+
+def test_readme_quotes_the_recovery_evaluations():
+    text = " ".join((ROOT / "README.md").read_text().split())
+    drops = {
+        n: json.loads((ROOT / f"policies/{n}/eval.json").read_text())
+        for n in ("recovery_full", "recovery_full_s1", "recovery_full_s2", "recovery_key", "recovery_irrelevant")
+    }
+    s = {n: d["random_drops"]["successes"] for n, d in drops.items()}
+    assert (
+        f"in {s['recovery_full']}, {s['recovery_full_s1']}, {s['recovery_full_s2']} (full seeds 0-2) and "
+        f"{s['recovery_key']} (key) of 20" in text
+    )
+    assert f"from {s['recovery_irrelevant']} of 20 drops" in text
+    tests = {n: f"{d['successes']}/3" for n, d in drops.items()}
+    assert f"within 3 s ({tests['recovery_full']})" in text and tests["recovery_full"] == tests["recovery_full_s1"]
+    assert f"seed 2 from none ({tests['recovery_full_s2']}" in text and f"from two ({tests['recovery_key']})" in text
+    assert f"stands {tests['recovery_irrelevant']} and" in text
+    training = (ROOT / "training/README.md").read_text()
+    assert f"`policies/recovery_full` (41.5k steps) | {s['recovery_full']}/20 |" in training
+    assert f"`policies/recovery_key` (40.25k steps) | {s['recovery_key']}/20 |" in training
+    assert f"(test poses: recovery_full {tests['recovery_full']}, recovery_key {tests['recovery_key']})" in (
+        " ".join(training.split())
+    )

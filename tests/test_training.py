@@ -374,7 +374,8 @@ def test_random_drops_score_the_shipped_recovery_policy_and_refuse_gaits():
     controller = PolicyController.load("policies/recovery_key")
     result = random_drops(controller, 2, seed=1000)
     assert result["episodes"] == 2 and len(result["stand_times"]) == 2
-    # the shipped policy stands from both of these drops (20/20 on the first twenty), well within 3 s
-    assert result["successes"] == 2 and max(result["stand_times"]) < 3.0
+    # the shipped policy stands for good from both drops; from the first only after 3.2 s (it is upright from
+    # 2.8 s but tilts past 15 deg once more), so one of the two counts (16/20 on the first twenty)
+    assert result["successes"] == 1 and result["stand_times"] == pytest.approx([3.2, 2.12])
     with pytest.raises(ValueError, match="gait"):
         random_drops(PolicyController.load("policies/trot_key"), 1)

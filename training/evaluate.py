@@ -1,7 +1,7 @@
 """Roll a policy out from the paper's test poses and write its task metrics and success as JSON.
 
 Recovery: from lying on its back, on its left and on its right side; success = standing (height
->= 0.22 m, tilt < 15 deg) within 3 s. Gaits: 10 s from the nominal stand, `episodes` seeds (each
+>= 0.22 m, tilt < 15 deg) within 3 s and until the episode's end (10 s). Gaits: 10 s from the nominal stand, `episodes` seeds (each
 perturbs the initial joints by up to +-0.05 rad); success = no fall, mean forward velocity >= 80%
 of the target (0.4 m/s for trotting) and heading within 15 deg.
 """
@@ -40,8 +40,9 @@ def fell(record: RolloutRecord) -> bool:
 
 
 def case_success(task: TaskSpec, metrics: dict[str, float], down: bool) -> bool:
-    """The training issue's criterion: recovery stands within 3 s; gaits keep 80% of the target speed
-    with the heading within 15 deg and no fall."""
+    """The training issue's criterion: recovery stands within 3 s and stays standing to the episode's end
+    (time_to_stand is that lasting stand's start); gaits keep 80% of the target speed with the heading
+    within 15 deg and no fall."""
     if task.gait is None:
         stand = metrics["time_to_stand"]
         return bool(np.isfinite(stand) and stand <= STAND_WITHIN)
@@ -68,7 +69,9 @@ def run_case(
     dt = 1.0 / controller.metadata.estimator.control_rate_hz
     metrics = task_metrics(trajectory_of(record, dt), task.name)
     down = fell(record)
-    case = {"case": name, "metrics": metrics, "fell": down, "success": case_success(task, metrics, down)}
+    case = {"case": name, "metrics": metrics, "success": case_success(task, metrics, down)}
+    if task.gait is not None:  # a recovery episode starts fallen: "fell" means nothing there
+        case["fell"] = down
     return case, record
 
 

@@ -1,8 +1,9 @@
 """The paper's task metrics, each in [0, 1], from ground-truth trajectories.
 
 s_tau = 1 - mean|tau| / 33.5 over joints and steps (all tasks).
-Balance recovery: s_r = 1 - T / T_hat (T: time until the robot first stands, height >= 0.22 m
-and tilt < 15 deg; T_hat: the episode length), s_f = 1 - (1/8) sum |p_f - p_f_hat| / 0.3 over the
+Balance recovery: s_r = 1 - T / T_hat (T: time from which the robot stands, height >= 0.22 m and
+tilt < 15 deg, until the episode's end: a stand that does not last counts as none; T_hat: the episode
+length), s_f = 1 - (1/8) sum |p_f - p_f_hat| / 0.3 over the
 final feet (x, y) in the heading frame, s_hN = min(h_N, 0.25) / 0.25, s_phiN = (g_N . [0,0,-1] + 1) / 2.
 Gaits: s_v = min(mean V, V_hat) / V_hat (V: forward speed in the initial heading), s_psi =
 (mean cos(v_h, v_hat) + 1) / 2, s_h = mean min(h, 0.3) / 0.3, s_phi = (mean g . [0,0,-1] + 1) / 2.
@@ -68,8 +69,13 @@ def is_standing(height: np.ndarray | float, gravity: np.ndarray) -> np.ndarray:
 
 
 def time_to_stand(traj: Trajectory) -> float | None:
-    hits = np.flatnonzero(is_standing(traj.base_position[:, 2], traj.gravity))
-    return None if len(hits) == 0 else float(hits[0] * traj.dt)
+    """When the robot stands for good: the start of the standing run that lasts to the episode's end
+    (None when the last sample is not standing), so a moment upright before falling again is no stand."""
+    standing = is_standing(traj.base_position[:, 2], traj.gravity)
+    if not standing[-1]:
+        return None
+    down = np.flatnonzero(~standing)
+    return float((down[-1] + 1 if len(down) else 0) * traj.dt)
 
 
 def recovery_metrics(traj: Trajectory) -> dict[str, float]:
