@@ -30,11 +30,16 @@ REPRODUCTION_STUDIES = (
     "bound_importance",
     "bound_robustness",
 )
-_EMPTY = {"importance": {}, "cells": []}
-PAPER_KEY_STATES = ["joint_position", "gravity_vector", "base_linear_velocity", "base_angular_velocity"]
+_EMPTY: dict[str, Any] = {"importance": {}, "cells": []}
+# the key states the paper found for each skill (pacing and galloping use bounding's, as the paper says)
+PAPER_KEY_STATES: dict[str, list[str]] = {
+    "recovery": ["joint_position", "gravity_vector"],
+    "trot": ["joint_position", "gravity_vector", "base_linear_velocity"],
+    "bound": ["joint_position", "gravity_vector", "base_linear_velocity", "base_angular_velocity"],
+}
 
 # the paper's headline figures (Yu, Yang et al., Nature Machine Intelligence 2023)
-PAPER = {
+PAPER: dict[str, Any] = {
     "key_share": 0.80,
     "phase_share": {"trot": 0.28, "bound": 0.38},
     "key_vs_full_overall": {"recovery": 0.947, "trot": 0.991, "bound": 0.937},
@@ -110,6 +115,20 @@ def _full_state_seeds(summary: dict) -> dict[str, dict]:
     return {name: imp for name, imp in sorted(summary["importance"].items()) if name.startswith("full_s")}
 
 
+def _key_state_match(name: str, found: list[str], reference: list[str]) -> str:
+    """One seed's key states against the paper's for the skill: matched, missing, extra."""
+    parts = [
+        f"{label} " + ", ".join(pretty(n) for n in states)
+        for label, states in (
+            ("matched", [n for n in reference if n in found]),
+            ("missing", [n for n in reference if n not in found]),
+            ("extra", [n for n in found if n not in reference]),
+        )
+        if states
+    ]
+    return f"{name}: " + "; ".join(parts)
+
+
 def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = []
     late_rows: list[dict[str, Any]] = []  # figures not measured yet, listed last
@@ -121,15 +140,17 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
             f"{name}: " + ", ".join(pretty(n) for n in imp["key_states"]) + f" ({_pct(imp['key_share'])})"
             for name, imp in seeds.items()
         )
-        overlaps = [len(set(imp["key_states"]) & set(PAPER_KEY_STATES)) for imp in seeds.values()]
+        reference = PAPER_KEY_STATES[task]
         episodes = sum(int(imp["runs"]) for imp in seeds.values())
         rows.append(
             {
                 "figure": f"key states, {task}",
-                "paper": ", ".join(pretty(n) for n in PAPER_KEY_STATES) + " (about 80%)",
+                "paper": ", ".join(pretty(n) for n in reference) + " (about 80%)",
                 "project": found,
-                "difference": f"{'/'.join(map(str, overlaps))} of the paper's 4 among each policy's; "
-                f"{episodes} episodes of {len(seeds)} full-state {'policy' if len(seeds) == 1 else 'policies'}",
+                "difference": "; ".join(
+                    _key_state_match(name, imp["key_states"], reference) for name, imp in seeds.items()
+                )
+                + f" ({episodes} episodes of {len(seeds)} full-state {'policy' if len(seeds) == 1 else 'policies'})",
             }
         )
     for task in ("trot", "bound"):

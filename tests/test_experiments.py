@@ -162,8 +162,14 @@ def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
         "recovery_robustness": {"importance": {}, "cells": []},
     }
     rows = {r["figure"]: r for r in compare(summaries)}
-    assert "2 of the paper's 4" in rows["key states, trot"]["difference"]
-    assert len(PAPER_KEY_STATES) == 4
+    # trotting's reference is the paper's trot set (3 states), not the union of every skill's
+    assert PAPER_KEY_STATES["trot"] == ["joint_position", "gravity_vector", "base_linear_velocity"]
+    assert len(PAPER_KEY_STATES["recovery"]) == 2 and len(PAPER_KEY_STATES["bound"]) == 4
+    assert rows["key states, trot"]["paper"].startswith("joint position, gravity vector, base lin. vel.")
+    assert (
+        "full_s0: matched joint position, gravity vector; missing base lin. vel.; extra foot contact"
+        in (rows["key states, trot"]["difference"])
+    )
     assert rows["phase-vector share, trot"]["difference"] == "+3.0 points"
     assert "75.0%" in rows["rubble attack, trot: key / full overall"]["project"]
     assert rows["key vs full overall, trot"]["project"].startswith("not measured")
@@ -226,7 +232,9 @@ def test_reproduction_rows_pool_the_full_state_seeds():
     }
     rows = {r["figure"]: r for r in compare(summaries)}
     assert "full_s0:" in rows["key states, trot"]["project"] and "full_s1:" in rows["key states, trot"]["project"]
-    assert "2/1 of the paper's 4" in rows["key states, trot"]["difference"]
+    difference = rows["key states, trot"]["difference"]
+    assert "full_s0: matched joint position, gravity vector; missing base lin. vel." in difference
+    assert "full_s1: matched joint position; missing gravity vector, base lin. vel.; extra foot contact" in difference
     assert "6 episodes of 2 full-state policies" in rows["key states, trot"]["difference"]
     assert rows["phase-vector share, trot"]["project"].startswith("35.0%")
     assert rows["phase-vector share, trot"]["difference"] == "+7.0 points"
