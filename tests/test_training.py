@@ -379,3 +379,21 @@ def test_random_drops_score_the_shipped_recovery_policy_and_refuse_gaits():
     assert result["successes"] == 1 and result["stand_times"] == pytest.approx([3.2, 2.12])
     with pytest.raises(ValueError, match="gait"):
         random_drops(PolicyController.load("policies/trot_key"), 1)
+
+
+def test_random_drops_never_start_with_a_leg_inside_the_body():
+    from a1_policy.tasks import get_task
+    from a1_sim.config import SimConfig
+    from a1_sim.simulator import A1Simulator
+
+    from training.evaluate import drop_poses
+
+    poses = drop_poses(20, seed=1000)
+    rng = np.random.default_rng(1000)
+    unfiltered = [get_task("recovery").random_pose(rng) for _ in range(20)]
+    sim = A1Simulator(SimConfig(seed=0))
+    try:
+        assert not any(sim.pose_self_contacts(p) for p in poses)
+        assert any(sim.pose_self_contacts(p) for p in unfiltered)  # the raw draws do hold such starts
+    finally:
+        sim.close()

@@ -21,6 +21,10 @@ D_MAX = 5.0
 class BatchRenorm(nn.Module):
     """Normalises each feature of a [batch, features] input; an affine map follows (scale 1, shift 0 at start)."""
 
+    running_mean: torch.Tensor
+    running_var: torch.Tensor
+    steps: torch.Tensor
+
     def __init__(self, features: int, momentum: float = 0.01, warmup: int = 100_000, eps: float = 1e-3) -> None:
         super().__init__()
         self.momentum, self.warmup, self.eps = momentum, warmup, eps
@@ -35,12 +39,13 @@ class BatchRenorm(nn.Module):
         training, functions of the batch's statistics (so the gradient flows through them), and the
         running statistics are updated."""
         if not self.training:
-            scale = self.weight * torch.rsqrt(self.running_var + self.eps)
-            return scale, self.bias - self.running_mean * scale
+            running_scale = self.weight * torch.rsqrt(self.running_var + self.eps)
+            return running_scale, self.bias - self.running_mean * running_scale
         mean = x.mean(0)
         var = (x.square().mean(0) - mean.square()).clamp_min(0.0)
         inv_std = torch.rsqrt(var + self.eps)
-        scale, shift = inv_std * self.weight, self.bias
+        scale: torch.Tensor = inv_std * self.weight
+        shift: torch.Tensor = self.bias
         if int(self.steps) >= self.warmup:
             with torch.no_grad():
                 running_std = torch.sqrt(self.running_var + self.eps)

@@ -79,7 +79,8 @@ class RunConfig:
             self.init_mode = "random" if self.states == "full" else "key"
         if isinstance(self.sac, dict):
             tuples = ("hidden", "adam_betas", "critic_hidden")
-            self.sac = SACConfig(**{k: tuple(v) if k in tuples and v is not None else v for k, v in self.sac.items()})
+            values: dict[str, Any] = {k: tuple(v) if k in tuples and v is not None else v for k, v in self.sac.items()}
+            self.sac = SACConfig(**values)
 
     @property
     def action_bounds(self) -> ActionBounds:

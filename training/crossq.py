@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import math
 from collections.abc import Iterator
+from typing import Any
 
 import torch
 from a1_policy.network import GaussianActor
@@ -40,7 +41,12 @@ class CrossQ:
             math.log(config.alpha_max) if config.alpha_max is not None else math.inf,
         )
         optimiser = torch.optim.AdamW if config.optimizer == "adamw" else torch.optim.Adam
-        opt = {"lr": config.lr, "weight_decay": config.weight_decay, "betas": config.adam_betas, "fused": True}
+        opt: dict[str, Any] = {
+            "lr": config.lr,
+            "weight_decay": config.weight_decay,
+            "betas": config.adam_betas,
+            "fused": True,
+        }
         self.actor_opt = optimiser(self.actor.parameters(), **opt)
         self.critic_opt = optimiser(self.critic.parameters(), **opt)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr, betas=config.adam_betas, fused=True)

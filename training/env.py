@@ -89,11 +89,9 @@ class A1LocomotionEnv(gym.Env):
 
     def _draw_pose(self, mode: str, attempts: int = 100) -> InitialPose:
         """A start pose of the task's initialisation, drawn again while the robot would intersect itself."""
-        for _ in range(attempts):
-            pose = self.task.initial_pose(self._rng, mode)
-            if not self.reject_self_intersecting or not self.sim.pose_self_contacts(pose):
-                return pose
-        raise RuntimeError(f"no start pose without self-intersection in {attempts} draws ({self.task.name}, {mode})")
+        if not self.reject_self_intersecting:
+            return self.task.initial_pose(self._rng, mode)
+        return self.sim.draw_clear_pose(lambda: self.task.initial_pose(self._rng, mode), attempts)
 
     def _info(self) -> dict[str, Any]:
         return {"joint_position": self.estimator.states["joint_position"].copy(), "step": self.steps}
@@ -133,6 +131,8 @@ class A1LocomotionEnv(gym.Env):
 
 def make_env(cfg: RunConfig, seed: int) -> A1LocomotionEnv:
     """The environment a training run steps: its task, layout, scenario, contact mode and gait period."""
+    if cfg.init_mode is None:  # RunConfig.__post_init__ resolves it
+        raise ValueError("the run's init_mode is unresolved")
     return A1LocomotionEnv(
         cfg.task,
         cfg.layout,

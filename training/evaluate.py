@@ -1,9 +1,9 @@
 """Roll a policy out from the paper's test poses and write its task metrics and success as JSON.
 
 Recovery: from lying on its back, on its left and on its right side; success = standing (height
->= 0.22 m, tilt < 15 deg) within 3 s and until the episode's end (10 s). Gaits: 10 s from the nominal stand, `episodes` seeds (each
-perturbs the initial joints by up to +-0.05 rad); success = no fall, mean forward velocity >= 80%
-of the target (0.4 m/s for trotting) and heading within 15 deg.
+>= 0.22 m, tilt < 15 deg) within 3 s and until the episode's end (10 s). Gaits: 10 s from the nominal
+stand, `episodes` seeds (each perturbs the initial joints by up to +-0.05 rad); success = no fall, mean
+forward velocity >= 80% of the target (0.4 m/s for trotting) and heading within 15 deg.
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ from a1_policy.rollout import RolloutRecord, rollout
 from a1_policy.tasks import RECOVERY_TEST_CASES, TaskSpec, fallen, get_task
 from a1_saliency.metrics import GAIT_SPEED, Trajectory, task_metrics
 from a1_sim.config import SimConfig
+from a1_sim.poses import InitialPose
+from a1_sim.simulator import A1Simulator
 
 STAND_WITHIN = 3.0  # s
 HEADING_WITHIN = 15.0  # deg
@@ -75,17 +77,28 @@ def run_case(
     return case, record
 
 
+def drop_poses(count: int, seed: int) -> list[InitialPose]:
+    """`count` random recovery starts from `seed`, each drawn again while a leg would lie inside the body (as
+    training draws its starts): a self-intersecting start is one the physics resolves violently."""
+    task = get_task("recovery")
+    rng = np.random.default_rng(seed)
+    checker = A1Simulator(SimConfig(seed=0))
+    try:
+        return [checker.draw_clear_pose(lambda: task.random_pose(rng)) for _ in range(count)]
+    finally:
+        checker.close()
+
+
 def random_drops(controller: PolicyController, count: int, duration: float = 4.0, seed: int = 1000) -> dict:
     """Recovery beyond the three test poses: stand within 3 s after `count` random-pose drops (the
     training initialisation's distribution, from seed `seed`, which training never uses)."""
     task = get_task(controller.metadata.task)
     if task.gait is not None:
         raise ValueError("random drops are a balance-recovery evaluation; this policy is for a gait")
-    rng = np.random.default_rng(seed)
     dt = 1.0 / controller.metadata.estimator.control_rate_hz
     times = []
-    for _ in range(count):
-        record = rollout(controller, SimConfig(seed=0), task.random_pose(rng), duration)
+    for pose in drop_poses(count, seed):
+        record = rollout(controller, SimConfig(seed=0), pose, duration)
         times.append(task_metrics(trajectory_of(record, dt), task.name)["time_to_stand"])
     stood = [t for t in times if np.isfinite(t) and t <= STAND_WITHIN]
     return {"episodes": count, "seed": seed, "successes": len(stood), "stand_times": times}

@@ -19,6 +19,7 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import torch
 import torch.nn.functional as F
@@ -87,16 +88,21 @@ class SAC:
             math.log(config.alpha_min) if config.alpha_min > 0.0 else -math.inf,
             math.log(config.alpha_max) if config.alpha_max is not None else math.inf,
         )
-        opt = {"lr": config.lr, "weight_decay": config.weight_decay, "betas": config.adam_betas, "fused": True}
+        opt: dict[str, Any] = {
+            "lr": config.lr,
+            "weight_decay": config.weight_decay,
+            "betas": config.adam_betas,
+            "fused": True,
+        }
         optimiser = torch.optim.AdamW if config.optimizer == "adamw" else torch.optim.Adam
         self.actor_opt = optimiser(self.actor.parameters(), **opt)
         self.critic_opt = optimiser(self.critic.parameters(), **opt)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr, fused=True)
         self.action_lo = action_lo.float()
         self.action_span = (action_hi - action_lo).float()
-        self._critic_params = list(self.critic.parameters())
-        self._actor_params = list(self.actor.parameters())
-        self._target_params = list(self.critic_target.parameters())
+        self._critic_params: list[torch.Tensor] = list(self.critic.parameters())
+        self._actor_params: list[torch.Tensor] = list(self.actor.parameters())
+        self._target_params: list[torch.Tensor] = list(self.critic_target.parameters())
         self.updates = 0
 
     def update(self, batch: Batch, actor: bool = True, demo: Batch | None = None) -> dict[str, torch.Tensor]:

@@ -6,6 +6,7 @@ see the same physics tick for tick.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -171,6 +172,15 @@ class A1Simulator:
         a start pose with any is a leg inside the body, which the physics would resolve violently."""
         self._place(pose)
         return self.self_contacts()
+
+    def draw_clear_pose(self, draw: Callable[[], InitialPose], attempts: int = 100) -> InitialPose:
+        """`draw()` again until the pose leaves the robot clear of itself (a random pose puts a leg inside the
+        body in about a fifth of draws); an error after `attempts`."""
+        for _ in range(attempts):
+            pose = draw()
+            if not self.pose_self_contacts(pose):
+                return pose
+        raise RuntimeError(f"no start pose without self-intersection in {attempts} draws")
 
     def reset(self, pose: InitialPose | None = None, rebuild_world: bool = False) -> None:
         """Place the robot at `pose` with zero velocities, then settle briefly under PD hold."""
