@@ -15,8 +15,9 @@ test: setup
 test-fast: setup
 	@$(ACT) python -m pytest -q -m "not slow" tests
 
+# ruff (style and errors), its formatter, and mypy (types; the files are listed in pyproject.toml)
 lint: setup
-	@$(ACT) ruff check .
+	@$(ACT) ruff check . && ruff format --check . && mypy
 
 bench: setup
 	@$(ACT) python -m bench.run --out bench/results

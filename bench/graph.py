@@ -13,6 +13,7 @@ import tempfile
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -82,6 +83,8 @@ def _lockstep_trial(filter_rate: int, executor: str, compose: bool) -> dict:
         )
     match = re.search(r"in ([0-9.]+) s \(([0-9.]+)x real time\)", log)
     split = re.search(SPLIT, log)
+    if match is None or split is None:
+        raise SystemExit(f"bench: the simulator's log holds no timing summary:\n{log[-2000:]}")
     names = ("physics", "publishing", "graph_answer")
     resends = re.search(RESENDS, log)
     return {
@@ -123,7 +126,10 @@ def lockstep_rtf(repeats: int = 3) -> dict:
 def realtime_latency(duration: float = 10.0) -> dict:
     """Sensor publication to the joint targets that answer it (median, p99), and control-period jitter:
     the graph as separate processes, and with the estimator and the policy node composed in one."""
-    out = {"separate": _realtime_probe(duration, compose=False), "composed": _realtime_probe(duration, compose=True)}
+    out: dict[str, Any] = {
+        "separate": _realtime_probe(duration, compose=False),
+        "composed": _realtime_probe(duration, compose=True),
+    }
     # live saliency (a node of its own, fed by the policy steps): what it does to the command path, and its cost
     out["composed_with_live_saliency"] = _realtime_probe(duration, compose=True, live_saliency=True)
     out["live_saliency_ms_per_step"] = _live_saliency_cost()
@@ -257,7 +263,11 @@ def sim_sample_cost(samples: int = 2000) -> dict:
                 node.pub_gt_feet.publish(ros_io.ground_truth_feet_msg(ns, truth))
 
             timings = {}
-            for name, publish in (("physics", None), ("templates", node.publish_sample), ("built", built_messages)):
+
+            def templated() -> None:  # a sample read and published as the simulator node does
+                node.publish_sample(node.read_sample())
+
+            for name, publish in (("physics", None), ("templates", templated), ("built", built_messages)):
                 start = time.perf_counter()
                 for _ in range(samples):
                     node.sim.advance(node.ticks_per_publish)

@@ -12,7 +12,7 @@ import torch
 
 from training.agents import make_agent
 from training.replay import ReplayBuffer
-from training.sac import SACConfig
+from training.sac import SAC, SACConfig
 
 OBS, ACT = 66, 12
 
@@ -39,7 +39,11 @@ def _ours(updates: int, autograd: bool = False, config: SACConfig | None = None)
     config = config or SACConfig()
     buffer = _filled_buffer()
     agent = make_agent(OBS, torch.full((ACT,), -1.0), torch.full((ACT,), 1.0), config)
-    update = agent.update_autograd if autograd else agent.update
+    update = agent.update
+    if autograd:
+        if not isinstance(agent, SAC):
+            raise ValueError("only SAC has an autograd twin of its update")
+        update = agent.update_autograd
     for _ in range(20):
         update(buffer.sample(config.batch_size))
     start = time.perf_counter()
@@ -74,10 +78,13 @@ def _sb3(updates: int, batch: int = 128) -> float:
         verbose=0,
     )
     rng = np.random.default_rng(0)
+    buffer = model.replay_buffer
+    if buffer is None:
+        raise RuntimeError("stable-baselines3 made no replay buffer")
     for _ in range(20_000 // 500):
         obs = rng.normal(size=(500, 1, OBS)).astype("f")
         for i in range(500):
-            model.replay_buffer.add(
+            buffer.add(
                 obs[i],
                 obs[i],
                 rng.uniform(-1, 1, (1, ACT)).astype("f"),

@@ -12,11 +12,13 @@ import json
 import os
 import platform
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from bench import graph, learners, saliency_bench, simulation, training_throughput
 
-BENCHMARKS = {
+BENCHMARKS: dict[str, Callable[[], dict[str, Any]]] = {
     "pd_loop": simulation.pd_loop,
     "env_vs_bare": simulation.env_vs_bare,
     "sac_vs_sb3": learners.sac_vs_sb3,

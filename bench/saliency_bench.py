@@ -7,14 +7,18 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
 
 from bench.graph import ROOT, _policy
 
+if TYPE_CHECKING:
+    from a1_policy.controller import PolicyController
 
-def _inputs(steps: int) -> tuple[torch.nn.Module, np.ndarray]:
+
+def _inputs(steps: int) -> tuple[PolicyController, np.ndarray]:
     from a1_policy.controller import PolicyController
     from a1_policy.rollout import rollout
     from a1_sim.config import SimConfig

@@ -64,8 +64,8 @@ def run_local(specs: list[RunSpec], workers: int, on_done: Callable[[RunSpec, di
             done, _ = wait(futures, return_when=FIRST_COMPLETED)
             for future in done:
                 spec = futures.pop(future)
-                err = future.exception()
-                on_done(spec, _failure(spec, err) if err else future.result())
+                error = future.exception()
+                on_done(spec, _failure(spec, error) if error else future.result())
 
 
 def run_ray(specs: list[RunSpec], workers: int, address: str | None, on_done: Callable[[RunSpec, dict], None]) -> None:

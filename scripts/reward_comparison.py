@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -28,13 +29,14 @@ POLICIES = {
 }
 
 
-def score(folder: str, reward: str, episodes: int) -> dict[str, object]:
+def score(folder: str, reward: str, episodes: int) -> dict[str, Any]:
     controller = PolicyController.load(folder)
     meta = controller.metadata
     env = A1LocomotionEnv(
         meta.task, meta.layout, SimConfig(seed=0), meta.estimator, reward=reward, action_bounds=meta.action_bounds
     )
-    per_step, speeds, lengths, terms = [], [], [], {}
+    per_step, speeds, lengths = [], [], []
+    terms: dict[str, list[float]] = {}
     try:
         for index in range(episodes):
             _, pose = env.task.evaluation_case(index)
@@ -68,7 +70,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("docs/reward_comparison"))
     args = parser.parse_args()
     torch.set_num_threads(1)
-    results = {
+    results: dict[str, dict[str, Any]] = {
         folder: {"what": what, **{reward: score(folder, reward, args.episodes) for reward in ("project", "paper")}}
         for folder, what in POLICIES.items()
         if Path(folder, "policy.json").exists()

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 from dataclasses import asdict
+from typing import Any
 
 import numpy as np
 from a1_policy.layouts import Layout
@@ -34,7 +35,8 @@ STAND_WITHIN = 3.0
 
 def script_of(vector: np.ndarray) -> ScriptedRecovery:
     legs = np.asarray(vector, dtype=np.float64).reshape(4, 3)
-    return ScriptedRecovery(**{name: tuple(map(float, leg)) for name, leg in zip(POSE_FIELDS, legs, strict=True)})
+    poses: dict[str, Any] = {name: tuple(map(float, leg)) for name, leg in zip(POSE_FIELDS, legs, strict=True)}
+    return ScriptedRecovery(**poses)
 
 
 def vector_of(script: ScriptedRecovery) -> np.ndarray:

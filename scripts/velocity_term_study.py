@@ -17,6 +17,7 @@ import argparse
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -63,7 +64,7 @@ def term(error: np.ndarray, sigma: float) -> float:
     return float(np.mean(np.exp(math.log(0.01) * (error / sigma) ** 2)))
 
 
-def study(folder: str, episodes: int) -> dict[str, object]:
+def study(folder: str, episodes: int) -> dict[str, Any]:
     series, period, desired = velocities(folder, episodes)
     v = np.concatenate(series)
     per_period = np.concatenate([np.convolve(s, np.ones(period) / period, mode="valid") for s in series])

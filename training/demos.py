@@ -63,7 +63,10 @@ class ScriptedGait:
     def _schedule(self) -> tuple[np.ndarray, np.ndarray]:
         """Per control step of the cycle and per leg: in swing, and progress 0..1 through the window."""
         grid = (np.arange(_GRID) + 0.5) / _GRID
-        contact = np.array([reference_contact(self.task.gait, p) for p in grid])  # [grid, 4]
+        gait = self.task.gait
+        if gait is None:  # refused at construction
+            raise ValueError("scripted demonstrations exist for gaits only")
+        contact = np.array([reference_contact(gait, p) for p in grid])  # [grid, 4]
         swing = np.zeros((self.steps_per_cycle, cv.NUM_LEGS), dtype=bool)
         progress = np.zeros((self.steps_per_cycle, cv.NUM_LEGS))
         for step in range(self.steps_per_cycle):

@@ -12,7 +12,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch
@@ -250,7 +250,7 @@ def standing_policy(task: str, layout: Layout, bounds: ActionBounds, estimator: 
     actor = GaussianActor(layout.size)
     target = np.clip(bounds.to_action(NOMINAL_POSE), -0.999, 0.999)
     with torch.no_grad():
-        last = actor.net[-1]
+        last = cast(torch.nn.Linear, actor.net[-1])  # GaussianActor's output layer
         last.weight.zero_()
         last.bias[: actor.action_dim] = torch.as_tensor(np.arctanh(target), dtype=torch.float32)
         last.bias[actor.action_dim :] = -5.0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import torch
@@ -68,5 +69,6 @@ def _numpy_layers(actor: GaussianActor) -> list[tuple[np.ndarray, np.ndarray]]:
         isinstance(m, torch.nn.ReLU) for m in modules[1::2]
     ):
         raise TypeError(f"PolicyController expects Linear/ReLU layers, got {[type(m).__name__ for m in modules]}")
+    checked = cast("list[torch.nn.Linear]", linears)  # all Linear, checked above
     with torch.no_grad():
-        return [(m.weight.numpy().astype(np.float32), m.bias.numpy().astype(np.float32)) for m in linears]
+        return [(m.weight.numpy().astype(np.float32), m.bias.numpy().astype(np.float32)) for m in checked]

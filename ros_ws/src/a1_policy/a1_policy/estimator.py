@@ -128,6 +128,8 @@ class FeedbackEstimator:
         row = None
         for row_in in compute_state_matrix(batch, velocities, self.config.contact):
             row = self._filter.step(row_in)
+        if row is None:  # compute_state_matrix gives one row per sample and `batch` is not empty
+            raise RuntimeError("no state row for a non-empty batch")
         self.states = split_states(row)
         self._history.push(self.states)
         self.step_count += 1

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable, Collection
+from typing import cast
 
 import numpy as np
 import rclpy
@@ -70,7 +71,7 @@ class EstimatorNode(Node):
         self.estimator = FeedbackEstimator(self.config, Layout.named("full", phase=True))
         self.period_ns = int(round(1e9 / self.config.control_rate_hz))  # control steps
         self.filter_period_ns = int(round(1e9 / self.config.filter_rate_hz))  # filtered samples
-        self._pending: dict[int, dict[str, object]] = {}
+        self._pending: dict[int, dict[str, tuple]] = {}
         self._queue: list = []  # this control period's samples so far, oldest first
         self._batched = False  # samples come in a1_msgs/SensorSamples: the per-topic copies are ignored
         self._next_sample_ns: int | None = None  # next control instant
@@ -97,7 +98,7 @@ class EstimatorNode(Node):
             self.create_subscription(
                 msg_type,
                 ros_io.TOPICS[key],
-                lambda data, k=key: self._on_raw(k, data),
+                cast(Callable[[bytes], None], lambda data, k=key: self._on_raw(k, data)),
                 ros_io.SENSOR_INPUT_QOS,
                 raw=True,
             )
@@ -124,7 +125,7 @@ class EstimatorNode(Node):
 
     def _due(self, stamp: int) -> bool:
         """Whether a sample with this stamp is the next one the filters take."""
-        return self._last_sample_ns is None or stamp >= self._next_filter_ns - self.tolerance_ns
+        return self._last_sample_ns is None or stamp >= self._grid(self._next_filter_ns) - self.tolerance_ns
 
     def _on_samples(self, msg: SensorSamples) -> None:
         """A batch of samples (lockstep): each goes through the same path as a sample assembled from topics."""
@@ -142,7 +143,7 @@ class EstimatorNode(Node):
             stamp = part.stamp_ns
             if self._episode_start_ns is not None and stamp < self._episode_start_ns:
                 continue
-            if self._last_sample_ns is not None and (not self._due(stamp) or stamp <= self._last_taken_ns):
+            if self._last_sample_ns is not None and (not self._due(stamp) or stamp <= self._grid(self._last_taken_ns)):
                 continue
             try:
                 raw = raw_sensors_from_parts(part)
@@ -187,6 +188,8 @@ class EstimatorNode(Node):
     def _sample_with_held_odom(self) -> None:
         """The driver moved on without this sample's odometry: use the latest one if it is recent enough."""
         stamp, self._waiting_for_odom = self._waiting_for_odom, None
+        if stamp is None:  # nothing waits (the caller checks): as before, no sample to complete
+            return
         sample = self._pending.get(stamp)
         held = self._latest_odom
         if sample is None or held is None or held[0] > stamp or stamp - held[0] > self.odom_hold_ns:
@@ -207,7 +210,9 @@ class EstimatorNode(Node):
         for old in [k for k in self._pending if k <= stamp]:
             del self._pending[old]
         first = self._last_sample_ns is None
-        if not first and (stamp <= self._last_taken_ns or stamp < self._next_filter_ns - self.tolerance_ns):
+        if not first and (
+            stamp <= self._grid(self._last_taken_ns) or stamp < self._grid(self._next_filter_ns) - self.tolerance_ns
+        ):
             return  # between the samples the filters take, or already taken
         try:
             raw = raw_sensors_from_parts(assemble_parts(*(sample[k] for k in INPUTS)))
@@ -215,6 +220,14 @@ class EstimatorNode(Node):
             self.get_logger().error(f"dropped sample at {stamp} ns: {err}", throttle_duration_sec=1.0)
             return
         self._take(stamp, raw)
+
+    @staticmethod
+    def _grid(ns: int | None) -> int:
+        """A sample-grid time (`_last_taken_ns`, `_next_filter_ns`, `_next_sample_ns`): `_start` sets all of
+        them with the episode's first sample, before any caller reads one."""
+        if ns is None:
+            raise RuntimeError("the sample grid is read before the first sample set it")
+        return ns
 
     @staticmethod
     def _next_on_grid(grid_ns: int, period_ns: int, stamp: int, tolerance_ns: int) -> int:
@@ -243,13 +256,17 @@ class EstimatorNode(Node):
         self._queue.append(raw)
         self._last_raw = (stamp, raw)
         self._last_taken_ns = stamp
-        self._next_filter_ns = self._next_on_grid(self._next_filter_ns, self.filter_period_ns, stamp, self.tolerance_ns)
-        if stamp < self._next_sample_ns - self.tolerance_ns:
+        self._next_filter_ns = self._next_on_grid(
+            self._grid(self._next_filter_ns), self.filter_period_ns, stamp, self.tolerance_ns
+        )
+        if stamp < self._grid(self._next_sample_ns) - self.tolerance_ns:
             return
         self.estimator.update(self._queue)
         self._queue = []
         self._last_sample_ns = stamp
-        self._next_sample_ns = self._next_on_grid(self._next_sample_ns, self.period_ns, stamp, self.tolerance_ns)
+        self._next_sample_ns = self._next_on_grid(
+            self._grid(self._next_sample_ns), self.period_ns, stamp, self.tolerance_ns
+        )
         self._publish(stamp)
 
     def _publish(self, stamp: int) -> None:

@@ -38,7 +38,7 @@ class ObservationBuilder:
         needed = layout.history_length * layout.history_spacing + 1
         if needed > len(self._samples):
             raise ValueError(f"layout needs {needed} samples of history, {len(self._samples)} are kept")
-        parts = []
+        parts: list[np.ndarray] = []
         for offset in layout.history_offsets:
             sample = self._samples[-1 - offset]
             missing = [n for n in layout.states if n not in sample]

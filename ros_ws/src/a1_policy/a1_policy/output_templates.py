@@ -11,7 +11,7 @@ import numpy as np
 from a1_msgs.msg import JointTargets, PolicyStep
 from a1_sim import convention as cv
 from a1_sim import ros_io
-from a1_sim.cdr_templates import SENTINEL_STEP, STAMP_BLOCK, CdrTemplate, sentinel_stamp, sentinels, stamp_fields
+from a1_sim.cdr_templates import SENTINEL_STEP, STAMP_BLOCK, Block, CdrTemplate, sentinel_stamp, sentinels, stamp_fields
 
 STEP_ARRAYS = ("observation", "network_output", "action", "joint_targets")  # PolicyStep's float64 arrays
 
@@ -50,7 +50,7 @@ class PolicyOutputTemplates:
         position = sentinels(1.5e6, cv.NUM_JOINTS)
         targets = JointTargets(joint_names=list(cv.JOINT_NAMES), position=position, step=SENTINEL_STEP)
         targets.header.stamp = sentinel_stamp()
-        blocks = {"stamp": STAMP_BLOCK, "step": ("I", [SENTINEL_STEP]), "position": ("12d", position)}
+        blocks: dict[str, Block] = {"stamp": STAMP_BLOCK, "step": ("I", [SENTINEL_STEP]), "position": ("12d", position)}
         self._targets = CdrTemplate(targets, blocks)
         self._step: CdrTemplate | None = None
         self._step_sizes: tuple[int, ...] = ()
@@ -73,6 +73,6 @@ class PolicyOutputTemplates:
         }
         msg = PolicyStep(step=SENTINEL_STEP, layout_names=self.labels, layout_sizes=self.sizes, **values)
         msg.header.stamp = sentinel_stamp()
-        blocks = {"stamp": STAMP_BLOCK, "step": ("I", [SENTINEL_STEP])}
+        blocks: dict[str, Block] = {"stamp": STAMP_BLOCK, "step": ("I", [SENTINEL_STEP])}
         blocks.update({name: (f"{len(v)}d", v) for name, v in values.items() if v})
         return CdrTemplate(msg, blocks)

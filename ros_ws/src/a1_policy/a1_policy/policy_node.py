@@ -16,6 +16,8 @@ and inside the joint limits. It resumes when good, fresh inputs return.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
+from typing import cast
 
 import numpy as np
 import rclpy
@@ -92,7 +94,7 @@ class PolicyNode(Node):
             self.create_subscription(
                 FeedbackState,
                 ros_io.feedback_topic(name),
-                lambda data, n=name: self.on_state(n, data),
+                cast(Callable[[bytes], None], lambda data, n=name: self.on_state(n, data)),
                 ros_io.STATE_QOS,
                 raw=True,
             )

@@ -7,6 +7,7 @@ the offline tools (reference contacts for swing/stance analysis, metric targets)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 from a1_sim import convention as cv
@@ -80,12 +81,13 @@ def _pairs(first: tuple[int, ...], other: tuple[int, ...], mixes) -> list[Initia
     poses = []
     for mix in mixes:
         for a, b in ((N, mix), (mix, N)):
-            legs = [None] * 4
+            legs: list[tuple[float, float, float] | None] = [None] * 4
             for i in first:
                 legs[i] = a
             for i in other:
                 legs[i] = b
-            poses.append(_pose(tuple(legs)))
+            # `first` and `other` name the four legs between them, so no entry is left None
+            poses.append(_pose(cast("tuple[tuple[float, float, float], ...]", tuple(legs))))
     return poses
 
 

@@ -15,6 +15,7 @@ two-hidden-layer ReLU MLP, and this generic path otherwise.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import cast
 
 import torch
 
@@ -86,11 +87,12 @@ def actor_saliency_g(
         fast = ReluMlpIntegratedGradients.for_module(getattr(actor, "net", None), getattr(actor, "action_dim", 0))
         if fast is None and method == "relu_mlp":
             raise ValueError("the actor is not a two-hidden-layer ReLU MLP; use method 'generic'")
-    parts = []
+    parts: list[torch.Tensor] = []
     for start in range(0, inputs.shape[0], chunk_size):
         chunk = inputs[start : start + chunk_size]
         if fast is not None:
             parts.append(fast.saliency_g(chunk, None, n_steps))
         else:
-            parts.append(saliency_g(actor.deterministic, chunk, n_steps, chunk_size).detach())
+            deterministic = cast(ForwardFunc, actor.deterministic)  # a method of GaussianActor-like actors
+            parts.append(saliency_g(deterministic, chunk, n_steps, chunk_size).detach())
     return torch.cat(parts)

@@ -54,6 +54,11 @@ def qos_profile(
     }
 
 
+def _duration_ns(first_ns: int | None, last_ns: int | None) -> int:
+    """last - first, or 0 before the first message (the two are set together)."""
+    return (last_ns - first_ns) if first_ns is not None and last_ns is not None else 0
+
+
 @dataclass
 class FileInfo:
     """One file of a (split) bag: its name and the log times and count of the messages it holds."""
@@ -159,7 +164,7 @@ class BagWriter:
 
     def _split_due(self, log_time_ns: int) -> bool:
         current = self.files[-1]
-        if current.count == 0:
+        if current.count == 0 or current.first_ns is None:  # no message in the open file yet
             return False
         too_long = self.max_bag_duration_ns and log_time_ns - current.first_ns >= self.max_bag_duration_ns
         return bool(too_long or (self.max_bag_size and self._stream.tell() >= self.max_bag_size))
@@ -226,7 +231,7 @@ class BagWriter:
     def _metadata(self) -> dict:
         """metadata.yaml's content, laid out as rosbag2 (Jazzy, version 9) writes it."""
         start = self.first_ns or 0
-        duration = (self.last_ns - self.first_ns) if self.first_ns is not None else 0
+        duration = _duration_ns(self.first_ns, self.last_ns)
         info = {
             "version": 9,
             "storage_identifier": "mcap",
@@ -253,7 +258,7 @@ class BagWriter:
                 {
                     "path": f.path,
                     "starting_time": {"nanoseconds_since_epoch": f.first_ns or 0},
-                    "duration": {"nanoseconds": (f.last_ns - f.first_ns) if f.first_ns is not None else 0},
+                    "duration": {"nanoseconds": _duration_ns(f.first_ns, f.last_ns)},
                     "message_count": f.count,
                 }
                 for f in self.files

@@ -14,13 +14,14 @@ import csv
 import json
 import sys
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 
 EXIT_BAD_INPUT = 2
 
 
-def _fail(message: str) -> None:
+def _fail(message: str) -> NoReturn:
     print(f"a1-saliency: error: {message}", file=sys.stderr, flush=True)
     raise SystemExit(EXIT_BAD_INPUT)
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
+from typing import Any, cast
 
 import matplotlib
 
@@ -10,6 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from a1_policy.states import dimension_labels  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
 
 PRETTY = {
     "joint_position": "joint position",
@@ -23,11 +26,18 @@ PRETTY = {
     "joint_velocity": "joint velocity",
     "phase": "phase",
 }
-COLORS = dict(zip(PRETTY, plt.get_cmap("tab10").colors, strict=False))
+_TAB10 = cast(ListedColormap, plt.get_cmap("tab10"))  # a ListedColormap of ten RGB tuples
+COLORS = dict(zip(PRETTY, cast("tuple[tuple[float, float, float], ...]", _TAB10.colors), strict=False))
 
 
 def pretty(name: str) -> str:
     return PRETTY.get(name, name)
+
+
+def _colors(names: Iterable[str]) -> list[Any]:
+    """The states' colours in `COLORS`, None for a name without one (matplotlib's stubs allow no None in a
+    list of colours, hence Any)."""
+    return [COLORS.get(n) for n in names]
 
 
 def save(fig, out: Path, stem: str) -> list[Path]:
@@ -47,7 +57,7 @@ def saliency_map(s: np.ndarray, groups, dt: float, out: Path, stem: str, title: 
         aspect="auto",
         cmap="magma",
         interpolation="nearest",
-        extent=[0, s.shape[0] * dt, len(order), 0],
+        extent=(0, s.shape[0] * dt, len(order), 0),
         vmin=0,
         vmax=1,
     )
@@ -77,7 +87,7 @@ def doughnut(relative: dict[str, float], out: Path, stem: str, title: str) -> li
         return save(fig, out, stem)
     wedges, _ = ax.pie(
         values,
-        colors=[COLORS.get(n) for n in names],
+        colors=_colors(names),
         startangle=90,
         counterclock=False,
         wedgeprops={"width": 0.38, "edgecolor": "white"},
@@ -126,7 +136,7 @@ def box_dimensions(per_bag: list[np.ndarray], groups, out: Path, stem: str, titl
 def over_time(names: list[str], shares: np.ndarray, dt: float, out: Path, stem: str, title: str) -> list[Path]:
     fig, ax = plt.subplots(figsize=(11, 3.8))
     t = np.arange(len(shares)) * dt
-    ax.stackplot(t, shares.T, labels=[pretty(n) for n in names], colors=[COLORS.get(n) for n in names])
+    ax.stackplot(t, shares.T, labels=[pretty(n) for n in names], colors=_colors(names))
     ax.set_xlim(t[0], t[-1] if len(t) > 1 else 1)
     ax.set_ylim(0, 1)
     ax.set_xlabel("time (s)")
@@ -156,7 +166,7 @@ def episode_animation(
     robot = fig.add_subplot(1, 2, 1, projection="3d")
     timeline = fig.add_subplot(1, 2, 2)
     t = np.arange(len(shares)) * dt
-    timeline.stackplot(t, shares.T, labels=[pretty(n) for n in names], colors=[COLORS.get(n) for n in names])
+    timeline.stackplot(t, shares.T, labels=[pretty(n) for n in names], colors=_colors(names))
     timeline.set_xlim(0, t[-1] if len(t) > 1 else 1)
     timeline.set_ylim(0, 1)
     timeline.set_xlabel("time (s)")
@@ -187,7 +197,11 @@ def episode_animation(
 
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"{stem}.gif"
-    animation.FuncAnimation(fig, draw, frames=frames).save(path, writer=animation.PillowWriter(fps=fps))
+    # PillowWriter takes a float fps (its frame duration is int(1000 / fps) ms); the stub says int
+    animation.FuncAnimation(fig, draw, frames=frames).save(
+        path,
+        writer=animation.PillowWriter(fps=fps),  # type: ignore[arg-type]
+    )
     plt.close(fig)
     return path
 

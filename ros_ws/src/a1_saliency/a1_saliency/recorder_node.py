@@ -11,6 +11,8 @@ import argparse
 import signal
 import sys
 import time
+from collections.abc import Callable
+from typing import cast
 
 import rclpy
 from a1_policy.states import PHASE, STATE_NAMES
@@ -109,9 +111,8 @@ class RecorderNode(Node):
             type_name = types[topic][0]
             qos = self._qos_for(topic)
             self.writer.add_topic(topic, type_name)
-            self.create_subscription(
-                get_message(type_name), topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True
-            )
+            callback = cast(Callable[[bytes], None], lambda data, t=topic: self._on_message(t, data))
+            self.create_subscription(get_message(type_name), topic, callback, qos, raw=True)
             self.subscribed.add(topic)
 
     def _on_message(self, topic: str, data: bytes) -> None:

@@ -37,7 +37,7 @@ class ReluMlpIntegratedGradients:
         self.w3, self.b3 = last.weight[:n_outputs], last.bias[:n_outputs]
 
     @classmethod
-    def for_module(cls, net: nn.Module, n_outputs: int) -> ReluMlpIntegratedGradients | None:
+    def for_module(cls, net: nn.Module | None, n_outputs: int) -> ReluMlpIntegratedGradients | None:
         """The fast path for `net` if it is Sequential(Linear, ReLU, Linear, ReLU, Linear), else None."""
         if not isinstance(net, nn.Sequential) or len(net) != 5:
             return None

@@ -99,7 +99,7 @@ def history_shares(s: np.ndarray, groups: Groups) -> dict[int, float]:
 
 
 def key_states(relative: dict[str, float], threshold: float = 0.8) -> list[str]:
-    ranked = sorted(relative, key=relative.get, reverse=True)
+    ranked = sorted(relative, key=relative.__getitem__, reverse=True)
     out, total = [], 0.0
     for name in ranked:
         out.append(name)

@@ -15,6 +15,7 @@ bytes as they are.
 from __future__ import annotations
 
 import struct
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,6 +33,7 @@ from a1_sim.sensors import RawSensors
 
 _SEC, _NANOSEC = 0x1234567, 0x2468ACE  # sentinel stamp (distinct from every other field's bytes)
 STAMP_BLOCK = ("iI", [_SEC, _NANOSEC])
+Block = tuple[str, Sequence[float]]  # a field block's struct format and its sentinel values
 
 
 def stamp_fields(ns: int) -> tuple[int, int]:
@@ -50,7 +52,7 @@ class CdrTemplate:
     with its struct format and sentinel values, and `pack` writes new values over them.
     """
 
-    def __init__(self, message, blocks: dict[str, tuple[str, list[float] | list[int]]]) -> None:
+    def __init__(self, message, blocks: Mapping[str, Block]) -> None:
         self.data = serialize_message(message)
         if self.data[1] != 1:
             raise RuntimeError("expected little-endian CDR from rclpy")
@@ -179,7 +181,7 @@ class FeedbackTemplates:
         if template is None:
             msg = FeedbackState(name=name, step=SENTINEL_STEP, values=sentinels(9e5, len(values)))
             msg.header.stamp, msg.header.frame_id = sentinel_stamp(), self.frame_id
-            blocks = {"stamp": STAMP_BLOCK, "step": ("I", [SENTINEL_STEP])}
+            blocks: dict[str, Block] = {"stamp": STAMP_BLOCK, "step": ("I", [SENTINEL_STEP])}
             if len(values):
                 blocks["values"] = (f"{len(values)}d", msg.values.tolist())
             template = self._templates[key] = CdrTemplate(msg, blocks)

@@ -20,15 +20,19 @@ import time
 from collections.abc import Iterable
 from typing import Any
 
+from rclpy.client import Client
 from rclpy.context import Context
 from rclpy.exceptions import InvalidHandle
 from rclpy.executors import ExternalShutdownException
 from rclpy.guard_condition import GuardCondition
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.service import Service
 from rclpy.signals import SignalHandlerGuardCondition
 from rclpy.subscription import Subscription
+from rclpy.timer import Timer
 from rclpy.utilities import get_default_context, timeout_sec_to_nsec
+from rclpy.waitable import Waitable
 
 
 def _run_coroutine(coroutine: Any) -> None:
@@ -45,7 +49,11 @@ class _Entities:
     """One snapshot of the nodes' entities, the wait set sized for them, and pointer lookups."""
 
     def __init__(self, nodes: Iterable[Node], guards: list[GuardCondition], context: Context) -> None:
-        self.subscriptions, self.timers, self.services, self.clients, self.waitables = [], [], [], [], []
+        self.subscriptions: list[Subscription] = []
+        self.timers: list[Timer] = []
+        self.services: list[Service] = []
+        self.clients: list[Client] = []
+        self.waitables: list[Waitable] = []
         self.guards = list(guards)
         for node in nodes:
             self.subscriptions.extend(node.subscriptions)
@@ -56,7 +64,10 @@ class _Entities:
             self.waitables.extend(node.waitables)
         self.key = self.identity(nodes, guards)
         extra = [w.get_num_entities() for w in self.waitables]
-        with context.handle:
+        handle = context.handle
+        if handle is None:
+            raise RuntimeError("LeanExecutor needs an initialised context")
+        with handle:
             self.wait_set = _rclpy.WaitSet(
                 len(self.subscriptions) + sum(e.num_subscriptions for e in extra),
                 len(self.guards) + sum(e.num_guard_conditions for e in extra),
@@ -64,7 +75,7 @@ class _Entities:
                 len(self.clients) + sum(e.num_clients for e in extra),
                 len(self.services) + sum(e.num_services for e in extra),
                 sum(e.num_events for e in extra),
-                context.handle,
+                handle,
             )
         self.subscription_of = {s.handle.pointer: s for s in self.subscriptions}
         self.timer_of = {t.handle.pointer: t for t in self.timers}

@@ -7,8 +7,9 @@ from __future__ import annotations
 
 import os
 import struct
+from collections.abc import Callable
 from dataclasses import fields, is_dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from a1_msgs.msg import FootContacts, GroundTruthFeet
@@ -24,6 +25,8 @@ from a1_sim.node_params import as_param
 from a1_sim.rotations import quat_to_matrix
 from a1_sim.sensors import GroundTruth, RawSensors
 from a1_sim.topics import LATCHED_TOPICS, SENSOR_TOPICS, TOPIC_TYPES, TOPICS, feedback_topic  # noqa: F401 - re-exported
+
+NodeT = TypeVar("NodeT", bound=Node)
 
 NS = 1_000_000_000
 WORLD_FRAME = "odom"  # REP 105; in simulation the odometry source is the truth, so odom is the world frame
@@ -178,15 +181,18 @@ def ground_truth_feet_msg(ns: int, truth: GroundTruth) -> GroundTruthFeet:
 
 
 # ---------------------------------------------------------------------------- running nodes
-def create_or_exit(program: str, factory, errors: tuple[type[BaseException], ...] = (ValueError,)) -> Node:
+def create_or_exit(
+    program: str, factory: Callable[[], NodeT], errors: tuple[type[BaseException], ...] = (ValueError,)
+) -> NodeT:
     """Build a node after rclpy.init; a bad setting ends the process with one line through the ROS logger
     (the console and the ROS log file) and exit code 2."""
     import rclpy
     from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
+    caught: tuple[type[BaseException], ...] = (*errors, InvalidParameterValueException, InvalidParameterTypeException)
     try:
         return factory()
-    except (*errors, InvalidParameterValueException, InvalidParameterTypeException) as err:
+    except caught as err:
         rclpy.logging.get_logger(program).fatal(str(err))
         rclpy.try_shutdown()
         raise SystemExit(2) from None

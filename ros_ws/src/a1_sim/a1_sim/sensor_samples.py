@@ -27,7 +27,7 @@ SAMPLE_FIELDS = (  # a1_msgs/SensorSamples array, and the values it holds per sa
 def sample_arrays(samples: list[tuple[int, RawSensors, np.ndarray]]) -> dict[str, np.ndarray]:
     """a1_msgs/SensorSamples arrays of (stamp ns, sensors, odometry twist in the base frame) samples: the
     numbers the four sensor messages of each sample carry (canonical joint order, flattened rows)."""
-    rows = {name: [] for name, _ in SAMPLE_FIELDS}
+    rows: dict[str, list[np.ndarray]] = {name: [] for name, _ in SAMPLE_FIELDS}
     for _, raw, odom_velocity_base in samples:
         for name, values in (
             ("joint_position", raw.joint_position),

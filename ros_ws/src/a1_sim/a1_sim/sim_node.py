@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import threading
 import time
+from typing import Any
 
 import numpy as np
 import rclpy
@@ -37,6 +38,7 @@ from a1_sim.poses import InitialPose
 from a1_sim.robot_frames import RobotFrames
 from a1_sim.rotations import quat_to_matrix
 from a1_sim.sensor_samples import sample_arrays
+from a1_sim.sensors import RawSensors
 from a1_sim.sim_parameters import INITIAL_POSE_PARAMETERS, MODES, PARAMETERS
 from a1_sim.simulator import A1_URDF, A1Simulator
 
@@ -56,9 +58,10 @@ class SimNode(Node):
             raise ValueError(f"parameter mode '{params['mode']}' must be one of {MODES}")
         self.mode = params["mode"]
         self.config = SimConfig.from_dict(ros_io.unflatten(sim_values))
-        self.pose = InitialPose(
-            **{k: (np.asarray(v, dtype=np.float64) if k == "joints" else v) for k, v in pose_values.items()}
-        )
+        pose_kwargs: dict[str, Any] = {
+            k: (np.asarray(v, dtype=np.float64) if k == "joints" else v) for k, v in pose_values.items()
+        }
+        self.pose = InitialPose(**pose_kwargs)
         rate = params["publish_rate_hz"]
         ticks = self.config.physics_rate_hz / rate
         if abs(ticks - round(ticks)) > 1e-9 or self.config.ticks_per_control % round(ticks):
@@ -94,7 +97,7 @@ class SimNode(Node):
         self.pub_contacts = self.create_publisher(ros_io.FootContacts, ros_io.TOPICS["foot_contacts"], qos)
         self.pub_odom = self.create_publisher(ros_io.Odometry, ros_io.TOPICS["odom"], qos)
         self.pub_samples = self.create_publisher(SensorSamples, ros_io.TOPICS["sensor_samples"], ros_io.SAMPLES_QOS)
-        self._period_samples: list[tuple[int, object, np.ndarray]] = []  # lockstep: this period's samples
+        self._period_samples: list[tuple[int, RawSensors, np.ndarray]] = []  # lockstep: this period's samples
         self._samples_data: bytes | None = None  # and their last message, for re-sending
         self.pub_gt_odom = self.create_publisher(ros_io.Odometry, ros_io.TOPICS["ground_truth_odom"], qos)
         self.pub_gt_feet = self.create_publisher(ros_io.GroundTruthFeet, ros_io.TOPICS["ground_truth_feet"], qos)
