@@ -1,12 +1,14 @@
 """Copy a training run's light part into the repository, with a README generated from its own files.
 
-  python scripts/stage_run.py RUN DEST [--full-state-note TEXT]
+  python -m scripts.stage_run RUN DEST [--evaluate]
 
 DEST gets the best policy so far (policy.json, policy.safetensors), `training_state.pt` (networks,
 optimisers, temperature, counters: no replay buffer), config.json, log.csv and the learning curve, and a
 README whose figures all come from those files: how far the run is, how to resume it exactly (from the run
 folder's state.pt, which stays outside the repository) or approximately (from training_state.pt with a
-refilled buffer). Run it again to refresh DEST as the run goes on.
+refilled buffer). Run it again to refresh DEST as the run goes on. `--evaluate` also evaluates the staged
+policy (`a1-train evaluate`, with 20 random drops for recovery) into DEST/eval.json and quotes it; without it a
+stale eval.json is removed, so the folder never pairs a policy with another policy's evaluation.
 """
 
 from __future__ import annotations
@@ -33,10 +35,33 @@ def _with_out(command: str, folder: str) -> str:
     return " ".join(words)
 
 
+def _evaluate(dest: Path, task: str) -> dict:
+    from training.evaluate import evaluate
+
+    result = evaluate(dest, drops=20 if task == "recovery" else 0)
+    (dest / "eval.json").write_text(json.dumps(result, indent=2) + "\n")
+    return result
+
+
+def _evaluation_lines(dest: Path, result: dict) -> list[str]:
+    from scripts.ship_policy import evaluation_line
+
+    lines = [evaluation_line(dest.relative_to(dest.parent.parent).as_posix(), result), ""]
+    drops = result.get("random_drops")
+    if drops:
+        lines += [
+            f"From {drops['episodes']} random-pose drops (seed {drops['seed']}) it stood within 3 s, and stayed",
+            f"standing, in {drops['successes']}/{drops['episodes']}.",
+            "",
+        ]
+    return lines
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(prog="stage_run", description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path)
     parser.add_argument("dest", type=Path)
+    parser.add_argument("--evaluate", action="store_true", help="evaluate the staged policy into DEST/eval.json")
     args = parser.parse_args()
     run, dest = args.run.resolve(), args.dest
     if not (run / "state_light.pt").is_file() or not (run / "best" / "policy.json").is_file():
@@ -59,11 +84,16 @@ def main() -> None:
 
     light_steps = int(torch.load(run / "state_light.pt", weights_only=True)["counters"][0])
     task, states = config["task"], config["states"]
+    evaluation = _evaluate(dest, task) if args.evaluate else None
+    if evaluation is None:
+        (dest / "eval.json").unlink(missing_ok=True)
     lines = [
         f"# {dest.name}: {task} from scratch ({config['recipe']} recipe), in progress",
         "",
         f"Task `{task}`, states `{states}`; SAC from scratch with `--recipe {config['recipe']}` (training/README.md):",
-        "no demonstrations, no cloning term, no scripted controller. **Not finished, not evaluated, not used by any",
+        "no demonstrations, no cloning term, no scripted controller. **Not finished"
+        + (", not evaluated" if evaluation is None else "")
+        + ", not used by any",
         "comparison yet.**",
         "",
         "Made by:",
@@ -79,6 +109,7 @@ def main() -> None:
         f"The policy here is the run's `best/` (best mean test return {float(best['test_return']):.1f}, after epoch",
         f"{best.get('epoch', '?')}, {int(best['env_steps'])} steps).",
         "",
+        *(_evaluation_lines(dest, evaluation) if evaluation is not None else []),
         "Resume exactly (the run folder's `state.pt` holds the replay buffer, RNG states and counters; it is kept",
         "outside the repository, at the path in the command's `--out`): run the command again. A stopped and",
         "resumed run repeats the uninterrupted one (tests/test_paper_recipe.py).",

@@ -57,7 +57,8 @@ def test_training_readme_quotes_the_velocity_term_study_as_generated():
 
 
 def _policy_folders() -> list[Path]:
-    return sorted(p.parent for p in (ROOT / "policies").glob("*/eval.json"))
+    found = [*(ROOT / "policies").glob("*/eval.json"), *(ROOT / "policies").glob("scratch/*/eval.json")]
+    return sorted(p.parent for p in found)
 
 
 def test_every_policy_readme_quotes_its_own_eval_json():
@@ -69,7 +70,8 @@ def test_every_policy_readme_quotes_its_own_eval_json():
     for folder in _policy_folders():
         result = json.loads((folder / "eval.json").read_text())
         text = (folder / "README.md").read_text()
-        assert evaluation_line(folder.name, result) in text, folder.name
+        name = folder.relative_to(ROOT / "policies").as_posix()
+        assert evaluation_line(name, result) in text, folder.name
         drops = result.get("random_drops")
         for quoted in re.findall(r"stood within 3 s(?:, and stayed standing,)? in \*{0,2}(\d+)/20", text):
             assert drops is not None and int(quoted) == drops["successes"], folder.name
