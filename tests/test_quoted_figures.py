@@ -110,3 +110,16 @@ def test_readme_quotes_the_recovery_evaluations():
     assert f"(test poses: recovery_full {tests['recovery_full']}, recovery_key {tests['recovery_key']})" in (
         " ".join(training.split())
     )
+
+
+def test_training_readme_quotes_the_from_scratch_recovery_evaluation():
+    result = json.loads((ROOT / "policies/scratch/recovery_full/eval.json").read_text())
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    drops = result["random_drops"]
+    assert f"both sides ({result['successes']}/{result['episodes']}) and from {drops['successes']} of" in text
+    assert f"{drops['episodes']} random drops after 500k" in text
+    seeded = [
+        json.loads((ROOT / f"policies/{n}/eval.json").read_text())["random_drops"]["successes"]
+        for n in ("recovery_full", "recovery_full_s1", "recovery_full_s2", "recovery_key", "recovery_irrelevant")
+    ]
+    assert drops["successes"] > max(seeded)  # "more drops than any demonstration-seeded recovery policy"
