@@ -15,7 +15,7 @@ settings:
 scenarios:
   - {name: flat}
   - {name: box_above, sim: {box_attack: {enabled: true, direction: above}}}   # 10 kg, 11 m/s, from 1 m
-  - {name: rubble, sim: {scenario: rubble}}                                  # 200 cubes of 3 cm
+  - {name: rubble, sim: {scenario: rubble, rubble_area: [0.8, 0.5]}}  # 200 cubes of 3 cm over 0.8 m x 0.5 m (the paper's patch)
   - {name: sensor_noise, sim: {noise: {enabled: true}}}
   - {name: mass_plus_10, sim: {mass_scale: 1.1}}
   - {name: mass_minus_10, sim: {mass_scale: 0.9}}

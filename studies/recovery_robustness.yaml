@@ -14,7 +14,7 @@ settings:
 scenarios:
   - {name: flat}
   - {name: box_right, sim: {box_attack: {enabled: true, direction: right}}}
-  - {name: rubble, sim: {scenario: rubble}}
+  - {name: rubble, sim: {scenario: rubble}}   # 0.8 m x 0.8 m (SimConfig default, the paper's patch for recovery)
   - {name: sensor_noise, sim: {noise: {enabled: true}}}
   - {name: mass_plus_10, sim: {mass_scale: 1.1}}
   - {name: mass_minus_10, sim: {mass_scale: 0.9}}

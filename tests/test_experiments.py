@@ -308,3 +308,13 @@ def test_every_shipped_study_loads_with_shipped_policies_of_its_task():
         assert study.expand(), path.name
         tasks = {PolicyController.load(s.policy).metadata.task for s in study.settings}
         assert tasks == {path.stem.split("_")[0]}, (path.name, tasks)
+
+
+def test_the_shipped_robustness_studies_use_the_papers_rubble_patch_per_skill():
+    from a1_sim.config import SimConfig
+
+    expected = {"trot": (0.8, 0.5), "bound": (0.8, 0.5), "recovery": (0.8, 0.8)}
+    for task, area in expected.items():
+        study = load_study(ROOT / f"studies/{task}_robustness.yaml")
+        (rubble,) = [s for s in study.scenarios if s.name == "rubble"]
+        assert SimConfig.from_dict(rubble.sim).rubble_area == area, task
