@@ -16,7 +16,7 @@ def test_nine_states_sum_to_64_in_canonical_order():
         ("recovery", False, 15),
         ("trot", True, 20),
         ("bound", True, 23),
-        ("pace", True, 20),
+        ("pace", True, 23),  # the bounding set, as the paper says
         ("gallop", True, 23),
         ("irrelevant", False, 43),
     ],

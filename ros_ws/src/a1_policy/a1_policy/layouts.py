@@ -11,10 +11,12 @@ from typing import Any
 
 from a1_policy.states import PHASE, PHASE_DIM, STATE_DIMS, STATE_NAMES
 
+# the key states the paper found per skill; pacing and galloping use bounding's ("the same set of states as for
+# bounding"). policies/pace_key was trained on the trotting set before this was corrected: its checkpoint keeps it.
 KEY_STATES: dict[str, tuple[str, ...]] = {
     "recovery": ("joint_position", "gravity_vector"),
     "trot": ("joint_position", "gravity_vector", "base_linear_velocity"),
-    "pace": ("joint_position", "gravity_vector", "base_linear_velocity"),
+    "pace": ("joint_position", "gravity_vector", "base_linear_velocity", "base_angular_velocity"),
     "bound": ("joint_position", "gravity_vector", "base_linear_velocity", "base_angular_velocity"),
     "gallop": ("joint_position", "gravity_vector", "base_linear_velocity", "base_angular_velocity"),
 }
