@@ -9,6 +9,7 @@ import torch
 from training.agents import make_agent
 from training.batch_renorm import BatchRenorm, RenormLinear
 from training.crossq import CrossQ
+from training.droq import DroQ
 from training.recipes import crossq_config
 from training.replay import Batch
 from training.sac import SAC, SACConfig
@@ -158,10 +159,56 @@ def test_the_recipe_names_crossq_and_the_agent_factory_builds_it():
     assert cfg.reward == "paper" and cfg.action_mapping == "full_range_clip"  # the paper's problem
     assert isinstance(make_agent(10, -torch.ones(12), torch.ones(12), cfg.sac), CrossQ)
     assert isinstance(make_agent(10, -torch.ones(12), torch.ones(12), SACConfig()), SAC)
-    with pytest.raises(ValueError, match="CrossQ settings"):
+    with pytest.raises(ValueError, match="CrossQ and DroQ settings"):
         SACConfig(policy_delay=3)
     with pytest.raises(ValueError, match="demonstrations"):
         CrossQ(4, -torch.ones(12), torch.ones(12), cfg.sac).update(
             _bandit_batch(8, torch.Generator(), torch.zeros(12)),
             demo=_bandit_batch(8, torch.Generator(), torch.zeros(12)),
         )
+
+
+@pytest.mark.slow
+def test_droq_learns_the_same_bandit():
+    """The bandit of the CrossQ test, learned by DroQ with two critic updates per batch of samples."""
+    torch.manual_seed(1)
+    generator = torch.Generator().manual_seed(2)
+    best = torch.linspace(-0.6, 0.6, 12)
+    config = SACConfig(
+        algorithm="droq", hidden=(64, 64), lr=1e-3, policy_delay=2, batch_size=128, smoothing_coef=0.0,
+        initial_alpha=0.05, alpha_min=0.01, alpha_max=0.05, tau=0.05, dropout=0.01,
+    )  # fmt: skip
+    agent = make_agent(4, -torch.ones(12), torch.ones(12), config)
+    assert isinstance(agent, DroQ)
+    for _ in range(1000):
+        obs = torch.randn(128, 4, generator=generator)
+        with torch.no_grad():
+            action = agent.actor.sample(obs)[0]
+        reward = -(action - best).square().sum(-1)
+        batch = Batch(obs, action, reward, obs, torch.ones(128), torch.zeros(128, 12), torch.zeros(128, 3))
+        for _ in range(2):
+            agent.update(batch)
+    probe = torch.randn(256, 4, generator=generator)
+    with torch.no_grad():
+        mean_action = agent.actor.deterministic(probe)
+        agent.critic.eval()
+        value_at_best = float(agent.critic(probe, best.expand(256, 12)).mean())
+    assert float((mean_action.mean(0) - best).abs().max()) < 0.1  # the best action, on average over states
+    assert float((mean_action - best).abs().max()) < 0.3  # and in every probed state
+    assert abs(value_at_best) < 0.15
+
+
+def test_droq_keeps_target_critics_that_trail_by_tau_and_the_recipe_sets_its_ratio():
+    from training.recipes import droq_config
+
+    torch.manual_seed(0)
+    config = SACConfig(algorithm="droq", hidden=(16, 16), tau=0.5, policy_delay=20)
+    agent = DroQ(4, -torch.ones(12), torch.ones(12), config)
+    before = [p.detach().clone() for p in agent.critic_target.parameters()]
+    agent.update(_bandit_batch(32, torch.Generator().manual_seed(0), torch.zeros(12)))
+    for old, target, live in zip(before, agent.critic_target.parameters(), agent.critic.parameters(), strict=True):
+        assert torch.allclose(target, old + 0.5 * (live - old), atol=1e-6)  # Polyak at tau 0.5
+    assert "critic_target" in agent.state_dict()
+    cfg = droq_config(task="trot", states="key")
+    assert (cfg.updates_per_step, cfg.sac.policy_delay, cfg.sac.algorithm) == (20.0, 20, "droq")
+    assert droq_config(task="trot", states="key", updates_per_step=5).sac.policy_delay == 5

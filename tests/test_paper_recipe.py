@@ -178,7 +178,10 @@ def test_paper_recipe_refuses_the_flags_it_fixes(tmp_path, capsys):
 def _small(total: int, overlap: bool = False, recipe: str = "paper"):
     """The paper (or crossq) recipe shrunk to seconds: 100-step epochs, one test episode."""
     threads = 1 if overlap else 2
-    cfg = recipe_config(recipe, task="trot", states="key", seed=3, learner_threads=threads, epoch_overlap=overlap)
+    ratio = {"updates_per_step": 2} if recipe == "droq" else {}  # DroQ's ratio, small for seconds
+    cfg = recipe_config(
+        recipe, task="trot", states="key", seed=3, learner_threads=threads, epoch_overlap=overlap, **ratio
+    )
     if recipe == "crossq":
         cfg = replace(cfg, sac=replace(cfg.sac, renorm_warmup=100))  # both legs cross the end of the warm-up
     return replace(
@@ -203,8 +206,8 @@ def _log_rows(run) -> list[dict[str, str]]:
 @pytest.mark.slow
 @pytest.mark.parametrize(
     "overlap, recipe",
-    [(False, "paper"), (True, "paper"), (True, "crossq")],
-    ids=["alternating", "overlapped", "crossq"],
+    [(False, "paper"), (True, "paper"), (True, "crossq"), (True, "droq")],
+    ids=["alternating", "overlapped", "crossq", "droq"],
 )
 def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, overlap, recipe):
     straight, interrupted = tmp_path / "straight", tmp_path / "interrupted"
@@ -219,7 +222,7 @@ def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, 
     assert all(torch.equal(a[name], b[name]) for name in a)
     assert (straight / "best" / "policy.json").is_file()
     produced_by = json.loads((straight / "policy" / "policy.json").read_text())["produced_by"]
-    assert (produced_by["recipe"], produced_by["algorithm"]) == (recipe, "crossq" if recipe == "crossq" else "sac")
+    assert (produced_by["recipe"], produced_by["algorithm"]) == (recipe, "sac" if recipe == "paper" else recipe)
 
 
 def test_random_start_poses_with_a_leg_inside_the_body_are_drawn_again():
@@ -252,3 +255,11 @@ def test_a_run_folder_resumes_with_the_settings_it_started_with(tmp_path):
     assert resumed_config(later, tmp_path).total_steps == started.total_steps  # no --steps: the run's own
     assert resumed.reject_self_intersecting is False  # it keeps starting as it did
     assert resumed_config(later, tmp_path / "fresh") is later
+
+
+def test_droq_takes_its_update_to_data_ratio_from_the_command_line_and_paper_refuses_it():
+    cfg = _recipe_config_from(["--recipe", "droq", "--updates-per-step", "5"])
+    assert (cfg.recipe, cfg.updates_per_step, cfg.sac.policy_delay) == ("droq", 5.0, 5)
+    assert _recipe_config_from(["--recipe", "droq"]).updates_per_step == 20.0
+    with pytest.raises(SystemExit, match="--recipe paper fixes --updates-per-step"):
+        train_main(["train", "--recipe", "paper", "--updates-per-step", "5", "--out", "/nonexistent/run"])

@@ -22,11 +22,11 @@ def main(argv: list[str] | None = None) -> None:
     train.add_argument("--seed", type=int, default=0)
     train.add_argument(
         "--recipe",
-        choices=["project", "paper", "crossq"],
+        choices=["project", "paper", "crossq", "droq"],
         default="project",
-        help="paper: the authors' published SAC recipe from scratch; crossq: the same problem learned by CrossQ "
-        "(training/recipes.py). Both fix every learning setting, so only the task, states, layout, seed, steps, "
-        "scenario and estimator flags apply",
+        help="paper: the authors' published SAC recipe from scratch; crossq and droq: the same problem learned by "
+        "CrossQ or DroQ (training/recipes.py). Each fixes every learning setting, so only the task, states, layout, "
+        "seed, steps, scenario and estimator flags apply (and --updates-per-step for droq)",
     )
     train.add_argument("--steps", type=int, default=None, help="environment steps (default 1M; paper: 2.5M)")
     train.add_argument("--learner-threads", type=int, default=None, help="paper/crossq recipes: threads for updates")
@@ -141,7 +141,7 @@ def main(argv: list[str] | None = None) -> None:
     from training.train import Trainer, resumed_config
 
     command = "a1-train " + shlex.join(argv)
-    if args.recipe in ("paper", "crossq"):
+    if args.recipe in ("paper", "crossq", "droq"):
         cfg = resumed_config(_recipe_config(train, args), args.out, args.steps)
         Trainer(cfg, args.out, command, args.resume_from).run()
         return
@@ -213,10 +213,11 @@ def _recipe_config(parser: argparse.ArgumentParser, args: argparse.Namespace):
     """The named recipe with the flags it allows; any other flag given is one clear error."""
     from training.recipes import recipe_config
 
+    free = {**_PAPER_FLAGS, **({"updates_per_step": "updates_per_step"} if args.recipe == "droq" else {})}
     fixed = [
         name
         for name, value in vars(args).items()
-        if name not in _PAPER_FLAGS and name not in _RUN_FLAGS and value != parser.get_default(name)
+        if name not in free and name not in _RUN_FLAGS and value != parser.get_default(name)
     ]
     if fixed:
         flags = ", ".join("--" + name.replace("_", "-") for name in fixed)
@@ -224,6 +225,8 @@ def _recipe_config(parser: argparse.ArgumentParser, args: argparse.Namespace):
             f"a1-train: --recipe {args.recipe} fixes {flags}; drop them, or use --recipe project to set them"
         )
     choices = {field: getattr(args, flag) for flag, field in _PAPER_FLAGS.items() if getattr(args, flag) is not None}
+    if args.recipe == "droq" and args.updates_per_step != parser.get_default("updates_per_step"):
+        choices["updates_per_step"] = args.updates_per_step  # the ratio (default: the recipe's 20)
     if "phase" in choices:
         choices["phase"] = choices["phase"] == "on"
     return recipe_config(args.recipe, **choices)

@@ -26,15 +26,14 @@ from training.sac import SACConfig, paper_actor_initialisation
 
 
 class CrossQ:
+    name = "CrossQ"
+
     def __init__(self, obs_dim: int, action_lo: torch.Tensor, action_hi: torch.Tensor, config: SACConfig) -> None:
         self.config = config
         self.actor = GaussianActor(obs_dim, config.hidden, log_std_min=config.log_std_min)
         if config.init == "paper":
             paper_actor_initialisation(self.actor)
-        widths = config.critic_hidden or config.hidden
-        self.critic = BatchRenormCritic(
-            obs_dim, self.actor.action_dim, widths, momentum=config.renorm_momentum, warmup=config.renorm_warmup
-        )
+        self.critic = self._make_critic(obs_dim, self.actor.action_dim, config.critic_hidden or config.hidden)
         self.log_alpha = torch.tensor(math.log(config.initial_alpha), requires_grad=True)
         self._log_alpha_bounds = (
             math.log(config.alpha_min) if config.alpha_min > 0.0 else -math.inf,
@@ -54,30 +53,48 @@ class CrossQ:
         self.action_span = (action_hi - action_lo).float()
         self.updates = 0
 
-    def update(self, batch: Batch, actor: bool = True, demo: Batch | None = None) -> dict[str, torch.Tensor]:
-        """One critic step, and every `policy_delay`-th update an actor and temperature step (never with
-        `actor=False`). Returns detached losses; the actor's only on updates that made an actor step."""
-        if demo is not None:
-            raise ValueError("CrossQ learns from scratch: demonstrations are for the project's seeded SAC")
+    def _make_critic(self, obs_dim: int, action_dim: int, widths: tuple[int, ...]) -> torch.nn.Module:
         cfg = self.config
+        return BatchRenormCritic(obs_dim, action_dim, widths, momentum=cfg.renorm_momentum, warmup=cfg.renorm_warmup)
+
+    def _critic_loss(self, batch: Batch, alpha: torch.Tensor) -> torch.Tensor:
+        """Observations and next observations through the critics in one pass (one set of batch statistics);
+        the bootstrap target from the same pass, its gradient stopped."""
         n = len(batch.reward)
-        alpha = self.log_alpha.exp().detach()
         with torch.no_grad():
             next_action, next_log_prob, _ = self.actor.sample(batch.next_obs)
         self.critic.train()
         q_both = self.critic(torch.cat([batch.obs, batch.next_obs]), torch.cat([batch.action, next_action]))
         q, q_next = q_both[:, :n], q_both[:, n:].detach()
-        target = batch.reward + cfg.discount * (1.0 - batch.done) * (q_next.min(0).values - alpha * next_log_prob)
-        critic_loss = (q - target).square().mean(1).sum()
+        soft_next = q_next.min(0).values - alpha * next_log_prob
+        target = batch.reward + self.config.discount * (1.0 - batch.done) * soft_next
+        return (q - target).square().mean(1).sum()
+
+    def _after_critic_step(self) -> None:
+        """CrossQ keeps no target networks."""
+
+    def _critic_for_actor(self) -> None:
+        """The actor reads the critics with the running statistics (evaluation mode)."""
+        self.critic.eval()
+
+    def update(self, batch: Batch, actor: bool = True, demo: Batch | None = None) -> dict[str, torch.Tensor]:
+        """One critic step, and every `policy_delay`-th update an actor and temperature step (never with
+        `actor=False`). Returns detached losses; the actor's only on updates that made an actor step."""
+        if demo is not None:
+            raise ValueError(f"{self.name} learns from scratch: demonstrations are for the project's seeded SAC")
+        cfg = self.config
+        alpha = self.log_alpha.exp().detach()
+        critic_loss = self._critic_loss(batch, alpha)
         self.critic_opt.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_opt.step()
+        self._after_critic_step()
         self.updates += 1
         stats = {"critic_loss": critic_loss.detach()}
         if not actor or self.updates % cfg.policy_delay != 0:
             return stats
 
-        self.critic.eval()
+        self._critic_for_actor()
         action, log_prob, mean_action = self.actor.sample(batch.obs)
         with frozen(self.critic):
             q_pi = self.critic(batch.obs, action).min(0).values

@@ -3,7 +3,7 @@
 Epoch e: worker 0 collects at least `epoch_steps` environment steps of whole episodes with the
 stochastic actor of the end of epoch e-1 while worker 1 runs the deterministic test episodes of the
 same weights (the best mean test return is exported to `best/`); then, once the replay buffer holds
-`start_steps` transitions, the learner makes one gradient step per collected step, on
+`start_steps` transitions, the learner makes `updates_per_step` gradient steps per collected step (one but for DroQ), on
 `learner_threads` threads (the workers wait meanwhile, so both cores serve the learner). Every request
 is seeded by (run seed, epoch) and checkpoints fall on epoch boundaries, so a run that is stopped and
 resumed repeats the uninterrupted one exactly.
@@ -68,10 +68,11 @@ def run_epochs(
         collect_s = time.perf_counter() - started
         losses: dict[str, float] = overlapped
         if trainer.buffer.size >= max(cfg.start_steps, cfg.sac.batch_size):
+            count = round(cfg.updates_per_step * collected)  # the update-to-data ratio (1 but for DroQ)
             if cfg.epoch_overlap:
-                trainer.owed_updates = collected  # made while the next epoch is collected
+                trainer.owed_updates = count  # made while the next epoch is collected
             else:
-                losses = mean_update_losses(trainer, collected)
+                losses = mean_update_losses(trainer, count)
         trainer.epochs += 1
         elapsed = time.perf_counter() - started
         trainer.wall_s += elapsed

@@ -16,8 +16,13 @@ and swaps the learner for CrossQ (training/crossq.py) with its authors' settings
 batch-renormalised critics, Adam 1e-3 with beta1 0.5 and no weight decay, batch 256, the actor every third
 update, no temperature bounds. Epochs are 2500 steps with 2 test episodes and always overlapped (updates on
 one core beside the collection on the other): policy lag of one epoch, for the 1.5x throughput measured on
-the paper recipe. Deviation from CrossQ's publication: critics 256 wide, not 2048 (a CPU update at 2048
-costs about 30x as much).
+the paper recipe. Deviation from CrossQ's publication: critics 256 wide, not 2048 (on one core an update at
+width 1024 already costs 5.7x one at 256: `crossq_vs_sac` in `make bench`).
+
+"droq" keeps the same problem and swaps the learner for DroQ (training/droq.py) with its authors' settings:
+dropout 0.01 and layer normalisation in the two critics, target networks at tau 0.005, Adam 3e-4, batch 256,
+20 critic updates per environment step (`--updates-per-step`) and the actor once per environment step. Epochs
+of 2500 steps with 2 test episodes, overlapped, as crossq's.
 """
 
 from __future__ import annotations
@@ -28,7 +33,7 @@ from typing import Any
 from training.config import RunConfig
 from training.sac import SACConfig
 
-RECIPES = ("project", "paper", "crossq")
+RECIPES = ("project", "paper", "crossq", "droq")
 
 # the only settings a paper-recipe run takes from the command line
 PAPER_FREE = {"task", "states", "phase", "history_length", "history_spacing", "init_mode", "seed", "total_steps"}
@@ -94,8 +99,33 @@ def crossq_config(**choices: Any) -> RunConfig:
     return replace(paper, recipe="crossq", epoch_steps=2500, test_episodes=2, sac=sac)
 
 
+DROQ_UPDATES_PER_STEP = 20  # the update-to-data ratio of DroQ's publication; `--updates-per-step` changes it
+
+
+def droq_config(**choices: Any) -> RunConfig:
+    """DroQ on the paper's problem: the PAPER_FREE settings and `updates_per_step` (the ratio)."""
+    ratio = float(choices.pop("updates_per_step", DROQ_UPDATES_PER_STEP))
+    paper = paper_config(**({"epoch_overlap": True} | choices))
+    sac = replace(
+        paper.sac,
+        algorithm="droq",
+        lr=3e-4,
+        optimizer="adam",
+        weight_decay=0.0,
+        batch_size=256,
+        tau=0.005,
+        dropout=0.01,
+        policy_delay=max(1, round(ratio)),  # the actor once per environment step
+        alpha_min=0.0,
+        alpha_max=None,
+    )
+    return replace(paper, recipe="droq", epoch_steps=2500, test_episodes=2, updates_per_step=ratio, sac=sac)
+
+
 def recipe_config(recipe: str, **choices: Any) -> RunConfig:
-    """The named recipe's settings ("paper" or "crossq")."""
+    """The named recipe's settings ("paper", "crossq" or "droq")."""
     if recipe == "crossq":
         return crossq_config(**choices)
+    if recipe == "droq":
+        return droq_config(**choices)
     return paper_config(**choices)

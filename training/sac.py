@@ -50,9 +50,11 @@ class SACConfig:
     init: str = "torch"  # "torch" (nn.Linear's default) or "paper" (small actor, He-scaled critics)
     adam_betas: tuple[float, float] = (0.9, 0.999)
     # "sac": twin critics with target networks (this file); "crossq": batch-renormalised critics and no
-    # target networks (training/crossq.py). The rest configure CrossQ only.
+    # target networks (training/crossq.py); "droq": dropout and layer-norm critics with target networks, many
+    # updates per environment step (training/droq.py). The rest configure those two only.
     algorithm: str = "sac"
     policy_delay: int = 1  # critic updates per actor and temperature update
+    dropout: float = 0.01  # DroQ: the critics' dropout rate
     critic_hidden: tuple[int, ...] | None = None  # the critics' widths (None: as the actor's)
     renorm_momentum: float = 0.01  # batch renormalisation: the running statistics' update rate
     renorm_warmup: int = 100_000  # updates of plain batch normalisation before the running statistics correct it
@@ -62,10 +64,12 @@ class SACConfig:
             raise ValueError(f"optimizer {self.optimizer!r} is not adam or adamw")
         if self.init not in ("torch", "paper"):
             raise ValueError(f"init {self.init!r} is not torch or paper")
-        if self.algorithm not in ("sac", "crossq"):
-            raise ValueError(f"algorithm {self.algorithm!r} is not sac or crossq")
+        if self.algorithm not in ("sac", "crossq", "droq"):
+            raise ValueError(f"algorithm {self.algorithm!r} is not sac, crossq or droq")
         if self.algorithm == "sac" and (self.policy_delay != 1 or self.critic_hidden not in (None, self.hidden)):
-            raise ValueError("policy_delay and critic_hidden are CrossQ settings; plain SAC uses 1 and the actor's")
+            raise ValueError(
+                "policy_delay and critic_hidden are CrossQ and DroQ settings; plain SAC keeps 1 and its own"
+            )
         if self.policy_delay < 1:
             raise ValueError("policy_delay must be at least 1")
         if self.alpha_max is not None and not 0.0 <= self.alpha_min < self.alpha_max:
