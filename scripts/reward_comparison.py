@@ -1,6 +1,6 @@
 """How the project's reward and the paper's recipe reward score a good gait against trotting in place.
 
-  python scripts/reward_comparison.py [--episodes 3] [--out docs/reward_comparison]
+  python -m scripts.reward_comparison [--episodes 3] [--out docs/reward_comparison]
 
 Each policy runs its task's test starts deterministically, with its own action mapping and estimator
 settings; both rewards are computed on the very same trajectories (the reward does not change the
@@ -17,10 +17,8 @@ from typing import Any
 
 import numpy as np
 import torch
-from a1_policy.controller import PolicyController
-from a1_sim.config import SimConfig
 
-from training.env import A1LocomotionEnv
+from scripts.start_rollouts import deterministic_test_episodes
 
 POLICIES = {
     "policies/trot_full": "seeded trot (cloned from a script, then SAC)",
@@ -30,36 +28,16 @@ POLICIES = {
 
 
 def score(folder: str, reward: str, episodes: int) -> dict[str, Any]:
-    controller = PolicyController.load(folder)
-    meta = controller.metadata
-    env = A1LocomotionEnv(
-        meta.task, meta.layout, SimConfig(seed=0), meta.estimator, reward=reward, action_bounds=meta.action_bounds
-    )
-    per_step, speeds, lengths = [], [], []
+    _, runs = deterministic_test_episodes(folder, reward, episodes)
+    steps = [step for run in runs for step in run]
     terms: dict[str, list[float]] = {}
-    try:
-        for index in range(episodes):
-            _, pose = env.task.evaluation_case(index)
-            obs, info = env.reset(options={"pose": pose})
-            total, done, steps = 0.0, False, 0
-            while not done:
-                with torch.no_grad():
-                    action = controller.actor.deterministic(torch.as_tensor(obs, dtype=torch.float32)[None])[0]
-                obs, r, terminated, truncated, info = env.step(action.numpy().astype(np.float64))
-                total += r
-                steps += 1
-                speeds.append(float(info["velocity"][0]))
-                for name, value in info["terms"].items():
-                    terms.setdefault(name, []).append(float(value))
-                done = terminated or truncated
-            per_step.append(total / steps)
-            lengths.append(steps)
-    finally:
-        env.close()
+    for _, info in steps:
+        for name, value in info["terms"].items():
+            terms.setdefault(name, []).append(float(value))
     return {
-        "reward_per_step": float(np.mean(per_step)),
-        "episode_length": float(np.mean(lengths)),
-        "forward_velocity": float(np.mean(speeds)),
+        "reward_per_step": float(np.mean([sum(r for r, _ in run) / len(run) for run in runs])),
+        "episode_length": float(np.mean([len(run) for run in runs])),
+        "forward_velocity": float(np.mean([float(info["velocity"][0]) for _, info in steps])),
         "terms": {name: float(np.mean(v)) for name, v in sorted(terms.items())},
     }
 

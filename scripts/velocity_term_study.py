@@ -1,6 +1,6 @@
 """Does the paper recipe's forward-velocity term tell a 0.5 m/s trot from a slow one?
 
-  python scripts/velocity_term_study.py [--episodes 3] [--out docs/velocity_term]
+  python -m scripts.velocity_term_study [--episodes 3] [--out docs/velocity_term]
 
 The term is phi(v_desired - v_x) = exp(ln(0.01) ((v_desired - v_x) / sigma)^2) of the instantaneous
 heading-frame velocity, sigma = 0.25 m/s in the authors' trotting environment (the paper's alpha = -18.42
@@ -21,10 +21,9 @@ from typing import Any
 
 import numpy as np
 import torch
-from a1_policy.controller import PolicyController
-from a1_sim.config import SimConfig
+from a1_policy.tasks import get_task
 
-from training.env import A1LocomotionEnv
+from scripts.start_rollouts import deterministic_test_episodes
 
 POLICIES = {
     "policies/trot_full": "seeded trot (cloned from a script, then SAC)",
@@ -36,28 +35,10 @@ SIGMAS = (0.25, 0.5)
 
 def velocities(folder: str, episodes: int) -> tuple[list[np.ndarray], int, float]:
     """Per-episode series of heading-frame forward velocity; steps per gait period; desired speed."""
-    controller = PolicyController.load(folder)
-    meta = controller.metadata
-    env = A1LocomotionEnv(
-        meta.task, meta.layout, SimConfig(seed=0), meta.estimator, reward="paper", action_bounds=meta.action_bounds
-    )
-    series = []
-    try:
-        for index in range(episodes):
-            _, pose = env.task.evaluation_case(index)
-            obs, info = env.reset(options={"pose": pose})
-            speeds, done = [], False
-            while not done:
-                with torch.no_grad():
-                    action = controller.actor.deterministic(torch.as_tensor(obs, dtype=torch.float32)[None])[0]
-                obs, _, terminated, truncated, info = env.step(action.numpy().astype(np.float64))
-                speeds.append(float(info["velocity"][0]))
-                done = terminated or truncated
-            series.append(np.array(speeds))
-        period = round(meta.gait_period * meta.estimator.control_rate_hz)
-        return series, period, float(env.task.desired_velocity)
-    finally:
-        env.close()
+    meta, runs = deterministic_test_episodes(folder, "paper", episodes)
+    series = [np.array([float(info["velocity"][0]) for _, info in run]) for run in runs]
+    period = round(meta.gait_period * meta.estimator.control_rate_hz)
+    return series, period, float(get_task(meta.task).desired_velocity)
 
 
 def term(error: np.ndarray, sigma: float) -> float:

@@ -22,7 +22,7 @@ from a1_policy.network import GaussianActor
 
 from training.batch_renorm import BatchRenormCritic
 from training.replay import Batch
-from training.sac import SACConfig, paper_actor_initialisation
+from training.sac import SACConfig, learner_state, load_learner_state, paper_actor_initialisation
 
 
 class CrossQ:
@@ -120,25 +120,10 @@ class CrossQ:
         }
 
     def state_dict(self) -> dict:
-        return {
-            "actor": self.actor.state_dict(),
-            "critic": self.critic.state_dict(),  # with the running statistics and their step counts
-            "log_alpha": self.log_alpha.detach().clone(),
-            "actor_opt": self.actor_opt.state_dict(),
-            "critic_opt": self.critic_opt.state_dict(),
-            "alpha_opt": self.alpha_opt.state_dict(),
-            "updates": self.updates,
-        }
+        return learner_state(self)  # the critics' state holds the running statistics and their step counts
 
     def load_state_dict(self, state: dict) -> None:
-        self.actor.load_state_dict(state["actor"])
-        self.critic.load_state_dict(state["critic"])
-        with torch.no_grad():
-            self.log_alpha.copy_(state["log_alpha"])
-        self.actor_opt.load_state_dict(state["actor_opt"])
-        self.critic_opt.load_state_dict(state["critic_opt"])
-        self.alpha_opt.load_state_dict(state["alpha_opt"])
-        self.updates = int(state["updates"])
+        load_learner_state(self, state)
 
 
 @contextlib.contextmanager

@@ -308,27 +308,37 @@ class SAC:
             torch._foreach_lerp_(self._target_params, self._critic_params, self.config.tau)
 
     def state_dict(self) -> dict:
-        return {
-            "actor": self.actor.state_dict(),
-            "critic": self.critic.state_dict(),
-            "critic_target": self.critic_target.state_dict(),
-            "log_alpha": self.log_alpha.detach().clone(),
-            "actor_opt": self.actor_opt.state_dict(),
-            "critic_opt": self.critic_opt.state_dict(),
-            "alpha_opt": self.alpha_opt.state_dict(),
-            "updates": self.updates,
-        }
+        return {**learner_state(self), "critic_target": self.critic_target.state_dict()}
 
     def load_state_dict(self, state: dict) -> None:
-        self.actor.load_state_dict(state["actor"])
-        self.critic.load_state_dict(state["critic"])
+        load_learner_state(self, state)
         self.critic_target.load_state_dict(state["critic_target"])
-        with torch.no_grad():
-            self.log_alpha.copy_(state["log_alpha"])
-        self.actor_opt.load_state_dict(state["actor_opt"])
-        self.critic_opt.load_state_dict(state["critic_opt"])
-        self.alpha_opt.load_state_dict(state["alpha_opt"])
-        self.updates = int(state["updates"])
+
+
+def learner_state(agent: Any) -> dict:
+    """What every soft actor-critic learner here checkpoints: networks, optimisers, temperature, update count
+    (a learner with target critics adds them)."""
+    return {
+        "actor": agent.actor.state_dict(),
+        "critic": agent.critic.state_dict(),
+        "log_alpha": agent.log_alpha.detach().clone(),
+        "actor_opt": agent.actor_opt.state_dict(),
+        "critic_opt": agent.critic_opt.state_dict(),
+        "alpha_opt": agent.alpha_opt.state_dict(),
+        "updates": agent.updates,
+    }
+
+
+def load_learner_state(agent: Any, state: dict) -> None:
+    """The inverse of `learner_state`."""
+    agent.actor.load_state_dict(state["actor"])
+    agent.critic.load_state_dict(state["critic"])
+    with torch.no_grad():
+        agent.log_alpha.copy_(state["log_alpha"])
+    agent.actor_opt.load_state_dict(state["actor_opt"])
+    agent.critic_opt.load_state_dict(state["critic_opt"])
+    agent.alpha_opt.load_state_dict(state["alpha_opt"])
+    agent.updates = int(state["updates"])
 
 
 def _truncated(weight: torch.Tensor, std: float) -> None:
