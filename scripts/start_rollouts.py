@@ -3,6 +3,9 @@ reward: what the reward and velocity studies score (the reward does not change t
 
 from __future__ import annotations
 
+import json
+from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -12,6 +15,13 @@ from a1_policy.controller import PolicyController
 from a1_sim.config import SimConfig
 
 from training.env import A1LocomotionEnv
+
+# the trotting behaviours the studies compare: walking, the from-scratch policy, standing still
+COMPARED_POLICIES = {
+    "policies/trot_full": "seeded trot (cloned from a script, then SAC)",
+    "policies/scratch/trot_full": "from scratch, paper recipe, in progress",
+    "policies/stand_full": "a standing network (not trained): no gait at all",
+}
 
 
 def deterministic_test_episodes(folder: str, reward: str, episodes: int) -> tuple[PolicyMetadata, list[list[tuple]]]:
@@ -37,3 +47,16 @@ def deterministic_test_episodes(folder: str, reward: str, episodes: int) -> tupl
     finally:
         env.close()
     return meta, runs
+
+
+def study_policies(score: Callable[[str], dict[str, Any]], out: Path, episodes: int) -> dict[str, dict[str, Any]]:
+    """`score(folder)` of each compared policy that is present, with its description, written to
+    OUT/summary.json (the study's README is generated from that file)."""
+    results = {
+        folder: {"what": what, **score(folder)}
+        for folder, what in COMPARED_POLICIES.items()
+        if Path(folder, "policy.json").exists()
+    }
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "summary.json").write_text(json.dumps({"episodes": episodes, "policies": results}, indent=2) + "\n")
+    return results

@@ -14,7 +14,6 @@ summary.json (every figure) and README.md (generated from it).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 from typing import Any
@@ -23,13 +22,8 @@ import numpy as np
 import torch
 from a1_policy.tasks import get_task
 
-from scripts.start_rollouts import deterministic_test_episodes
+from scripts.start_rollouts import deterministic_test_episodes, study_policies
 
-POLICIES = {
-    "policies/trot_full": "seeded trot (cloned from a script, then SAC)",
-    "policies/scratch/trot_full": "from scratch, paper recipe, in progress",
-    "policies/stand_full": "a standing network (not trained): no gait at all",
-}
 SIGMAS = (0.25, 0.5)
 
 
@@ -66,15 +60,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("docs/velocity_term"))
     args = parser.parse_args()
     torch.set_num_threads(1)
-    results = {
-        folder: {"what": what, **study(folder, args.episodes)}
-        for folder, what in POLICIES.items()
-        if Path(folder, "policy.json").exists()
-    }
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "summary.json").write_text(
-        json.dumps({"episodes": args.episodes, "policies": results}, indent=2) + "\n"
-    )
+    results = study_policies(lambda folder: study(folder, args.episodes), args.out, args.episodes)
     lines = [
         "# The forward-velocity term on real trajectories",
         "",

@@ -44,14 +44,19 @@ def test_nominal_stand_puts_feet_under_hips():
     np.testing.assert_allclose(feet[:, 2], -0.283, atol=0.005)
 
 
-def test_forward_kinematics_matches_pybullet(make_sim):
-    sim = make_sim()
-    c = sim._client
-    rng = np.random.default_rng(3)
-    for _ in range(5):
+def _random_joint_poses(sim, seed: int, count: int):
+    """`count` random canonical joint vectors, each set on the simulated robot before it is yielded."""
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
         q = rng.uniform(cv.JOINT_LOWER, cv.JOINT_UPPER)
         for joint_id, angle in zip(sim._urdf_joint_ids, cv.to_urdf(q), strict=True):
-            c.resetJointState(sim.robot, joint_id, float(angle))
+            sim._client.resetJointState(sim.robot, joint_id, float(angle))
+        yield q
+
+
+def test_forward_kinematics_matches_pybullet(make_sim):
+    sim = make_sim()
+    for q in _random_joint_poses(sim, seed=3, count=5):
         gt = sim.ground_truth()
         predicted = (quat_to_matrix(gt.base_orientation) @ foot_positions_base(q).T).T + gt.base_position
         np.testing.assert_allclose(predicted, gt.foot_positions, atol=1e-6)
@@ -96,12 +101,7 @@ def _contacts_and_odom(raw):
 
 def test_leg_points_are_the_urdf_link_origins(make_sim):
     sim = make_sim()
-    c = sim._client
-    rng = np.random.default_rng(5)
-    for _ in range(3):
-        q = rng.uniform(cv.JOINT_LOWER, cv.JOINT_UPPER)
-        for joint_id, angle in zip(sim._urdf_joint_ids, cv.to_urdf(q), strict=True):
-            c.resetJointState(sim.robot, joint_id, float(angle))
+    for q in _random_joint_poses(sim, seed=5, count=3):
         frames = sim.link_frames()
         base_position, base_orientation = frames["trunk"]
         rotation = quat_to_matrix(base_orientation)
