@@ -124,9 +124,10 @@ def sac_vs_sb3(updates: int = 300, repeats: int = 3) -> dict:
 
 def crossq_vs_sac(updates: int = 200, repeats: int = 3) -> dict:
     """CrossQ as the crossq recipe runs it (batch 256, actor every third update) at critic widths 256
-    (the recipe's), 512 and 1024, against our SAC at batch 128 (the paper recipe's) and at 256, and
-    stable-baselines3's SAC at 256; medians of `repeats` rounds, all in one run."""
-    from training.recipes import crossq_config
+    (the recipe's), 512 and 1024, and DroQ as the droq recipe runs it (per critic update), against our SAC at
+    batch 128 (the paper recipe's) and at 256, and stable-baselines3's SAC at 256; medians of `repeats` rounds,
+    all in one run."""
+    from training.recipes import crossq_config, droq_config
 
     torch.set_num_threads(1)
     recipe = crossq_config(task="trot", states="full").sac
@@ -134,6 +135,7 @@ def crossq_vs_sac(updates: int = 200, repeats: int = 3) -> dict:
         "sac_batch_128": SACConfig(),
         "sac_batch_256": SACConfig(batch_size=256),
         **{f"crossq_critic_{w}": replace(recipe, critic_hidden=(w, w)) for w in (256, 512, 1024)},
+        "droq_critic_256": droq_config(task="trot", states="full").sac,  # per critic update (20 per env step)
     }
     samples: dict[str, list[float]] = {name: [] for name in [*configs, "sb3_sac_batch_256"]}
     for _ in range(repeats):
@@ -146,5 +148,6 @@ def crossq_vs_sac(updates: int = 200, repeats: int = 3) -> dict:
         "crossq_256_vs_sac_128": round(rates["crossq_critic_256"] / rates["sac_batch_128"], 3),
         "crossq_256_vs_sb3_256": round(rates["crossq_critic_256"] / rates["sb3_sac_batch_256"], 3),
         "crossq_1024_vs_256": round(rates["crossq_critic_1024"] / rates["crossq_critic_256"], 3),
+        "droq_256_vs_sb3_256": round(rates["droq_critic_256"] / rates["sb3_sac_batch_256"], 3),
         "threads": 1,
     }

@@ -123,3 +123,14 @@ def test_training_readme_quotes_the_from_scratch_recovery_evaluation():
         for n in ("recovery_full", "recovery_full_s1", "recovery_full_s2", "recovery_key", "recovery_irrelevant")
     ]
     assert drops["successes"] > max(seeded)  # "more drops than any demonstration-seeded recovery policy"
+
+
+def test_bench_results_and_the_crossq_recipe_quote_the_recorded_learner_speeds():
+    bench = json.loads((ROOT / "bench/recorded/crossq_vs_sac.json").read_text())
+    u = bench["updates_per_s"]
+    text = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
+    assert f"our SAC {u['sac_batch_128']} at batch 128 and {u['sac_batch_256']} at 256" in text
+    assert f"{u['crossq_critic_256']} with 256-wide critics, {u['crossq_critic_512']} at 512" in text
+    assert f"CrossQ-256 / sb3 {bench['crossq_256_vs_sb3_256']}, DroQ / sb3 {bench['droq_256_vs_sb3_256']}" in text
+    recipes = " ".join((ROOT / "training/recipes.py").read_text().split())
+    assert f"already costs {1 / bench['crossq_1024_vs_256']:.1f}x one at 256" in recipes

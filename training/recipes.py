@@ -17,7 +17,7 @@ batch-renormalised critics, Adam 1e-3 with beta1 0.5 and no weight decay, batch 
 update, no temperature bounds. Epochs are 2500 steps with 2 test episodes and always overlapped (updates on
 one core beside the collection on the other): policy lag of one epoch, for the 1.5x throughput measured on
 the paper recipe. Deviation from CrossQ's publication: critics 256 wide, not 2048 (on one core an update at
-width 1024 already costs 5.7x one at 256: `crossq_vs_sac` in `make bench`).
+width 1024 already costs 7.5x one at 256: bench/recorded/crossq_vs_sac.json).
 
 "droq" keeps the same problem and swaps the learner for DroQ (training/droq.py) with its authors' settings:
 dropout 0.01 and layer normalisation in the two critics, target networks at tau 0.005, Adam 3e-4, batch 256,
