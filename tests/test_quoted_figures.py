@@ -134,3 +134,13 @@ def test_bench_results_and_the_crossq_recipe_quote_the_recorded_learner_speeds()
     assert f"CrossQ-256 / sb3 {bench['crossq_256_vs_sb3_256']}, DroQ / sb3 {bench['droq_256_vs_sb3_256']}" in text
     recipes = " ".join((ROOT / "training/recipes.py").read_text().split())
     assert f"already costs {1 / bench['crossq_1024_vs_256']:.1f}x one at 256" in recipes
+
+
+def test_bench_results_quote_the_live_saliency_measurement():
+    bench = json.loads((ROOT / "bench/recorded/graph_realtime_under_training_load.json").read_text())
+    c, s, cost = bench["composed"], bench["composed_with_live_saliency"], bench["live_saliency_ms_per_step"]
+    text = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
+    assert f"{c['latency_ms']['median']} ms without live saliency and {s['latency_ms']['median']} ms with it" in text
+    assert f"(p99 {c['latency_ms']['p99']} and {s['latency_ms']['p99']} ms), no missed answer" in text
+    assert c["steady_state_missed"] == 0 and s["steady_state_missed"] == 0
+    assert f"median {cost['median']} ms, p99 {cost['p99']} ms" in text
