@@ -139,3 +139,30 @@ def test_phase_share_by_contact_reads_the_phase_from_the_observation():
     # FR and RL swing exactly in the phase-only steps and stand in the others
     assert shares["stance"] == pytest.approx((5 / 7 + 5 / 7) / 4)
     assert shares["swing"] == pytest.approx(0.5)
+
+
+def test_the_phase_vector_sets_neither_the_floor_nor_the_scale_of_the_feedback_ranking():
+    """G known by construction, the same in every step: gravity 1.0, base linear velocity 0.9, base angular
+    velocity 0.1 (three dimensions each) and a large phase attribution 2.0 (two). Over the nine feedback
+    dimensions the floor is 2/3, so S is 1/3, 7/30 and 0: r = 1/1.7 and 0.7/1.7, and both states are key at 80%.
+    With the phase in the floor (10/11) base linear velocity falls below it and gravity alone is key."""
+    from a1_policy.layouts import Layout
+    from a1_saliency.analysis import analyze_g
+
+    layout = Layout(("gravity_vector", "base_linear_velocity", "base_angular_velocity"), phase=True)
+    groups = sal.Groups.from_entries(list(layout.entries))
+    values = {"gravity_vector": 1.0, "base_linear_velocity": 0.9, "base_angular_velocity": 0.1, "phase": 2.0}
+    g = np.zeros((10, layout.size))
+    for name, value in values.items():
+        g[:, groups.columns[name]] = value
+    result = analyze_g("synthetic", g, groups, np.random.default_rng(0).normal(size=(10, layout.size)), 0.8)
+    assert result.relative["gravity_vector"] == pytest.approx(1 / 1.7)
+    assert result.relative["base_linear_velocity"] == pytest.approx(0.7 / 1.7)
+    assert result.key_states == ["gravity_vector", "base_linear_velocity"]
+    # the other convention, the floor over every dimension (10/11): only gravity stays above it
+    everywhere = sal.importance(sal.saliency_map(g), groups)
+    assert everywhere["gravity_vector"] == pytest.approx(1.0) and everywhere["base_linear_velocity"] == 0.0
+    assert sal.key_states(everywhere, 0.8) == ["gravity_vector"]
+    # the phase share under both conventions: 4/3 of 4/3 + 1/3 + 7/30, and 12/11 of 12/11 + 1/11
+    assert result.relative_with_phase["phase"] == pytest.approx((4 / 3) / (4 / 3 + 1 / 3 + 7 / 30))
+    assert result.phase_share_all_dims_floor == pytest.approx(12 / 13)

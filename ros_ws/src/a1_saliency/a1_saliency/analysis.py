@@ -24,6 +24,7 @@ class BagAnalysis:
     relative: dict[str, float]
     relative_max: dict[str, float]
     relative_with_phase: dict[str, float]
+    phase_share_all_dims_floor: float | None  # the phase share with the floor and scale over every dimension
     dimension: np.ndarray  # [D]
     over_time_names: list[str]
     over_time: np.ndarray  # [T, states]
@@ -37,11 +38,12 @@ class BagAnalysis:
         return {
             "bag": self.name,
             "steps": int(self.s.shape[0]),
-            "epsilon": float(self.g.mean()),
+            "epsilon": float(self.g[:, self.groups.feedback_columns()].mean()),  # the floor S was cut at
             "relative_importance": self.relative,
             "relative_importance_max": self.relative_max,
             "relative_importance_with_phase": self.relative_with_phase,
             "phase_share": self.relative_with_phase.get(PHASE),
+            "phase_share_all_dims_floor": self.phase_share_all_dims_floor,
             "history_shares": {str(k): v for k, v in self.history.items()},
             "key_states": self.key_states,
             "key_share": float(sum(self.relative[n] for n in self.key_states)),
@@ -70,25 +72,33 @@ def analyze_episode(
         parts.append(actor_saliency_g(actor, inputs[start : start + chunk_size], n_steps, chunk_size, method))
     g = torch.cat(parts).detach().cpu().numpy().astype(np.float64)
     controller.actor.to(torch.float32)
-    s = sal.saliency_map(g)
+    return analyze_g(episode_name(episode), g, groups, episode.observations, threshold)
+
+
+def analyze_g(name: str, g: np.ndarray, groups: sal.Groups, observations: np.ndarray, threshold: float) -> BagAnalysis:
+    """Everything derived from an episode's G: the saliency map (floor and scale over the feedback
+    dimensions), the importance ranking without the phase, its share with either floor, the rest."""
+    s = sal.saliency_map(g, groups.feedback_columns())
     relative = sal.importance(s, groups)
     names, over_time = sal.importance_over_time(s, groups)
-    corr, blocks = sal.correlation(episode.observations, groups)
+    corr, blocks = sal.correlation(observations, groups)
+    all_dims = sal.importance(sal.saliency_map(g), groups, include_phase=True).get(PHASE)
     return BagAnalysis(
-        name=episode_name(episode),
+        name=name,
         groups=groups,
         g=g,
         s=s,
         relative=relative,
         relative_max=sal.importance(s, groups, variant="max"),
         relative_with_phase=sal.importance(s, groups, include_phase=True),
+        phase_share_all_dims_floor=all_dims,
         dimension=sal.dimension_importance(s),
         over_time_names=names,
         over_time=over_time,
         history=sal.history_shares(s, groups),
         correlation=corr,
         correlation_states=blocks,
-        sensing=sal.sensing_accuracy(episode.observations, groups),
+        sensing=sal.sensing_accuracy(observations, groups),
         key_states=sal.key_states(relative, threshold),
     )
 

@@ -1,16 +1,19 @@
 """The paper's saliency, importance and related quantities, from G = integrated gradients.
 
 Definitions (T time steps, D input dimensions, one observation layout):
-- eps = mean of G over all i and t (the noise floor);
-- S_d = G - eps where G > eps, else 0; S = S_d / max(S_d)  (the saliency map, in [0, 1]);
+- eps = mean of G over the feedback dimensions (the phase vector's excluded) and t (the noise floor);
+- S_d = G - eps where G > eps, else 0; S = S_d / max(S_d) over the feedback dimensions (the saliency map; the
+  phase columns are scaled alike and may exceed 1);
 - I_i = sum_t S(x_i,t) (per-dimension importance); I_o = mean of I_i over state o's dimensions;
 - r_o = I_o / sum_o I_o (relative importance); the maximum variant uses I_o = max over t and dims;
 - per-step shares r_o(t) = mean_o S(t) / sum_o mean_o S(t) (relative importance over time);
 - M_sensor = sigma_sensor / (s_max - s_min) per state; M = S o M_sensor (saliency with sensing accuracy);
 - |Pearson| correlation between all dimensions, averaged over blocks between states;
 - key states: the fewest top-ranked states whose combined r_o reaches a threshold (default 0.8).
-The phase vector is excluded from the ranking by default; `include_phase` reports its share
-(feed-forward versus feedback).
+The phase vector is excluded from the ranking by default, and from the floor and the scale, so that a large
+phase attribution cannot hide the feedback states; `include_phase` reports its share (feed-forward versus
+feedback). The paper does not say which dimensions set the floor: the phase share is reported both with the
+floor over the feedback dimensions and with the floor over all dimensions (`saliency_map(g)` without columns).
 """
 
 from __future__ import annotations
@@ -30,11 +33,13 @@ SENSOR_SIGMA = {
 }
 
 
-def saliency_map(g: np.ndarray) -> np.ndarray:
-    """S from G: subtract the mean, keep what is above it, scale to a maximum of 1."""
-    eps = g.mean()
+def saliency_map(g: np.ndarray, columns: np.ndarray | None = None) -> np.ndarray:
+    """S from G: subtract the mean, keep what is above it, scale to a maximum of 1; the mean and the maximum
+    taken over `columns` (default: every dimension)."""
+    basis = g if columns is None else g[:, columns]
+    eps = basis.mean()
     s_d = np.where(g > eps, g - eps, 0.0)
-    peak = s_d.max()
+    peak = (s_d if columns is None else s_d[:, columns]).max()
     return s_d / peak if peak > 0 else s_d
 
 
@@ -61,6 +66,10 @@ class Groups:
 
     def ranked_names(self, include_phase: bool) -> list[str]:
         return [n for n in self.names if include_phase or n != PHASE]
+
+    def feedback_columns(self) -> np.ndarray:
+        """Every column but the phase vector's, in order."""
+        return np.sort(np.concatenate([self.columns[n] for n in self.ranked_names(include_phase=False)]))
 
 
 def importance(s: np.ndarray, groups: Groups, include_phase: bool = False, variant: str = "sum") -> dict[str, float]:
