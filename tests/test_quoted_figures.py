@@ -144,3 +144,16 @@ def test_bench_results_quote_the_live_saliency_measurement():
     assert f"(p99 {c['latency_ms']['p99']} and {s['latency_ms']['p99']} ms), no missed answer" in text
     assert c["steady_state_missed"] == 0 and s["steady_state_missed"] == 0
     assert f"median {cost['median']} ms, p99 {cost['p99']} ms" in text
+
+
+def test_training_readme_quotes_the_two_from_scratch_trots():
+    a = json.loads((ROOT / "policies/scratch/trot_full_sigma05/eval.json").read_text())
+    b = json.loads((ROOT / "policies/scratch/trot_full/eval.json").read_text())
+    va = [c["metrics"]["mean_forward_velocity"] for c in a["cases"]]
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    assert (
+        f"{b['mean_metrics']['mean_forward_velocity']:.3f} m/s over its 10 test episodes, {b['successes']}/10" in text
+    )
+    assert f"{a['mean_metrics']['mean_forward_velocity']:.3f} m/s ({min(va):.2f}-{max(va):.2f}) after only 457k" in text
+    assert f"overall {a['mean_metrics']['overall']:.3f} against {b['mean_metrics']['overall']:.3f}" in text
+    assert a["mean_metrics"]["mean_forward_velocity"] > 2 * b["mean_metrics"]["mean_forward_velocity"]
