@@ -114,6 +114,12 @@ def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
             ("bytes", lambda: (pub.publish(b"\x00\x01\x00\x00\x05\x00"), spin(0.04)), "malformed message"),
             ("stale", lambda: send(upright, age=5.0), "s old (limit 1.000 s)"),
         ]
+        # feedback is latched at depth 1 (a late joiner gets the latest sample, not a backlog): feed good samples
+        # until the node answers them, so that no fault below is sent before it listens
+        deadline = time.monotonic() + 60
+        while not any(not m.safe_hold for m in received) and time.monotonic() < deadline:
+            send(upright, good=True)
+        assert any(not m.safe_hold for m in received), procs.log("policy")
         for _ in range(5):
             send(upright, good=True)
         for _, fault, _ in faults:
