@@ -22,7 +22,7 @@ from a1_policy.network import GaussianActor
 
 from training.batch_renorm import BatchRenormCritic
 from training.replay import Batch
-from training.sac import SACConfig, learner_state, load_learner_state, paper_actor_initialisation
+from training.sac import SACConfig, clip_temperature, learner_state, load_learner_state, paper_actor_initialisation
 
 
 class CrossQ:
@@ -35,10 +35,6 @@ class CrossQ:
             paper_actor_initialisation(self.actor)
         self.critic = self._make_critic(obs_dim, self.actor.action_dim, config.critic_hidden or config.hidden)
         self.log_alpha = torch.tensor(math.log(config.initial_alpha), requires_grad=True)
-        self._log_alpha_bounds = (
-            math.log(config.alpha_min) if config.alpha_min > 0.0 else -math.inf,
-            math.log(config.alpha_max) if config.alpha_max is not None else math.inf,
-        )
         optimiser = torch.optim.AdamW if config.optimizer == "adamw" else torch.optim.Adam
         opt: dict[str, Any] = {
             "lr": config.lr,
@@ -109,9 +105,7 @@ class CrossQ:
         self.alpha_opt.zero_grad(set_to_none=True)
         alpha_loss.backward()
         self.alpha_opt.step()
-        low, high = self._log_alpha_bounds
-        with torch.no_grad():
-            self.log_alpha.clamp_(low, high)
+        clip_temperature(self.log_alpha, cfg)
         return stats | {
             "actor_loss": actor_loss.detach(),
             "smoothing": smoothing.detach(),

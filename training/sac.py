@@ -88,10 +88,6 @@ class SAC:
             paper_initialisation(self.actor, self.critic)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.log_alpha = torch.tensor(float(torch.log(torch.tensor(config.initial_alpha))), requires_grad=True)
-        self._log_alpha_bounds = (
-            math.log(config.alpha_min) if config.alpha_min > 0.0 else -math.inf,
-            math.log(config.alpha_max) if config.alpha_max is not None else math.inf,
-        )
         opt: dict[str, Any] = {
             "lr": config.lr,
             "weight_decay": config.weight_decay,
@@ -198,11 +194,7 @@ class SAC:
         return (q[: len(obs)] > q[len(obs) :]).float()
 
     def _clip_temperature(self) -> None:
-        """Keep alpha in the configured bounds (a no-op without them)."""
-        low, high = self._log_alpha_bounds
-        if low > -math.inf or high < math.inf:
-            with torch.no_grad():
-                self.log_alpha.clamp_(low, high)
+        clip_temperature(self.log_alpha, self.config)
 
     @staticmethod
     def _step(optimiser: torch.optim.Optimizer, params: list[torch.Tensor], grads: list[torch.Tensor]) -> None:
@@ -313,6 +305,15 @@ class SAC:
     def load_state_dict(self, state: dict) -> None:
         load_learner_state(self, state)
         self.critic_target.load_state_dict(state["critic_target"])
+
+
+def clip_temperature(log_alpha: torch.Tensor, config: SACConfig) -> None:
+    """Keep alpha in the configured [alpha_min, alpha_max] (a no-op without bounds)."""
+    low = math.log(config.alpha_min) if config.alpha_min > 0.0 else -math.inf
+    high = math.log(config.alpha_max) if config.alpha_max is not None else math.inf
+    if low > -math.inf or high < math.inf:
+        with torch.no_grad():
+            log_alpha.clamp_(low, high)
 
 
 def learner_state(agent: Any) -> dict:
