@@ -157,3 +157,30 @@ def test_training_readme_quotes_the_two_from_scratch_trots():
     assert f"{a['mean_metrics']['mean_forward_velocity']:.3f} m/s ({min(va):.2f}-{max(va):.2f}) after only 457k" in text
     assert f"overall {a['mean_metrics']['overall']:.3f} against {b['mean_metrics']['overall']:.3f}" in text
     assert a["mean_metrics"]["mean_forward_velocity"] > 2 * b["mean_metrics"]["mean_forward_velocity"]
+
+
+def test_bench_results_quote_the_idle_live_saliency_measurement():
+    bench = json.loads((ROOT / "bench/recorded/graph_realtime_idle.json").read_text())
+    c, s, cost = bench["composed"], bench["composed_with_live_saliency"], bench["live_saliency_ms_per_step"]
+    sep = bench["separate"]
+    text = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
+    assert f"{c['latency_ms']['median']} ms without live saliency and {s['latency_ms']['median']} ms with it" in text
+    assert f"(p99 {c['latency_ms']['p99']} and {s['latency_ms']['p99']} ms), no missed answer in either" in text
+    assert c["steady_state_missed"] == 0 and s["steady_state_missed"] == 0
+    assert f"work per step median {cost['median']} ms, p99 {cost['p99']} ms" in text
+    assert f"separate processes median {sep['latency_ms']['median']} ms, p99 {sep['latency_ms']['p99']} ms" in text
+    assert f"jitter p99 ({c['period_jitter_ms']['p99']} ms composed)" in text
+    # "not met" stays true only while the figure is above the goal
+    assert c["latency_ms"]["median"] > bench["goal"]["latency_median_ms"]
+
+
+def test_quoted_second_throughput_run_and_crossq_rate():
+    bench = json.loads((ROOT / "bench/recorded/paper_recipe_throughput_with_crossq.json").read_text())
+    overlap, two, crossq = bench["overlap_1_thread"], bench["learner_2_threads"], bench["crossq_overlap_1_thread"]
+    ratio = bench["end_to_end_ratio_crossq_vs_paper_overlap"]
+    for doc in ("bench/RESULTS.md", "training/README.md"):
+        text = " ".join((ROOT / doc).read_text().split())
+        assert f"{overlap['env_steps_per_s_end_to_end']:.1f} steps/s" in text
+        assert f"{two['env_steps_per_s_end_to_end']:.1f}" in text
+        assert f"{crossq['env_steps_per_s_end_to_end']:.1f} steps/s end to end" in text
+        assert f"{ratio:.2f}x the paper recipe" in text
