@@ -5,13 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from a1_policy.controller import PolicyController
-from a1_policy.rollout import rollout
-from a1_saliency.bagfile import BagWriter
-from a1_saliency.typestore import typestore
-from a1_sim import convention as cv
+from a1_bag.bagfile import BagWriter
+from a1_bag.typestore import typestore
+from a1_core import convention as cv
+from a1_core.controller import PolicyController
+from a1_core.rotations import quat_to_matrix
 from a1_sim.config import SimConfig
-from a1_sim.rotations import quat_to_matrix
+from a1_sim.rollout import rollout
 
 
 def write_rollout_bag(policy: Path, out: Path, steps: int) -> None:

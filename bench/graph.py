@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFIG = ROOT / "ros_ws/src/a1_policy/config"
+CONFIG = ROOT / "ros_ws/src/a1_bringup/config"
 SPLIT = r"physics ([0-9.]+) ms, publishing ([0-9.]+) ms, waiting for the targets ([0-9.]+) ms"  # the sim's summary
 RESENDS = r"; ([0-9]+) samples re-sent"
 
@@ -145,9 +145,9 @@ def _live_saliency_cost(steps: int = 200) -> dict:
     """The saliency node's work per policy step (saliency_node.step_importance: 25-point integrated gradients
     in float64 on the benchmark policy), in-process on one thread: median and p99 over `steps` observations."""
     import torch
-    from a1_policy.controller import PolicyController
+    from a1_core.controller import PolicyController
+    from a1_policy.saliency_node import step_importance
     from a1_saliency import saliency as sal
-    from a1_saliency.saliency_node import step_importance
 
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory() as d:
@@ -167,7 +167,7 @@ def _live_saliency_cost(steps: int = 200) -> dict:
 def _realtime_probe(duration: float, compose: bool, live_saliency: bool = False) -> dict:
     import rclpy
     from a1_msgs.msg import JointTargets
-    from a1_sim import ros_io
+    from a1_ros import ros_io
     from sensor_msgs.msg import JointState
 
     with tempfile.TemporaryDirectory() as d:
@@ -235,7 +235,7 @@ def sim_sample_cost(samples: int = 2000) -> dict:
     """The sim node's cost per 2 ms sample in realtime mode: physics, then physics + publishing from the CDR
     templates with truth at the control rate, against building every message in Python (the old path)."""
     import rclpy
-    from a1_sim import ros_io
+    from a1_ros import ros_io
     from a1_sim.sim_node import SimNode
     from rosgraph_msgs.msg import Clock
 

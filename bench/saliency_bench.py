@@ -15,13 +15,13 @@ import torch
 from bench.graph import ROOT, _policy
 
 if TYPE_CHECKING:
-    from a1_policy.controller import PolicyController
+    from a1_core.controller import PolicyController
 
 
 def _inputs(steps: int) -> tuple[PolicyController, np.ndarray]:
-    from a1_policy.controller import PolicyController
-    from a1_policy.rollout import rollout
+    from a1_core.controller import PolicyController
     from a1_sim.config import SimConfig
+    from a1_sim.rollout import rollout
 
     controller = PolicyController.load(_policy())
     record = rollout(controller, SimConfig(seed=0), duration=steps / 25.0)

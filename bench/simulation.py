@@ -6,8 +6,8 @@ import time
 
 import numpy as np
 import pybullet
-from a1_policy.layouts import Layout
-from a1_sim import convention as cv
+from a1_core import convention as cv
+from a1_core.layouts import Layout
 from a1_sim.simulator import A1Simulator
 
 
@@ -44,7 +44,7 @@ def _bare_loop(steps: int) -> float:
 
 
 def _env_loop(steps: int, filter_rate_hz: float = 500.0) -> float:
-    from a1_policy.estimator import EstimatorConfig
+    from a1_core.estimator import EstimatorConfig
 
     from training.env import A1LocomotionEnv
 

@@ -24,7 +24,7 @@ import numpy as np
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-STACK_CONFIG = ROOT / "ros_ws" / "src" / "a1_policy" / "config" / "stack_lockstep.yaml"
+STACK_CONFIG = ROOT / "ros_ws" / "src" / "a1_bringup" / "config" / "stack_lockstep.yaml"
 
 
 def _finite(value: Any) -> Any:
@@ -35,8 +35,8 @@ def _finite(value: Any) -> Any:
 
 
 def _saliency_summary(observations: np.ndarray, controller, run_id: str, threshold: float) -> dict[str, Any]:
-    from a1_policy.states import PHASE
-    from a1_policy.tasks import get_task
+    from a1_core.states import PHASE
+    from a1_core.tasks import get_task
     from a1_saliency import saliency as sal
     from a1_saliency.analysis import analyze_episode
     from a1_saliency.bagdata import Episode
@@ -81,7 +81,7 @@ def _open_loop_targets(controller, spec: dict[str, Any]) -> np.ndarray:
 
 
 def run_rollout(spec: dict[str, Any]) -> dict[str, Any]:
-    from a1_policy.controller import PolicyController
+    from a1_core.controller import PolicyController
     from a1_sim.config import SimConfig
 
     from training.evaluate import run_case
@@ -125,8 +125,8 @@ def _domain_lease(run_key: str):
 
 def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
     """Lockstep node graph with the recorder; metrics (and saliency) from the recorded bag."""
-    from a1_policy.controller import PolicyController
-    from a1_policy.tasks import get_task, is_fallen
+    from a1_core.controller import PolicyController
+    from a1_core.tasks import get_task, is_fallen
     from a1_saliency.bagdata import load_episode
     from a1_saliency.metrics import task_metrics
 

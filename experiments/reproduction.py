@@ -12,7 +12,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from a1_policy.estimator import EstimatorConfig
+from a1_core.estimator import EstimatorConfig
 from a1_saliency.figures import pretty
 from a1_saliency.report import STYLE, html_table
 

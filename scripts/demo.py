@@ -16,7 +16,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "out" / "demo"
-CONFIG = ROOT / "ros_ws/src/a1_policy/config/stack_lockstep.yaml"
+CONFIG = ROOT / "ros_ws/src/a1_bringup/config/stack_lockstep.yaml"
 CANDIDATES = ("trot_full", "stand_full")
 
 

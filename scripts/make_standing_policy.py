@@ -8,10 +8,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from a1_policy.checkpoint import PolicyMetadata, save_policy, standing_policy
-from a1_policy.estimator import EstimatorConfig
-from a1_policy.layouts import Layout
-from a1_policy.tasks import get_task
+from a1_core.checkpoint import PolicyMetadata, save_policy, standing_policy
+from a1_core.estimator import EstimatorConfig
+from a1_core.layouts import Layout
+from a1_core.tasks import get_task
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -15,8 +15,8 @@ import argparse
 import json
 
 import numpy as np
-from a1_policy.layouts import Layout
-from a1_policy.tasks import get_task
+from a1_core.layouts import Layout
+from a1_core.tasks import get_task
 from a1_saliency.metrics import GAIT_SPEED
 from tqdm import tqdm
 

@@ -18,11 +18,11 @@ from dataclasses import asdict
 from typing import Any
 
 import numpy as np
-from a1_policy.layouts import Layout
-from a1_policy.tasks import RECOVERY_KEY_POSE, get_task
+from a1_core import convention as cv
+from a1_core.layouts import Layout
+from a1_core.poses import InitialPose
+from a1_core.tasks import RECOVERY_KEY_POSE, get_task
 from a1_saliency.metrics import is_standing
-from a1_sim import convention as cv
-from a1_sim.poses import InitialPose
 from tqdm import tqdm
 
 from training.demos import ScriptedRecovery

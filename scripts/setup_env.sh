@@ -32,11 +32,12 @@ np_inc=$(python -c "import numpy; print(numpy.get_include())")
 done
 
 # The project's own Python packages, editable, so the venv runs the working tree.
-if ! python -c "import a1_sim, a1_policy, a1_saliency, training" 2>/dev/null \
+if ! python -c "import a1_core, a1_ros, a1_sim, a1_bag, a1_policy, a1_saliency, training" 2>/dev/null \
    || [ "$(cat "$venv/.editable.sha" 2>/dev/null)" != "$(cat ros_ws/src/*/setup.py pyproject.toml | sha256sum)" ]; then
   echo "[setup] installing the project's packages (editable)"
   pip install --quiet --no-deps --no-build-isolation \
-    -e ros_ws/src/a1_sim -e ros_ws/src/a1_policy -e ros_ws/src/a1_saliency -e . 2>&1 | grep -v -E "BuildBackendWarning|!!|\*\*\*|Please be careful|name as your package|with strategy|^ *$" || true
+    -e ros_ws/src/a1_core -e ros_ws/src/a1_ros -e ros_ws/src/a1_sim -e ros_ws/src/a1_bag \
+    -e ros_ws/src/a1_policy -e ros_ws/src/a1_saliency -e . 2>&1 | grep -v -E "BuildBackendWarning|!!|\*\*\*|Please be careful|name as your package|with strategy|^ *$" || true
   cat ros_ws/src/*/setup.py pyproject.toml | sha256sum > "$venv/.editable.sha"
 fi
 

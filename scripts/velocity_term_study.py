@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 import torch
-from a1_policy.tasks import get_task
+from a1_core.tasks import get_task
 
 from scripts.start_rollouts import deterministic_test_episodes, study_policies
 

@@ -12,14 +12,14 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from a1_policy.checkpoint import PolicyMetadata, save_policy, standing_policy
-from a1_policy.estimator import EstimatorConfig
-from a1_policy.layouts import Layout
-from a1_policy.tasks import get_task
+from a1_core.checkpoint import PolicyMetadata, save_policy, standing_policy
+from a1_core.estimator import EstimatorConfig
+from a1_core.layouts import Layout
+from a1_core.tasks import get_task
 
 ROOT = Path(__file__).resolve().parents[1]
-LOCKSTEP_CONFIG = ROOT / "ros_ws/src/a1_policy/config/stack_lockstep.yaml"
-REALTIME_CONFIG = ROOT / "ros_ws/src/a1_policy/config/stack_realtime.yaml"
+LOCKSTEP_CONFIG = ROOT / "ros_ws/src/a1_bringup/config/stack_lockstep.yaml"
+REALTIME_CONFIG = ROOT / "ros_ws/src/a1_bringup/config/stack_realtime.yaml"
 
 
 def ros_env(tmp_path: Path) -> dict[str, str]:
@@ -117,7 +117,7 @@ def stack_run(env: dict[str, str], *args: str, timeout: float = 180) -> subproce
 
 
 def policy_steps(bag: Path) -> dict[str, np.ndarray]:
-    from a1_saliency.bagfile import deserialize, read_messages
+    from a1_bag.bagfile import deserialize, read_messages
 
     messages, _ = read_messages(bag, {"/a1/policy_step"})
     steps = [deserialize(m) for m in messages]

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import pytest
 import yaml
+from a1_bag.bagfile import METADATA, BagWriter, qos_profile
+from a1_bag.typestore import typestore
 from a1_msgs.msg import JointTargets
-from a1_saliency.bagfile import METADATA, BagWriter, qos_profile
-from a1_saliency.typestore import typestore
 from mcap.reader import make_reader
 from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
@@ -85,7 +85,7 @@ def test_a_recorded_stack_bag_opens_with_rosbags_and_carries_each_publishers_off
 
 def test_a_split_bag_opens_whole_with_rosbags_and_each_file_with_mcap(tmp_path):
     """--max-bag-duration: 3.5 s of log time in 1 s files, each a complete MCAP file, all listed in metadata.yaml."""
-    from a1_saliency.bagfile import read_messages
+    from a1_bag.bagfile import read_messages
 
     bag = tmp_path / "bag"
     writer = BagWriter(bag, max_bag_duration=1.0)

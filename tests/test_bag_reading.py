@@ -9,8 +9,8 @@ import sys
 
 import pytest
 import yaml
+from a1_bag.bagfile import METADATA, BagError, BagWriter, deserialize, read_messages
 from a1_msgs.msg import JointTargets
-from a1_saliency.bagfile import METADATA, BagError, BagWriter, deserialize, read_messages
 from rclpy.serialization import serialize_message
 
 TOPIC = "/a1/joint_targets"

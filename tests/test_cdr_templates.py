@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
+from a1_core.sensors import RawSensors
 from a1_msgs.msg import FeedbackState, FootContacts
-from a1_sim import ros_io
-from a1_sim.cdr_templates import FeedbackTemplates, SensorTemplates, decode_feedback_state
-from a1_sim.sensors import RawSensors
+from a1_ros import ros_io
+from a1_ros.cdr_templates import FeedbackTemplates, SensorTemplates, decode_feedback_state
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
@@ -78,7 +78,7 @@ def test_truncated_feedback_state_is_a_named_error():
 
 def test_policy_output_templates_decode_to_the_built_messages():
     from a1_msgs.msg import JointTargets, PolicyStep
-    from a1_policy.output_templates import PolicyOutputTemplates, joint_targets_msg, policy_step_msg
+    from a1_ros.output_templates import PolicyOutputTemplates, joint_targets_msg, policy_step_msg
 
     rng = np.random.default_rng(4)
     labels, sizes = ["joint_position", "gravity_vector", "phase"], [12, 3, 2]

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 import torch
-from a1_policy.controller import PolicyController
-from a1_policy.network import GaussianActor
-from a1_sim.convention import JOINT_LOWER, JOINT_UPPER
+from a1_core.controller import PolicyController
+from a1_core.convention import JOINT_LOWER, JOINT_UPPER
+from a1_core.network import GaussianActor
 
 
 def test_numpy_forward_equals_the_torch_network():

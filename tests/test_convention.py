@@ -1,9 +1,9 @@
 import numpy as np
 import pybullet
 import pytest
-from a1_sim import convention as cv
-from a1_sim.kinematics import HIP_OFFSETS, foot_positions_base, leg_points_base
-from a1_sim.rotations import quat_to_matrix
+from a1_core import convention as cv
+from a1_core.kinematics import HIP_OFFSETS, foot_positions_base, leg_points_base
+from a1_core.rotations import quat_to_matrix
 
 
 def test_joint_names_are_canonical_order():
@@ -66,8 +66,8 @@ def test_forward_kinematics_matches_pybullet(make_sim):
 def test_joint_states_carry_the_urdf_joint_names_and_signs_and_parse_back_to_canonical(make_sim):
     """A tool that knows only the URDF (robot_state_publisher, RViz, Foxglove) reads /a1/joint_states as the
     simulator's own joints: each name is a URDF joint and each value that joint's URDF angle, rate and effort."""
-    from a1_policy.messages import parts_from_messages, raw_sensors_from_parts
-    from a1_sim import ros_io
+    from a1_core.messages import parts_from_messages, raw_sensors_from_parts
+    from a1_ros import ros_io
 
     sim = make_sim()
     c = sim._client
@@ -93,7 +93,7 @@ def test_joint_states_carry_the_urdf_joint_names_and_signs_and_parse_back_to_can
 
 
 def _contacts_and_odom(raw):
-    from a1_sim import ros_io
+    from a1_ros import ros_io
 
     odom = ros_io.odometry_msg(0, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, np.zeros(3))
     return ros_io.foot_contacts_msg(0, raw, np.zeros(4, bool)), odom

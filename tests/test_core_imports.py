@@ -6,29 +6,14 @@ from __future__ import annotations
 import subprocess
 import sys
 
+# every module of the core package and of the offline analysis, found by walking the packages (a new module is
+# checked without being listed), plus the bag reader and the learners
+CORE_PACKAGES = ("a1_core", "a1_saliency")
 CORES = (
-    "a1_sim.convention",
+    "a1_bag.bagfile",
+    "a1_bag.typestore",
     "a1_sim.config",
-    "a1_sim.filters",
-    "a1_sim.kinematics",
-    "a1_sim.rotations",
-    "a1_sim.sensors",
     "a1_sim.terrain",
-    "a1_policy.actions",
-    "a1_policy.checkpoint",
-    "a1_policy.controller",
-    "a1_policy.estimator",
-    "a1_policy.layouts",
-    "a1_policy.network",
-    "a1_policy.observation",
-    "a1_policy.states",
-    "a1_policy.tasks",
-    "a1_policy.velocity",
-    "a1_saliency.analysis",
-    "a1_saliency.attribution",
-    "a1_saliency.metrics",
-    "a1_saliency.relu_ig",
-    "a1_saliency.saliency",
     "training.sac",
     "training.crossq",
     "training.rewards",
@@ -42,8 +27,13 @@ class Blocked(importlib.abc.MetaPathFinder):
         if name.split(".")[0] in {blocked!r}:
             raise ImportError("blocked: " + name)
 sys.meta_path.insert(0, Blocked())
+import pkgutil
+modules = list({cores!r})
+for package in {packages!r}:
+    root = importlib.import_module(package)
+    modules += [package + "." + m.name for m in pkgutil.iter_modules(root.__path__)]
 failed = []
-for module in {cores!r}:
+for module in modules:
     try:
         importlib.import_module(module)
     except ImportError as err:
@@ -53,7 +43,7 @@ print("\\n".join(failed))
 
 
 def test_the_cores_import_without_ros_or_pybullet():
-    code = PROBE.format(blocked=BLOCKED, cores=CORES)
+    code = PROBE.format(blocked=BLOCKED, cores=CORES, packages=CORE_PACKAGES)
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "", result.stdout

@@ -2,12 +2,12 @@ import dataclasses
 
 import numpy as np
 import pytest
-from a1_policy.estimator import EstimatorConfig, FeedbackEstimator
-from a1_policy.layouts import Layout
-from a1_policy.observation import ObservationBuilder
-from a1_policy.states import ContactModel, phase_vector
-from a1_sim import convention as cv
-from a1_sim.poses import InitialPose
+from a1_core import convention as cv
+from a1_core.estimator import EstimatorConfig, FeedbackEstimator
+from a1_core.layouts import Layout
+from a1_core.observation import ObservationBuilder
+from a1_core.poses import InitialPose
+from a1_core.states import ContactModel, phase_vector
 
 
 def test_phase_vector_formula():

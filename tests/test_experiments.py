@@ -297,7 +297,7 @@ def test_bound_rows_come_from_the_bound_studies_when_they_exist():
 def test_every_shipped_study_loads_with_shipped_policies_of_its_task():
     """The study files `make reproduce` runs name policies that exist, load, and were trained for the
     study's task (a bound study must not pick up a trot policy by a copy-paste slip)."""
-    from a1_policy.controller import PolicyController
+    from a1_core.controller import PolicyController
 
     from experiments.reproduction import REPRODUCTION_STUDIES
 

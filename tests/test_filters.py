@@ -1,6 +1,6 @@
 import numpy as np
 import pytest
-from a1_sim.filters import ButterworthLowPass
+from a1_core.filters import ButterworthLowPass
 
 
 @pytest.mark.parametrize(("cutoff", "rate"), [(4.0, 1000.0), (10.0, 25.0), (10.0, 500.0)])

@@ -6,8 +6,8 @@ from collections import Counter
 
 import numpy as np
 import pytest
-from a1_policy.layouts import Layout
-from a1_saliency.bagfile import deserialize, read_messages
+from a1_bag.bagfile import deserialize, read_messages
+from a1_core.layouts import Layout
 from graph_helpers import LOCKSTEP_CONFIG, Procs, node_cmd, ros_env, stack_run, wait_for, wobbly_policy
 
 pytestmark = pytest.mark.slow
@@ -116,7 +116,7 @@ def test_watchdog_holds_when_the_estimator_stops(tmp_path):
     try:
         recorder = procs.start(
             "recorder",
-            node_cmd("a1_saliency.recorder_node", "-p", f"output:={bag}", "-p", "topics:=[/a1/joint_targets,/clock]"),
+            node_cmd("a1_bag.recorder_node", "-p", f"output:={bag}", "-p", "topics:=[/a1/joint_targets,/clock]"),
         )
         estimator = procs.start("estimator", node_cmd("a1_policy.estimator_node", "-p", "use_sim_time:=true"))
         procs.start("policy", node_cmd("a1_policy.policy_node", "-p", f"policy:={policy}", "-p", "use_sim_time:=true"))
@@ -159,8 +159,8 @@ def test_recorder_survives_sigkill_and_finalises_on_sigint(tmp_path):
     procs = Procs(env, tmp_path / "logs")
     killed, clean = tmp_path / "killed", tmp_path / "clean"
     try:
-        rec_kill = procs.start("rec_kill", node_cmd("a1_saliency.recorder_node", "-p", f"output:={killed}"))
-        rec_clean = procs.start("rec_clean", node_cmd("a1_saliency.recorder_node", "-p", f"output:={clean}"))
+        rec_kill = procs.start("rec_kill", node_cmd("a1_bag.recorder_node", "-p", f"output:={killed}"))
+        rec_clean = procs.start("rec_clean", node_cmd("a1_bag.recorder_node", "-p", f"output:={clean}"))
         procs.start("estimator", node_cmd("a1_policy.estimator_node", "-p", "use_sim_time:=true"))
         procs.start("policy", node_cmd("a1_policy.policy_node", "-p", f"policy:={policy}", "-p", "use_sim_time:=true"))
         procs.start(
@@ -216,11 +216,11 @@ def test_player_round_trip(tmp_path):
     procs = Procs(env, tmp_path / "logs2")
     replayed = tmp_path / "replayed"
     try:
-        recorder = procs.start("recorder", node_cmd("a1_saliency.recorder_node", "-p", f"output:={replayed}"))
+        recorder = procs.start("recorder", node_cmd("a1_bag.recorder_node", "-p", f"output:={replayed}"))
         time.sleep(2.0)
         player = procs.start(
             "player",
-            [*node_cmd("a1_saliency.player_node")[:4], str(original), "--rate", "2", "--wait-subscribers", "2"],
+            [*node_cmd("a1_bag.player_node")[:4], str(original), "--rate", "2", "--wait-subscribers", "2"],
         )
         assert player.wait(timeout=60) == 0, procs.log("player")
         time.sleep(1.0)
@@ -253,7 +253,7 @@ def test_reset_service_starts_a_new_episode(tmp_path):
         recorder = procs.start(
             "recorder",
             node_cmd(
-                "a1_saliency.recorder_node",
+                "a1_bag.recorder_node",
                 "-p",
                 f"output:={bag}",
                 "-p",
@@ -307,9 +307,9 @@ def test_estimator_holds_odometry_from_a_slower_unsynchronised_source(tmp_path):
     """A driver's joints, IMU and contacts at 100 Hz, odometry at 25 Hz stamped 1 ms off their cycle:
     the estimator still samples at 25 Hz, with the latest odometry."""
     import rclpy
+    from a1_core.sensors import RawSensors
     from a1_msgs.msg import FeedbackState
-    from a1_sim import ros_io
-    from a1_sim.sensors import RawSensors
+    from a1_ros import ros_io
 
     env = ros_env(tmp_path)
     procs = Procs(env, tmp_path / "logs")

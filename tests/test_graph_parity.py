@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-from a1_policy.controller import PolicyController
-from a1_policy.rollout import rollout
+from a1_core.controller import PolicyController
+from a1_core.poses import InitialPose
 from a1_sim.config import SimConfig
-from a1_sim.poses import InitialPose
+from a1_sim.rollout import rollout
 from graph_helpers import LOCKSTEP_CONFIG, policy_steps, ros_env, stack_run, wobbly_policy
 
 pytestmark = pytest.mark.slow
@@ -46,7 +46,7 @@ def test_lockstep_graph_matches_non_ros_rollout(tmp_path, compose):
 def test_lockstep_parity_holds_for_a_policy_with_its_own_estimator_settings(tmp_path):
     """Normalised contact forces and a 1 Hz gait clock: a1-stack configures the estimator from the policy, and the
     graph still reproduces the rollout (which builds its estimator from the same checkpoint)."""
-    from a1_policy.estimator import EstimatorConfig
+    from a1_core.estimator import EstimatorConfig
 
     trained = EstimatorConfig(contact_mode="normalized", gait_period=1.0)
     policy = wobbly_policy(tmp_path / "policy", estimator=trained)

@@ -1,6 +1,6 @@
 import pytest
-from a1_policy.layouts import Layout
-from a1_policy.states import STATE_DIMS, STATE_NAMES
+from a1_core.layouts import Layout
+from a1_core.states import STATE_DIMS, STATE_NAMES
 
 
 def test_nine_states_sum_to_64_in_canonical_order():

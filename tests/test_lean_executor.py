@@ -11,7 +11,7 @@ import pytest
 rclpy = pytest.importorskip("rclpy")
 
 from a1_msgs.msg import FeedbackState  # noqa: E402
-from a1_sim.lean_executor import LeanExecutor  # noqa: E402
+from a1_ros.lean_executor import LeanExecutor  # noqa: E402
 from rclpy.executors import ExternalShutdownException  # noqa: E402
 from rclpy.qos import QoSProfile  # noqa: E402
 from rclpy.serialization import deserialize_message  # noqa: E402

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-from a1_policy.controller import PolicyController
+from a1_bag.bagfile import deserialize, read_messages
+from a1_core.controller import PolicyController
 from a1_saliency import saliency as sal
 from a1_saliency.attribution import actor_saliency_g
 from a1_saliency.bagdata import load_episode
-from a1_saliency.bagfile import deserialize, read_messages
 
 from tests.graph_helpers import LOCKSTEP_CONFIG, ros_env, stack_run, wobbly_policy
 

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
+from a1_core.rotations import quat_from_rpy
 from a1_saliency.metrics import FOOT_TARGETS_XY, Trajectory, key_ratio, task_metrics
-from a1_sim.rotations import quat_from_rpy
 
 
 def straight_walk(speed: float, n: int = 251, height: float = 0.3) -> Trajectory:

@@ -7,7 +7,7 @@ import subprocess
 import sys
 
 import pytest
-from a1_saliency.bagfile import bag_topics
+from a1_bag.bagfile import bag_topics
 
 from tests.graph_helpers import LOCKSTEP_CONFIG, ROOT, ros_env, wobbly_policy
 

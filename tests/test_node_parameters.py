@@ -6,7 +6,7 @@ from __future__ import annotations
 import time
 
 import pytest
-from a1_policy.layouts import Layout
+from a1_core.layouts import Layout
 
 from tests.graph_helpers import Procs, node_cmd, ros_env, wait_for, wobbly_policy
 

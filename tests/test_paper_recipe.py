@@ -10,15 +10,15 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import torch
-from a1_policy.actions import PAPER_HIP_PITCH_FLOOR, ActionBounds
-from a1_policy.checkpoint import PolicyMetadata, load_policy, save_policy
-from a1_policy.controller import PolicyController
-from a1_policy.estimator import EstimatorConfig
-from a1_policy.layouts import Layout
-from a1_policy.network import GaussianActor
-from a1_policy.tasks import get_task
-from a1_sim import convention as cv
-from a1_sim.sensors import GroundTruth
+from a1_core import convention as cv
+from a1_core.actions import PAPER_HIP_PITCH_FLOOR, ActionBounds
+from a1_core.checkpoint import PolicyMetadata, load_policy, save_policy
+from a1_core.controller import PolicyController
+from a1_core.estimator import EstimatorConfig
+from a1_core.layouts import Layout
+from a1_core.network import GaussianActor
+from a1_core.sensors import GroundTruth
+from a1_core.tasks import get_task
 from safetensors.torch import load_file
 
 from training.cli import main as train_main

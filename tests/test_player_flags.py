@@ -9,8 +9,8 @@ import sys
 import time
 
 import pytest
+from a1_bag.bagfile import BagWriter, qos_profile
 from a1_msgs.msg import JointTargets
-from a1_saliency.bagfile import BagWriter, qos_profile
 from rclpy.serialization import serialize_message
 
 from tests.graph_helpers import Procs, ros_env, wait_for
@@ -51,7 +51,7 @@ def test_start_offset_and_remap_play_the_rest_of_the_bag_on_another_topic(tmp_pa
     received: list = []
     context, executor = _listen(env, "/elsewhere", received)
     try:
-        cmd = [sys.executable, "-m", "a1_saliency.player_node", str(bag), "--rate", "4", "--start-offset", "1.0"]
+        cmd = [sys.executable, "-m", "a1_bag.player_node", str(bag), "--rate", "4", "--start-offset", "1.0"]
         cmd += ["--remap", "/a1/joint_targets:=/elsewhere", "--wait-subscribers", "5"]
         player = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         end = time.monotonic() + 60
@@ -74,7 +74,7 @@ def test_loop_plays_again_until_stopped(tmp_path):
     context, executor = _listen(env, "/a1/joint_targets", received)
     procs = Procs(env, tmp_path / "logs")
     try:
-        cmd = [sys.executable, "-m", "a1_saliency.player_node", str(bag), "--rate", "10", "--loop", "--clock", "50"]
+        cmd = [sys.executable, "-m", "a1_bag.player_node", str(bag), "--rate", "10", "--loop", "--clock", "50"]
         player = procs.start("player", [*cmd, "--wait-subscribers", "5"])
 
         def looped() -> bool:
@@ -93,7 +93,7 @@ def test_loop_plays_again_until_stopped(tmp_path):
 def test_the_recorder_names_its_default_folder_by_date(tmp_path):
     env = ros_env(tmp_path)
     procs = Procs(env, tmp_path / "logs")
-    cmd = [sys.executable, "-u", "-m", "a1_saliency.recorder_node"]
+    cmd = [sys.executable, "-u", "-m", "a1_bag.recorder_node"]
     proc = subprocess.Popen(cmd, env=env, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         assert wait_for(lambda: list(tmp_path.glob("rosbag2_*/metadata.yaml")), 30)

@@ -9,8 +9,8 @@ import time
 
 import numpy as np
 import pytest
-from a1_policy.layouts import Layout
-from a1_sim import convention as cv
+from a1_core import convention as cv
+from a1_core.layouts import Layout
 from safetensors.torch import load_file, save_file
 
 from tests.graph_helpers import Procs, node_cmd, ros_env, wait_for, wobbly_policy
@@ -62,7 +62,7 @@ def test_a_bad_policy_folder_is_one_error_line_and_exit_2(tmp_path, corrupt, exp
 def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
     import rclpy
     from a1_msgs.msg import FeedbackState, JointTargets
-    from a1_sim import ros_io
+    from a1_ros import ros_io
     from rclpy.executors import SingleThreadedExecutor
 
     policy = wobbly_policy(tmp_path / "policy", GRAVITY_LAYOUT)
@@ -94,6 +94,15 @@ def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
         assert wait_for(discovered, 60), procs.log("policy")
         step = 0
 
+        def answered(done, seconds: float = 30.0) -> bool:
+            end = time.monotonic() + seconds
+            while not done() and time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.01)
+            return done()
+
+        def holds() -> int:
+            return sum(m.safe_hold for m in received)
+
         def send(values, name: str = "gravity_vector", age: float = 0.0, good: bool = False) -> None:
             nonlocal step
             step += 1
@@ -101,9 +110,15 @@ def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
             now = node.get_clock().now().nanoseconds - int(age * 1e9)
             msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 10**9)
             pub.publish(msg)
-            if good:
+            if good:  # feedback is latched at depth 1: the next sample waits for this one's answer, or it replaces it
                 good_steps.append(step)
-            spin(0.04)
+                sent = step
+                assert answered(lambda: any(m.step == sent and not m.safe_hold for m in received)), procs.log("policy")
+
+        def bad(fault) -> None:  # a fault is answered by a held command, which the next sample waits for
+            before = holds()
+            fault()
+            assert answered(lambda: holds() > before), procs.log("policy")
 
         upright = [0.0, 0.0, -1.0]
         faults = [
@@ -111,19 +126,15 @@ def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
             ("nan", lambda: send([float("nan"), 0.0, -1.0]), "non-finite values"),
             ("length", lambda: send([0.0, 0.0, -1.0, 0.0]), "4 values where gravity_vector has 3"),
             ("name", lambda: send(upright, name="joint_position"), "carries state 'joint_position'"),
-            ("bytes", lambda: (pub.publish(b"\x00\x01\x00\x00\x05\x00"), spin(0.04)), "malformed message"),
+            ("bytes", lambda: pub.publish(b"\x00\x01\x00\x00\x05\x00"), "malformed message"),
             ("stale", lambda: send(upright, age=5.0), "s old (limit 1.000 s)"),
         ]
-        # feedback is latched at depth 1 (a late joiner gets the latest sample, not a backlog): feed good samples
-        # until the node answers them, so that no fault below is sent before it listens
-        deadline = time.monotonic() + 60
-        while not any(not m.safe_hold for m in received) and time.monotonic() < deadline:
-            send(upright, good=True)
-        assert any(not m.safe_hold for m in received), procs.log("policy")
-        for _ in range(5):
+        # each sample waits for the node's answer before the next is sent, so none replaces another in the
+        # depth-1 latched queue however slowly the node runs (the first one, latched, reaches it once it listens)
+        for _ in range(6):
             send(upright, good=True)
         for _, fault, _ in faults:
-            fault()
+            bad(fault)
             for _ in range(3):
                 send(upright, good=True)
         spin(1.5)  # inputs stop: the watchdog holds
@@ -149,7 +160,7 @@ def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
 def test_a_policy_fed_by_an_estimator_with_other_settings_stops_naming_both(tmp_path):
     """The checkpoint owns how its inputs are made: a policy trained on normalised contact forces and a 1 s gait
     refuses an estimator that makes sigmoid contacts and a 0.48 s phase (started by hand, not by a1-stack)."""
-    from a1_policy.estimator import EstimatorConfig
+    from a1_core.estimator import EstimatorConfig
 
     trained = EstimatorConfig(contact_mode="normalized", gait_period=1.0)
     policy = wobbly_policy(tmp_path / "policy", GRAVITY_LAYOUT, estimator=trained)

@@ -184,3 +184,18 @@ def test_quoted_second_throughput_run_and_crossq_rate():
         assert f"{two['env_steps_per_s_end_to_end']:.1f}" in text
         assert f"{crossq['env_steps_per_s_end_to_end']:.1f} steps/s end to end" in text
         assert f"{ratio:.2f}x the paper recipe" in text
+
+
+def test_the_light_resume_collapse_is_quoted_from_its_log():
+    with open(ROOT / "docs/light_resume/trot_sigma05_light_resume_log.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    tests = [round(float(r["test_return"])) for r in rows]
+    lengths = [float(r["test_length"]) for r in rows]
+    losses = [float(r["critic_loss"]) for r in rows if r["critic_loss"] != "nan"]
+    doc = " ".join((ROOT / "docs/light_resume/README.md").read_text().split())
+    assert f"({rows[0]['epoch']} to {rows[-1]['epoch']}): " + ", ".join(str(t) for t in tests) + ";" in doc
+    assert f"from {lengths[0]:.0f} steps to {lengths[-1]:.0f} (falls)" in doc
+    assert f"critic loss rose from {losses[0]:.3f} to {losses[-1]:.3f}" in doc
+    readme = " ".join((ROOT / "training/README.md").read_text().split())
+    assert f"fell from a test return of {tests[0]} to {min(tests)} within {tests.index(min(tests))} epochs" in readme
+    assert min(tests) < 0.2 * tests[0]  # "collapsed" stays true

@@ -8,10 +8,10 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from a1_saliency.bagfile import deserialize, read_messages
-from a1_sim import convention as cv
+from a1_bag.bagfile import deserialize, read_messages
+from a1_core import convention as cv
+from a1_core.rotations import quat_multiply, quat_to_matrix
 from a1_sim.robot_frames import BASE_FRAME, ODOM_FRAME, RobotFrames
-from a1_sim.rotations import quat_multiply, quat_to_matrix
 from a1_sim.simulator import A1_URDF, A1Simulator
 
 from tests.graph_helpers import LOCKSTEP_CONFIG, ros_env, stack_run, wobbly_policy

@@ -4,9 +4,9 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from a1_sim import convention as cv
-from a1_sim.poses import InitialPose
-from a1_sim.rotations import quat_to_matrix
+from a1_core import convention as cv
+from a1_core.poses import InitialPose
+from a1_core.rotations import quat_to_matrix
 from a1_sim.simulator import A1_URDF
 
 
@@ -72,7 +72,7 @@ def test_a_calf_driven_into_the_trunk_collides_with_it(make_sim):
 
 
 def test_no_self_contact_in_any_key_pose_or_the_stand(make_sim):
-    from a1_policy.tasks import TASKS
+    from a1_core.tasks import TASKS
 
     sim = make_sim(settle_time=0.0)
     poses = [InitialPose(height=1.0)] + [p for t in TASKS.values() for p in t.key_poses]
@@ -100,7 +100,7 @@ def test_foot_force_is_the_full_3d_contact_force(make_sim):
 
 @pytest.mark.parametrize("case", ["back", "left_side", "right_side"])
 def test_recovery_test_poses_lie_as_named_and_the_settle_leaves_them_there(make_sim, case):
-    from a1_policy.tasks import get_task
+    from a1_core.tasks import get_task
 
     name, pose = get_task("recovery").evaluation_case(("back", "left_side", "right_side").index(case))
     assert name == case

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 import torch
-from a1_policy.layouts import Layout
-from a1_policy.network import GaussianActor
+from a1_core.layouts import Layout
+from a1_core.network import GaussianActor
 from a1_saliency import saliency as sal
 from a1_saliency.attribution import IntegratedGradients, actor_saliency_g, saliency_g
 from a1_saliency.relu_ig import ReluMlpIntegratedGradients
@@ -121,7 +121,7 @@ def test_sensing_accuracy_uses_state_range():
 
 
 def test_phase_share_by_contact_reads_the_phase_from_the_observation():
-    from a1_policy.states import phase_vector
+    from a1_core.states import phase_vector
 
     layout = Layout(("joint_position",), phase=True)
     groups = sal.Groups.from_entries(list(layout.entries))
@@ -146,7 +146,7 @@ def test_the_phase_vector_sets_neither_the_floor_nor_the_scale_of_the_feedback_r
     velocity 0.1 (three dimensions each) and a large phase attribution 2.0 (two). Over the nine feedback
     dimensions the floor is 2/3, so S is 1/3, 7/30 and 0: r = 1/1.7 and 0.7/1.7, and both states are key at 80%.
     With the phase in the floor (10/11) base linear velocity falls below it and gravity alone is key."""
-    from a1_policy.layouts import Layout
+    from a1_core.layouts import Layout
     from a1_saliency.analysis import analyze_g
 
     layout = Layout(("gravity_vector", "base_linear_velocity", "base_angular_velocity"), phase=True)

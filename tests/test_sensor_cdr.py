@@ -1,11 +1,11 @@
-"""The estimator's byte-level input decoders against rclpy's deserialisation and a1_policy.messages."""
+"""The estimator's byte-level input decoders against rclpy's deserialisation and a1_core.messages."""
 
 import numpy as np
 import pytest
-from a1_policy import messages
-from a1_policy.sensor_cdr import decode_input
-from a1_sim import convention as cv
-from a1_sim import ros_io
+from a1_core import convention as cv
+from a1_core import messages
+from a1_ros import ros_io
+from a1_ros.sensor_cdr import decode_input
 from a1_sim.config import SimConfig
 from a1_sim.simulator import A1Simulator
 from rclpy.serialization import serialize_message

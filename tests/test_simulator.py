@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
-from a1_sim import convention as cv
-from a1_sim.poses import InitialPose
-from a1_sim.rotations import gravity_in_base, quat_to_matrix
+from a1_core import convention as cv
+from a1_core.poses import InitialPose
+from a1_core.rotations import gravity_in_base, quat_to_matrix
 from conftest import rollout
 
 
@@ -173,8 +173,8 @@ def test_scenarios_are_the_terrain_registry_and_an_unknown_one_is_refused():
 
 def test_ground_truth_feet_are_those_of_the_current_joint_angles(make_sim):
     """PyBullet caches link poses from before the last physics tick; ground truth must not lag the joints."""
-    from a1_sim.kinematics import foot_positions_base
-    from a1_sim.rotations import quat_to_matrix
+    from a1_core.kinematics import foot_positions_base
+    from a1_core.rotations import quat_to_matrix
 
     sim = make_sim(seed=0)
     sim.reset()

@@ -5,9 +5,9 @@ import dataclasses
 import numpy as np
 import pytest
 import torch
-from a1_policy.layouts import Layout
-from a1_policy.tasks import get_task
-from a1_sim import convention as cv
+from a1_core import convention as cv
+from a1_core.layouts import Layout
+from a1_core.tasks import get_task
 
 from training.config import RunConfig
 from training.env import A1LocomotionEnv
@@ -113,7 +113,7 @@ def test_buffers_saved_without_velocities_are_flagged():
 
 
 def test_scripted_gait_follows_the_reference_schedule_and_walks_forward():
-    from a1_policy.tasks import reference_contact
+    from a1_core.tasks import reference_contact
 
     from training.demos import ScriptedGait, collect_demonstrations
 
@@ -149,7 +149,7 @@ def test_scripted_gait_pitch_feedback_moves_every_hip_pitch_by_the_gain():
 
 
 def test_scripted_recovery_mirrors_its_sides_and_stands_up_from_the_back():
-    from a1_policy.tasks import RECOVERY_KEY_POSE
+    from a1_core.tasks import RECOVERY_KEY_POSE
     from a1_saliency.metrics import STAND_HEIGHT
 
     from training.demos import ScriptedRecovery, demonstration_script
@@ -199,7 +199,7 @@ def test_critic_only_updates_leave_the_actor_alone(tmp_path):
 
 
 def test_behaviour_cloning_fits_the_scripted_actions():
-    from a1_policy.network import GaussianActor
+    from a1_core.network import GaussianActor
 
     from training.demos import behaviour_clone
 
@@ -337,7 +337,7 @@ def test_without_the_q_filter_every_demonstration_is_cloned(tmp_path):
 def test_velocity_in_the_initial_heading_sees_a_turn():
     from types import SimpleNamespace
 
-    from a1_sim.rotations import yaw_matrix
+    from a1_core.rotations import yaw_matrix
 
     yaw = 0.5
     quat = np.array([0.0, 0.0, np.sin(yaw / 2), np.cos(yaw / 2)])
@@ -367,7 +367,7 @@ def test_initial_frame_env_rewards_the_velocity_it_reports():
 
 
 def test_random_drops_score_the_shipped_recovery_policy_and_refuse_gaits():
-    from a1_policy.controller import PolicyController
+    from a1_core.controller import PolicyController
 
     from training.evaluate import random_drops
 
@@ -382,7 +382,7 @@ def test_random_drops_score_the_shipped_recovery_policy_and_refuse_gaits():
 
 
 def test_random_drops_never_start_with_a_leg_inside_the_body():
-    from a1_policy.tasks import get_task
+    from a1_core.tasks import get_task
     from a1_sim.config import SimConfig
     from a1_sim.simulator import A1Simulator
 
@@ -397,3 +397,45 @@ def test_random_drops_never_start_with_a_leg_inside_the_body():
         assert any(sim.pose_self_contacts(p) for p in unfiltered)  # the raw draws do hold such starts
     finally:
         sim.close()
+
+
+def _fill_random(trainer: Trainer, n: int = 64) -> None:
+    rng = np.random.default_rng(2)
+    size = trainer.layout.size
+    trainer.buffer.add_many(
+        obs=rng.normal(size=(n, size)),
+        action=rng.uniform(-1, 1, (n, 12)),
+        reward=rng.uniform(0, 1, n).astype(np.float32),
+        next_obs=rng.normal(size=(n, size)),
+        done=np.zeros(n),
+        joint_position=rng.normal(size=(n, 12)),
+        velocity=rng.normal(size=(n, 3)).astype(np.float32),
+    )
+
+
+def _actor_and_critic(trainer: Trainer) -> tuple[list[torch.Tensor], list[torch.Tensor]]:
+    return [p.clone() for p in trainer.sac.actor.parameters()], [p.clone() for p in trainer.sac.critic.parameters()]
+
+
+@pytest.mark.parametrize("hold", [0, 500])
+def test_a_light_continuation_trains_the_critics_alone_until_the_buffer_is_refilled(tmp_path, hold):
+    """Continuing without the replay buffer, the actor waits `light_resume_critic_steps` while the critics learn
+    from the refilled data (updating both at once on a narrow buffer collapsed a trot, docs/light_resume/)."""
+    trainer = make_trainer(tmp_path, velocity_curriculum_start=0.0, light_resume_critic_steps=hold)
+    trainer.env_steps = 1000
+    path = tmp_path / "state_light.pt"
+    torch.save(trainer.light_state(), path)
+    resumed = make_trainer(tmp_path, velocity_curriculum_start=0.0, light_resume_critic_steps=hold)
+    resumed.load_light(path)
+    _fill_random(resumed)
+    actor, critic = _actor_and_critic(resumed)
+    resumed.update()
+    moved_actor, moved_critic = _actor_and_critic(resumed)
+    assert any(not torch.equal(a, b) for a, b in zip(critic, moved_critic, strict=True))
+    assert all(torch.equal(a, b) for a, b in zip(actor, moved_actor, strict=True)) == (hold > 0)
+    resumed.env_steps += hold  # refilled: the actor learns again
+    resumed.update()
+    assert any(not torch.equal(a, b) for a, b in zip(moved_actor, resumed.sac.actor.parameters(), strict=True))
+    # the hold is a counter of the run, so a continuation stopped during it resumes with it
+    torch.save(resumed.light_state(), path)
+    assert int(torch.load(path, weights_only=True)["counters"][5]) == 1000 + hold

@@ -11,9 +11,13 @@ from graph_helpers import ROOT
 pytestmark = pytest.mark.slow
 
 EXECUTABLES = {
+    "a1_core": [],
+    "a1_ros": [],
     "a1_sim": ["sim_node"],
-    "a1_policy": ["estimator_node", "policy_node", "control_node", "a1-stack"],
-    "a1_saliency": ["recorder_node", "player_node", "saliency_node", "a1-record", "a1-play", "a1-saliency"],
+    "a1_policy": ["estimator_node", "policy_node", "control_node", "saliency_node", "a1-stack"],
+    "a1_bag": ["recorder_node", "player_node", "a1-record", "a1-play"],
+    "a1_saliency": ["a1-saliency"],
+    "a1_bringup": [],
 }
 
 
@@ -44,8 +48,8 @@ def test_colcon_build_installs_a_ros2_workspace(tmp_path):
         for exe in executables:
             path = install / package / "lib" / package / exe
             assert path.exists() and os.access(path, os.X_OK), path
-    assert (install / "a1_policy/share/a1_policy/launch/a1_stack.launch.py").exists()
-    assert (install / "a1_policy/share/a1_policy/config/stack_lockstep.yaml").exists()
+    assert (install / "a1_bringup/share/a1_bringup/launch/a1_stack.launch.py").exists()
+    assert (install / "a1_bringup/share/a1_bringup/config/stack_lockstep.yaml").exists()
     assert list(Path(install / "a1_msgs/share/a1_msgs/msg").glob("*.msg"))
     generated = install / "a1_msgs/lib/python3.11/site-packages/a1_msgs/msg/_policy_step.py"
     assert generated.exists()

@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import torch
-from a1_policy.network import LOG_STD_MAX, GaussianActor
+from a1_core.network import LOG_STD_MAX, GaussianActor
 
 from training.networks import EnsembleCritic
 

@@ -118,7 +118,7 @@ def main(argv: list[str] | None = None) -> None:
     import torch
 
     if args.command == "evaluate":
-        from a1_policy.checkpoint import CheckpointError
+        from a1_core.checkpoint import CheckpointError
 
         from training.evaluate import main as evaluate_main
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from a1_policy.actions import ActionBounds
-from a1_policy.layouts import Layout
-from a1_policy.tasks import get_task
+from a1_core.actions import ActionBounds
+from a1_core.layouts import Layout
+from a1_core.tasks import get_task
 
 from training.sac import SACConfig
 
@@ -28,6 +28,8 @@ class RunConfig:
     workers: int = 1
     replay_capacity: int = 1_000_000
     checkpoint_every: int = 25_000
+    # continuing from a light state (no replay buffer): critic-only updates until the policy has refilled this many
+    light_resume_critic_steps: int = 100_000
     scenario: str = "flat"
     contact_mode: str = "sigmoid"
     gait_period: float = 0.48

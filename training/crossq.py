@@ -18,7 +18,7 @@ from collections.abc import Iterator
 from typing import Any
 
 import torch
-from a1_policy.network import GaussianActor
+from a1_core.network import GaussianActor
 
 from training.batch_renorm import BatchRenormCritic
 from training.replay import Batch

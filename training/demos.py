@@ -26,8 +26,8 @@ from typing import Protocol
 
 import numpy as np
 import torch
-from a1_policy.tasks import TaskSpec, reference_contact
-from a1_sim import convention as cv
+from a1_core import convention as cv
+from a1_core.tasks import TaskSpec, reference_contact
 from tqdm import tqdm
 
 from training.collect import Collector

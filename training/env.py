@@ -12,13 +12,13 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
-from a1_policy.actions import ActionBounds
-from a1_policy.estimator import EstimatorConfig, FeedbackEstimator
-from a1_policy.layouts import Layout
-from a1_policy.tasks import TaskSpec, fallen, get_task
+from a1_core.actions import ActionBounds
+from a1_core.estimator import EstimatorConfig, FeedbackEstimator
+from a1_core.layouts import Layout
+from a1_core.poses import InitialPose
+from a1_core.rotations import yaw_of
+from a1_core.tasks import TaskSpec, fallen, get_task
 from a1_sim.config import SimConfig
-from a1_sim.poses import InitialPose
-from a1_sim.rotations import yaw_of
 from a1_sim.simulator import A1Simulator
 
 from training.rewards import StepContext, heading_velocity, paper_reward, task_reward

@@ -12,12 +12,12 @@ import json
 from pathlib import Path
 
 import numpy as np
-from a1_policy.controller import PolicyController
-from a1_policy.rollout import RolloutRecord, rollout
-from a1_policy.tasks import RECOVERY_TEST_CASES, TaskSpec, fallen, get_task
+from a1_core.controller import PolicyController
+from a1_core.poses import InitialPose
+from a1_core.tasks import RECOVERY_TEST_CASES, TaskSpec, fallen, get_task
 from a1_saliency.metrics import GAIT_SPEED, Trajectory, task_metrics
 from a1_sim.config import SimConfig
-from a1_sim.poses import InitialPose
+from a1_sim.rollout import RolloutRecord, rollout
 from a1_sim.simulator import A1Simulator
 
 STAND_WITHIN = 3.0  # s

@@ -38,6 +38,7 @@ RECIPES = ("project", "paper", "crossq", "droq")
 # the only settings a paper-recipe run takes from the command line
 PAPER_FREE = {"task", "states", "phase", "history_length", "history_spacing", "init_mode", "seed", "total_steps"}
 PAPER_FREE |= {"scenario", "contact_mode", "gait_period", "checkpoint_every", "learner_threads", "epoch_overlap"}
+PAPER_FREE |= {"light_resume_critic_steps"}  # how a continuation refills, not how the paper trains
 PAPER_FREE |= {"velocity_sigma"}  # 0.25 m/s in the authors' code, 0.5 in the paper's text (docs/velocity_term)
 
 

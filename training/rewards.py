@@ -13,10 +13,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from a1_policy.tasks import TaskSpec, fallen, reference_contact
-from a1_sim import convention as cv
-from a1_sim.rotations import gravity_in_base, yaw_matrix, yaw_of
-from a1_sim.sensors import GroundTruth, RawSensors
+from a1_core import convention as cv
+from a1_core.rotations import gravity_in_base, yaw_matrix, yaw_of
+from a1_core.sensors import GroundTruth, RawSensors
+from a1_core.tasks import TaskSpec, fallen, reference_contact
 
 ALPHA = {
     "orientation": -2.35,

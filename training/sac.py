@@ -23,7 +23,7 @@ from typing import Any
 
 import torch
 import torch.nn.functional as F
-from a1_policy.network import GaussianActor
+from a1_core.network import GaussianActor
 
 from training import backprop as bp
 from training.networks import EnsembleCritic

@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from a1_policy.checkpoint import PolicyMetadata, save_policy
-from a1_policy.estimator import EstimatorConfig
-from a1_policy.tasks import get_task
+from a1_core.checkpoint import PolicyMetadata, save_policy
+from a1_core.estimator import EstimatorConfig
+from a1_core.tasks import get_task
 from tqdm import tqdm
 
 from training.agents import make_agent
@@ -77,6 +77,7 @@ class Trainer:
         self.cfg, self.run_dir, self.command = cfg, run_dir, command
         self.resume_from = resume_from
         self.refill_until = 0
+        self.actor_hold_until = 0  # env steps before which updates train the critics only (light continuation)
         self.layout = cfg.layout
         self.task = get_task(cfg.task)
         self.bounds = cfg.action_bounds
@@ -129,10 +130,11 @@ class Trainer:
 
     def update(self) -> dict[str, torch.Tensor]:
         """One SAC update; with demonstrations kept apart, a fixed share of the batch comes from them."""
+        actor = self.env_steps >= self.actor_hold_until  # critics only while a light continuation refills
         if self.demo_buffer is None or self.demo_buffer.size == 0:
-            return self.sac.update(self.sample_batch())
+            return self.sac.update(self.sample_batch(), actor=actor)
         policy = self.sample_batch(size=self.cfg.sac.batch_size - self.demo_batch_size)
-        return self.sac.update(policy, demo=self.sample_batch(self.demo_buffer, self.demo_batch_size))
+        return self.sac.update(policy, actor=actor, demo=self.sample_batch(self.demo_buffer, self.demo_batch_size))
 
     def advance_curriculum(self, new_episodes: int) -> None:
         """Raise the desired speed once the last 20 episodes (all at this speed) come close to it."""
@@ -154,7 +156,8 @@ class Trainer:
             "config": json.dumps(self.cfg.to_dict()),
             "sac": self.sac.state_dict(),
             "counters": torch.tensor(
-                [self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates], dtype=torch.int64
+                [self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates, self.actor_hold_until],
+                dtype=torch.int64,
             ),
             "wall_s": torch.tensor(self.wall_s, dtype=torch.float64),
             "best_return": torch.tensor(float(self.best_return), dtype=torch.float64),
@@ -176,11 +179,15 @@ class Trainer:
         self.load_curriculum(state)
         self.cfg.start_steps = min(self.cfg.start_steps, self.env_steps)  # the policy refills the buffer
         self.refill_until = self.env_steps + self.cfg.sac.batch_size * 20
+        # A buffer refilled only by the current policy is narrow: trained on it at once, the critics extrapolate and
+        # the actor follows them (measured: a trot's test return fell from 1779 to 259 within 9 epochs,
+        # docs/light_resume/). The actor and temperature wait while the critics learn from the refilled data.
+        self.actor_hold_until = self.env_steps + self.cfg.light_resume_critic_steps
 
     def _load_counters(self, counters: torch.Tensor) -> None:
-        """Steps, episodes, resumes and epochs (states saved before the epoch loop lack the last)."""
-        values = [int(v) for v in counters] + [0, 0]
-        self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates = values[:5]
+        """Steps, episodes, resumes, epochs, owed updates and the actor hold (older states lack the later ones)."""
+        values = [int(v) for v in counters] + [0, 0, 0]
+        self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates, self.actor_hold_until = values[:6]
 
     def checkpoint(self) -> None:
         """Save everything and redraw the learning curve."""
@@ -195,7 +202,8 @@ class Trainer:
             "sac": self.sac.state_dict(),
             "torch_rng": torch.get_rng_state(),
             "counters": torch.tensor(
-                [self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates], dtype=torch.int64
+                [self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates, self.actor_hold_until],
+                dtype=torch.int64,
             ),
             "wall_s": torch.tensor(self.wall_s, dtype=torch.float64),
             "recent": torch.tensor(list(self.recent), dtype=torch.float64).reshape(-1, 3),

@@ -26,7 +26,7 @@ def worker_main(conn: Connection, run: dict[str, Any], worker_seed: int) -> None
     import torch
 
     torch.set_num_threads(1)
-    from a1_policy.network import GaussianActor
+    from a1_core.network import GaussianActor
 
     from training.collect import Collector, run_test_episodes
     from training.config import RunConfig

@@ -3,22 +3,24 @@
 <package format="3">
   <name>a1_policy</name>
   <version>0.1.0</version>
-  <description>Feedback-state estimator and locomotion policy, and their nodes.</description>
+  <description>The deployment nodes: feedback-state estimator, policy, live saliency, and the stack launcher that starts or composes them with the simulator and recorder.</description>
   <maintainer email="a1-stack@example.com">A1 stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>a1_msgs</exec_depend>
+  <exec_depend>a1_core</exec_depend>
+  <exec_depend>a1_ros</exec_depend>
   <exec_depend>a1_sim</exec_depend>
+  <exec_depend>a1_bag</exec_depend>
+  <exec_depend>a1_saliency</exec_depend>
+  <exec_depend>a1_msgs</exec_depend>
+  <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
-  <exec_depend>ament_index_python</exec_depend>
-  <exec_depend>launch</exec_depend>
-  <exec_depend>launch_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-torch</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

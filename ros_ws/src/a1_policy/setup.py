@@ -14,15 +14,16 @@ setup(
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
-    install_requires=["setuptools", "numpy", "torch", "safetensors"],
+    install_requires=["setuptools", "numpy", "torch", "pyyaml"],
     zip_safe=True,
-    description="Feedback-state estimator, policy network and their ROS 2 nodes.",
+    description="The A1 stack's deployment nodes (estimator, policy, live saliency) and its launcher.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
             "estimator_node = a1_policy.estimator_node:main",
             "policy_node = a1_policy.policy_node:main",
             "control_node = a1_policy.control_node:main",
+            "saliency_node = a1_policy.saliency_node:main",
             "a1-stack = a1_policy.stack:main",
         ]
     },

@@ -3,17 +3,14 @@
 <package format="3">
   <name>a1_saliency</name>
   <version>0.1.0</version>
-  <description>Offline saliency, importance ranking and task metrics from MCAP bags; bag recording and replay.</description>
+  <description>Offline analysis of recorded bags (no ROS needed): integrated-gradients saliency, importance ranking, the paper's task metrics, figures and reports.</description>
   <maintainer email="a1-stack@example.com">A1 stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>a1_msgs</exec_depend>
-  <exec_depend>a1_policy</exec_depend>
-  <exec_depend>a1_sim</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>a1_core</exec_depend>
+  <exec_depend>a1_bag</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-torch</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>

@@ -14,17 +14,12 @@ setup(
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
-    install_requires=["setuptools", "numpy", "torch", "rosbags", "mcap", "matplotlib"],
+    install_requires=["setuptools", "numpy", "torch", "matplotlib"],
     zip_safe=True,
-    description="Offline saliency, importance and task metrics from MCAP bags; bag tools.",
+    description="Offline saliency, importance and task metrics from recorded bags (no ROS needed).",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "recorder_node = a1_saliency.recorder_node:main",
-            "player_node = a1_saliency.player_node:main",
-            "saliency_node = a1_saliency.saliency_node:main",
-            "a1-record = a1_saliency.recorder_node:main",
-            "a1-play = a1_saliency.player_node:main",
             "a1-saliency = a1_saliency.cli:main",
         ]
     },

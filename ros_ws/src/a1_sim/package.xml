@@ -3,12 +3,14 @@
 <package format="3">
   <name>a1_sim</name>
   <version>0.1.0</version>
-  <description>PyBullet simulation of the Unitree A1: physics, PD loop, terrains, perturbations, and the simulator node.</description>
+  <description>PyBullet simulation of the Unitree A1 (physics, PD loop, terrains, perturbations), the non-ROS rollout, and the simulator node.</description>
   <maintainer email="a1-stack@example.com">A1 stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rclpy</exec_depend>
+  <exec_depend>a1_core</exec_depend>
+  <exec_depend>a1_ros</exec_depend>
   <exec_depend>a1_msgs</exec_depend>
+  <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

@@ -1,1 +1,1 @@
-"""Feedback-state estimator, input layouts and the policy network (no ROS imports at module level)."""
+"""The deployment nodes (estimator, policy, live saliency) and the stack launcher; their cores live in a1_core."""

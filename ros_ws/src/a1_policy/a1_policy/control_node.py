@@ -12,10 +12,10 @@ starts this instead of two processes.
 from __future__ import annotations
 
 import rclpy
-from a1_sim import ros_io
+from a1_core.checkpoint import CheckpointError
+from a1_core.estimator import settings_mismatch
+from a1_ros import ros_io
 
-from a1_policy.checkpoint import CheckpointError
-from a1_policy.estimator import settings_mismatch
 from a1_policy.estimator_node import EstimatorNode
 from a1_policy.policy_node import LayoutMismatchError, PolicyNode
 

@@ -16,26 +16,25 @@ from typing import cast
 
 import numpy as np
 import rclpy
-from a1_msgs.msg import FeedbackState, FootContacts, SensorSamples
-from a1_sim import ros_io
-from a1_sim.cdr_templates import FeedbackSample, FeedbackTemplates
-from a1_sim.node_params import Param
-from nav_msgs.msg import Odometry
-from rclpy.node import Node
-from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Header, String
-
-from a1_policy.estimator import EstimatorConfig, FeedbackEstimator
-from a1_policy.layouts import Layout
-from a1_policy.messages import (
+from a1_core.estimator import EstimatorConfig, FeedbackEstimator
+from a1_core.layouts import Layout
+from a1_core.messages import (
     MessageError,
     assemble_parts,
     parts_from_samples_message,
     raw_sensors_from_parts,
     stamp_ns,
 )
-from a1_policy.sensor_cdr import decode_input
-from a1_policy.states import PHASE, STATE_NAMES
+from a1_core.states import PHASE, STATE_NAMES
+from a1_msgs.msg import FeedbackState, FootContacts, SensorSamples
+from a1_ros import ros_io
+from a1_ros.cdr_templates import FeedbackSample, FeedbackTemplates
+from a1_ros.node_params import Param
+from a1_ros.sensor_cdr import decode_input
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Header, String
 
 INPUTS = ("joint_states", "imu", "foot_contacts", "odom")
 # besides the estimator settings (EstimatorConfig, which the policy's checkpoint owns)
@@ -94,7 +93,7 @@ class EstimatorNode(Node):
         self.types = {"joint_states": JointState, "imu": Imu, "foot_contacts": FootContacts, "odom": Odometry}
         for key, msg_type in self.types.items():
             # raw: the stamp is read from the CDR bytes, and only samples that can be used are decoded,
-            # straight from the bytes (a1_policy.sensor_cdr)
+            # straight from the bytes (a1_ros.sensor_cdr)
             self.create_subscription(
                 msg_type,
                 ros_io.TOPICS[key],
@@ -173,7 +172,7 @@ class EstimatorNode(Node):
             return None
 
     def _on_input(self, key: str, fields: tuple) -> None:
-        """One input's fields (stamp first, see a1_policy.messages.joint_fields & co.)."""
+        """One input's fields (stamp first, see a1_core.messages.joint_fields & co.)."""
         stamp = fields[0]
         if self._episode_start_ns is not None and stamp < self._episode_start_ns:
             return

@@ -21,22 +21,21 @@ from typing import cast
 
 import numpy as np
 import rclpy
+from a1_core import convention as cv
+from a1_core.checkpoint import CheckpointError
+from a1_core.controller import PolicyController
+from a1_core.estimator import settings_mismatch
+from a1_core.observation import ObservationBuilder
+from a1_core.states import PHASE, implausible
 from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
-from a1_sim import convention as cv
-from a1_sim import ros_io
-from a1_sim.cdr_templates import FeedbackSample, decode_feedback_state
-from a1_sim.node_params import Param
+from a1_ros import ros_io
+from a1_ros.cdr_templates import FeedbackSample, decode_feedback_state
+from a1_ros.node_params import Param
+from a1_ros.output_templates import PolicyOutputTemplates, joint_targets_msg
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.time import Time
 from std_msgs.msg import String
-
-from a1_policy.checkpoint import CheckpointError
-from a1_policy.controller import PolicyController
-from a1_policy.estimator import settings_mismatch
-from a1_policy.observation import ObservationBuilder
-from a1_policy.output_templates import PolicyOutputTemplates, joint_targets_msg
-from a1_policy.states import PHASE, implausible
 
 PENDING_STEPS = 10  # incomplete control steps kept while their other inputs may still come
 PARAMETERS = {

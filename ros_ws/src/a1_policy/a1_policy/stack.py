@@ -23,8 +23,8 @@ from pathlib import Path
 import yaml
 
 NODES = {  # parameter-file key -> python module of the node
-    "a1_recorder": "a1_saliency.recorder_node",
-    "a1_saliency_live": "a1_saliency.saliency_node",
+    "a1_recorder": "a1_bag.recorder_node",
+    "a1_saliency_live": "a1_policy.saliency_node",
     "a1_estimator": "a1_policy.estimator_node",
     "a1_policy": "a1_policy.policy_node",
     "a1_sim": "a1_sim.sim_node",
@@ -52,10 +52,10 @@ COMMON_PARAMETERS = {"use_sim_time"}  # every ROS 2 node has it
 
 def known_parameters() -> dict[str, set[str]]:
     """Each node's parameter names, from the nodes' own declarations (nested names joined with '.')."""
-    from a1_saliency import recorder_node, saliency_node
+    from a1_bag import recorder_node
     from a1_sim import sim_parameters
 
-    from a1_policy import estimator_node, policy_node
+    from a1_policy import estimator_node, policy_node, saliency_node
 
     return {
         "a1_sim": sim_parameters.known_parameters(),
@@ -192,7 +192,7 @@ def configure_estimator_from_policy(params: dict, policy_dir: Path, config_path:
     """The policy's checkpoint owns how its inputs are made (filter rate and cutoff, contact model, gait
     period, velocity source, control rate): copy its settings into the estimator's parameters, and refuse
     a parameter file that says otherwise instead of feeding the policy inputs it was not trained on."""
-    from a1_policy.checkpoint import CheckpointError, PolicyMetadata
+    from a1_core.checkpoint import CheckpointError, PolicyMetadata
 
     source = policy_dir / "policy.json"
     try:
@@ -260,7 +260,7 @@ class ClockWatcher:
     def __init__(self, namespace: str = "") -> None:
         import rclpy
         from a1_msgs.msg import FeedbackState
-        from a1_sim import ros_io
+        from a1_ros import ros_io
 
         self.sim_time = 0.0
         self._rclpy = rclpy
@@ -382,7 +382,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="a1-stack", description="Run the A1 node graph without ros2 launch.")
     sub = parser.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="start the graph from a parameter file")
-    r.add_argument("config", help="ROS 2 parameter file (e.g. ros_ws/src/a1_policy/config/stack_lockstep.yaml)")
+    r.add_argument("config", help="ROS 2 parameter file (e.g. ros_ws/src/a1_bringup/config/stack_lockstep.yaml)")
     r.add_argument("--policy", help="policy folder (overrides a1_policy.policy)")
     r.add_argument("--scenario", choices=["flat", "rough", "rubble"])
     r.add_argument("--mode", choices=["lockstep", "realtime"])

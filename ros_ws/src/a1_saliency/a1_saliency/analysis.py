@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-from a1_policy.controller import PolicyController
-from a1_policy.states import PHASE
+from a1_core.controller import PolicyController
+from a1_core.states import PHASE
 from tqdm import tqdm
 
 from a1_saliency import saliency as sal

@@ -11,22 +11,22 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from a1_policy.checkpoint import PolicyMetadata
-from a1_policy.estimator import FeedbackEstimator
-from a1_policy.layouts import Layout, LayoutEntry
-from a1_policy.messages import (
+from a1_bag.bagfile import BagError, BagMessage, bag_topics, deserialize, read_messages
+from a1_core import convention as cv
+from a1_core.checkpoint import PolicyMetadata
+from a1_core.estimator import FeedbackEstimator
+from a1_core.layouts import Layout, LayoutEntry
+from a1_core.messages import (
     MessageError,
     parts_from_samples_message,
     raw_sensors_from_messages,
     raw_sensors_from_parts,
     stamp_ns,
 )
-from a1_sim import convention as cv
-from a1_sim.rotations import quat_to_matrix
-from a1_sim.sensors import RawSensors
-from a1_sim.topics import SENSOR_TOPICS, TOPIC_TYPES, TOPICS, bag_namespace, in_namespace
+from a1_core.rotations import quat_to_matrix
+from a1_core.sensors import RawSensors
+from a1_core.topics import SENSOR_TOPICS, TOPIC_TYPES, TOPICS, bag_namespace, in_namespace
 
-from a1_saliency.bagfile import BagError, BagMessage, bag_topics, deserialize, read_messages
 from a1_saliency.metrics import Trajectory
 
 STACK_KEYS = ("policy_step", *SENSOR_TOPICS)

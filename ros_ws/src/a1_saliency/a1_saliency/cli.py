@@ -32,7 +32,7 @@ def _warn(message: str) -> None:
 
 def cmd_analyze(args: argparse.Namespace) -> None:
     import torch
-    from a1_policy.controller import PolicyController
+    from a1_core.controller import PolicyController
 
     from a1_saliency import figures
     from a1_saliency.analysis import aggregate, analyze_episode, episode_name
@@ -257,9 +257,8 @@ def main(argv: list[str] | None = None) -> None:
     r.add_argument("folder")
     args = parser.parse_args(argv)
 
-    from a1_policy.checkpoint import CheckpointError
-
-    from a1_saliency.bagfile import BagError
+    from a1_bag.bagfile import BagError
+    from a1_core.checkpoint import CheckpointError
 
     try:
         {"analyze": cmd_analyze, "metrics": cmd_metrics, "report": cmd_report}[args.command](args)

@@ -11,21 +11,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from a1_policy.states import dimension_labels  # noqa: E402
+from a1_core.states import DISPLAY_NAMES, dimension_labels  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
-PRETTY = {
-    "joint_position": "joint position",
-    "gravity_vector": "gravity vector",
-    "base_linear_velocity": "base lin. vel.",
-    "base_angular_velocity": "base ang. vel.",
-    "foot_position": "foot position",
-    "base_position": "base position",
-    "foot_contact": "foot contact",
-    "joint_torque": "joint torque",
-    "joint_velocity": "joint velocity",
-    "phase": "phase",
-}
+PRETTY = DISPLAY_NAMES  # the states' display names, from their registry (a1_core.states)
 _TAB10 = cast(ListedColormap, plt.get_cmap("tab10"))  # a ListedColormap of ten RGB tuples
 COLORS = dict(zip(PRETTY, cast("tuple[tuple[float, float, float], ...]", _TAB10.colors), strict=False))
 
@@ -153,8 +142,8 @@ def episode_animation(
     angles (forward kinematics, no renderer), beside the saliency shares over time with a cursor at the
     frame's instant. None when the bag holds no joint states for the steps."""
     import matplotlib.animation as animation
-    from a1_sim.kinematics import leg_points_base
-    from a1_sim.rotations import quat_to_matrix
+    from a1_core.kinematics import leg_points_base
+    from a1_core.rotations import quat_to_matrix
 
     if trajectory is None or trajectory.joint_position is None:
         return None

@@ -15,8 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from a1_sim.convention import MAX_TORQUE
-from a1_sim.rotations import quat_to_matrix, yaw_matrix, yaw_of
+from a1_core.convention import MAX_TORQUE
+from a1_core.rotations import quat_to_matrix, yaw_matrix, yaw_of
 
 FOOT_TARGETS_XY = np.array([[0.18, 0.13], [0.18, -0.13], [-0.18, 0.13], [-0.18, -0.13]])  # FL FR RL RR
 STAND_HEIGHT = 0.22  # m

@@ -21,16 +21,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from a1_policy.layouts import LayoutEntry
-from a1_policy.states import PHASE
-
-# paper's sensor noise standard deviations (the foundation's noise scenario); others unknown
-SENSOR_SIGMA = {
-    "joint_position": 0.02,
-    "gravity_vector": 0.01,
-    "base_linear_velocity": 0.02,
-    "base_angular_velocity": 0.4,
-}
+from a1_core.layouts import LayoutEntry
+from a1_core.states import PHASE, SENSOR_SIGMA
 
 
 def saliency_map(g: np.ndarray, columns: np.ndarray | None = None) -> np.ndarray:
@@ -153,7 +145,7 @@ def phase_share_by_contact(s: np.ndarray, observations: np.ndarray, groups: Grou
     (sin 2 pi phi, cos 2 pi phi), so it is exact whatever the episode's start; shares are averaged
     over the four legs and over the steps with any saliency.
     """
-    from a1_policy.tasks import reference_contact
+    from a1_core.tasks import reference_contact
 
     if PHASE not in groups.columns:
         raise ValueError("the layout has no phase vector")

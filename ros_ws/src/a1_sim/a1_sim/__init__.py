@@ -1,1 +1,1 @@
-"""PyBullet simulation of the Unitree A1 (no ROS imports at module level)."""
+"""PyBullet simulation of the Unitree A1, the non-ROS rollout and the simulator node (no ROS imports at import)."""

@@ -11,8 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from a1_sim.rotations import quat_conjugate, quat_multiply, quat_to_matrix
+from a1_core.rotations import quat_conjugate, quat_multiply, quat_to_matrix
 
 ODOM_FRAME = "odom"
 BASE_FRAME = "base_link"

@@ -20,7 +20,15 @@ from typing import Any
 
 import numpy as np
 import rclpy
+from a1_core import convention as cv
+from a1_core.contact import ContactModel
+from a1_core.poses import InitialPose
+from a1_core.rotations import quat_to_matrix
+from a1_core.sensor_samples import sample_arrays
+from a1_core.sensors import RawSensors
 from a1_msgs.msg import JointTargets, SensorSamples
+from a1_ros import ros_io
+from a1_ros.cdr_templates import SensorTemplates
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
@@ -29,16 +37,8 @@ from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 
-from a1_sim import convention as cv
-from a1_sim import ros_io
-from a1_sim.cdr_templates import SensorTemplates
 from a1_sim.config import SimConfig
-from a1_sim.contact import ContactModel
-from a1_sim.poses import InitialPose
 from a1_sim.robot_frames import RobotFrames
-from a1_sim.rotations import quat_to_matrix
-from a1_sim.sensor_samples import sample_arrays
-from a1_sim.sensors import RawSensors
 from a1_sim.sim_parameters import INITIAL_POSE_PARAMETERS, MODES, PARAMETERS
 from a1_sim.simulator import A1_URDF, A1Simulator
 

@@ -3,10 +3,11 @@ parameter file against them before anything starts (importing the node would loa
 
 from __future__ import annotations
 
-from a1_sim import convention as cv
-from a1_sim import ros_io
+from a1_core import convention as cv
+from a1_ros import ros_io
+from a1_ros.node_params import Param
+
 from a1_sim.config import SimConfig
-from a1_sim.node_params import Param
 
 MODES = ("lockstep", "realtime")
 PARAMETERS = {  # the node's own parameters (the simulator's are "sim.*", the start pose's "initial_pose.*")

@@ -18,11 +18,10 @@ with quiet_fds():  # PyBullet prints its build time on import
     import pybullet_data
     from pybullet_utils import bullet_client
 
-from a1_sim import convention as cv
-from a1_sim.config import SimConfig
-from a1_sim.filters import ButterworthLowPass
-from a1_sim.poses import InitialPose
-from a1_sim.rotations import (
+from a1_core import convention as cv
+from a1_core.filters import ButterworthLowPass
+from a1_core.poses import InitialPose
+from a1_core.rotations import (
     cross,
     quat_conjugate,
     quat_from_rpy,
@@ -32,7 +31,9 @@ from a1_sim.rotations import (
     yaw_matrix,
     yaw_of,
 )
-from a1_sim.sensors import GroundTruth, RawSensors
+from a1_core.sensors import GroundTruth, RawSensors
+
+from a1_sim.config import SimConfig
 from a1_sim.terrain import TERRAINS
 
 GRAVITY = 9.81

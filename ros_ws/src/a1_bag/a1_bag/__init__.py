@@ -1,0 +1,1 @@
+"""Bags: the MCAP writer and reader (no ROS imports) and the recorder and player nodes."""

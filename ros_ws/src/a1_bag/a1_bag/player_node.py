@@ -1,0 +1,155 @@
+"""`player_node` / `a1-play`: publish a bag's messages with their original timing, or scaled.
+
+The serialized messages are published as recorded (no decode and re-encode). With --clock, the
+bag's time is published on /clock (unless the bag itself has /clock); topics offered reliable or
+latched in the bag are replayed with that QoS.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import rclpy
+import yaml
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+from a1_bag.bagfile import BagError, read_messages
+from a1_bag.msgtypes import get_message
+
+_ENUM = {"reliable": "1", "transient_local": "1"}  # older metadata writes the rmw enum values
+
+
+def replay_qos(offers: list | str) -> QoSProfile:
+    """The QoS to replay a topic with, from the publishers' offers the bag recorded (a list of profiles, or
+    the YAML text of one, as older bags hold): reliable or latched only if every publisher offered it,
+    as `ros2 bag play` decides."""
+    profiles = yaml.safe_load(offers) if isinstance(offers, str) else offers
+    profiles = [p for p in profiles or [] if isinstance(p, dict)]
+
+    def every(key: str, value: str) -> bool:
+        return bool(profiles) and all(str(p.get(key, "")).lower() in (value, _ENUM[value]) for p in profiles)
+
+    reliable, latched = every("reliability", "reliable"), every("durability", "transient_local")
+    return QoSProfile(
+        depth=1000,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
+
+
+def main(args: list[str] | None = None) -> None:
+    argv = sys.argv if args is None else args
+    ros_args = argv[argv.index("--ros-args") :] if "--ros-args" in argv else []
+    plain = argv[1 : argv.index("--ros-args")] if "--ros-args" in argv else argv[1:]
+    parser = argparse.ArgumentParser(prog="a1-play", description="Replay a rosbag2 MCAP bag.")
+    parser.add_argument("bag")
+    parser.add_argument("-r", "--rate", type=float, default=1.0, help="playback rate factor")
+    parser.add_argument(
+        "--clock",
+        nargs="?",
+        type=float,
+        const=0.0,
+        default=None,
+        metavar="HZ",
+        help="publish the bag time on /clock (at HZ; without a value, with every message)",
+    )
+    parser.add_argument("--topics", nargs="*", help="only these topics")
+    parser.add_argument("-l", "--loop", action="store_true", help="play the bag again and again until Ctrl-C")
+    parser.add_argument("--start-offset", type=float, default=0.0, help="skip the first seconds of the bag")
+    parser.add_argument(
+        "--remap", nargs="*", default=[], metavar="FROM:=TO", help="publish topic FROM as TO (as ros2 bag play)"
+    )
+    parser.add_argument(
+        "--wait-subscribers",
+        type=float,
+        default=1.0,
+        help="seconds to let subscribers discover the publishers before playing",
+    )
+    opts = parser.parse_args(plain)
+    if opts.rate <= 0 or opts.start_offset < 0 or (opts.clock is not None and opts.clock < 0):
+        print("a1-play: --rate must be positive, --start-offset and --clock HZ not negative", flush=True)
+        raise SystemExit(2)
+    remap = {}
+    for rule in opts.remap:
+        if ":=" not in rule:
+            print(f"a1-play: --remap {rule!r} is not FROM:=TO", flush=True)
+            raise SystemExit(2)
+        source, target = rule.split(":=", 1)
+        remap[source] = target
+    try:
+        messages, report = read_messages(opts.bag, set(opts.topics) if opts.topics else None)
+    except BagError as err:
+        print(f"a1-play: {err}", flush=True)
+        raise SystemExit(2) from None
+    for warning in report.warnings:
+        print(f"a1-play: warning: {warning}", flush=True)
+    if messages:
+        first = messages[0].log_time_ns + int(opts.start_offset * 1e9)
+        messages = [m for m in messages if m.log_time_ns >= first]
+    if not messages:
+        print(f"a1-play: {opts.bag} has no messages to play (after --start-offset {opts.start_offset:g} s)", flush=True)
+        raise SystemExit(2)
+    qos_text = _offered_qos(opts.bag)
+    rclpy.init(args=["a1-play", *ros_args])
+    node = rclpy.create_node("a1_player")
+    publishers = {}
+    for m in messages:
+        if m.topic not in publishers:
+            publishers[m.topic] = node.create_publisher(
+                get_message(m.type), remap.get(m.topic, m.topic), replay_qos(qos_text.get(m.topic, []))
+            )
+    clock_wanted = opts.clock is not None and "/clock" not in publishers
+    clock_pub = node.create_publisher(Clock, "/clock", 10) if clock_wanted else None
+    clock_period_ns = int(1e9 / opts.clock) if clock_wanted and opts.clock else 0  # 0: with every message
+    time.sleep(opts.wait_subscribers)
+    published = 0
+    try:
+        while True:
+            published += _play_once(messages, publishers, clock_pub, clock_period_ns, opts.rate)
+            if not opts.loop:
+                break
+        time.sleep(0.5)  # let the last reliable messages drain
+        print(f"a1-play: published {published} messages", flush=True)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def _play_once(messages, publishers, clock_pub, clock_period_ns: int, rate: float) -> int:
+    """The messages once, at their recorded spacing divided by `rate`; /clock with each message or every
+    `clock_period_ns` of bag time. Returns how many were published."""
+    start_wall = time.monotonic()
+    start_bag = messages[0].log_time_ns
+    next_clock = start_bag
+    for m in messages:
+        due = start_wall + (m.log_time_ns - start_bag) / 1e9 / rate
+        delay = due - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+        if clock_pub is not None and (clock_period_ns == 0 or m.log_time_ns >= next_clock):
+            clock_pub.publish(Clock(clock=rclpy.time.Time(nanoseconds=m.log_time_ns).to_msg()))
+            next_clock = m.log_time_ns + clock_period_ns
+        publishers[m.topic].publish(m.data)
+    return len(messages)
+
+
+def _offered_qos(bag: str) -> dict[str, list | str]:
+    from pathlib import Path
+
+    meta = Path(bag) / "metadata.yaml"
+    if not meta.exists():
+        return {}
+    info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+    return {
+        t["topic_metadata"]["name"]: t["topic_metadata"].get("offered_qos_profiles", "")
+        for t in info.get("topics_with_message_count", [])
+    }
+
+
+if __name__ == "__main__":
+    main()

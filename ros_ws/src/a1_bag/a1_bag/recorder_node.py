@@ -1,0 +1,197 @@
+"""`recorder_node` / `a1-record`: record topics to a rosbag2 MCAP bag, as `ros2 bag record -s mcap`.
+
+Messages are written serialized, as received, stamped with their receive time on the node's
+clock (sim time under use_sim_time). SIGINT and SIGTERM finalise the bag; after SIGKILL the bag
+keeps every chunk flushed so far (at most `flush_period` seconds are lost).
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+from collections.abc import Callable
+from typing import cast
+
+import rclpy
+from a1_core.states import PHASE, STATE_NAMES
+from a1_ros import ros_io
+from a1_ros.node_params import Param
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from a1_bag.bagfile import BagWriter, qos_profile
+from a1_bag.msgtypes import get_message
+
+FEEDBACK_NAMES = (*STATE_NAMES, PHASE)
+# the stack's own topics are subscribed at once, without waiting for discovery, so no early sample is lost
+STACK_TYPES = {
+    **{ros_io.TOPICS[key]: [type_name] for key, type_name in ros_io.TOPIC_TYPES.items()},
+    **{ros_io.feedback_topic(n): ["a1_msgs/msg/FeedbackState"] for n in FEEDBACK_NAMES},
+}
+DEFAULT_TOPICS = list(STACK_TYPES)
+SENSOR = {ros_io.TOPICS[k] for k in ros_io.SENSOR_TOPICS}
+LATCHED = {ros_io.TOPICS[k] for k in ros_io.LATCHED_TOPICS} | {ros_io.feedback_topic(n) for n in FEEDBACK_NAMES}
+
+
+PARAMETERS = {
+    "output": Param("", "bag folder to create (it must not exist)"),
+    "topics": Param(DEFAULT_TOPICS, "topics to record (relative names resolve in the recorder's namespace)"),
+    "flush_period": Param(
+        0.5, "seconds of wall or sim time between flushes to disk (what a SIGKILL may lose)", low=0.01, high=60.0
+    ),
+    "flush_messages": Param(5000, "messages between flushes to disk", low=1, high=10**7),
+    "max_bag_duration": Param(
+        0.0, "split the bag into files of this many seconds of log time (0: one file)", low=0.0, high=1e9
+    ),
+    "max_bag_size": Param(0, "split the bag into files of about this many bytes (0: one file)", low=0, high=2**62),
+}
+
+
+class RecorderNode(Node):
+    def __init__(self, output: str | None = None, topics: list[str] | None = None) -> None:
+        super().__init__("a1_recorder")
+        specs = dict(PARAMETERS)
+        if output:
+            specs["output"] = Param(output, PARAMETERS["output"].description)
+        if topics:
+            specs["topics"] = Param(list(topics), PARAMETERS["topics"].description)
+        params = ros_io.declare_and_read(self, specs)
+        out, wanted = params["output"], params["topics"]
+        self.flush_period = float(params["flush_period"])
+        if not out:
+            raise ValueError("parameter 'output' is empty: give the bag folder to write")
+        flush_messages = int(params["flush_messages"])
+        # chunks reach the disk every flush_period seconds of wall *or* sim time (lockstep runs faster than
+        # real time), or every flush_messages messages: a SIGKILL loses at most about that much
+        self.writer = BagWriter(
+            out,
+            flush_period=self.flush_period,
+            flush_messages=flush_messages,
+            max_bag_duration=float(params["max_bag_duration"]),
+            max_bag_size=int(params["max_bag_size"]),
+        )
+        # names as the node resolves them: the stack's relative names land in this node's namespace
+        self.wanted = [self.resolve_topic_name(t) for t in wanted if t]
+        self.stack_types = {self.resolve_topic_name(t): v for t, v in STACK_TYPES.items()}
+        self.sensor = {self.resolve_topic_name(t) for t in SENSOR}
+        self.latched = {self.resolve_topic_name(t) for t in LATCHED}
+        self.subscribed: set[str] = set()
+        self.create_timer(0.1, self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))  # not sim time
+        self._discover()
+        self.get_logger().info(f"recording {len(self.wanted)} topics to {out}")
+
+    def _qos_for(self, topic: str) -> QoSProfile:
+        """Match what the publishers offer, as ros2 bag does: reliable only if all are."""
+        infos = self.get_publishers_info_by_topic(topic)
+        if not infos and topic in self.stack_types:  # not discovered yet: what the stack will offer
+            sensor, latched = topic in self.sensor, topic in self.latched
+            return QoSProfile(
+                depth=1000,
+                reliability=ReliabilityPolicy.BEST_EFFORT if sensor else ReliabilityPolicy.RELIABLE,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+            )
+        reliable = bool(infos) and all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+        latched = bool(infos) and all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+        return QoSProfile(
+            depth=1000,
+            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+        )
+
+    def _discover(self) -> None:
+        types = {**self.stack_types, **dict(self.get_topic_names_and_types())}
+        for topic in self.wanted:
+            if topic in self.subscribed or topic not in types:
+                continue
+            type_name = types[topic][0]
+            qos = self._qos_for(topic)
+            self.writer.add_topic(topic, type_name)
+            callback = cast(Callable[[bytes], None], lambda data, t=topic: self._on_message(t, data))
+            self.create_subscription(get_message(type_name), topic, callback, qos, raw=True)
+            self.subscribed.add(topic)
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        if not self.writer.has_channel(topic):  # the first message: its publishers are known by now
+            infos = self.get_publishers_info_by_topic(topic)
+            hashes = [str(i.topic_type_hash) for i in infos if str(i.topic_type_hash).startswith("RIHS01_")]
+            self.writer.update_topic(topic, offered_profiles(infos), hashes[0] if hashes else None)
+        self.writer.write(topic, data, self.get_clock().now().nanoseconds)
+
+    def close(self) -> None:
+        self.writer.close()
+        self.get_logger().info(f"bag closed: {self.writer.message_count} messages in {self.writer.path}")
+
+
+def offered_profiles(infos) -> list[dict]:
+    """Each publisher's offered QoS as a complete rosbag2 profile (what `ros2 bag record` stores)."""
+    out = []
+    for info in infos:
+        qos = info.qos_profile
+
+        def duration(d) -> dict:
+            sec, nsec = divmod(int(d.nanoseconds), 10**9)
+            return {"sec": sec, "nsec": nsec}
+
+        out.append(
+            qos_profile(
+                qos.reliability == ReliabilityPolicy.RELIABLE,
+                qos.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+                qos.depth,
+                keep_all=qos.history == HistoryPolicy.KEEP_ALL,
+                durations={
+                    "deadline": duration(qos.deadline),
+                    "lifespan": duration(qos.lifespan),
+                    "liveliness_lease_duration": duration(qos.liveliness_lease_duration),
+                },
+            )
+        )
+    return out
+
+
+def main(args: list[str] | None = None) -> None:
+    argv = sys.argv if args is None else args
+    ros_args = argv[argv.index("--ros-args") :] if "--ros-args" in argv else []
+    plain = argv[1 : argv.index("--ros-args")] if "--ros-args" in argv else argv[1:]
+    parser = argparse.ArgumentParser(prog="a1-record", description="Record topics to a rosbag2 MCAP bag.")
+    parser.add_argument(
+        "-o", "--output", help="bag folder to create (default: rosbag2_YYYY_MM_DD-HH_MM_SS here, as ros2 bag names it)"
+    )
+    parser.add_argument("topics", nargs="*", help="topics (default: the whole A1 stack)")
+    opts = parser.parse_args(plain)
+    if opts.output is None and not any("output:=" in a for a in ros_args):
+        opts.output = time.strftime("rosbag2_%Y_%m_%d-%H_%M_%S")
+    rclpy.init(args=["a1-record", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = RecorderNode(opts.output, opts.topics or None)
+    except ValueError as err:
+        rclpy.logging.get_logger("a1-record").fatal(str(err))
+        rclpy.try_shutdown()
+        raise SystemExit(2) from None
+
+    def stop(signum, frame):  # finish the bag on SIGTERM as on Ctrl-C
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, stop)
+    signal.signal(signal.SIGINT, stop)  # also when started with SIGINT ignored (background jobs)
+    # one executor for the whole run: rclpy.spin_once(node) would add and remove the node (and rebuild
+    # its wait set) for every single message, which caps a Python recorder far below 500 Hz x 7 topics
+    executor = ros_io.make_executor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)  # returns often, so signals are handled promptly
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.close()
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

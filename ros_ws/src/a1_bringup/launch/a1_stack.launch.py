@@ -1,0 +1,116 @@
+"""ros2 launch a1_bringup a1_stack.launch.py config:=PARAMS.yaml policy:=DIR [record:=BAG_DIR] [compose:=true]
+    [namespace:=robot2]
+
+The same graph `a1-stack run` starts, for users with a full ROS 2 install (launch, launch_ros).
+compose:=true runs the estimator and the policy node in one process (control_node), like --compose.
+"""
+
+import os
+from pathlib import Path
+
+import yaml
+from a1_policy.stack import configure_estimator_from_policy, node_key
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.conditions import IfCondition, UnlessCondition
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
+from launch.substitutions import LaunchConfiguration, PythonExpression
+from launch_ros.actions import Node
+
+
+def _estimator_settings(context) -> dict:
+    """The estimator's settings from the policy's checkpoint (its one owner); a parameter file that
+    contradicts them stops the launch with both values named."""
+    config_path = Path(LaunchConfiguration("config").perform(context))
+    nodes = {node_key(k): v for k, v in (yaml.safe_load(config_path.read_text()) or {}).items()}
+    params = nodes.get("a1_estimator", {}).get("ros__parameters", {})
+    params = dict(params)
+    policy_dir = Path(LaunchConfiguration("policy").perform(context)).expanduser().resolve()
+    configure_estimator_from_policy(params, policy_dir, config_path)
+    return {k: v for k, v in params.items() if k != "use_sim_time"}
+
+
+def _control_nodes(context):
+    config, policy, compose = (
+        LaunchConfiguration("config"),
+        LaunchConfiguration("policy"),
+        LaunchConfiguration("compose"),
+    )
+    settings = _estimator_settings(context)
+    return [
+        _graph_node(
+            package="a1_policy",
+            executable="estimator_node",
+            name="a1_estimator",
+            parameters=[config, settings],
+            condition=UnlessCondition(compose),
+        ),
+        _graph_node(
+            package="a1_policy",
+            executable="policy_node",
+            name="a1_policy",
+            parameters=[config, {"policy": policy}],
+            condition=UnlessCondition(compose),
+        ),
+        _graph_node(  # two nodes in one process: no `name` (it would rename both)
+            package="a1_policy",
+            executable="control_node",
+            parameters=[config, {"policy": policy}, settings],
+            condition=IfCondition(compose),
+        ),
+    ]
+
+
+def _graph_node(**kwargs) -> Node:
+    """A node of the graph: in the launch's namespace, on that namespace's clock, its output on the screen."""
+    return Node(output="screen", namespace=LaunchConfiguration("namespace"), remappings=_clock_remap(), **kwargs)
+
+
+def _clock_remap() -> list:
+    """Under a namespace each graph keeps its own simulated clock (/NS/clock), as a1-stack --namespace does."""
+    namespace = LaunchConfiguration("namespace")
+    return [("/clock", PythonExpression(["'/", namespace, "/clock' if '", namespace, "' else '/clock'"]))]
+
+
+def generate_launch_description() -> LaunchDescription:
+    default_config = os.path.join(get_package_share_directory("a1_bringup"), "config", "stack_lockstep.yaml")
+    config = LaunchConfiguration("config")
+    record = LaunchConfiguration("record")
+    recording = PythonExpression(["'", record, "' != ''"])
+    # as a1-stack does: the sim waits for the estimator (and the recorder, when recording) before its first sample
+    waits = {
+        "wait_for_subscribers": PythonExpression(["2 if '", record, "' != '' else 1"]),
+        "wait_for_recorder": recording,
+    }
+    sim = _graph_node(
+        package="a1_sim",
+        executable="sim_node",
+        name="a1_sim",
+        parameters=[config, waits],
+    )
+    return LaunchDescription(
+        [
+            DeclareLaunchArgument("config", default_value=default_config, description="ROS 2 parameter file"),
+            DeclareLaunchArgument("policy", description="policy folder (policy.json + policy.safetensors)"),
+            DeclareLaunchArgument("record", default_value="", description="bag folder to record to (empty: none)"),
+            DeclareLaunchArgument(
+                "namespace", default_value="", description="namespace of the whole graph (e.g. robot2)"
+            ),
+            DeclareLaunchArgument(
+                "compose", default_value="false", description="estimator and policy node in one process"
+            ),
+            _graph_node(
+                package="a1_bag",
+                executable="recorder_node",
+                name="a1_recorder",
+                parameters=[config, {"output": record}],
+                condition=IfCondition(recording),
+            ),
+            OpaqueFunction(function=_control_nodes),
+            sim,
+            # the simulation ending (its `duration` reached) ends the launch, which stops every node cleanly
+            RegisterEventHandler(OnProcessExit(target_action=sim, on_exit=[EmitEvent(event=Shutdown())])),
+        ]
+    )

@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>a1_bringup</name>
+  <version>0.1.0</version>
+  <description>Launch and parameter files that start the A1 stack (simulator, estimator, policy, recorder).</description>
+  <maintainer email="a1-stack@example.com">A1 stack maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>a1_sim</exec_depend>
+  <exec_depend>a1_policy</exec_depend>
+  <exec_depend>a1_bag</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

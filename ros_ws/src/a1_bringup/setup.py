@@ -1,0 +1,22 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "a1_bringup"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/launch", glob("launch/*.py")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    description="Launch and parameter files that start the A1 stack (simulator, estimator, policy, recorder).",
+    license="Apache-2.0",
+    entry_points={"console_scripts": []},
+)

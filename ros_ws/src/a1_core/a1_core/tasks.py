@@ -1,0 +1,208 @@
+"""The five locomotion skills: gait references, action bounds, initial poses and targets.
+
+Shared by training (rewards, initialisation), the node graph (action bounds via checkpoints) and
+the offline tools (reference contacts for swing/stance analysis, metric targets).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import cast
+
+import numpy as np
+
+from a1_core import convention as cv
+from a1_core.actions import ActionBounds
+from a1_core.poses import InitialPose
+from a1_core.rotations import quat_to_matrix
+from a1_core.sensors import GroundTruth
+
+N = (0.0, -0.785, 1.57)  # nominal leg: hip roll, hip pitch, knee (rad)
+FL, FR, RL, RR = 0, 1, 2, 3
+_DEG = np.pi / 180.0
+
+# reference foot contact: (phase start, phase end, legs in stance), phase in [0, 1)
+CONTACT_SCHEDULES: dict[str, tuple[tuple[float, float, tuple[int, ...]], ...]] = {
+    "trot": (
+        (0.0, 0.05, (FL, FR, RL, RR)),
+        (0.05, 0.5, (FL, RR)),
+        (0.5, 0.55, (FL, FR, RL, RR)),
+        (0.55, 1.0, (FR, RL)),
+    ),
+    "pace": (
+        (0.0, 0.05, (FL, FR, RL, RR)),
+        (0.05, 0.5, (FR, RR)),
+        (0.5, 0.55, (FL, FR, RL, RR)),
+        (0.55, 1.0, (FL, RL)),
+    ),
+    "bound": ((0.0, 0.1, ()), (0.1, 0.5, (FL, FR)), (0.5, 0.6, ()), (0.6, 1.0, (RL, RR))),
+    "gallop": ((0.0, 0.1, (RL,)), (0.1, 0.5, (RR,)), (0.5, 0.6, (FL,)), (0.6, 1.0, (FR,))),
+}
+
+
+# recovery test starts, named by what touches the ground: a roll of +90 deg about x turns the left side up,
+# so the robot lies on its right side
+RECOVERY_TEST_CASES = ("back", "left_side", "right_side")
+RECOVERY_KEY_POSE = {"back": 2, "right_side": 3, "left_side": 4}  # indices into the recovery key poses
+
+
+def fallen(truth: GroundTruth) -> bool:
+    """Gait termination: a body segment other than a foot on the ground, or tilt beyond 90 deg."""
+    return is_fallen(truth.base_orientation, truth.body_ground_contact)
+
+
+def is_fallen(base_orientation: np.ndarray, body_ground_contact: bool) -> bool:
+    """`fallen` from its two inputs, for callers that hold them without a GroundTruth (a bag)."""
+    return bool(body_ground_contact or quat_to_matrix(base_orientation)[2, 2] < 0.0)
+
+
+def reference_contact(gait: str, phi: float) -> np.ndarray:
+    """Which feet (FL, FR, RL, RR) should be in stance at gait phase phi in [0, 1)."""
+    phi = phi % 1.0
+    for start, stop, legs in CONTACT_SCHEDULES[gait]:
+        if start <= phi < stop:
+            out = np.zeros(cv.NUM_LEGS, dtype=bool)
+            out[list(legs)] = True
+            return out
+    raise AssertionError("contact schedules cover [0, 1)")
+
+
+def _pose(
+    legs: tuple[tuple[float, float, float], ...],
+    height: float = cv.NOMINAL_HEIGHT,
+    roll: float = 0.0,
+    pitch: float = 0.0,
+) -> InitialPose:
+    return InitialPose(height=height, roll=roll, pitch=pitch, joints=cv.leg_pose(*legs))
+
+
+def _pairs(first: tuple[int, ...], other: tuple[int, ...], mixes) -> list[InitialPose]:
+    """Poses with legs `first` at N and `other` at each mix, and the mirror of each."""
+    poses = []
+    for mix in mixes:
+        for a, b in ((N, mix), (mix, N)):
+            legs: list[tuple[float, float, float] | None] = [None] * 4
+            for i in first:
+                legs[i] = a
+            for i in other:
+                legs[i] = b
+            # `first` and `other` name the four legs between them, so no entry is left None
+            poses.append(_pose(cast("tuple[tuple[float, float, float], ...]", tuple(legs))))
+    return poses
+
+
+def _key_poses(task: str) -> list[InitialPose]:
+    if task == "recovery":
+        # base heights put the lowest point of the collision geometry on flat ground (within 1 mm), so the
+        # settle after a reset neither drops the robot nor pushes it out of the floor (which rolled the
+        # side poses 15 deg towards the back at the old 0.16 m)
+        side = 1.57
+        return [
+            _pose((N,) * 4, 0.303),
+            _pose(((0.0, -1.66, 2.6),) * 4, 0.12),
+            _pose(((0.0, -0.74, 1.69),) * 4, 0.062, roll=3.14),
+            _pose(((0.39, -0.785, 0.916),) * 4, 0.275, roll=side),  # on its right side
+            _pose(((-0.39, -0.785, 0.916),) * 4, 0.275, roll=-side),  # on its left side
+        ]
+    if task == "trot":
+        return _pairs((FL, RR), (FR, RL), [(0.0, -1.185, 1.61), (0.0, -1.047, 1.525), (0.0, -0.744, 1.759)])
+    if task == "bound":
+        front_a, rear_a = (0.0, -1.13, 1.928), (0.0, -1.075, 1.862)
+        front_b, rear_b = (0.0, -0.854, 1.862), (0.0, -1.13, 1.928)
+        return [
+            _pose((N,) * 4),
+            _pose((front_a, front_a, rear_a, rear_a), pitch=-0.231),
+            _pose(((0.0, -1.075, 1.862),) * 4),
+            _pose((front_b, front_b, rear_b, rear_b), pitch=0.231),
+        ]
+    if task == "pace":
+        mixes = [(0.0, -1.13, 1.394), (0.0, -1.24, 1.394), (0.0, -1.13, 1.628), (0.0, -1.24, 1.628)]
+        poses = _pairs((FL, RL), (FR, RR), mixes)
+        return poses[0::2]  # one per mix: left pair N, right pair mixed
+    if task == "gallop":
+        bent = (0.0, -1.24, 1.75)
+        poses = []
+        for leg in range(4):
+            legs = [bent] * 4
+            legs[leg] = N
+            poses.append(_pose(tuple(legs)))
+        front, rear = (0.0, -1.24, 1.694), (0.0, -0.44, 1.684)
+        poses.append(_pose((front, front, rear, rear)))
+        return poses
+    raise ValueError(f"unknown task '{task}'")
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """What a skill asks for: targets, bounds, discount, initialisation."""
+
+    name: str
+    gait: str | None  # None for balance recovery
+    desired_velocity: float  # m/s forward (heading x); 0 for recovery
+    hip_roll_bound: float | None  # rad; None keeps the joint range
+    discount: float
+    terminate_early: bool
+    random_tilt: float  # rad, roll/pitch range of random-pose initialisation
+    random_joint_lower: tuple[float, float, float]
+    random_joint_upper: tuple[float, float, float]
+    desired_height: float = 0.3
+
+    @property
+    def action_bounds(self) -> ActionBounds:
+        return ActionBounds.joint_limits(self.hip_roll_bound)
+
+    @property
+    def key_poses(self) -> list[InitialPose]:
+        return _key_poses(self.name)
+
+    def random_pose(self, rng: np.random.Generator) -> InitialPose:
+        """Random-pose initialisation: dropped from 0.4 m with random tilt and joints."""
+        lo = np.tile(self.random_joint_lower, 4)
+        hi = np.tile(self.random_joint_upper, 4)
+        return InitialPose(
+            height=0.4,
+            roll=float(rng.uniform(-self.random_tilt, self.random_tilt)),
+            pitch=float(rng.uniform(-self.random_tilt, self.random_tilt)),
+            joints=rng.uniform(lo, hi),
+        )
+
+    def evaluation_case(self, index: int) -> tuple[str, InitialPose]:
+        """The paper's test start number `index`: recovery cycles through lying on its back, left and
+        right side; gaits start from the nominal stand with joints perturbed by up to +-0.05 rad
+        (seeded by `index`)."""
+        if self.gait is None:
+            name = RECOVERY_TEST_CASES[index % len(RECOVERY_TEST_CASES)]
+            return name, self.key_poses[RECOVERY_KEY_POSE[name]]
+        rng = np.random.default_rng(index)
+        return f"seed_{index}", InitialPose(joints=cv.NOMINAL_POSE + rng.uniform(-0.05, 0.05, cv.NUM_JOINTS))
+
+    def initial_pose(self, rng: np.random.Generator, mode: str = "mixed") -> InitialPose:
+        """'random', 'key' or 'mixed' (each with probability 1/2, as in the paper)."""
+        if mode == "mixed":
+            mode = "random" if rng.random() < 0.5 else "key"
+        if mode == "random":
+            return self.random_pose(rng)
+        if mode == "key":
+            poses = self.key_poses
+            return poses[int(rng.integers(len(poses)))]
+        raise ValueError(f"initialisation mode '{mode}' must be random, key or mixed")
+
+
+_FULL_LO = tuple((cv.JOINT_LOWER[:3]).tolist())
+_FULL_HI = tuple((cv.JOINT_UPPER[:3]).tolist())
+_GAIT_LO = (-30 * _DEG, -60 * _DEG, 52.5 * _DEG)
+_GAIT_HI = (30 * _DEG, 60 * _DEG, 120 * _DEG)
+
+TASKS: dict[str, TaskSpec] = {
+    "recovery": TaskSpec("recovery", None, 0.0, None, 0.995, False, np.pi, _FULL_LO, _FULL_HI),
+    "trot": TaskSpec("trot", "trot", 0.5, 0.087, 0.955, True, 0.0, _GAIT_LO, _GAIT_HI),
+    "pace": TaskSpec("pace", "pace", 0.5, 0.087, 0.955, True, 0.0, _GAIT_LO, _GAIT_HI),
+    "bound": TaskSpec("bound", "bound", 1.0, 0.52, 0.955, True, 0.0, _GAIT_LO, _GAIT_HI),
+    "gallop": TaskSpec("gallop", "gallop", 1.7, 0.26, 0.955, True, 0.0, _GAIT_LO, _GAIT_HI, desired_height=0.35),
+}
+
+
+def get_task(name: str) -> TaskSpec:
+    if name not in TASKS:
+        raise ValueError(f"unknown task '{name}'; choose one of {', '.join(TASKS)}")
+    return TASKS[name]

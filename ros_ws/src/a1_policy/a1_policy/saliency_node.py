@@ -1,0 +1,88 @@
+"""`saliency_node`: live saliency, the per-state importance of every step the policy takes.
+
+It subscribes to the policy node's `a1/policy_step` (the exact observation each command came from) and
+publishes `a1/saliency` (a1_msgs/StateImportance) for it: the same integrated gradients the offline tool
+computes (`a1_saliency.attribution.actor_saliency_g`, 25 path points, zero baseline, float64), grouped by
+state, so a plotting panel charts which feedback the policy leans on as it moves, and the numbers equal
+`a1-saliency analyze`'s per-step G on the recorded bag. A node of its own beside the policy node, so the
+command path never waits for it (and the deployment package needs no saliency code).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import rclpy
+from a1_core.checkpoint import CheckpointError
+from a1_core.states import PHASE
+from a1_msgs.msg import PolicyStep, StateImportance
+from a1_ros import ros_io
+from a1_ros.node_params import Param
+from a1_saliency import saliency as sal
+from a1_saliency.bagdata import layout_entries
+from rclpy.node import Node
+
+PARAMETERS = {
+    "policy": Param("", "the policy folder the policy node runs (the same weights)"),
+    "steps": Param(25, "integrated-gradients path points", low=1, high=1000),
+}
+
+
+def step_importance(actor: Any, observation: np.ndarray, groups: sal.Groups, steps: int) -> tuple:
+    """(importance, share) per state of `groups.names` for one observation: mean |IG| over each state's columns,
+    and those normalised over the feedback states (the phase excluded)."""
+    import torch
+    from a1_saliency.attribution import actor_saliency_g
+
+    g = actor_saliency_g(actor, torch.as_tensor(observation, dtype=torch.float64)[None], steps)[0].numpy()
+    importance = np.array([g[groups.columns[n]].mean() for n in groups.names])
+    feedback = np.array([n != PHASE for n in groups.names])
+    total = importance[feedback].sum()
+    share = np.where(feedback, importance / total if total > 0 else 0.0, 0.0)
+    return importance, share
+
+
+class SaliencyNode(Node):
+    def __init__(self) -> None:
+        super().__init__("a1_saliency_live")
+        params = ros_io.declare_and_read(self, PARAMETERS)
+        if not params["policy"]:
+            raise CheckpointError("parameter 'policy' is empty: set it to the policy folder the policy node runs")
+        import torch
+        from a1_core.controller import PolicyController
+
+        self.controller = PolicyController.load(params["policy"])
+        self.actor = self.controller.actor.to(torch.float64)
+        self.steps = int(params["steps"])
+        self.groups: sal.Groups | None = None
+        self.pub = self.create_publisher(StateImportance, ros_io.TOPICS["saliency"], ros_io.STREAM_QOS)
+        self.create_subscription(PolicyStep, ros_io.TOPICS["policy_step"], self._on_step, ros_io.STREAM_QOS)
+        self.get_logger().info(f"live saliency of {params['policy']} on {ros_io.TOPICS['saliency']}")
+
+    def _on_step(self, msg: PolicyStep) -> None:
+        if msg.safe_hold:
+            return
+        if self.groups is None:
+            self.groups = sal.Groups.from_entries(layout_entries(list(msg.layout_names), list(msg.layout_sizes)))
+        observation = np.asarray(msg.observation, dtype=np.float64)
+        if observation.shape != (self.controller.layout.size,) or not np.all(np.isfinite(observation)):
+            self.get_logger().warning(f"step {msg.step}: an observation this policy cannot take; skipped")
+            return
+        importance, share = step_importance(self.actor, observation, self.groups, self.steps)
+        out = StateImportance(step=msg.step, names=list(self.groups.names))
+        out.header = msg.header
+        out.importance, out.share = importance.tolist(), share.tolist()
+        self.pub.publish(out)
+
+
+def main(args: list[str] | None = None) -> None:
+    import torch
+
+    torch.set_num_threads(1)
+    rclpy.init(args=args)
+    ros_io.spin_until_shutdown(ros_io.create_or_exit("saliency_node", SaliencyNode, (CheckpointError,)))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,294 @@
+"""ROS-side helpers shared by the nodes: QoS profiles, message builders, parameter plumbing.
+
+Only node modules import this (it imports rclpy); the cores stay importable without ROS.
+"""
+
+from __future__ import annotations
+
+import os
+import struct
+from collections.abc import Callable
+from dataclasses import fields, is_dataclass
+from typing import Any, TypeVar
+
+import numpy as np
+from a1_core import convention as cv
+from a1_core.rotations import quat_to_matrix
+from a1_core.sensors import GroundTruth, RawSensors
+from a1_core.topics import LATCHED_TOPICS, SENSOR_TOPICS, TOPIC_TYPES, TOPICS, feedback_topic  # noqa: F401 - re-exported
+from a1_msgs.msg import FootContacts, GroundTruthFeet
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point, Vector3
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from sensor_msgs.msg import Imu, JointState
+
+from a1_ros.node_params import as_param
+
+NodeT = TypeVar("NodeT", bound=Node)
+
+NS = 1_000_000_000
+WORLD_FRAME = "odom"  # REP 105; in simulation the odometry source is the truth, so odom is the world frame
+BASE_FRAME = "base_link"  # REP 105 (the URDF root link trunk, see robot_frames)
+
+SENSOR_QOS = qos_profile_sensor_data  # best effort, shallow: a late sample is worth less than a new one
+SENSOR_INPUT_QOS = QoSProfile(  # best effort, but deep enough for a 500 Hz burst in lockstep
+    depth=50,
+    reliability=ReliabilityPolicy.BEST_EFFORT,
+    history=HistoryPolicy.KEEP_LAST,
+)
+COMMAND_QOS = QoSProfile(  # reliable; a late joiner gets the latest commands; a slow reader (a recorder) keeps up
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
+# feedback states: reliable, and only the latest sample kept for late joiners (a late `ros2 topic echo` prints
+# one sample, never a backlog; one sample per topic is in flight per control period). Best effort costs a
+# quarter per message (18 vs 74 us to one reader, measured here) but lost the first samples to a policy that
+# matched late, which cost lockstep a 0.2 s re-send each time (six in a one-second 500 Hz test).
+STATE_QOS = QoSProfile(
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
+SAMPLES_QOS = QoSProfile(  # lockstep's sample batches: every one is needed, one per control period
+    history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE
+)
+# policy steps and live saliency stream to recorders and plots: reliable with a deep history, so a slow
+# recorder keeps up, but volatile, so a late joiner gets nothing old (the stack starts the simulation only
+# once its recorder has matched, so a bag still begins at step 0)
+STREAM_QOS = QoSProfile(
+    depth=500,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+    history=HistoryPolicy.KEEP_LAST,
+)
+
+
+TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)  # as tf2's broadcasters offer
+LATCHED_QOS = QoSProfile(  # /tf_static and /robot_description: one message, for every late joiner
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    history=HistoryPolicy.KEEP_LAST,
+)
+
+
+def tf_message(ns: int, transforms) -> Any:
+    """tf2_msgs/TFMessage of `robot_frames.FrameTransform`s, all stamped `ns`."""
+    from geometry_msgs.msg import TransformStamped
+    from tf2_msgs.msg import TFMessage
+
+    stamp = to_time(ns)
+    out = []
+    for t in transforms:
+        msg = TransformStamped()
+        msg.header.stamp, msg.header.frame_id, msg.child_frame_id = stamp, t.parent, t.child
+        msg.transform.translation.x, msg.transform.translation.y, msg.transform.translation.z = (
+            float(v) for v in t.translation
+        )
+        r = msg.transform.rotation
+        r.x, r.y, r.z, r.w = (float(v) for v in t.rotation)
+        out.append(msg)
+    return TFMessage(transforms=out)
+
+
+def to_time(ns: int) -> Time:
+    return Time(sec=int(ns // NS), nanosec=int(ns % NS))
+
+
+def header_stamp_ns(data: bytes) -> int:
+    """The std_msgs/Header stamp that opens a CDR-serialised message (after the 4-byte encapsulation):
+    raw subscribers read it without decoding the message."""
+    sec, nanosec = struct.unpack_from("<iI" if data[1] else ">iI", data, 4)
+    return sec * NS + nanosec
+
+
+def joint_state_msg(ns: int, raw: RawSensors) -> JointState:
+    msg = JointState()
+    msg.header.stamp = to_time(ns)
+    msg.header.frame_id = BASE_FRAME
+    msg.name = list(cv.JOINT_STATE_NAMES)  # the URDF's names and signs (a1_core.convention)
+    msg.position = (cv.SIGN * raw.joint_position).tolist()
+    msg.velocity = (cv.SIGN * raw.joint_velocity).tolist()
+    msg.effort = (cv.SIGN * raw.joint_torque).tolist()
+    return msg
+
+
+def imu_msg(ns: int, raw: RawSensors) -> Imu:
+    msg = Imu()
+    msg.header.stamp = to_time(ns)
+    msg.header.frame_id = BASE_FRAME
+    x, y, z, w = raw.imu_orientation.tolist()
+    msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = x, y, z, w
+    msg.angular_velocity = Vector3(
+        x=float(raw.imu_angular_velocity[0]), y=float(raw.imu_angular_velocity[1]), z=float(raw.imu_angular_velocity[2])
+    )
+    a = raw.imu_linear_acceleration
+    msg.linear_acceleration = Vector3(x=float(a[0]), y=float(a[1]), z=float(a[2]))
+    return msg
+
+
+def foot_contacts_msg(ns: int, raw: RawSensors, contact: np.ndarray) -> FootContacts:
+    msg = FootContacts()
+    msg.header.stamp = to_time(ns)
+    msg.header.frame_id = WORLD_FRAME
+    msg.leg_names = list(cv.LEG_NAMES)
+    msg.force = [Vector3(x=float(f[0]), y=float(f[1]), z=float(f[2])) for f in raw.foot_forces]
+    msg.contact = [float(c) for c in contact]
+    return msg
+
+
+def base_twist(
+    orientation: np.ndarray, linear_world: np.ndarray, angular_world: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """World-frame base velocities rotated into the base frame, as Odometry's twist carries them."""
+    rot_t = quat_to_matrix(orientation).T
+    return rot_t @ np.asarray(linear_world), rot_t @ np.asarray(angular_world)
+
+
+def odometry_msg(
+    ns: int, position: np.ndarray, orientation: np.ndarray, linear_world: np.ndarray, angular_world: np.ndarray
+) -> Odometry:
+    """nav_msgs/Odometry per REP 105: pose in `world`, twist in the `base` (child) frame."""
+    msg = Odometry()
+    msg.header.stamp = to_time(ns)
+    msg.header.frame_id = WORLD_FRAME
+    msg.child_frame_id = BASE_FRAME
+    p = msg.pose.pose.position
+    p.x, p.y, p.z = (float(v) for v in position)
+    o = msg.pose.pose.orientation
+    o.x, o.y, o.z, o.w = (float(v) for v in orientation)
+    lin, ang = base_twist(orientation, linear_world, angular_world)
+    msg.twist.twist.linear = Vector3(x=float(lin[0]), y=float(lin[1]), z=float(lin[2]))
+    msg.twist.twist.angular = Vector3(x=float(ang[0]), y=float(ang[1]), z=float(ang[2]))
+    return msg
+
+
+def ground_truth_feet_msg(ns: int, truth: GroundTruth) -> GroundTruthFeet:
+    msg = GroundTruthFeet()
+    msg.header.stamp = to_time(ns)
+    msg.header.frame_id = WORLD_FRAME
+    msg.leg_names = list(cv.LEG_NAMES)
+    msg.position = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in truth.foot_positions]
+    msg.in_contact = [bool(c) for c in truth.foot_contacts]
+    msg.body_ground_contact = bool(truth.body_ground_contact)
+    msg.contact_links = list(truth.contact_links)
+    return msg
+
+
+# ---------------------------------------------------------------------------- running nodes
+def create_or_exit(
+    program: str, factory: Callable[[], NodeT], errors: tuple[type[BaseException], ...] = (ValueError,)
+) -> NodeT:
+    """Build a node after rclpy.init; a bad setting ends the process with one line through the ROS logger
+    (the console and the ROS log file) and exit code 2."""
+    import rclpy
+    from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+
+    caught: tuple[type[BaseException], ...] = (*errors, InvalidParameterValueException, InvalidParameterTypeException)
+    try:
+        return factory()
+    except caught as err:
+        rclpy.logging.get_logger(program).fatal(str(err))
+        rclpy.try_shutdown()
+        raise SystemExit(2) from None
+
+
+def make_executor(context: Any = None) -> Any:
+    """The stack's executor: LeanExecutor, or rclpy's SingleThreadedExecutor when A1_EXECUTOR=rclpy."""
+    choice = os.environ.get("A1_EXECUTOR", "lean")
+    if choice == "rclpy":
+        from rclpy.executors import SingleThreadedExecutor
+
+        return SingleThreadedExecutor(context=context)
+    if choice != "lean":
+        raise SystemExit(f"A1_EXECUTOR={choice!r} is not an executor: use lean (default) or rclpy")
+    from a1_ros.lean_executor import LeanExecutor
+
+    return LeanExecutor(context)
+
+
+def freeze_startup_objects() -> None:
+    """Move everything allocated so far (imported modules, torch, messages' type support) out of the
+    garbage collector's reach, so a collection in the control loop only scans what the loop allocates:
+    a full collection over the startup objects takes milliseconds, which lands in the tail latency.
+    A1_GC_FREEZE=0 leaves the collector as it is."""
+    import gc
+
+    if os.environ.get("A1_GC_FREEZE", "1") != "0":
+        gc.collect()
+        gc.freeze()
+
+
+def spin_until_shutdown(*nodes: Node) -> None:
+    """Spin the nodes on one executor until Ctrl-C or shutdown, then destroy them and shut rclpy down."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    executor = make_executor(nodes[0].context)
+    for node in nodes:
+        executor.add_node(node)
+    freeze_startup_objects()
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+# ---------------------------------------------------------------------------- parameters
+def flatten_dataclass(obj: Any, prefix: str = "") -> dict[str, Any]:
+    """Dataclass to {dotted.name: value} for ROS parameters (tuples become lists)."""
+    out: dict[str, Any] = {}
+    for f in fields(obj):
+        value = getattr(obj, f.name)
+        name = f"{prefix}{f.name}"
+        if is_dataclass(value):
+            out.update(flatten_dataclass(value, name + "."))
+        elif f.init:
+            out[name] = list(value) if isinstance(value, tuple) else value
+    return out
+
+
+def unflatten(values: dict[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in values.items():
+        parts = key.split(".")
+        node = out
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+        node[parts[-1]] = value
+    return out
+
+
+def declare_and_read(node: Node, defaults: dict[str, Any], prefix: str = "", owner: str = "read at start") -> dict:
+    """Declare each entry (a node_params.Param, or a plain default: read-only, described by `owner`) as
+    parameter `prefix + name` with its descriptor, and return the values in effect."""
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+
+    values = {}
+    for name, entry in defaults.items():
+        spec = as_param(prefix + name, entry, owner)
+        default = spec.default
+        descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
+        if spec.low is not None and spec.high is not None:
+            if isinstance(default, bool) or not isinstance(default, int | float):
+                raise TypeError(f"parameter {prefix + name}: a range needs a number")
+            if isinstance(default, int):
+                descriptor.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high), step=0)]
+            else:
+                descriptor.floating_point_range = [
+                    FloatingPointRange(from_value=float(spec.low), to_value=float(spec.high), step=0.0)
+                ]
+        value = node.declare_parameter(prefix + name, default, descriptor).value
+        if isinstance(default, float) and isinstance(value, int):
+            value = float(value)
+        values[name] = list(value) if isinstance(value, tuple | list) else value
+    return values

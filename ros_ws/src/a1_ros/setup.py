@@ -1,0 +1,22 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "a1_ros"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/launch", glob("launch/*.py")),
+    ],
+    install_requires=["setuptools", "numpy"],
+    zip_safe=True,
+    description="ROS 2 glue for the A1 nodes: topic I/O and QoS, parameters with descriptors, executor, CDR codecs.",
+    license="Apache-2.0",
+    entry_points={"console_scripts": []},
+)
