@@ -16,7 +16,7 @@ import json
 
 import numpy as np
 from a1_core.layouts import Layout
-from a1_core.tasks import get_task
+from a1_core.tasks import GAITS, get_task
 from a1_saliency.metrics import GAIT_SPEED
 from tqdm import tqdm
 
@@ -58,7 +58,7 @@ def score(env: A1LocomotionEnv, script: ScriptedGait, target: float) -> tuple[fl
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--task", default="pace", choices=["trot", "pace", "bound", "gallop"])
+    parser.add_argument("--task", default="pace", choices=GAITS)
     parser.add_argument("--iterations", type=int, default=60)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--sigma", type=float, default=0.15, help="perturbation, as a share of each range")

@@ -7,13 +7,15 @@ import shlex
 import sys
 from pathlib import Path
 
+from a1_core.tasks import TASK_NAMES
+
 
 def main(argv: list[str] | None = None) -> None:
     argv = sys.argv[1:] if argv is None else argv
     parser = argparse.ArgumentParser(prog="a1-train", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     train = sub.add_parser("train", help="train (or resume) a SAC policy")
-    train.add_argument("--task", default="trot", choices=["recovery", "trot", "pace", "bound", "gallop"])
+    train.add_argument("--task", default="trot", choices=TASK_NAMES)
     train.add_argument("--states", default="full", help="full, key, irrelevant or comma-separated state names")
     train.add_argument("--phase", choices=["on", "off"], default=None, help="default: on for gaits")
     train.add_argument("--history", type=int, default=0, help="past samples in the observation")

@@ -29,8 +29,6 @@ ALPHA = {
     "yaw_velocity": -7.47,
 }
 SYMMETRIC_FEET_XY = np.array([[0.18, 0.13], [0.18, -0.13], [-0.18, 0.13], [-0.18, -0.13]])  # FL FR RL RR
-SWING_HEIGHT = {"trot": 0.1, "pace": 0.1, "bound": 0.15, "gallop": 0.1}
-ONE_SIDED = {"bound", "gallop"}  # faster than desired, or feet higher than the swing height, is not penalised
 
 WEIGHTS: dict[str, dict[str, float]] = {
     "recovery": {
@@ -93,7 +91,7 @@ def velocity_term(task: TaskSpec, velocity: np.ndarray, desired: float | None = 
     velocity = np.asarray(velocity, dtype=np.float64)
     target = task.desired_velocity if desired is None else desired
     forward_error = target - velocity[..., 0]
-    if task.gait in ONE_SIDED:
+    if task.one_sided:
         forward_error = np.maximum(forward_error, 0.0)
     squared = forward_error**2 + velocity[..., 1] ** 2 + velocity[..., 2] ** 2
     return np.exp(ALPHA["base_linear_velocity"] * squared)
@@ -126,8 +124,8 @@ def reward_terms(task: TaskSpec, ctx: StepContext) -> dict[str, float]:
         terms["foot_ground_contact"] = 1.0 if truth.foot_contacts.any() else 0.0
         return terms
     terms["symmetric_foot_placement"] = rbf(ALPHA["symmetric_foot_placement"], feet_rel[:, :2].mean(axis=0))
-    swing_error = truth.foot_positions[:, 2] - SWING_HEIGHT[task.gait]
-    if task.gait in ONE_SIDED:
+    swing_error = truth.foot_positions[:, 2] - task.swing_height
+    if task.one_sided:
         swing_error = np.minimum(swing_error, 0.0)
     speed = np.sqrt(np.square(ctx.foot_velocities[:, :2]).sum(1))
     terms["swing_stance"] = float(np.exp(ALPHA["swing_stance"] * np.square(swing_error * speed)).mean())

@@ -10,16 +10,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from a1_core.states import PHASE, PHASE_DIM, STATE_DIMS, STATE_NAMES
+from a1_core.tasks import TASKS
 
-# the key states the paper found per skill; pacing and galloping use bounding's ("the same set of states as for
-# bounding"). policies/pace_key was trained on the trotting set before this was corrected: its checkpoint keeps it.
-KEY_STATES: dict[str, tuple[str, ...]] = {
-    "recovery": ("joint_position", "gravity_vector"),
-    "trot": ("joint_position", "gravity_vector", "base_linear_velocity"),
-    "pace": ("joint_position", "gravity_vector", "base_linear_velocity", "base_angular_velocity"),
-    "bound": ("joint_position", "gravity_vector", "base_linear_velocity", "base_angular_velocity"),
-    "gallop": ("joint_position", "gravity_vector", "base_linear_velocity", "base_angular_velocity"),
-}
+KEY_STATES: dict[str, tuple[str, ...]] = {name: task.key_states for name, task in TASKS.items()}  # from the tasks
 IRRELEVANT_STATES: tuple[str, ...] = tuple(n for n in STATE_NAMES if n not in KEY_STATES["bound"])
 
 

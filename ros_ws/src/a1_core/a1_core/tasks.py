@@ -1,11 +1,14 @@
-"""The five locomotion skills: gait references, action bounds, initial poses and targets.
+"""The five locomotion skills, one `TaskSpec` entry each in `TASKS`: contact schedule, key states, key poses,
+target speed and height, swing height, one-sided terms, action bounds, discount and initialisation.
 
-Shared by training (rewards, initialisation), the node graph (action bounds via checkpoints) and
-the offline tools (reference contacts for swing/stance analysis, metric targets).
+Shared by training (rewards, initialisation), the node graph (action bounds via checkpoints) and the offline
+tools (reference contacts for swing/stance analysis, metric targets); every command line's task choices come
+from `TASKS`. A new skill is one entry here (and its key-pose function beside it).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import cast
 
@@ -22,7 +25,8 @@ FL, FR, RL, RR = 0, 1, 2, 3
 _DEG = np.pi / 180.0
 
 # reference foot contact: (phase start, phase end, legs in stance), phase in [0, 1)
-CONTACT_SCHEDULES: dict[str, tuple[tuple[float, float, tuple[int, ...]], ...]] = {
+Schedule = tuple[tuple[float, float, tuple[int, ...]], ...]
+_SCHEDULES: dict[str, Schedule] = {
     "trot": (
         (0.0, 0.05, (FL, FR, RL, RR)),
         (0.05, 0.5, (FL, RR)),
@@ -59,7 +63,10 @@ def is_fallen(base_orientation: np.ndarray, body_ground_contact: bool) -> bool:
 def reference_contact(gait: str, phi: float) -> np.ndarray:
     """Which feet (FL, FR, RL, RR) should be in stance at gait phase phi in [0, 1)."""
     phi = phi % 1.0
-    for start, stop, legs in CONTACT_SCHEDULES[gait]:
+    schedule = TASKS[gait].contact_schedule
+    if schedule is None:
+        raise ValueError(f"task '{gait}' has no contact schedule (not a gait)")
+    for start, stop, legs in schedule:
         if start <= phi < stop:
             out = np.zeros(cv.NUM_LEGS, dtype=bool)
             out[list(legs)] = True
@@ -91,50 +98,56 @@ def _pairs(first: tuple[int, ...], other: tuple[int, ...], mixes) -> list[Initia
     return poses
 
 
-def _key_poses(task: str) -> list[InitialPose]:
-    if task == "recovery":
-        # base heights put the lowest point of the collision geometry on flat ground (within 1 mm), so the
-        # settle after a reset neither drops the robot nor pushes it out of the floor (which rolled the
-        # side poses 15 deg towards the back at the old 0.16 m)
-        side = 1.57
-        return [
-            _pose((N,) * 4, 0.303),
-            _pose(((0.0, -1.66, 2.6),) * 4, 0.12),
-            _pose(((0.0, -0.74, 1.69),) * 4, 0.062, roll=3.14),
-            _pose(((0.39, -0.785, 0.916),) * 4, 0.275, roll=side),  # on its right side
-            _pose(((-0.39, -0.785, 0.916),) * 4, 0.275, roll=-side),  # on its left side
-        ]
-    if task == "trot":
-        return _pairs((FL, RR), (FR, RL), [(0.0, -1.185, 1.61), (0.0, -1.047, 1.525), (0.0, -0.744, 1.759)])
-    if task == "bound":
-        front_a, rear_a = (0.0, -1.13, 1.928), (0.0, -1.075, 1.862)
-        front_b, rear_b = (0.0, -0.854, 1.862), (0.0, -1.13, 1.928)
-        return [
-            _pose((N,) * 4),
-            _pose((front_a, front_a, rear_a, rear_a), pitch=-0.231),
-            _pose(((0.0, -1.075, 1.862),) * 4),
-            _pose((front_b, front_b, rear_b, rear_b), pitch=0.231),
-        ]
-    if task == "pace":
-        mixes = [(0.0, -1.13, 1.394), (0.0, -1.24, 1.394), (0.0, -1.13, 1.628), (0.0, -1.24, 1.628)]
-        poses = _pairs((FL, RL), (FR, RR), mixes)
-        return poses[0::2]  # one per mix: left pair N, right pair mixed
-    if task == "gallop":
-        bent = (0.0, -1.24, 1.75)
-        poses = []
-        for leg in range(4):
-            legs = [bent] * 4
-            legs[leg] = N
-            poses.append(_pose(tuple(legs)))
-        front, rear = (0.0, -1.24, 1.694), (0.0, -0.44, 1.684)
-        poses.append(_pose((front, front, rear, rear)))
-        return poses
-    raise ValueError(f"unknown task '{task}'")
+def _recovery_key_poses() -> list[InitialPose]:
+    # base heights put the lowest point of the collision geometry on flat ground (within 1 mm), so the
+    # settle after a reset neither drops the robot nor pushes it out of the floor (which rolled the
+    # side poses 15 deg towards the back at the old 0.16 m)
+    side = 1.57
+    return [
+        _pose((N,) * 4, 0.303),
+        _pose(((0.0, -1.66, 2.6),) * 4, 0.12),
+        _pose(((0.0, -0.74, 1.69),) * 4, 0.062, roll=3.14),
+        _pose(((0.39, -0.785, 0.916),) * 4, 0.275, roll=side),  # on its right side
+        _pose(((-0.39, -0.785, 0.916),) * 4, 0.275, roll=-side),  # on its left side
+    ]
+
+
+def _trot_key_poses() -> list[InitialPose]:
+    return _pairs((FL, RR), (FR, RL), [(0.0, -1.185, 1.61), (0.0, -1.047, 1.525), (0.0, -0.744, 1.759)])
+
+
+def _bound_key_poses() -> list[InitialPose]:
+    front_a, rear_a = (0.0, -1.13, 1.928), (0.0, -1.075, 1.862)
+    front_b, rear_b = (0.0, -0.854, 1.862), (0.0, -1.13, 1.928)
+    return [
+        _pose((N,) * 4),
+        _pose((front_a, front_a, rear_a, rear_a), pitch=-0.231),
+        _pose(((0.0, -1.075, 1.862),) * 4),
+        _pose((front_b, front_b, rear_b, rear_b), pitch=0.231),
+    ]
+
+
+def _pace_key_poses() -> list[InitialPose]:
+    mixes = [(0.0, -1.13, 1.394), (0.0, -1.24, 1.394), (0.0, -1.13, 1.628), (0.0, -1.24, 1.628)]
+    poses = _pairs((FL, RL), (FR, RR), mixes)
+    return poses[0::2]  # one per mix: left pair N, right pair mixed
+
+
+def _gallop_key_poses() -> list[InitialPose]:
+    bent = (0.0, -1.24, 1.75)
+    poses = []
+    for leg in range(4):
+        legs = [bent] * 4
+        legs[leg] = N
+        poses.append(_pose(tuple(legs)))
+    front, rear = (0.0, -1.24, 1.694), (0.0, -0.44, 1.684)
+    poses.append(_pose((front, front, rear, rear)))
+    return poses
 
 
 @dataclass(frozen=True)
 class TaskSpec:
-    """What a skill asks for: targets, bounds, discount, initialisation."""
+    """What a skill asks for: targets, bounds, discount, initialisation, and what the paper found it relies on."""
 
     name: str
     gait: str | None  # None for balance recovery
@@ -146,6 +159,11 @@ class TaskSpec:
     random_joint_lower: tuple[float, float, float]
     random_joint_upper: tuple[float, float, float]
     desired_height: float = 0.3
+    key_states: tuple[str, ...] = ()  # the states the paper found key for this skill (layout `--states key`)
+    key_pose_builder: Callable[[], list[InitialPose]] | None = None  # the paper's key poses (initialisation)
+    contact_schedule: Schedule | None = None  # the imitation reference; None for recovery
+    swing_height: float = 0.1  # m, the swing-foot height term's target
+    one_sided: bool = False  # faster than desired, or feet above the swing height, is not penalised
 
     @property
     def action_bounds(self) -> ActionBounds:
@@ -153,7 +171,9 @@ class TaskSpec:
 
     @property
     def key_poses(self) -> list[InitialPose]:
-        return _key_poses(self.name)
+        if self.key_pose_builder is None:
+            raise ValueError(f"task '{self.name}' has no key poses")
+        return self.key_pose_builder()
 
     def random_pose(self, rng: np.random.Generator) -> InitialPose:
         """Random-pose initialisation: dropped from 0.4 m with random tilt and joints."""
@@ -193,13 +213,89 @@ _FULL_HI = tuple((cv.JOINT_UPPER[:3]).tolist())
 _GAIT_LO = (-30 * _DEG, -60 * _DEG, 52.5 * _DEG)
 _GAIT_HI = (30 * _DEG, 60 * _DEG, 120 * _DEG)
 
+# the paper's key states per skill; pacing and galloping use bounding's ("the same set of states as for bounding").
+# policies/pace_key was trained on the trotting set before this was corrected: its checkpoint keeps it.
+_TROT_KEY = ("joint_position", "gravity_vector", "base_linear_velocity")
+_BOUND_KEY = (*_TROT_KEY, "base_angular_velocity")
+
 TASKS: dict[str, TaskSpec] = {
-    "recovery": TaskSpec("recovery", None, 0.0, None, 0.995, False, np.pi, _FULL_LO, _FULL_HI),
-    "trot": TaskSpec("trot", "trot", 0.5, 0.087, 0.955, True, 0.0, _GAIT_LO, _GAIT_HI),
-    "pace": TaskSpec("pace", "pace", 0.5, 0.087, 0.955, True, 0.0, _GAIT_LO, _GAIT_HI),
-    "bound": TaskSpec("bound", "bound", 1.0, 0.52, 0.955, True, 0.0, _GAIT_LO, _GAIT_HI),
-    "gallop": TaskSpec("gallop", "gallop", 1.7, 0.26, 0.955, True, 0.0, _GAIT_LO, _GAIT_HI, desired_height=0.35),
+    "recovery": TaskSpec(
+        "recovery",
+        None,
+        0.0,
+        None,
+        0.995,
+        False,
+        np.pi,
+        _FULL_LO,
+        _FULL_HI,
+        key_states=("joint_position", "gravity_vector"),
+        key_pose_builder=_recovery_key_poses,
+    ),
+    "trot": TaskSpec(
+        "trot",
+        "trot",
+        0.5,
+        0.087,
+        0.955,
+        True,
+        0.0,
+        _GAIT_LO,
+        _GAIT_HI,
+        key_states=_TROT_KEY,
+        key_pose_builder=_trot_key_poses,
+        contact_schedule=_SCHEDULES["trot"],
+    ),
+    "pace": TaskSpec(
+        "pace",
+        "pace",
+        0.5,
+        0.087,
+        0.955,
+        True,
+        0.0,
+        _GAIT_LO,
+        _GAIT_HI,
+        key_states=_BOUND_KEY,
+        key_pose_builder=_pace_key_poses,
+        contact_schedule=_SCHEDULES["pace"],
+    ),
+    "bound": TaskSpec(
+        "bound",
+        "bound",
+        1.0,
+        0.52,
+        0.955,
+        True,
+        0.0,
+        _GAIT_LO,
+        _GAIT_HI,
+        key_states=_BOUND_KEY,
+        key_pose_builder=_bound_key_poses,
+        contact_schedule=_SCHEDULES["bound"],
+        swing_height=0.15,
+        one_sided=True,
+    ),
+    "gallop": TaskSpec(
+        "gallop",
+        "gallop",
+        1.7,
+        0.26,
+        0.955,
+        True,
+        0.0,
+        _GAIT_LO,
+        _GAIT_HI,
+        desired_height=0.35,
+        key_states=_BOUND_KEY,
+        key_pose_builder=_gallop_key_poses,
+        contact_schedule=_SCHEDULES["gallop"],
+        one_sided=True,
+    ),
 }
+TASK_NAMES: tuple[str, ...] = tuple(TASKS)
+GAITS: tuple[str, ...] = tuple(n for n, t in TASKS.items() if t.gait is not None)
+CONTACT_SCHEDULES: dict[str, Schedule] = {n: t.contact_schedule for n, t in TASKS.items() if t.contact_schedule}
 
 
 def get_task(name: str) -> TaskSpec:

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
+from a1_core.tasks import TASK_NAMES
 
 EXIT_BAD_INPUT = 2
 
@@ -250,7 +251,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     m = sub.add_parser("metrics", help="the paper's task metrics from ground truth")
     m.add_argument("bags", nargs="+")
-    m.add_argument("--task", default="trot", choices=["recovery", "trot", "pace", "bound", "gallop"])
+    m.add_argument("--task", default="trot", choices=TASK_NAMES)
     m.add_argument("--baseline", help="a full-state policy's bag, for s_key")
     m.add_argument("--out", help="write metrics.json, metrics.csv and a bar chart here")
     r = sub.add_parser("report", help="one self-contained HTML page from an analysis folder")

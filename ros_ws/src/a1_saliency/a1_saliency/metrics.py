@@ -17,11 +17,12 @@ from dataclasses import dataclass
 import numpy as np
 from a1_core.convention import MAX_TORQUE
 from a1_core.rotations import quat_to_matrix, yaw_matrix, yaw_of
+from a1_core.tasks import GAITS, TASKS
 
 FOOT_TARGETS_XY = np.array([[0.18, 0.13], [0.18, -0.13], [-0.18, 0.13], [-0.18, -0.13]])  # FL FR RL RR
 STAND_HEIGHT = 0.22  # m
 STAND_TILT = np.radians(15.0)
-GAIT_SPEED = {"trot": 0.5, "pace": 0.5, "bound": 1.0, "gallop": 1.7}
+GAIT_SPEED = {name: TASKS[name].desired_velocity for name in GAITS}  # m/s, each gait's target (its task)
 RECOVERY_METRICS = ("s_tau", "s_r", "s_f", "s_hN", "s_phiN")
 GAIT_METRICS = ("s_tau", "s_v", "s_psi", "s_h", "s_phi")
 
