@@ -3,25 +3,80 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import shlex
 import sys
 from pathlib import Path
+from typing import Any
 
 from a1_core.tasks import TASK_NAMES
 
+from training.config import RunConfig
+from training.sac import SACConfig
 
-def main(argv: list[str] | None = None) -> None:
-    argv = sys.argv[1:] if argv is None else argv
+# flag -> (the RunConfig field it sets, "sac." for SACConfig's; argparse options): the default of each flag is its
+# field's, written once in the dataclasses
+FLAGS: dict[str, tuple[str, dict[str, Any]]] = {
+    "task": ("task", {"choices": TASK_NAMES}),
+    "states": ("states", {"help": "full, key, irrelevant or comma-separated state names"}),
+    "history": ("history_length", {"type": int, "help": "past samples in the observation"}),
+    "history_spacing": ("history_spacing", {"type": int, "help": "control steps between past samples"}),
+    "seed": ("seed", {"type": int}),
+    "workers": ("workers", {"type": int}),
+    "updates_per_step": ("updates_per_step", {"type": float}),
+    "smoothing": ("sac.smoothing_coef", {"type": float, "help": "smoothing-loss coefficient c"}),
+    "scenario": ("scenario", {"choices": ["flat", "rough"]}),
+    "contact": ("contact_mode", {"choices": ["sigmoid", "normalized"]}),
+    "gait_period": ("gait_period", {"type": float}),
+    "velocity_frame": (
+        "velocity_frame",
+        {
+            "choices": ["heading", "initial"],
+            "help": "measure the velocity reward in the current heading or in the episode's initial heading",
+        },
+    ),
+    "velocity_curriculum": (
+        "velocity_curriculum_start",
+        {
+            "type": float,
+            "metavar": "START",
+            "help": "desired forward speed to start from (m/s), raised as the policy reaches it; 0 = off",
+        },
+    ),
+    "curriculum_increment": ("velocity_curriculum_increment", {"type": float, "help": "m/s per curriculum step"}),
+    "demo_steps": (
+        "demo_steps",
+        {"type": int, "help": "seed a fresh run with this many scripted steps (gait or self-righting)"},
+    ),
+    "demo_stride": ("demo_stride", {"type": float, "help": "scripted gait: hip pitch swing (rad)"}),
+    "demo_lift": ("demo_lift", {"type": float, "help": "scripted gait: extra knee bend in swing (rad)"}),
+    "demo_pitch_gain": ("demo_pitch_gain", {"type": float, "help": "scripted gait: hip pitch per unit of g_x"}),
+    "bc_updates": ("bc_updates", {"type": int, "help": "behaviour-cloning updates on the demonstrations"}),
+    "critic_warmup": ("critic_warmup", {"type": int, "help": "critic-only updates after cloning"}),
+    "demo_fraction": ("demo_fraction", {"type": float, "help": "share of each batch drawn from the demonstrations"}),
+    "bc_weight": ("sac.bc_weight", {"type": float, "help": "Q-filtered behaviour cloning on demonstration samples"}),
+    "target_entropy": ("sac.target_entropy", {"type": float, "help": "SAC's entropy target"}),
+    "initial_alpha": ("sac.initial_alpha", {"type": float, "help": "SAC's starting temperature"}),
+    "checkpoint_every": ("checkpoint_every", {"type": int}),
+    "start_steps": ("start_steps", {"type": int, "help": "random-action steps before learning"}),
+}
+
+
+def _default(path: str) -> Any:
+    """A RunConfig field's default ("sac.x": SACConfig's)."""
+    owner, name = (SACConfig, path[4:]) if path.startswith("sac.") else (RunConfig, path)
+    return {f.name: f.default for f in dataclasses.fields(owner)}[name]
+
+
+def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
+    """The command line and its `train` subcommand."""
     parser = argparse.ArgumentParser(prog="a1-train", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    train = sub.add_parser("train", help="train (or resume) a SAC policy")
-    train.add_argument("--task", default="trot", choices=TASK_NAMES)
-    train.add_argument("--states", default="full", help="full, key, irrelevant or comma-separated state names")
+    train = sub.add_parser(
+        "train", help="train (or resume) a SAC policy", formatter_class=argparse.ArgumentDefaultsHelpFormatter
+    )
     train.add_argument("--phase", choices=["on", "off"], default=None, help="default: on for gaits")
-    train.add_argument("--history", type=int, default=0, help="past samples in the observation")
-    train.add_argument("--history-spacing", type=int, default=1, help="control steps between past samples")
     train.add_argument("--init", choices=["random", "key", "mixed"], default=None)
-    train.add_argument("--seed", type=int, default=0)
     train.add_argument(
         "--recipe",
         choices=["project", "paper", "crossq", "droq"],
@@ -46,52 +101,11 @@ def main(argv: list[str] | None = None) -> None:
         help="paper/crossq recipes: the gait velocity terms' scale in m/s (default 0.25, the authors' code; "
         "the paper's text has 0.5: docs/velocity_term)",
     )
-    train.add_argument("--workers", type=int, default=1)
-    train.add_argument("--updates-per-step", type=float, default=1.0)
-    train.add_argument("--smoothing", type=float, default=1.0, help="smoothing-loss coefficient c")
-    train.add_argument("--scenario", default="flat", choices=["flat", "rough"])
-    train.add_argument("--contact", default="sigmoid", choices=["sigmoid", "normalized"])
-    train.add_argument("--gait-period", type=float, default=0.48)
-    train.add_argument(
-        "--velocity-frame",
-        choices=["heading", "initial"],
-        default="heading",
-        help="measure the velocity reward in the current heading or in the episode's initial heading",
-    )
-    train.add_argument(
-        "--velocity-curriculum",
-        type=float,
-        default=0.0,
-        metavar="START",
-        help="desired forward speed to start from (m/s), raised as the policy reaches it; 0 = off",
-    )
-    train.add_argument("--curriculum-increment", type=float, default=0.05, help="m/s per curriculum step")
-    train.add_argument(
-        "--demo-steps",
-        type=int,
-        default=0,
-        help="seed a fresh run with this many scripted steps (gait or self-righting)",
-    )
-    train.add_argument("--demo-stride", type=float, default=0.3, help="scripted gait: hip pitch swing (rad)")
-    train.add_argument("--demo-lift", type=float, default=0.35, help="scripted gait: extra knee bend in swing (rad)")
-    train.add_argument(
-        "--demo-pitch-gain", type=float, default=0.0, help="scripted gait: hip pitch per unit of g_x (0: open loop)"
-    )
-    train.add_argument("--bc-updates", type=int, default=3000, help="behaviour-cloning updates on the demonstrations")
-    train.add_argument("--critic-warmup", type=int, default=3000, help="critic-only updates after cloning")
-    train.add_argument(
-        "--demo-fraction", type=float, default=0.0, help="share of each batch drawn from the demonstrations"
-    )
-    train.add_argument(
-        "--bc-weight", type=float, default=0.0, help="Q-filtered behaviour cloning on demonstration samples"
-    )
+    for flag, (path, options) in FLAGS.items():
+        train.add_argument("--" + flag.replace("_", "-"), default=_default(path), **options)
     train.add_argument(
         "--q-filter", choices=["on", "off"], default="on", help="clone only where the critics prefer the demonstration"
     )
-    train.add_argument("--target-entropy", type=float, default=-12.0, help="SAC's entropy target")
-    train.add_argument("--initial-alpha", type=float, default=1.0, help="SAC's starting temperature")
-    train.add_argument("--checkpoint-every", type=int, default=25_000)
-    train.add_argument("--start-steps", type=int, default=10_000, help="random-action steps before learning")
     train.add_argument("--out", type=Path, required=True, help="run folder (resumed if it holds a checkpoint)")
     train.add_argument("--resume-from", type=Path, help="a state_light.pt (no replay buffer) to continue from")
     ev = sub.add_parser("evaluate", help="roll a policy out from the paper's test poses; write eval.json")
@@ -110,6 +124,25 @@ def main(argv: list[str] | None = None) -> None:
     sweep.add_argument("--workers", type=int, default=1, help="runs at once (local), or Ray CPUs when it starts Ray")
     sweep.add_argument("--ray-address", help="an existing Ray cluster (default: start a local Ray instance)")
     sweep.add_argument("--summary-only", action="store_true", help="only write the summary of what exists")
+    return parser, train
+
+
+def project_config(args: argparse.Namespace) -> RunConfig:
+    """The settings of a `--recipe project` run from its parsed flags."""
+    run = {path: getattr(args, flag) for flag, (path, _) in FLAGS.items() if not path.startswith("sac.")}
+    sac = {path[4:]: getattr(args, flag) for flag, (path, _) in FLAGS.items() if path.startswith("sac.")}
+    return RunConfig(
+        **run,
+        phase=None if args.phase is None else args.phase == "on",
+        init_mode=args.init,
+        total_steps=args.steps or RunConfig.total_steps,
+        sac=SACConfig(**sac, q_filter=args.q_filter == "on"),
+    )
+
+
+def main(argv: list[str] | None = None) -> None:
+    argv = sys.argv[1:] if argv is None else argv
+    parser, train = build_parser()
     args = parser.parse_args(argv)
     if args.command == "sweep":
         from training.sweep import main as sweep_main
@@ -138,8 +171,6 @@ def main(argv: list[str] | None = None) -> None:
         return
 
     torch.set_num_threads(1)
-    from training.config import RunConfig
-    from training.sac import SACConfig
     from training.train import Trainer, resumed_config
 
     command = "a1-train " + shlex.join(argv)
@@ -153,40 +184,7 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(
             "a1-train: --overlap and --learner-threads belong to the epoch loop of --recipe paper or crossq"
         )
-    cfg = RunConfig(
-        task=args.task,
-        states=args.states,
-        phase=None if args.phase is None else args.phase == "on",
-        history_length=args.history,
-        history_spacing=args.history_spacing,
-        init_mode=args.init,
-        seed=args.seed,
-        total_steps=args.steps or 1_000_000,
-        workers=args.workers,
-        updates_per_step=args.updates_per_step,
-        scenario=args.scenario,
-        contact_mode=args.contact,
-        gait_period=args.gait_period,
-        velocity_frame=args.velocity_frame,
-        checkpoint_every=args.checkpoint_every,
-        start_steps=args.start_steps,
-        velocity_curriculum_start=args.velocity_curriculum,
-        velocity_curriculum_increment=args.curriculum_increment,
-        demo_steps=args.demo_steps,
-        demo_stride=args.demo_stride,
-        demo_lift=args.demo_lift,
-        demo_pitch_gain=args.demo_pitch_gain,
-        bc_updates=args.bc_updates,
-        critic_warmup=args.critic_warmup,
-        demo_fraction=args.demo_fraction,
-        sac=SACConfig(
-            smoothing_coef=args.smoothing,
-            initial_alpha=args.initial_alpha,
-            bc_weight=args.bc_weight,
-            q_filter=args.q_filter == "on",
-            target_entropy=args.target_entropy,
-        ),
-    )
+    cfg = project_config(args)
     Trainer(resumed_config(cfg, args.out, args.steps), args.out, command, args.resume_from).run()
 
 

@@ -1,0 +1,42 @@
+"""`a1-train train`'s flags take their defaults from the run's dataclasses (written once) and each sets its field."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from training.cli import FLAGS, build_parser, project_config
+from training.config import RunConfig
+
+
+def _parse(*flags: str):
+    parser, _ = build_parser()
+    return project_config(parser.parse_args(["train", "--out", "RUN", *flags]))
+
+
+def test_a_run_without_flags_has_the_dataclasses_defaults():
+    assert _parse() == RunConfig()
+
+
+def _field(cfg: RunConfig, path: str):
+    return getattr(cfg.sac, path[4:]) if path.startswith("sac.") else getattr(cfg, path)
+
+
+@pytest.mark.parametrize("flag", sorted(FLAGS))
+def test_each_flag_sets_its_own_field_and_no_other(flag):
+    path, options = FLAGS[flag]
+    default = _field(RunConfig(), path)
+    if "choices" in options:
+        value = next(c for c in options["choices"] if c != default)
+    elif options.get("type") in (int, float):
+        value = options["type"](default + 2)
+    else:
+        value = "key"
+    cfg = _parse("--" + flag.replace("_", "-"), str(value))
+    assert _field(cfg, path) == value
+    base, changed = dataclasses.asdict(RunConfig()), dataclasses.asdict(cfg)
+    differing = {k for k in base if base[k] != changed[k] and k != "sac"}
+    differing |= {"sac." + k for k in base["sac"] if base["sac"][k] != changed["sac"][k]}
+    # (derived: a layout other than full starts from key poses, recovery has no phase)
+    assert differing <= {path, "init_mode", "phase"}
