@@ -24,7 +24,7 @@ RESENDS = r"; ([0-9]+) samples re-sent"
 
 
 def _policy() -> Path:
-    for name in ("trot_full", "stand_full"):
+    for name in ("seeded/trot_full", "stand_full"):
         if (ROOT / "policies" / name / "policy.json").exists():
             return ROOT / "policies" / name
     raise SystemExit("bench: no policy in policies/")

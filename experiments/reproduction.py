@@ -75,7 +75,8 @@ def _cell(summary: dict, setting: str, scenario: str) -> dict | None:
 
 def _policy_status() -> list[dict[str, Any]]:
     rows = []
-    for folder in sorted((ROOT / "policies").iterdir()):
+    shipped = [*(ROOT / "policies").glob("*/eval.json"), *(ROOT / "policies").glob("*/*/eval.json")]
+    for folder in sorted(p.parent for p in shipped):
         evaluation = folder / "eval.json"
         if evaluation.exists():
             data = json.loads(evaluation.read_text())
@@ -94,9 +95,13 @@ def _policy_status() -> list[dict[str, Any]]:
                     training = f"{recipe}, then SAC with a cloning term (weight {bc_weight:g})"
             elif demos:
                 recipe = training = f"SAC seeded with {demos} {script} steps"
+            elif run_config.get("recipe") in ("paper", "crossq", "droq"):
+                name = run_config["recipe"]
+                algorithm = made.get("algorithm") or ("sac" if name == "paper" else name)
+                recipe = training = f"{'SAC' if algorithm == 'sac' else algorithm} from scratch ({name} recipe)"
             rows.append(
                 {
-                    "policy": folder.name,
+                    "policy": folder.relative_to(ROOT / "policies").as_posix(),  # seeded/..., scratch/...
                     "recipe": recipe,
                     "training": training,
                     "env_steps": made.get("env_steps"),
@@ -226,11 +231,12 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
         rows.append(row)
     for task, value in PAPER["key_forward_velocity"].items():
         row = {"figure": f"key-state forward velocity, {task}", "paper": f"{value} m/s", "project": not_yet}
-        evaluation = ROOT / "policies" / f"{task}_key" / "eval.json"
+        evaluation = ROOT / "policies" / "seeded" / f"{task}_key" / "eval.json"
         if evaluation.exists():  # from the policy's own evaluation (a1-train evaluate), not a study
             data = json.loads(evaluation.read_text())
             speed = data["mean_metrics"]["mean_forward_velocity"]
-            row["project"] = f"{speed:.2f} m/s (policies/{task}_key, {data['episodes']} test episodes from the stand)"
+            where = f"policies/seeded/{task}_key, {data['episodes']} test episodes from the stand"
+            row["project"] = f"{speed:.2f} m/s ({where})"
             row["difference"] = f"{100 * (speed / value - 1):+.1f}%"
         rows.append(row)
     return rows + late_rows

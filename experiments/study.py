@@ -12,7 +12,7 @@ its content, so a study resumes by skipping the runs whose results exist.
     saliency: false          # integrated-gradients importance per closed-loop run
     baseline: full           # s_key ratios of every setting against this one
     settings:
-      - {name: full, policy: policies/trot_full}
+      - {name: full, policy: policies/seeded/trot_full}
       - {name: open_loop_full, open_loop_of: full}
     scenarios:
       - {name: flat}

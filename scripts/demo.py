@@ -1,7 +1,7 @@
 """`make demo`: the node graph with the shipped policy, a recorded bag, and the saliency/metrics report.
 
 Steps: a1-stack run (lockstep, 10 s, recording) -> a1-saliency analyze -> metrics -> report,
-all under out/demo/. The shipped default is policies/trot_full (falls back to the standing
+all under out/demo/. The shipped default is policies/seeded/trot_full (falls back to the standing
 policy if no trained policy is present).
 """
 
@@ -17,7 +17,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "out" / "demo"
 CONFIG = ROOT / "ros_ws/src/a1_bringup/config/stack_lockstep.yaml"
-CANDIDATES = ("trot_full", "stand_full")
+CANDIDATES = ("seeded/trot_full", "stand_full")
 
 
 def run(*cmd: str) -> None:

@@ -66,14 +66,15 @@ def main() -> None:
     if args.table_only:
         write_table(out, summary)
         return
-    names = args.only or sorted(p.parent.name for p in (ROOT / "policies").glob("*/eval.json"))
+    shipped = [*(ROOT / "policies").glob("*/eval.json"), *(ROOT / "policies").glob("*/*/eval.json")]
+    names = args.only or sorted(p.parent.relative_to(ROOT / "policies").as_posix() for p in shipped)
     for i, name in enumerate(names, 1):
         folder = ROOT / "policies" / name
         before = json.loads((folder / "eval.json").read_text())
         drops = before.get("random_drops", {}).get("episodes", 0)
         result = evaluate(folder, episodes=before["episodes"], drops=drops)
         result["policy"] = f"policies/{name}"
-        (out / f"{name}.json").write_text(json.dumps(result, indent=2) + "\n")
+        (out / f"{name.replace('/', '__')}.json").write_text(json.dumps(result, indent=2) + "\n")
         summary[name] = {"before": figures(before), "after": figures(result)}
         summary_path.write_text(json.dumps(dict(sorted(summary.items())), indent=2) + "\n")
         print(f"[{i}/{len(names)}] {name}: before {summary[name]['before']} after {summary[name]['after']}", flush=True)

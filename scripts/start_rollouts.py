@@ -18,7 +18,7 @@ from training.env import A1LocomotionEnv
 
 # the trotting behaviours the studies compare: walking, the from-scratch policy, standing still
 COMPARED_POLICIES = {
-    "policies/trot_full": "seeded trot (cloned from a script, then SAC)",
+    "policies/seeded/trot_full": "seeded trot (cloned from a script, then SAC)",
     "policies/scratch/trot_full": "from scratch, paper recipe, in progress",
     "policies/stand_full": "a standing network (not trained): no gait at all",
 }

@@ -7,9 +7,9 @@ duration: 10.0
 episodes: 10
 baseline: full
 settings:
-  - {name: full, policy: policies/bound_full}
-  - {name: key, policy: policies/bound_key}
-  - {name: irrelevant, policy: policies/bound_irrelevant}
+  - {name: full, policy: policies/seeded/bound_full}
+  - {name: key, policy: policies/seeded/bound_key}
+  - {name: irrelevant, policy: policies/seeded/bound_irrelevant}
   - {name: open_loop_full, open_loop_of: full}   # two gait periods of its targets, replayed
   - {name: open_loop_key, open_loop_of: key}
 scenarios:

@@ -5,9 +5,9 @@ duration: 10.0
 episodes: 10
 baseline: full
 settings:
-  - {name: full, policy: policies/recovery_full}
-  - {name: key, policy: policies/recovery_key}   # joint position and gravity vector, key-pose initialisation
-  - {name: irrelevant, policy: policies/recovery_irrelevant}   # no gravity vector, no joint position
+  - {name: full, policy: policies/seeded/recovery_full}
+  - {name: key, policy: policies/seeded/recovery_key}   # joint position and gravity vector, key-pose initialisation
+  - {name: irrelevant, policy: policies/seeded/recovery_irrelevant}   # no gravity vector, no joint position
   # open loop: the first two gait periods (0.96 s) of the policy's own stand-up from the same pose, replayed cyclically
   - {name: open_loop_full, open_loop_of: full, open_loop_start: 0.0}
   - {name: open_loop_key, open_loop_of: key, open_loop_start: 0.0}

@@ -7,11 +7,11 @@ duration: 10.0
 episodes: 3
 saliency: true
 settings:
-  - {name: baseline, policy: policies/trot_full}
-  - {name: history, policy: policies/trot_full_hist}        # now, 0.16 s and 0.32 s back
-  - {name: normalized_contact, policy: policies/trot_full_normcontact}   # |F| / (m g) capped to 1, not the sigmoid of |F|
-  - {name: rough_terrain, policy: policies/trot_full_rough}  # trained on 0-3 cm cells; analysed on flat ground
-  - {name: gait_1hz, policy: policies/trot_full_1hz}        # 1.0 s gait period; does not meet the trot criterion
-  - {name: gait_5hz, policy: policies/trot_full_5hz}        # 0.2 s gait period; does not meet the trot criterion
+  - {name: baseline, policy: policies/seeded/trot_full}
+  - {name: history, policy: policies/seeded/trot_full_hist}        # now, 0.16 s and 0.32 s back
+  - {name: normalized_contact, policy: policies/seeded/trot_full_normcontact}   # |F| / (m g) capped to 1, not the sigmoid of |F|
+  - {name: rough_terrain, policy: policies/seeded/trot_full_rough}  # trained on 0-3 cm cells; analysed on flat ground
+  - {name: gait_1hz, policy: policies/seeded/trot_full_1hz}        # 1.0 s gait period; does not meet the trot criterion
+  - {name: gait_5hz, policy: policies/seeded/trot_full_5hz}        # 0.2 s gait period; does not meet the trot criterion
 scenarios:
   - {name: flat}

@@ -7,8 +7,8 @@ duration: 10.0
 episodes: 3
 saliency: true
 settings:
-  - {name: full_s0, policy: policies/trot_full}
-  - {name: full_s1, policy: policies/trot_full_s1}
-  - {name: full_s2, policy: policies/trot_full_s2}
+  - {name: full_s0, policy: policies/seeded/trot_full}
+  - {name: full_s1, policy: policies/seeded/trot_full_s1}
+  - {name: full_s2, policy: policies/seeded/trot_full_s2}
 scenarios:
   - {name: flat}

@@ -7,9 +7,9 @@ duration: 10.0
 episodes: 10
 baseline: full
 settings:
-  - {name: full, policy: policies/trot_full}
-  - {name: key, policy: policies/trot_key}
-  - {name: irrelevant, policy: policies/trot_irrelevant}
+  - {name: full, policy: policies/seeded/trot_full}
+  - {name: key, policy: policies/seeded/trot_key}
+  - {name: irrelevant, policy: policies/seeded/trot_irrelevant}
   - {name: open_loop_full, open_loop_of: full}   # two gait periods of its targets, replayed
   - {name: open_loop_key, open_loop_of: key}
 scenarios:

@@ -105,7 +105,7 @@ def test_a_file_that_is_not_mcap_says_so(tmp_path):
     fake.write_text("these are my notes, not a bag\n" * 10)
     with pytest.raises(BagError, match="not an MCAP file"):
         read_messages(fake)
-    cmd = [sys.executable, "-m", "a1_saliency.cli", "analyze", str(fake), "--policy", "policies/trot_full"]
+    cmd = [sys.executable, "-m", "a1_saliency.cli", "analyze", str(fake), "--policy", "policies/seeded/trot_full"]
     cmd += ["--out", str(tmp_path / "out")]
     result = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and "not an MCAP file" in result.stderr + result.stdout

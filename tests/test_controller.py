@@ -7,7 +7,7 @@ from a1_core.network import GaussianActor
 
 
 def test_numpy_forward_equals_the_torch_network():
-    controller = PolicyController.load("policies/trot_full")
+    controller = PolicyController.load("policies/seeded/trot_full")
     rng = np.random.default_rng(0)
     for _ in range(20):
         obs = rng.normal(size=controller.layout.size)
@@ -20,7 +20,7 @@ def test_numpy_forward_equals_the_torch_network():
 
 
 def test_controller_keeps_its_own_copy_of_the_weights():
-    controller = PolicyController.load("policies/trot_full")
+    controller = PolicyController.load("policies/seeded/trot_full")
     obs = np.zeros(controller.layout.size)
     before = controller.act(obs).network_output
     with torch.no_grad():
@@ -33,4 +33,4 @@ def test_a_network_the_numpy_path_cannot_run_is_refused():
     actor = GaussianActor(4, (8,))
     actor.net[1] = torch.nn.Tanh()
     with pytest.raises(TypeError, match="Linear/ReLU"):
-        PolicyController(actor, PolicyController.load("policies/trot_full").metadata)
+        PolicyController(actor, PolicyController.load("policies/seeded/trot_full").metadata)

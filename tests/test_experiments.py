@@ -14,7 +14,7 @@ from experiments.study import StudyError, load_study
 from experiments.summary import load_results, summarise, write_tables
 
 ROOT = Path(__file__).resolve().parents[1]
-POLICY = str(ROOT / "policies" / "trot_full")
+POLICY = str(ROOT / "policies" / "seeded" / "trot_full")
 
 
 def write_study(target: Path, **overrides) -> Path:
@@ -250,8 +250,8 @@ def test_circumstance_rows_name_each_variants_change_and_history_shares(tmp_path
     assert "normalised contact" in circumstance_of({"contact_mode": "normalized"})
     study = tmp_path / "circumstances.yaml"
     study.write_text(
-        "name: trot_circumstances\nsaliency: true\nsettings:\n  - {name: full, policy: policies/trot_full}\n"
-        "  - {name: missing, policy: policies/trot_key}\nscenarios:\n  - {name: flat}\n"
+        "name: trot_circumstances\nsaliency: true\nsettings:\n  - {name: full, policy: policies/seeded/trot_full}\n"
+        "  - {name: missing, policy: policies/seeded/trot_key}\nscenarios:\n  - {name: flat}\n"
     )
 
     def importance(history):

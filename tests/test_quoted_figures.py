@@ -11,13 +11,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_training_readme_quotes_the_reward_comparison_as_generated():
     summary = json.loads((ROOT / "docs/reward_comparison/summary.json").read_text())["policies"]
-    walking, standing = summary["policies/trot_full"], summary["policies/stand_full"]
+    walking, standing = summary["policies/seeded/trot_full"], summary["policies/stand_full"]
     text = (ROOT / "training/README.md").read_text()
     assert f"walking earns {walking['paper']['reward_per_step']:.2f} per step" in text
     assert f"against {standing['paper']['reward_per_step']:.2f} standing" in text
     assert f"the seeded {walking['paper']['forward_velocity']:.2f} m/s trot" in text
     order = sorted(summary, key=lambda k: -summary[k]["paper"]["reward_per_step"])
-    assert order == ["policies/trot_full", "policies/scratch/trot_full", "policies/stand_full"]
+    assert order == ["policies/seeded/trot_full", "policies/scratch/trot_full", "policies/stand_full"]
 
 
 def test_the_staged_from_scratch_run_readme_matches_its_log():
@@ -44,7 +44,7 @@ def test_training_readme_quotes_the_recorded_paper_recipe_throughput():
 
 def test_training_readme_quotes_the_velocity_term_study_as_generated():
     summary = json.loads((ROOT / "docs/velocity_term/summary.json").read_text())["policies"]
-    seeded, scratch = summary["policies/trot_full"], summary["policies/scratch/trot_full"]
+    seeded, scratch = summary["policies/seeded/trot_full"], summary["policies/scratch/trot_full"]
     text = " ".join((ROOT / "training/README.md").read_text().split())
     assert f"v_x mean {scratch['mean_velocity']:.3f} m/s, standard deviation {scratch['std_velocity']:.3f}" in text
     assert f"steadily ({seeded['mean_velocity']:.3f} m/s, deviation {seeded['std_velocity']:.3f})" in text
@@ -57,7 +57,7 @@ def test_training_readme_quotes_the_velocity_term_study_as_generated():
 
 
 def _policy_folders() -> list[Path]:
-    found = [*(ROOT / "policies").glob("*/eval.json"), *(ROOT / "policies").glob("scratch/*/eval.json")]
+    found = [*(ROOT / "policies").glob("*/eval.json"), *(ROOT / "policies").glob("*/*/eval.json")]
     return sorted(p.parent for p in found)
 
 
@@ -91,7 +91,7 @@ def test_every_policy_readme_quotes_its_own_eval_json():
 def test_readme_quotes_the_recovery_evaluations():
     text = " ".join((ROOT / "README.md").read_text().split())
     drops = {
-        n: json.loads((ROOT / f"policies/{n}/eval.json").read_text())
+        n: json.loads((ROOT / f"policies/seeded/{n}/eval.json").read_text())
         for n in ("recovery_full", "recovery_full_s1", "recovery_full_s2", "recovery_key", "recovery_irrelevant")
     }
     s = {n: d["random_drops"]["successes"] for n, d in drops.items()}
@@ -105,8 +105,8 @@ def test_readme_quotes_the_recovery_evaluations():
     assert f"seed 2 from none ({tests['recovery_full_s2']}" in text and f"from two ({tests['recovery_key']})" in text
     assert f"stands {tests['recovery_irrelevant']} and" in text
     training = (ROOT / "training/README.md").read_text()
-    assert f"`policies/recovery_full` (41.5k steps) | {s['recovery_full']}/20 |" in training
-    assert f"`policies/recovery_key` (40.25k steps) | {s['recovery_key']}/20 |" in training
+    assert f"`policies/seeded/recovery_full` (41.5k steps) | {s['recovery_full']}/20 |" in training
+    assert f"`policies/seeded/recovery_key` (40.25k steps) | {s['recovery_key']}/20 |" in training
     assert f"(test poses: recovery_full {tests['recovery_full']}, recovery_key {tests['recovery_key']})" in (
         " ".join(training.split())
     )
@@ -119,7 +119,7 @@ def test_training_readme_quotes_the_from_scratch_recovery_evaluation():
     assert f"both sides ({result['successes']}/{result['episodes']}) and from {drops['successes']} of" in text
     assert f"{drops['episodes']} random drops after 500k" in text
     seeded = [
-        json.loads((ROOT / f"policies/{n}/eval.json").read_text())["random_drops"]["successes"]
+        json.loads((ROOT / f"policies/seeded/{n}/eval.json").read_text())["random_drops"]["successes"]
         for n in ("recovery_full", "recovery_full_s1", "recovery_full_s2", "recovery_key", "recovery_irrelevant")
     ]
     assert drops["successes"] > max(seeded)  # "more drops than any demonstration-seeded recovery policy"

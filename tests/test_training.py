@@ -371,14 +371,14 @@ def test_random_drops_score_the_shipped_recovery_policy_and_refuse_gaits():
 
     from training.evaluate import random_drops
 
-    controller = PolicyController.load("policies/recovery_key")
+    controller = PolicyController.load("policies/seeded/recovery_key")
     result = random_drops(controller, 2, seed=1000)
     assert result["episodes"] == 2 and len(result["stand_times"]) == 2
     # the shipped policy stands for good from both drops; from the first only after 3.2 s (it is upright from
     # 2.8 s but tilts past 15 deg once more), so one of the two counts (16/20 on the first twenty)
     assert result["successes"] == 1 and result["stand_times"] == pytest.approx([3.2, 2.12])
     with pytest.raises(ValueError, match="gait"):
-        random_drops(PolicyController.load("policies/trot_key"), 1)
+        random_drops(PolicyController.load("policies/seeded/trot_key"), 1)
 
 
 def test_random_drops_never_start_with_a_leg_inside_the_body():

@@ -20,7 +20,7 @@
 /**/a1_policy:
   ros__parameters:
     use_sim_time: true
-    policy: policies/trot_full
+    policy: policies/seeded/trot_full
     stale_periods: 3.0
 /**/a1_recorder:
   ros__parameters:

@@ -214,7 +214,7 @@ _GAIT_LO = (-30 * _DEG, -60 * _DEG, 52.5 * _DEG)
 _GAIT_HI = (30 * _DEG, 60 * _DEG, 120 * _DEG)
 
 # the paper's key states per skill; pacing and galloping use bounding's ("the same set of states as for bounding").
-# policies/pace_key was trained on the trotting set before this was corrected: its checkpoint keeps it.
+# policies/seeded/pace_key was trained on the trotting set before this was corrected: its checkpoint keeps it.
 _TROT_KEY = ("joint_position", "gravity_vector", "base_linear_velocity")
 _BOUND_KEY = (*_TROT_KEY, "base_angular_velocity")
 

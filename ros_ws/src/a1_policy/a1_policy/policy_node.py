@@ -64,7 +64,9 @@ class PolicyNode(Node):
         params = ros_io.declare_and_read(self, PARAMETERS)
         requested = params["feedback_states"]
         if not params["policy"]:
-            raise CheckpointError("parameter 'policy' is empty: set it to a policy folder (e.g. policies/trot_full)")
+            raise CheckpointError(
+                "parameter 'policy' is empty: set it to a policy folder (e.g. policies/seeded/trot_full)"
+            )
         self.controller = PolicyController.load(params["policy"])
         self.policy_path = params["policy"]
         layout = self.controller.layout
