@@ -2,9 +2,9 @@
 
   python -m scripts.ship_policy runs/trot_full_s0 trot_full
 Evaluates the run's `selected/` (what `a1-train select` chose among the snapshots, if it ran), `best/` and
-`policy/` (latest) folders with `a1-train evaluate` and ships the one with the most successes, then the higher
-overall score, with eval.json, the learning curve, the CSV log, a light training state to continue from,
-and a README that gives the exact command, steps and wall time.
+`policy/` (latest) folders on the validation starts and ships the one with the most successes, then the higher
+overall score, with eval.json (its evaluation on the test starts, which chose nothing), the learning curve, the
+CSV log, a light training state to continue from, and a README that gives the exact command, steps and wall time.
 """
 
 from __future__ import annotations
@@ -24,9 +24,12 @@ ROOT = Path(__file__).resolve().parents[1]
 def evaluation_line(name: str, result: dict) -> str:
     """The README sentence that quotes a policy's eval.json (tests/test_quoted_figures.py holds every README to it)."""
     metrics = ", ".join(f"{k} {v:.3f}" for k, v in result["mean_metrics"].items())
+    # evaluations since the held-out split say which starts they used (older ones: the validation starts)
+    starts = f" ({result['split']} starts, {result['distinct_starts']} distinct)" if "split" in result else ""
     return (
         f"Evaluation (`a1-train evaluate policies/{name}`, written to `eval.json`): "
-        f"{result['successes']}/{result['episodes']} episodes meet the success criterion; mean metrics {metrics}."
+        f"{result['successes']}/{result['episodes']} episodes{starts} meet the success criterion; "
+        f"mean metrics {metrics}."
     )
 
 
@@ -47,12 +50,12 @@ def main(run_dir: str, name: str) -> None:
     candidates = {}
     for sub in ("selected", "best", "policy"):
         if (run / sub / "policy.json").exists():
-            candidates[sub] = evaluate(run / sub)
+            candidates[sub] = evaluate(run / sub, split="validation")  # chosen on validation starts
     chosen = max(candidates, key=lambda k: ranking(candidates[k]))
     target = ROOT / "policies" / name
     shutil.rmtree(target, ignore_errors=True)
     shutil.copytree(run / chosen, target)
-    result = candidates[chosen]
+    result = evaluate(target)  # reported on the test starts, which chose nothing
     result["policy"] = f"policies/{name}"
     (target / "eval.json").write_text(json.dumps(result, indent=2) + "\n")
     for file in ("learning_curve.png", "log.csv", "config.json"):

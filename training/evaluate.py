@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from a1_core.controller import PolicyController
 from a1_core.poses import InitialPose
-from a1_core.tasks import RECOVERY_TEST_CASES, TaskSpec, fallen, get_task
+from a1_core.tasks import RECOVERY_TEST_CASES, TEST_SEED_OFFSET, TaskSpec, fallen, get_task
 from a1_saliency.metrics import GAIT_SPEED, Trajectory, task_metrics
 from a1_sim.config import SimConfig
 from a1_sim.rollout import RolloutRecord, rollout
@@ -62,11 +62,13 @@ def run_case(
     sim_config: SimConfig | None = None,
     duration: float = 10.0,
     open_loop_targets: np.ndarray | None = None,
+    split: str = "test",
 ) -> tuple[dict, RolloutRecord]:
-    """One evaluation episode from test start `index` (see TaskSpec.evaluation_case)."""
+    """One evaluation episode from start `index` of `split` (see TaskSpec.evaluation_case)."""
     task = get_task(controller.metadata.task)
-    name, pose = task.evaluation_case(index)
-    config = sim_config or SimConfig(seed=index if task.gait is not None else 0)
+    name, pose = task.evaluation_case(index, split)
+    seed = index + (TEST_SEED_OFFSET if split == "test" else 0)
+    config = sim_config or SimConfig(seed=seed if task.gait is not None else 0)
     record = rollout(controller, config, pose, duration, open_loop_targets=open_loop_targets)
     dt = 1.0 / controller.metadata.estimator.control_rate_hz
     metrics = task_metrics(trajectory_of(record, dt), task.name)
@@ -104,11 +106,17 @@ def random_drops(controller: PolicyController, count: int, duration: float = 4.0
     return {"episodes": count, "seed": seed, "successes": len(stood), "stand_times": times}
 
 
-def evaluate(policy: str | Path, episodes: int = 10, duration: float = 10.0, drops: int = 0) -> dict:
+def evaluate(
+    policy: str | Path, episodes: int = 10, duration: float = 10.0, drops: int = 0, split: str = "test"
+) -> dict:
+    """The policy's task metrics and successes over the starts of `split`: "test" for what is reported
+    (eval.json), "validation" for choosing between policies (never the starts that are reported)."""
     controller = PolicyController.load(policy)
     task = get_task(controller.metadata.task)
     count = len(RECOVERY_TEST_CASES) if task.gait is None else episodes
-    cases = [run_case(controller, index, duration=duration)[0] for index in range(count)]
+    cases = [run_case(controller, index, duration=duration, split=split)[0] for index in range(count)]
+    starts = [task.evaluation_case(index, split)[1] for index in range(count)]
+    distinct = {(round(p.height, 6), round(p.roll, 6), round(p.pitch, 6), *np.round(p.joints, 6)) for p in starts}
     keys = [k for k in cases[0]["metrics"] if not k.endswith("_deg") and k != "time_to_stand"]
     summary = {k: float(np.nanmean([c["metrics"][k] for c in cases])) for k in keys}
     extra = {"random_drops": random_drops(controller, drops)} if drops else {}
@@ -117,6 +125,8 @@ def evaluate(policy: str | Path, episodes: int = 10, duration: float = 10.0, dro
         "task": task.name,
         "layout": controller.layout.to_dict(),
         "episodes": len(cases),
+        "split": split,
+        "distinct_starts": len(distinct),
         "successes": int(sum(c["success"] for c in cases)),
         "mean_metrics": summary,
         "cases": cases,

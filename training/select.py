@@ -29,7 +29,11 @@ def select(run: Path, episodes: int = 3) -> dict:
     folders = candidates(run)
     if not folders:
         raise SystemExit(f"a1-train: {run} holds no policy folders; train it first (a1-train train --out {run})")
-    results = {folder: evaluate(folder, episodes) for folder in tqdm(folders, desc="evaluating", unit="policy")}
+    # validation starts: the test starts that eval.json reports are never used to choose
+    results = {
+        folder: evaluate(folder, episodes, split="validation")
+        for folder in tqdm(folders, desc="evaluating", unit="policy")
+    }
     rows = []
     for folder, result in results.items():
         produced = json.loads((folder / "policy.json").read_text()).get("produced_by", {})

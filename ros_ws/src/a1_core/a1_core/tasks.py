@@ -8,6 +8,7 @@ from `TASKS`. A new skill is one entry here (and its key-pose function beside it
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import cast
@@ -48,6 +49,8 @@ _SCHEDULES: dict[str, Schedule] = {
 # so the robot lies on its right side
 RECOVERY_TEST_CASES = ("back", "left_side", "right_side")
 RECOVERY_KEY_POSE = {"back": 2, "right_side": 3, "left_side": 4}  # indices into the recovery key poses
+SPLITS = ("validation", "test")  # evaluation starts that choose a policy, and those that report on it
+TEST_SEED_OFFSET = 1_000_000  # test starts' perturbation (and simulator) seeds; validation's are 0, 1, 2, ...
 
 
 def fallen(truth: GroundTruth) -> bool:
@@ -186,15 +189,30 @@ class TaskSpec:
             joints=rng.uniform(lo, hi),
         )
 
-    def evaluation_case(self, index: int) -> tuple[str, InitialPose]:
-        """The paper's test start number `index`: recovery cycles through lying on its back, left and
-        right side; gaits start from the nominal stand with joints perturbed by up to +-0.05 rad
-        (seeded by `index`)."""
+    def evaluation_case(self, index: int, split: str = "validation") -> tuple[str, InitialPose]:
+        """Start number `index` of a split of test starts.
+
+        "validation" (training's test episodes, which pick `best/`, and snapshot selection): recovery cycles
+        through lying on its back, left and right side; gaits start from the nominal stand with joints perturbed
+        by up to +-0.05 rad (seeded by `index`). "test" (eval.json; never used to choose a policy): recovery the
+        same three poses (the criterion is defined on them; random drops add starts no selection saw); gaits
+        cycle through the stand and the skill's key poses, each perturbed by up to +-0.05 rad from seeds
+        disjoint from validation's (TEST_SEED_OFFSET + index)."""
+        if split not in SPLITS:
+            raise ValueError(f"split {split!r} is not one of {', '.join(SPLITS)}")
         if self.gait is None:
             name = RECOVERY_TEST_CASES[index % len(RECOVERY_TEST_CASES)]
             return name, self.key_poses[RECOVERY_KEY_POSE[name]]
-        rng = np.random.default_rng(index)
-        return f"seed_{index}", InitialPose(joints=cv.NOMINAL_POSE + rng.uniform(-0.05, 0.05, cv.NUM_JOINTS))
+        if split == "validation":
+            rng = np.random.default_rng(index)
+            return f"seed_{index}", InitialPose(joints=cv.NOMINAL_POSE + rng.uniform(-0.05, 0.05, cv.NUM_JOINTS))
+        bases = [InitialPose(), *self.key_poses]
+        which = index % len(bases)
+        base = bases[which]
+        rng = np.random.default_rng(TEST_SEED_OFFSET + index)
+        joints = np.clip(base.joints + rng.uniform(-0.05, 0.05, cv.NUM_JOINTS), cv.JOINT_LOWER, cv.JOINT_UPPER)
+        pose = dataclasses.replace(base, joints=joints)
+        return f"test_{index}_" + ("stand" if which == 0 else f"key_pose_{which - 1}"), pose
 
     def initial_pose(self, rng: np.random.Generator, mode: str = "mixed") -> InitialPose:
         """'random', 'key' or 'mixed' (each with probability 1/2, as in the paper)."""

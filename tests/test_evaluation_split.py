@@ -1,0 +1,63 @@
+"""Evaluation is not tuned on its own test: the starts that choose a policy (validation) and those eval.json
+reports (test) are disjoint, and the test starts vary more than joint noise around the stand."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from a1_core.tasks import GAITS, get_task
+
+from training import select
+from training.evaluate import evaluate
+
+
+def _key(pose) -> tuple:
+    return (round(pose.height, 9), round(pose.roll, 9), round(pose.pitch, 9), *np.round(pose.joints, 9))
+
+
+@pytest.mark.parametrize("gait", GAITS)
+def test_gait_validation_and_test_starts_are_disjoint_and_the_test_starts_include_key_poses(gait):
+    task = get_task(gait)
+    validation = {_key(task.evaluation_case(i, "validation")[1]) for i in range(200)}
+    test_cases = [task.evaluation_case(i, "test") for i in range(200)]
+    assert not validation & {_key(pose) for _, pose in test_cases}
+    assert len({_key(pose) for _, pose in test_cases}) == 200  # each test start its own
+    for i, key_pose in enumerate(task.key_poses):  # each key pose is a base of the test starts, perturbed
+        name, pose = test_cases[1 + i]
+        assert name.endswith(f"key_pose_{i}") and 0 < np.abs(pose.joints - key_pose.joints).max() <= 0.05
+        assert (pose.height, pose.roll, pose.pitch) == (key_pose.height, key_pose.roll, key_pose.pitch)
+
+
+def test_recovery_reports_on_the_three_poses_its_criterion_names_in_both_splits():
+    task = get_task("recovery")
+    names = [task.evaluation_case(i, split)[0] for split in ("validation", "test") for i in range(3)]
+    assert names == ["back", "left_side", "right_side"] * 2
+    with pytest.raises(ValueError, match="split 'train'"):
+        task.evaluation_case(0, "train")
+
+
+def test_eval_json_records_its_split_and_how_many_distinct_starts_it_holds():
+    result = evaluate(Path(__file__).resolve().parents[1] / "policies/stand_full", episodes=3, duration=0.2)
+    assert (result["split"], result["episodes"], result["distinct_starts"]) == ("test", 3, 3)
+    names = [c["case"] for c in result["cases"]]
+    assert names == ["test_0_stand", "test_1_key_pose_0", "test_2_key_pose_1"]
+    json.dumps(result)  # written as eval.json
+
+
+def test_snapshot_selection_evaluates_on_the_validation_starts(tmp_path, monkeypatch):
+    run = tmp_path / "run"
+    for name in ("policy", "best"):
+        (run / name).mkdir(parents=True)
+        (run / name / "policy.json").write_text(json.dumps({"produced_by": {"env_steps": 1}}))
+    splits = []
+
+    def fake_evaluate(folder, episodes, split="test"):
+        splits.append(split)
+        return {"successes": 0, "episodes": episodes, "mean_metrics": {"overall": 0.5}}
+
+    monkeypatch.setattr(select, "evaluate", fake_evaluate)
+    select.select(run, episodes=2)
+    assert splits == ["validation", "validation"]
