@@ -235,7 +235,8 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
         if evaluation.exists():  # from the policy's own evaluation (a1-train evaluate), not a study
             data = json.loads(evaluation.read_text())
             speed = data["mean_metrics"]["mean_forward_velocity"]
-            where = f"policies/seeded/{task}_key, {data['episodes']} test episodes from the stand"
+            starts = "test starts" if "split" in data else "validation starts from the stand"
+            where = f"policies/seeded/{task}_key, {data['episodes']} {starts}"
             row["project"] = f"{speed:.2f} m/s ({where})"
             row["difference"] = f"{100 * (speed / value - 1):+.1f}%"
         rows.append(row)
