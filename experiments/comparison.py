@@ -1,0 +1,303 @@
+"""The reproduction's comparison as pure functions: study summaries and the shipped policies' evaluations in,
+rows beside the paper's figures out (no rendering; experiments/reproduction_page.py draws them)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from a1_core.estimator import EstimatorConfig
+from a1_saliency.figures import pretty
+
+from experiments.paper import PAPER, PAPER_KEY_STATES
+from experiments.study import load_study
+
+ROOT = Path(__file__).resolve().parents[1]
+_EMPTY: dict[str, Any] = {"importance": {}, "cells": []}
+
+
+def pct(value: float | None) -> str:
+    return "–" if value is None else f"{100 * value:.1f}%"
+
+
+def _cell(summary: dict, setting: str, scenario: str) -> dict | None:
+    return next((c for c in summary["cells"] if c["setting"] == setting and c["scenario"] == scenario), None)
+
+
+def policy_status() -> list[dict[str, Any]]:
+    rows = []
+    shipped = [*(ROOT / "policies").glob("*/eval.json"), *(ROOT / "policies").glob("*/*/eval.json")]
+    for folder in sorted(p.parent for p in shipped):
+        evaluation = folder / "eval.json"
+        if evaluation.exists():
+            data = json.loads(evaluation.read_text())
+            made = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
+            run_config = made.get("run_config", {})
+            demos = int(run_config.get("demo_steps", 0) or 0)
+            bc_weight = float((run_config.get("sac") or {}).get("bc_weight", 0.0) or 0.0)
+            # the recipe, and what the chosen snapshot of it went through (its display adds the latter)
+            script = "scripted self-righting" if data["task"] == "recovery" else "scripted-gait"
+            recipe, training = "SAC", "SAC"
+            if demos and (bc_weight or made.get("updates") == 0):
+                recipe = f"cloned from {demos} {script} steps"
+                if made.get("updates") == 0:  # the snapshot chosen is the cloned actor itself
+                    training = f"{recipe} (no SAC updates)"
+                else:
+                    training = f"{recipe}, then SAC with a cloning term (weight {bc_weight:g})"
+            elif demos:
+                recipe = training = f"SAC seeded with {demos} {script} steps"
+            elif run_config.get("recipe") in ("paper", "crossq", "droq"):
+                name = run_config["recipe"]
+                algorithm = made.get("algorithm") or ("sac" if name == "paper" else name)
+                recipe = training = f"{'SAC' if algorithm == 'sac' else algorithm} from scratch ({name} recipe)"
+            rows.append(
+                {
+                    "policy": folder.relative_to(ROOT / "policies").as_posix(),  # seeded/..., scratch/...
+                    "recipe": recipe,
+                    "training": training,
+                    "env_steps": made.get("env_steps"),
+                    "successes": f"{data['successes']}/{data['episodes']}",
+                    "overall": data["mean_metrics"]["overall"],
+                    "forward_velocity": data["mean_metrics"].get("mean_forward_velocity"),
+                    "task": data["task"],
+                    "metrics": data["mean_metrics"],
+                }
+            )
+    return rows
+
+
+def _full_state_seeds(summary: dict) -> dict[str, dict]:
+    """An importance study's full-state seeds (settings full_s0, full_s1, ...), by name."""
+    return {name: imp for name, imp in sorted(summary["importance"].items()) if name.startswith("full_s")}
+
+
+def _key_state_match(name: str, found: list[str], reference: list[str]) -> str:
+    """One seed's key states against the paper's for the skill: matched, missing, extra."""
+    parts = [
+        f"{label} " + ", ".join(pretty(n) for n in states)
+        for label, states in (
+            ("matched", [n for n in reference if n in found]),
+            ("missing", [n for n in reference if n not in found]),
+            ("extra", [n for n in found if n not in reference]),
+        )
+        if states
+    ]
+    return f"{name}: " + "; ".join(parts)
+
+
+def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
+    rows: list[dict[str, Any]] = []
+    late_rows: list[dict[str, Any]] = []  # figures not measured yet, listed last
+    for task in ("trot", "recovery", "bound"):
+        seeds = _full_state_seeds(summaries.get(f"{task}_importance", _EMPTY))
+        if not seeds:
+            continue
+        found = "; ".join(
+            f"{name}: " + ", ".join(pretty(n) for n in imp["key_states"]) + f" ({pct(imp['key_share'])})"
+            for name, imp in seeds.items()
+        )
+        reference = PAPER_KEY_STATES[task]
+        episodes = sum(int(imp["runs"]) for imp in seeds.values())
+        rows.append(
+            {
+                "figure": f"key states, {task}",
+                "paper": ", ".join(pretty(n) for n in reference) + " (about 80%)",
+                "project": found,
+                "difference": "; ".join(
+                    _key_state_match(name, imp["key_states"], reference) for name, imp in seeds.items()
+                )
+                + f" ({episodes} episodes of {len(seeds)} full-state {'policy' if len(seeds) == 1 else 'policies'})",
+            }
+        )
+    for task in ("trot", "bound"):
+        gait_seeds = _full_state_seeds(summaries.get(f"{task}_importance", _EMPTY))
+        row = {
+            "figure": f"phase-vector share, {task}",
+            "paper": pct(PAPER["phase_share"][task]),
+            "project": f"not measured: no {task} policy trained yet",
+        }
+        if gait_seeds:
+            shares = [imp["phase_share_mean"] or 0.0 for imp in gait_seeds.values()]
+            mean_share = sum(shares) / len(shares)
+            row["project"] = pct(mean_share) + (
+                f" (per policy {', '.join(pct(v) for v in shares)})" if len(shares) > 1 else ""
+            )
+            row["difference"] = f"{100 * (mean_share - PAPER['phase_share'][task]):+.1f} points"
+        if gait_seeds or task == "trot":
+            rows.append(row)
+        else:
+            late_rows.append(row)
+    not_yet = "not measured: needs a trained key-state (or irrelevant-state) policy, not shipped yet"
+    measured = set()
+    for task, study in (
+        ("trot", "trot_robustness"),
+        ("recovery", "recovery_robustness"),
+        ("bound", "bound_robustness"),
+    ):
+        summary = summaries.get(study, _EMPTY)
+        flat_full, flat_key = _cell(summary, "full", "flat"), _cell(summary, "key", "flat")
+        if flat_full and flat_key and flat_full["metrics"]["overall"]:
+            ratio = flat_key["metrics"]["overall"] / flat_full["metrics"]["overall"]
+            rows.append(
+                {
+                    "figure": f"key vs full overall, {task}",
+                    "paper": pct(PAPER["key_vs_full_overall"][task]),
+                    "project": f"{pct(ratio)} ({flat_key['runs']} episodes, flat)",
+                    "difference": f"{100 * (ratio - PAPER['key_vs_full_overall'][task]):+.1f} points",
+                }
+            )
+            measured.add(task)
+        for scenario in ("box_right" if task == "recovery" else "box_above", "rubble"):
+            kind = "box" if scenario.startswith("box") else "rubble"
+            full, key = _cell(summary, "full", scenario), _cell(summary, "key", scenario)
+            if full is None:
+                continue
+            context = ""
+            if flat_full and flat_full["metrics"]["overall"]:
+                share = full["metrics"]["overall"] / flat_full["metrics"]["overall"]
+                context = f"full-state {scenario} / flat: {pct(share)}"
+            row = {"figure": f"{kind} attack, {task}: key / full overall", "paper": pct(PAPER[f"{kind}_ratio"][task])}
+            if key is not None and full["metrics"]["overall"]:
+                ratio = key["metrics"]["overall"] / full["metrics"]["overall"]
+                row["project"] = f"{pct(ratio)}; {context}"
+                row["difference"] = f"{100 * (ratio - PAPER[f'{kind}_ratio'][task]):+.1f} points"
+            else:
+                row["project"] = f"not measured (no key-state policy); {context}"
+                row["difference"] = "–"
+            rows.append(row)
+    for task, value in PAPER["key_vs_full_overall"].items():
+        if task not in measured:
+            rows.append({"figure": f"key vs full overall, {task}", "paper": pct(value), "project": not_yet})
+    for task, value in PAPER["irrelevant_forward_velocity"].items():
+        row = {"figure": f"irrelevant-state forward velocity, {task}", "paper": pct(value), "project": not_yet}
+        summary = summaries.get(f"{task}_robustness", {"cells": []})
+        full, irrelevant = _cell(summary, "full", "flat"), _cell(summary, "irrelevant", "flat")
+        if full and irrelevant and full["metrics"].get("mean_forward_velocity"):
+            ratio = irrelevant["metrics"]["mean_forward_velocity"] / full["metrics"]["mean_forward_velocity"]
+            row["project"] = (
+                f"{pct(ratio)} ({irrelevant['metrics']['mean_forward_velocity']:.2f} against "
+                f"{full['metrics']['mean_forward_velocity']:.2f} m/s, {irrelevant['runs']} episodes, flat)"
+            )
+            row["difference"] = f"{100 * (ratio - value):+.1f} points"
+        rows.append(row)
+    for task, value in PAPER["key_forward_velocity"].items():
+        row = {"figure": f"key-state forward velocity, {task}", "paper": f"{value} m/s", "project": not_yet}
+        evaluation = ROOT / "policies" / "seeded" / f"{task}_key" / "eval.json"
+        if evaluation.exists():  # from the policy's own evaluation (a1-train evaluate), not a study
+            data = json.loads(evaluation.read_text())
+            speed = data["mean_metrics"]["mean_forward_velocity"]
+            starts = "test starts" if "split" in data else "validation starts from the stand"
+            where = f"policies/seeded/{task}_key, {data['episodes']} {starts}"
+            row["project"] = f"{speed:.2f} m/s ({where})"
+            row["difference"] = f"{100 * (speed / value - 1):+.1f}%"
+        rows.append(row)
+    return rows + late_rows
+
+
+def circumstance_of(run_config: dict[str, Any], control_rate_hz: float | None = None) -> str:
+    """What a training variant changed against the shipped trot recipe (the estimator's defaults), in words."""
+    default = EstimatorConfig()
+    rate = control_rate_hz or default.control_rate_hz
+    changes = []
+    if run_config.get("scenario", "flat") != "flat":
+        changes.append("trained on rough terrain (0-3 cm)")
+    if int(run_config.get("history_length", 0) or 0):
+        step = int(run_config.get("history_spacing", 1)) / rate
+        changes.append(f"history: {run_config['history_length']} past samples, {step:.2f} s apart")
+    if run_config.get("contact_mode", default.contact_mode) != default.contact_mode:
+        changes.append("normalised contact force instead of the sigmoid contact")
+    period = float(run_config.get("gait_period") or default.gait_period)
+    if abs(period - default.gait_period) > 1e-6:
+        changes.append(f"gait period {period:g} s ({1.0 / period:.0f} Hz)")
+    return "; ".join(changes) or (
+        f"the shipped recipe (flat, {default.contact_mode} contact, {default.gait_period:g} s gait period, no history)"
+    )
+
+
+def circumstance_rows(summary: dict, study_file: Path) -> list[dict[str, Any]]:
+    """Per training variant of the circumstance study: what changed, how it walks, what it relies on."""
+    study = load_study(study_file, ROOT)
+    rows = []
+    for setting in study.settings:
+        importance = summary["importance"].get(setting.name)
+        cell = _cell(summary, setting.name, study.scenarios[0].name)
+        if importance is None or cell is None:
+            continue
+        meta = json.loads((Path(study.root) / setting.policy / "policy.json").read_text())
+        history = importance.get("history_shares_mean") or {}
+        rows.append(
+            {
+                "setting": setting.name,
+                "circumstance": circumstance_of(
+                    meta.get("produced_by", {}).get("run_config", {}), meta.get("rates", {}).get("control_hz")
+                ),
+                "successes": f"{cell['successes']}/{cell['runs']}",
+                "forward_velocity": cell["metrics"].get("mean_forward_velocity"),
+                "key_states": ", ".join(pretty(n) for n in importance["key_states"]),
+                "key_share": importance["key_share"],
+                "phase_share": importance["phase_share_mean"],
+                "phase_share_swing": importance["phase_share_swing_mean"],
+                "phase_share_stance": importance["phase_share_stance_mean"],
+                "history_shares": history if len(history) > 1 else None,
+            }
+        )
+    return rows
+
+
+def why_notes(status: list[dict[str, Any]], episodes: int | None) -> list[str]:
+    """Why the figures differ, from the policies' own evaluations (plain sentences)."""
+    notes = []
+    if episodes:
+        notes.append(f"Every study ran {episodes} episodes per setting and scenario (overridden for this page).")
+    from a1_saliency.metrics import GAIT_SPEED
+
+    slow = [r for r in status if r["task"] in GAIT_SPEED and (r["forward_velocity"] or 0) < 0.5 * GAIT_SPEED[r["task"]]]
+    if slow:
+        listed = ", ".join(
+            f"{r['policy']} {r['forward_velocity']:.2f} m/s (s_h {r['metrics'].get('s_h', float('nan')):.2f})"
+            for r in slow
+        )
+        notes.append(
+            "Why the gait figures differ: none of these gait policies moves forward at even half its target speed "
+            f"({listed}), so key/full ratios compare ways of stepping in place, where standing taller or straighter "
+            "counts for most of the overall score; the paper's policies walk."
+        )
+
+    def failing(r: dict[str, Any]) -> bool:
+        done, total = (int(v) for v in r["successes"].split("/"))
+        return done < total
+
+    for task in sorted({r["task"] for r in status}):
+        methods = {r["policy"]: r.get("training", "SAC") for r in status if r["task"] == task}
+        if len({r.get("recipe", "SAC") for r in status if r["task"] == task}) > 1:
+            listed = "; ".join(f"{name}: {how}" for name, how in sorted(methods.items()))
+            notes.append(
+                f"The {task} policies were trained differently ({listed}), so their ratios mix the effect of the "
+                "inputs with that of the training method."
+            )
+    cloned = sorted({r["task"] for r in status if r.get("recipe", "SAC").startswith("cloned")})
+    if "trot" in cloned:
+        notes.append(
+            "The trot policies were cloned from a scripted gait driven by the phase and fine-tuned with the cloning "
+            "term kept; the paper's were trained by SAC from scratch, so a larger phase share here can come from "
+            "the training method as much as from the task, and an irrelevant-state policy trained the same way walks "
+            "on the phase alone (the paper's irrelevant-state finding rests on training from scratch)."
+        )
+    others = [task for task in GAIT_SPEED if task != "trot" and task in cloned]
+    if others:
+        notes.append(
+            f"The {', '.join(others)} policies were cloned from scripted gaits found by a random search "
+            "(scripts/search_gait_script.py) that follow the contact schedule but have no flight phase; where the "
+            "cloned actor rated best, it ships without SAC updates, and an irrelevant-state policy cloned the same "
+            "way moves on the phase alone."
+        )
+    if "recovery" in cloned:
+        notes.append(
+            "The recovery policies were cloned from a scripted self-righting routine that switches its leg poses on "
+            "the gravity vector, then fine-tuned by SAC with the cloning term kept; a large gravity-vector share can "
+            "come from that script as much as from the task."
+        )
+    if any(r["task"] == "recovery" and failing(r) for r in status):
+        notes.append("The recovery policy does not stand up yet, so its importance ranking describes lying still.")
+    return notes

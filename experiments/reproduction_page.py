@@ -1,0 +1,119 @@
+"""The reproduction page: the comparison's rows, the shipped policies and the circumstances as HTML and JSON."""
+
+from __future__ import annotations
+
+import html
+import json
+from pathlib import Path
+from typing import Any
+
+from a1_saliency.report import STYLE, html_table
+
+from experiments.comparison import ROOT, circumstance_rows, pct, policy_status, why_notes
+from experiments.paper import PAPER
+
+REPRODUCTION_STUDIES = (
+    "trot_importance",
+    "recovery_importance",
+    "trot_robustness",
+    "recovery_robustness",
+    "trot_circumstances",
+    "bound_importance",
+    "bound_robustness",
+)
+
+
+def _circumstance_table(rows: list[dict[str, Any]]) -> str:
+    def history(row: dict[str, Any]) -> str:
+        shares = row["history_shares"]
+        return "–" if not shares else " / ".join(pct(shares[k]) for k in sorted(shares))
+
+    return html_table(
+        [
+            [
+                r["setting"],
+                r["circumstance"],
+                r["successes"],
+                "–" if r["forward_velocity"] is None else f"{r['forward_velocity']:.2f} m/s",
+                f"{r['key_states']} ({pct(r['key_share'])})",
+                f"{pct(r['phase_share'])} (swing {pct(r['phase_share_swing'])}, stance {pct(r['phase_share_stance'])})",
+                history(r),
+            ]
+            for r in rows
+        ],
+        [
+            "setting",
+            "training circumstance",
+            "successful episodes",
+            "forward velocity",
+            "key states (share)",
+            "phase share",
+            "history: now / 0.16 s / 0.32 s",
+        ],
+    )
+
+
+def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path, episodes: int | None = None) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    status = policy_status()
+    circumstances = []
+    if "trot_circumstances" in summaries:
+        circumstances = circumstance_rows(summaries["trot_circumstances"], ROOT / "studies" / "trot_circumstances.yaml")
+    (out / "reproduction.json").write_text(
+        json.dumps(
+            {
+                "rows": rows,
+                "circumstances": circumstances,
+                "policies": status,
+                "paper": PAPER,
+                "studies": list(summaries),
+            },
+            indent=2,
+        )
+        + "\n"
+    )
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'><title>Reproduction</title>",
+        f"<style>{STYLE}</style></head><body>",
+        "<h1>Reproduction of Yu, Yang et al. (2023) with this project's policies</h1>",
+        "<p>Regenerate with <code>make reproduce</code> (runs the studies in "
+        + html.escape(", ".join(f"studies/{s}.yaml" for s in REPRODUCTION_STUDIES))
+        + " on the non-ROS path, which the parity test shows equal to the lockstep node graph). The paper's "
+        "conclusions rest on policies that walk and stand up; where this project's policies do not yet, "
+        "their importance figures describe a different behaviour and are not a reproduction.</p>",
+        "<h2>Shipped policies</h2>",
+        html_table(
+            [
+                [
+                    r["policy"],
+                    f"{r.get('training', 'SAC')}, {r.get('env_steps') or '?'} steps",
+                    r["successes"],
+                    f"{r['overall']:.3f}",
+                    "–" if r["forward_velocity"] is None else f"{r['forward_velocity']:.3f} m/s",
+                ]
+                for r in status
+            ],
+            ["policy", "training", "successful test episodes", "overall", "mean forward velocity"],
+        ),
+        *(f"<p>{html.escape(n)}</p>" for n in why_notes(status, episodes)),
+        "<h2>Figures beside the paper's</h2>",
+        html_table(
+            [[r["figure"], r["paper"], r["project"], r.get("difference", "–")] for r in rows],
+            ["figure", "paper", "this project", "difference"],
+        ),
+        *(
+            [
+                "<h2>Circumstances: trot, full state, one training variant each</h2>",
+                "<p>From studies/trot_circumstances.yaml: each policy was trained with the shipped trot recipe and "
+                "one change, and analysed on flat ground from the stand. History shares are the saliency carried "
+                "by the current sample and the past ones.</p>",
+                _circumstance_table(circumstances),
+            ]
+            if circumstances
+            else []
+        ),
+        "</body></html>",
+    ]
+    page = out / "index.html"
+    page.write_text("\n".join(parts))
+    return page
