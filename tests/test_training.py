@@ -439,3 +439,18 @@ def test_a_light_continuation_trains_the_critics_alone_until_the_buffer_is_refil
     # the hold is a counter of the run, so a continuation stopped during it resumes with it
     torch.save(resumed.light_state(), path)
     assert int(torch.load(path, weights_only=True)["counters"][5]) == 1000 + hold
+
+
+def test_a_checkpoint_holds_exactly_the_keys_its_schema_documents(tmp_path):
+    from training.run_state import FULL_KEYS, LIGHT_KEYS, Counters
+
+    trainer = make_trainer(tmp_path)
+    assert set(trainer.light_state()) == LIGHT_KEYS
+    trainer.run_dir.mkdir(parents=True, exist_ok=True)
+    trainer.save()
+    full = torch.load(trainer.run_dir / "state.pt", weights_only=True)
+    assert set(full) == FULL_KEYS - {"demo_buffer", "demo_buffer_rng"}  # (no demonstrations in this run)
+    # counters saved before the later fields existed load with zeros in them
+    old = Counters.from_tensor(torch.tensor([5000, 20, 1, 1, 0], dtype=torch.int64))
+    assert old == Counters(5000, 20, 1, 1, 0, 0)
+    assert Counters.from_tensor(Counters(1, 2, 3, 4, 5, 6).to_tensor()) == Counters(1, 2, 3, 4, 5, 6)

@@ -33,6 +33,7 @@ from training.epochs import mean_update_losses, run_epochs
 from training.plots import plot_learning_curve
 from training.replay import Batch, ReplayBuffer
 from training.rewards import relabel_velocity
+from training.run_state import Counters, FullState, LightState
 from training.worker import worker_main
 
 STATE_FILE = "state.pt"
@@ -150,19 +151,21 @@ class Trainer:
             tqdm.write(f"a1-train: desired forward speed now {self.target_velocity:.2f} m/s at {self.env_steps} steps")
 
     # ---------------------------------------------------------------- persistence
-    def light_state(self) -> dict:
+    def light_state(self) -> LightState:
         """Networks, optimisers and counters without the replay buffer (small enough to commit)."""
         return {
             "config": json.dumps(self.cfg.to_dict()),
             "sac": self.sac.state_dict(),
-            "counters": torch.tensor(
-                [self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates, self.actor_hold_until],
-                dtype=torch.int64,
-            ),
+            "counters": self.counters().to_tensor(),
             "wall_s": torch.tensor(self.wall_s, dtype=torch.float64),
             "best_return": torch.tensor(float(self.best_return), dtype=torch.float64),
             "curriculum": self.curriculum_state(),
         }
+
+    def counters(self) -> Counters:
+        return Counters(
+            self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates, self.actor_hold_until
+        )
 
     def load_light(self, path: Path) -> None:
         """Continue from a light state: same networks and counters, an empty replay refilled by the policy."""
@@ -184,10 +187,10 @@ class Trainer:
         # docs/light_resume/). The actor and temperature wait while the critics learn from the refilled data.
         self.actor_hold_until = self.env_steps + self.cfg.light_resume_critic_steps
 
-    def _load_counters(self, counters: torch.Tensor) -> None:
-        """Steps, episodes, resumes, epochs, owed updates and the actor hold (older states lack the later ones)."""
-        values = [int(v) for v in counters] + [0, 0, 0]
-        self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates, self.actor_hold_until = values[:6]
+    def _load_counters(self, values: torch.Tensor) -> None:
+        c = Counters.from_tensor(values)
+        self.env_steps, self.episodes, self.resumes, self.epochs = c.env_steps, c.episodes, c.resumes, c.epochs
+        self.owed_updates, self.actor_hold_until = c.owed_updates, c.actor_hold_until
 
     def checkpoint(self) -> None:
         """Save everything and redraw the learning curve."""
@@ -196,23 +199,16 @@ class Trainer:
         plot_learning_curve(self.run_dir / LOG_FILE, self.run_dir / "learning_curve.png")
 
     def save(self) -> None:
-        torch.save(self.light_state(), self.run_dir / "state_light.pt")
-        state = {
-            "config": json.dumps(self.cfg.to_dict()),
-            "sac": self.sac.state_dict(),
+        light = self.light_state()
+        torch.save(light, self.run_dir / "state_light.pt")
+        state: FullState = {
+            **light,
             "torch_rng": torch.get_rng_state(),
-            "counters": torch.tensor(
-                [self.env_steps, self.episodes, self.resumes, self.epochs, self.owed_updates, self.actor_hold_until],
-                dtype=torch.int64,
-            ),
-            "wall_s": torch.tensor(self.wall_s, dtype=torch.float64),
             "recent": torch.tensor(list(self.recent), dtype=torch.float64).reshape(-1, 3),
-            "best_return": torch.tensor(float(self.best_return), dtype=torch.float64),
-            "curriculum": self.curriculum_state(),
         }
-        _save_buffer(state, "buffer", self.buffer)
+        state["buffer"], state["buffer_rng"] = _buffer_state(self.buffer)
         if self.demo_buffer is not None:
-            _save_buffer(state, "demo_buffer", self.demo_buffer)
+            state["demo_buffer"], state["demo_buffer_rng"] = _buffer_state(self.demo_buffer)
         tmp = self.run_dir / (STATE_FILE + ".tmp")
         torch.save(state, tmp)
         os.replace(tmp, self.run_dir / STATE_FILE)
@@ -462,14 +458,16 @@ def resumed_config(cfg: RunConfig, run_dir: Path, total_steps: int | None = None
     return dataclasses.replace(saved, total_steps=saved.total_steps if total_steps is None else total_steps)
 
 
-def _save_buffer(state: dict, key: str, buffer: ReplayBuffer) -> None:
-    """A replay buffer's filled part under `key` and its sampling RNG under `key`_rng, in a checkpoint."""
-    state[key] = {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in buffer.state().items()}
-    state[f"{key}_rng"] = json.dumps(buffer.rng.bit_generator.state)
+def _buffer_state(buffer: ReplayBuffer) -> tuple[dict[str, torch.Tensor], str]:
+    """A replay buffer's filled part and its sampling RNG state, as a checkpoint holds them."""
+    return (
+        {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in buffer.state().items()},
+        json.dumps(buffer.rng.bit_generator.state),
+    )
 
 
 def _load_buffer(state: dict, key: str, buffer: ReplayBuffer) -> None:
-    """The inverse of `_save_buffer`."""
+    """The inverse of `_buffer_state`, from the checkpoint's `key` and `key`_rng."""
     buffer.load_state({k: v.numpy() for k, v in state[key].items()})
     buffer.rng.bit_generator.state = json.loads(state[f"{key}_rng"])
 
