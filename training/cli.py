@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from a1_core.tasks import TASK_NAMES
+from a1_sim.config import SCENARIOS
 
 from training.config import RunConfig
 from training.sac import SACConfig
@@ -25,7 +26,7 @@ FLAGS: dict[str, tuple[str, dict[str, Any]]] = {
     "workers": ("workers", {"type": int}),
     "updates_per_step": ("updates_per_step", {"type": float}),
     "smoothing": ("sac.smoothing_coef", {"type": float, "help": "smoothing-loss coefficient c"}),
-    "scenario": ("scenario", {"choices": ["flat", "rough"]}),
+    "scenario": ("scenario", {"choices": SCENARIOS}),
     "contact": ("contact_mode", {"choices": ["sigmoid", "normalized"]}),
     "gait_period": ("gait_period", {"type": float}),
     "velocity_frame": (

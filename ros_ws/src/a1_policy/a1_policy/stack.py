@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
+from a1_sim.config import SCENARIOS
 
 NODES = {  # parameter-file key -> python module of the node
     "a1_recorder": "a1_bag.recorder_node",
@@ -384,7 +385,7 @@ def main(argv: list[str] | None = None) -> None:
     r = sub.add_parser("run", help="start the graph from a parameter file")
     r.add_argument("config", help="ROS 2 parameter file (e.g. ros_ws/src/a1_bringup/config/stack_lockstep.yaml)")
     r.add_argument("--policy", help="policy folder (overrides a1_policy.policy)")
-    r.add_argument("--scenario", choices=["flat", "rough", "rubble"])
+    r.add_argument("--scenario", choices=SCENARIOS)
     r.add_argument("--mode", choices=["lockstep", "realtime"])
     r.add_argument("--duration", type=float, help="simulated seconds (0: until Ctrl-C)")
     r.add_argument("--seed", type=int)

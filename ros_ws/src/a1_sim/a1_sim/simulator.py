@@ -203,9 +203,9 @@ class A1Simulator:
             self._box_id = None
         self._box_launched = False
         orientation = quat_from_rpy(pose.roll, pose.pitch, pose.yaw)
-        # heights are above z = 0; on rough terrain the robot starts above the highest cell and drops
-        # onto it while settling, so no leg starts inside a cell (a body contact, an instant fall)
-        lift = self.config.rough_max_height if self.config.scenario == "rough" else 0.0
+        # heights are above z = 0; where the ground rises above it (rough terrain) the robot starts higher and
+        # drops onto it while settling, so no leg starts inside a cell (a body contact, an instant fall)
+        lift = TERRAINS[self.config.scenario].start_lift(self.config)
         com = np.array([pose.x, pose.y, pose.height + lift]) + quat_to_matrix(orientation) @ self._com_offset
         principal = quat_multiply(orientation, self._inertial_orientation)
         c.resetBasePositionAndOrientation(self.robot, com.tolist(), principal.tolist())

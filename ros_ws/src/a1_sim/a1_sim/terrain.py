@@ -79,11 +79,16 @@ def build_rubble(client, rng: np.random.Generator, count: int, area: tuple[float
 class Terrain:
     build: Callable[[Any, np.random.Generator, Any], list[int]]  # (client, rng, SimConfig) -> ground body ids
     settle_s: float = 0.0  # s of physics before the robot is placed (loose bodies come to rest)
+    # m above a pose's height where the robot starts, so no leg starts inside the ground (it drops while settling)
+    start_lift: Callable[[Any], float] = lambda cfg: 0.0
 
 
 TERRAINS: dict[str, Terrain] = {
     "flat": Terrain(lambda client, rng, cfg: build_plane(client, cfg.lateral_friction)),
-    "rough": Terrain(lambda client, rng, cfg: build_rough(client, rng, cfg.rough_max_height, cfg.lateral_friction)),
+    "rough": Terrain(
+        lambda client, rng, cfg: build_rough(client, rng, cfg.rough_max_height, cfg.lateral_friction),
+        start_lift=lambda cfg: cfg.rough_max_height,  # above the highest cell
+    ),
     "rubble": Terrain(
         lambda client, rng, cfg: build_rubble(client, rng, cfg.rubble_count, cfg.rubble_area, cfg.lateral_friction),
         settle_s=0.5,
