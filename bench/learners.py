@@ -36,7 +36,7 @@ def _filled_buffer() -> ReplayBuffer:
 def _ours(updates: int, autograd: bool = False, config: SACConfig | None = None) -> float:
     """Updates per second of the learner `config` names (SAC's hand-written gradients, or its
     `update_autograd`; CrossQ)."""
-    config = config or SACConfig()
+    config = config or SACConfig(update_path="manual")
     buffer = _filled_buffer()
     agent = make_agent(OBS, torch.full((ACT,), -1.0), torch.full((ACT,), 1.0), config)
     update = agent.update
@@ -132,8 +132,8 @@ def crossq_vs_sac(updates: int = 200, repeats: int = 3) -> dict:
     torch.set_num_threads(1)
     recipe = crossq_config(task="trot", states="full").sac
     configs = {
-        "sac_batch_128": SACConfig(),
-        "sac_batch_256": SACConfig(batch_size=256),
+        "sac_batch_128": SACConfig(update_path="manual"),
+        "sac_batch_256": SACConfig(batch_size=256, update_path="manual"),
         **{f"crossq_critic_{w}": replace(recipe, critic_hidden=(w, w)) for w in (256, 512, 1024)},
         "droq_critic_256": droq_config(task="trot", states="full").sac,  # per critic update (20 per env step)
     }

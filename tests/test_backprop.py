@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 
 import pytest
 import torch
@@ -27,11 +28,11 @@ def random_batch(n: int, seed: int) -> Batch:
 
 
 def twin_learners(**options) -> tuple[SAC, SAC]:
-    config = SACConfig(initial_alpha=0.2, smoothing_coef=0.5, **options)
+    config = SACConfig(initial_alpha=0.2, smoothing_coef=0.5, update_path="manual", **options)
     lo, hi = -torch.linspace(0.5, 3.0, 12), torch.linspace(0.5, 1.5, 12)
     torch.manual_seed(3)
     manual = SAC(OBS, lo, hi, config)
-    reference = SAC(OBS, lo, hi, copy.deepcopy(config))
+    reference = SAC(OBS, lo, hi, dataclasses.replace(config, update_path="autograd"))
     reference.load_state_dict(copy.deepcopy(manual.state_dict()))
     with torch.no_grad():  # log-stds from small to past the upper clamp (2), so its gradient mask is exercised
         manual.actor.net[-1].bias[12:] = reference.actor.net[-1].bias[12:] = torch.linspace(-5.0, 3.0, 12)
@@ -79,3 +80,20 @@ def test_manual_and_autograd_learners_stay_together_over_updates():
         torch.testing.assert_close(a, b, rtol=0, atol=1e-5)
     for a, b in zip(manual.critic.parameters(), reference.critic.parameters(), strict=True):
         torch.testing.assert_close(a, b, rtol=0, atol=1e-5)
+
+
+def test_the_default_update_is_the_autograd_definition_and_manual_is_opt_in():
+    manual, reference = twin_learners()
+    assert SACConfig().update_path == "autograd"
+    batch = random_batch(64, seed=4)
+    default = copy.deepcopy(reference)
+    torch.manual_seed(9)
+    via_update = default.update(batch)
+    torch.manual_seed(9)
+    via_autograd = reference.update_autograd(batch)
+    for key in via_update:  # the very same computation, bit for bit
+        assert torch.equal(via_update[key], via_autograd[key].detach()), key
+    for a, b in zip(default.actor.parameters(), reference.actor.parameters(), strict=True):
+        assert torch.equal(a, b)
+    with pytest.raises(ValueError, match="update_path 'fast'"):
+        SACConfig(update_path="fast")

@@ -263,3 +263,13 @@ def test_droq_takes_its_update_to_data_ratio_from_the_command_line_and_paper_ref
     assert _recipe_config_from(["--recipe", "droq"]).updates_per_step == 20.0
     with pytest.raises(SystemExit, match="--recipe paper fixes --updates-per-step"):
         train_main(["train", "--recipe", "paper", "--updates-per-step", "5", "--out", "/nonexistent/run"])
+
+
+def test_runs_saved_before_the_autograd_default_resume_on_the_update_they_ran():
+    from training.config import RunConfig
+
+    saved = RunConfig().to_dict()
+    del saved["sac"]["update_path"]  # a config.json written before the setting existed
+    assert RunConfig.from_dict(saved).sac.update_path == "manual"
+    assert RunConfig.from_dict(RunConfig().to_dict()).sac.update_path == "autograd"
+    assert recipe_config("paper", task="trot").sac.update_path == "manual"  # the tested fast path

@@ -58,6 +58,10 @@ FLAGS: dict[str, tuple[str, dict[str, Any]]] = {
     "bc_weight": ("sac.bc_weight", {"type": float, "help": "Q-filtered behaviour cloning on demonstration samples"}),
     "target_entropy": ("sac.target_entropy", {"type": float, "help": "SAC's entropy target"}),
     "initial_alpha": ("sac.initial_alpha", {"type": float, "help": "SAC's starting temperature"}),
+    "update_path": (
+        "sac.update_path",
+        {"choices": ["autograd", "manual"], "help": "SAC update: autograd (the definition) or hand-written (fast)"},
+    ),
     "checkpoint_every": ("checkpoint_every", {"type": int}),
     "start_steps": ("start_steps", {"type": int, "help": "random-action steps before learning"}),
 }

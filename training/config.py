@@ -110,4 +110,7 @@ class RunConfig:
         data = dict(data)
         # runs saved before start poses were checked for self-intersection resume as they started
         data.setdefault("reject_self_intersecting", False)
+        # runs saved before the autograd update became the default ran the hand-written one: they resume on it
+        if isinstance(data.get("sac"), dict):
+            data["sac"] = {"update_path": "manual", **data["sac"]}
         return cls(**data)

@@ -73,6 +73,7 @@ def paper_config(**choices: Any) -> RunConfig:
             alpha_max=5.0,
             log_std_min=-10.0,
             init="paper",
+            update_path="manual",  # the hand-written fast path (equal to autograd's, tests/test_backprop.py)
         ),
     )
     if choices.get("epoch_overlap") and "learner_threads" not in choices:
@@ -96,6 +97,7 @@ def crossq_config(**choices: Any) -> RunConfig:
         alpha_min=0.0,
         alpha_max=None,
         tau=1.0,  # no target networks (recorded for clarity; CrossQ never reads it)
+        update_path="autograd",  # CrossQ's own update (and DroQ's) is written in autograd
     )
     return replace(paper, recipe="crossq", epoch_steps=2500, test_episodes=2, sac=sac)
 
@@ -119,6 +121,7 @@ def droq_config(**choices: Any) -> RunConfig:
         policy_delay=max(1, round(ratio)),  # the actor once per environment step
         alpha_min=0.0,
         alpha_max=None,
+        update_path="autograd",
     )
     return replace(paper, recipe="droq", epoch_steps=2500, test_episodes=2, updates_per_step=ratio, sac=sac)
 

@@ -2,9 +2,9 @@
 
 Twin critics are one batched ensemble; the actor loss reads the critics with detached weights
 (no wasted critic gradients); target networks move by a fused foreach lerp. `update` runs
-hand-written backward passes (training/backprop.py): the GEMMs are the same as autograd's, and the
-engine's bookkeeping, which cost about a quarter of an update, is gone. `update_autograd` is the
-readable definition it is tested against. The smoothing loss
+the readable autograd form (`update_autograd`, the definition and the default); `update_path="manual"` opts into
+hand-written backward passes (training/backprop.py), tested equal to it: the GEMMs are the same as autograd's, and
+the engine's bookkeeping, which cost about a third of an update, is gone (the paper recipe uses it). The smoothing loss
 c * ||mu(s_t) - q_m||^2 pulls the mapped deterministic action towards the measured (filtered)
 joint positions, which keeps the targets near where the legs are and the motion smooth.
 
@@ -58,12 +58,17 @@ class SACConfig:
     critic_hidden: tuple[int, ...] | None = None  # the critics' widths (None: as the actor's)
     renorm_momentum: float = 0.01  # batch renormalisation: the running statistics' update rate
     renorm_warmup: int = 100_000  # updates of plain batch normalisation before the running statistics correct it
+    # SAC's update: "autograd" (the readable definition) or "manual" (hand-written backward passes, tested equal
+    # to it and about 1.5x faster here: `make bench`, sac_vs_sb3). CrossQ and DroQ have their own (autograd).
+    update_path: str = "autograd"
 
     def __post_init__(self) -> None:
         if self.optimizer not in ("adam", "adamw"):
             raise ValueError(f"optimizer {self.optimizer!r} is not adam or adamw")
         if self.init not in ("torch", "paper"):
             raise ValueError(f"init {self.init!r} is not torch or paper")
+        if self.update_path not in ("autograd", "manual"):
+            raise ValueError(f"update_path {self.update_path!r} is not autograd or manual")
         if self.algorithm not in ("sac", "crossq", "droq"):
             raise ValueError(f"algorithm {self.algorithm!r} is not sac, crossq or droq")
         if self.algorithm == "sac" and (self.policy_delay != 1 or self.critic_hidden not in (None, self.hidden)):
@@ -110,9 +115,11 @@ class SAC:
         evaluate a demonstration-initialised actor before it moves); `demo` samples join the batch and
         carry the behaviour-cloning term. Returns detached losses.
 
-        The gradients are hand-written (training/backprop.py) and equal `update_autograd`'s, which is
-        the readable definition: same losses, same order (critics first, then the actor against the
-        updated critics, then the temperature), same noise draws."""
+        `update_path` chooses the form: `update_autograd` (the readable definition) or the hand-written
+        backward passes (training/backprop.py), equal to it: same losses, same order (critics first, then
+        the actor against the updated critics, then the temperature), same noise draws."""
+        if self.config.update_path == "autograd":
+            return self.update_autograd(batch, actor, demo)
         with torch.no_grad():
             return self._update_manual(batch, actor, demo)
 
