@@ -149,13 +149,18 @@ def test_bench_results_quote_the_live_saliency_measurement():
 def test_training_readme_quotes_the_two_from_scratch_trots():
     a = json.loads((ROOT / "policies/scratch/trot_full_sigma05/eval.json").read_text())
     b = json.loads((ROOT / "policies/scratch/trot_full/eval.json").read_text())
+    made = json.loads((ROOT / "policies/scratch/trot_full_sigma05/policy.json").read_text())["produced_by"]
     va = [c["metrics"]["mean_forward_velocity"] for c in a["cases"]]
+    drift = ", ".join(f"{c['metrics']['heading_error_deg']:.1f}" for c in a["cases"] if not c["success"])
     text = " ".join((ROOT / "training/README.md").read_text().split())
     assert (
         f"{b['mean_metrics']['mean_forward_velocity']:.3f} m/s over its 10 test episodes, {b['successes']}/10" in text
     )
-    assert f"{a['mean_metrics']['mean_forward_velocity']:.3f} m/s ({min(va):.2f}-{max(va):.2f}) after only 457k" in text
+    speed = f"{a['mean_metrics']['mean_forward_velocity']:.3f} m/s ({min(va):.2f}-{max(va):.2f})"
+    assert f"{speed} after {made['env_steps'] // 1000}k steps ({made['wall_time_s'] / 3600:.2f} h)" in text
     assert f"overall {a['mean_metrics']['overall']:.3f} against {b['mean_metrics']['overall']:.3f}" in text
+    assert f"{a['successes']}/10 of the held-out test starts meet" in text and f"drift {drift} deg" in text
+    assert a["split"] == b["split"] == "test"
     assert a["mean_metrics"]["mean_forward_velocity"] > 2 * b["mean_metrics"]["mean_forward_velocity"]
 
 
