@@ -204,3 +204,24 @@ def test_the_light_resume_collapse_is_quoted_from_its_log():
     readme = " ".join((ROOT / "training/README.md").read_text().split())
     assert f"fell from a test return of {tests[0]} to {min(tests)} within {tests.index(min(tests))} epochs" in readme
     assert min(tests) < 0.2 * tests[0]  # "collapsed" stays true
+
+
+def test_training_readme_quotes_the_training_method_study():
+    summary = json.loads((ROOT / "docs/training_method/summary.json").read_text())
+    seeded, scratch = summary["importance"]["seeded_full"], summary["importance"]["scratch_full_sigma05"]
+    moved = {name: summary["shifted_starts"][name] for name in ("seeded_full", "scratch_full_sigma05")}
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    assert f"Phase share: {seeded['phase_share']:.3f} for the seeded trot" in text
+    assert f"{scratch['phase_share']:.3f} for the sigma-0.5 trot" in text
+    assert seeded["key_states"] == ["joint_position", "gravity_vector", "foot_contact", "base_angular_velocity"]
+    assert scratch["key_states"][0] == "base_position" and scratch["key_states"][1:] == [
+        "joint_position",
+        "gravity_vector",
+        "foot_contact",
+    ]
+    assert f"ranks base position first ({scratch['relative_importance']['base_position']:.3f})" in text
+    assert f"carries {scratch['relative_importance']['base_linear_velocity']:.3f}" in text
+    for name in ("scratch_full_sigma05", "scratch_full_sigma025"):
+        assert all(e["fell"] for e in summary["shifted_starts"][name]["5"])  # "fall from every start"
+    assert not any(e["fell"] for e in moved["seeded_full"]["5"]) and all(e["fell"] for e in moved["seeded_full"]["-5"])
+    assert not any(e["fell"] for e in moved["scratch_full_sigma05"]["0"])
