@@ -157,9 +157,12 @@ def test_training_readme_quotes_the_two_from_scratch_trots():
         f"{b['mean_metrics']['mean_forward_velocity']:.3f} m/s over its 10 test episodes, {b['successes']}/10" in text
     )
     speed = f"{a['mean_metrics']['mean_forward_velocity']:.3f} m/s ({min(va):.2f}-{max(va):.2f})"
-    assert f"{speed} after {made['env_steps'] // 1000}k steps ({made['wall_time_s'] / 3600:.2f} h)" in text
+    assert f"{speed} after {made['env_steps'] // 1000}k steps ({made['wall_time_s'] / 3600:.2f} h of wall time)" in text
     assert f"overall {a['mean_metrics']['overall']:.3f} against {b['mean_metrics']['overall']:.3f}" in text
-    assert f"{a['successes']}/10 of the held-out test starts meet" in text and f"drift {drift} deg" in text
+    worst = max(c["metrics"]["heading_error_deg"] for c in a["cases"])
+    assert f"criterion on {a['successes']}/10 of the held-out test starts" in text
+    assert f"the largest heading error {worst:.1f} deg" in text and not drift  # every start met it
+    assert made["wall_time_s"] < 2 * 3600  # "in under 2 h"
     assert a["split"] == b["split"] == "test"
     assert a["mean_metrics"]["mean_forward_velocity"] > 2 * b["mean_metrics"]["mean_forward_velocity"]
 
@@ -214,14 +217,17 @@ def test_training_readme_quotes_the_training_method_study():
     assert f"Phase share: {seeded['phase_share']:.3f} for the seeded trot" in text
     assert f"{scratch['phase_share']:.3f} for the sigma-0.5 trot" in text
     assert seeded["key_states"] == ["joint_position", "gravity_vector", "foot_contact", "base_angular_velocity"]
-    assert scratch["key_states"][0] == "base_position" and scratch["key_states"][1:] == [
-        "joint_position",
-        "gravity_vector",
-        "foot_contact",
+    names = {"joint_position": "joint position", "gravity_vector": "gravity vector", "foot_contact": "foot contact"}
+    names |= {"base_linear_velocity": "base linear velocity", "base_position": "base position"}
+    rel = scratch["relative_importance"]
+    first, *rest = scratch["key_states"]
+    assert f"ranks {names[first]} first ({rel[first]:.3f}), then " in text
+    listed = ", ".join(names[n] for n in rest[:-1]) + f" and {names[rest[-1]]} ({rel[rest[-1]]:.3f};"
+    assert listed in text and f"{len(scratch['key_states'])} states to reach 80%" in text.replace("five", "5")
+    falls = [
+        sum(e["fell"] for e in summary["shifted_starts"][n]["5"])
+        for n in ("scratch_full_sigma05", "scratch_full_sigma025")
     ]
-    assert f"ranks base position first ({scratch['relative_importance']['base_position']:.3f})" in text
-    assert f"carries {scratch['relative_importance']['base_linear_velocity']:.3f}" in text
-    for name in ("scratch_full_sigma05", "scratch_full_sigma025"):
-        assert all(e["fell"] for e in summary["shifted_starts"][name]["5"])  # "fall from every start"
+    assert f"fall from {falls[0]}/4 and {falls[1]}/4 of the starts" in text and min(falls) >= 3
     assert not any(e["fell"] for e in moved["seeded_full"]["5"]) and all(e["fell"] for e in moved["seeded_full"]["-5"])
     assert not any(e["fell"] for e in moved["scratch_full_sigma05"]["0"])
