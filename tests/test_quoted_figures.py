@@ -231,3 +231,13 @@ def test_training_readme_quotes_the_training_method_study():
     assert f"fall from {falls[0]}/4 and {falls[1]}/4 of the starts" in text and min(falls) >= 3
     assert not any(e["fell"] for e in moved["seeded_full"]["5"]) and all(e["fell"] for e in moved["seeded_full"]["-5"])
     assert not any(e["fell"] for e in moved["scratch_full_sigma05"]["0"])
+
+
+def test_readme_opening_describes_the_from_scratch_trot_as_its_evaluation_says():
+    result = json.loads((ROOT / "policies/scratch/trot_full_sigma05/eval.json").read_text())
+    made = json.loads((ROOT / "policies/scratch/trot_full_sigma05/policy.json").read_text())["produced_by"]
+    slow = json.loads((ROOT / "policies/scratch/trot_full/eval.json").read_text())
+    text = " ".join((ROOT / "README.md").read_text().split())
+    assert f"criterion on {result['successes']}/{result['episodes']} held-out starts after" in text
+    assert f"after {made['wall_time_s'] / 3600:.2f} h" in text and result["split"] == "test"
+    assert f"velocity scale, {slow['mean_metrics']['mean_forward_velocity']:.2f} m/s" in text
