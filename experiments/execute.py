@@ -24,6 +24,9 @@ import numpy as np
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+# studies report on policies, so they start where eval.json does (the held-out test starts); the simulator's own
+# randomness (terrain, noise) is seeded by the episode number on both paths
+STUDY_SPLIT = "test"
 STACK_CONFIG = ROOT / "ros_ws" / "src" / "a1_bringup" / "config" / "stack_lockstep.yaml"
 
 
@@ -89,7 +92,7 @@ def run_rollout(spec: dict[str, Any]) -> dict[str, Any]:
     controller = PolicyController.load(spec["policy"])
     sim = SimConfig.from_dict({"seed": spec["episode"], **spec["sim"]})
     open_loop = _open_loop_targets(controller, spec) if spec["open_loop"] else None
-    case, record = run_case(controller, spec["episode"], sim, spec["duration"], open_loop)
+    case, record = run_case(controller, spec["episode"], sim, spec["duration"], open_loop, split=STUDY_SPLIT)
     result: dict[str, Any] = {"case": case["case"], "metrics": case["metrics"], "fell": case.get("fell")}
     result["success"] = case["success"]
     if spec["saliency"]:
@@ -134,7 +137,7 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
 
     controller = PolicyController.load(spec["policy"])
     task = get_task(controller.metadata.task)
-    name, pose = task.evaluation_case(spec["episode"])
+    name, pose = task.evaluation_case(spec["episode"], STUDY_SPLIT)
     from a1_policy.stack import node_key
 
     config = {node_key(k): v for k, v in yaml.safe_load(STACK_CONFIG.read_text()).items()}

@@ -8,7 +8,7 @@ its content, so a study resumes by skipping the runs whose results exist.
     name: trot_performance
     path: rollout            # rollout (non-ROS, fast) or graph (lockstep node graph, bags)
     duration: 10.0
-    episodes: 10             # seeded test starts per setting and scenario
+    episodes: 10             # held-out test starts per setting and scenario (TaskSpec.evaluation_case)
     saliency: false          # integrated-gradients importance per closed-loop run
     baseline: full           # s_key ratios of every setting against this one
     settings:
