@@ -4,26 +4,13 @@ figures all know it. Run in a subprocess on a copy of the module with one extra 
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from pathlib import Path
+from registry_probe import run_with_entry
 
-STATES = Path(__file__).resolve().parents[1] / "ros_ws/src/a1_core/a1_core/states.py"
 ENTRY = (
     'FEEDBACK_STATES = (*FEEDBACK_STATES, FeedbackState("base_height", ("z",), "base height", "m", (-1.0, 10.0), '
     'lambda b: b.field("base_position")[:, 2:3]))\n'
 )
-
-PROBE = """
-import sys, types
-source = open({path!r}).read()
-anchor = "STATES: dict[str, FeedbackState] = "
-assert source.count(anchor) == 1
-module = types.ModuleType("a1_core.states")
-module.__file__ = {path!r}
-sys.modules["a1_core.states"] = module
-exec(compile(source.replace(anchor, {entry!r} + anchor), {path!r}, "exec"), module.__dict__)
-
+CHECKS = """
 import numpy as np
 from a1_core.layouts import Layout
 from a1_core.states import STATE_NAMES, STATE_SIZE, implausible
@@ -48,7 +35,4 @@ print("ok")
 
 
 def test_a_new_feedback_state_is_one_entry_in_one_file():
-    code = PROBE.format(path=str(STATES), entry=ENTRY)
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert result.returncode == 0, result.stderr[-3000:]
-    assert result.stdout.strip().endswith("ok")
+    run_with_entry("a1_core.states", "STATES: dict[str, FeedbackState] = ", ENTRY, CHECKS)

@@ -3,23 +3,10 @@ layout, reward, metrics and evaluation starts follow from it. Run in a subproces
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from pathlib import Path
+from registry_probe import run_with_entry
 
-TASKS_FILE = Path(__file__).resolve().parents[1] / "ros_ws/src/a1_core/a1_core/tasks.py"
 ENTRY = 'TASKS["trot_fast"] = dataclasses.replace(TASKS["trot"], name="trot_fast", desired_velocity=0.8)\n'
-
-PROBE = """
-import sys, types
-source = open({path!r}).read()
-anchor = "TASK_NAMES: tuple[str, ...] = tuple(TASKS)"
-assert source.count(anchor) == 1
-module = types.ModuleType("a1_core.tasks")
-module.__file__ = {path!r}
-sys.modules["a1_core.tasks"] = module
-exec(compile(source.replace(anchor, {entry!r} + anchor), {path!r}, "exec"), module.__dict__)
-
+CHECKS = """
 from a1_core.layouts import Layout
 from a1_saliency.metrics import GAIT_SPEED
 from training.cli import build_parser, project_config
@@ -41,7 +28,4 @@ print("ok")
 
 
 def test_a_new_skill_is_one_entry_in_one_file():
-    code = PROBE.format(path=str(TASKS_FILE), entry=ENTRY)
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert result.returncode == 0, result.stderr[-3000:]
-    assert result.stdout.strip().endswith("ok")
+    run_with_entry("a1_core.tasks", "TASK_NAMES: tuple[str, ...] = tuple(TASKS)", ENTRY, CHECKS)
