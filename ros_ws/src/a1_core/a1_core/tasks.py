@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
 
@@ -236,80 +236,52 @@ _GAIT_HI = (30 * _DEG, 60 * _DEG, 120 * _DEG)
 _TROT_KEY = ("joint_position", "gravity_vector", "base_linear_velocity")
 _BOUND_KEY = (*_TROT_KEY, "base_angular_velocity")
 
+
+def _gait(name: str, speed: float, hip_roll_bound: float, key_states: tuple[str, ...], **extra: Any) -> TaskSpec:
+    """A gait: what every gait shares (the gait period's discount, early termination on a fall, upright random
+    starts with the gait joint ranges, its own contact schedule and key-pose function), plus `extra`."""
+    return TaskSpec(
+        name=name,
+        gait=name,
+        desired_velocity=speed,
+        hip_roll_bound=hip_roll_bound,
+        discount=0.955,  # 0.5^(1/15): a 0.6 s horizon at 25 Hz
+        terminate_early=True,
+        random_tilt=0.0,
+        random_joint_lower=_GAIT_LO,
+        random_joint_upper=_GAIT_HI,
+        key_states=key_states,
+        key_pose_builder=_KEY_POSE_BUILDERS[name],
+        contact_schedule=_SCHEDULES[name],
+        **extra,
+    )
+
+
+_KEY_POSE_BUILDERS = {
+    "trot": _trot_key_poses,
+    "pace": _pace_key_poses,
+    "bound": _bound_key_poses,
+    "gallop": _gallop_key_poses,
+}
+
 TASKS: dict[str, TaskSpec] = {
     "recovery": TaskSpec(
-        "recovery",
-        None,
-        0.0,
-        None,
-        0.995,
-        False,
-        np.pi,
-        _FULL_LO,
-        _FULL_HI,
+        name="recovery",
+        gait=None,
+        desired_velocity=0.0,
+        hip_roll_bound=None,
+        discount=0.995,
+        terminate_early=False,
+        random_tilt=np.pi,
+        random_joint_lower=_FULL_LO,
+        random_joint_upper=_FULL_HI,
         key_states=("joint_position", "gravity_vector"),
         key_pose_builder=_recovery_key_poses,
     ),
-    "trot": TaskSpec(
-        "trot",
-        "trot",
-        0.5,
-        0.087,
-        0.955,
-        True,
-        0.0,
-        _GAIT_LO,
-        _GAIT_HI,
-        key_states=_TROT_KEY,
-        key_pose_builder=_trot_key_poses,
-        contact_schedule=_SCHEDULES["trot"],
-    ),
-    "pace": TaskSpec(
-        "pace",
-        "pace",
-        0.5,
-        0.087,
-        0.955,
-        True,
-        0.0,
-        _GAIT_LO,
-        _GAIT_HI,
-        key_states=_BOUND_KEY,
-        key_pose_builder=_pace_key_poses,
-        contact_schedule=_SCHEDULES["pace"],
-    ),
-    "bound": TaskSpec(
-        "bound",
-        "bound",
-        1.0,
-        0.52,
-        0.955,
-        True,
-        0.0,
-        _GAIT_LO,
-        _GAIT_HI,
-        key_states=_BOUND_KEY,
-        key_pose_builder=_bound_key_poses,
-        contact_schedule=_SCHEDULES["bound"],
-        swing_height=0.15,
-        one_sided=True,
-    ),
-    "gallop": TaskSpec(
-        "gallop",
-        "gallop",
-        1.7,
-        0.26,
-        0.955,
-        True,
-        0.0,
-        _GAIT_LO,
-        _GAIT_HI,
-        desired_height=0.35,
-        key_states=_BOUND_KEY,
-        key_pose_builder=_gallop_key_poses,
-        contact_schedule=_SCHEDULES["gallop"],
-        one_sided=True,
-    ),
+    "trot": _gait("trot", 0.5, 0.087, _TROT_KEY),
+    "pace": _gait("pace", 0.5, 0.087, _BOUND_KEY),
+    "bound": _gait("bound", 1.0, 0.52, _BOUND_KEY, swing_height=0.15, one_sided=True),
+    "gallop": _gait("gallop", 1.7, 0.26, _BOUND_KEY, desired_height=0.35, one_sided=True),
 }
 TASK_NAMES: tuple[str, ...] = tuple(TASKS)
 GAITS: tuple[str, ...] = tuple(n for n, t in TASKS.items() if t.gait is not None)
