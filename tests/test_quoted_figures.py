@@ -241,3 +241,17 @@ def test_readme_opening_describes_the_from_scratch_trot_as_its_evaluation_says()
     assert f"criterion on {result['successes']}/{result['episodes']} held-out starts after" in text
     assert f"after {made['wall_time_s'] / 3600:.2f} h" in text and result["split"] == "test"
     assert f"velocity scale, {slow['mean_metrics']['mean_forward_velocity']:.2f} m/s" in text
+
+
+def test_the_key_init_trot_note_quotes_its_log():
+    with open(ROOT / "docs/trot_key_init/key_init_log.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    late = [r for r in rows if int(r["env_steps"]) >= 60_000]
+    train = [float(r["length_mean"]) for r in late]
+    test = [float(r["test_length"]) for r in late]
+    text = " ".join((ROOT / "docs/trot_key_init/README.md").read_text().split())
+    assert f"Stopped at {rows[-1]['env_steps']} steps" in text
+    assert (
+        f"lasted {min(train):.1f}-{max(train):.1f} steps" in text and f"stand {min(test):.1f}-{max(test):.1f}," in text
+    )
+    assert max(train) < 25  # "falls within a second" (25 control steps per second)
