@@ -175,3 +175,56 @@ def test_a_policy_fed_by_an_estimator_with_other_settings_stops_naming_both(tmp_
     assert "contact_mode is 'sigmoid' where the policy was trained with 'normalized'" in log
     assert "gait_period is 0.48 where the policy was trained with 1.0" in log
     assert "Traceback" not in log
+
+
+def test_with_a_recorder_expected_the_first_answer_waits_until_one_listens(tmp_path):
+    """Lockstep recording: policy steps are volatile, so the node answers step 0 only once a recorder has matched
+    its policy steps and targets (a graph-wide count would let the first steps out before the bag listens)."""
+    import rclpy
+    from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
+    from a1_ros import ros_io
+    from rclpy.executors import SingleThreadedExecutor
+
+    policy = wobbly_policy(tmp_path / "policy", GRAVITY_LAYOUT)
+    env = ros_env(tmp_path)
+    procs = Procs(env, tmp_path / "logs")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    answers: list = []
+    steps: list = []
+    try:
+        node = rclpy.create_node("feeder", context=context)
+        pub = node.create_publisher(FeedbackState, "/a1/feedback/gravity_vector", ros_io.STATE_QOS)
+        node.create_subscription(JointTargets, "/a1/joint_targets", answers.append, ros_io.COMMAND_QOS)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        params = ("-p", "check_estimator:=false", "-p", "stale_periods:=1000.0", "-p", "wait_for_recorder:=true")
+        _start_policy(procs, policy, *params)
+
+        def spin(seconds: float) -> None:
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.01)
+
+        def send() -> None:  # step 0 again and again, as the lockstep simulator re-sends an unanswered sample
+            msg = FeedbackState(name="gravity_vector", step=0, values=[0.0, 0.0, -1.0])
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(node.get_clock().now().nanoseconds, 10**9)
+            pub.publish(msg)
+            spin(0.2)
+
+        assert wait_for(lambda: (spin(0.05), pub.get_subscription_count() > 0)[1], 60), procs.log("policy")
+        for _ in range(15):  # 3 s: matched to the feeder, no recorder yet
+            send()
+        assert not answers, procs.log("policy")
+        # a recorder comes: it takes the policy steps and the targets
+        node.create_subscription(PolicyStep, "/a1/policy_step", steps.append, ros_io.STREAM_QOS)
+        node.create_subscription(JointTargets, "/a1/joint_targets", lambda m: None, ros_io.COMMAND_QOS)
+        deadline = time.monotonic() + 60
+        while not answers and time.monotonic() < deadline:
+            send()
+        assert answers and answers[0].step == 0 and not answers[0].safe_hold, procs.log("policy")
+        spin(0.5)
+        assert [s.step for s in steps][:1] == [0]  # the recorder has step 0
+    finally:
+        procs.stop_all()
+        rclpy.try_shutdown(context=context)

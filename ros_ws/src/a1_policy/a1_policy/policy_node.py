@@ -16,6 +16,7 @@ and inside the joint limits. It resumes when good, fresh inputs return.
 from __future__ import annotations
 
 import json
+import time
 from collections.abc import Callable
 from typing import cast
 
@@ -49,7 +50,13 @@ PARAMETERS = {
     ),
     "feedback_states": Param([""], "the checkpoint's input states, as a check (empty: take them from the policy)"),
     "check_estimator": Param(True, "act only once the estimator's latched settings agree with the checkpoint"),
+    "wait_for_recorder": Param(
+        False,
+        "lockstep recording: answer the first step only once a recorder takes this node's policy steps and targets "
+        "(a1-stack sets it with --record), so the bag starts at step 0",
+    ),
 }
+RECORDER_WAIT_S = 60.0  # then the policy runs anyway, with a warning
 
 
 class LayoutMismatchError(ValueError):
@@ -91,6 +98,9 @@ class PolicyNode(Node):
         self.holding = False
         self.pub_targets = self.create_publisher(JointTargets, ros_io.TOPICS["joint_targets"], ros_io.COMMAND_QOS)
         self.pub_step = self.create_publisher(PolicyStep, ros_io.TOPICS["policy_step"], ros_io.STREAM_QOS)
+        # policy steps are volatile: whatever is published before the recorder's subscription matches this
+        # publisher is not in the bag, and a graph-wide count says nothing about this publisher's own matches
+        self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S if params["wait_for_recorder"] else None
         for name in self.inputs if subscribe_feedback else ():  # raw bytes, decoded without Python messages
             self.create_subscription(
                 FeedbackState,
@@ -191,6 +201,8 @@ class PolicyNode(Node):
                 )
             self._deferred = (step, msgs)  # answered once the estimator's settings are known to agree
             return
+        if self._recorder_deadline is not None and not self._recorder_listens():
+            return  # unanswered: the lockstep simulator sends the sample again
         stamp_ns = min(m.stamp_ns for m in msgs.values())
         age = (self.get_clock().now().nanoseconds - stamp_ns) / 1e9
         if age > self.stale_limit:
@@ -228,6 +240,21 @@ class PolicyNode(Node):
         self.pub_step.publish(
             self.templates.policy_step(stamp_ns, step, obs, out.network_output, out.action, out.joint_targets)
         )
+
+    def _recorder_listens(self) -> bool:
+        """Whether a recorder has matched this node's policy steps and targets (the simulator takes the targets
+        too); past the deadline the wait ends with a warning."""
+        deadline = self._recorder_deadline
+        if deadline is None:
+            return True
+        if self.pub_step.get_subscription_count() >= 1 and self.pub_targets.get_subscription_count() >= 2:
+            self._recorder_deadline = None
+            return True
+        if time.monotonic() > deadline:
+            self.get_logger().warning(f"no recorder matched this node's outputs in {RECORDER_WAIT_S:g} s; running")
+            self._recorder_deadline = None
+            return True
+        return False
 
     # ------------------------------------------------------------------ safety
     def _hold(self, reason: str) -> None:
