@@ -39,6 +39,9 @@ def _control_nodes(context):
         LaunchConfiguration("compose"),
     )
     settings = _estimator_settings(context)
+    # recording: the policy's first answer waits until the recorder takes its outputs (as a1-stack sets it)
+    recording = LaunchConfiguration("record").perform(context) != ""
+    policy_params = {"policy": policy, "wait_for_recorder": recording}
     return [
         _graph_node(
             package="a1_policy",
@@ -51,13 +54,13 @@ def _control_nodes(context):
             package="a1_policy",
             executable="policy_node",
             name="a1_policy",
-            parameters=[config, {"policy": policy}],
+            parameters=[config, policy_params],
             condition=UnlessCondition(compose),
         ),
         _graph_node(  # two nodes in one process: no `name` (it would rename both)
             package="a1_policy",
             executable="control_node",
-            parameters=[config, {"policy": policy}, settings],
+            parameters=[config, policy_params, settings],
             condition=IfCondition(compose),
         ),
     ]
