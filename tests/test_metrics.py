@@ -81,3 +81,28 @@ def test_a_stand_counts_only_once_it_lasts_to_the_end_of_the_episode():
     standing[90:] = False  # stands at 2.0 s but falls again at 3.6 s: never stands for good
     m = task_metrics(_recovery_trajectory(standing), "recovery")
     assert np.isnan(m["time_to_stand"]) and m["s_r"] == 0.0
+
+
+def _walk(velocity_world: np.ndarray, yaw: np.ndarray) -> Trajectory:
+    """A trajectory with the given world velocity and heading per step (height 0.3 m, upright)."""
+    n = len(yaw)
+    pos = np.cumsum(velocity_world * 0.04, axis=0) + np.array([0.0, 0.0, 0.3])
+    orn = np.array([quat_from_rpy(0, 0, y) for y in yaw])
+    feet = pos[:, None, :] + np.array([[x, y, -0.3] for x, y in FOOT_TARGETS_XY])[None]
+    return Trajectory(pos, orn, velocity_world, feet, np.full((n, 12), 3.35), 0.04)
+
+
+def test_s_v_and_s_psi_are_taken_in_the_robot_heading_frame_and_the_initial_heading_is_kept_apart():
+    n = 251
+    # turning: walking forward at 0.5 m/s in its own heading while the heading turns through 90 deg
+    yaw = np.linspace(0.0, np.pi / 2, n)
+    turning = task_metrics(_walk(np.stack([0.5 * np.cos(yaw), 0.5 * np.sin(yaw), np.zeros(n)], 1), yaw), "trot")
+    assert turning["s_v"] == pytest.approx(1.0) and turning["s_psi"] == pytest.approx(1.0)
+    # in the initial heading the same walk averages 0.5 * (2 / pi) forward and cos falls from 1 to 0
+    assert turning["s_v_initial"] == pytest.approx(2 / np.pi, abs=0.01)
+    assert turning["s_psi_initial"] == pytest.approx((2 / np.pi + 1) / 2, abs=0.01)
+    # sideways: heading fixed, walking to its left: no forward speed, velocity at 90 deg to the heading
+    side = task_metrics(_walk(np.tile([0.0, 0.5, 0.0], (n, 1)), np.zeros(n)), "trot")
+    assert side["s_v"] == 0.0 and side["s_psi"] == pytest.approx(0.5)
+    assert side["s_v_initial"] == 0.0 and side["s_psi_initial"] == pytest.approx(0.5)
+    assert side["overall"] == pytest.approx(np.mean([side[k] for k in ("s_tau", "s_v", "s_psi", "s_h", "s_phi")]))

@@ -130,6 +130,9 @@ def evaluate(
         "episodes": len(cases),
         "split": split,
         "distinct_starts": len(distinct),
+        # since session 10 a gait's s_v and s_psi are in the robot's heading frame (the paper's); older eval.json
+        # files, without this field, took the initial heading
+        **({"gait_frame": "heading"} if task.gait is not None else {}),
         "successes": int(sum(c["success"] for c in cases)),
         "mean_metrics": summary,
         "cases": cases,

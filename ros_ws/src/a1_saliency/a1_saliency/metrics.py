@@ -5,8 +5,9 @@ Balance recovery: s_r = 1 - T / T_hat (T: time from which the robot stands, heig
 tilt < 15 deg, until the episode's end: a stand that does not last counts as none; T_hat: the episode
 length), s_f = 1 - (1/8) sum |p_f - p_f_hat| / 0.3 over the
 final feet (x, y) in the heading frame, s_hN = min(h_N, 0.25) / 0.25, s_phiN = (g_N . [0,0,-1] + 1) / 2.
-Gaits: s_v = min(mean V, V_hat) / V_hat (V: forward speed in the initial heading), s_psi =
-(mean cos(v_h, v_hat) + 1) / 2, s_h = mean min(h, 0.3) / 0.3, s_phi = (mean g . [0,0,-1] + 1) / 2.
+Gaits: s_v = min(mean V, V_hat) / V_hat (V: forward speed along the robot's heading at each step), s_psi =
+(mean cos(v_h, heading) + 1) / 2 (the same frame; `s_v_initial`, `s_psi_initial`: in the initial heading,
+extras), s_h = mean min(h, 0.3) / 0.3, s_phi = (mean g . [0,0,-1] + 1) / 2.
 Overall = mean of the five; s_key = mean over metrics of s_i,key / s_i,full (against a baseline).
 """
 
@@ -96,21 +97,35 @@ def recovery_metrics(traj: Trajectory) -> dict[str, float]:
 
 
 def gait_metrics(traj: Trajectory, desired_speed: float) -> dict[str, float]:
+    """s_v and s_psi in the robot's heading frame at each step, as the paper defines them (forward speed along the
+    current heading; the angle between the horizontal velocity and the heading); `s_v_initial` and
+    `s_psi_initial` take the episode's initial heading instead (extras, not in `overall`), and so do
+    `mean_forward_velocity` and `heading_error_deg`, which the success criterion reads: a policy that turns away
+    from where it was sent walks forward in its own frame but not in the task's."""
     heading0 = yaw_matrix(yaw_of(traj.base_orientation[0]))
     desired_dir = heading0[:, 0]  # forward in the initial heading
     v = traj.base_linear_velocity
-    forward = v @ desired_dir
     horizontal = v[:, :2]
     speed = np.linalg.norm(horizontal, axis=1)
-    cosines = np.divide(horizontal @ desired_dir[:2], speed, out=np.zeros_like(speed), where=speed > 1e-9)
+    yaw = np.array([yaw_of(q) for q in traj.base_orientation])
+    heading = np.stack([np.cos(yaw), np.sin(yaw)], axis=1)  # each step's forward direction, world xy
+    forward_h = np.einsum("ij,ij->i", horizontal, heading)
+    forward0 = v @ desired_dir
+
+    def mean_cos(along: np.ndarray) -> float:
+        cos = np.divide(along, speed, out=np.zeros_like(speed), where=speed > 1e-9)
+        return float(cos.mean())
+
     g = traj.gravity @ np.array([0.0, 0.0, -1.0])
     return {
         "s_tau": torque_metric(traj.joint_torque),
-        "s_v": _clip(min(forward.mean(), desired_speed) / desired_speed),
-        "s_psi": _clip((cosines.mean() + 1.0) / 2.0),
+        "s_v": _clip(min(forward_h.mean(), desired_speed) / desired_speed),
+        "s_psi": _clip((mean_cos(forward_h) + 1.0) / 2.0),
         "s_h": _clip(np.mean(np.minimum(traj.base_position[:, 2], 0.3) / 0.3)),
         "s_phi": _clip((g.mean() + 1.0) / 2.0),
-        "mean_forward_velocity": float(forward.mean()),
+        "s_v_initial": _clip(min(forward0.mean(), desired_speed) / desired_speed),
+        "s_psi_initial": _clip((mean_cos(horizontal @ desired_dir[:2]) + 1.0) / 2.0),
+        "mean_forward_velocity": float(forward0.mean()),
         "heading_error_deg": heading_error_deg(horizontal.mean(0), desired_dir[:2]),
     }
 
