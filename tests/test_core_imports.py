@@ -47,3 +47,12 @@ def test_the_cores_import_without_ros_or_pybullet():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "", result.stdout
+
+
+def test_the_parameter_tables_a1_stack_checks_import_without_ros_or_torch():
+    """a1-stack refuses a bad parameter file before any node starts, so the tables it checks against load fast."""
+    tables = ("a1_policy.node_parameters", "a1_bag.recorder_params")
+    code = PROBE.format(blocked=(*BLOCKED, "torch"), cores=tables, packages=())
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "", result.stdout

@@ -79,7 +79,11 @@ SCENARIOS = {
 }
 
 
-@pytest.mark.parametrize("name", list(SCENARIOS))
+@pytest.mark.parametrize(
+    "name",
+    # 200 loose cubes make rubble several seconds per run: in the full suite only
+    [pytest.param(n, marks=pytest.mark.slow) if n.startswith("rubble") else n for n in SCENARIOS],
+)
 def test_scenarios_build_and_are_deterministic(make_sim, name):
     targets = cv.NOMINAL_POSE + 0.1 * np.sin(np.arange(12))
     runs = []

@@ -15,7 +15,6 @@ from collections.abc import Callable
 from typing import cast
 
 import rclpy
-from a1_core.states import PHASE, STATE_NAMES
 from a1_ros import ros_io
 from a1_ros.node_params import Param
 from rclpy.clock import Clock, ClockType
@@ -26,30 +25,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from a1_bag.bagfile import BagWriter, qos_profile
 from a1_bag.msgtypes import get_message
-
-FEEDBACK_NAMES = (*STATE_NAMES, PHASE)
-# the stack's own topics are subscribed at once, without waiting for discovery, so no early sample is lost
-STACK_TYPES = {
-    **{ros_io.TOPICS[key]: [type_name] for key, type_name in ros_io.TOPIC_TYPES.items()},
-    **{ros_io.feedback_topic(n): ["a1_msgs/msg/FeedbackState"] for n in FEEDBACK_NAMES},
-}
-DEFAULT_TOPICS = list(STACK_TYPES)
-SENSOR = {ros_io.TOPICS[k] for k in ros_io.SENSOR_TOPICS}
-LATCHED = {ros_io.TOPICS[k] for k in ros_io.LATCHED_TOPICS} | {ros_io.feedback_topic(n) for n in FEEDBACK_NAMES}
-
-
-PARAMETERS = {
-    "output": Param("", "bag folder to create (it must not exist)"),
-    "topics": Param(DEFAULT_TOPICS, "topics to record (relative names resolve in the recorder's namespace)"),
-    "flush_period": Param(
-        0.5, "seconds of wall or sim time between flushes to disk (what a SIGKILL may lose)", low=0.01, high=60.0
-    ),
-    "flush_messages": Param(5000, "messages between flushes to disk", low=1, high=10**7),
-    "max_bag_duration": Param(
-        0.0, "split the bag into files of this many seconds of log time (0: one file)", low=0.0, high=1e9
-    ),
-    "max_bag_size": Param(0, "split the bag into files of about this many bytes (0: one file)", low=0, high=2**62),
-}
+from a1_bag.recorder_params import DEFAULT_TOPICS, FEEDBACK_NAMES, LATCHED, PARAMETERS, SENSOR, STACK_TYPES  # noqa: F401
 
 
 class RecorderNode(Node):

@@ -24,26 +24,16 @@ from a1_core.states import PHASE, STATE_NAMES
 from a1_msgs.msg import FeedbackState, FootContacts, SensorSamples
 from a1_ros import ros_io
 from a1_ros.cdr_templates import FeedbackSample, FeedbackTemplates
-from a1_ros.node_params import Param
 from a1_ros.sensor_cdr import decode_input
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Header, String
 
-# besides the estimator settings (EstimatorConfig, which the policy's checkpoint owns)
-PARAMETERS = {
-    "sample_tolerance": Param(
-        0.0005, "how early (s) a stamp may be and still count as the sample due", low=0.0, high=0.1
-    ),
-    "odom_max_age": Param(
-        0.1, "the latest odometry up to this old (s) stands in for a sample's own", low=0.0, high=10.0
-    ),
-}
+from a1_policy.node_parameters import ESTIMATOR_PARAMETERS, estimator_parameters
 
-
-def known_parameters() -> set[str]:
-    return set(EstimatorConfig().to_dict()) | set(PARAMETERS)
+PARAMETERS = ESTIMATOR_PARAMETERS
+known_parameters = estimator_parameters
 
 
 class EstimatorNode(Node):

@@ -31,31 +31,16 @@ from a1_core.states import PHASE, implausible
 from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
 from a1_ros import ros_io
 from a1_ros.cdr_templates import FeedbackSample, decode_feedback_state
-from a1_ros.node_params import Param
 from a1_ros.output_templates import PolicyOutputTemplates, joint_targets_msg
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.time import Time
 from std_msgs.msg import String
 
+from a1_policy.node_parameters import POLICY_PARAMETERS
+
 PENDING_STEPS = 10  # incomplete control steps kept while their other inputs may still come
-PARAMETERS = {
-    "policy": Param("", "policy folder (policy.json + policy.safetensors) to run"),
-    "stale_periods": Param(
-        3.0,
-        "hold when no good input came for this many control periods (changes take effect at once)",
-        read_only=False,
-        low=0.5,
-        high=1000.0,
-    ),
-    "feedback_states": Param([""], "the checkpoint's input states, as a check (empty: take them from the policy)"),
-    "check_estimator": Param(True, "act only once the estimator's latched settings agree with the checkpoint"),
-    "wait_for_recorder": Param(
-        False,
-        "lockstep recording: answer the first step only once a recorder takes this node's policy steps and targets "
-        "(a1-stack sets it with --record), so the bag starts at step 0",
-    ),
-}
+PARAMETERS = POLICY_PARAMETERS
 RECORDER_WAIT_S = 60.0  # then the policy runs anyway, with a warning
 
 

@@ -18,15 +18,13 @@ from a1_core.checkpoint import CheckpointError
 from a1_core.states import PHASE
 from a1_msgs.msg import PolicyStep, StateImportance
 from a1_ros import ros_io
-from a1_ros.node_params import Param
 from a1_saliency import saliency as sal
 from a1_saliency.bagdata import layout_entries
 from rclpy.node import Node
 
-PARAMETERS = {
-    "policy": Param("", "the policy folder the policy node runs (the same weights)"),
-    "steps": Param(25, "integrated-gradients path points", low=1, high=1000),
-}
+from a1_policy.node_parameters import SALIENCY_PARAMETERS
+
+PARAMETERS = SALIENCY_PARAMETERS
 
 
 def step_importance(actor: Any, observation: np.ndarray, groups: sal.Groups, steps: int) -> tuple:

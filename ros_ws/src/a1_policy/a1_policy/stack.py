@@ -53,17 +53,17 @@ COMMON_PARAMETERS = {"use_sim_time"}  # every ROS 2 node has it
 
 def known_parameters() -> dict[str, set[str]]:
     """Each node's parameter names, from the nodes' own declarations (nested names joined with '.')."""
-    from a1_bag import recorder_node
+    from a1_bag import recorder_params
     from a1_sim import sim_parameters
 
-    from a1_policy import estimator_node, policy_node, saliency_node
+    from a1_policy import node_parameters as nodes  # the tables alone: no rclpy, no torch
 
     return {
         "a1_sim": sim_parameters.known_parameters(),
-        "a1_estimator": estimator_node.known_parameters(),
-        "a1_policy": set(policy_node.PARAMETERS),
-        "a1_recorder": set(recorder_node.PARAMETERS),
-        "a1_saliency_live": set(saliency_node.PARAMETERS),
+        "a1_estimator": nodes.estimator_parameters(),
+        "a1_policy": set(nodes.POLICY_PARAMETERS),
+        "a1_recorder": set(recorder_params.PARAMETERS),
+        "a1_saliency_live": set(nodes.SALIENCY_PARAMETERS),
     }
 
 

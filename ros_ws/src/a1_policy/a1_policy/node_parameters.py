@@ -1,0 +1,46 @@
+"""The deployment nodes' parameters, without ROS or torch imports: a1-stack checks a parameter file against them
+before any process starts (in a fraction of a second), and each node declares its own table from here."""
+
+from __future__ import annotations
+
+from a1_core.estimator import EstimatorConfig
+from a1_ros.node_params import Param
+
+POLICY_PARAMETERS = {
+    "policy": Param("", "policy folder (policy.json + policy.safetensors) to run"),
+    "stale_periods": Param(
+        3.0,
+        "hold when no good input came for this many control periods (changes take effect at once)",
+        read_only=False,
+        low=0.5,
+        high=1000.0,
+    ),
+    "feedback_states": Param([""], "the checkpoint's input states, as a check (empty: take them from the policy)"),
+    "check_estimator": Param(True, "act only once the estimator's latched settings agree with the checkpoint"),
+    "wait_for_recorder": Param(
+        False,
+        "lockstep recording: answer the first step only once a recorder takes this node's policy steps and targets "
+        "(a1-stack sets it with --record), so the bag starts at step 0",
+    ),
+}
+
+# besides the estimator settings (EstimatorConfig, which the policy's checkpoint owns)
+ESTIMATOR_PARAMETERS = {
+    "sample_tolerance": Param(
+        0.0005, "how early (s) a stamp may be and still count as the sample due", low=0.0, high=0.1
+    ),
+    "odom_max_age": Param(
+        0.1, "the latest odometry up to this old (s) stands in for a sample's own", low=0.0, high=10.0
+    ),
+}
+
+
+def estimator_parameters() -> set[str]:
+    """The estimator node's parameter names: the checkpoint-owned settings and its own."""
+    return set(EstimatorConfig().to_dict()) | set(ESTIMATOR_PARAMETERS)
+
+
+SALIENCY_PARAMETERS = {
+    "policy": Param("", "the policy folder the policy node runs (the same weights)"),
+    "steps": Param(25, "integrated-gradients path points", low=1, high=1000),
+}
