@@ -255,3 +255,18 @@ def test_the_key_init_trot_note_quotes_its_log():
         f"lasted {min(train):.1f}-{max(train):.1f} steps" in text and f"stand {min(test):.1f}-{max(test):.1f}," in text
     )
     assert max(train) < 25  # "falls within a second" (25 control steps per second)
+
+
+def test_readme_quotes_the_held_out_re_evaluation_of_the_seeded_trots():
+    after = {
+        k: v["after"] for k, v in json.loads((ROOT / "docs/heldout_reevaluation/summary.json").read_text()).items()
+    }
+    scratch = json.loads((ROOT / "policies/scratch/trot_full_sigma05/eval.json").read_text())
+    s = {name: after[f"seeded/{name}"]["successes"] for name in ("trot_full", "trot_full_s1", "trot_full_s2")}
+    s |= {name: after[f"seeded/{name}"]["successes"] for name in ("trot_key", "trot_irrelevant")}
+    text = " ".join((ROOT / "README.md").read_text().split())
+    assert (
+        f"meet the criterion in {s['trot_full']}, {s['trot_full_s1']} and {s['trot_full_s2']} (trot_full seeds 0-2), "
+        f"{s['trot_key']} (trot_key) and {s['trot_irrelevant']} (trot_irrelevant) of 10 episodes" in text
+    )
+    assert f"`policies/scratch/trot_full_sigma05` in {scratch['successes']}." in text
