@@ -53,3 +53,14 @@ def test_colcon_build_installs_a_ros2_workspace(tmp_path):
     assert list(Path(install / "a1_msgs/share/a1_msgs/msg").glob("*.msg"))
     generated = install / "a1_msgs/lib/python3.11/site-packages/a1_msgs/msg/_policy_step.py"
     assert generated.exists()
+    # and `colcon test` runs in the built workspace (each package's own tests; the suite itself lives in tests/)
+    tested = subprocess.run(
+        [*cmd[:3], "test", *cmd[4:8], "--event-handlers", "console_direct-"],
+        cwd=ROOT / "ros_ws",
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+    assert tested.returncode == 0, tested.stdout[-3000:] + tested.stderr[-3000:]
+    assert "packages finished" in tested.stdout + tested.stderr
