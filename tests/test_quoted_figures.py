@@ -270,3 +270,20 @@ def test_readme_quotes_the_held_out_re_evaluation_of_the_seeded_trots():
         f"{s['trot_key']} (trot_key) and {s['trot_irrelevant']} (trot_irrelevant) of 10 episodes" in text
     )
     assert f"`policies/scratch/trot_full_sigma05` in {scratch['successes']}." in text
+
+
+def test_training_readme_quotes_the_key_state_trot_from_scratch():
+    from a1_saliency.metrics import key_ratio
+
+    key = json.loads((ROOT / "policies/scratch/trot_key_sigma05/eval.json").read_text())
+    full = json.loads((ROOT / "policies/scratch/trot_full_sigma05/eval.json").read_text())
+    made = json.loads((ROOT / "policies/scratch/trot_key_sigma05/policy.json").read_text())["produced_by"]
+    heading = [c["metrics"]["heading_error_deg"] for c in key["cases"]]
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    assert f"its best/ ({made['env_steps'] // 1000}k steps," in text
+    assert f"meets the criterion on {key['successes']}/10 held-out test starts" in text
+    assert f"(s_v {key['mean_metrics']['s_v']:.3f}) and turns {min(heading):.0f}-{max(heading):.0f} deg" in text
+    assert f"({key['mean_metrics']['mean_forward_velocity']:.3f} m/s along it)" in text
+    assert (
+        f"s_key against the full-state trot: {key_ratio(key['mean_metrics'], full['mean_metrics'], 'trot'):.3f}" in text
+    )
