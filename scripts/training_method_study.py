@@ -109,7 +109,7 @@ def _readme(summary: dict[str, Any]) -> str:
         lines.append(
             f"| {name} | `{r['policy']}` | {', '.join(r['key_states'])} ({r['key_share']:.3f}) | "
             f"{r['phase_share']:.3f} | {r['successes']} | {r['forward_velocity']:.3f} | "
-            + " | ".join(f"{rel[n]:.3f}" for n in names)
+            + " | ".join(f"{rel[n]:.3f}" if n in rel else "-" for n in names)  # (a state the layout lacks)
             + " |"
         )
     lines += [

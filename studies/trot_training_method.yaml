@@ -11,5 +11,6 @@ settings:
   - {name: seeded_full, policy: policies/seeded/trot_full}
   - {name: scratch_full_sigma05, policy: policies/scratch/trot_full_sigma05}
   - {name: scratch_full_sigma025, policy: policies/scratch/trot_full}
+  - {name: scratch_key_sigma05, policy: policies/scratch/trot_key_sigma05}
 scenarios:
   - {name: flat}

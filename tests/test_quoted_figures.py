@@ -287,3 +287,15 @@ def test_training_readme_quotes_the_key_state_trot_from_scratch():
     assert (
         f"s_key against the full-state trot: {key_ratio(key['mean_metrics'], full['mean_metrics'], 'trot'):.3f}" in text
     )
+
+
+def test_training_readme_quotes_the_key_state_control_of_the_moved_starts():
+    summary = json.loads((ROOT / "docs/training_method/summary.json").read_text())
+    key, moved = summary["importance"]["scratch_key_sigma05"], summary["shifted_starts"]["scratch_key_sigma05"]
+    speeds = {f"{sum(e['forward_velocity'] for e in eps) / len(eps):.3f}" for eps in moved.values()}
+    rel = key["relative_importance"]
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    assert len(speeds) == 1 and f"({speeds.pop()} m/s from each shift, no fall)" in text
+    assert not any(e["fell"] for eps in moved.values() for e in eps)
+    assert f"joint position ({rel['joint_position']:.3f}) and gravity vector ({rel['gravity_vector']:.3f})" in text
+    assert f"carries {rel['base_linear_velocity']:.3f}, and its phase share is {key['phase_share']:.3f}" in text
