@@ -22,7 +22,7 @@ from typing import Any
 
 import torch
 from a1_core.controller import PolicyController
-from a1_core.tasks import TEST_SEED_OFFSET, get_task
+from a1_core.tasks import evaluation_seed, get_task
 from a1_saliency.metrics import task_metrics
 from a1_sim.config import SimConfig
 from a1_sim.rollout import rollout
@@ -72,7 +72,7 @@ def shifted_starts(policy: str, starts: int) -> dict[str, Any]:
         for index in range(starts):
             _, pose = task.evaluation_case(index, "test")
             start = dataclasses.replace(pose, x=shift)
-            record = rollout(controller, SimConfig(seed=TEST_SEED_OFFSET + index), start, DURATION)
+            record = rollout(controller, SimConfig(seed=evaluation_seed(index, "test")), start, DURATION)
             metrics = task_metrics(trajectory_of(record, dt), task.name)
             down = fell(record)
             episodes.append(

@@ -195,18 +195,11 @@ def main(argv: list[str] | None = None) -> None:
 
 # command-line flag -> RunConfig field, for the settings a paper- or crossq-recipe run may choose
 _PAPER_FLAGS = {
-    "task": "task",
-    "states": "states",
+    **{f: FLAGS[f][0] for f in ("task", "states", "history", "history_spacing", "seed", "scenario", "contact")},
+    **{f: FLAGS[f][0] for f in ("gait_period", "checkpoint_every")},
     "phase": "phase",
-    "history": "history_length",
-    "history_spacing": "history_spacing",
     "init": "init_mode",
-    "seed": "seed",
     "steps": "total_steps",
-    "scenario": "scenario",
-    "contact": "contact_mode",
-    "gait_period": "gait_period",
-    "checkpoint_every": "checkpoint_every",
     "learner_threads": "learner_threads",
     "overlap": "epoch_overlap",
     "velocity_sigma": "velocity_sigma",

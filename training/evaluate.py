@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 from a1_core.controller import PolicyController
 from a1_core.poses import InitialPose
-from a1_core.tasks import RECOVERY_TEST_CASES, TEST_SEED_OFFSET, TaskSpec, fallen, get_task
+from a1_core.tasks import RECOVERY_TEST_CASES, TaskSpec, evaluation_seed, fallen, get_task
 from a1_saliency.metrics import GAIT_SPEED, Trajectory, task_metrics
 from a1_sim.config import SimConfig
 from a1_sim.rollout import RolloutRecord, rollout
@@ -70,8 +70,7 @@ def run_case(
     """One evaluation episode from start `index` of `split` (see TaskSpec.evaluation_case)."""
     task = get_task(controller.metadata.task)
     name, pose = task.evaluation_case(index, split)
-    seed = index + (TEST_SEED_OFFSET if split == "test" else 0)
-    config = sim_config or SimConfig(seed=seed if task.gait is not None else 0)
+    config = sim_config or SimConfig(seed=evaluation_seed(index, split) if task.gait is not None else 0)
     record = rollout(controller, config, pose, duration, open_loop_targets=open_loop_targets)
     dt = 1.0 / controller.metadata.estimator.control_rate_hz
     metrics = task_metrics(trajectory_of(record, dt), task.name)

@@ -25,7 +25,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from a1_bag.bagfile import BagWriter, qos_profile
 from a1_bag.msgtypes import get_message
-from a1_bag.recorder_params import DEFAULT_TOPICS, FEEDBACK_NAMES, LATCHED, PARAMETERS, SENSOR, STACK_TYPES  # noqa: F401
+from a1_bag.recorder_params import LATCHED, PARAMETERS, SENSOR, STACK_TYPES
 
 
 class RecorderNode(Node):

@@ -46,13 +46,18 @@ class SampleBatch:
         return self.field("joint_position")
 
     @cached_property
+    def orientation(self) -> np.ndarray:
+        """Base to world quaternions (x, y, z, w), [n, 4]."""
+        return self.field("imu_orientation")
+
+    @cached_property
     def rotation(self) -> np.ndarray:
         """Base to world, [n, 3, 3]."""
-        return quat_to_matrices(self.field("imu_orientation"))
+        return quat_to_matrices(self.orientation)
 
     @cached_property
     def _heading(self) -> tuple[np.ndarray, np.ndarray]:
-        x, y, z, w = self.field("imu_orientation").T
+        x, y, z, w = self.orientation.T
         yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
         return np.cos(yaw), np.sin(yaw)
 

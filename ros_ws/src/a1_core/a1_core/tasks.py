@@ -53,6 +53,11 @@ SPLITS = ("validation", "test")  # evaluation starts that choose a policy, and t
 TEST_SEED_OFFSET = 1_000_000  # test starts' perturbation (and simulator) seeds; validation's are 0, 1, 2, ...
 
 
+def evaluation_seed(index: int, split: str) -> int:
+    """The seed of start `index` of `split`: its perturbation, and the simulator's in the evaluation."""
+    return index + (TEST_SEED_OFFSET if split == "test" else 0)
+
+
 def fallen(truth: GroundTruth) -> bool:
     """Gait termination: a body segment other than a foot on the ground, or tilt beyond 90 deg."""
     return is_fallen(truth.base_orientation, truth.body_ground_contact)
@@ -197,19 +202,19 @@ class TaskSpec:
         by up to +-0.05 rad (seeded by `index`). "test" (eval.json; never used to choose a policy): recovery the
         same three poses (the criterion is defined on them; random drops add starts no selection saw); gaits
         cycle through the stand and the skill's key poses, each perturbed by up to +-0.05 rad from seeds
-        disjoint from validation's (TEST_SEED_OFFSET + index)."""
+        disjoint from validation's (`evaluation_seed`)."""
         if split not in SPLITS:
             raise ValueError(f"split {split!r} is not one of {', '.join(SPLITS)}")
         if self.gait is None:
             name = RECOVERY_TEST_CASES[index % len(RECOVERY_TEST_CASES)]
             return name, self.key_poses[RECOVERY_KEY_POSE[name]]
         if split == "validation":
-            rng = np.random.default_rng(index)
+            rng = np.random.default_rng(evaluation_seed(index, split))
             return f"seed_{index}", InitialPose(joints=cv.NOMINAL_POSE + rng.uniform(-0.05, 0.05, cv.NUM_JOINTS))
         bases = [InitialPose(), *self.key_poses]
         which = index % len(bases)
         base = bases[which]
-        rng = np.random.default_rng(TEST_SEED_OFFSET + index)
+        rng = np.random.default_rng(evaluation_seed(index, split))
         joints = np.clip(base.joints + rng.uniform(-0.05, 0.05, cv.NUM_JOINTS), cv.JOINT_LOWER, cv.JOINT_UPPER)
         pose = dataclasses.replace(base, joints=joints)
         return f"test_{index}_" + ("stand" if which == 0 else f"key_pose_{which - 1}"), pose

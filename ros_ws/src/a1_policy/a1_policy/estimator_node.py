@@ -30,10 +30,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Header, String
 
-from a1_policy.node_parameters import ESTIMATOR_PARAMETERS, estimator_parameters
+from a1_policy.node_parameters import ESTIMATOR_PARAMETERS
 
 PARAMETERS = ESTIMATOR_PARAMETERS
-known_parameters = estimator_parameters
 
 
 class EstimatorNode(Node):

@@ -186,7 +186,7 @@ class PolicyNode(Node):
                 )
             self._deferred = (step, msgs)  # answered once the estimator's settings are known to agree
             return
-        if self._recorder_deadline is not None and not self._recorder_listens():
+        if not self._recorder_listens():
             return  # unanswered: the lockstep simulator sends the sample again
         stamp_ns = min(m.stamp_ns for m in msgs.values())
         age = (self.get_clock().now().nanoseconds - stamp_ns) / 1e9
