@@ -59,33 +59,44 @@ def test_a_bad_policy_folder_is_one_error_line_and_exit_2(tmp_path, corrupt, exp
     assert "Traceback" not in out
 
 
-def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
+def _feeder(env: dict[str, str], received: list):
+    """A node on the test's domain that publishes the gravity vector by hand and collects the joint targets:
+    (its context, to shut down, the node, its publisher, and `spin(seconds)` of its executor)."""
     import rclpy
     from a1_msgs.msg import FeedbackState, JointTargets
     from a1_ros import ros_io
     from rclpy.executors import SingleThreadedExecutor
 
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    node = rclpy.create_node("feeder", context=context)
+    pub = node.create_publisher(FeedbackState, "/a1/feedback/gravity_vector", ros_io.STATE_QOS)
+    node.create_subscription(JointTargets, "/a1/joint_targets", received.append, ros_io.COMMAND_QOS)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+
+    def spin(seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.01)
+
+    return context, node, pub, spin
+
+
+def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
+    import rclpy
+    from a1_msgs.msg import FeedbackState
+
     policy = wobbly_policy(tmp_path / "policy", GRAVITY_LAYOUT)
     env = ros_env(tmp_path)
     procs = Procs(env, tmp_path / "logs")
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
     received: list = []
     good_steps: list[int] = []
+    context, node, pub, spin = _feeder(env, received)
     try:
-        node = rclpy.create_node("feeder", context=context)
-        pub = node.create_publisher(FeedbackState, "/a1/feedback/gravity_vector", ros_io.STATE_QOS)
-        node.create_subscription(JointTargets, "/a1/joint_targets", received.append, ros_io.COMMAND_QOS)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
         # fed by hand (no estimator); a 1 s staleness limit, so that a loaded machine's delivery delays are not
         # taken for stale inputs
         proc = _start_policy(procs, policy, "-p", "check_estimator:=false", "-p", "stale_periods:=25.0")
-
-        def spin(seconds: float) -> None:
-            end = time.monotonic() + seconds
-            while time.monotonic() < end:
-                executor.spin_once(timeout_sec=0.01)
 
         def discovered() -> bool:
             spin(0.05)
@@ -97,7 +108,7 @@ def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
         def answered(done, seconds: float = 30.0) -> bool:
             end = time.monotonic() + seconds
             while not done() and time.monotonic() < end:
-                executor.spin_once(timeout_sec=0.01)
+                spin(0.01)
             return done()
 
         def holds() -> int:
@@ -183,28 +194,16 @@ def test_with_a_recorder_expected_the_first_answer_waits_until_one_listens(tmp_p
     import rclpy
     from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
     from a1_ros import ros_io
-    from rclpy.executors import SingleThreadedExecutor
 
     policy = wobbly_policy(tmp_path / "policy", GRAVITY_LAYOUT)
     env = ros_env(tmp_path)
     procs = Procs(env, tmp_path / "logs")
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
     answers: list = []
     steps: list = []
+    context, node, pub, spin = _feeder(env, answers)
     try:
-        node = rclpy.create_node("feeder", context=context)
-        pub = node.create_publisher(FeedbackState, "/a1/feedback/gravity_vector", ros_io.STATE_QOS)
-        node.create_subscription(JointTargets, "/a1/joint_targets", answers.append, ros_io.COMMAND_QOS)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
         params = ("-p", "check_estimator:=false", "-p", "stale_periods:=1000.0", "-p", "wait_for_recorder:=true")
         _start_policy(procs, policy, *params)
-
-        def spin(seconds: float) -> None:
-            end = time.monotonic() + seconds
-            while time.monotonic() < end:
-                executor.spin_once(timeout_sec=0.01)
 
         def send() -> None:  # step 0 again and again, as the lockstep simulator re-sends an unanswered sample
             msg = FeedbackState(name="gravity_vector", step=0, values=[0.0, 0.0, -1.0])
