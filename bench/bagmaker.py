@@ -6,10 +6,10 @@ from pathlib import Path
 
 import numpy as np
 from a1_bag.bagfile import BagWriter
-from a1_bag.typestore import typestore
 from a1_core import convention as cv
 from a1_core.controller import PolicyController
 from a1_core.rotations import quat_to_matrix
+from a1_ros.typestore import typestore
 from a1_sim.config import SimConfig
 from a1_sim.rollout import rollout
 

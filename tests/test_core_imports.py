@@ -11,7 +11,7 @@ import sys
 CORE_PACKAGES = ("a1_core", "a1_saliency")
 CORES = (
     "a1_bag.bagfile",
-    "a1_bag.typestore",
+    "a1_ros.typestore",
     "a1_sim.config",
     "a1_sim.terrain",
     "training.sac",

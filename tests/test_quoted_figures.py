@@ -299,3 +299,17 @@ def test_training_readme_quotes_the_key_state_control_of_the_moved_starts():
     assert not any(e["fell"] for eps in moved.values() for e in eps)
     assert f"joint position ({rel['joint_position']:.3f}) and gravity vector ({rel['gravity_vector']:.3f})" in text
     assert f"carries {rel['base_linear_velocity']:.3f}, and its phase share is {key['phase_share']:.3f}" in text
+
+
+def test_bench_results_quote_the_recorded_codec_speeds():
+    bench = json.loads((ROOT / "bench/recorded/codec_vs_rclpy_under_training_load.json").read_text())
+    text = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
+    e, d = bench["encode"], bench["decode"]
+    assert (
+        f"a sensor sample {e['sensor_sample']['speedup']}x faster, a feedback state {e['feedback_state']['speedup']}x"
+        in text
+    )
+    assert f"joint targets {e['joint_targets']['speedup']}x" in text
+    assert f"joint states {d['joint_states']['speedup']}x ({d['joint_states']['codec_us']} us;" in text
+    assert f"IMU {d['imu']['speedup']}x, foot contacts {d['foot_contacts']['speedup']}x" in text
+    assert f"feedback state {d['feedback_state']['speedup']}x." in text

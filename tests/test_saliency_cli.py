@@ -8,11 +8,11 @@ import sys
 import numpy as np
 import pytest
 from a1_bag.bagfile import BagWriter, read_messages
-from a1_bag.typestore import typestore
 from a1_core.controller import PolicyController
 from a1_core.kinematics import leg_points_base
 from a1_core.layouts import Layout
 from a1_core.rotations import quat_to_matrix
+from a1_ros.typestore import typestore
 from a1_saliency.bagdata import load_episodes
 from graph_helpers import LOCKSTEP_CONFIG, ros_env, stack_run, wobbly_policy
 from PIL import Image

@@ -14,7 +14,7 @@ setup(
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
-    install_requires=["setuptools", "numpy"],
+    install_requires=["setuptools", "numpy", "rosbags"],
     zip_safe=True,
     description="ROS 2 glue for the A1 nodes: topic I/O and QoS, parameters with descriptors, executor, CDR codecs.",
     license="Apache-2.0",

@@ -19,12 +19,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
+from a1_ros.typestore import message_definition, typestore
 from mcap.exceptions import McapError
 from mcap.records import Channel, Chunk, Message, Schema
 from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
-
-from a1_bag.typestore import message_definition, typestore
 
 METADATA = "metadata.yaml"
 

@@ -39,7 +39,7 @@ def _finite(values: np.ndarray, what: str) -> np.ndarray:
 
 class SensorParts(NamedTuple):
     """The numbers the estimator takes from its four input messages, whatever decoded them (an
-    rclpy or rosbags message here, raw CDR bytes in `a1_ros.sensor_cdr`)."""
+    rclpy or rosbags message here, raw CDR bytes in `a1_ros.wire`)."""
 
     stamp_ns: int  # of the joint states
     joint_names: tuple[str, ...]

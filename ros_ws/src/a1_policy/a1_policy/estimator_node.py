@@ -23,8 +23,7 @@ from a1_core.sample_sync import SampleSync
 from a1_core.states import PHASE, STATE_NAMES
 from a1_msgs.msg import FeedbackState, FootContacts, SensorSamples
 from a1_ros import ros_io
-from a1_ros.cdr_templates import FeedbackSample, FeedbackTemplates
-from a1_ros.sensor_cdr import decode_input
+from a1_ros.wire import FeedbackEncoders, FeedbackSample, decode_input
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
@@ -59,7 +58,7 @@ class EstimatorNode(Node):
         self._published: list[FeedbackSample] = []  # the last sample's states, for re-sending
         self._published_data: list[bytes] = []  # and their serialised messages
         self._local: list[tuple[Callable[[str, FeedbackSample], None], Collection[str]]] = []
-        self.templates = FeedbackTemplates(ros_io.BASE_FRAME)
+        self.encoders = FeedbackEncoders(ros_io.BASE_FRAME)
         # how the inputs are made, latched: a policy node checks it against its checkpoint before acting
         self.pub_config = self.create_publisher(String, ros_io.TOPICS["estimator_config"], ros_io.LATCHED_QOS)
         self.pub_config.publish(String(data=json.dumps(self.config.to_dict(), sort_keys=True)))
@@ -70,7 +69,7 @@ class EstimatorNode(Node):
         self.types = {"joint_states": JointState, "imu": Imu, "foot_contacts": FootContacts, "odom": Odometry}
         for key, msg_type in self.types.items():
             # raw: the stamp is read from the CDR bytes, and only samples that can be used are decoded,
-            # straight from the bytes (a1_ros.sensor_cdr)
+            # straight from the bytes (a1_ros.wire)
             self.create_subscription(
                 msg_type,
                 ros_io.TOPICS[key],
@@ -114,7 +113,7 @@ class EstimatorNode(Node):
         self._publish_dds()
 
     def _publish(self, stamp: int) -> None:
-        """One FeedbackState per state and the phase, packed into pre-serialised templates."""
+        """One FeedbackState per state and the phase, packed by the codec (a1_ros.wire)."""
         values = dict(self.estimator.states)
         values[PHASE] = self.estimator.phase()
         step = self.estimator.step_count
@@ -122,7 +121,7 @@ class EstimatorNode(Node):
             FeedbackSample(stamp, name, step, np.array(value, dtype=np.float64)) for name, value in values.items()
         ]
         self._deliver_local()  # before packing: a composed policy answers first
-        self._published_data = [self.templates.pack(m.name, m.stamp_ns, m.step, m.values) for m in self._published]
+        self._published_data = [self.encoders.pack(m.name, m.stamp_ns, m.step, m.values) for m in self._published]
         self._publish_dds()
 
     def connect_local(self, callback: Callable[[str, FeedbackSample], None], names: Collection[str]) -> None:

@@ -30,8 +30,7 @@ from a1_core.observation import ObservationBuilder
 from a1_core.states import PHASE, implausible
 from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
 from a1_ros import ros_io
-from a1_ros.cdr_templates import FeedbackSample, decode_feedback_state
-from a1_ros.output_templates import PolicyOutputTemplates, joint_targets_msg
+from a1_ros.wire import FeedbackSample, PolicyOutputEncoders, decode_feedback_state
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.time import Time
@@ -108,7 +107,7 @@ class PolicyNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.labels = [e.label for e in layout.entries]
         self.sizes = [e.stop - e.start for e in layout.entries]
-        self.templates = PolicyOutputTemplates(self.labels, self.sizes)
+        self.encoders = PolicyOutputEncoders(self.labels, self.sizes)
         self.get_logger().info(
             f"policy {params['policy']} ({self.controller.metadata.task}), inputs {self.inputs}, "
             f"observation size {layout.size}"
@@ -218,12 +217,12 @@ class PolicyNode(Node):
         if self.holding:
             self.holding = False
             self.get_logger().info("inputs are back: policy resumed")
-        targets = self.templates.targets(stamp_ns, step, out.joint_targets)  # serialised JointTargets
+        targets = self.encoders.targets(stamp_ns, step, out.joint_targets)  # serialised JointTargets
         self.pub_targets.publish(targets)
         self._answered = {step: targets}
         self._last_targets = out.joint_targets
         self.pub_step.publish(
-            self.templates.policy_step(stamp_ns, step, obs, out.network_output, out.action, out.joint_targets)
+            self.encoders.policy_step(stamp_ns, step, obs, out.network_output, out.action, out.joint_targets)
         )
 
     def _recorder_listens(self) -> bool:
@@ -249,7 +248,7 @@ class PolicyNode(Node):
         if self._last_targets is None:
             return  # nothing commanded yet: the robot keeps what it holds
         step = (self._last_step or 0) + 1
-        msg = joint_targets_msg(self.get_clock().now().nanoseconds, step, self._last_targets, safe_hold=True)
+        msg = ros_io.joint_targets_msg(self.get_clock().now().nanoseconds, step, self._last_targets, safe_hold=True)
         self.pub_targets.publish(msg)
 
     def _watchdog(self) -> None:

@@ -16,7 +16,7 @@ from a1_core import convention as cv
 from a1_core.rotations import quat_to_matrix
 from a1_core.sensors import GroundTruth, RawSensors
 from a1_core.topics import LATCHED_TOPICS, SENSOR_TOPICS, TOPIC_TYPES, TOPICS, feedback_topic  # noqa: F401 - re-exported
-from a1_msgs.msg import FootContacts, GroundTruthFeet
+from a1_msgs.msg import FootContacts, GroundTruthFeet, JointTargets, PolicyStep
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Vector3
 from nav_msgs.msg import Odometry
@@ -181,6 +181,32 @@ def ground_truth_feet_msg(ns: int, truth: GroundTruth) -> GroundTruthFeet:
 
 
 # ---------------------------------------------------------------------------- running nodes
+def joint_targets_msg(ns: int, step: int, q: np.ndarray, safe_hold: bool) -> JointTargets:
+    """Targets for control step `step`, clamped to the joint limits."""
+    msg = JointTargets(
+        joint_names=list(cv.JOINT_NAMES), position=cv.clamp_to_limits(q).tolist(), step=step, safe_hold=safe_hold
+    )
+    msg.header.stamp = to_time(ns)
+    return msg
+
+
+def policy_step_msg(
+    ns: int, step: int, labels: list[str], sizes: list[int], obs, network_output, action, joint_targets
+) -> PolicyStep:
+    msg = PolicyStep(
+        step=step,
+        layout_names=list(labels),
+        layout_sizes=list(sizes),
+        observation=np.asarray(obs, dtype=np.float64).tolist(),
+        network_output=np.asarray(network_output, dtype=np.float64).tolist(),
+        action=np.asarray(action, dtype=np.float64).tolist(),
+        joint_targets=np.asarray(joint_targets, dtype=np.float64).tolist(),
+        safe_hold=False,
+    )
+    msg.header.stamp = to_time(ns)
+    return msg
+
+
 def create_or_exit(
     program: str, factory: Callable[[], NodeT], errors: tuple[type[BaseException], ...] = (ValueError,)
 ) -> NodeT:

@@ -28,7 +28,7 @@ from a1_core.sensor_samples import sample_arrays
 from a1_core.sensors import RawSensors
 from a1_msgs.msg import JointTargets, SensorSamples
 from a1_ros import ros_io
-from a1_ros.cdr_templates import SensorTemplates
+from a1_ros.wire import SensorEncoders
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
@@ -89,7 +89,7 @@ class SimNode(Node):
         self.resend_period = params["resend_period"]
         self.contact = ContactModel("sigmoid", params["contact_c1"], params["contact_c2"])
         self.tick_ns = int(round(1e9 / self.config.physics_rate_hz))
-        self.templates = SensorTemplates(ros_io.BASE_FRAME, ros_io.WORLD_FRAME)
+        self.encoders = SensorEncoders(ros_io.BASE_FRAME, ros_io.WORLD_FRAME)
 
         qos = ros_io.SENSOR_QOS
         self.pub_joints = self.create_publisher(ros_io.JointState, ros_io.TOPICS["joint_states"], qos)
@@ -195,10 +195,10 @@ class SimNode(Node):
         truth = None if self.sim.tick % self.ticks_per_truth else self.sim.ground_truth()
         angular = quat_to_matrix(raw.imu_orientation) @ raw.imu_angular_velocity  # the gyro, world axes
         self.pub_odom.publish(
-            self.templates.odometry(ns, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, angular)
+            self.encoders.odometry(ns, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, angular)
         )
         contact = self.contact(raw.foot_forces)
-        clock, joints, imu, contacts = self.templates.sample(ns, raw, contact)  # serialised bytes
+        clock, joints, imu, contacts = self.encoders.sample(ns, raw, contact)  # serialised bytes
         self.pub_joints.publish(joints)
         self.pub_imu.publish(imu)
         self.pub_contacts.publish(contacts)
@@ -206,7 +206,7 @@ class SimNode(Node):
         if truth is None:
             return
         self.pub_gt_odom.publish(
-            self.templates.odometry(
+            self.encoders.odometry(
                 ns, truth.base_position, truth.base_orientation, truth.base_linear_velocity, truth.base_angular_velocity
             )
         )

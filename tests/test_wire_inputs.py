@@ -5,7 +5,7 @@ import pytest
 from a1_core import convention as cv
 from a1_core import messages
 from a1_ros import ros_io
-from a1_ros.sensor_cdr import decode_input
+from a1_ros.wire import decode_input
 from a1_sim.config import SimConfig
 from a1_sim.simulator import A1Simulator
 from rclpy.serialization import serialize_message

@@ -1,11 +1,12 @@
-"""Pre-serialised sensor messages decode to exactly the messages the builders in ros_io make."""
+"""The hot-path encoders' bytes decode to exactly the messages the builders in ros_io make, and the decoders read
+what any publisher sends."""
 
 import numpy as np
 import pytest
 from a1_core.sensors import RawSensors
 from a1_msgs.msg import FeedbackState, FootContacts
 from a1_ros import ros_io
-from a1_ros.cdr_templates import FeedbackTemplates, SensorTemplates, decode_feedback_state
+from a1_ros.wire import FeedbackEncoders, PolicyOutputEncoders, SensorEncoders, decode_feedback_state
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
@@ -29,14 +30,14 @@ def random_raw(rng: np.random.Generator) -> RawSensors:
 
 
 @pytest.mark.parametrize("seed", range(5))
-def test_templates_deserialise_to_the_reference_messages(seed):
+def test_sensor_encoders_deserialise_to_the_reference_messages(seed):
     """Field for field (CDR padding bytes are not initialised by rclpy's serialiser, so bytes may differ there)."""
     rng = np.random.default_rng(seed)
     raw = random_raw(rng)
     contact = rng.random(4)
     ns = int(rng.integers(0, 10**12))
-    templates = SensorTemplates(ros_io.BASE_FRAME, ros_io.WORLD_FRAME)
-    clock, joints, imu, contacts = templates.sample(ns, raw, contact)
+    encoders = SensorEncoders(ros_io.BASE_FRAME, ros_io.WORLD_FRAME)
+    clock, joints, imu, contacts = encoders.sample(ns, raw, contact)
     assert deserialize_message(clock, Clock) == Clock(clock=ros_io.to_time(ns))
     assert deserialize_message(joints, JointState) == ros_io.joint_state_msg(ns, raw)
     assert deserialize_message(imu, Imu) == ros_io.imu_msg(ns, raw)
@@ -44,18 +45,18 @@ def test_templates_deserialise_to_the_reference_messages(seed):
     assert len(contacts) == len(serialize_message(ros_io.foot_contacts_msg(ns, raw, contact)))
     angular = rng.normal(size=3)
     velocities = (raw.base_position, raw.imu_orientation, raw.base_linear_velocity, angular)
-    odom = templates.odometry(ns, *velocities)
+    odom = encoders.odometry(ns, *velocities)
     assert deserialize_message(odom, Odometry) == ros_io.odometry_msg(ns, *velocities)
 
 
 @pytest.mark.parametrize("name, size", [("phase", 2), ("joint_position", 12), ("gravity_vector", 3), ("empty", 0)])
-def test_feedback_templates_and_decoder_agree_with_rclpy(name, size):
+def test_feedback_encoders_and_decoder_agree_with_rclpy(name, size):
     rng = np.random.default_rng(size)
-    templates = FeedbackTemplates(ros_io.BASE_FRAME)
+    encoders = FeedbackEncoders(ros_io.BASE_FRAME)
     for step in (0, 7, 2**32 - 1):
         values = rng.normal(size=size) * 100
         ns = int(rng.integers(0, 2**40))
-        packed = templates.pack(name, ns, step, values)
+        packed = encoders.pack(name, ns, step, values)
         msg = deserialize_message(packed, FeedbackState)
         assert (msg.name, msg.step, msg.header.frame_id) == (name, step, ros_io.BASE_FRAME)
         assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == ns
@@ -69,32 +70,32 @@ def test_feedback_templates_and_decoder_agree_with_rclpy(name, size):
 
 
 def test_truncated_feedback_state_is_a_named_error():
-    data = FeedbackTemplates("base").pack("joint_position", 10, 1, np.zeros(12))
-    with pytest.raises(ValueError, match="declares 12 values but holds fewer"):
+    data = FeedbackEncoders("base").pack("joint_position", 10, 1, np.zeros(12))
+    with pytest.raises(ValueError, match="declares 12 values but the message holds fewer"):
         decode_feedback_state(data[:-9])
     with pytest.raises(ValueError, match="truncated"):
         decode_feedback_state(data[:10])
 
 
-def test_policy_output_templates_decode_to_the_built_messages():
+def test_policy_output_encoders_decode_to_the_built_messages():
     from a1_msgs.msg import JointTargets, PolicyStep
-    from a1_ros.output_templates import PolicyOutputTemplates, joint_targets_msg, policy_step_msg
+    from a1_ros.ros_io import joint_targets_msg, policy_step_msg
 
     rng = np.random.default_rng(4)
     labels, sizes = ["joint_position", "gravity_vector", "phase"], [12, 3, 2]
-    templates = PolicyOutputTemplates(labels, sizes)
+    encoders = PolicyOutputEncoders(labels, sizes)
     for step in (0, 1, 4000):
         ns = int(rng.integers(0, 10**12))
         q = rng.normal(size=12) * 2  # some beyond the joint limits: both clamp
         obs, net, action = rng.normal(size=17), rng.normal(size=24), rng.uniform(-1, 1, 12)
-        targets = deserialize_message(templates.targets(ns, step, q), JointTargets)
+        targets = deserialize_message(encoders.targets(ns, step, q), JointTargets)
         assert targets == joint_targets_msg(ns, step, q, safe_hold=False)
-        packed = deserialize_message(templates.policy_step(ns, step, obs, net, action, q), PolicyStep)
+        packed = deserialize_message(encoders.policy_step(ns, step, obs, net, action, q), PolicyStep)
         assert packed == policy_step_msg(ns, step, labels, sizes, obs, net, action, q)
 
 
 def test_every_cut_of_a_feedback_state_is_a_value_error():
-    data = FeedbackTemplates("base").pack("joint_position", 10, 1, np.zeros(12))
+    data = FeedbackEncoders("base").pack("joint_position", 10, 1, np.zeros(12))
     for length in range(len(data)):
         with pytest.raises(ValueError, match="truncated|holds fewer"):
             decode_feedback_state(data[:length])

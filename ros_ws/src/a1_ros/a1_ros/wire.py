@@ -1,0 +1,217 @@
+"""The stack's hot-path messages as bytes: what the sim, estimator and policy nodes send and read every
+control step, through the generic codec (a1_ros.cdr_codec) with the frame ids, names and sizes fixed.
+
+Each encoder's bytes decode to exactly the message the builders in a1_ros.ros_io make, and each decoder
+returns what a1_core.messages takes from such a message (both tested); the builders stay as the oracle.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from a1_core import convention as cv
+from a1_core import messages
+from a1_core.sensors import RawSensors
+
+from a1_ros.cdr_codec import CdrError, Decoder, Encoder
+from a1_ros.ros_io import NS, base_twist
+
+STAMP = "header.stamp"
+
+
+def stamp_fields(ns: int) -> tuple[int, int]:
+    """(sec, nanosec) of a stamp in ns."""
+    return int(ns // NS), int(ns % NS)
+
+
+def _stamp_ns(stamp: tuple[int, int]) -> int:
+    return stamp[0] * NS + stamp[1]
+
+
+def _floats(values) -> list[float]:
+    return np.asarray(values, dtype=np.float64).ravel().tolist()
+
+
+class SensorEncoders:
+    """/clock, joint_states, imu and foot_contacts for one sample, and the ground-truth odometry."""
+
+    def __init__(self, base_frame: str, world_frame: str) -> None:
+        header = {"header": {"frame_id": base_frame}}
+        zeros12 = [0.0] * cv.NUM_JOINTS
+        self.clock = Encoder("rosgraph_msgs/msg/Clock", {}, {"stamp": "clock"})
+        self.joints = Encoder(
+            "sensor_msgs/msg/JointState",
+            # the URDF's names and signs (a1_core.convention)
+            {**header, "name": list(cv.JOINT_STATE_NAMES), "position": zeros12, "velocity": zeros12, "effort": zeros12},
+            {"stamp": STAMP, "position": "position", "velocity": "velocity", "effort": "effort"},
+        )
+        self.imu = Encoder(
+            "sensor_msgs/msg/Imu",
+            header,
+            {"stamp": STAMP, "orientation": "orientation", "gyro": "angular_velocity", "accel": "linear_acceleration"},
+        )
+        self.contacts = Encoder(
+            "a1_msgs/msg/FootContacts",
+            {
+                "header": {"frame_id": world_frame},
+                "leg_names": list(cv.LEG_NAMES),
+                "force": [{}] * len(cv.LEG_NAMES),
+                "contact": [0.0] * len(cv.LEG_NAMES),
+            },
+            {"stamp": STAMP, "force": "force", "contact": "contact"},
+        )
+        self.odom = Encoder(
+            "nav_msgs/msg/Odometry",
+            {"header": {"frame_id": world_frame}, "child_frame_id": base_frame},
+            {
+                "stamp": STAMP,
+                "position": "pose.pose.position",
+                "orientation": "pose.pose.orientation",
+                "linear": "twist.twist.linear",
+                "angular": "twist.twist.angular",
+            },
+        )
+
+    def odometry(
+        self, ns: int, position: np.ndarray, orientation: np.ndarray, linear_world: np.ndarray, angular: np.ndarray
+    ) -> bytes:
+        """nav_msgs/Odometry bytes equal to ros_io.odometry_msg's (twist in the base frame)."""
+        linear, angular = base_twist(orientation, linear_world, angular)
+        return self.odom.pack(
+            stamp=stamp_fields(ns),
+            position=_floats(position),
+            orientation=_floats(orientation),
+            linear=linear.tolist(),
+            angular=angular.tolist(),
+        )
+
+    def sample(self, ns: int, raw: RawSensors, contact: np.ndarray) -> tuple[bytes, bytes, bytes, bytes]:
+        """(clock, joint_states, imu, foot_contacts) bytes for the sample at `ns`."""
+        stamp = stamp_fields(ns)
+        return (
+            self.clock.pack(stamp=stamp),
+            self.joints.pack(
+                stamp=stamp,
+                position=(cv.SIGN * raw.joint_position).tolist(),
+                velocity=(cv.SIGN * raw.joint_velocity).tolist(),
+                effort=(cv.SIGN * raw.joint_torque).tolist(),
+            ),
+            self.imu.pack(
+                stamp=stamp,
+                orientation=raw.imu_orientation.tolist(),
+                gyro=raw.imu_angular_velocity.tolist(),
+                accel=raw.imu_linear_acceleration.tolist(),
+            ),
+            self.contacts.pack(stamp=stamp, force=raw.foot_forces.ravel().tolist(), contact=_floats(contact)),
+        )
+
+
+class FeedbackEncoders:
+    """a1_msgs/FeedbackState per (state name, size): the estimator's ten messages per sample."""
+
+    def __init__(self, frame_id: str) -> None:
+        self.frame_id = frame_id
+        self._encoders: dict[tuple[str, int], Encoder] = {}
+
+    def pack(self, name: str, ns: int, step: int, values: np.ndarray) -> bytes:
+        key = (name, len(values))
+        encoder = self._encoders.get(key)
+        if encoder is None:
+            prototype = {"header": {"frame_id": self.frame_id}, "name": name, "values": [0.0] * len(values)}
+            blocks = {"stamp": STAMP, "step": "step"} | ({"values": "values"} if len(values) else {})
+            encoder = self._encoders[key] = Encoder("a1_msgs/msg/FeedbackState", prototype, blocks)
+        fields: dict[str, Sequence[float]] = {"stamp": stamp_fields(ns), "step": (int(step),)}
+        if len(values):
+            fields["values"] = _floats(values)
+        return encoder.pack(**fields)
+
+
+@dataclass(frozen=True)
+class FeedbackSample:
+    """A decoded FeedbackState: what the policy node needs, without building a Python message."""
+
+    stamp_ns: int
+    name: str
+    step: int
+    values: np.ndarray
+
+
+_FEEDBACK = Decoder("a1_msgs/msg/FeedbackState", (STAMP, "name", "step", "values"))
+
+
+def decode_feedback_state(data: bytes) -> FeedbackSample:
+    """Decode serialised a1_msgs/FeedbackState bytes (XCDR1 or XCDR2, either byte order); bytes that
+    are not a whole message raise ValueError."""
+    stamp, name, step, values = _FEEDBACK.decode(data)
+    return FeedbackSample(_stamp_ns(stamp), name, int(step), values.astype(np.float64, copy=False))
+
+
+STEP_ARRAYS = ("observation", "network_output", "action", "joint_targets")  # PolicyStep's float64 arrays
+
+
+class PolicyOutputEncoders:
+    """/a1/joint_targets (not safe-hold) and /a1/policy_step for one policy layout."""
+
+    def __init__(self, labels: list[str], sizes: list[int]) -> None:
+        self.labels, self.sizes = list(labels), list(sizes)
+        self._targets = Encoder(
+            "a1_msgs/msg/JointTargets",
+            {"joint_names": list(cv.JOINT_NAMES), "position": [0.0] * cv.NUM_JOINTS},
+            {"stamp": STAMP, "step": "step", "position": "position"},
+        )
+        self._step: Encoder | None = None
+        self._step_sizes: tuple[int, ...] = ()
+
+    def targets(self, ns: int, step: int, q: np.ndarray) -> bytes:
+        position = cv.clamp_to_limits(q).tolist()
+        return self._targets.pack(stamp=stamp_fields(ns), step=(int(step),), position=position)
+
+    def policy_step(self, ns: int, step: int, obs, network_output, action, joint_targets) -> bytes:
+        arrays = [np.asarray(a, dtype=np.float64).ravel() for a in (obs, network_output, action, joint_targets)]
+        sizes = tuple(len(a) for a in arrays)
+        if self._step is None or sizes != self._step_sizes:
+            prototype = {"layout_names": self.labels, "layout_sizes": self.sizes}
+            prototype |= {name: [0.0] * n for name, n in zip(STEP_ARRAYS, sizes, strict=True)}
+            blocks = {"stamp": STAMP, "step": "step"} | {
+                name: name for name, n in zip(STEP_ARRAYS, sizes, strict=True) if n
+            }
+            self._step, self._step_sizes = Encoder("a1_msgs/msg/PolicyStep", prototype, blocks), sizes
+        fields = {name: a.tolist() for name, a in zip(STEP_ARRAYS, arrays, strict=True) if len(a)}
+        return self._step.pack(stamp=stamp_fields(ns), step=(int(step),), **fields)
+
+
+# the estimator's four inputs, as the tuples a1_core.messages' *_fields functions return (stamp first)
+_INPUTS = {
+    "joint_states": Decoder("sensor_msgs/msg/JointState", (STAMP, "name", "position", "velocity", "effort")),
+    "imu": Decoder("sensor_msgs/msg/Imu", (STAMP, "orientation", "angular_velocity", "linear_acceleration")),
+    "foot_contacts": Decoder("a1_msgs/msg/FootContacts", (STAMP, "force")),
+    "odom": Decoder(
+        "nav_msgs/msg/Odometry", (STAMP, "pose.pose.position", "pose.pose.orientation", "twist.twist.linear")
+    ),
+}
+_FROM_MESSAGE = {
+    "joint_states": messages.joint_fields,
+    "imu": messages.imu_fields,
+    "foot_contacts": messages.contact_fields,
+    "odom": messages.odom_fields,
+}
+_PLAIN_CDR = (0, 1)  # encapsulation ids CDR_BE, CDR_LE
+
+
+def decode_input(key: str, data: bytes, message_type=None) -> tuple:
+    """The fields of serialised input `key` (joint_states, imu, foot_contacts or odom), stamp first, in ns.
+    `message_type` decodes encapsulations other than plain CDR through rclpy. Bytes that are not a whole
+    message raise ValueError naming the input."""
+    if len(data) < 4 or data[0] != 0 or data[1] not in _PLAIN_CDR:
+        if message_type is None or len(data) < 4:
+            raise ValueError(f"{key} message has encapsulation {bytes(data[:2]).hex()}, not plain CDR")
+        from rclpy.serialization import deserialize_message
+
+        return _FROM_MESSAGE[key](deserialize_message(data, message_type))
+    try:
+        stamp, *fields = _INPUTS[key].decode(data)
+    except CdrError as err:
+        raise ValueError(f"{key}: {err}") from None
+    return (_stamp_ns(stamp), *fields)
