@@ -9,11 +9,11 @@ setup:
 	@bash scripts/setup_env.sh
 
 test: setup
-	@$(ACT) python -m pytest -q tests
+	@$(ACT) python -m pytest -q tests ros_ws/src/*/test
 
 # the unit tests: no node graphs over DDS, no Ray cluster (about a minute)
 test-fast: setup
-	@$(ACT) python -m pytest -q -m "not slow" tests
+	@$(ACT) python -m pytest -q -m "not slow" tests ros_ws/src/*/test
 
 # ruff (style and errors), its formatter, and mypy (types; the files are listed in pyproject.toml)
 lint: setup

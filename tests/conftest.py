@@ -1,32 +1,3 @@
-"""Shared fixtures: simulators are expensive, so tests build them on demand."""
+"""Shared fixtures: the simulator fixture from a1_sim.testing."""
 
-from __future__ import annotations
-
-import numpy as np
-import pytest
-from a1_sim.config import SimConfig
-from a1_sim.simulator import A1Simulator
-
-
-@pytest.fixture
-def make_sim():
-    made: list[A1Simulator] = []
-
-    def factory(**overrides) -> A1Simulator:
-        sim = A1Simulator(SimConfig.from_dict(overrides))
-        made.append(sim)
-        return sim
-
-    yield factory
-    for sim in made:
-        sim.close()
-
-
-def rollout(sim: A1Simulator, steps: int, targets: np.ndarray) -> np.ndarray:
-    """Positions and orientations of the base after each control step, for comparisons."""
-    out = []
-    for _ in range(steps):
-        sim.step(targets)
-        gt = sim.ground_truth()
-        out.append(np.concatenate([gt.base_position, gt.base_orientation, gt.base_linear_velocity]))
-    return np.array(out)
+from a1_sim.testing import make_sim, rollout  # noqa: F401 - fixtures and helpers for the tests here

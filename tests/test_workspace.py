@@ -3,6 +3,7 @@
 import os
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
@@ -64,3 +65,8 @@ def test_colcon_build_installs_a_ros2_workspace(tmp_path):
     )
     assert tested.returncode == 0, tested.stdout[-3000:] + tested.stderr[-3000:]
     assert "packages finished" in tested.stdout + tested.stderr
+    for package in sorted(p.parent.name for p in (ROOT / "ros_ws/src").glob("*/test")):  # ran, and passed
+        report = ET.parse(tmp_path / "build" / package / "pytest.xml").getroot()
+        suite = report if report.tag == "testsuite" else report.find("testsuite")
+        assert suite is not None and int(suite.get("tests", 0)) > 0, package
+        assert int(suite.get("failures", 0)) + int(suite.get("errors", 0)) == 0, package

@@ -15,6 +15,7 @@ setup(
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
     install_requires=["setuptools", "numpy", "rosbags", "mcap"],
+    extras_require={"test": ["pytest"]},
     zip_safe=True,
     description="MCAP bags as ros2 bag record -s mcap writes them: writer, reader, and the recorder and player nodes.",
     license="Apache-2.0",

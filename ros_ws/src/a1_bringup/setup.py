@@ -15,6 +15,7 @@ setup(
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
     install_requires=["setuptools"],
+    extras_require={"test": ["pytest"]},
     zip_safe=True,
     description="Launch and parameter files that start the A1 stack (simulator, estimator, policy, recorder).",
     license="Apache-2.0",

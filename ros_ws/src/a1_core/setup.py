@@ -15,6 +15,7 @@ setup(
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
     install_requires=["setuptools", "numpy", "torch", "safetensors"],
+    extras_require={"test": ["pytest"]},
     zip_safe=True,
     description="The A1 conventions and the no-ROS, no-PyBullet cores (states, estimator, tasks, network, checkpoint).",
     license="Apache-2.0",

@@ -15,6 +15,7 @@ setup(
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
     install_requires=["setuptools", "numpy", "torch", "pyyaml"],
+    extras_require={"test": ["pytest"]},
     zip_safe=True,
     description="The A1 stack's deployment nodes (estimator, policy, live saliency) and its launcher.",
     license="Apache-2.0",

@@ -15,6 +15,7 @@ setup(
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
     install_requires=["setuptools", "numpy", "rosbags"],
+    extras_require={"test": ["pytest"]},
     zip_safe=True,
     description="ROS 2 glue for the A1 nodes: topic I/O and QoS, parameters with descriptors, executor, CDR codecs.",
     license="Apache-2.0",

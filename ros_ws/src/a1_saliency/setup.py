@@ -15,6 +15,7 @@ setup(
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
     install_requires=["setuptools", "numpy", "torch", "matplotlib"],
+    extras_require={"test": ["pytest"]},
     zip_safe=True,
     description="Offline saliency, importance and task metrics from recorded bags (no ROS needed).",
     license="Apache-2.0",

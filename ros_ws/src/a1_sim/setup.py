@@ -15,6 +15,7 @@ setup(
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
     install_requires=["setuptools", "numpy", "pybullet"],
+    extras_require={"test": ["pytest"]},
     zip_safe=True,
     description="PyBullet simulation of the Unitree A1 and its ROS 2 simulator node.",
     license="Apache-2.0",

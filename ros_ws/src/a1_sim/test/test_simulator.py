@@ -3,7 +3,7 @@ import pytest
 from a1_core import convention as cv
 from a1_core.poses import InitialPose
 from a1_core.rotations import gravity_in_base, quat_to_matrix
-from conftest import rollout
+from a1_sim.testing import rollout
 
 
 def roll_pitch(q):

@@ -3,7 +3,6 @@ what any publisher sends."""
 
 import numpy as np
 import pytest
-from a1_core.sensors import RawSensors
 from a1_msgs.msg import FeedbackState, FootContacts
 from a1_ros import ros_io
 from a1_ros.wire import FeedbackEncoders, PolicyOutputEncoders, SensorEncoders, decode_feedback_state
@@ -11,22 +10,7 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
-
-
-def random_raw(rng: np.random.Generator) -> RawSensors:
-    quat = rng.normal(size=4)
-    return RawSensors(
-        stamp=float(rng.random()),
-        joint_position=rng.normal(size=12),
-        joint_velocity=rng.normal(size=12) * 10,
-        joint_torque=rng.normal(size=12) * 30,
-        imu_orientation=quat / np.linalg.norm(quat),
-        imu_angular_velocity=rng.normal(size=3),
-        imu_linear_acceleration=rng.normal(size=3) * 9.81,
-        foot_forces=rng.normal(size=(4, 3)) * 50,
-        base_position=rng.normal(size=3),
-        base_linear_velocity=rng.normal(size=3),
-    )
+from sensor_samples import random_raw
 
 
 @pytest.mark.parametrize("seed", range(5))

@@ -2,13 +2,11 @@
 
 import numpy as np
 import pytest
-from a1_core import convention as cv
 from a1_core import messages
 from a1_ros import ros_io
 from a1_ros.wire import decode_input
-from a1_sim.config import SimConfig
-from a1_sim.simulator import A1Simulator
 from rclpy.serialization import serialize_message
+from sensor_samples import random_raw
 
 FIELDS = {
     "joint_states": messages.joint_fields,
@@ -20,13 +18,7 @@ FIELDS = {
 
 @pytest.fixture(scope="module")
 def raw_sample():
-    sim = A1Simulator(SimConfig(seed=3))
-    sim.reset()
-    for _ in range(5):
-        sim.step(cv.NOMINAL_POSE)
-    raw = sim.read_sensors()
-    sim.close()
-    return raw
+    return random_raw(np.random.default_rng(3))
 
 
 @pytest.fixture

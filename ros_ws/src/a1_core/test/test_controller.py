@@ -1,13 +1,30 @@
 import numpy as np
 import pytest
 import torch
+from a1_core.checkpoint import PolicyMetadata, save_policy
 from a1_core.controller import PolicyController
 from a1_core.convention import JOINT_LOWER, JOINT_UPPER
+from a1_core.estimator import EstimatorConfig
+from a1_core.layouts import Layout
 from a1_core.network import GaussianActor
+from a1_core.tasks import get_task
 
 
-def test_numpy_forward_equals_the_torch_network():
-    controller = PolicyController.load("policies/seeded/trot_full")
+@pytest.fixture
+def policy_folder(tmp_path):
+    """A randomly initialised full-state trot policy, saved and loaded as shipped ones are."""
+    torch.manual_seed(0)
+    layout, task = Layout.named("full", phase=True), get_task("trot")
+    actor = GaussianActor(layout.size)
+    with torch.no_grad():
+        for p in actor.parameters():
+            p.normal_(0.0, 0.3)  # large enough that outputs reach the joint limits' clamp
+    save_policy(tmp_path / "p", actor, PolicyMetadata(task.name, layout, task.action_bounds, EstimatorConfig()))
+    return tmp_path / "p"
+
+
+def test_numpy_forward_equals_the_torch_network(policy_folder):
+    controller = PolicyController.load(policy_folder)
     rng = np.random.default_rng(0)
     for _ in range(20):
         obs = rng.normal(size=controller.layout.size)
@@ -19,8 +36,8 @@ def test_numpy_forward_equals_the_torch_network():
         assert np.all(out.joint_targets >= JOINT_LOWER) and np.all(out.joint_targets <= JOINT_UPPER)
 
 
-def test_controller_keeps_its_own_copy_of_the_weights():
-    controller = PolicyController.load("policies/seeded/trot_full")
+def test_controller_keeps_its_own_copy_of_the_weights(policy_folder):
+    controller = PolicyController.load(policy_folder)
     obs = np.zeros(controller.layout.size)
     before = controller.act(obs).network_output
     with torch.no_grad():
@@ -29,8 +46,8 @@ def test_controller_keeps_its_own_copy_of_the_weights():
     np.testing.assert_array_equal(controller.act(obs).network_output, before)
 
 
-def test_a_network_the_numpy_path_cannot_run_is_refused():
+def test_a_network_the_numpy_path_cannot_run_is_refused(policy_folder):
     actor = GaussianActor(4, (8,))
     actor.net[1] = torch.nn.Tanh()
     with pytest.raises(TypeError, match="Linear/ReLU"):
-        PolicyController(actor, PolicyController.load("policies/seeded/trot_full").metadata)
+        PolicyController(actor, PolicyController.load(policy_folder).metadata)
