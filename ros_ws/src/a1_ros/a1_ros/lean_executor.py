@@ -9,7 +9,8 @@ each wait, and calls subscription, timer, service, client, guard-condition and e
 
 What it does not do: coroutine callbacks, callback groups (everything runs on the calling thread) and
 several nodes with different contexts. Set `A1_EXECUTOR=rclpy` to run the nodes on rclpy's
-SingleThreadedExecutor instead (the graph benchmark compares both).
+SingleThreadedExecutor instead (the graph benchmark compares both); `ros_io.make_executor` does so by
+itself, with a warning, on an rclpy release other than the one this was tested on (Jazzy's 7.1).
 """
 
 from __future__ import annotations

@@ -224,15 +224,47 @@ def create_or_exit(
         raise SystemExit(2) from None
 
 
+LEAN_EXECUTOR_RCLPY = ("7.1.",)  # the rclpy releases (Jazzy) whose private wait-set API LeanExecutor was tested on
+
+
+def rclpy_version() -> str | None:
+    """rclpy's version: from pip's metadata (the PyPI wheels) or its package.xml (an apt or source install)."""
+    import importlib.metadata
+    import xml.etree.ElementTree as ET
+
+    try:
+        return importlib.metadata.version("rclpy")
+    except importlib.metadata.PackageNotFoundError:
+        pass
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        version = ET.parse(os.path.join(get_package_share_directory("rclpy"), "package.xml")).find("version")
+        return version.text if version is not None else None
+    except (ImportError, LookupError, OSError, ET.ParseError):
+        return None
+
+
 def make_executor(context: Any = None) -> Any:
-    """The stack's executor: LeanExecutor, or rclpy's SingleThreadedExecutor when A1_EXECUTOR=rclpy."""
+    """The stack's executor: LeanExecutor, or rclpy's SingleThreadedExecutor when A1_EXECUTOR=rclpy or when
+    the installed rclpy is not a release LeanExecutor was tested on (it uses rclpy's private wait-set API)."""
     choice = os.environ.get("A1_EXECUTOR", "lean")
+    if choice not in ("lean", "rclpy"):
+        raise SystemExit(f"A1_EXECUTOR={choice!r} is not an executor: use lean (default) or rclpy")
+    version = rclpy_version() if choice == "lean" else None
+    if choice == "lean" and not (version and version.startswith(LEAN_EXECUTOR_RCLPY)):
+        import rclpy.logging
+
+        rclpy.logging.get_logger("a1_executor").warning(
+            f"LeanExecutor is tested on rclpy {', '.join(v + 'x' for v in LEAN_EXECUTOR_RCLPY)} and this is rclpy "
+            f"{version or 'of unknown version'}: running on rclpy's SingleThreadedExecutor (A1_EXECUTOR=rclpy "
+            "silences this)"
+        )
+        choice = "rclpy"
     if choice == "rclpy":
         from rclpy.executors import SingleThreadedExecutor
 
         return SingleThreadedExecutor(context=context)
-    if choice != "lean":
-        raise SystemExit(f"A1_EXECUTOR={choice!r} is not an executor: use lean (default) or rclpy")
     from a1_ros.lean_executor import LeanExecutor
 
     return LeanExecutor(context)
