@@ -313,3 +313,44 @@ def test_bench_results_quote_the_recorded_codec_speeds():
     assert f"joint states {d['joint_states']['speedup']}x ({d['joint_states']['codec_us']} us;" in text
     assert f"IMU {d['imu']['speedup']}x, foot contacts {d['foot_contacts']['speedup']}x" in text
     assert f"feedback state {d['feedback_state']['speedup']}x." in text
+
+
+def _gait_figures(name: str) -> dict:
+    """What the README's status list quotes of a seeded gait policy's eval.json."""
+    result = json.loads((ROOT / f"policies/seeded/{name}/eval.json").read_text())
+    cases = result["cases"]
+    speeds = [c["metrics"]["mean_forward_velocity"] for c in cases]
+    return {
+        "successes": f"{result['successes']}/{result['episodes']}",
+        "speeds": f"{min(speeds):.2f}-{max(speeds):.2f} m/s",
+        "heading": f"{max(c['metrics']['heading_error_deg'] for c in cases):.1f} deg",
+        "falls": sum(bool(c["fell"]) for c in cases),
+        "overall": f"overall {result['mean_metrics']['overall']:.3f}",
+        "split": result["split"],
+    }
+
+
+def test_readme_status_quotes_the_seeded_gaits_held_out_evaluations():
+    text = " ".join((ROOT / "README.md").read_text().split())
+    f = {n: _gait_figures(n) for n in ("trot_full", "trot_key", "pace_key", "gallop_key", "bound_irrelevant")}
+    assert all(x["split"] == "test" for x in f.values())
+    full, key = f["trot_full"], f["trot_key"]
+    assert f"**{full['successes']}** on the test starts ({full['speeds']}, no fall;" in text and full["falls"] == 0
+    assert f"heading error up to {full['heading']}; {full['overall']})" in text
+    assert f"**{key['successes']}** ({key['speeds']}, heading error at most {key['heading']}; {key['overall']})" in text
+    assert f"paces without falling in 10/10 test episodes, but at {f['pace_key']['speeds']}" in text
+    assert f["pace_key"]["falls"] == 0
+    gallop = f["gallop_key"]
+    assert f"falls in {gallop['falls']} of 10 and moves at {gallop['speeds']}" in text
+    assert f"bounds on the phase alone at {f['bound_irrelevant']['speeds']}" in text
+    bounds = {n: _gait_figures(n) for n in ("bound_key", "bound_full", "bound_full_s1", "bound_full_s2")}
+    low = min(b["speeds"].split("-")[0] for b in bounds.values())
+    high = max(b["speeds"].split("-")[1].split()[0] for b in bounds.values())
+    assert f"they shuffle at {low}-{high} m/s" in text
+    assert f"bound_key falls from {bounds['bound_key']['falls']} of its 10 test starts" in text
+    assert all(bounds[n]["falls"] == 0 for n in ("bound_full", "bound_full_s1", "bound_full_s2"))
+    hist, norm = (_gait_figures(n)["successes"] for n in ("trot_full_hist", "trot_full_normcontact"))
+    assert f"`trot_full_hist` ({hist}), `trot_full_normcontact` ({norm})" in text
+    assert all(_gait_figures(n)["successes"] == "0/10" for n in ("trot_full_rough", "trot_full_1hz", "trot_full_5hz"))
+    seeds = [_gait_figures(n)["successes"] for n in ("trot_full_s1", "trot_full_s2")]
+    assert f"seeds 1 and 2 of the trot_full recipe ({seeds[0]} and {seeds[1]})" in text
