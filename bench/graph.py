@@ -233,7 +233,7 @@ def _realtime_probe(duration: float, compose: bool, live_saliency: bool = False)
 
 def sim_sample_cost(samples: int = 2000) -> dict:
     """The sim node's cost per 2 ms sample in realtime mode: physics, then physics + publishing from the CDR
-    templates with truth at the control rate, against building every message in Python (the old path)."""
+    codec (a1_ros.wire) with truth at the control rate, against building every message in Python."""
     import rclpy
     from a1_ros import ros_io
     from a1_sim.sim_node import SimNode
@@ -264,10 +264,10 @@ def sim_sample_cost(samples: int = 2000) -> dict:
 
             timings = {}
 
-            def templated() -> None:  # a sample read and published as the simulator node does
+            def encoded() -> None:  # a sample read and published as the simulator node does
                 node.publish_sample(node.read_sample())
 
-            for name, publish in (("physics", None), ("templates", templated), ("built", built_messages)):
+            for name, publish in (("physics", None), ("codec", encoded), ("built", built_messages)):
                 start = time.perf_counter()
                 for _ in range(samples):
                     node.sim.advance(node.ticks_per_publish)
@@ -280,10 +280,10 @@ def sim_sample_cost(samples: int = 2000) -> dict:
     return {
         "samples": samples,
         "physics_ms": round(timings["physics"], 3),
-        "physics_and_publish_ms": round(timings["templates"], 3),
+        "physics_and_publish_ms": round(timings["codec"], 3),
         "physics_and_built_messages_ms": round(timings["built"], 3),
         "publish_speedup": round(
-            (timings["built"] - timings["physics"]) / (timings["templates"] - timings["physics"]), 2
+            (timings["built"] - timings["physics"]) / (timings["codec"] - timings["physics"]), 2
         ),
         "budget_ms": 2.0,
     }
