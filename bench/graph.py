@@ -282,8 +282,6 @@ def sim_sample_cost(samples: int = 2000) -> dict:
         "physics_ms": round(timings["physics"], 3),
         "physics_and_publish_ms": round(timings["codec"], 3),
         "physics_and_built_messages_ms": round(timings["built"], 3),
-        "publish_speedup": round(
-            (timings["built"] - timings["physics"]) / (timings["codec"] - timings["physics"]), 2
-        ),
+        "publish_speedup": round((timings["built"] - timings["physics"]) / (timings["codec"] - timings["physics"]), 2),
         "budget_ms": 2.0,
     }

@@ -4,11 +4,13 @@ rows beside the paper's figures out (no rendering; experiments/reproduction_page
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
 from a1_core.estimator import EstimatorConfig
 from a1_saliency.figures import pretty
+from a1_saliency.metrics import GAIT_METRICS, RECOVERY_METRICS, key_ratio
 
 from experiments.paper import PAPER, PAPER_KEY_STATES
 from experiments.study import load_study
@@ -86,7 +88,50 @@ def _key_state_match(name: str, found: list[str], reference: list[str]) -> str:
     return f"{name}: " + "; ".join(parts)
 
 
+# The two training families on the page. The paper's comparisons use the from-scratch one (its policies were all
+# trained by SAC from scratch); the seeded family gets rows of its own, so the page shows what the training method
+# changes. A family's studies are named with its prefix (studies/scratch_trot_importance.yaml, ...).
+FAMILIES = (
+    ("scratch", "SAC from scratch (paper recipe)", "scratch_"),
+    ("seeded", "demonstration-seeded (cloned from a script, then SAC)", ""),
+)
+
+
+def family_summaries(summaries: dict[str, dict], prefix: str) -> dict[str, dict]:
+    """One family's study summaries under the names without the family prefix (trot_importance, ...)."""
+    if prefix:
+        return {name[len(prefix) :]: s for name, s in summaries.items() if name.startswith(prefix)}
+    prefixes = [p for _, _, p in FAMILIES if p]
+    return {name: s for name, s in summaries.items() if not any(name.startswith(p) for p in prefixes)}
+
+
+def s_key(key: dict, full: dict, task: str) -> float | None:
+    """The paper's s_key of two study cells: the mean over the task's five metrics of key / full (None when a
+    cell lacks one of them)."""
+    names = RECOVERY_METRICS if task == "recovery" else GAIT_METRICS
+    if not all(n in key["metrics"] and n in full["metrics"] for n in names):
+        return None
+    ratio = key_ratio(key["metrics"], full["metrics"], task)
+    return ratio if math.isfinite(ratio) else None
+
+
+def _overall_ratio(key: dict, full: dict) -> str:
+    """The ratio of overall scores, an extra beside s_key (the page labels it)."""
+    if not full["metrics"].get("overall") or key["metrics"].get("overall") is None:
+        return ""
+    return f"overall ratio {pct(key['metrics']['overall'] / full['metrics']['overall'])}; "
+
+
 def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
+    """Every family's rows, the from-scratch family first; each row names its family and training method."""
+    rows: list[dict[str, Any]] = []
+    for family, training, prefix in FAMILIES:
+        for row in _family_rows(family_summaries(summaries, prefix), family):
+            rows.append({**row, "family": family, "training": training})
+    return rows
+
+
+def _family_rows(summaries: dict[str, dict], family: str) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = []
     late_rows: list[dict[str, Any]] = []  # figures not measured yet, listed last
     for task in ("trot", "recovery", "bound"):
@@ -115,7 +160,7 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
         row = {
             "figure": f"phase-vector share, {task}",
             "paper": pct(PAPER["phase_share"][task]),
-            "project": f"not measured: no {task} policy trained yet",
+            "project": f"not measured: no {task} policy of this family analysed yet",
         }
         if gait_seeds:
             shares = [imp["phase_share_mean"] or 0.0 for imp in gait_seeds.values()]
@@ -124,27 +169,20 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
                 f" (per policy {', '.join(pct(v) for v in shares)})" if len(shares) > 1 else ""
             )
             row["difference"] = f"{100 * (mean_share - PAPER['phase_share'][task]):+.1f} points"
-        if gait_seeds or task == "trot":
-            rows.append(row)
-        else:
-            late_rows.append(row)
-    not_yet = "not measured: needs a trained key-state (or irrelevant-state) policy, not shipped yet"
+        (rows if gait_seeds or task == "trot" else late_rows).append(row)
+    not_yet = f"not measured: needs a {family} key-state (or irrelevant-state) policy, not shipped yet"
     measured = set()
-    for task, study in (
-        ("trot", "trot_robustness"),
-        ("recovery", "recovery_robustness"),
-        ("bound", "bound_robustness"),
-    ):
-        summary = summaries.get(study, _EMPTY)
+    for task in ("trot", "recovery", "bound"):
+        summary = summaries.get(f"{task}_robustness", _EMPTY)
         flat_full, flat_key = _cell(summary, "full", "flat"), _cell(summary, "key", "flat")
-        if flat_full and flat_key and flat_full["metrics"]["overall"]:
-            ratio = flat_key["metrics"]["overall"] / flat_full["metrics"]["overall"]
+        value = s_key(flat_key, flat_full, task) if flat_full and flat_key else None
+        if flat_full and flat_key and value is not None:
             rows.append(
                 {
-                    "figure": f"key vs full overall, {task}",
-                    "paper": pct(PAPER["key_vs_full_overall"][task]),
-                    "project": f"{pct(ratio)} ({flat_key['runs']} episodes, flat)",
-                    "difference": f"{100 * (ratio - PAPER['key_vs_full_overall'][task]):+.1f} points",
+                    "figure": f"key vs full (s_key), {task}",
+                    "paper": pct(PAPER["key_vs_full_s_key"][task]),
+                    "project": f"{pct(value)} ({_overall_ratio(flat_key, flat_full)}{flat_key['runs']} episodes, flat)",
+                    "difference": f"{100 * (value - PAPER['key_vs_full_s_key'][task]):+.1f} points",
                 }
             )
             measured.add(task)
@@ -154,21 +192,21 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
             if full is None:
                 continue
             context = ""
-            if flat_full and flat_full["metrics"]["overall"]:
+            if flat_full and flat_full["metrics"].get("overall"):
                 share = full["metrics"]["overall"] / flat_full["metrics"]["overall"]
-                context = f"full-state {scenario} / flat: {pct(share)}"
-            row = {"figure": f"{kind} attack, {task}: key / full overall", "paper": pct(PAPER[f"{kind}_ratio"][task])}
-            if key is not None and full["metrics"]["overall"]:
-                ratio = key["metrics"]["overall"] / full["metrics"]["overall"]
-                row["project"] = f"{pct(ratio)}; {context}"
-                row["difference"] = f"{100 * (ratio - PAPER[f'{kind}_ratio'][task]):+.1f} points"
+                context = f"full-state {scenario} / flat overall: {pct(share)}"
+            row = {"figure": f"{kind} attack, {task}: key vs full (s_key)", "paper": pct(PAPER[f"{kind}_s_key"][task])}
+            value = s_key(key, full, task) if key is not None else None
+            if key is not None and value is not None:
+                row["project"] = f"{pct(value)} ({_overall_ratio(key, full)}{key['runs']} episodes); {context}"
+                row["difference"] = f"{100 * (value - PAPER[f'{kind}_s_key'][task]):+.1f} points"
             else:
                 row["project"] = f"not measured (no key-state policy); {context}"
                 row["difference"] = "–"
             rows.append(row)
-    for task, value in PAPER["key_vs_full_overall"].items():
+    for task, value in PAPER["key_vs_full_s_key"].items():
         if task not in measured:
-            rows.append({"figure": f"key vs full overall, {task}", "paper": pct(value), "project": not_yet})
+            rows.append({"figure": f"key vs full (s_key), {task}", "paper": pct(value), "project": not_yet})
     for task, value in PAPER["irrelevant_forward_velocity"].items():
         row = {"figure": f"irrelevant-state forward velocity, {task}", "paper": pct(value), "project": not_yet}
         summary = summaries.get(f"{task}_robustness", {"cells": []})
@@ -183,12 +221,12 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
         rows.append(row)
     for task, value in PAPER["key_forward_velocity"].items():
         row = {"figure": f"key-state forward velocity, {task}", "paper": f"{value} m/s", "project": not_yet}
-        evaluation = ROOT / "policies" / "seeded" / f"{task}_key" / "eval.json"
+        evaluation = ROOT / "policies" / family / f"{task}_key" / "eval.json"
         if evaluation.exists():  # from the policy's own evaluation (a1-train evaluate), not a study
             data = json.loads(evaluation.read_text())
             speed = data["mean_metrics"]["mean_forward_velocity"]
             starts = "test starts" if "split" in data else "validation starts from the stand"
-            where = f"policies/seeded/{task}_key, {data['episodes']} {starts}"
+            where = f"policies/{family}/{task}_key, {data['episodes']} {starts}"
             row["project"] = f"{speed:.2f} m/s ({where})"
             row["difference"] = f"{100 * (speed / value - 1):+.1f}%"
         rows.append(row)

@@ -4,18 +4,18 @@ key_share: 0.80            # the key states carry about 80% of the importance (t
 phase_share:               # share of the importance carried by the phase vector
   trot: 0.28
   bound: 0.38
-key_vs_full_overall:       # s_key: key-state policy against the full-state one
+key_vs_full_s_key:         # s_key (mean over the five task metrics of key / full): key-state policy against full-state
   recovery: 0.947
   trot: 0.991
   bound: 0.937
 irrelevant_forward_velocity:  # forward velocity of the irrelevant-state policy, as a share of the full-state one's
   trot: 0.117
   bound: 0.059
-box_ratio:                 # s_key under the box attack
+box_s_key:                 # s_key under the box attack
   recovery: 1.011
   trot: 1.006
   bound: 0.974
-rubble_ratio:              # s_key on rubble
+rubble_s_key:              # s_key on rubble
   recovery: 0.968
   trot: 1.013
   bound: 0.961

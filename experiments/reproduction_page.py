@@ -12,7 +12,11 @@ from a1_saliency.report import STYLE, html_table
 from experiments.comparison import ROOT, circumstance_rows, pct, policy_status, why_notes
 from experiments.paper import PAPER
 
-REPRODUCTION_STUDIES = (
+REPRODUCTION_STUDIES = (  # the from-scratch family's first (the paper's comparisons), then the seeded family's
+    "scratch_trot_importance",
+    "scratch_recovery_importance",
+    "scratch_trot_robustness",
+    "scratch_recovery_robustness",
     "trot_importance",
     "recovery_importance",
     "trot_robustness",
@@ -97,9 +101,14 @@ def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path
         ),
         *(f"<p>{html.escape(n)}</p>" for n in why_notes(status, episodes)),
         "<h2>Figures beside the paper's</h2>",
+        "<p>The paper's policies were all trained by SAC from scratch, so its comparisons are made with the "
+        "from-scratch family; the demonstration-seeded family follows in rows of its own, to show how the training "
+        "method changes which feedback a policy relies on. s_key is the paper's: the mean over the task's five "
+        "metrics of the key-state policy's value over the full-state one's; the ratio of overall scores is an "
+        "extra, labelled as such.</p>",
         html_table(
-            [[r["figure"], r["paper"], r["project"], r.get("difference", "–")] for r in rows],
-            ["figure", "paper", "this project", "difference"],
+            [[r["training"], r["figure"], r["paper"], r["project"], r.get("difference", "–")] for r in rows],
+            ["policies", "figure", "paper", "this project", "difference"],
         ),
         *(
             [

@@ -138,8 +138,19 @@ def test_ray_backend_matches_local(tmp_path):
     assert local == remote
 
 
+def _gait_metrics(overall: float, **values: float) -> dict[str, float]:
+    """A study cell's gait metrics: 1.0 unless given."""
+    return {"s_tau": 1.0, "s_v": 1.0, "s_psi": 1.0, "s_h": 1.0, "s_phi": 1.0, **values, "overall": overall}
+
+
+def _rows(summaries: dict, family: str = "seeded") -> dict[str, dict]:
+    from experiments.reproduction import compare
+
+    return {r["figure"]: r for r in compare(summaries) if r["family"] == family}
+
+
 def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
-    from experiments.reproduction import PAPER_KEY_STATES, compare
+    from experiments.reproduction import PAPER_KEY_STATES
 
     relative = {"joint_position": 0.5, "gravity_vector": 0.2, "foot_contact": 0.2, "joint_torque": 0.1}
     importance = {
@@ -151,17 +162,15 @@ def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
             "relative_importance_mean": relative,
         }
     }
-    flat = {"setting": "full", "scenario": "flat", "metrics": {"overall": 0.8}}
+    flat = {"setting": "full", "scenario": "flat", "metrics": _gait_metrics(0.8, s_tau=0.9, s_psi=0.8)}
+    rubble_full = {"setting": "full", "scenario": "rubble", "metrics": _gait_metrics(0.6, s_v=0.8)}
     summaries = {
         "trot_importance": {"importance": importance, "cells": []},
         "recovery_importance": {"importance": {}, "cells": []},
-        "trot_robustness": {
-            "importance": {},
-            "cells": [flat, {**flat, "scenario": "rubble", "metrics": {"overall": 0.6}}],
-        },
+        "trot_robustness": {"importance": {}, "cells": [flat, rubble_full]},
         "recovery_robustness": {"importance": {}, "cells": []},
     }
-    rows = {r["figure"]: r for r in compare(summaries)}
+    rows = _rows(summaries)
     # trotting's reference is the paper's trot set (3 states), not the union of every skill's
     assert PAPER_KEY_STATES["trot"] == ["joint_position", "gravity_vector", "base_linear_velocity"]
     assert len(PAPER_KEY_STATES["recovery"]) == 2 and len(PAPER_KEY_STATES["bound"]) == 4
@@ -171,22 +180,51 @@ def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
         in (rows["key states, trot"]["difference"])
     )
     assert rows["phase-vector share, trot"]["difference"] == "+3.0 points"
-    assert "75.0%" in rows["rubble attack, trot: key / full overall"]["project"]
-    assert rows["key vs full overall, trot"]["project"].startswith("not measured")
-    key = {"setting": "key", "scenario": "flat", "runs": 10, "metrics": {"overall": 0.72}}
-    key_rubble = {**key, "scenario": "rubble", "metrics": {"overall": 0.66}}
+    assert "full-state rubble / flat overall: 75.0%" in rows["rubble attack, trot: key vs full (s_key)"]["project"]
+    assert rows["key vs full (s_key), trot"]["project"].startswith("not measured")
+    # s_key is the mean of the per-metric ratios, not the ratio of overall scores: by hand, flat:
+    # s_tau 0.9/0.9, s_v 0.5/1, s_psi 0.8/0.8, s_h 1/1, s_phi 1/1 -> (1 + 0.5 + 1 + 1 + 1) / 5 = 0.9; overall 0.76/0.8
+    key = {
+        "setting": "key",
+        "scenario": "flat",
+        "runs": 10,
+        "metrics": _gait_metrics(0.76, s_tau=0.9, s_v=0.5, s_psi=0.8),
+    }
+    # rubble: s_v 0.4/0.8, the rest 1 -> (0.5 + 4) / 5 = 0.9 as well, but from other metrics; overall 0.66/0.6
+    key_rubble = {**key, "scenario": "rubble", "metrics": _gait_metrics(0.66, s_v=0.4)}
     summaries["trot_robustness"]["cells"] += [key, key_rubble]
-    rows = {r["figure"]: r for r in compare(summaries)}
-    assert rows["key vs full overall, trot"]["project"].startswith("90.0%")
-    assert rows["key vs full overall, trot"]["difference"] == "-9.1 points"
-    assert rows["rubble attack, trot: key / full overall"]["project"].startswith("110.0%")
+    rows = _rows(summaries)
+    assert rows["key vs full (s_key), trot"]["project"] == "90.0% (overall ratio 95.0%; 10 episodes, flat)"
+    assert rows["key vs full (s_key), trot"]["difference"] == "-9.1 points"  # the paper's 0.991
+    rubble = rows["rubble attack, trot: key vs full (s_key)"]
+    assert rubble["project"].startswith("90.0% (overall ratio 110.0%; 10 episodes)")
+    assert rubble["difference"] == "-11.3 points"  # the paper's 1.013
     assert rows["irrelevant-state forward velocity, trot"]["project"].startswith("not measured")
     flat["metrics"]["mean_forward_velocity"] = 0.5
     irrelevant = {"setting": "irrelevant", "scenario": "flat", "runs": 6, "metrics": {"mean_forward_velocity": 0.05}}
     summaries["trot_robustness"]["cells"].append(irrelevant)
-    rows = {r["figure"]: r for r in compare(summaries)}
+    rows = _rows(summaries)
     assert rows["irrelevant-state forward velocity, trot"]["project"].startswith("10.0% (0.05 against 0.50 m/s")
     assert rows["irrelevant-state forward velocity, trot"]["difference"] == "-1.7 points"
+
+
+def test_each_family_reads_its_own_studies_and_the_scratch_family_comes_first():
+    from experiments.reproduction import compare
+
+    def seed(keys):
+        return {"key_states": keys, "key_share": 0.8, "runs": 3, "phase_share_mean": 0.3}
+
+    summaries = {
+        "trot_importance": {"importance": {"full_s0": seed(["joint_position"])}, "cells": []},
+        "scratch_trot_importance": {"importance": {"full_s0": seed(["gravity_vector"])}, "cells": []},
+    }
+    rows = compare(summaries)
+    families = [r["family"] for r in rows]
+    assert families == sorted(families, key=lambda f: f != "scratch") and set(families) == {"scratch", "seeded"}
+    scratch, seeded = _rows(summaries, "scratch"), _rows(summaries, "seeded")
+    assert scratch["key states, trot"]["project"].startswith("full_s0: gravity vector")
+    assert seeded["key states, trot"]["project"].startswith("full_s0: joint position")
+    assert {r["training"] for r in rows if r["family"] == "scratch"} == {"SAC from scratch (paper recipe)"}
 
 
 def test_graph_runs_lease_distinct_ros_domains():
@@ -213,8 +251,6 @@ def test_a_retrained_policy_in_the_same_folder_is_a_new_run(tmp_path):
 
 
 def test_reproduction_rows_pool_the_full_state_seeds():
-    from experiments.reproduction import compare
-
     def seed(keys, phase):
         return {"key_states": keys, "key_share": 0.8, "runs": 3, "phase_share_mean": phase}
 
@@ -230,7 +266,7 @@ def test_reproduction_rows_pool_the_full_state_seeds():
         "trot_robustness": empty,
         "recovery_robustness": empty,
     }
-    rows = {r["figure"]: r for r in compare(summaries)}
+    rows = _rows(summaries)
     assert "full_s0:" in rows["key states, trot"]["project"] and "full_s1:" in rows["key states, trot"]["project"]
     difference = rows["key states, trot"]["difference"]
     assert "full_s0: matched joint position, gravity vector; missing base lin. vel." in difference
@@ -276,27 +312,26 @@ def test_circumstance_rows_name_each_variants_change_and_history_shares(tmp_path
 
 
 def test_bound_rows_come_from_the_bound_studies_when_they_exist():
-    from experiments.reproduction import compare
-
     empty = {"importance": {}, "cells": []}
     summaries = {name: empty for name in ("trot_importance", "recovery_importance", "trot_robustness")}
     summaries["recovery_robustness"] = empty
-    rows = {r["figure"]: r for r in compare(summaries)}
+    rows = _rows(summaries)
     assert rows["phase-vector share, bound"]["project"].startswith("not measured")
     seed = {"key_states": ["joint_position"], "key_share": 0.85, "runs": 3, "phase_share_mean": 0.42}
-    flat = {"setting": "full", "scenario": "flat", "runs": 6, "metrics": {"overall": 0.8}}
-    key = {"setting": "key", "scenario": "flat", "runs": 6, "metrics": {"overall": 0.76}}
+    flat = {"setting": "full", "scenario": "flat", "runs": 6, "metrics": _gait_metrics(0.8, s_v=0.4)}
+    key = {"setting": "key", "scenario": "flat", "runs": 6, "metrics": _gait_metrics(0.76, s_v=0.3)}  # s_key 0.95
     summaries["bound_importance"] = {"importance": {"full_s0": seed}, "cells": []}
     summaries["bound_robustness"] = {"importance": {}, "cells": [flat, key]}
-    rows = {r["figure"]: r for r in compare(summaries)}
+    rows = _rows(summaries)
     assert rows["phase-vector share, bound"]["difference"] == "+4.0 points"
-    assert rows["key vs full overall, bound"]["project"].startswith("95.0%")
+    assert rows["key vs full (s_key), bound"]["project"].startswith("95.0% (overall ratio 95.0%")
     assert "key states, bound" in rows
 
 
 def test_every_shipped_study_loads_with_shipped_policies_of_its_task():
     """The study files `make reproduce` runs name policies that exist, load, and were trained for the
-    study's task (a bound study must not pick up a trot policy by a copy-paste slip)."""
+    study's task (a bound study must not pick up a trot policy by a copy-paste slip), each of its family
+    (a scratch_ study only from-scratch policies, the others none)."""
     from a1_core.controller import PolicyController
 
     from experiments.reproduction import REPRODUCTION_STUDIES
@@ -307,7 +342,10 @@ def test_every_shipped_study_loads_with_shipped_policies_of_its_task():
         study = load_study(path, ROOT)
         assert study.expand(), path.name
         tasks = {PolicyController.load(s.policy).metadata.task for s in study.settings}
-        assert tasks == {path.stem.split("_")[0]}, (path.name, tasks)
+        scratch = path.stem.startswith("scratch_")
+        assert tasks == {path.stem.removeprefix("scratch_").split("_")[0]}, (path.name, tasks)
+        if path.stem != "trot_training_method":  # the one study that compares the families
+            assert all(("policies/scratch/" in s.policy) == scratch for s in study.settings), path.name
 
 
 def test_the_shipped_robustness_studies_use_the_papers_rubble_patch_per_skill():

@@ -1,0 +1,22 @@
+# From-scratch family: performance and robustness in the paper's perturbations. The key-state trot from scratch
+# walks but turns off its start direction (no yaw among its inputs; policies/scratch/trot_key_sigma05/README.md);
+# an irrelevant-state trot from scratch is not trained yet.
+name: scratch_trot_robustness
+path: rollout
+duration: 10.0
+episodes: 10
+baseline: full
+settings:
+  - {name: full, policy: policies/scratch/trot_full_sigma05}
+  - {name: key, policy: policies/scratch/trot_key_sigma05}
+  - {name: open_loop_full, open_loop_of: full}   # two gait periods of its targets, replayed
+  - {name: open_loop_key, open_loop_of: key}
+scenarios:
+  - {name: flat}
+  - {name: box_above, sim: {box_attack: {enabled: true, direction: above}}}   # 10 kg, 11 m/s, from 1 m
+  - {name: rubble, sim: {scenario: rubble, rubble_area: [0.8, 0.5]}}  # 200 cubes of 3 cm over 0.8 m x 0.5 m (the paper's patch)
+  - {name: sensor_noise, sim: {noise: {enabled: true}}}
+  - {name: mass_plus_10, sim: {mass_scale: 1.1}}
+  - {name: mass_minus_10, sim: {mass_scale: 0.9}}
+  - {name: kp_plus_10, sim: {kp_scale: 1.1}}
+  - {name: kp_minus_10, sim: {kp_scale: 0.9}}
