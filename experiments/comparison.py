@@ -27,45 +27,75 @@ def _cell(summary: dict, setting: str, scenario: str) -> dict | None:
     return next((c for c in summary["cells"] if c["setting"] == setting and c["scenario"] == scenario), None)
 
 
+def training_of(folder: Path, task: str) -> tuple[str, str]:
+    """(recipe, training) of a policy folder, in words, from its policy.json: the recipe of its run, and what the
+    chosen snapshot of it went through."""
+    made = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
+    run_config = made.get("run_config", {})
+    demos = int(run_config.get("demo_steps", 0) or 0)
+    bc_weight = float((run_config.get("sac") or {}).get("bc_weight", 0.0) or 0.0)
+    script = "scripted self-righting" if task == "recovery" else "scripted-gait"
+    recipe, training = "SAC", "SAC"
+    if demos and (bc_weight or made.get("updates") == 0):
+        recipe = f"cloned from {demos} {script} steps"
+        if made.get("updates") == 0:  # the snapshot chosen is the cloned actor itself
+            training = f"{recipe} (no SAC updates)"
+        else:
+            training = f"{recipe}, then SAC with a cloning term (weight {bc_weight:g})"
+    elif demos:
+        recipe = training = f"SAC seeded with {demos} {script} steps"
+    elif run_config.get("recipe") in ("paper", "crossq", "droq"):
+        name = run_config["recipe"]
+        algorithm = made.get("algorithm") or ("sac" if name == "paper" else name)
+        recipe = training = f"{'SAC' if algorithm == 'sac' else algorithm} from scratch ({name} recipe)"
+    return recipe, training
+
+
 def policy_status() -> list[dict[str, Any]]:
     rows = []
     shipped = [*(ROOT / "policies").glob("*/eval.json"), *(ROOT / "policies").glob("*/*/eval.json")]
     for folder in sorted(p.parent for p in shipped):
-        evaluation = folder / "eval.json"
-        if evaluation.exists():
-            data = json.loads(evaluation.read_text())
-            made = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
-            run_config = made.get("run_config", {})
-            demos = int(run_config.get("demo_steps", 0) or 0)
-            bc_weight = float((run_config.get("sac") or {}).get("bc_weight", 0.0) or 0.0)
-            # the recipe, and what the chosen snapshot of it went through (its display adds the latter)
-            script = "scripted self-righting" if data["task"] == "recovery" else "scripted-gait"
-            recipe, training = "SAC", "SAC"
-            if demos and (bc_weight or made.get("updates") == 0):
-                recipe = f"cloned from {demos} {script} steps"
-                if made.get("updates") == 0:  # the snapshot chosen is the cloned actor itself
-                    training = f"{recipe} (no SAC updates)"
-                else:
-                    training = f"{recipe}, then SAC with a cloning term (weight {bc_weight:g})"
-            elif demos:
-                recipe = training = f"SAC seeded with {demos} {script} steps"
-            elif run_config.get("recipe") in ("paper", "crossq", "droq"):
-                name = run_config["recipe"]
-                algorithm = made.get("algorithm") or ("sac" if name == "paper" else name)
-                recipe = training = f"{'SAC' if algorithm == 'sac' else algorithm} from scratch ({name} recipe)"
-            rows.append(
-                {
-                    "policy": folder.relative_to(ROOT / "policies").as_posix(),  # seeded/..., scratch/...
-                    "recipe": recipe,
-                    "training": training,
-                    "env_steps": made.get("env_steps"),
-                    "successes": f"{data['successes']}/{data['episodes']}",
-                    "overall": data["mean_metrics"]["overall"],
-                    "forward_velocity": data["mean_metrics"].get("mean_forward_velocity"),
-                    "task": data["task"],
-                    "metrics": data["mean_metrics"],
-                }
-            )
+        data = json.loads((folder / "eval.json").read_text())
+        made = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
+        recipe, training = training_of(folder, data["task"])
+        rows.append(
+            {
+                "policy": folder.relative_to(ROOT / "policies").as_posix(),  # seeded/..., scratch/...
+                "recipe": recipe,
+                "training": training,
+                "env_steps": made.get("env_steps"),
+                "successes": f"{data['successes']}/{data['episodes']}",
+                "overall": data["mean_metrics"]["overall"],
+                "forward_velocity": data["mean_metrics"].get("mean_forward_velocity"),
+                "task": data["task"],
+                "metrics": data["mean_metrics"],
+            }
+        )
+    return rows
+
+
+def training_method_rows(summary: dict, study_file: Path) -> list[dict[str, Any]]:
+    """Per policy of the training-method study: how it was trained, how it walks, what it relies on."""
+    study = load_study(study_file, ROOT)
+    rows = []
+    for setting in study.settings:
+        importance = summary["importance"].get(setting.name)
+        cell = _cell(summary, setting.name, study.scenarios[0].name)
+        if importance is None or cell is None:
+            continue
+        folder = Path(study.root) / setting.policy
+        rows.append(
+            {
+                "setting": setting.name,
+                "policy": folder.resolve().relative_to(ROOT / "policies").as_posix(),
+                "training": training_of(folder, cell["task"])[1],
+                "successes": f"{cell['successes']}/{cell['runs']}",
+                "forward_velocity": cell["metrics"].get("mean_forward_velocity"),
+                "key_states": ", ".join(pretty(n) for n in importance["key_states"]),
+                "key_share": importance["key_share"],
+                "phase_share": importance["phase_share_mean"],
+            }
+        )
     return rows
 
 

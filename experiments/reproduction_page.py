@@ -9,7 +9,7 @@ from typing import Any
 
 from a1_saliency.report import STYLE, html_table
 
-from experiments.comparison import ROOT, circumstance_rows, pct, policy_status, why_notes
+from experiments.comparison import ROOT, circumstance_rows, pct, policy_status, training_method_rows, why_notes
 from experiments.paper import PAPER
 
 REPRODUCTION_STUDIES = (  # the from-scratch family's first (the paper's comparisons), then the seeded family's
@@ -24,6 +24,7 @@ REPRODUCTION_STUDIES = (  # the from-scratch family's first (the paper's compari
     "trot_circumstances",
     "bound_importance",
     "bound_robustness",
+    "trot_training_method",
 )
 
 
@@ -60,14 +61,19 @@ def _circumstance_table(rows: list[dict[str, Any]]) -> str:
 def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path, episodes: int | None = None) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     status = policy_status()
-    circumstances = []
+    circumstances, methods = [], []
     if "trot_circumstances" in summaries:
         circumstances = circumstance_rows(summaries["trot_circumstances"], ROOT / "studies" / "trot_circumstances.yaml")
+    if "trot_training_method" in summaries:
+        methods = training_method_rows(
+            summaries["trot_training_method"], ROOT / "studies" / "trot_training_method.yaml"
+        )
     (out / "reproduction.json").write_text(
         json.dumps(
             {
                 "rows": rows,
                 "circumstances": circumstances,
+                "training_methods": methods,
                 "policies": status,
                 "paper": PAPER,
                 "studies": list(summaries),
@@ -109,6 +115,37 @@ def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path
         html_table(
             [[r["training"], r["figure"], r["paper"], r["project"], r.get("difference", "–")] for r in rows],
             ["policies", "figure", "paper", "this project", "difference"],
+        ),
+        *(
+            [
+                "<h2>Does the training method change what a policy relies on? (trot)</h2>",
+                "<p>From studies/trot_training_method.yaml: the demonstration-seeded full-state trot beside the "
+                "from-scratch ones, analysed on flat ground from the stand. The paper has no such comparison: all "
+                "its policies were trained by SAC from scratch.</p>",
+                html_table(
+                    [
+                        [
+                            r["policy"],
+                            r["training"],
+                            r["successes"],
+                            "–" if r["forward_velocity"] is None else f"{r['forward_velocity']:.2f} m/s",
+                            f"{r['key_states']} ({pct(r['key_share'])})",
+                            pct(r["phase_share"]),
+                        ]
+                        for r in methods
+                    ],
+                    [
+                        "policy",
+                        "training",
+                        "successful episodes",
+                        "forward velocity",
+                        "key states (share)",
+                        "phase share",
+                    ],
+                ),
+            ]
+            if methods
+            else []
         ),
         *(
             [

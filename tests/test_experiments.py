@@ -356,3 +356,27 @@ def test_the_shipped_robustness_studies_use_the_papers_rubble_patch_per_skill():
         study = load_study(ROOT / f"studies/{task}_robustness.yaml")
         (rubble,) = [s for s in study.scenarios if s.name == "rubble"]
         assert SimConfig.from_dict(rubble.sim).rubble_area == area, task
+
+
+def test_training_method_rows_name_each_policys_training(tmp_path):
+    from experiments.comparison import training_method_rows
+
+    study = tmp_path / "method.yaml"
+    study.write_text(
+        "name: trot_training_method\nsaliency: true\nsettings:\n"
+        "  - {name: seeded_full, policy: policies/seeded/trot_full}\n"
+        "  - {name: scratch_full, policy: policies/scratch/trot_full_sigma05}\n"
+        "  - {name: missing, policy: policies/scratch/trot_key_sigma05}\nscenarios:\n  - {name: flat}\n"
+    )
+    importance = {"key_states": ["joint_position", "base_position"], "key_share": 0.81, "phase_share_mean": 0.28}
+    cells = [
+        {"setting": name, "scenario": "flat", "task": "trot", "runs": 5, "successes": n, "metrics": {}}
+        for name, n in (("seeded_full", 5), ("scratch_full", 4))
+    ]
+    summary = {"importance": {"seeded_full": importance, "scratch_full": importance}, "cells": cells}
+    rows = {r["setting"]: r for r in training_method_rows(summary, study)}
+    assert set(rows) == {"seeded_full", "scratch_full"}  # no results, no row
+    assert rows["seeded_full"]["training"].startswith("cloned from 20000 scripted-gait steps, then SAC")
+    assert rows["scratch_full"]["training"] == "SAC from scratch (paper recipe)"
+    assert rows["scratch_full"]["policy"] == "scratch/trot_full_sigma05" and rows["scratch_full"]["successes"] == "4/5"
+    assert rows["scratch_full"]["key_states"] == "joint position, base position"
