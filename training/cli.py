@@ -123,6 +123,12 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     pick = sub.add_parser("select", help="evaluate a run's snapshots; copy the best by the task criterion")
     pick.add_argument("run", help="run folder")
     pick.add_argument("--episodes", type=int, default=3, help="seeded episodes per policy for gaits")
+    first = sub.add_parser(
+        "first-success", help="the first snapshot of a run that meets the criterion on the test starts"
+    )
+    first.add_argument("run", help="run folder")
+    first.add_argument("--episodes", type=int, default=10, help="seeded test episodes per snapshot for gaits")
+    first.add_argument("--from-steps", type=int, default=0, help="skip snapshots before this many environment steps")
     sweep = sub.add_parser("sweep", help="many resumable runs (seeds, skills, layouts) from a sweep file")
     sweep.add_argument("file", type=Path, help="sweep YAML (see training/sweep.py)")
     sweep.add_argument("--backend", choices=["local", "ray"], default="local")
@@ -167,6 +173,12 @@ def main(argv: list[str] | None = None) -> None:
             evaluate_main(args.policy, args.out, args.episodes, args.random_drops)
         except CheckpointError as err:
             raise SystemExit(f"a1-train: {err}") from None
+        return
+    if args.command == "first-success":
+        from training.first_success import main as first_success_main
+
+        torch.set_num_threads(1)
+        first_success_main(args.run, args.episodes, args.from_steps)
         return
     if args.command == "select":
         from training.select import main as select_main

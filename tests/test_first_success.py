@@ -1,0 +1,36 @@
+"""`a1-train first-success` reports the first snapshot, in step order, that meets the criterion on every test start,
+and evaluates none after it."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from training.first_success import first_success
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.slow
+
+
+def _snapshot(run: Path, source: str, steps: int, hours: float) -> None:
+    folder = run / "snapshots" / f"{steps:08d}"
+    shutil.copytree(ROOT / source, folder, ignore=shutil.ignore_patterns("*.json", "*.md", "*.png", "*.pt", "*.csv"))
+    meta = json.loads((ROOT / source / "policy.json").read_text())
+    meta["produced_by"] = {"env_steps": steps, "wall_time_s": hours * 3600}
+    (folder / "policy.json").write_text(json.dumps(meta))
+
+
+def test_the_first_walking_snapshot_is_reported_and_later_ones_are_not_evaluated(tmp_path):
+    stand, walk = "policies/stand_full", "policies/scratch/trot_full_sigma05"  # a standing trot net fails the criterion
+    _snapshot(tmp_path, stand, 100, 0.5)
+    _snapshot(tmp_path, walk, 200, 1.0)
+    _snapshot(tmp_path, stand, 300, 1.5)
+    summary = first_success(tmp_path, episodes=2)
+    assert [r["env_steps"] for r in summary["evaluated"]] == [100, 200]
+    assert summary["evaluated"][0]["successes"] == 0
+    assert summary["first_success"]["env_steps"] == 200 and summary["first_success"]["wall_time_h"] == 1.0
+    assert json.loads((tmp_path / "first_success.json").read_text()) == summary
+    assert first_success(tmp_path, episodes=2, from_steps=250)["first_success"] is None  # only the standing one left

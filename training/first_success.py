@@ -1,0 +1,72 @@
+"""When did a run first meet its task's criterion? The measure recipes are compared by (time to a working gait).
+
+`a1-train first-success RUN`: every checkpoint snapshot of the run, in step order, is evaluated on the held-out
+test starts as `a1-train evaluate` does (10 episodes for gaits, the three test poses for recovery) until one
+succeeds in all of them; its environment steps and wall time (from the snapshot's policy.json) are the answer.
+Written to RUN/first_success.json. A report, not a choice: nothing is copied or shipped, so evaluating on the
+test starts here tunes nothing. The answer is only as fine as the snapshots (every 25k steps by default).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from training.evaluate import evaluate
+
+
+def snapshots(run: Path) -> list[Path]:
+    found = sorted(p for p in (run / "snapshots").glob("*") if (p / "policy.json").exists())
+    if not found:
+        raise SystemExit(f"a1-train: {run} holds no snapshots (snapshots/*/policy.json); train it first")
+    return found
+
+
+def first_success(run: Path, episodes: int = 10, from_steps: int = 0) -> dict:
+    rows = []
+    first = None
+    for folder in snapshots(run):
+        produced = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
+        steps = int(produced.get("env_steps") or 0)
+        if steps < from_steps:
+            continue
+        result = evaluate(folder, episodes)
+        row = {
+            "snapshot": folder.name,
+            "env_steps": steps,
+            "wall_time_h": round(float(produced.get("wall_time_s") or 0.0) / 3600, 3),
+            "successes": result["successes"],
+            "episodes": result["episodes"],
+            "overall": round(result["mean_metrics"]["overall"], 4),
+            "mean_forward_velocity": result["mean_metrics"].get("mean_forward_velocity"),
+        }
+        rows.append(row)
+        print(
+            f"{row['snapshot']}: {steps} steps, {row['wall_time_h']:.2f} h: {row['successes']}/{row['episodes']}",
+            flush=True,
+        )
+        if result["successes"] == result["episodes"]:
+            first = row
+            break
+    summary = {
+        "run": str(run),
+        "split": "test",
+        "episodes": episodes,
+        "from_steps": from_steps,
+        "first_success": first,
+        "evaluated": rows,
+    }
+    (run / "first_success.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def main(run: str, episodes: int, from_steps: int) -> None:
+    summary = first_success(Path(run), episodes, from_steps)
+    first = summary["first_success"]
+    if first is None:
+        print(f"a1-train: no snapshot of {run} met the criterion on every test start")
+    else:
+        print(
+            f"a1-train: first met the criterion at {first['env_steps']} steps, {first['wall_time_h']:.2f} h "
+            f"(snapshot {first['snapshot']}); written to {run}/first_success.json"
+        )
