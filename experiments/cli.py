@@ -72,8 +72,14 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from experiments.reproduction import reproduce
+    from experiments.reproduction_page import REPRODUCTION_STUDIES
 
-    page = reproduce(Path(args.out), Path(args.studies_out), args.workers, args.episodes, progress=not args.quiet)
+    unknown = sorted(set(args.studies or ()) - set(REPRODUCTION_STUDIES))
+    if unknown:
+        _fail(f"unknown page study {unknown}: choose from {', '.join(REPRODUCTION_STUDIES)}")
+    page = reproduce(
+        Path(args.out), Path(args.studies_out), args.workers, args.episodes, not args.quiet, args.studies or None
+    )
     print(f"a1-bench: reproduction page: {page}")
     return 0
 
@@ -104,6 +110,9 @@ def main(argv: list[str] | None = None) -> None:
     repro.add_argument("--workers", type=int)
     repro.add_argument("--episodes", type=int, help="override every study's episodes (a quick look)")
     repro.add_argument("--quiet", action="store_true")
+    repro.add_argument(
+        "--studies", nargs="*", help="only these of the page's studies (a partial page; it lists what it left out)"
+    )
     args = parser.parse_args(argv)
     handler = {"run": cmd_run, "list": cmd_list, "report": cmd_report, "reproduce": cmd_reproduce}[args.command]
     raise SystemExit(handler(args))

@@ -156,7 +156,10 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
     """Every family's rows, the from-scratch family first; each row names its family and training method."""
     rows: list[dict[str, Any]] = []
     for family, training, prefix in FAMILIES:
-        for row in _family_rows(family_summaries(summaries, prefix), family):
+        studies = family_summaries(summaries, prefix)
+        if not studies:  # a partial page without this family's studies: no rows rather than "not measured" ones
+            continue
+        for row in _family_rows(studies, family):
             rows.append({**row, "family": family, "training": training})
     return rows
 

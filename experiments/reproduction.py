@@ -21,9 +21,11 @@ from experiments.summary import load_results, summarise, write_tables
 __all__ = ["PAPER", "PAPER_KEY_STATES", "REPRODUCTION_STUDIES", "circumstance_of", "circumstance_rows", "compare"]
 
 
-def run_studies(studies_out: Path, workers: int | None, episodes: int | None, progress: bool) -> dict[str, dict]:
+def run_studies(
+    studies_out: Path, workers: int | None, episodes: int | None, progress: bool, only: list[str] | None = None
+) -> dict[str, dict]:
     summaries = {}
-    for name in REPRODUCTION_STUDIES:
+    for name in only or REPRODUCTION_STUDIES:
         study = load_study(ROOT / "studies" / f"{name}.yaml", ROOT)
         if episodes:
             study.episodes = episodes
@@ -37,7 +39,13 @@ def run_studies(studies_out: Path, workers: int | None, episodes: int | None, pr
 
 
 def reproduce(
-    out: Path, studies_out: Path, workers: int | None = None, episodes: int | None = None, progress: bool = True
+    out: Path,
+    studies_out: Path,
+    workers: int | None = None,
+    episodes: int | None = None,
+    progress: bool = True,
+    only: list[str] | None = None,
 ) -> Path:
-    summaries = run_studies(studies_out, workers, episodes, progress)
+    """Run (or resume) the page's studies, all of them or `only` these, and write the page from what ran."""
+    summaries = run_studies(studies_out, workers, episodes, progress, only)
     return write_page(compare(summaries), summaries, out, episodes)

@@ -77,6 +77,7 @@ def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path
                 "policies": status,
                 "paper": PAPER,
                 "studies": list(summaries),
+                "studies_not_run": [s for s in REPRODUCTION_STUDIES if s not in summaries],
             },
             indent=2,
         )
@@ -91,6 +92,17 @@ def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path
         + " on the non-ROS path, which the parity test shows equal to the lockstep node graph). The paper's "
         "conclusions rest on policies that walk and stand up; where this project's policies do not yet, "
         "their importance figures describe a different behaviour and are not a reproduction.</p>",
+        *(
+            [
+                "<p><b>A partial page</b>: it ran "
+                + html.escape(", ".join(summaries))
+                + "; not run for it: "
+                + html.escape(", ".join(missing))
+                + ". Their rows are left out, not shown as unmeasured.</p>"
+            ]
+            if (missing := [s for s in REPRODUCTION_STUDIES if s not in summaries])
+            else []
+        ),
         "<h2>Shipped policies</h2>",
         html_table(
             [

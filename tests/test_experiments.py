@@ -380,3 +380,16 @@ def test_training_method_rows_name_each_policys_training(tmp_path):
     assert rows["scratch_full"]["training"] == "SAC from scratch (paper recipe)"
     assert rows["scratch_full"]["policy"] == "scratch/trot_full_sigma05" and rows["scratch_full"]["successes"] == "4/5"
     assert rows["scratch_full"]["key_states"] == "joint position, base position"
+
+
+def test_a_family_without_studies_gets_no_rows_and_a_partial_page_says_what_it_left_out(tmp_path):
+    from experiments.reproduction import compare, write_page
+
+    seed = {"key_states": ["gravity_vector"], "key_share": 0.8, "runs": 3, "phase_share_mean": 0.3}
+    summaries = {"scratch_trot_importance": {"importance": {"full_s0": seed}, "cells": []}}
+    rows = compare(summaries)
+    assert rows and {r["family"] for r in rows} == {"scratch"}  # no seeded "not measured" rows
+    write_page(rows, summaries, tmp_path)
+    page = json.loads((tmp_path / "reproduction.json").read_text())
+    assert "trot_importance" in page["studies_not_run"] and "scratch_trot_importance" not in page["studies_not_run"]
+    assert "A partial page" in (tmp_path / "index.html").read_text()
