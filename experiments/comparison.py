@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -74,19 +75,23 @@ def policy_status() -> list[dict[str, Any]]:
     return rows
 
 
-def training_method_rows(summary: dict, study_file: Path) -> list[dict[str, Any]]:
-    """Per policy of the training-method study: how it was trained, how it walks, what it relies on."""
+def _analysed_settings(summary: dict, study_file: Path) -> Iterator[tuple[str, dict, dict, Path]]:
+    """(setting, importance, first scenario's cell, policy folder) of each setting with results in the summary."""
     study = load_study(study_file, ROOT)
-    rows = []
     for setting in study.settings:
         importance = summary["importance"].get(setting.name)
         cell = _cell(summary, setting.name, study.scenarios[0].name)
-        if importance is None or cell is None:
-            continue
-        folder = Path(study.root) / setting.policy
+        if importance is not None and cell is not None:
+            yield setting.name, importance, cell, Path(study.root) / setting.policy
+
+
+def training_method_rows(summary: dict, study_file: Path) -> list[dict[str, Any]]:
+    """Per policy of the training-method study: how it was trained, how it walks, what it relies on."""
+    rows = []
+    for name, importance, cell, folder in _analysed_settings(summary, study_file):
         rows.append(
             {
-                "setting": setting.name,
+                "setting": name,
                 "policy": folder.resolve().relative_to(ROOT / "policies").as_posix(),
                 "training": training_of(folder, cell["task"])[1],
                 "successes": f"{cell['successes']}/{cell['runs']}",
@@ -288,18 +293,13 @@ def circumstance_of(run_config: dict[str, Any], control_rate_hz: float | None = 
 
 def circumstance_rows(summary: dict, study_file: Path) -> list[dict[str, Any]]:
     """Per training variant of the circumstance study: what changed, how it walks, what it relies on."""
-    study = load_study(study_file, ROOT)
     rows = []
-    for setting in study.settings:
-        importance = summary["importance"].get(setting.name)
-        cell = _cell(summary, setting.name, study.scenarios[0].name)
-        if importance is None or cell is None:
-            continue
-        meta = json.loads((Path(study.root) / setting.policy / "policy.json").read_text())
+    for name, importance, cell, folder in _analysed_settings(summary, study_file):
+        meta = json.loads((folder / "policy.json").read_text())
         history = importance.get("history_shares_mean") or {}
         rows.append(
             {
-                "setting": setting.name,
+                "setting": name,
                 "circumstance": circumstance_of(
                     meta.get("produced_by", {}).get("run_config", {}), meta.get("rates", {}).get("control_hz")
                 ),
