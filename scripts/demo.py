@@ -1,8 +1,9 @@
 """`make demo`: the node graph with the shipped policy, a recorded bag, and the saliency/metrics report.
 
 Steps: a1-stack run (lockstep, 10 s, recording) -> a1-saliency analyze -> metrics -> report,
-all under out/demo/. The shipped default is policies/seeded/trot_full (falls back to the standing
-policy if no trained policy is present).
+all under out/demo/. The shipped default is policies/scratch/trot_full_sigma05, the trot SAC learned from
+scratch that meets the trot criterion on every held-out test start (then the seeded trot, then the standing
+policy, whichever is present first).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "out" / "demo"
 CONFIG = ROOT / "ros_ws/src/a1_bringup/config/stack_lockstep.yaml"
-CANDIDATES = ("seeded/trot_full", "stand_full")
+CANDIDATES = ("scratch/trot_full_sigma05", "seeded/trot_full", "stand_full")
 
 
 def run(*cmd: str) -> None:
