@@ -354,3 +354,14 @@ def test_readme_status_quotes_the_seeded_gaits_held_out_evaluations():
     assert all(_gait_figures(n)["successes"] == "0/10" for n in ("trot_full_rough", "trot_full_1hz", "trot_full_5hz"))
     seeds = [_gait_figures(n)["successes"] for n in ("trot_full_s1", "trot_full_s2")]
     assert f"seeds 1 and 2 of the trot_full recipe ({seeds[0]} and {seeds[1]})" in text
+
+
+def test_training_readme_quotes_when_the_from_scratch_trot_first_met_the_criterion():
+    report = json.loads((ROOT / "policies/scratch/trot_full_sigma05/first_success.json").read_text())
+    first = report["first_success"]
+    assert report["split"] == "test" and first["successes"] == first["episodes"] == 10
+    assert all(r["successes"] < r["episodes"] for r in report["evaluated"][:-1])  # none earlier
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    assert f"at {first['env_steps']} steps, {first['wall_time_h']:.2f} h of wall time" in text
+    best = max(report["evaluated"][:-1], key=lambda r: r["successes"])
+    assert f"{best['successes']}/10 at {best['env_steps']} steps" in text
