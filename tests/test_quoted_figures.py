@@ -365,3 +365,20 @@ def test_training_readme_quotes_when_the_from_scratch_trot_first_met_the_criteri
     assert f"at {first['env_steps']} steps, {first['wall_time_h']:.2f} h of wall time" in text
     best = max(report["evaluated"][:-1], key=lambda r: r["successes"])
     assert f"{best['successes']}/10 at {best['env_steps']} steps" in text
+
+
+def test_the_key_init_recovery_note_quotes_its_log_and_evaluation():
+    import csv
+
+    folder = ROOT / "docs/recovery_key_init"
+    with open(folder / "key_init_log.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    with open(ROOT / "policies/scratch/recovery_full/log.csv", newline="") as f:
+        full = {int(r["env_steps"]): float(r["test_return"]) for r in csv.DictReader(f)}
+    last = int(rows[-1]["env_steps"])
+    best = max(float(r["test_return"]) for r in rows)
+    text = " ".join((folder / "README.md").read_text().split())
+    assert f"Stopped at {last} steps" in text and f"best test return over the run was {best:.1f}" in text
+    assert f"against {full[last]:.1f} for the full-state run at the same step" in text
+    result = json.loads((folder / "best_eval.json").read_text())
+    assert result["successes"] == 0 and f"0/3, s_r {result['mean_metrics']['s_r']:.3f}" in text
