@@ -40,3 +40,15 @@ def test_each_flag_sets_its_own_field_and_no_other(flag):
     differing |= {"sac." + k for k in base["sac"] if base["sac"][k] != changed["sac"][k]}
     # (derived: a layout other than full starts from key poses, recovery has no phase)
     assert differing <= {path, "init_mode", "phase"}
+
+
+@pytest.mark.parametrize("recipe", ["paper", "crossq", "droq"])
+def test_the_from_scratch_recipes_start_every_layout_from_the_same_random_poses(recipe):
+    """Key against full must change the inputs alone: a layout-dependent default start confounded two runs
+    (docs/recovery_key_init/, docs/trot_key_init/)."""
+    from training.recipes import recipe_config
+
+    for states in ("full", "key", "irrelevant"):
+        assert recipe_config(recipe, task="recovery", states=states).init_mode == "random"
+    assert recipe_config(recipe, task="trot", states="key", init_mode="key").init_mode == "key"  # --init still rules
+    assert RunConfig(states="key").init_mode == "key"  # the project recipe (the seeded family's commands) unchanged

@@ -49,6 +49,9 @@ def paper_config(**choices: Any) -> RunConfig:
         raise ValueError(f"--recipe paper fixes {', '.join(sorted(unknown))}; drop them or use --recipe project")
     values: dict[str, Any] = dict(
         recipe="paper",
+        # every layout from the same random starts, so key against full changes the inputs alone (the project
+        # recipe's layout-dependent default, key poses for all but the full state, confounded two runs)
+        init_mode="random",
         reward="paper",
         reward_scale=0.1,
         action_mapping="full_range_clip",
