@@ -382,3 +382,12 @@ def test_the_key_init_recovery_note_quotes_its_log_and_evaluation():
     assert f"against {full[last]:.1f} for the full-state run at the same step" in text
     result = json.loads((folder / "best_eval.json").read_text())
     assert result["successes"] == 0 and f"0/3, s_r {result['mean_metrics']['s_r']:.3f}" in text
+
+
+def test_training_readme_quotes_that_no_key_trot_snapshot_met_the_criterion():
+    report = json.loads((ROOT / "policies/scratch/trot_key_sigma05/first_success.json").read_text())
+    assert report["first_success"] is None and report["from_steps"] == 0
+    best = max(report["evaluated"], key=lambda r: r["successes"])
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    assert f"None of its {len(report['evaluated'])} snapshots meets the criterion" in text
+    assert f"best {best['successes']}/10 at {best['env_steps']} steps" in text
