@@ -391,3 +391,9 @@ def test_training_readme_quotes_that_no_key_trot_snapshot_met_the_criterion():
     text = " ".join((ROOT / "training/README.md").read_text().split())
     assert f"None of its {len(report['evaluated'])} snapshots meets the criterion" in text
     assert f"best {best['successes']}/10 at {best['env_steps']} steps" in text
+
+
+def test_readme_opening_quotes_when_the_from_scratch_trot_first_met_the_criterion():
+    first = json.loads((ROOT / "policies/scratch/trot_full_sigma05/first_success.json").read_text())["first_success"]
+    text = " ".join((ROOT / "README.md").read_text().split())
+    assert f"a snapshot first did at {first['wall_time_h']:.2f} h" in text
