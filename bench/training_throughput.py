@@ -1,6 +1,7 @@
 """The paper recipe's end-to-end training speed on this machine: environment steps per second and the
 hours 1M environment steps take, with the learner on two threads against one (the baseline, in the same
-run), with --overlap (updates beside the collection), and for the crossq recipe (always overlapped).
+run), with --overlap (updates beside the collection), and for the crossq and droq recipes (always overlapped;
+droq at its publication's 20 critic updates per environment step).
 
 Each configuration trains a real paper-recipe run for three 2000-step epochs (updates from the
 second), so the figures include collection with the stochastic policy, the test episodes, replay
@@ -45,11 +46,16 @@ def _measure(threads: int, overlap: bool = False, recipe: str = "paper") -> dict
 def paper_recipe() -> dict[str, object]:
     two, one, overlapped = _measure(2), _measure(1), _measure(1, overlap=True)
     crossq = _measure(1, overlap=True, recipe="crossq")
+    droq = _measure(1, overlap=True, recipe="droq")
     return {
         "learner_2_threads": two,
         "learner_1_thread": one,
         "overlap_1_thread": overlapped,
         "crossq_overlap_1_thread": crossq,
+        "droq_overlap_1_thread": droq,
+        "end_to_end_ratio_droq_vs_paper_overlap": round(
+            droq["env_steps_per_s_end_to_end"] / overlapped["env_steps_per_s_end_to_end"], 2
+        ),
         "end_to_end_ratio_crossq_vs_paper_overlap": round(
             crossq["env_steps_per_s_end_to_end"] / overlapped["env_steps_per_s_end_to_end"], 2
         ),
