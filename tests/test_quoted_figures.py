@@ -397,3 +397,41 @@ def test_readme_opening_quotes_when_the_from_scratch_trot_first_met_the_criterio
     first = json.loads((ROOT / "policies/scratch/trot_full_sigma05/first_success.json").read_text())["first_success"]
     text = " ".join((ROOT / "README.md").read_text().split())
     assert f"a snapshot first did at {first['wall_time_h']:.2f} h" in text
+
+
+def test_readme_and_bench_results_quote_the_session_11_idle_graph_figures():
+    d = json.loads((ROOT / "bench/recorded/graph_session11_idle_before_after.json").read_text())
+    a1, before, a2 = d["after_1"], d["before_5e245e7"], d["after_2"]
+
+    def lockstep(r, k):
+        return r["graph_lockstep"][k]["rtf"]
+
+    def realtime(r, k, m):
+        return r["graph_realtime"][k][m]
+
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert (
+        f"lockstep runs at {lockstep(a1, 'filter_500hz_composed')}x and {lockstep(a2, 'filter_500hz_composed')}x real"
+        f" time composed (two runs) and {lockstep(a1, 'filter_500hz')}x and {lockstep(a2, 'filter_500hz')}x as"
+        in readme
+    )
+    c1, c2 = realtime(a1, "composed", "latency_ms"), realtime(a2, "composed", "latency_ms")
+    assert f"median is {c1['median']} and {c2['median']} ms composed" in readme and max(c1["median"], c2["median"]) < 2
+    j1, j2 = realtime(a1, "composed", "period_jitter_ms"), realtime(a2, "composed", "period_jitter_ms")
+    assert f"p99 {j1['p99']} and {j2['p99']} ms, goal 2 ms)" in readme and max(j1["p99"], j2["p99"]) < 2
+    s1, s2 = realtime(a1, "separate", "latency_ms"), realtime(a2, "separate", "latency_ms")
+    assert (
+        f"{s1['median']} and {s2['median']} ms separate, which misses it" in readme
+        and min(s1["median"], s2["median"]) > 2
+    )
+    results = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
+    assert (
+        f"composed: {lockstep(a1, 'filter_500hz_composed')}x and {lockstep(a2, 'filter_500hz_composed')}x real time"
+        f" after, {lockstep(before, 'filter_500hz_composed')}x before" in results
+    )
+    assert f"{lockstep(before, 'filter_500hz')}x before (three 10 s trials each" in results
+    assert f"{realtime(before, 'composed', 'latency_ms')['median']} ms before; period jitter p99" in results
+    ratios = [r["graph_lockstep"]["lean_vs_rclpy_executor"] for r in (a1, a2, before)]
+    assert f"{ratios[0]}x and {ratios[1]}x after, {ratios[2]}x before (kept" in results and min(ratios) > 1.1
+    codec = json.loads((ROOT / "bench/recorded/codec_vs_rclpy_idle.json").read_text())
+    assert f"encoding a sensor sample {codec['encode']['sensor_sample']['speedup']}x faster" in results
