@@ -38,8 +38,8 @@ def test_each_flag_sets_its_own_field_and_no_other(flag):
     base, changed = dataclasses.asdict(RunConfig()), dataclasses.asdict(cfg)
     differing = {k for k in base if base[k] != changed[k] and k != "sac"}
     differing |= {"sac." + k for k in base["sac"] if base["sac"][k] != changed["sac"][k]}
-    # (derived: a layout other than full starts from key poses, recovery has no phase)
-    assert differing <= {path, "init_mode", "phase"}
+    # (derived: a layout other than full starts from key poses, recovery has no phase and its own discount)
+    assert differing <= {path, "init_mode", "phase", "sac.discount"}
 
 
 @pytest.mark.parametrize("recipe", ["paper", "crossq", "droq"])
@@ -52,3 +52,11 @@ def test_the_from_scratch_recipes_start_every_layout_from_the_same_random_poses(
         assert recipe_config(recipe, task="recovery", states=states).init_mode == "random"
     assert recipe_config(recipe, task="trot", states="key", init_mode="key").init_mode == "key"  # --init still rules
     assert RunConfig(states="key").init_mode == "key"  # the project recipe (the seeded family's commands) unchanged
+
+
+def test_the_run_config_holds_the_tasks_discount_so_a_resume_compares_like_with_like():
+    """The trainer used to set the discount itself, so a fresh recovery config (0.955) differed from the saved one
+    (0.995) and every resume reported a changed setting."""
+    assert RunConfig(task="recovery").sac.discount == 0.995 and RunConfig(task="trot").sac.discount == 0.955
+    saved = RunConfig.from_dict(RunConfig(task="recovery").to_dict())
+    assert saved.to_dict() == RunConfig(task="recovery").to_dict()

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from a1_core.actions import ActionBounds
@@ -83,6 +83,8 @@ class RunConfig:
             tuples = ("hidden", "adam_betas", "critic_hidden")
             values: dict[str, Any] = {k: tuple(v) if k in tuples and v is not None else v for k, v in self.sac.items()}
             self.sac = SACConfig(**values)
+        # the task owns the discount (0.955 for gaits, 0.995 for recovery): the config says what the run uses
+        self.sac = replace(self.sac, discount=task.discount)
 
     @property
     def action_bounds(self) -> ActionBounds:

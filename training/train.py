@@ -82,8 +82,7 @@ class Trainer:
         self.layout = cfg.layout
         self.task = get_task(cfg.task)
         self.bounds = cfg.action_bounds
-        sac_cfg = cfg.sac
-        sac_cfg.discount = self.task.discount
+        sac_cfg = cfg.sac  # its discount is the task's (RunConfig resolves it)
         torch.manual_seed(cfg.seed)
         self.sac = make_agent(
             self.layout.size, torch.as_tensor(self.bounds.lo), torch.as_tensor(self.bounds.hi), sac_cfg
