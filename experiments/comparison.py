@@ -132,6 +132,12 @@ FAMILIES = (
 )
 
 
+# the studies a family's rows come from (under the names without the family prefix)
+FAMILY_STUDIES = frozenset(
+    f"{task}_{kind}" for task in ("trot", "recovery", "bound") for kind in ("importance", "robustness")
+)
+
+
 def family_summaries(summaries: dict[str, dict], prefix: str) -> dict[str, dict]:
     """One family's study summaries under the names without the family prefix (trot_importance, ...)."""
     if prefix:
@@ -144,7 +150,7 @@ def s_key(key: dict, full: dict, task: str) -> float | None:
     """The paper's s_key of two study cells: the mean over the task's five metrics of key / full (None when a
     cell lacks one of them)."""
     names = RECOVERY_METRICS if task == "recovery" else GAIT_METRICS
-    if not all(n in key["metrics"] and n in full["metrics"] for n in names):
+    if not all(key["metrics"].get(n) is not None and full["metrics"].get(n) is not None for n in names):
         return None
     ratio = key_ratio(key["metrics"], full["metrics"], task)
     return ratio if math.isfinite(ratio) else None
@@ -162,7 +168,7 @@ def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = []
     for family, training, prefix in FAMILIES:
         studies = family_summaries(summaries, prefix)
-        if not studies:  # a partial page without this family's studies: no rows rather than "not measured" ones
+        if not FAMILY_STUDIES & set(studies):  # a partial page without this family's studies: no "not measured" rows
             continue
         for row in _family_rows(studies, family):
             rows.append({**row, "family": family, "training": training})
@@ -239,7 +245,8 @@ def _family_rows(summaries: dict[str, dict], family: str) -> list[dict[str, Any]
                 row["project"] = f"{pct(value)} ({_overall_ratio(key, full)}{key['runs']} episodes); {context}"
                 row["difference"] = f"{100 * (value - PAPER[f'{kind}_s_key'][task]):+.1f} points"
             else:
-                row["project"] = f"not measured (no key-state policy); {context}"
+                missing = "no key-state policy" if key is None else "a metric without a finite value"
+                row["project"] = f"not measured ({missing}); {context}"
                 row["difference"] = "–"
             rows.append(row)
     for task, value in PAPER["key_vs_full_s_key"].items():

@@ -56,20 +56,21 @@ def refresh(name: str) -> str:
     before = json.loads((folder / "eval.json").read_text())
     if "split" in before:
         return f"{name}: already on the held-out split"
-    drops = before.get("random_drops", {}).get("episodes", 0)
+    drops = (before.get("random_drops") or {}).get("episodes", 0)
     result = evaluate(folder, episodes=before["episodes"], drops=drops)
     result["policy"] = f"policies/{name}"
     readme = folder / "README.md"
     text = readme.read_text()
-    old_line = evaluation_line(name, before)
-    if old_line not in text:
-        raise SystemExit(f"{readme}: its evaluation line does not quote eval.json; fix the README first")
-    then = THEN["recovery" if result["task"] == "recovery" else "gait"].format(file=AT_TRAINING)
-    then += old_line.split("): ", 1)[1]
-    text = text.replace(old_line, f"{evaluation_line(name, result)}\n\n{per_episode(result)}\n\n{then}")
+    old_line, new_line = evaluation_line(name, before), evaluation_line(name, result)
+    if new_line not in text:  # (present: a refresh stopped after the README; the seeded evaluation repeats it)
+        if old_line not in text:
+            raise SystemExit(f"{readme}: its evaluation line does not quote eval.json; fix the README first")
+        then = THEN["recovery" if result["task"] == "recovery" else "gait"].format(file=AT_TRAINING)
+        then += old_line.partition("): ")[2]
+        text = text.replace(old_line, f"{new_line}\n\n{per_episode(result)}\n\n{then}")
     (folder / AT_TRAINING).write_text(json.dumps(before, indent=2) + "\n")
-    (folder / "eval.json").write_text(json.dumps(result, indent=2) + "\n")
     readme.write_text(text)
+    (folder / "eval.json").write_text(json.dumps(result, indent=2) + "\n")  # last: eval.json marks it done
     return f"{name}: {before['successes']}/{before['episodes']} then, {result['successes']}/{result['episodes']} now"
 
 

@@ -200,6 +200,10 @@ def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
     assert rubble["project"].startswith("90.0% (overall ratio 110.0%; 10 episodes)")
     assert rubble["difference"] == "-11.3 points"  # the paper's 1.013
     assert rows["irrelevant-state forward velocity, trot"]["project"].startswith("not measured")
+    key_rubble["metrics"]["s_v"] = None  # no finite value in any run: s_key is not computed from the rest
+    rows = _rows(summaries)
+    assert rows["rubble attack, trot: key vs full (s_key)"]["project"].startswith("not measured (a metric without")
+    key_rubble["metrics"]["s_v"] = 0.4
     flat["metrics"]["mean_forward_velocity"] = 0.5
     irrelevant = {"setting": "irrelevant", "scenario": "flat", "runs": 6, "metrics": {"mean_forward_velocity": 0.05}}
     summaries["trot_robustness"]["cells"].append(irrelevant)
@@ -387,6 +391,7 @@ def test_a_family_without_studies_gets_no_rows_and_a_partial_page_says_what_it_l
 
     seed = {"key_states": ["gravity_vector"], "key_share": 0.8, "runs": 3, "phase_share_mean": 0.3}
     summaries = {"scratch_trot_importance": {"importance": {"full_s0": seed}, "cells": []}}
+    summaries["trot_training_method"] = {"importance": {}, "cells": []}  # not a seeded family study
     rows = compare(summaries)
     assert rows and {r["family"] for r in rows} == {"scratch"}  # no seeded "not measured" rows
     write_page(rows, summaries, tmp_path)

@@ -39,7 +39,7 @@ def test_each_flag_sets_its_own_field_and_no_other(flag):
     differing = {k for k in base if base[k] != changed[k] and k != "sac"}
     differing |= {"sac." + k for k in base["sac"] if base["sac"][k] != changed["sac"][k]}
     # (derived: a layout other than full starts from key poses, recovery has no phase and its own discount)
-    assert differing <= {path, "init_mode", "phase", "sac.discount"}
+    assert differing <= {path, "init_mode", "phase"} | ({"sac.discount"} if flag == "task" else set())
 
 
 @pytest.mark.parametrize("recipe", ["paper", "crossq", "droq"])
@@ -54,9 +54,19 @@ def test_the_from_scratch_recipes_start_every_layout_from_the_same_random_poses(
     assert RunConfig(states="key").init_mode == "key"  # the project recipe (the seeded family's commands) unchanged
 
 
-def test_the_run_config_holds_the_tasks_discount_so_a_resume_compares_like_with_like():
+def test_the_run_config_holds_the_tasks_discount_so_a_resume_compares_like_with_like(tmp_path, capsys):
     """The trainer used to set the discount itself, so a fresh recovery config (0.955) differed from the saved one
     (0.995) and every resume reported a changed setting."""
+    import json
+
+    from training.recipes import recipe_config
+    from training.train import STATE_FILE, resumed_config
+
     assert RunConfig(task="recovery").sac.discount == 0.995 and RunConfig(task="trot").sac.discount == 0.955
-    saved = RunConfig.from_dict(RunConfig(task="recovery").to_dict())
-    assert saved.to_dict() == RunConfig(task="recovery").to_dict()
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / STATE_FILE).write_bytes(b"")  # a checkpoint exists: resume with the saved settings
+    (run / "config.json").write_text(json.dumps({**RunConfig(task="recovery").to_dict(), "seed": 3}))
+    fresh = recipe_config("paper", task="recovery", states="full")
+    resumed_config(fresh, run)
+    assert "differs in sac" not in capsys.readouterr().out  # only the seed differs

@@ -51,7 +51,7 @@ def first_success(run: Path, episodes: int = 10, from_steps: int = 0) -> dict:
     summary = {
         "run": str(run),
         "split": "test",
-        "episodes": episodes,
+        "episodes": rows[0]["episodes"] if rows else episodes,  # recovery: its three test poses
         "from_steps": from_steps,
         "first_success": first,
         "evaluated": rows,

@@ -196,9 +196,15 @@ class _Compiler:
     def __init__(self, order: str, max_align: int) -> None:
         self.order, self.max_align = order, max_align
 
-    def check_xcdr2(self, element: Field) -> None:
-        if self.max_align == 4 and element[0] == Nodetype.NAME:  # XCDR2 puts a DHEADER before such arrays
-            raise CdrError("XCDR2 arrays of messages are not supported: send plain CDR")
+    def check_xcdr2(self, field: Field) -> None:
+        """XCDR2 puts a DHEADER before every array or sequence of non-primitive elements (strings, messages):
+        those are refused rather than misread."""
+        node, detail = field
+        if self.max_align != 4 or node not in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+            return
+        element_node, element_detail = detail[0]
+        if element_node != Nodetype.BASE or element_detail[0] in ("string", "wstring"):
+            raise CdrError("XCDR2 arrays of strings or messages are not supported: send plain CDR")
 
     def size_align(self, code: str) -> tuple[int, int]:
         size = struct.calcsize(code)
@@ -221,6 +227,7 @@ class _Compiler:
     # skipping
 
     def skip(self, field: Field) -> Op:
+        self.check_xcdr2(field)
         node, detail = field
         kind = _uniform_kind(node, detail)
         if kind is not None:  # fixed size: one aligned jump
@@ -232,7 +239,6 @@ class _Compiler:
         if node == Nodetype.NAME:
             return self.sequence_of(self.message(detail, set(), ""))
         element, size = detail
-        self.check_xcdr2(element)
         element_kind = _uniform_kind(*element)
         if element_kind is not None and node == Nodetype.SEQUENCE:
             return self.array_op(element_kind, _leaf_count(*element), None, keep=False)
@@ -255,6 +261,8 @@ class _Compiler:
             n = count
             if n is None:
                 n, pos = length(body, pos)
+                if n > len(body) - pos:  # every element takes at least a byte: refuse before looping
+                    raise CdrError(f"a sequence declares {n} elements but the message holds fewer")
             for _ in range(n):
                 pos = op(body, pos, out)
             return pos
@@ -273,6 +281,7 @@ class _Compiler:
     # reading
 
     def read(self, field: Field, path: str) -> Op:
+        self.check_xcdr2(field)
         node, detail = field
         kind = _uniform_kind(node, detail)
         if node == Nodetype.BASE and kind is not None:
@@ -311,7 +320,6 @@ class _Compiler:
 
             return nested
         element, _ = detail
-        self.check_xcdr2(element)
         element_kind = _uniform_kind(*element)
         if node == Nodetype.SEQUENCE and element_kind is not None:
             return self.array_op(element_kind, _leaf_count(*element), path, keep=True)
@@ -324,19 +332,22 @@ class _Compiler:
         the last one read are kept with where they started and their tuple: a repeat costs one comparison."""
         strings = self.string_op(path)
         length = self.u32()
-        last: list = [-1, b"", ()]  # start, bytes, names
+        last: list = [(-1, b"", ())]  # one (start, bytes, names) tuple, replaced whole: read once per message
 
         def names(body: bytes, pos: int, out: list) -> int:
-            start, raw = last[0], last[1]
+            start, raw, known = last[0]
             if pos == start and body.startswith(raw, pos):
-                out.append(last[2])
+                out.append(known)
                 return pos + len(raw)
             n, end = length(body, pos)
+            if n > len(body) - end:  # each string takes at least its 4-byte length
+                raise CdrError(f"'{path}' declares {n} strings but the message holds fewer")
             parts: list = []
             for _ in range(n):
                 end = strings(body, end, parts)
-            last[:] = [pos, body[pos:end], tuple(parts)]
-            out.append(last[2])
+            decoded = tuple(parts)
+            last[0] = (pos, body[pos:end], decoded)
+            out.append(decoded)
             return end
 
         return names
@@ -403,6 +414,9 @@ class Decoder:
 
     def __init__(self, type_name: str, paths: Sequence[str]) -> None:
         self.type_name, self.paths = type_name, tuple(paths)
+        overlapping = [(a, b) for a in self.paths for b in self.paths if a != b and b.startswith(a + ".")]
+        if overlapping or len(set(self.paths)) != len(self.paths):
+            raise ValueError(f"{type_name}: paths {overlapping or self.paths} overlap; name each field once")
         self._programs: dict[tuple[str, int], Op] = {}
         self._program("<", 8)  # an unknown type or path fails here, not on the first message
 

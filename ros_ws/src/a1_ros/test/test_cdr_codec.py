@@ -186,7 +186,7 @@ def test_final_xcdr2_aligns_float64_to_four_bytes():
     )
     assert (stamp, name, step) == ((7, 8), "phase", 41)
     np.testing.assert_array_equal(values, [0.5, -0.25])
-    with pytest.raises(CdrError, match="XCDR2 arrays of messages"):
+    with pytest.raises(CdrError, match="XCDR2 arrays of strings or messages"):
         Decoder("a1_msgs/msg/FootContacts", ["force"]).decode(bytes([0, 7, 0, 0]) + body)
 
 
@@ -204,3 +204,30 @@ def test_a_decoder_reads_each_messages_own_names_after_remembering_the_last():
 
 
 TYPE_JS = "sensor_msgs/msg/JointState"
+
+
+def test_xcdr2_arrays_of_strings_or_messages_are_refused_not_misread():
+    """XCDR2 puts a DHEADER before such arrays; reading its byte length as a count would be garbage."""
+    names = Decoder("a1_msgs/msg/StateImportance", ["names"])
+    xcdr2 = bytes([0, 7, 0, 0]) + Encoder("a1_msgs/msg/StateImportance", {"names": ["a", "b"]}, {}).data[4:]
+    with pytest.raises(CdrError, match="XCDR2 arrays of strings or messages"):
+        names.decode(xcdr2)
+    skipped = Decoder("a1_msgs/msg/FootContacts", ["header.stamp"])  # a skipped Vector3[] is refused too
+    with pytest.raises(CdrError, match="XCDR2 arrays"):
+        skipped.decode(bytes([0, 7, 0, 0]) + Encoder("a1_msgs/msg/FootContacts", {}, {}).data[4:])
+
+
+def test_a_huge_declared_count_is_refused_at_once():
+    body = struct.pack("<I", 2**32 - 1)  # status_list: 4 billion GoalStatus records in 4 bytes
+    with pytest.raises(CdrError, match="declares 4294967295 elements"):
+        Decoder("action_msgs/msg/GoalStatusArray", []).decode(bytes([0, 1, 0, 0]) + body)
+    names = struct.pack("<iI", 0, 0) + struct.pack("<I", 1) + b"\0" + b"\0" * 3 + struct.pack("<I", 2**31)
+    with pytest.raises(CdrError, match="declares 2147483648 strings"):
+        Decoder(TYPE_JS, ["name"]).decode(bytes([0, 1, 0, 0]) + names)
+
+
+def test_overlapping_paths_are_refused():
+    with pytest.raises(ValueError, match="overlap"):
+        Decoder("a1_msgs/msg/FeedbackState", ["header", "header.stamp"])
+    with pytest.raises(ValueError, match="overlap"):
+        Decoder("a1_msgs/msg/FeedbackState", ["step", "step"])
