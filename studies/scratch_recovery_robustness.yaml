@@ -6,8 +6,10 @@ episodes: 10
 baseline: full
 settings:
   - {name: full, policy: policies/scratch/recovery_full}
+  - {name: key, policy: policies/scratch/recovery_key}   # joint position and gravity vector; does not stand up yet
   # open loop: the first two gait periods (0.96 s) of the policy's own stand-up from the same pose, replayed cyclically
   - {name: open_loop_full, open_loop_of: full, open_loop_start: 0.0}
+  - {name: open_loop_key, open_loop_of: key, open_loop_start: 0.0}
 scenarios:
   - {name: flat}
   - {name: box_right, sim: {box_attack: {enabled: true, direction: right}}}

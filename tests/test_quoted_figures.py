@@ -435,3 +435,21 @@ def test_readme_and_bench_results_quote_the_session_11_idle_graph_figures():
     assert f"{ratios[0]}x and {ratios[1]}x after, {ratios[2]}x before (kept" in results and min(ratios) > 1.1
     codec = json.loads((ROOT / "bench/recorded/codec_vs_rclpy_idle.json").read_text())
     assert f"encoding a sensor sample {codec['encode']['sensor_sample']['speedup']}x faster" in results
+
+
+def test_the_key_state_recovery_from_random_starts_is_quoted_from_its_files():
+    import csv
+
+    folder = ROOT / "policies/scratch/recovery_key"
+    with open(folder / "log.csv", newline="") as f:
+        returns = {int(r["env_steps"]): float(r["test_return"]) for r in csv.DictReader(f)}
+    result = json.loads((folder / "eval.json").read_text())
+    note = " ".join((ROOT / "docs/recovery_key_init/README.md").read_text().split())
+    last = max(returns)
+    assert f"at 490000 steps its test return was {returns[490000]:.1f}" in note
+    assert f"its best over {last} steps {max(returns.values()):.1f}" in note
+    drops = result["random_drops"]
+    assert f"{result['successes']}/3 test poses and {drops['successes']}/{drops['episodes']} random drops" in note
+    training = " ".join((ROOT / "training/README.md").read_text().split())
+    assert f"does not stand up after {last // 1000}k steps ({result['successes']}/3 test poses" in training
+    assert f"best test return {max(returns.values()):.1f} where" in training
