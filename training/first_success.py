@@ -12,11 +12,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from training import select
 from training.evaluate import evaluate
 
 
 def snapshots(run: Path) -> list[Path]:
-    found = sorted(p for p in (run / "snapshots").glob("*") if (p / "policy.json").exists())
+    found = select.snapshots(run)
     if not found:
         raise SystemExit(f"a1-train: {run} holds no snapshots (snapshots/*/policy.json); train it first")
     return found

@@ -18,11 +18,15 @@ from tqdm import tqdm
 from training.evaluate import evaluate, ranking
 
 
+def snapshots(run: Path) -> list[Path]:
+    """A run's checkpoint snapshots (policy folders), in step order."""
+    return sorted(p for p in (run / "snapshots").glob("*") if (p / "policy.json").exists())
+
+
 def candidates(run: Path) -> list[Path]:
     """Policy folders of a run: the snapshots in step order, then the latest and the best-return one."""
-    snapshots = sorted(p for p in (run / "snapshots").glob("*") if (p / "policy.json").exists())
     named = [run / name for name in ("policy", "best") if (run / name / "policy.json").exists()]
-    return snapshots + named
+    return snapshots(run) + named
 
 
 def select(run: Path, episodes: int = 3) -> dict:

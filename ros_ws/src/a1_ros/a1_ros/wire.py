@@ -145,7 +145,7 @@ def decode_feedback_state(data: bytes) -> FeedbackSample:
     """Decode serialised a1_msgs/FeedbackState bytes (XCDR1 or XCDR2, either byte order); bytes that
     are not a whole message raise ValueError."""
     stamp, name, step, values = _FEEDBACK.decode(data)
-    return FeedbackSample(_stamp_ns(stamp), name, int(step), values.astype(np.float64, copy=False))
+    return FeedbackSample(_stamp_ns(stamp), name, int(step), values)  # native float64 from the codec
 
 
 STEP_ARRAYS = ("observation", "network_output", "action", "joint_targets")  # PolicyStep's float64 arrays
