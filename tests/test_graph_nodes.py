@@ -240,9 +240,17 @@ def test_player_round_trip(tmp_path):
 
 
 def test_reset_service_starts_a_new_episode(tmp_path):
+    """A reset asked for mid-episode restarts the episode, and the new one runs its full length.
+
+    The request is sent when this test has seen the policy reach step 25 of a 500-step episode, so it lands
+    mid-episode however fast the machine runs the lockstep graph (a fixed sleep did not on an idle machine).
+    """
     import rclpy
+    from a1_msgs.msg import PolicyStep
+    from a1_ros import ros_io
     from std_srvs.srv import Trigger
 
+    episode_steps = 500  # 20 s at 25 Hz
     policy = wobbly_policy(tmp_path / "policy")
     env = ros_env(tmp_path)
     procs = Procs(env, tmp_path / "logs")
@@ -262,6 +270,12 @@ def test_reset_service_starts_a_new_episode(tmp_path):
         )
         procs.start("estimator", node_cmd("a1_policy.estimator_node", "-p", "use_sim_time:=true"))
         procs.start("policy", node_cmd("a1_policy.policy_node", "-p", f"policy:={policy}", "-p", "use_sim_time:=true"))
+        node = rclpy.create_node("reset_client", context=context)
+        seen_steps: list[int] = []
+        node.create_subscription(
+            PolicyStep, "/a1/policy_step", lambda m: seen_steps.append(int(m.step)), ros_io.SENSOR_QOS
+        )
+        client = node.create_client(Trigger, "/a1_sim/reset")
         sim = procs.start(
             "sim",
             node_cmd(
@@ -269,23 +283,24 @@ def test_reset_service_starts_a_new_episode(tmp_path):
                 "-p",
                 "mode:=lockstep",
                 "-p",
-                "duration:=6.0",
+                f"duration:={episode_steps / 25.0}",
                 "-p",
                 "publish_rate_hz:=25.0",
                 "-p",
                 "wait_for_subscribers:=1",
             ),
         )
-        node = rclpy.create_node("reset_client", context=context)
-        client = node.create_client(Trigger, "/a1_sim/reset")
-        assert client.wait_for_service(timeout_sec=30)  # discovered before the episode starts
-        assert wait_for(lambda: "policy running" in procs.log("policy"), 60), procs.log("policy")
-        time.sleep(0.5)
-        future = client.call_async(Trigger.Request())
         executor = rclpy.executors.SingleThreadedExecutor(context=context)
         executor.add_node(node)
+        assert client.wait_for_service(timeout_sec=30)  # discovered before the episode starts
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and not (seen_steps and seen_steps[-1] >= 25):
+            executor.spin_once(timeout_sec=0.05)
+        assert seen_steps and seen_steps[-1] >= 25, procs.log("policy")
+        asked_at = seen_steps[-1]
+        future = client.call_async(Trigger.Request())
         executor.spin_until_future_complete(future, timeout_sec=20)
-        assert future.result() is not None and future.result().success, future.result()
+        assert future.result() is not None and future.result().success, (future.result(), procs.log("sim")[-2000:])
         assert sim.wait(timeout=120) == 0, procs.log("sim")
         time.sleep(0.5)
         procs.stop(recorder)
@@ -296,10 +311,11 @@ def test_reset_service_starts_a_new_episode(tmp_path):
     steps = [deserialize(m).step for m in messages if m.topic == "/a1/policy_step"]
     episodes = [m for m in messages if m.topic == "/a1/sim/episode_start"]
     restarts = [i for i in range(1, len(steps)) if steps[i] < steps[i - 1]]
-    detail = f"steps {steps[:3]}..{steps[-3:]}, restarts {restarts}, {len(episodes)} episode starts"
+    detail = f"asked at step {asked_at}; steps {steps[:3]}..{steps[-3:]}, restarts {restarts}, {len(episodes)} starts"
     assert len(episodes) >= 2, detail + "\n" + procs.log("sim")[-2000:]
     assert len(restarts) == 1 and steps[restarts[0]] == 0, detail
-    assert steps[-1] == 150  # the new episode ran its full 6 s
+    assert asked_at <= steps[restarts[0] - 1] < episode_steps, detail  # the reset cut the first episode short
+    assert steps[-1] == episode_steps, detail  # the new episode ran its full length
     assert "new episode" in procs.log("policy")
 
 
