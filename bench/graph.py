@@ -135,8 +135,11 @@ def realtime_latency(duration: float = 10.0) -> dict:
     out["live_saliency_ms_per_step"] = _live_saliency_cost()
     out["goal"] = {"latency_median_ms": 2.0, "latency_p99_ms": 10.0, "jitter_p99_ms": 2.0}
     out["note"] = (
-        "measured by a probe node receiving /a1/joint_states and /a1/joint_targets, from 1 s after the first "
-        "answer; a missed answer shows as a 40 ms period error"
+        "latency: from the simulator's DDS write of a sample's /a1/joint_states (source timestamp) to the answering "
+        "/a1/joint_targets reaching a probe node's reader (reception timestamp), both stamped by the middleware; "
+        "jitter: between successive answers' reception timestamps; from 1 s after the first answer; a missed "
+        "answer shows as a 40 ms period error. callback_latency_ms: the same interval between the probe's Python "
+        "callbacks (the measure before session 12), which a probe scheduled late under load shortens"
     )
     return out
 
@@ -168,6 +171,7 @@ def _realtime_probe(duration: float, compose: bool, live_saliency: bool = False)
     import rclpy
     from a1_msgs.msg import JointTargets
     from a1_ros import ros_io
+    from rclpy.serialization import deserialize_message
     from sensor_msgs.msg import JointState
 
     with tempfile.TemporaryDirectory() as d:
@@ -177,20 +181,23 @@ def _realtime_probe(duration: float, compose: bool, live_saliency: bool = False)
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
         node = rclpy.create_node("a1_bench_probe", context=context)
-        sensor_at: dict[int, float] = {}
-        answers: list[tuple[int, float]] = []
+        # DDS timestamps, taken by the middleware as the simulator writes a sample and as the answer reaches
+        # this node's reader: a probe that Python schedules late cannot shorten or stretch them (callback
+        # times did, down to an impossible 0.02 ms under load); the callback times are kept for comparison
+        sensor_at: dict[int, tuple[int, float]] = {}
+        answers: list[tuple[int, int, float]] = []
 
-        def on_sensor(data):  # raw: the probe must not load the machine it measures
-            sensor_at.setdefault(ros_io.header_stamp_ns(data), time.perf_counter())
+        def on_sensor(data, info):  # raw: the probe must not load the machine it measures
+            sensor_at.setdefault(ros_io.header_stamp_ns(data), (info["source_timestamp"], time.perf_counter()))
 
-        def on_target(msg):
-            if not msg.safe_hold:
-                answers.append((msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec, time.perf_counter()))
+        def on_target(data, info):
+            if not deserialize_message(data, JointTargets).safe_hold:
+                answers.append((ros_io.header_stamp_ns(data), info["received_timestamp"], time.perf_counter()))
 
         node.create_subscription(
             JointState, ros_io.TOPICS["joint_states"], on_sensor, ros_io.SENSOR_INPUT_QOS, raw=True
         )
-        node.create_subscription(JointTargets, ros_io.TOPICS["joint_targets"], on_target, ros_io.COMMAND_QOS)
+        node.create_subscription(JointTargets, ros_io.TOPICS["joint_targets"], on_target, ros_io.COMMAND_QOS, raw=True)
         executor = ros_io.make_executor(context)
         executor.add_node(node)
         spinner = threading.Thread(target=executor.spin, daemon=True)
@@ -202,33 +209,32 @@ def _realtime_probe(duration: float, compose: bool, live_saliency: bool = False)
             rclpy.try_shutdown(context=context)
             executor.shutdown(timeout_sec=2.0)
             spinner.join(timeout=2.0)
-    matched = sorted((s, t) for s, t in answers if s in sensor_at)
+    matched = sorted((s, received, t) for s, received, t in answers if s in sensor_at)
     if len(matched) < 2:
         raise SystemExit(
             f"bench: the probe saw {len(sensor_at)} sensor samples and {len(answers)} answers, too few matched"
         )
     # steady state: from 1 s after the first answer (the policy joins a free-running simulator, as on a robot)
     start = matched[0][0] + 10**9
-    steady = [(s, t) for s, t in matched if s >= start]
-    latency = np.array([(t - sensor_at[s]) * 1e3 for s, t in steady])
-    stamps = np.array([s for s, _ in steady])
-    times = np.array([t for _, t in steady])
-    periods = np.diff(times) * 1e3
+    steady = [row for row in matched if row[0] >= start]
+    stamps = np.array([s for s, _, _ in steady])
+    latency = np.array([(received - sensor_at[s][0]) / 1e6 for s, received, _ in steady])
+    callback_latency = np.array([(t - sensor_at[s][1]) * 1e3 for s, _, t in steady])
+    periods = np.diff(np.array([received for _, received, _ in steady])) / 1e6
     jitter = np.abs(periods - 40.0)
     expected = int(round((stamps[-1] - stamps[0]) / 40e6)) + 1
     return {
         "answers": len(matched),
         "steady_state_answers": len(steady),
         "steady_state_missed": expected - len(steady),
-        "latency_ms": {
-            "median": round(float(np.median(latency)), 3),
-            "p99": round(float(np.percentile(latency, 99)), 3),
-        },
-        "period_jitter_ms": {
-            "median": round(float(np.median(jitter)), 3),
-            "p99": round(float(np.percentile(jitter, 99)), 3),
-        },
+        "latency_ms": _median_p99(latency),
+        "period_jitter_ms": _median_p99(jitter),
+        "callback_latency_ms": _median_p99(callback_latency),
     }
+
+
+def _median_p99(values: np.ndarray) -> dict:
+    return {"median": round(float(np.median(values)), 3), "p99": round(float(np.percentile(values, 99)), 3)}
 
 
 def sim_sample_cost(samples: int = 2000) -> dict:

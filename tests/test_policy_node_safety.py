@@ -60,17 +60,17 @@ def test_a_bad_policy_folder_is_one_error_line_and_exit_2(tmp_path, corrupt, exp
 
 
 def _feeder(env: dict[str, str], received: list):
-    """A node on the test's domain that publishes the gravity vector by hand and collects the joint targets:
+    """A node on the test's domain that publishes the feedback states by hand and collects the joint targets:
     (its context, to shut down, the node, its publisher, and `spin(seconds)` of its executor)."""
     import rclpy
-    from a1_msgs.msg import FeedbackState, JointTargets
+    from a1_msgs.msg import FeedbackStates, JointTargets
     from a1_ros import ros_io
     from rclpy.executors import SingleThreadedExecutor
 
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
     node = rclpy.create_node("feeder", context=context)
-    pub = node.create_publisher(FeedbackState, "/a1/feedback/gravity_vector", ros_io.STATE_QOS)
+    pub = node.create_publisher(FeedbackStates, "/a1/feedback_states", ros_io.STATE_QOS)
     node.create_subscription(JointTargets, "/a1/joint_targets", received.append, ros_io.COMMAND_QOS)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
@@ -85,7 +85,7 @@ def _feeder(env: dict[str, str], received: list):
 
 def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
     import rclpy
-    from a1_msgs.msg import FeedbackState
+    from a1_msgs.msg import FeedbackStates
 
     policy = wobbly_policy(tmp_path / "policy", GRAVITY_LAYOUT)
     env = ros_env(tmp_path)
@@ -114,10 +114,11 @@ def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
         def holds() -> int:
             return sum(m.safe_hold for m in received)
 
-        def send(values, name: str = "gravity_vector", age: float = 0.0, good: bool = False) -> None:
+        def send(values, name: str = "gravity_vector", age: float = 0.0, good: bool = False, sizes=None) -> None:
             nonlocal step
             step += 1
-            msg = FeedbackState(name=name, step=step, values=[float(v) for v in values])
+            sizes = [len(values)] if sizes is None else sizes
+            msg = FeedbackStates(step=step, names=[name], sizes=sizes, values=[float(v) for v in values])
             now = node.get_clock().now().nanoseconds - int(age * 1e9)
             msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 10**9)
             pub.publish(msg)
@@ -136,7 +137,12 @@ def test_bad_and_stale_inputs_hold_and_nothing_unsafe_is_published(tmp_path):
             ("huge", lambda: send([1e30, 0.0, -1.0]), "outside the plausible range"),
             ("nan", lambda: send([float("nan"), 0.0, -1.0]), "non-finite values"),
             ("length", lambda: send([0.0, 0.0, -1.0, 0.0]), "4 values where gravity_vector has 3"),
-            ("name", lambda: send(upright, name="joint_position"), "carries state 'joint_position'"),
+            (
+                "missing",
+                lambda: send(upright, name="base_position"),
+                "carries no gravity_vector (it has base_position)",
+            ),
+            ("sizes", lambda: send(upright, sizes=[2]), "the sizes add up to 2 values, the message carries 3"),
             ("bytes", lambda: pub.publish(b"\x00\x01\x00\x00\x05\x00"), "malformed message"),
             ("stale", lambda: send(upright, age=5.0), "s old (limit 1.000 s)"),
         ]
@@ -192,7 +198,7 @@ def test_with_a_recorder_expected_the_first_answer_waits_until_one_listens(tmp_p
     """Lockstep recording: policy steps are volatile, so the node answers step 0 only once a recorder has matched
     its policy steps and targets (a graph-wide count would let the first steps out before the bag listens)."""
     import rclpy
-    from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
+    from a1_msgs.msg import FeedbackStates, JointTargets, PolicyStep
     from a1_ros import ros_io
 
     policy = wobbly_policy(tmp_path / "policy", GRAVITY_LAYOUT)
@@ -206,7 +212,7 @@ def test_with_a_recorder_expected_the_first_answer_waits_until_one_listens(tmp_p
         _start_policy(procs, policy, *params)
 
         def send() -> None:  # step 0 again and again, as the lockstep simulator re-sends an unanswered sample
-            msg = FeedbackState(name="gravity_vector", step=0, values=[0.0, 0.0, -1.0])
+            msg = FeedbackStates(step=0, names=["gravity_vector"], sizes=[3], values=[0.0, 0.0, -1.0])
             msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(node.get_clock().now().nanoseconds, 10**9)
             pub.publish(msg)
             spin(0.2)

@@ -9,6 +9,7 @@ find_package(geometry_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/FootContacts.msg"
   "msg/FeedbackState.msg"
+  "msg/FeedbackStates.msg"
   "msg/JointTargets.msg"
   "msg/PolicyStep.msg"
   "msg/GroundTruthFeet.msg"

@@ -16,6 +16,7 @@ TOPICS = {
     "ground_truth_odom": "a1/ground_truth/odom",
     "ground_truth_feet": "a1/ground_truth/feet",
     "joint_targets": "a1/joint_targets",
+    "feedback_states": "a1/feedback_states",  # all of a sample's states in one message, for the policy node
     "policy_step": "a1/policy_step",
     "episode": "a1/sim/episode_start",
     "estimator_config": "a1/estimator/config",
@@ -36,6 +37,7 @@ TOPIC_TYPES = {
     "ground_truth_odom": "nav_msgs/msg/Odometry",
     "ground_truth_feet": "a1_msgs/msg/GroundTruthFeet",
     "joint_targets": "a1_msgs/msg/JointTargets",
+    "feedback_states": "a1_msgs/msg/FeedbackStates",
     "policy_step": "a1_msgs/msg/PolicyStep",
     "episode": "std_msgs/msg/Header",
     "estimator_config": "std_msgs/msg/String",
@@ -54,8 +56,8 @@ SENSOR_TOPICS = (
     "ground_truth_odom",
     "ground_truth_feet",
 )
-# besides the feedback states
-LATCHED_TOPICS = ("joint_targets", "episode", "estimator_config", "tf_static", "robot_description")
+# besides the per-state feedback topics
+LATCHED_TOPICS = ("joint_targets", "feedback_states", "episode", "estimator_config", "tf_static", "robot_description")
 
 
 def feedback_topic(name: str) -> str:

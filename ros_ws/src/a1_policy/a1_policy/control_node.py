@@ -4,8 +4,8 @@ They remain two nodes (/a1_estimator and /a1_policy, with their own parameters a
 a tool sees the same graph), as a ROS 2 component container would hold them. One executor serves
 both, and the two nodes no longer compete for the cores with each other. The feedback states reach the
 policy in-process, as intra-process communication would deliver them: the estimator hands the values
-the messages carry to the policy node before publishing them on /a1/feedback/* for everyone else (the
-recorder, tools), so the policy answers a sample without a DDS round trip. `a1-stack run --compose`
+the messages carry to the policy node before publishing them (/a1/feedback_states, /a1/feedback/*) for
+everyone else (the recorder, tools), so the policy answers a sample without a DDS round trip. `a1-stack run --compose`
 starts this instead of two processes.
 """
 

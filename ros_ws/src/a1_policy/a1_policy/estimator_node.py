@@ -3,9 +3,10 @@
 Every sensor sample on the filter grid (`filter_rate_hz`, 500 Hz) passes the state filters; which samples
 those are, and when a control step is complete, is decided by `a1_core.sample_sync.SampleSync` (ROS-free,
 unit-tested): a sample is complete when joint states, IMU, foot contacts and odometry with one stamp are all
-in, or when it arrives in an a1_msgs/SensorSamples batch (lockstep simulation). Each state then goes out on
-/a1/feedback/<name> tagged with the control step counter k, which is the phase clock and what the policy
-answers. This node only decodes, publishes and re-sends.
+in, or when it arrives in an a1_msgs/SensorSamples batch (lockstep simulation). The states then go out tagged
+with the control step counter k, which is the phase clock and what the policy answers: all of them in one
+/a1/feedback_states message (what a policy node reads), and each on /a1/feedback/<name> while that topic has a
+subscriber (a recorder, a plot). This node only decodes, publishes and re-sends.
 """
 
 from __future__ import annotations
@@ -21,9 +22,9 @@ from a1_core.layouts import Layout
 from a1_core.messages import MessageError, parts_from_samples_message, stamp_ns
 from a1_core.sample_sync import SampleSync
 from a1_core.states import PHASE, STATE_NAMES
-from a1_msgs.msg import FeedbackState, FootContacts, SensorSamples
+from a1_msgs.msg import FeedbackState, FeedbackStates, FootContacts, SensorSamples
 from a1_ros import ros_io
-from a1_ros.wire import FeedbackEncoders, FeedbackSample, decode_input
+from a1_ros.wire import FeedbackBundleEncoder, FeedbackEncoders, FeedbackSample, decode_input
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
@@ -56,12 +57,17 @@ class EstimatorNode(Node):
             log_error=lambda text: self.get_logger().error(text, throttle_duration_sec=1.0),
         )
         self._published: list[FeedbackSample] = []  # the last sample's states, for re-sending
-        self._published_data: list[bytes] = []  # and their serialised messages
+        self._published_data: list[bytes | None] = []  # and their serialised messages, once packed
         self._local: list[tuple[Callable[[str, FeedbackSample], None], Collection[str]]] = []
         self.encoders = FeedbackEncoders(ros_io.BASE_FRAME)
+        self.bundle_encoder = FeedbackBundleEncoder(ros_io.BASE_FRAME)
+        self._bundle_data: bytes | None = None
         # how the inputs are made, latched: a policy node checks it against its checkpoint before acting
         self.pub_config = self.create_publisher(String, ros_io.TOPICS["estimator_config"], ros_io.LATCHED_QOS)
         self.pub_config.publish(String(data=json.dumps(self.config.to_dict(), sort_keys=True)))
+        # what a policy node reads: every state of the sample in one write (a write costs about 0.1 ms here)
+        self.pub_bundle = self.create_publisher(FeedbackStates, ros_io.TOPICS["feedback_states"], ros_io.STATE_QOS)
+        # one topic per state, for tools, plots and recorders: written only while someone subscribes
         self.pubs = {
             name: self.create_publisher(FeedbackState, ros_io.feedback_topic(name), ros_io.STATE_QOS)
             for name in (*STATE_NAMES, PHASE)
@@ -110,10 +116,12 @@ class EstimatorNode(Node):
     def _resend(self) -> None:
         """The simulator re-sent a sample it had no answer to: the last states again."""
         self._deliver_local()
-        self._publish_dds()
+        if self._bundle_data is not None:
+            self.pub_bundle.publish(self._bundle_data)
+        self._publish_states()
 
     def _publish(self, stamp: int) -> None:
-        """One FeedbackState per state and the phase, packed by the codec (a1_ros.wire)."""
+        """The sample's states as one FeedbackStates and one FeedbackState each, packed by the codec (a1_ros.wire)."""
         values = dict(self.estimator.states)
         values[PHASE] = self.estimator.phase()
         step = self.estimator.step_count
@@ -121,8 +129,10 @@ class EstimatorNode(Node):
             FeedbackSample(stamp, name, step, np.array(value, dtype=np.float64)) for name, value in values.items()
         ]
         self._deliver_local()  # before packing: a composed policy answers first
-        self._published_data = [self.encoders.pack(m.name, m.stamp_ns, m.step, m.values) for m in self._published]
-        self._publish_dds()
+        self._bundle_data = self.bundle_encoder.pack(stamp, step, self._published)
+        self.pub_bundle.publish(self._bundle_data)  # first: a policy in another process waits for it
+        self._published_data = [None] * len(self._published)
+        self._publish_states()
 
     def connect_local(self, callback: Callable[[str, FeedbackSample], None], names: Collection[str]) -> None:
         """Hand the named feedback states to `callback` in this process, as intra-process communication
@@ -137,10 +147,19 @@ class EstimatorNode(Node):
                 if sample.name in names:
                     callback(sample.name, sample)
 
-    def _publish_dds(self) -> None:
-        """The last sample's serialised states on their topics."""
-        for sample, data in zip(self._published, self._published_data, strict=True):
-            self.pubs[sample.name].publish(data)
+    def _publish_states(self) -> None:
+        """The last sample's states on the per-state topics that have a subscriber (each packed once): a write
+        to a topic nobody reads still costs about 40 us here, ten of them per control step."""
+        for i, sample in enumerate(self._published):
+            pub = self.pubs[sample.name]
+            if pub.get_subscription_count() == 0:
+                continue
+            data = self._published_data[i]
+            if data is None:
+                data = self._published_data[i] = self.encoders.pack(
+                    sample.name, sample.stamp_ns, sample.step, sample.values
+                )
+            pub.publish(data)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -1,11 +1,12 @@
 """`policy_node`: feedback states of the policy's layout in, joint targets and policy steps out.
 
-Subscribes only to /a1/feedback/<name> for the states its checkpoint was trained on (and the
-phase if it uses one). When every input of control step k has arrived it runs the network once
+Subscribes to /a1/feedback_states (a1_msgs/FeedbackStates: every state of a sample in one message)
+and takes from it the states its checkpoint was trained on (and the phase if it uses one), so it
+answers after one delivery, not ten. With every input of control step k in, it runs the network once
 and publishes the targets for step k.
 
 Nothing unsafe leaves this node. It holds the last safe command (and logs the reason once) when:
-an input is malformed, carries another state's name or the wrong number of values, or holds a
+an input is malformed or missing, has the wrong number of values, or holds a
 non-finite or implausible value (states.PLAUSIBLE_RANGE); the inputs of a step are older, by their
 stamps against the node's clock, than `stale_periods` control periods (so after a stall no command
 is made from old inputs); no good input has arrived for that long (a timer restarted by every good
@@ -28,9 +29,9 @@ from a1_core.controller import PolicyController
 from a1_core.estimator import settings_mismatch
 from a1_core.observation import ObservationBuilder
 from a1_core.states import PHASE, implausible
-from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
+from a1_msgs.msg import FeedbackStates, JointTargets, PolicyStep
 from a1_ros import ros_io
-from a1_ros.wire import FeedbackSample, PolicyOutputEncoders, decode_feedback_state
+from a1_ros.wire import FeedbackSample, PolicyOutputEncoders, decode_feedback_states
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.time import Time
@@ -85,11 +86,12 @@ class PolicyNode(Node):
         # policy steps are volatile: whatever is published before the recorder's subscription matches this
         # publisher is not in the bag, and a graph-wide count says nothing about this publisher's own matches
         self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S if params["wait_for_recorder"] else None
-        for name in self.inputs if subscribe_feedback else ():  # raw bytes, decoded without Python messages
+        self.input_topic = ros_io.TOPICS["feedback_states"]
+        if subscribe_feedback:  # raw bytes, decoded without Python messages
             self.create_subscription(
-                FeedbackState,
-                ros_io.feedback_topic(name),
-                cast(Callable[[bytes], None], lambda data, n=name: self.on_state(n, data)),
+                FeedbackStates,
+                self.input_topic,
+                cast(Callable[[bytes], None], self.on_states),
                 ros_io.STATE_QOS,
                 raw=True,
             )
@@ -114,14 +116,24 @@ class PolicyNode(Node):
         )
 
     # ------------------------------------------------------------------ inputs
-    def on_state(self, name: str, data: bytes) -> None:
-        """One serialised FeedbackState of input `name`, from its subscription."""
+    def on_states(self, data: bytes) -> None:
+        """One serialised FeedbackStates: the inputs of one control step (states this policy does not take are
+        ignored)."""
         try:
-            msg = decode_feedback_state(data)
+            samples = decode_feedback_states(data)
         except ValueError as err:
-            self._hold(f"malformed message on {ros_io.feedback_topic(name)}: {err}")
+            self._hold(f"malformed message on {self.input_topic}: {err}")
             return
-        self.on_sample(name, msg)
+        missing = [name for name in self.inputs if name not in samples]
+        if missing:
+            self._hold(f"{self.input_topic} carries no {', '.join(missing)} (it has {', '.join(samples) or 'nothing'})")
+            return
+        step = samples[self.inputs[0]].step
+        if step in self._answered and not self._pending.get(step):
+            self.pub_targets.publish(self._answered[step])  # a re-sent sample: answer again, identically
+            return
+        for name in self.inputs:
+            self.on_sample(name, samples[name])
 
     def on_sample(self, name: str, msg: FeedbackSample) -> None:
         """One feedback state of input `name`; acts when step k's inputs are all in."""
@@ -130,11 +142,11 @@ class PolicyNode(Node):
             self.pub_targets.publish(self._answered[step])  # a re-sent input: answer again, identically
             return
         if msg.name != name:
-            self._hold(f"{ros_io.feedback_topic(name)} carries state '{msg.name}', not '{name}'")
+            self._hold(f"input {name} carries state '{msg.name}'")
             return
         problem = implausible(name, np.asarray(msg.values))
         if problem is not None:
-            self._hold(f"{ros_io.feedback_topic(name)} (step {step}): {problem}")
+            self._hold(f"input {name} (step {step}): {problem}")
             return
         self._pending.setdefault(step, {})[name] = msg
         for old in [k for k in self._pending if k < step - PENDING_STEPS]:  # an input that never completes a step

@@ -255,7 +255,9 @@ class ClockWatcher:
     """Follows simulated time in a background thread for the progress display.
 
     It reads the stamps of the estimator's phase topic (once per control period) rather than /clock
-    (500 Hz in realtime mode), so the launcher costs the graph next to nothing.
+    (500 Hz in realtime mode), so the launcher costs the graph next to nothing: the estimator writes it after
+    the /a1/feedback_states the policy waits for (not /a1/policy_step, whose subscribers a recording policy
+    counts before its first answer).
     """
 
     def __init__(self, namespace: str = "") -> None:

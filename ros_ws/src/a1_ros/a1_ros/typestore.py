@@ -7,16 +7,6 @@ from pathlib import Path
 
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-A1_MSG_NAMES = (
-    "FootContacts",
-    "FeedbackState",
-    "JointTargets",
-    "PolicyStep",
-    "GroundTruthFeet",
-    "SensorSamples",
-    "StateImportance",
-)
-
 
 def a1_msgs_dir() -> Path:
     """The a1_msgs .msg files: the installed share folder, else the source tree beside this package."""
@@ -39,8 +29,8 @@ def typestore():
     store = get_typestore(Stores.ROS2_JAZZY)
     folder = a1_msgs_dir()
     types = {}
-    for name in A1_MSG_NAMES:
-        types.update(get_types_from_msg((folder / f"{name}.msg").read_text(), f"a1_msgs/msg/{name}"))
+    for path in sorted(folder.glob("*.msg")):  # every a1_msgs type, as the package's CMakeLists lists them
+        types.update(get_types_from_msg(path.read_text(), f"a1_msgs/msg/{path.stem}"))
     store.register(types)
     return store
 

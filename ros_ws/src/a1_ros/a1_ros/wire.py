@@ -148,6 +148,59 @@ def decode_feedback_state(data: bytes) -> FeedbackSample:
     return FeedbackSample(_stamp_ns(stamp), name, int(step), values)  # native float64 from the codec
 
 
+class FeedbackBundleEncoder:
+    """a1_msgs/FeedbackStates: every state of a sample in one message (the states' names and sizes fixed
+    by the first sample; another set of them makes a new layout)."""
+
+    def __init__(self, frame_id: str) -> None:
+        self.frame_id = frame_id
+        self._encoder: Encoder | None = None
+        self._layout: tuple[tuple[str, int], ...] = ()
+
+    def pack(self, ns: int, step: int, samples: Sequence[FeedbackSample]) -> bytes:
+        layout = tuple((m.name, len(m.values)) for m in samples)
+        if self._encoder is None or layout != self._layout:
+            total = sum(size for _, size in layout)
+            prototype = {
+                "header": {"frame_id": self.frame_id},
+                "names": [name for name, _ in layout],
+                "sizes": [size for _, size in layout],
+                "values": [0.0] * total,
+            }
+            blocks = {"stamp": STAMP, "step": "step"} | ({"values": "values"} if total else {})
+            self._encoder, self._layout = Encoder("a1_msgs/msg/FeedbackStates", prototype, blocks), layout
+        fields: dict[str, Sequence[float]] = {"stamp": stamp_fields(ns), "step": (int(step),)}
+        if self._layout and sum(size for _, size in self._layout):
+            fields["values"] = np.concatenate(
+                [np.asarray(m.values, dtype=np.float64).ravel() for m in samples]
+            ).tolist()
+        return self._encoder.pack(**fields)
+
+
+_BUNDLE = Decoder("a1_msgs/msg/FeedbackStates", (STAMP, "step", "names", "sizes", "values"))
+
+
+def decode_feedback_states(data: bytes) -> dict[str, FeedbackSample]:
+    """Decode serialised a1_msgs/FeedbackStates bytes into one FeedbackSample per state, by name; bytes
+    that are not a whole message, sizes that do not add up to the values, or a repeated name raise ValueError."""
+    stamp, step, names, sizes, values = _BUNDLE.decode(data)
+    if len(sizes) != len(names):
+        raise CdrError(f"{len(names)} state names but {len(sizes)} sizes")
+    if int(np.sum(sizes, dtype=np.int64)) != len(values):
+        raise CdrError(
+            f"the sizes add up to {int(np.sum(sizes, dtype=np.int64))} values, the message carries {len(values)}"
+        )
+    if len(set(names)) != len(names):
+        raise CdrError(f"a state appears twice among {list(names)}")
+    ns, k = _stamp_ns(stamp), int(step)
+    out: dict[str, FeedbackSample] = {}
+    start = 0
+    for name, size in zip(names, sizes, strict=True):
+        out[name] = FeedbackSample(ns, name, k, values[start : start + int(size)])
+        start += int(size)
+    return out
+
+
 STEP_ARRAYS = ("observation", "network_output", "action", "joint_targets")  # PolicyStep's float64 arrays
 
 

@@ -5,7 +5,15 @@ import numpy as np
 import pytest
 from a1_msgs.msg import FeedbackState, FootContacts
 from a1_ros import ros_io
-from a1_ros.wire import FeedbackEncoders, PolicyOutputEncoders, SensorEncoders, decode_feedback_state
+from a1_ros.wire import (
+    FeedbackBundleEncoder,
+    FeedbackEncoders,
+    FeedbackSample,
+    PolicyOutputEncoders,
+    SensorEncoders,
+    decode_feedback_state,
+    decode_feedback_states,
+)
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
@@ -51,6 +59,54 @@ def test_feedback_encoders_and_decoder_agree_with_rclpy(name, size):
             sample = decode_feedback_state(data)
             assert (sample.name, sample.step, sample.stamp_ns) == (name, step, ns)
             np.testing.assert_array_equal(sample.values, values)
+
+
+def test_feedback_bundle_decodes_to_the_per_state_samples_and_reads_any_publishers_bytes():
+    """The bundle carries exactly the values of the per-state messages; a message another publisher built
+    (rclpy's serialiser, another frame) decodes the same way; a second layout re-encodes."""
+    from a1_msgs.msg import FeedbackStates
+
+    rng = np.random.default_rng(11)
+    encoder = FeedbackBundleEncoder(ros_io.BASE_FRAME)
+    for layout in ([("joint_position", 12), ("gravity_vector", 3), ("phase", 2)], [("phase", 2), ("empty", 0)]):
+        for step in (0, 9, 2**32 - 1):
+            ns = int(rng.integers(0, 2**40))
+            samples = [FeedbackSample(ns, name, step, rng.normal(size=size) * 50) for name, size in layout]
+            packed = encoder.pack(ns, step, samples)
+            msg = deserialize_message(packed, FeedbackStates)
+            assert (list(msg.names), list(msg.sizes), msg.step) == (
+                [n for n, _ in layout],
+                [z for _, z in layout],
+                step,
+            )
+            reference = FeedbackStates(step=step, names=list(msg.names), sizes=list(msg.sizes), values=list(msg.values))
+            reference.header.stamp, reference.header.frame_id = ros_io.to_time(ns), "elsewhere"
+            for data in (packed, serialize_message(reference)):
+                decoded = decode_feedback_states(data)
+                assert list(decoded) == [n for n, _ in layout]
+                for sample in samples:
+                    got = decoded[sample.name]
+                    assert (got.name, got.step, got.stamp_ns) == (sample.name, step, ns)
+                    np.testing.assert_array_equal(got.values, sample.values)
+
+
+@pytest.mark.parametrize(
+    "names, sizes, values, problem",
+    [
+        (["joint_position", "phase"], [12], [0.0] * 14, "2 state names but 1 sizes"),
+        (["joint_position", "phase"], [12, 2], [0.0] * 13, "add up to 14 values, the message carries 13"),
+        (["phase", "phase"], [2, 2], [0.0] * 4, "appears twice"),
+    ],
+)
+def test_an_inconsistent_feedback_bundle_is_a_named_error(names, sizes, values, problem):
+    from a1_msgs.msg import FeedbackStates
+
+    data = serialize_message(FeedbackStates(step=1, names=names, sizes=sizes, values=values))
+    with pytest.raises(ValueError, match=problem):
+        decode_feedback_states(data)
+    for length in range(0, len(data), 7):  # and every cut of it
+        with pytest.raises(ValueError):
+            decode_feedback_states(data[:length])
 
 
 def test_truncated_feedback_state_is_a_named_error():
