@@ -1,0 +1,62 @@
+"""Benchmarks of this tree against an earlier commit, interleaved in one run (after, before, after).
+
+  python -m bench.before_after COMMIT --only graph_lockstep graph_realtime --out bench/recorded/NAME.json
+
+The earlier commit is checked out as a git worktree and its ROS packages go first on PYTHONPATH, so every
+node process runs the old code, while the benchmark code (and so the way each figure is measured) is this
+tree's for all three rounds. Run it on an idle machine: the rounds share it with nothing else.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("a1_core", "a1_ros", "a1_sim", "a1_bag", "a1_policy", "a1_saliency")
+
+
+def _round(only: list[str], pythonpath: str | None) -> dict:
+    env = dict(os.environ)
+    if pythonpath:
+        env["PYTHONPATH"] = pythonpath + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    with tempfile.TemporaryDirectory() as out:
+        command = [sys.executable, "-m", "bench.run", "--only", *only, "--out", out]
+        subprocess.run(command, cwd=ROOT, env=env, check=True)
+        return {name: json.loads((Path(out) / f"{name}.json").read_text()) for name in only}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("commit", help="the earlier commit (the 'before' round)")
+    parser.add_argument("--only", nargs="+", required=True, help="benchmark names (bench.run's)")
+    parser.add_argument("--out", required=True, help="JSON file to write")
+    parser.add_argument("--what", default="", help="one line on what changed between the commits")
+    args = parser.parse_args()
+    head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        tree = Path(tmp) / "before"
+        subprocess.run(["git", "worktree", "add", "--detach", str(tree), args.commit], cwd=ROOT, check=True)
+        try:
+            old = os.pathsep.join(str(tree / "ros_ws/src" / p) for p in PACKAGES)
+            result = {
+                "what": args.what,
+                "after": head.stdout.strip(),
+                "before": args.commit,
+                "after_1": _round(args.only, None),
+                "before_round": _round(args.only, old),
+                "after_2": _round(args.only, None),
+            }
+        finally:
+            subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT, check=False)
+    Path(args.out).write_text(json.dumps(result, indent=2) + "\n")
+    print(f"bench: wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
