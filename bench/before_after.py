@@ -1,6 +1,6 @@
-"""Benchmarks of this tree against an earlier commit, interleaved in one run (after, before, after).
+"""Benchmarks of this tree against an earlier commit, interleaved in one run (after, before, after, ...).
 
-  python -m bench.before_after COMMIT --only graph_lockstep graph_realtime --out bench/recorded/NAME.json
+  python -m bench.before_after COMMIT --only graph_lockstep graph_realtime [--pairs N] --out bench/recorded/NAME.json
 
 The earlier commit is checked out as a git worktree and its ROS packages go first on PYTHONPATH, so every
 node process runs the old code, while the benchmark code (and so the way each figure is measured) is this
@@ -37,6 +37,7 @@ def main() -> None:
     parser.add_argument("--only", nargs="+", required=True, help="benchmark names (bench.run's)")
     parser.add_argument("--out", required=True, help="JSON file to write")
     parser.add_argument("--what", default="", help="one line on what changed between the commits")
+    parser.add_argument("--pairs", type=int, default=1, help="before/after pairs after the first 'after' round")
     args = parser.parse_args()
     head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True)
     with tempfile.TemporaryDirectory() as tmp:
@@ -44,14 +45,11 @@ def main() -> None:
         subprocess.run(["git", "worktree", "add", "--detach", str(tree), args.commit], cwd=ROOT, check=True)
         try:
             old = os.pathsep.join(str(tree / "ros_ws/src" / p) for p in PACKAGES)
-            result = {
-                "what": args.what,
-                "after": head.stdout.strip(),
-                "before": args.commit,
-                "after_1": _round(args.only, None),
-                "before_round": _round(args.only, old),
-                "after_2": _round(args.only, None),
-            }
+            result = {"what": args.what, "after": head.stdout.strip(), "before": args.commit}
+            result["after_1"] = _round(args.only, None)
+            for pair in range(1, args.pairs + 1):  # interleaved, so a slow spell of the machine hits both
+                result[f"before_{pair}"] = _round(args.only, old)
+                result[f"after_{pair + 1}"] = _round(args.only, None)
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT, check=False)
     Path(args.out).write_text(json.dumps(result, indent=2) + "\n")
