@@ -73,16 +73,18 @@ class EstimatorNode(Node):
             for name in (*STATE_NAMES, PHASE)
         }
         self.types = {"joint_states": JointState, "imu": Imu, "foot_contacts": FootContacts, "odom": Odometry}
+        self._sensor_subs = []
         for key, msg_type in self.types.items():
             # raw: the stamp is read from the CDR bytes, and only samples that can be used are decoded,
             # straight from the bytes (a1_ros.wire)
-            self.create_subscription(
+            sub = self.create_subscription(
                 msg_type,
                 ros_io.TOPICS[key],
                 cast(Callable[[bytes], None], lambda data, k=key: self._on_raw(k, data)),
                 ros_io.SENSOR_INPUT_QOS,
                 raw=True,
             )
+            self._sensor_subs.append(sub)
         self.create_subscription(SensorSamples, ros_io.TOPICS["sensor_samples"], self._on_samples, ros_io.SAMPLES_QOS)
         self.create_subscription(Header, ros_io.TOPICS["episode"], self._on_episode, ros_io.COMMAND_QOS)
         self.get_logger().info(
@@ -101,6 +103,13 @@ class EstimatorNode(Node):
             self.get_logger().error(f"dropped a sensor_samples message: {err}", throttle_duration_sec=1.0)
             return
         self.sync.samples(parts)
+        if self._sensor_subs:  # batches from now on: their per-topic copies need not even be delivered here
+            for sub in self._sensor_subs:
+                self.destroy_subscription(sub)
+            self._sensor_subs = []
+            self.get_logger().info(
+                f"samples come batched on {ros_io.TOPICS['sensor_samples']}: per-topic sensor inputs closed"
+            )
 
     def _on_raw(self, key: str, data: bytes) -> None:
         if not self.sync.batched:  # (lockstep: the per-topic copies of the batched samples are ignored)
