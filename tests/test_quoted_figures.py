@@ -399,7 +399,44 @@ def test_readme_opening_quotes_when_the_from_scratch_trot_first_met_the_criterio
     assert f"a snapshot first did at {first['wall_time_h']:.2f} h" in text
 
 
-def test_readme_and_bench_results_quote_the_session_11_idle_graph_figures():
+def _median_of_rounds(d: dict, side: str, config: str) -> float:
+    import statistics
+
+    rounds = [k for k in d if k.startswith(f"{side}_")]
+    return round(statistics.median(d[r]["graph_realtime"][config]["latency_ms"]["median"] for r in rounds), 3)
+
+
+def test_readme_and_bench_results_quote_the_session_12_idle_graph_figures():
+    realtime = json.loads((ROOT / "bench/recorded/graph_session12_feedback_bundle_realtime.json").read_text())
+    lockstep = json.loads((ROOT / "bench/recorded/graph_session12_lockstep.json").read_text())
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    results = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
+    sep_after, sep_before = (_median_of_rounds(realtime, side, "separate") for side in ("after", "before"))
+    com_after, com_before = (_median_of_rounds(realtime, side, "composed") for side in ("after", "before"))
+    for text in (readme, results):
+        assert f"median of {sep_after} ms against {sep_before} ms" in text
+        assert f"composed, {com_after} ms ({com_before} ms before" in text
+    after_medians = [
+        realtime[k]["graph_realtime"]["separate"]["latency_ms"]["median"] for k in realtime if k.startswith("after_")
+    ]
+    before_medians = [
+        realtime[k]["graph_realtime"]["separate"]["latency_ms"]["median"] for k in realtime if k.startswith("before_")
+    ]
+    assert max(after_medians) < min(before_medians) and sep_after > 2.0  # "every run after was below"; goal missed
+    clean, before = lockstep["after_2"]["graph_lockstep"], lockstep["before_1"]["graph_lockstep"]
+    sep, com = clean["filter_500hz"]["rtf"], clean["filter_500hz_composed"]["rtf"]
+    sep_before, com_before = before["filter_500hz"]["rtf"], before["filter_500hz_composed"]["rtf"]
+    quoted = (
+        f"{sep}x real time as separate processes and {com}x composed in the undisturbed run"
+        f" ({sep_before}x and {com_before}x before)"
+    )
+    assert quoted in readme and quoted in results
+    disturbed = lockstep["after_1"]["graph_lockstep"]
+    assert f"physics {disturbed['filter_500hz']['per_step_ms']['physics']} ms per step" in results
+    assert disturbed["filter_500hz"]["per_step_ms"]["physics"] > 1.3 * clean["filter_500hz"]["per_step_ms"]["physics"]
+
+
+def test_bench_results_quote_the_session_11_idle_graph_figures():
     d = json.loads((ROOT / "bench/recorded/graph_session11_idle_before_after.json").read_text())
     a1, before, a2 = d["after_1"], d["before_5e245e7"], d["after_2"]
 
@@ -409,21 +446,6 @@ def test_readme_and_bench_results_quote_the_session_11_idle_graph_figures():
     def realtime(r, k, m):
         return r["graph_realtime"][k][m]
 
-    readme = " ".join((ROOT / "README.md").read_text().split())
-    assert (
-        f"lockstep runs at {lockstep(a1, 'filter_500hz_composed')}x and {lockstep(a2, 'filter_500hz_composed')}x real"
-        f" time composed (two runs) and {lockstep(a1, 'filter_500hz')}x and {lockstep(a2, 'filter_500hz')}x as"
-        in readme
-    )
-    c1, c2 = realtime(a1, "composed", "latency_ms"), realtime(a2, "composed", "latency_ms")
-    assert f"median is {c1['median']} and {c2['median']} ms composed" in readme and max(c1["median"], c2["median"]) < 2
-    j1, j2 = realtime(a1, "composed", "period_jitter_ms"), realtime(a2, "composed", "period_jitter_ms")
-    assert f"p99 {j1['p99']} and {j2['p99']} ms, goal 2 ms)" in readme and max(j1["p99"], j2["p99"]) < 2
-    s1, s2 = realtime(a1, "separate", "latency_ms"), realtime(a2, "separate", "latency_ms")
-    assert (
-        f"{s1['median']} and {s2['median']} ms separate, which misses it" in readme
-        and min(s1["median"], s2["median"]) > 2
-    )
     results = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
     assert (
         f"composed: {lockstep(a1, 'filter_500hz_composed')}x and {lockstep(a2, 'filter_500hz_composed')}x real time"
