@@ -2,7 +2,7 @@
 
   python -m bench.run [--only NAME ...] [--out DIR]
 Benchmarks: pd_loop, env_vs_bare, sac_vs_sb3, crossq_vs_sac, paper_recipe_throughput, ig_vs_captum, graph_lockstep,
-graph_realtime, sim_sample_cost, codec_vs_rclpy, long_bag.
+graph_realtime, sim_sample_cost, codec_vs_rclpy, dds_round_trip, long_bag.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from bench import codec, graph, learners, saliency_bench, simulation, training_throughput
+from bench import codec, dds, graph, learners, saliency_bench, simulation, training_throughput
 
 BENCHMARKS: dict[str, Callable[[], dict[str, Any]]] = {
     "pd_loop": simulation.pd_loop,
@@ -29,6 +29,7 @@ BENCHMARKS: dict[str, Callable[[], dict[str, Any]]] = {
     "graph_realtime": graph.realtime_latency,
     "sim_sample_cost": graph.sim_sample_cost,
     "codec_vs_rclpy": codec.codec_vs_rclpy,
+    "dds_round_trip": dds.round_trip,
     "long_bag": saliency_bench.long_bag,
 }
 
