@@ -39,20 +39,22 @@ def main() -> None:
     parser.add_argument("--what", default="", help="one line on what changed between the commits")
     parser.add_argument("--pairs", type=int, default=1, help="before/after pairs after the first 'after' round")
     args = parser.parse_args()
-    head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True)
+    describe = ["git", "describe", "--always", "--dirty", "--abbrev=7"]  # "-dirty": uncommitted changes measured
+    head = subprocess.run(describe, cwd=ROOT, capture_output=True, text=True, check=True)
     with tempfile.TemporaryDirectory() as tmp:
         tree = Path(tmp) / "before"
         subprocess.run(["git", "worktree", "add", "--detach", str(tree), args.commit], cwd=ROOT, check=True)
         try:
             old = os.pathsep.join(str(tree / "ros_ws/src" / p) for p in PACKAGES)
             result = {"what": args.what, "after": head.stdout.strip(), "before": args.commit}
-            result["after_1"] = _round(args.only, None)
+            rounds: list[tuple[str, str | None]] = [("after_1", None)]
             for pair in range(1, args.pairs + 1):  # interleaved, so a slow spell of the machine hits both
-                result[f"before_{pair}"] = _round(args.only, old)
-                result[f"after_{pair + 1}"] = _round(args.only, None)
+                rounds += [(f"before_{pair}", old), (f"after_{pair + 1}", None)]
+            for name, pythonpath in rounds:
+                result[name] = _round(args.only, pythonpath)
+                Path(args.out).write_text(json.dumps(result, indent=2) + "\n")  # each round kept as it ends
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT, check=False)
-    Path(args.out).write_text(json.dumps(result, indent=2) + "\n")
     print(f"bench: wrote {args.out}")
 
 

@@ -2,7 +2,8 @@
 
 A writer process publishes N feedback states (one per topic, as the estimator did before session 12, or N = 1
 as the feedback message it publishes now); a reader process answers with one JointTargets once all N are in.
-The round trip, timed in the writer, is two hops plus N - 1 extra deliveries. The separate-process graph's
+The round trip, timed in the writer from its first publish to its own callback on the answer (what a simulator
+waiting for its targets sees), is two hops plus N - 1 extra deliveries. The separate-process graph's
 answer is three hops (simulator -> estimator -> policy -> simulator) plus the nodes' own work.
 """
 
@@ -29,7 +30,7 @@ def round_trip(topic_counts: tuple[int, ...] = (1, 10), repeats: int = 2) -> dic
     for _ in range(repeats):
         for count in topic_counts:
             out.setdefault(f"topics_{count}", []).append(_one(count))
-    summary = {key: _summary(runs) for key, runs in out.items()}
+    summary: dict[str, Any] = {key: _summary(runs) for key, runs in out.items()}
     summary["note"] = (
         "writer and reader are separate processes on LeanExecutor, raw CDR from the project's codec, "
         f"{ROUNDS} round trips {PERIOD_S * 1e3:g} ms apart per run, the first 20 dropped; one reliable, "

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import sys
+from collections.abc import Callable
 
 import numpy as np
 import rclpy
@@ -29,9 +31,8 @@ def main() -> None:
             answer.publish(encoder.targets(stamp, 0, np.zeros(12)))
 
     for i in range(count):
-        node.create_subscription(
-            FeedbackState, f"bench/state_{i}", lambda data, i=i: on_state(data, i), ros_io.STATE_QOS, raw=True
-        )
+        callback: Callable[[bytes], None] = functools.partial(on_state, index=i)
+        node.create_subscription(FeedbackState, f"bench/state_{i}", callback, ros_io.STATE_QOS, raw=True)
     executor = ros_io.make_executor(node.context)
     executor.add_node(node)
     with contextlib.suppress(KeyboardInterrupt, rclpy.executors.ExternalShutdownException):

@@ -13,7 +13,7 @@ import tempfile
 import threading
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -194,10 +194,13 @@ def _realtime_probe(duration: float, compose: bool, live_saliency: bool = False)
             if not deserialize_message(data, JointTargets).safe_hold:
                 answers.append((ros_io.header_stamp_ns(data), info["received_timestamp"], time.perf_counter()))
 
+        # (data, info) callbacks: rclpy passes the message info to a callback that takes two arguments
         node.create_subscription(
-            JointState, ros_io.TOPICS["joint_states"], on_sensor, ros_io.SENSOR_INPUT_QOS, raw=True
+            JointState, ros_io.TOPICS["joint_states"], cast(Any, on_sensor), ros_io.SENSOR_INPUT_QOS, raw=True
         )
-        node.create_subscription(JointTargets, ros_io.TOPICS["joint_targets"], on_target, ros_io.COMMAND_QOS, raw=True)
+        node.create_subscription(
+            JointTargets, ros_io.TOPICS["joint_targets"], cast(Any, on_target), ros_io.COMMAND_QOS, raw=True
+        )
         executor = ros_io.make_executor(context)
         executor.add_node(node)
         spinner = threading.Thread(target=executor.spin, daemon=True)

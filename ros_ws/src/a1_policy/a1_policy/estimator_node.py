@@ -5,8 +5,8 @@ those are, and when a control step is complete, is decided by `a1_core.sample_sy
 unit-tested): a sample is complete when joint states, IMU, foot contacts and odometry with one stamp are all
 in, or when it arrives in an a1_msgs/SensorSamples batch (lockstep simulation). The states then go out tagged
 with the control step counter k, which is the phase clock and what the policy answers: all of them in one
-/a1/feedback_states message (what a policy node reads), and each on /a1/feedback/<name> while that topic has a
-subscriber (a recorder, a plot). This node only decodes, publishes and re-sends.
+/a1/feedback_states message (what a policy node reads), then each on /a1/feedback/<name> (for recorders, plots
+and tools). This node only decodes, publishes and re-sends.
 """
 
 from __future__ import annotations
@@ -65,9 +65,9 @@ class EstimatorNode(Node):
         # how the inputs are made, latched: a policy node checks it against its checkpoint before acting
         self.pub_config = self.create_publisher(String, ros_io.TOPICS["estimator_config"], ros_io.LATCHED_QOS)
         self.pub_config.publish(String(data=json.dumps(self.config.to_dict(), sort_keys=True)))
-        # what a policy node reads: every state of the sample in one write (a write costs about 0.1 ms here)
+        # what a policy node reads: every state of the sample in one write (a write costs 0.04-0.1 ms here)
         self.pub_bundle = self.create_publisher(FeedbackStates, ros_io.TOPICS["feedback_states"], ros_io.STATE_QOS)
-        # one topic per state, for tools, plots and recorders: written only while someone subscribes
+        # one topic per state, for tools, plots and recorders
         self.pubs = {
             name: self.create_publisher(FeedbackState, ros_io.feedback_topic(name), ros_io.STATE_QOS)
             for name in (*STATE_NAMES, PHASE)
@@ -157,18 +157,16 @@ class EstimatorNode(Node):
                     callback(sample.name, sample)
 
     def _publish_states(self) -> None:
-        """The last sample's states on the per-state topics that have a subscriber (each packed once): a write
-        to a topic nobody reads still costs about 40 us here, ten of them per control step."""
+        """The last sample's states on the per-state topics (each packed once), after the one message a policy
+        waits for. Written whether or not anyone listens: their latched sample is then never older than a
+        control period for a late `ros2 topic echo`."""
         for i, sample in enumerate(self._published):
-            pub = self.pubs[sample.name]
-            if pub.get_subscription_count() == 0:
-                continue
             data = self._published_data[i]
             if data is None:
                 data = self._published_data[i] = self.encoders.pack(
                     sample.name, sample.stamp_ns, sample.step, sample.values
                 )
-            pub.publish(data)
+            self.pubs[sample.name].publish(data)
 
 
 def main(args: list[str] | None = None) -> None:

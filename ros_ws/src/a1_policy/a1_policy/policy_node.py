@@ -75,7 +75,8 @@ class PolicyNode(Node):
         self.stale_limit = params["stale_periods"] * self.period
         self.builder = ObservationBuilder(layout)
         self._pending: dict[int, dict[str, FeedbackSample]] = {}
-        self._answered: dict[int, bytes] = {}  # the serialised targets of the last step answered
+        # the serialised targets of the last step answered, by (step, stamp): a re-sent sample has both the same
+        self._answered: dict[tuple[int, int], bytes] = {}
         self._last_step: int | None = None
         self._last_input_time: Time | None = None
         self._last_good_ns: int | None = None  # node-clock time of the last good step
@@ -86,7 +87,7 @@ class PolicyNode(Node):
         # policy steps are volatile: whatever is published before the recorder's subscription matches this
         # publisher is not in the bag, and a graph-wide count says nothing about this publisher's own matches
         self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S if params["wait_for_recorder"] else None
-        self.input_topic = ros_io.TOPICS["feedback_states"]
+        self.input_topic = self.resolve_topic_name(ros_io.TOPICS["feedback_states"])  # as logged: namespace included
         if subscribe_feedback:  # raw bytes, decoded without Python messages
             self.create_subscription(
                 FeedbackStates,
@@ -117,8 +118,8 @@ class PolicyNode(Node):
 
     # ------------------------------------------------------------------ inputs
     def on_states(self, data: bytes) -> None:
-        """One serialised FeedbackStates: the inputs of one control step (states this policy does not take are
-        ignored)."""
+        """One serialised FeedbackStates: the inputs of one control step, taken or refused as one (states this
+        policy does not take are ignored)."""
         try:
             samples = decode_feedback_states(data)
         except ValueError as err:
@@ -128,33 +129,40 @@ class PolicyNode(Node):
         if missing:
             self._hold(f"{self.input_topic} carries no {', '.join(missing)} (it has {', '.join(samples) or 'nothing'})")
             return
-        step = samples[self.inputs[0]].step
-        if step in self._answered and not self._pending.get(step):
-            self.pub_targets.publish(self._answered[step])  # a re-sent sample: answer again, identically
+        first = samples[self.inputs[0]]
+        step, answered = first.step, self._answered.get((first.step, first.stamp_ns))
+        if answered is not None:
+            self.pub_targets.publish(answered)  # a re-sent sample: answer again, identically
             return
-        for name in self.inputs:
-            self.on_sample(name, samples[name])
+        self._take_step(step, {name: samples[name] for name in self.inputs}, self.input_topic)
 
     def on_sample(self, name: str, msg: FeedbackSample) -> None:
-        """One feedback state of input `name`; acts when step k's inputs are all in."""
-        step = msg.step
-        if step in self._answered and len(self._pending.get(step, {})) == 0:
-            self.pub_targets.publish(self._answered[step])  # a re-sent input: answer again, identically
+        """One feedback state of input `name` from an estimator in this process (composed); acts when step k's
+        inputs are all in."""
+        step, answered = msg.step, self._answered.get((msg.step, msg.stamp_ns))
+        if answered is not None and not self._pending.get(step):
+            if name == self.inputs[0]:  # a re-sent sample comes as all of its states: answer it once
+                self.pub_targets.publish(answered)
             return
         if msg.name != name:
-            self._hold(f"input {name} carries state '{msg.name}'")
-            return
-        problem = implausible(name, np.asarray(msg.values))
-        if problem is not None:
-            self._hold(f"input {name} (step {step}): {problem}")
+            self._hold(f"the estimator in this process handed state '{msg.name}' as input {name}")
             return
         self._pending.setdefault(step, {})[name] = msg
         for old in [k for k in self._pending if k < step - PENDING_STEPS]:  # an input that never completes a step
             del self._pending[old]
         if len(self._pending[step]) == len(self.inputs):
-            self._act(step, self._pending.pop(step))
+            self._take_step(step, self._pending.pop(step), "the estimator in this process")
             for old in [k for k in self._pending if k < step]:
                 del self._pending[old]
+
+    def _take_step(self, step: int, msgs: dict[str, FeedbackSample], source: str) -> None:
+        """All of step `step`'s inputs, checked together: one implausible state refuses the whole step."""
+        for name, msg in msgs.items():
+            problem = implausible(name, np.asarray(msg.values))
+            if problem is not None:
+                self._hold(f"{source} (step {step}): {name}: {problem}")
+                return
+        self._act(step, msgs)
 
     def _on_set_parameters(self, changes) -> SetParametersResult:
         """stale_periods may change while running (its descriptor refuses values out of range)."""
@@ -231,7 +239,7 @@ class PolicyNode(Node):
             self.get_logger().info("inputs are back: policy resumed")
         targets = self.encoders.targets(stamp_ns, step, out.joint_targets)  # serialised JointTargets
         self.pub_targets.publish(targets)
-        self._answered = {step: targets}
+        self._answered = {(step, stamp_ns): targets}
         self._last_targets = out.joint_targets
         self.pub_step.publish(
             self.encoders.policy_step(stamp_ns, step, obs, out.network_output, out.action, out.joint_targets)

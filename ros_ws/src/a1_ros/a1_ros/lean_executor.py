@@ -223,8 +223,11 @@ class LeanExecutor:
             if service is not None:
                 self._run_service(service)
         for waitable in entities.waitables if with_waitables else ():
-            if waitable.is_ready(ws):
-                _run_coroutine(waitable.execute(waitable.take_data()))
+            try:  # the waitables of an entity a callback above destroyed are gone with it
+                if waitable.is_ready(ws):
+                    _run_coroutine(waitable.execute(waitable.take_data()))
+            except InvalidHandle:
+                continue
 
     # ------------------------------------------------------------------ one entity each
     @staticmethod

@@ -104,7 +104,13 @@ def test_an_inconsistent_feedback_bundle_is_a_named_error(names, sizes, values, 
     data = serialize_message(FeedbackStates(step=1, names=names, sizes=sizes, values=values))
     with pytest.raises(ValueError, match=problem):
         decode_feedback_states(data)
-    for length in range(0, len(data), 7):  # and every cut of it
+
+
+def test_every_cut_of_a_feedback_bundle_is_a_value_error():
+    samples = [FeedbackSample(5, "joint_position", 3, np.ones(12)), FeedbackSample(5, "phase", 3, np.ones(2))]
+    data = FeedbackBundleEncoder("base").pack(5, 3, samples)
+    assert set(decode_feedback_states(data)) == {"joint_position", "phase"}  # whole, it decodes
+    for length in range(len(data)):
         with pytest.raises(ValueError):
             decode_feedback_states(data[:length])
 

@@ -255,13 +255,16 @@ class SimNode(Node):
 
     # ------------------------------------------------------------------ loops
     def wait_for_graph(self) -> None:
-        """Hold the first sample until `wait_for_subscribers` nodes take joint states and a policy is up."""
+        """Hold the first sample until `wait_for_subscribers` nodes take the sensors (in lockstep the sample
+        batches) and a policy is up."""
         if self.wait_for_subscribers <= 0:
             return
         deadline = time.monotonic() + self.wait_timeout
         while rclpy.ok() and time.monotonic() < deadline:
+            # lockstep: what the estimator reads is the batch (once it has one, it closes its per-topic inputs)
+            sensors = self.pub_samples if self.mode == "lockstep" else self.pub_joints
             ready = (
-                self.pub_joints.get_subscription_count() >= self.wait_for_subscribers
+                sensors.get_subscription_count() >= self.wait_for_subscribers
                 and self.count_publishers(ros_io.TOPICS["joint_targets"]) > 0
             )
             if ready and self.wait_for_recorder:
