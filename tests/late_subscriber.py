@@ -10,11 +10,16 @@ import json
 import time
 
 import rclpy
-from a1_msgs.msg import FeedbackState, JointTargets, PolicyStep
+from a1_msgs.msg import FeedbackState, FeedbackStates, JointTargets, PolicyStep
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 
-TYPES = {"feedback": FeedbackState, "policy_step": PolicyStep, "joint_targets": JointTargets}
+TYPES = {
+    "feedback": FeedbackState,
+    "feedback_states": FeedbackStates,
+    "policy_step": PolicyStep,
+    "joint_targets": JointTargets,
+}
 
 
 def adapted_qos(node, topic: str) -> QoSProfile:

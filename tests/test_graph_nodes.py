@@ -345,7 +345,7 @@ def test_estimator_holds_odometry_from_a_slower_unsynchronised_source(tmp_path):
             )
         }
         topic = ros_io.feedback_topic("base_linear_velocity")
-        node.create_subscription(FeedbackState, topic, received.append, ros_io.STATE_QOS)
+        node.create_subscription(FeedbackState, topic, received.append, ros_io.PER_STATE_QOS)
         executor = rclpy.executors.SingleThreadedExecutor(context=context)
         executor.add_node(node)
 

@@ -1,5 +1,6 @@
 """Streaming topics hold no backlog for late joiners: a `ros2 topic echo` started on a running graph gets at
-most the latest feedback state and no old policy steps, while commands stay latched."""
+most the latest /a1/feedback_states, nothing old on the per-state feedback topics or the policy steps, while
+commands stay latched."""
 
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ def test_a_late_subscriber_gets_no_old_feedback_or_policy_steps(tmp_path):
         time.sleep(8.0)  # the graph has been stepping for several seconds: a deep history would be full
         probe = [sys.executable, str(ROOT / "tests/late_subscriber.py"), "--listen", "2.5"]
         probe += ["--topic", "feedback", "/a1/feedback/gravity_vector", "--topic", "policy_step", "/a1/policy_step"]
+        probe += ["--topic", "feedback_states", "/a1/feedback_states"]
         probe += ["--topic", "joint_targets", "/a1/joint_targets"]
         result = subprocess.run(probe, env=env, capture_output=True, text=True, timeout=60)
         assert result.returncode == 0, result.stdout + result.stderr
@@ -32,10 +34,11 @@ def test_a_late_subscriber_gets_no_old_feedback_or_policy_steps(tmp_path):
     finally:
         stack.terminate()
         out, _ = stack.communicate(timeout=60)
-    feedback, steps, targets = (
-        seen[t] for t in ("/a1/feedback/gravity_vector", "/a1/policy_step", "/a1/joint_targets")
+    feedback, bundle, steps, targets = (
+        seen[t] for t in ("/a1/feedback/gravity_vector", "/a1/feedback_states", "/a1/policy_step", "/a1/joint_targets")
     )
     assert feedback["received"] >= 20 and steps["received"] >= 20, (seen, out[-2000:])  # live, at 25 Hz
-    assert feedback["old"] <= 1, seen  # depth-1 latched: the latest sample at most
+    assert bundle["received"] >= 20 and bundle["old"] <= 1, seen  # depth-1 latched: the latest sample at most
+    assert feedback["old"] == 0, seen  # streamed, written only while subscribed: nothing kept from before
     assert steps["old"] == 0, seen  # volatile: nothing from before the subscriber joined
     assert targets["received"] >= 20, seen

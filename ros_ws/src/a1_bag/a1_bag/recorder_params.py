@@ -15,7 +15,7 @@ STACK_TYPES = {
 }
 DEFAULT_TOPICS = list(STACK_TYPES)
 SENSOR = {TOPICS[k] for k in SENSOR_TOPICS}
-LATCHED = {TOPICS[k] for k in LATCHED_TOPICS} | {feedback_topic(n) for n in FEEDBACK_NAMES}
+LATCHED = {TOPICS[k] for k in LATCHED_TOPICS}  # the per-state feedback topics stream (ros_io.PER_STATE_QOS)
 
 
 PARAMETERS = {

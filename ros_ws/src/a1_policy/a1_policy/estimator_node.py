@@ -5,8 +5,8 @@ those are, and when a control step is complete, is decided by `a1_core.sample_sy
 unit-tested): a sample is complete when joint states, IMU, foot contacts and odometry with one stamp are all
 in, or when it arrives in an a1_msgs/SensorSamples batch (lockstep simulation). The states then go out tagged
 with the control step counter k, which is the phase clock and what the policy answers: all of them in one
-/a1/feedback_states message (what a policy node reads), then each on /a1/feedback/<name> (for recorders, plots
-and tools). This node only decodes, publishes and re-sends.
+/a1/feedback_states message (what a policy node reads), then each on /a1/feedback/<name> while that topic has
+a subscriber (a recorder, a plot). This node only decodes, publishes and re-sends.
 """
 
 from __future__ import annotations
@@ -67,9 +67,9 @@ class EstimatorNode(Node):
         self.pub_config.publish(String(data=json.dumps(self.config.to_dict(), sort_keys=True)))
         # what a policy node reads: every state of the sample in one write (a write costs 0.04-0.1 ms here)
         self.pub_bundle = self.create_publisher(FeedbackStates, ros_io.TOPICS["feedback_states"], ros_io.STATE_QOS)
-        # one topic per state, for tools, plots and recorders
+        # one topic per state, for tools, plots and recorders: streamed, and written only while subscribed
         self.pubs = {
-            name: self.create_publisher(FeedbackState, ros_io.feedback_topic(name), ros_io.STATE_QOS)
+            name: self.create_publisher(FeedbackState, ros_io.feedback_topic(name), ros_io.PER_STATE_QOS)
             for name in (*STATE_NAMES, PHASE)
         }
         self.types = {"joint_states": JointState, "imu": Imu, "foot_contacts": FootContacts, "odom": Odometry}
@@ -157,16 +157,19 @@ class EstimatorNode(Node):
                     callback(sample.name, sample)
 
     def _publish_states(self) -> None:
-        """The last sample's states on the per-state topics (each packed once), after the one message a policy
-        waits for. Written whether or not anyone listens: their latched sample is then never older than a
-        control period for a late `ros2 topic echo`."""
+        """The last sample's states on the per-state topics that have a subscriber (each packed once), after the
+        one message a policy waits for. Ten writes to nobody cost the policy's step more than the one it reads
+        (a write costs 0.04-0.1 ms here, and they compete for the two cores at the moment the policy works)."""
         for i, sample in enumerate(self._published):
+            pub = self.pubs[sample.name]
+            if pub.get_subscription_count() == 0:
+                continue
             data = self._published_data[i]
             if data is None:
                 data = self._published_data[i] = self.encoders.pack(
                     sample.name, sample.stamp_ns, sample.step, sample.values
                 )
-            self.pubs[sample.name].publish(data)
+            pub.publish(data)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -272,7 +272,7 @@ class ClockWatcher:
         self.node = rclpy.create_node("a1_stack_monitor", context=self.context, namespace=namespace or None)
         self._stamp_ns = ros_io.header_stamp_ns
         topic = ros_io.feedback_topic("phase")
-        self.node.create_subscription(FeedbackState, topic, self._on_stamp, ros_io.STATE_QOS, raw=True)
+        self.node.create_subscription(FeedbackState, topic, self._on_stamp, ros_io.PER_STATE_QOS, raw=True)
         self.executor = ros_io.make_executor(self.context)
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self._spin, daemon=True)

@@ -44,10 +44,10 @@ COMMAND_QOS = QoSProfile(  # reliable; a late joiner gets the latest commands; a
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
     history=HistoryPolicy.KEEP_LAST,
 )
-# feedback states: reliable, and only the latest sample kept for late joiners (a late `ros2 topic echo` prints
-# one sample, never a backlog; one sample per topic is in flight per control period). Best effort costs a
-# quarter per message (18 vs 74 us to one reader, measured here) but lost the first samples to a policy that
-# matched late, which cost lockstep a 0.2 s re-send each time (six in a one-second 500 Hz test).
+# /a1/feedback_states, what the policy reads: reliable, and only the latest sample kept for late joiners (a late
+# `ros2 topic echo` prints one sample, never a backlog; one sample is in flight per control period). Best effort
+# costs a quarter per message (18 vs 74 us to one reader, measured here) but lost the first samples to a policy
+# that matched late, which cost lockstep a 0.2 s re-send each time (six in a one-second 500 Hz test).
 STATE_QOS = QoSProfile(
     depth=1,
     reliability=ReliabilityPolicy.RELIABLE,
@@ -67,6 +67,10 @@ STREAM_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
 )
 
+
+# /a1/feedback/<state>, for recorders and plots: streamed (volatile), and written only while subscribed, so a
+# late joiner never gets a sample kept from before it joined
+PER_STATE_QOS = STREAM_QOS
 
 TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)  # as tf2's broadcasters offer
 LATCHED_QOS = QoSProfile(  # /tf_static and /robot_description: one message, for every late joiner
