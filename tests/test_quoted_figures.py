@@ -399,41 +399,72 @@ def test_readme_opening_quotes_when_the_from_scratch_trot_first_met_the_criterio
     assert f"a snapshot first did at {first['wall_time_h']:.2f} h" in text
 
 
-def _median_of_rounds(d: dict, side: str, config: str) -> float:
-    import statistics
+def _recorded(name: str) -> dict:
+    return json.loads((ROOT / "bench/recorded" / name).read_text())
 
-    rounds = [k for k in d if k.startswith(f"{side}_")]
-    return round(statistics.median(d[r]["graph_realtime"][config]["latency_ms"]["median"] for r in rounds), 3)
+
+def _round_medians(d: dict, side: str, config: str) -> list[float]:
+    return [d[r]["graph_realtime"][config]["latency_ms"]["median"] for r in d if r.startswith(f"{side}_")]
 
 
 def test_readme_and_bench_results_quote_the_session_12_idle_graph_figures():
-    realtime = json.loads((ROOT / "bench/recorded/graph_session12_feedback_bundle_realtime.json").read_text())
-    lockstep = json.loads((ROOT / "bench/recorded/graph_session12_lockstep.json").read_text())
+    import statistics
+
+    final = _recorded("graph_session12_realtime.json")
+    latched = _recorded("graph_session12_realtime_lazy_latched.json")
+    always = _recorded("graph_session12_realtime_per_state_always_written.json")
     readme = " ".join((ROOT / "README.md").read_text().split())
     results = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
-    sep_after, sep_before = (_median_of_rounds(realtime, side, "separate") for side in ("after", "before"))
-    com_after, com_before = (_median_of_rounds(realtime, side, "composed") for side in ("after", "before"))
-    for text in (readme, results):
-        assert f"median of {sep_after} ms against {sep_before} ms" in text
-        assert f"composed, {com_after} ms ({com_before} ms before" in text
-    after_medians = [
-        realtime[k]["graph_realtime"]["separate"]["latency_ms"]["median"] for k in realtime if k.startswith("after_")
-    ]
-    before_medians = [
-        realtime[k]["graph_realtime"]["separate"]["latency_ms"]["median"] for k in realtime if k.startswith("before_")
-    ]
-    assert max(after_medians) < min(before_medians) and sep_after > 2.0  # "every run after was below"; goal missed
-    clean, before = lockstep["after_2"]["graph_lockstep"], lockstep["before_1"]["graph_lockstep"]
-    sep, com = clean["filter_500hz"]["rtf"], clean["filter_500hz_composed"]["rtf"]
-    sep_before, com_before = before["filter_500hz"]["rtf"], before["filter_500hz_composed"]["rtf"]
-    quoted = (
-        f"{sep}x real time as separate processes and {com}x composed in the undisturbed run"
-        f" ({sep_before}x and {com_before}x before)"
+
+    def median_of_rounds(d: dict, side: str, config: str = "separate") -> float:
+        return round(statistics.median(_round_medians(d, side, config)), 3)
+
+    sep = (median_of_rounds(final, "after"), median_of_rounds(final, "before"))
+    sep_latched = (median_of_rounds(latched, "after"), median_of_rounds(latched, "before"))
+    com = (median_of_rounds(final, "after", "composed"), median_of_rounds(final, "before", "composed"))
+    assert f"median of {sep[0]} ms against {sep[1]} ms before the change ({sep_latched[0]} ms against" in readme
+    assert f"composed, {com[0]} ms against {com[1]} ms, on the edge" in readme
+    assert f"{sep[0]} ms against {sep[1]} ms before in the final code" in results
+    assert f"{sep_latched[0]} ms against {sep_latched[1]} ms in an earlier run" in results
+    assert max(_round_medians(latched, "after", "separate")) < min(_round_medians(latched, "before", "separate"))
+    always_after, always_before = median_of_rounds(always, "after"), median_of_rounds(always, "before")
+    assert (
+        f"the gain was gone: {always_after} ms against {always_before} ms" in results and always_after > always_before
     )
-    assert quoted in readme and quoted in results
-    disturbed = lockstep["after_1"]["graph_lockstep"]
-    assert f"physics {disturbed['filter_500hz']['per_step_ms']['physics']} ms per step" in results
-    assert disturbed["filter_500hz"]["per_step_ms"]["physics"] > 1.3 * clean["filter_500hz"]["per_step_ms"]["physics"]
+    assert sep[0] < sep[1] and sep[0] > 2.0  # an improvement, and the 2 ms goal missed, as both texts say
+    composed = [
+        m for d in (final, latched, always) for side in ("after", "before") for m in _round_medians(d, side, "composed")
+    ]
+    assert f"medians {min(composed)}-{max(composed)} ms across this session's composed rounds" in results
+    rounds = {k: v["graph_realtime"] for k, v in final.items() if k.startswith("after_")}
+    jitter = {c: [r[c]["period_jitter_ms"]["p99"] for r in rounds.values()] for c in ("separate", "composed")}
+    assert f"p99 is {min(jitter['separate']):.1f}-{max(jitter['separate']):.1f} ms separate" in results
+    assert f"and {min(jitter['composed']):.1f}-{max(jitter['composed']):.1f} ms composed in the final rounds" in results
+    hop = _recorded("dds_round_trip_idle.json")
+    one, ten = hop["topics_1"]["median_ms"], hop["topics_10"]["median_ms"]
+    assert f"{one[0]} and {one[1]} ms over one topic, {ten[0]} and {ten[1]} ms over ten" in results
+    assert 1.2 < 1.5 * statistics.median(one) < 1.6  # "three hops alone are about 1.3 ms" (a hop is half a round trip)
+    lockstep = _recorded("graph_session12_lockstep.json")
+    calm, before = lockstep["after_2"]["graph_lockstep"], lockstep["before_1"]["graph_lockstep"]
+    sep_rtf, com_rtf = calm["filter_500hz"]["rtf"], calm["filter_500hz_composed"]["rtf"]
+    assert f"{sep_rtf}x real time separate and {com_rtf}x composed in the least disturbed round" in readme
+    quoted = (
+        f"separate {sep_rtf}x after in the least disturbed round, {before['filter_500hz']['rtf']}x before;"
+        f" composed {com_rtf}x and {before['filter_500hz_composed']['rtf']}x"
+    )
+    assert quoted in results
+    physics = [
+        r["graph_lockstep"][c]["per_step_ms"]["physics"]
+        for k, r in lockstep.items()
+        if k[-2] == "_"
+        for c in ("filter_500hz", "filter_500hz_composed")
+    ]
+    assert f"physics {min(physics)}-{max(physics)} ms per control step" in readme + results
+    answer = (
+        calm["filter_500hz"]["per_step_ms"]["graph_answer"],
+        before["filter_500hz"]["per_step_ms"]["graph_answer"],
+    )
+    assert f"{answer[0]} ms separate after against {answer[1]} ms before" in results
 
 
 def test_bench_results_quote_the_session_11_idle_graph_figures():
