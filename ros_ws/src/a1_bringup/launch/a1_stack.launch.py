@@ -47,7 +47,7 @@ def _control_nodes(context):
             package="a1_policy",
             executable="estimator_node",
             name="a1_estimator",
-            parameters=[config, settings],
+            parameters=[config, settings, {"wait_for_recorder": recording}],
             condition=UnlessCondition(compose),
         ),
         _graph_node(

@@ -12,6 +12,7 @@ a subscriber (a recorder, a plot). This node only decodes, publishes and re-send
 from __future__ import annotations
 
 import json
+import time
 from collections.abc import Callable, Collection
 from typing import cast
 
@@ -33,6 +34,7 @@ from std_msgs.msg import Header, String
 from a1_policy.node_parameters import ESTIMATOR_PARAMETERS
 
 PARAMETERS = ESTIMATOR_PARAMETERS
+RECORDER_WAIT_S = 60.0  # as the policy node's
 
 
 class EstimatorNode(Node):
@@ -56,6 +58,9 @@ class EstimatorNode(Node):
             on_resend=self._resend,
             log_error=lambda text: self.get_logger().error(text, throttle_duration_sec=1.0),
         )
+        # the per-state topics are volatile and written only while subscribed: with a recorder expected, nothing
+        # goes out before it has matched them all (or the deadline passed), so its bag misses no early step
+        self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S if own["wait_for_recorder"] else None
         self._published: list[FeedbackSample] = []  # the last sample's states, for re-sending
         self._published_data: list[bytes | None] = []  # and their serialised messages, once packed
         self._local: list[tuple[Callable[[str, FeedbackSample], None], Collection[str]]] = []
@@ -124,9 +129,13 @@ class EstimatorNode(Node):
 
     def _resend(self) -> None:
         """The simulator re-sent a sample it had no answer to: the last states again."""
+        if not self._published or not self._recorder_listens():
+            return
         self._deliver_local()
-        if self._bundle_data is not None:
-            self.pub_bundle.publish(self._bundle_data)
+        if self._bundle_data is None:  # held back when it was made (the recorder had not matched yet)
+            first = self._published[0]
+            self._bundle_data = self.bundle_encoder.pack(first.stamp_ns, first.step, self._published)
+        self.pub_bundle.publish(self._bundle_data)
         self._publish_states()
 
     def _publish(self, stamp: int) -> None:
@@ -137,10 +146,13 @@ class EstimatorNode(Node):
         self._published = [
             FeedbackSample(stamp, name, step, np.array(value, dtype=np.float64)) for name, value in values.items()
         ]
+        self._published_data = [None] * len(self._published)
+        self._bundle_data = None
+        if not self._recorder_listens():
+            return  # unsent: the lockstep simulator sends the sample again
         self._deliver_local()  # before packing: a composed policy answers first
         self._bundle_data = self.bundle_encoder.pack(stamp, step, self._published)
         self.pub_bundle.publish(self._bundle_data)  # first: a policy in another process waits for it
-        self._published_data = [None] * len(self._published)
         self._publish_states()
 
     def connect_local(self, callback: Callable[[str, FeedbackSample], None], names: Collection[str]) -> None:
@@ -155,6 +167,20 @@ class EstimatorNode(Node):
             for sample in self._published:
                 if sample.name in names:
                     callback(sample.name, sample)
+
+    def _recorder_listens(self) -> bool:
+        """Whether a recorder takes every per-state topic (always, without `wait_for_recorder`); past the deadline
+        the wait ends with a warning."""
+        if self._recorder_deadline is None:
+            return True
+        if all(pub.get_subscription_count() >= 1 for pub in self.pubs.values()):
+            self._recorder_deadline = None
+            return True
+        if time.monotonic() > self._recorder_deadline:
+            self.get_logger().warning(f"no recorder matched the per-state topics in {RECORDER_WAIT_S:g} s; running")
+            self._recorder_deadline = None
+            return True
+        return False
 
     def _publish_states(self) -> None:
         """The last sample's states on the per-state topics that have a subscriber (each packed once), after the

@@ -32,6 +32,11 @@ ESTIMATOR_PARAMETERS = {
     "odom_max_age": Param(
         0.1, "the latest odometry up to this old (s) stands in for a sample's own", low=0.0, high=10.0
     ),
+    "wait_for_recorder": Param(
+        False,
+        "recording: send a step's states only once a recorder takes every per-state feedback topic (a1-stack sets "
+        "it with --record; lockstep re-sends the sample meanwhile), so the bag's per-state topics start at step 0",
+    ),
 }
 
 

@@ -304,8 +304,9 @@ def run(args: argparse.Namespace) -> int:
     expected = 1 + ("a1_recorder" in config)  # the estimator, and the recorder when recording
     sim.setdefault("wait_for_subscribers", expected)
     sim.setdefault("wait_for_recorder", "a1_recorder" in config)
-    if "a1_recorder" in config:  # its first answer waits for the recorder to match its own publishers
+    if "a1_recorder" in config:  # their first outputs wait for the recorder to match their publishers
         config["a1_policy"]["ros__parameters"].setdefault("wait_for_recorder", True)
+        config.setdefault("a1_estimator", {}).setdefault("ros__parameters", {}).setdefault("wait_for_recorder", True)
     params_file = log_dir / "params.yaml"
     # /**/ keys: the file configures the nodes in whatever namespace they run
     params_file.write_text(yaml.safe_dump({WILDCARD + k: v for k, v in config.items()}, sort_keys=False))
