@@ -129,14 +129,8 @@ class EstimatorNode(Node):
 
     def _resend(self) -> None:
         """The simulator re-sent a sample it had no answer to: the last states again."""
-        if not self._published or not self._recorder_listens():
-            return
-        self._deliver_local()
-        if self._bundle_data is None:  # held back when it was made (the recorder had not matched yet)
-            first = self._published[0]
-            self._bundle_data = self.bundle_encoder.pack(first.stamp_ns, first.step, self._published)
-        self.pub_bundle.publish(self._bundle_data)
-        self._publish_states()
+        if self._published:
+            self._send()
 
     def _publish(self, stamp: int) -> None:
         """The sample's states as one FeedbackStates and one FeedbackState each, packed by the codec (a1_ros.wire)."""
@@ -148,11 +142,18 @@ class EstimatorNode(Node):
         ]
         self._published_data = [None] * len(self._published)
         self._bundle_data = None
+        self._send()
+
+    def _send(self) -> None:
+        """The last sample's states: to a composed policy, then in the one message a policy in another process
+        waits for, then on the per-state topics; packed once, when first sent."""
         if not self._recorder_listens():
             return  # unsent: the lockstep simulator sends the sample again
         self._deliver_local()  # before packing: a composed policy answers first
-        self._bundle_data = self.bundle_encoder.pack(stamp, step, self._published)
-        self.pub_bundle.publish(self._bundle_data)  # first: a policy in another process waits for it
+        if self._bundle_data is None:
+            first = self._published[0]
+            self._bundle_data = self.bundle_encoder.pack(first.stamp_ns, first.step, self._published)
+        self.pub_bundle.publish(self._bundle_data)
         self._publish_states()
 
     def connect_local(self, callback: Callable[[str, FeedbackSample], None], names: Collection[str]) -> None:
