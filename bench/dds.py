@@ -10,14 +10,16 @@ answer is three hops (simulator -> estimator -> policy -> simulator) plus the no
 from __future__ import annotations
 
 import os
-import random
 import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from bench.graph import _env as graph_env
 
 READER = "bench.dds_reader"
 ROUNDS = 300
@@ -50,14 +52,8 @@ def _one(count: int) -> dict[str, float]:
     from a1_ros.wire import FeedbackEncoders
 
     with tempfile.TemporaryDirectory() as tmp:
-        env = dict(os.environ)
-        env.update(
-            ROS_DOMAIN_ID=str(random.randint(101, 200)),
-            ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-            ROS_HOME=os.path.join(tmp, "ros"),
-            ROS_LOG_DIR=os.path.join(tmp, "log"),
-        )
-        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        env = graph_env(Path(tmp))  # a random domain, localhost discovery, ROS_HOME and logs under tmp
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = env["ROS_AUTOMATIC_DISCOVERY_RANGE"]  # as the reader's
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
         reader = subprocess.Popen([sys.executable, "-m", READER, str(count)], env=env)

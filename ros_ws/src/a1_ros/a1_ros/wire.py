@@ -156,11 +156,12 @@ class FeedbackBundleEncoder:
         self.frame_id = frame_id
         self._encoder: Encoder | None = None
         self._layout: tuple[tuple[str, int], ...] = ()
+        self._total = 0  # values in the layout
 
     def pack(self, ns: int, step: int, samples: Sequence[FeedbackSample]) -> bytes:
         layout = tuple((m.name, len(m.values)) for m in samples)
         if self._encoder is None or layout != self._layout:
-            total = sum(size for _, size in layout)
+            total = self._total = sum(size for _, size in layout)
             prototype = {
                 "header": {"frame_id": self.frame_id},
                 "names": [name for name, _ in layout],
@@ -170,7 +171,7 @@ class FeedbackBundleEncoder:
             blocks = {"stamp": STAMP, "step": "step"} | ({"values": "values"} if total else {})
             self._encoder, self._layout = Encoder("a1_msgs/msg/FeedbackStates", prototype, blocks), layout
         fields: dict[str, Sequence[float]] = {"stamp": stamp_fields(ns), "step": (int(step),)}
-        if self._layout and sum(size for _, size in self._layout):
+        if self._total:
             fields["values"] = np.concatenate(
                 [np.asarray(m.values, dtype=np.float64).ravel() for m in samples]
             ).tolist()
