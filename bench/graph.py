@@ -135,7 +135,8 @@ def realtime_latency(duration: float = 10.0) -> dict:
     out["live_saliency_ms_per_step"] = _live_saliency_cost()
     out["goal"] = {"latency_median_ms": 2.0, "latency_p99_ms": 10.0, "jitter_p99_ms": 2.0}
     out["note"] = (
-        "latency: from the simulator's DDS write of a sample's /a1/joint_states (source timestamp) to the answering "
+        "latency: from the simulator's first DDS write of a sample (/a1/sensor_samples or /a1/joint_states, "
+        "whichever it writes first; source timestamp) to the answering "
         "/a1/joint_targets reaching a probe node's reader (reception timestamp), both stamped by the middleware; "
         "jitter: between successive answers' reception timestamps; from 1 s after the first answer; a missed "
         "answer shows as a 40 ms period error. callback_latency_ms: the same interval between the probe's Python "
@@ -169,7 +170,7 @@ def _live_saliency_cost(steps: int = 200) -> dict:
 
 def _realtime_probe(duration: float, compose: bool, live_saliency: bool = False) -> dict:
     import rclpy
-    from a1_msgs.msg import JointTargets
+    from a1_msgs.msg import JointTargets, SensorSamples
     from a1_ros import ros_io
     from rclpy.serialization import deserialize_message
     from sensor_msgs.msg import JointState
@@ -188,13 +189,20 @@ def _realtime_probe(duration: float, compose: bool, live_saliency: bool = False)
         answers: list[tuple[int, int, float]] = []
 
         def on_sensor(data, info):  # raw: the probe must not load the machine it measures
-            sensor_at.setdefault(ros_io.header_stamp_ns(data), (info["source_timestamp"], time.perf_counter()))
+            stamp, written = ros_io.header_stamp_ns(data), info["source_timestamp"]
+            if stamp not in sensor_at or written < sensor_at[stamp][0]:  # the sample's first write
+                sensor_at[stamp] = (written, time.perf_counter())
 
         def on_target(data, info):
             if not deserialize_message(data, JointTargets).safe_hold:
                 answers.append((ros_io.header_stamp_ns(data), info["received_timestamp"], time.perf_counter()))
 
         # (data, info) callbacks: rclpy passes the message info to a callback that takes two arguments
+        # the batch is what the estimator reads (written first since session 13; a one-sample batch's stamp is
+        # the sample's); joint states for simulators that write only the sensor topics in realtime
+        node.create_subscription(
+            SensorSamples, ros_io.TOPICS["sensor_samples"], cast(Any, on_sensor), ros_io.SAMPLES_QOS, raw=True
+        )
         node.create_subscription(
             JointState, ros_io.TOPICS["joint_states"], cast(Any, on_sensor), ros_io.SENSOR_INPUT_QOS, raw=True
         )
@@ -240,9 +248,43 @@ def _median_p99(values: np.ndarray) -> dict:
     return {"median": round(float(np.median(values)), 3), "p99": round(float(np.percentile(values, 99)), 3)}
 
 
+def _subscribe_all(node) -> list:
+    """Raw, never-spun readers on the sensor batch (first) and every sensor and ground-truth topic, matched."""
+    from a1_ros import ros_io
+
+    pubs = [
+        node.pub_samples,
+        node.pub_joints,
+        node.pub_imu,
+        node.pub_contacts,
+        node.pub_clock,
+        node.pub_odom,
+        node.pub_gt_odom,
+        node.pub_gt_feet,
+        node.pub_tf,
+    ]
+    readers = [
+        node.create_subscription(pub.msg_type, pub.topic_name, lambda _: None, ros_io.SAMPLES_QOS, raw=True)
+        if pub is node.pub_samples
+        else node.create_subscription(pub.msg_type, pub.topic_name, lambda _: None, ros_io.SENSOR_INPUT_QOS, raw=True)
+        for pub in pubs
+    ]
+    _wait_matched(pubs)
+    return readers
+
+
+def _wait_matched(pubs: list, timeout: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout
+    while any(pub.get_subscription_count() == 0 for pub in pubs):
+        if time.monotonic() > deadline:
+            raise SystemExit("bench: the sim node's topics did not match their readers in 10 s")
+        time.sleep(0.01)
+
+
 def sim_sample_cost(samples: int = 2000) -> dict:
     """The sim node's cost per 2 ms sample in realtime mode: physics, then physics + publishing from the CDR
-    codec (a1_ros.wire) with truth at the control rate, against building every message in Python."""
+    codec (a1_ros.wire) with truth at the control rate and a reader on every topic, against building every
+    message in Python; and the node's cost when only the sample batches are read (the graph without a recorder)."""
     import rclpy
     from a1_ros import ros_io
     from a1_sim.sim_node import SimNode
@@ -273,16 +315,31 @@ def sim_sample_cost(samples: int = 2000) -> dict:
 
             timings = {}
 
-            def encoded() -> None:  # a sample read and published as the simulator node does
-                node.publish_sample(node.read_sample())
+            def encoded() -> None:  # a sample read and published as the realtime simulator node does
+                raw = node.read_sample()
+                node.publish_samples()
+                node.publish_sample(raw)
 
+            # a reader on every topic (a recorder's graph), then on the sample batches only (what the estimator
+            # reads): the node writes a topic only while it has a subscriber
+            readers = _subscribe_all(node)
             for name, publish in (("physics", None), ("codec", encoded), ("built", built_messages)):
+                if name == "built":
+                    _wait_matched([node.pub_samples])
                 start = time.perf_counter()
                 for _ in range(samples):
                     node.sim.advance(node.ticks_per_publish)
                     if publish is not None:
                         publish()
                 timings[name] = (time.perf_counter() - start) / samples * 1e3
+                if name == "codec":
+                    for reader in readers[1:]:
+                        node.destroy_subscription(reader)
+                    start = time.perf_counter()
+                    for _ in range(samples):
+                        node.sim.advance(node.ticks_per_publish)
+                        encoded()
+                    timings["batch_only"] = (time.perf_counter() - start) / samples * 1e3
             node.destroy_node()
         finally:
             rclpy.try_shutdown()
@@ -291,6 +348,7 @@ def sim_sample_cost(samples: int = 2000) -> dict:
         "physics_ms": round(timings["physics"], 3),
         "physics_and_publish_ms": round(timings["codec"], 3),
         "physics_and_built_messages_ms": round(timings["built"], 3),
+        "physics_and_publish_batch_read_only_ms": round(timings["batch_only"], 3),
         "publish_speedup": round((timings["built"] - timings["physics"]) / (timings["codec"] - timings["physics"]), 2),
         "budget_ms": 2.0,
     }

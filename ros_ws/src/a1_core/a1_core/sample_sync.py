@@ -1,7 +1,7 @@
 """Which sensor samples reach the state filters, and when a control step is complete (no ROS imports).
 
 The estimator node's inputs come as four topics (joint states, IMU, foot contacts, odometry; each message
-stamped) or as batches of whole samples (a1_msgs/SensorSamples, lockstep). A sample is complete when all four
+stamped) or as batches of whole samples (a1_msgs/SensorSamples, from the simulator). A sample is complete when all four
 inputs with one stamp are in; odometry, an external source, may instead be the latest one up to
 `odom_hold_ns` old once the driver has moved on. Samples reach the filters on a grid at the filter rate anchored
 at the episode's first sample, so a late or lost sample shifts neither the filter nor the phase clock; the
@@ -75,7 +75,8 @@ class SampleSync:
             self.last_sample_ns = None
 
     def samples(self, parts: Sequence[SensorParts]) -> None:
-        """A batch of whole samples (lockstep): each goes through the same path as one assembled from topics."""
+        """A batch of whole samples (a control period's in lockstep, one in realtime): each goes through the same
+        path as one assembled from topics."""
         self.batched = True
         if parts and parts[-1].stamp_ns == self.last_sample_ns:  # the simulator re-sent: re-send the answer
             self._on_resend()

@@ -3,7 +3,7 @@
 Every sensor sample on the filter grid (`filter_rate_hz`, 500 Hz) passes the state filters; which samples
 those are, and when a control step is complete, is decided by `a1_core.sample_sync.SampleSync` (ROS-free,
 unit-tested): a sample is complete when joint states, IMU, foot contacts and odometry with one stamp are all
-in, or when it arrives in an a1_msgs/SensorSamples batch (lockstep simulation). The states then go out tagged
+in, or when it arrives in an a1_msgs/SensorSamples batch (the simulator, both modes). The states then go out tagged
 with the control step counter k, which is the phase clock and what the policy answers: all of them in one
 /a1/feedback_states message (what a policy node reads), then each on /a1/feedback/<name> while that topic has
 a subscriber (a recorder, a plot). This node only decodes, publishes and re-sends.

@@ -7,12 +7,13 @@ returns what a1_core.messages takes from such a message (both tested); the build
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from a1_core import convention as cv
 from a1_core import messages
+from a1_core.sensor_samples import SAMPLE_FIELDS
 from a1_core.sensors import RawSensors
 
 from a1_ros.cdr_codec import CdrError, Decoder, Encoder
@@ -146,6 +147,44 @@ def decode_feedback_state(data: bytes) -> FeedbackSample:
     are not a whole message raise ValueError."""
     stamp, name, step, values = _FEEDBACK.decode(data)
     return FeedbackSample(_stamp_ns(stamp), name, int(step), values)  # native float64 from the codec
+
+
+class SamplesEncoder:
+    """a1_msgs/SensorSamples from a1_core.sensor_samples.sample_arrays' arrays, with one encoder per number of
+    samples (one in realtime, a control period's in lockstep): a struct pack per field instead of rclpy's
+    message conversion and serialiser (about half the cost)."""
+
+    def __init__(self, frame_id: str) -> None:
+        self.frame_id = frame_id
+        self._by_count: dict[int, Encoder] = {}
+
+    def _encoder(self, count: int) -> Encoder:
+        encoder = self._by_count.get(count)
+        if encoder is None:
+            prototype = {
+                "header": {"frame_id": self.frame_id},
+                "stamp_ns": [0] * count,
+                **{name: [0.0] * (count * width) for name, width in SAMPLE_FIELDS},
+            }
+            blocks = {"stamp": STAMP, "stamp_ns": "stamp_ns", **{name: name for name, _ in SAMPLE_FIELDS}}
+            encoder = self._by_count[count] = Encoder("a1_msgs/msg/SensorSamples", prototype, blocks)
+        return encoder
+
+    def pack(self, arrays: Mapping[str, np.ndarray]) -> bytes:
+        """The message of one or more samples; header.stamp is the last sample's."""
+        stamps = np.asarray(arrays["stamp_ns"], dtype=np.int64)
+        if stamps.size == 0:
+            raise ValueError("a SensorSamples message carries at least one sample")
+        fields: dict[str, Sequence[float] | Sequence[int]] = {
+            "stamp": stamp_fields(int(stamps[-1])),
+            "stamp_ns": stamps.tolist(),
+        }
+        for name, width in SAMPLE_FIELDS:
+            values = np.asarray(arrays[name], dtype=np.float64).ravel()
+            if values.size != stamps.size * width:
+                raise ValueError(f"{name} holds {values.size} values for {stamps.size} samples of {width}")
+            fields[name] = values.tolist()
+        return self._encoder(int(stamps.size)).pack(**fields)
 
 
 class FeedbackBundleEncoder:

@@ -3,13 +3,15 @@ what any publisher sends."""
 
 import numpy as np
 import pytest
-from a1_msgs.msg import FeedbackState, FootContacts
+from a1_core.sensor_samples import SAMPLE_FIELDS, sample_arrays
+from a1_msgs.msg import FeedbackState, FootContacts, SensorSamples
 from a1_ros import ros_io
 from a1_ros.wire import (
     FeedbackBundleEncoder,
     FeedbackEncoders,
     FeedbackSample,
     PolicyOutputEncoders,
+    SamplesEncoder,
     SensorEncoders,
     decode_feedback_state,
     decode_feedback_states,
@@ -145,3 +147,33 @@ def test_every_cut_of_a_feedback_state_is_a_value_error():
     for length in range(len(data)):
         with pytest.raises(ValueError, match="truncated|holds fewer"):
             decode_feedback_state(data[:length])
+
+
+@pytest.mark.parametrize("count", [1, 10, 3])
+def test_samples_encoder_deserialises_to_the_message_rclpy_builds(count):
+    """One encoder serves batches of any size (one sample in realtime, a control period's in lockstep), in
+    any order of sizes, and fills every field of every sample."""
+    rng = np.random.default_rng(count)
+    encoder = SamplesEncoder(ros_io.BASE_FRAME)
+    for _ in range(2):
+        samples = [(int(rng.integers(0, 2**40)), random_raw(rng), rng.normal(size=3)) for _ in range(count)]
+        arrays = sample_arrays(samples)
+        got = deserialize_message(encoder.pack(arrays), SensorSamples)
+        reference = SensorSamples()
+        reference.header.stamp, reference.header.frame_id = ros_io.to_time(samples[-1][0]), ros_io.BASE_FRAME
+        for name, values in arrays.items():
+            setattr(reference, name, values)
+        assert got == reference
+        np.testing.assert_array_equal(got.stamp_ns, [ns for ns, _, _ in samples])
+        for name, width in SAMPLE_FIELDS:
+            assert len(getattr(got, name)) == count * width
+
+
+def test_samples_encoder_refuses_a_batch_that_does_not_add_up():
+    rng = np.random.default_rng(0)
+    arrays = sample_arrays([(5, random_raw(rng), np.zeros(3))])
+    encoder = SamplesEncoder(ros_io.BASE_FRAME)
+    with pytest.raises(ValueError, match="joint_velocity holds 11 values for 1 samples of 12"):
+        encoder.pack({**arrays, "joint_velocity": arrays["joint_velocity"][:11]})
+    with pytest.raises(ValueError, match="at least one sample"):
+        encoder.pack(sample_arrays([]))

@@ -231,7 +231,7 @@ def _refuse_shared_stamps(path: Path, episodes: list[Episode]) -> None:
 
 
 def _raw_samples(path: Path, topics, names: BagTopics) -> dict[int, RawSensors]:
-    """Every complete sensor sample in the bag by stamp: from /a1/sensor_samples (lockstep batches) when
+    """Every complete sensor sample in the bag by stamp: from /a1/sensor_samples (the simulator's batches) when
     recorded, else from the four sensor topics where all four share a stamp."""
     batches = names["sensor_samples"]
     if batches in topics:
@@ -268,7 +268,7 @@ def rebuild_from_raw(
         raise BagError(
             f"{path}: the policy filters its inputs at {config.filter_rate_hz:g} Hz, but the bag holds "
             f"{len(on_grid)} sensor samples for {len(steps)} control steps ({needed} needed); record "
-            "/a1/sensor_samples (lockstep) or the sensor topics at the sensor rate"
+            "/a1/sensor_samples or the sensor topics at the sensor rate"
         )
     estimator = FeedbackEstimator(config, layout)
     obs = [estimator.reset(samples[t0])]

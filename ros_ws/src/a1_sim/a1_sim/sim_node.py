@@ -1,14 +1,16 @@
 """`sim_node`: the A1 simulation as a ROS 2 node, like a robot driver with ground truth on top.
 
 Publishes joint states, IMU, foot contacts, odometry, ground truth and /clock; applies
-/a1/joint_targets through the PD loop. Sensors are sampled at `publish_rate_hz` (500 Hz). Modes:
+/a1/joint_targets through the PD loop. Sensors are sampled at `publish_rate_hz` (500 Hz); what the
+estimator reads is /a1/sensor_samples (whole samples, one message instead of four per sample), and the
+standard sensor topics, ground truth and /tf are written only while something subscribes to them (a
+recorder, RViz, a plot): a write costs 0.04-0.1 ms here, and nobody reading it is still a write. Modes:
 - lockstep: advances one control period only once the targets answering the last published
   control step have arrived (deterministic, as fast as the CPU allows). The period's samples go
-  out together on /a1/sensor_samples (one message instead of four per 2 ms sample), and the four
-  sensor topics carry the control instant's sample; while waiting it re-publishes the last ones
-  so a lost message cannot stall the graph.
-- realtime: free-running at wall-clock rate, every sample on the sensor topics as it happens; the
-  latest targets apply whenever they arrive.
+  out together in one /a1/sensor_samples message, and the sensor topics carry the control instant's
+  sample; while waiting it re-publishes the last ones so a lost message cannot stall the graph.
+- realtime: free-running at wall-clock rate, every sample as it happens (a one-sample
+  /a1/sensor_samples, then the sensor topics); the latest targets apply whenever they arrive.
 """
 
 from __future__ import annotations
@@ -28,10 +30,9 @@ from a1_core.sensor_samples import sample_arrays
 from a1_core.sensors import RawSensors
 from a1_msgs.msg import JointTargets, SensorSamples
 from a1_ros import ros_io
-from a1_ros.wire import SensorEncoders
+from a1_ros.wire import SamplesEncoder, SensorEncoders
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
@@ -90,6 +91,7 @@ class SimNode(Node):
         self.contact = ContactModel("sigmoid", params["contact_c1"], params["contact_c2"])
         self.tick_ns = int(round(1e9 / self.config.physics_rate_hz))
         self.encoders = SensorEncoders(ros_io.BASE_FRAME, ros_io.WORLD_FRAME)
+        self.samples_encoder = SamplesEncoder(ros_io.BASE_FRAME)
 
         qos = ros_io.SENSOR_QOS
         self.pub_joints = self.create_publisher(ros_io.JointState, ros_io.TOPICS["joint_states"], qos)
@@ -97,7 +99,7 @@ class SimNode(Node):
         self.pub_contacts = self.create_publisher(ros_io.FootContacts, ros_io.TOPICS["foot_contacts"], qos)
         self.pub_odom = self.create_publisher(ros_io.Odometry, ros_io.TOPICS["odom"], qos)
         self.pub_samples = self.create_publisher(SensorSamples, ros_io.TOPICS["sensor_samples"], ros_io.SAMPLES_QOS)
-        self._period_samples: list[tuple[int, RawSensors, np.ndarray]] = []  # lockstep: this period's samples
+        self._period_samples: list[tuple[int, RawSensors, np.ndarray]] = []  # read since the last batch
         self._samples_data: bytes | None = None  # and their last message, for re-sending
         self.pub_gt_odom = self.create_publisher(ros_io.Odometry, ros_io.TOPICS["ground_truth_odom"], qos)
         self.pub_gt_feet = self.create_publisher(ros_io.GroundTruthFeet, ros_io.TOPICS["ground_truth_feet"], qos)
@@ -163,22 +165,16 @@ class SimNode(Node):
         return self.episode_offset_ns + self.sim.tick * self.tick_ns
 
     def read_sample(self):
-        """Read the sensors once (noise draws included); lockstep keeps the sample for this period's batch."""
+        """Read the sensors once (noise draws included), kept for the next sample batch."""
         raw = self.sim.read_sensors()
-        if self.mode == "lockstep":
-            velocity_base, _ = ros_io.base_twist(raw.imu_orientation, raw.base_linear_velocity, np.zeros(3))
-            self._period_samples.append((self.now_ns(), raw, velocity_base))
+        velocity_base, _ = ros_io.base_twist(raw.imu_orientation, raw.base_linear_velocity, np.zeros(3))
+        self._period_samples.append((self.now_ns(), raw, velocity_base))
         return raw
 
     def publish_samples(self) -> None:
-        """Lockstep: the samples read since the last call, as one a1_msgs/SensorSamples, before the sensor topics."""
-        msg = SensorSamples()
-        arrays = sample_arrays(self._period_samples)
-        msg.header.stamp = ros_io.to_time(int(arrays["stamp_ns"][-1]))
-        msg.header.frame_id = ros_io.BASE_FRAME
-        for name, values in arrays.items():
-            setattr(msg, name, values)
-        self._samples_data = serialize_message(msg)
+        """The samples read since the last call (lockstep: the control period's; realtime: the one just read) as
+        one a1_msgs/SensorSamples, before the sensor topics."""
+        self._samples_data = self.samples_encoder.pack(sample_arrays(self._period_samples))
         self._period_samples = []
         self.pub_samples.publish(self._samples_data)
 
@@ -189,36 +185,50 @@ class SimNode(Node):
         self.publish_sample(self._period_raw)
 
     def publish_sample(self, raw) -> None:
-        """One sensor sample on the four sensor topics; ground truth only every `truth_rate_hz` (always at
-        control instants). Odometry goes first: the estimator's sample is complete when the last sensor arrives."""
+        """One sensor sample on the four sensor topics (odometry first, as a driver whose estimator assembles
+        samples from them expects); ground truth only every `truth_rate_hz` (always at control instants), /tf at
+        control instants. Each topic only while it has a subscriber, and only what is written is computed."""
         ns = self.now_ns()
-        truth = None if self.sim.tick % self.ticks_per_truth else self.sim.ground_truth()
-        angular = quat_to_matrix(raw.imu_orientation) @ raw.imu_angular_velocity  # the gyro, world axes
-        self.pub_odom.publish(
-            self.encoders.odometry(ns, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, angular)
-        )
-        contact = self.contact(raw.foot_forces)
-        clock, joints, imu, contacts = self.encoders.sample(ns, raw, contact)  # serialised bytes
-        self.pub_joints.publish(joints)
-        self.pub_imu.publish(imu)
-        self.pub_contacts.publish(contacts)
-        self.pub_clock.publish(clock)  # after the estimator's inputs: it samples by their stamps, not the clock
-        if truth is None:
-            return
-        self.pub_gt_odom.publish(
-            self.encoders.odometry(
-                ns, truth.base_position, truth.base_orientation, truth.base_linear_velocity, truth.base_angular_velocity
+        if self.pub_odom.get_subscription_count():
+            angular = quat_to_matrix(raw.imu_orientation) @ raw.imu_angular_velocity  # the gyro, world axes
+            self.pub_odom.publish(
+                self.encoders.odometry(ns, raw.base_position, raw.imu_orientation, raw.base_linear_velocity, angular)
             )
-        )
-        self.pub_gt_feet.publish(ros_io.ground_truth_feet_msg(ns, truth))
-        if self.sim.tick % self.config.ticks_per_control == 0:  # the frames at each control instant
+        # /clock after the estimator's inputs: it samples by their stamps, not the clock
+        sensors = (self.pub_joints, self.pub_imu, self.pub_contacts, self.pub_clock)
+        wanted = [pub for pub in sensors if pub.get_subscription_count()]
+        if wanted:
+            clock, joints, imu, contacts = self.encoders.sample(ns, raw, self.contact(raw.foot_forces))
+            for pub, data in zip(sensors, (joints, imu, contacts, clock), strict=True):
+                if pub in wanted:
+                    pub.publish(data)
+        if self.sim.tick % self.ticks_per_truth:
+            return
+        control_instant = self.sim.tick % self.config.ticks_per_control == 0
+        odom_wanted, feet_wanted = self.pub_gt_odom.get_subscription_count(), self.pub_gt_feet.get_subscription_count()
+        if odom_wanted or feet_wanted:
+            truth = self.sim.ground_truth()
+            if odom_wanted:
+                self.pub_gt_odom.publish(
+                    self.encoders.odometry(
+                        ns,
+                        truth.base_position,
+                        truth.base_orientation,
+                        truth.base_linear_velocity,
+                        truth.base_angular_velocity,
+                    )
+                )
+            if feet_wanted:
+                self.pub_gt_feet.publish(ros_io.ground_truth_feet_msg(ns, truth))
+        if control_instant and (not self._static_sent or self.pub_tf.get_subscription_count()):
             frames = self.sim.link_frames()
-            if not self._static_sent:
+            if not self._static_sent:  # latched: sent once, whoever joins later
                 self.pub_tf_static.publish(ros_io.tf_message(ns, self.frames.static(frames)))
                 self._static_sent = True
-            self.pub_tf.publish(
-                ros_io.tf_message(ns, self.frames.dynamic(frames, raw.base_position, raw.imu_orientation))
-            )
+            if self.pub_tf.get_subscription_count():
+                self.pub_tf.publish(
+                    ros_io.tf_message(ns, self.frames.dynamic(frames, raw.base_position, raw.imu_orientation))
+                )
 
     def start_episode(self) -> None:
         self.episode_offset_ns = self.now_ns() if self.sim.tick or self.episode_offset_ns else 0
@@ -232,8 +242,7 @@ class SimNode(Node):
         self.pub_episode.publish(header)
         self._period_samples = []
         self._period_raw = self.read_sample()
-        if self.mode == "lockstep":
-            self.publish_samples()
+        self.publish_samples()
         self.publish_sample(self._period_raw)
 
     def advance_control_period(self, target: np.ndarray) -> None:
@@ -255,16 +264,14 @@ class SimNode(Node):
 
     # ------------------------------------------------------------------ loops
     def wait_for_graph(self) -> None:
-        """Hold the first sample until `wait_for_subscribers` nodes take the sensors (in lockstep the sample
-        batches) and a policy is up."""
+        """Hold the first sample until `wait_for_subscribers` nodes take the sample batches and a policy is up."""
         if self.wait_for_subscribers <= 0:
             return
         deadline = time.monotonic() + self.wait_timeout
         while rclpy.ok() and time.monotonic() < deadline:
-            # lockstep: what the estimator reads is the batch (once it has one, it closes its per-topic inputs)
-            sensors = self.pub_samples if self.mode == "lockstep" else self.pub_joints
+            # what the estimator reads is the batch (once it has one, it closes its per-topic inputs)
             ready = (
-                sensors.get_subscription_count() >= self.wait_for_subscribers
+                self.pub_samples.get_subscription_count() >= self.wait_for_subscribers
                 and self.count_publishers(ros_io.TOPICS["joint_targets"]) > 0
             )
             if ready and self.wait_for_recorder:
@@ -338,7 +345,9 @@ class SimNode(Node):
                 start, published = time.monotonic(), 0
                 continue
             self.sim.advance(self.ticks_per_publish)
-            self.publish_sample(self.read_sample())  # realtime: every sample on its own, as it happens
+            raw = self.read_sample()  # realtime: every sample on its own, as it happens
+            self.publish_samples()
+            self.publish_sample(raw)
             published += 1
             delay = start + published * period - time.monotonic()
             if delay > 0:
