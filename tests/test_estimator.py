@@ -139,3 +139,28 @@ def test_bad_config():
 def test_policies_saved_with_the_filter_at_the_control_rate_keep_it():
     legacy = EstimatorConfig.from_dict({"rate_hz": 25.0, "cutoff_hz": 10.0})
     assert legacy.filter_rate_hz == 25.0 and legacy.samples_per_control == 1
+
+
+@pytest.mark.parametrize("velocity_source", ["odometry", "estimated"])
+def test_samples_filtered_ahead_of_the_control_instant_give_the_same_states(make_sim, velocity_source):
+    """What a realtime estimator does (a period's samples through the filters as they come, the instant's at
+    the instant) gives the observation of one update over the period, to float rounding."""
+    sim = make_sim()
+    sim.reset(InitialPose())
+    config = EstimatorConfig(velocity_source=velocity_source)
+    whole, ahead = FeedbackEstimator(config), FeedbackEstimator(config)
+    first = sim.read_sensors()
+    whole.reset(first)
+    ahead.reset(first)
+    sim.set_target(cv.leg_pose(*((0.1, -0.6, 1.3),) * 4))
+    for _ in range(3):
+        period = []
+        for _ in range(config.samples_per_control):
+            sim.advance(sim.config.ticks_per_control // config.samples_per_control)
+            period.append(sim.read_sensors())
+        expected = whole.update(period)
+        for raw in period[:-1]:
+            ahead.prefilter([raw])
+        np.testing.assert_allclose(ahead.update(period[-1:]), expected, rtol=0, atol=1e-12)
+        for name, value in whole.states.items():
+            np.testing.assert_allclose(ahead.states[name], value, rtol=0, atol=1e-12)

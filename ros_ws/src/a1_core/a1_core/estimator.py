@@ -117,9 +117,22 @@ class FeedbackEstimator:
         self.step_count = 0
         return self.observation()
 
+    def prefilter(self, samples: Sequence[RawSensors]) -> None:
+        """Pass samples of the current control period through the filters ahead of its control instant, oldest
+        first; `update` then takes the rest. Samples that arrive one by one (realtime) can be filtered as they
+        come, so the control instant, which a policy waits for, filters only its own sample; the numbers are
+        those of one `update` over the whole period."""
+        if not samples:
+            return
+        velocities = self._velocities_world(samples, reset=False)
+        self.last_velocity_world = velocities[-1]
+        for row_in in compute_state_matrix(samples, velocities, self.config.contact):
+            self._filter.step(row_in)
+
     def update(self, samples: RawSensors | Sequence[RawSensors]) -> np.ndarray:
         """Take the sensor samples of one control period, oldest first, the last at the control instant
-        (`config.samples_per_control` of them, fewer if some were lost); returns the new observation."""
+        (`config.samples_per_control` of them, fewer if some were lost, less those given to `prefilter`);
+        returns the new observation."""
         batch = [samples] if isinstance(samples, RawSensors) else list(samples)
         if not batch:
             raise ValueError("a control step needs at least the sample at its control instant")

@@ -5,8 +5,10 @@ stamped) or as batches of whole samples (a1_msgs/SensorSamples, from the simulat
 inputs with one stamp are in; odometry, an external source, may instead be the latest one up to
 `odom_hold_ns` old once the driver has moved on. Samples reach the filters on a grid at the filter rate anchored
 at the episode's first sample, so a late or lost sample shifts neither the filter nor the phase clock; the
-samples of a control period are filtered one by one, in stamp order, when the control instant's sample
-completes them, so batched and per-topic delivery give the same numbers. A new episode (simulator reset) starts
+samples of a control period are filtered one by one, in stamp order, so batched and per-topic delivery give
+the same numbers. A period's samples that came one by one go through the filters once the sample before its
+control instant is in, so the instant, which the policy waits for, filters one sample; a batch that holds
+the instant goes through in one call. A new episode (simulator reset) starts
 the filters again from its first sample; a re-sent sample (the simulator did not hear the answer) asks for the
 last answer again. message_filters' synchronisers are the model; this one also holds the sample grid.
 
@@ -91,8 +93,9 @@ class SampleSync:
                 raw = raw_sensors_from_parts(part)
             except MessageError as err:
                 self._log_error(f"dropped sample at {stamp} ns: {err}")
-                return
+                break
             self._take(stamp, raw)
+        self._filter_ahead()
 
     def message(self, key: str, stamp: int, payload: Any) -> None:
         """One input message (`key` in INPUTS) with its header stamp; `payload` is decoded only if usable."""
@@ -106,6 +109,7 @@ class SampleSync:
             fields = self._decode(key, payload)
             if fields is not None:
                 self._on_input(key, fields)
+                self._filter_ahead()
 
     # ------------------------------------------------------------------ assembly
     def _due(self, stamp: int) -> bool:
@@ -184,6 +188,17 @@ class SampleSync:
         self._next_filter_ns = self._next_on_grid(stamp, self.filter_period_ns, stamp, self.tolerance_ns)
         self._next_sample_ns = self._next_on_grid(stamp, self.period_ns, stamp, self.tolerance_ns)
         self._on_step(stamp)
+
+    def _filter_ahead(self) -> None:
+        """After an input: if the next sample due is the control instant, the period's samples so far go
+        through the filters now (realtime), not while the policy waits for the instant's states."""
+        if (
+            self._queue
+            and self._next_filter_ns is not None
+            and self._next_filter_ns >= self._grid(self._next_sample_ns) - self.tolerance_ns
+        ):
+            self.estimator.prefilter(self._queue)
+            self._queue = []
 
     def _take(self, stamp: int, raw: RawSensors) -> None:
         """One complete sample, in stamp order, due for the filters; at a control instant, the step's states."""

@@ -15,18 +15,27 @@ MS = 1_000_000  # ns
 
 
 class SpyEstimator:
-    """Records what the filters are given: resets (episode starts) and each control period's samples."""
+    """Records what the filters are given: resets (episode starts), each control period's samples (those filtered
+    ahead of its control instant and those at it), and how many samples the control instant itself filtered."""
 
     def __init__(self) -> None:
         self.config = SimpleNamespace(control_rate_hz=25.0, filter_rate_hz=500.0)
         self.resets: list[float] = []
         self.updates: list[list[float]] = []
+        self.at_instant: list[int] = []
+        self._ahead: list[float] = []
 
     def reset(self, raw) -> None:
         self.resets.append(raw.stamp)
+        self._ahead = []
+
+    def prefilter(self, samples) -> None:
+        self._ahead += [r.stamp for r in samples]
 
     def update(self, samples) -> None:
-        self.updates.append([r.stamp for r in samples])
+        self.updates.append(self._ahead + [r.stamp for r in samples])
+        self.at_instant.append(len(samples))
+        self._ahead = []
 
 
 def fields(stamp: int, odom_x: float = 0.0) -> dict[str, tuple]:
@@ -91,6 +100,25 @@ def test_batched_samples_take_the_same_path_as_samples_from_topics():
     assert (spy_b.resets, spy_b.updates, events_b) == (spy_a.resets, spy_a.updates, events_a)
     feed(batched, 82 * MS)  # once batches come, the per-topic copies are ignored
     assert events_b == events_a
+
+
+def test_samples_that_come_one_by_one_are_filtered_before_the_control_instant():
+    """Realtime: the period's samples reach the filters before its control instant, so the instant, which the
+    policy waits for, filters one sample rather than twenty; a lockstep batch still goes through in one call."""
+    per_topic, spy_a, events_a = make_sync()
+    one_by_one, spy_b, events_b = make_sync()
+    whole, spy_c, events_c = make_sync()
+    parts: list[SensorParts] = [assemble_parts(*fields(2 * i * MS).values()) for i in range(0, 41)]
+    for i, part in enumerate(parts):
+        feed(per_topic, 2 * i * MS)
+        one_by_one.samples([part])
+    whole.samples(parts[:1])
+    whole.samples(parts[1:21])
+    whole.samples(parts[21:])
+    assert spy_a.updates == spy_b.updates == spy_c.updates
+    assert events_a == events_b == events_c
+    assert spy_a.at_instant == spy_b.at_instant == [1, 1]
+    assert spy_c.at_instant == [20, 20]
 
 
 def test_a_lost_sample_shifts_neither_the_filter_grid_nor_the_control_instants():
