@@ -20,12 +20,12 @@ import numpy as np
 import rclpy
 from a1_core.estimator import EstimatorConfig, FeedbackEstimator
 from a1_core.layouts import Layout
-from a1_core.messages import MessageError, parts_from_samples_message, stamp_ns
+from a1_core.messages import stamp_ns
 from a1_core.sample_sync import SampleSync
 from a1_core.states import PHASE, STATE_NAMES
 from a1_msgs.msg import FeedbackState, FeedbackStates, FootContacts, SensorSamples
 from a1_ros import ros_io
-from a1_ros.wire import FeedbackBundleEncoder, FeedbackEncoders, FeedbackSample, decode_input
+from a1_ros.wire import FeedbackBundleEncoder, FeedbackEncoders, FeedbackSample, decode_input, decode_sensor_samples
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
@@ -90,7 +90,13 @@ class EstimatorNode(Node):
                 raw=True,
             )
             self._sensor_subs.append(sub)
-        self.create_subscription(SensorSamples, ros_io.TOPICS["sensor_samples"], self._on_samples, ros_io.SAMPLES_QOS)
+        self.create_subscription(  # raw: decoded straight from the bytes, every sample (a1_ros.wire)
+            SensorSamples,
+            ros_io.TOPICS["sensor_samples"],
+            cast(Callable[[bytes], None], self._on_samples),
+            ros_io.SAMPLES_QOS,
+            raw=True,
+        )
         self.create_subscription(Header, ros_io.TOPICS["episode"], self._on_episode, ros_io.COMMAND_QOS)
         self.get_logger().info(
             f"filtering at {self.config.filter_rate_hz:g} Hz ({self.config.cutoff_hz:g} Hz low-pass), states at "
@@ -100,10 +106,10 @@ class EstimatorNode(Node):
     def _on_episode(self, msg: Header) -> None:
         self.sync.episode(stamp_ns(msg))
 
-    def _on_samples(self, msg: SensorSamples) -> None:
+    def _on_samples(self, data: bytes) -> None:
         try:
-            parts = parts_from_samples_message(msg)
-        except MessageError as err:
+            parts = decode_sensor_samples(data)
+        except ValueError as err:  # not a whole message (CdrError), or not whole samples (MessageError)
             self.sync.batched = True
             self.get_logger().error(f"dropped a sensor_samples message: {err}", throttle_duration_sec=1.0)
             return

@@ -187,6 +187,18 @@ class SamplesEncoder:
         return self._encoder(int(stamps.size)).pack(**fields)
 
 
+_SAMPLES = Decoder("a1_msgs/msg/SensorSamples", ("stamp_ns", *(name for name, _ in SAMPLE_FIELDS)))
+
+
+def decode_sensor_samples(data: bytes) -> list[messages.SensorParts]:
+    """The samples of serialised a1_msgs/SensorSamples bytes (XCDR1 or XCDR2, either byte order), oldest first;
+    bytes that are not a whole message, or arrays that do not hold whole samples, raise ValueError."""
+    stamps, *arrays = _SAMPLES.decode(data)
+    return messages.parts_from_sample_arrays(
+        np.asarray(stamps, dtype=np.int64), dict(zip((name for name, _ in SAMPLE_FIELDS), arrays, strict=True))
+    )
+
+
 class FeedbackBundleEncoder:
     """a1_msgs/FeedbackStates: every state of a sample in one message (the states' names and sizes fixed
     by the first sample; another set of them makes a new layout)."""

@@ -3,6 +3,7 @@ what any publisher sends."""
 
 import numpy as np
 import pytest
+from a1_core.messages import MessageError, parts_from_samples_message
 from a1_core.sensor_samples import SAMPLE_FIELDS, sample_arrays
 from a1_msgs.msg import FeedbackState, FootContacts, SensorSamples
 from a1_ros import ros_io
@@ -15,6 +16,7 @@ from a1_ros.wire import (
     SensorEncoders,
     decode_feedback_state,
     decode_feedback_states,
+    decode_sensor_samples,
 )
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
@@ -177,3 +179,21 @@ def test_samples_encoder_refuses_a_batch_that_does_not_add_up():
         encoder.pack({**arrays, "joint_velocity": arrays["joint_velocity"][:11]})
     with pytest.raises(ValueError, match="at least one sample"):
         encoder.pack(sample_arrays([]))
+
+
+def test_sensor_samples_decoder_reads_what_rclpy_serialises_as_rclpy_messages_give_it():
+    rng = np.random.default_rng(3)
+    msg = SensorSamples()
+    for name, values in sample_arrays([(int(ns), random_raw(rng), rng.normal(size=3)) for ns in (7, 9, 11)]).items():
+        setattr(msg, name, values)
+    decoded = decode_sensor_samples(serialize_message(msg))
+    reference = parts_from_samples_message(msg)
+    assert [p.stamp_ns for p in decoded] == [7, 9, 11]
+    for got, want in zip(decoded, reference, strict=True):
+        for field, value in zip(got._fields, got, strict=True):
+            np.testing.assert_array_equal(value, getattr(want, field), err_msg=field)
+    short = SensorSamples(stamp_ns=[1], joint_position=[0.0] * 11)
+    with pytest.raises(MessageError, match="joint_position holds 11 values for 1 samples of 12"):
+        decode_sensor_samples(serialize_message(short))
+    with pytest.raises(ValueError, match="truncated"):
+        decode_sensor_samples(serialize_message(msg)[:100])
