@@ -27,21 +27,24 @@ SAMPLE_FIELDS = (  # a1_msgs/SensorSamples array, and the values it holds per sa
 def sample_arrays(samples: list[tuple[int, RawSensors, np.ndarray]]) -> dict[str, np.ndarray]:
     """a1_msgs/SensorSamples arrays of (stamp ns, sensors, odometry twist in the base frame) samples: the
     numbers the four sensor messages of each sample carry (canonical joint order, flattened rows)."""
-    rows: dict[str, list[np.ndarray]] = {name: [] for name, _ in SAMPLE_FIELDS}
-    for _, raw, odom_velocity_base in samples:
-        for name, values in (
-            ("joint_position", raw.joint_position),
-            ("joint_velocity", raw.joint_velocity),
-            ("joint_effort", raw.joint_torque),
-            ("imu_orientation", raw.imu_orientation),
-            ("imu_angular_velocity", raw.imu_angular_velocity),
-            ("imu_linear_acceleration", raw.imu_linear_acceleration),
-            ("foot_force", raw.foot_forces),
-            ("odom_position", raw.base_position),
-            ("odom_orientation", raw.imu_orientation),
-            ("odom_linear_velocity", odom_velocity_base),
-        ):
-            rows[name].append(np.asarray(values, dtype=np.float64).ravel())
-    out = {name: np.concatenate(rows[name]) if samples else np.zeros(0) for name, _ in SAMPLE_FIELDS}
+    raws = [raw for _, raw, _ in samples]
+    columns = {
+        "joint_position": [r.joint_position for r in raws],
+        "joint_velocity": [r.joint_velocity for r in raws],
+        "joint_effort": [r.joint_torque for r in raws],
+        "imu_orientation": [r.imu_orientation for r in raws],
+        "imu_angular_velocity": [r.imu_angular_velocity for r in raws],
+        "imu_linear_acceleration": [r.imu_linear_acceleration for r in raws],
+        "foot_force": [r.foot_forces for r in raws],
+        "odom_position": [r.base_position for r in raws],
+        "odom_orientation": [r.imu_orientation for r in raws],
+        "odom_linear_velocity": [velocity for _, _, velocity in samples],
+    }
+    out = {}  # one array per field, stacked (sample by sample, each row flattened), not concatenated row by row
+    for name, width in SAMPLE_FIELDS:
+        stacked = np.asarray(columns[name], dtype=np.float64) if samples else np.zeros(0)
+        if stacked.size != len(samples) * width:
+            raise ValueError(f"{name}: {stacked.size} values for {len(samples)} samples of {width}")
+        out[name] = stacked.reshape(-1)
     out["stamp_ns"] = np.array([ns for ns, _, _ in samples], dtype=np.int64)
     return out

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from a1_core import convention as cv
@@ -197,6 +198,46 @@ def decode_sensor_samples(data: bytes) -> list[messages.SensorParts]:
     return messages.parts_from_sample_arrays(
         np.asarray(stamps, dtype=np.int64), dict(zip((name for name, _ in SAMPLE_FIELDS), arrays, strict=True))
     )
+
+
+class Transform(Protocol):
+    """A frame's pose in its parent's (a1_sim.robot_frames.FrameTransform)."""
+
+    @property
+    def parent(self) -> str: ...
+    @property
+    def child(self) -> str: ...
+    @property
+    def translation(self) -> np.ndarray: ...
+    @property
+    def rotation(self) -> np.ndarray: ...
+
+
+class TransformsEncoder:
+    """tf2_msgs/TFMessage of a fixed list of (parent, child) frames, all stamped alike: the message
+    ros_io.tf_message builds, as a copy of fixed bytes and two struct packs per transform (building the
+    Python message cost more than the simulator's every other write at a control instant)."""
+
+    def __init__(self, pairs: Sequence[tuple[str, str]]) -> None:
+        self.pairs = tuple(pairs)
+        prototype = {"transforms": [{"header": {"frame_id": p}, "child_frame_id": c} for p, c in self.pairs]}
+        blocks = {}
+        for i in range(len(self.pairs)):
+            blocks[f"stamp{i}"] = f"transforms[{i}].header.stamp"
+            blocks[f"pose{i}"] = f"transforms[{i}].transform"  # translation, then rotation x, y, z, w
+        self._encoder = Encoder("tf2_msgs/msg/TFMessage", prototype, blocks)
+
+    def pack(self, ns: int, transforms: Sequence[Transform]) -> bytes:
+        if len(transforms) != len(self.pairs):
+            raise ValueError(f"{len(transforms)} transforms for an encoder of {len(self.pairs)}")
+        stamp = stamp_fields(ns)
+        fields: dict[str, Sequence[float] | Sequence[int]] = {}
+        for i, (t, (parent, child)) in enumerate(zip(transforms, self.pairs, strict=True)):
+            if (t.parent, t.child) != (parent, child):
+                raise ValueError(f"transform {i} is {t.parent} -> {t.child}, not {parent} -> {child}")
+            fields[f"stamp{i}"] = stamp
+            fields[f"pose{i}"] = [*_floats(t.translation), *_floats(t.rotation)]
+        return self._encoder.pack(**fields)
 
 
 class FeedbackBundleEncoder:

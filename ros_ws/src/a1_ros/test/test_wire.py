@@ -14,6 +14,7 @@ from a1_ros.wire import (
     PolicyOutputEncoders,
     SamplesEncoder,
     SensorEncoders,
+    TransformsEncoder,
     decode_feedback_state,
     decode_feedback_states,
     decode_sensor_samples,
@@ -197,3 +198,39 @@ def test_sensor_samples_decoder_reads_what_rclpy_serialises_as_rclpy_messages_gi
         decode_sensor_samples(serialize_message(short))
     with pytest.raises(ValueError, match="truncated"):
         decode_sensor_samples(serialize_message(msg)[:100])
+
+
+def test_transforms_encoder_deserialises_to_the_message_ros_io_builds():
+    from collections import namedtuple
+
+    from tf2_msgs.msg import TFMessage
+
+    Transform = namedtuple("Transform", "parent child translation rotation")
+    pairs = [("odom", "base_link"), ("trunk", "FR_hip"), ("FR_hip", "FR_thigh")]
+    encoder = TransformsEncoder(pairs)
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        ns = int(rng.integers(0, 2**40))
+        transforms = [Transform(p, c, rng.normal(size=3), rng.normal(size=4)) for p, c in pairs]
+        assert deserialize_message(encoder.pack(ns, transforms), TFMessage) == ros_io.tf_message(ns, transforms)
+    with pytest.raises(ValueError, match="transform 1 is trunk -> FL_hip, not trunk -> FR_hip"):
+        encoder.pack(0, [transforms[0], Transform("trunk", "FL_hip", np.zeros(3), np.zeros(4)), transforms[2]])
+
+
+def test_sample_arrays_carry_each_sample_s_numbers_in_order():
+    """What the simulator packs is what the estimator's parts give back, sample by sample (the odometry
+    velocity returns in the world frame, rotated by the sample's orientation)."""
+    from a1_core.messages import parts_from_sample_arrays, raw_sensors_from_parts
+    from a1_core.rotations import quat_to_matrix
+
+    rng = np.random.default_rng(4)
+    raws = [random_raw(rng) for _ in range(4)]
+    samples = [
+        (10 * i, raw, quat_to_matrix(raw.imu_orientation).T @ raw.base_linear_velocity) for i, raw in enumerate(raws)
+    ]
+    arrays = sample_arrays(samples)
+    back = [raw_sensors_from_parts(p) for p in parts_from_sample_arrays(arrays["stamp_ns"], arrays)]
+    for raw, got in zip(raws, back, strict=True):
+        for field in ("joint_position", "joint_velocity", "joint_torque", "imu_orientation", "foot_forces"):
+            np.testing.assert_array_equal(getattr(got, field), getattr(raw, field), err_msg=field)
+        np.testing.assert_allclose(got.base_linear_velocity, raw.base_linear_velocity, atol=1e-12)

@@ -47,6 +47,11 @@ class RobotFrames:
         identity = FrameTransform(BASE_FRAME, ROOT_LINK, np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]))
         return [identity, *self._transforms(self.fixed, frames)]
 
+    @property
+    def dynamic_pairs(self) -> list[tuple[str, str]]:
+        """(parent, child) of each transform `dynamic` returns, in its order."""
+        return [(ODOM_FRAME, BASE_FRAME), *self.moving]
+
     def dynamic(
         self, frames: dict[str, tuple[np.ndarray, np.ndarray]], odom_position: np.ndarray, odom_orientation: np.ndarray
     ) -> list[FrameTransform]:

@@ -30,7 +30,7 @@ from a1_core.sensor_samples import sample_arrays
 from a1_core.sensors import RawSensors
 from a1_msgs.msg import JointTargets, SensorSamples
 from a1_ros import ros_io
-from a1_ros.wire import SamplesEncoder, SensorEncoders
+from a1_ros.wire import SamplesEncoder, SensorEncoders, TransformsEncoder
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -111,6 +111,7 @@ class SimNode(Node):
         self.sim = A1Simulator(self.config)
         # the robot as tools see it: the URDF PyBullet loads, latched, and its frames on /tf and /tf_static
         self.frames = RobotFrames(self.sim.joint_tree())
+        self.tf_encoder = TransformsEncoder(self.frames.dynamic_pairs)
         self.pub_tf = self.create_publisher(TFMessage, ros_io.TOPICS["tf"], ros_io.TF_QOS)
         self.pub_tf_static = self.create_publisher(TFMessage, ros_io.TOPICS["tf_static"], ros_io.LATCHED_QOS)
         self.pub_description = self.create_publisher(String, ros_io.TOPICS["robot_description"], ros_io.LATCHED_QOS)
@@ -227,7 +228,7 @@ class SimNode(Node):
                 self._static_sent = True
             if self.pub_tf.get_subscription_count():
                 self.pub_tf.publish(
-                    ros_io.tf_message(ns, self.frames.dynamic(frames, raw.base_position, raw.imu_orientation))
+                    self.tf_encoder.pack(ns, self.frames.dynamic(frames, raw.base_position, raw.imu_orientation))
                 )
 
     def start_episode(self) -> None:
