@@ -407,13 +407,12 @@ def _round_medians(d: dict, side: str, config: str) -> list[float]:
     return [d[r]["graph_realtime"][config]["latency_ms"]["median"] for r in d if r.startswith(f"{side}_")]
 
 
-def test_readme_and_bench_results_quote_the_session_12_idle_graph_figures():
+def test_bench_results_quote_the_session_12_idle_graph_figures():
     import statistics
 
     final = _recorded("graph_session12_realtime.json")
     latched = _recorded("graph_session12_realtime_lazy_latched.json")
     always = _recorded("graph_session12_realtime_per_state_always_written.json")
-    readme = " ".join((ROOT / "README.md").read_text().split())
     results = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
 
     def median_of_rounds(d: dict, side: str, config: str = "separate") -> float:
@@ -422,8 +421,7 @@ def test_readme_and_bench_results_quote_the_session_12_idle_graph_figures():
     sep = (median_of_rounds(final, "after"), median_of_rounds(final, "before"))
     sep_latched = (median_of_rounds(latched, "after"), median_of_rounds(latched, "before"))
     com = (median_of_rounds(final, "after", "composed"), median_of_rounds(final, "before", "composed"))
-    assert f"median of {sep[0]} ms against {sep[1]} ms before the change ({sep_latched[0]} ms against" in readme
-    assert f"composed, {com[0]} ms against {com[1]} ms, on the edge" in readme
+    assert f"composed, {com[0]} ms against {com[1]} ms (medians" in results
     assert f"{sep[0]} ms against {sep[1]} ms before in the final code" in results
     assert f"{sep_latched[0]} ms against {sep_latched[1]} ms in an earlier run" in results
     assert max(_round_medians(latched, "after", "separate")) < min(_round_medians(latched, "before", "separate"))
@@ -447,7 +445,6 @@ def test_readme_and_bench_results_quote_the_session_12_idle_graph_figures():
     lockstep = _recorded("graph_session12_lockstep.json")
     calm, before = lockstep["after_2"]["graph_lockstep"], lockstep["before_1"]["graph_lockstep"]
     sep_rtf, com_rtf = calm["filter_500hz"]["rtf"], calm["filter_500hz_composed"]["rtf"]
-    assert f"{sep_rtf}x real time separate and {com_rtf}x composed in the least disturbed round" in readme
     quoted = (
         f"separate {sep_rtf}x after in the least disturbed round, {before['filter_500hz']['rtf']}x before;"
         f" composed {com_rtf}x and {before['filter_500hz_composed']['rtf']}x"
@@ -459,7 +456,7 @@ def test_readme_and_bench_results_quote_the_session_12_idle_graph_figures():
         if k[-2] == "_"
         for c in ("filter_500hz", "filter_500hz_composed")
     ]
-    assert f"physics {min(physics)}-{max(physics)} ms per control step" in readme + results
+    assert f"physics {min(physics)}-{max(physics)} ms per control step" in results
     answer = (
         calm["filter_500hz"]["per_step_ms"]["graph_answer"],
         before["filter_500hz"]["per_step_ms"]["graph_answer"],
@@ -506,3 +503,77 @@ def test_the_key_state_recovery_from_random_starts_is_quoted_from_its_files():
     training = " ".join((ROOT / "training/README.md").read_text().split())
     assert f"does not stand up after {last // 1000}k steps ({result['successes']}/3 test poses" in training
     assert f"best test return {max(returns.values()):.1f} where" in training
+
+
+def _span(values: list[float]) -> str:
+    return f"{min(values)}-{max(values)}"
+
+
+def test_readme_and_bench_results_quote_the_session_13_graph_figures():
+    import statistics
+
+    first = _recorded("graph_session13_realtime.json")
+    prefilter = _recorded("graph_session13_realtime_prefilter.json")
+    together = _recorded("graph_session13_before_after.json")
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    results = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
+
+    def pair(d: dict, config: str) -> str:
+        after, before = (round(statistics.median(_round_medians(d, side, config)), 3) for side in ("after", "before"))
+        return f"{after} ms against {before} ms"
+
+    for d in (first, prefilter, together):
+        for config in ("separate", "composed"):
+            assert pair(d, config) in results, (config, pair(d, config))
+    assert f"composed, has a median of {pair(together, 'composed')} before" in readme
+    assert f"separate processes, {pair(together, 'separate')}, which misses the goal" in readme
+    composed_after = _round_medians(together, "after", "composed")
+    assert f"every round under the 2 ms goal: {_span(composed_after)} ms" in readme and max(composed_after) < 2.0
+    assert min(_round_medians(together, "after", "separate")) > 2.0  # "no separate round under it in this run"
+    assert f"({_span(_round_medians(prefilter, 'after', 'separate'))} ms in an earlier, calmer run" in readme
+    jitter = [
+        together[r]["graph_realtime"][c]["period_jitter_ms"]["p99"]
+        for r in together
+        if r.startswith("after_")
+        for c in ("separate", "composed")
+    ]
+    assert f"Period jitter p99 was {min(jitter):.1f}-{max(jitter):.1f} ms" in readme and min(jitter) < 2.0 < max(jitter)
+
+    def lockstep(side: str, config: str, key: str = "rtf") -> list[float]:
+        rows = [together[r]["graph_lockstep"][config] for r in together if r.startswith(side + "_")]
+        return [row[key] if key == "rtf" else row["per_step_ms"][key] for row in rows]
+
+    separate, composed = "filter_500hz", "filter_500hz_composed"
+    quoted = (
+        f"({_span(lockstep('after', separate))}x separate and {_span(lockstep('after', composed))}x"
+        f" composed, against {_span(lockstep('before', separate))}x and {_span(lockstep('before', composed))}x before)"
+    )
+    assert quoted in readme
+    physics = [
+        p
+        for side in ("after", "before")
+        for c in ("filter_500hz", "filter_500hz_composed")
+        for p in lockstep(side, c, "physics")
+    ]
+    assert f"physics alone took {_span(physics)} ms per control step" in readme
+    assert f"physics took {_span(physics)} ms per control step" in results
+    answer = (
+        _span(lockstep("after", "filter_500hz", "graph_answer")),
+        _span(lockstep("before", "filter_500hz", "graph_answer")),
+    )
+    assert f"answer per step was {answer[0]} ms separate after against {answer[1]} ms before" in results
+    cost = {k: v["sim_sample_cost"] for k, v in first.items() if isinstance(v, dict)}
+
+    def sample_cost(side: str, key: str) -> str:
+        return _span([v[key] for k, v in cost.items() if k.startswith(side)])
+
+    read_only = "physics_and_publish_batch_read_only_ms"
+    assert (
+        f"{sample_cost('after', read_only)} ms per sample when only the batch is read, against"
+        f" {sample_cost('before', read_only)} ms before"
+    ) in results
+    every = "physics_and_publish_ms"
+    assert (
+        f"{sample_cost('after', every)} ms against {sample_cost('before', every)} ms with a reader on every topic"
+        in results
+    )
