@@ -188,10 +188,17 @@ def _realtime_probe(duration: float, compose: bool, live_saliency: bool = False)
         sensor_at: dict[int, tuple[int, float]] = {}
         answers: list[tuple[int, int, float]] = []
 
+        joint_reader: list = []
+
         def on_sensor(data, info):  # raw: the probe must not load the machine it measures
-            stamp, written = ros_io.header_stamp_ns(data), info["source_timestamp"]
-            if stamp not in sensor_at or written < sensor_at[stamp][0]:  # the sample's first write
-                sensor_at[stamp] = (written, time.perf_counter())
+            stamp, written, now = ros_io.header_stamp_ns(data), info["source_timestamp"], time.perf_counter()
+            first = sensor_at.get(stamp, (written, now))
+            sensor_at[stamp] = (min(first[0], written), min(first[1], now))  # the sample's first write, first arrival
+
+        def on_batch(data, info):
+            on_sensor(data, info)
+            if joint_reader:  # a simulator that writes the batches: stop reading (and so making it write) joint states
+                node.destroy_subscription(joint_reader.pop())
 
         def on_target(data, info):
             if not deserialize_message(data, JointTargets).safe_hold:
@@ -201,10 +208,12 @@ def _realtime_probe(duration: float, compose: bool, live_saliency: bool = False)
         # the batch is what the estimator reads (written first since session 13; a one-sample batch's stamp is
         # the sample's); joint states for simulators that write only the sensor topics in realtime
         node.create_subscription(
-            SensorSamples, ros_io.TOPICS["sensor_samples"], cast(Any, on_sensor), ros_io.SAMPLES_QOS, raw=True
+            SensorSamples, ros_io.TOPICS["sensor_samples"], cast(Any, on_batch), ros_io.SAMPLES_QOS, raw=True
         )
-        node.create_subscription(
-            JointState, ros_io.TOPICS["joint_states"], cast(Any, on_sensor), ros_io.SENSOR_INPUT_QOS, raw=True
+        joint_reader.append(
+            node.create_subscription(
+                JointState, ros_io.TOPICS["joint_states"], cast(Any, on_sensor), ros_io.SENSOR_INPUT_QOS, raw=True
+            )
         )
         node.create_subscription(
             JointTargets, ros_io.TOPICS["joint_targets"], cast(Any, on_target), ros_io.COMMAND_QOS, raw=True
@@ -281,6 +290,14 @@ def _wait_matched(pubs: list, timeout: float = 10.0) -> None:
         time.sleep(0.01)
 
 
+def _wait_unmatched(pubs: list, timeout: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout
+    while any(pub.get_subscription_count() for pub in pubs):
+        if time.monotonic() > deadline:
+            raise SystemExit("bench: the sim node's topics kept their readers 10 s after they were destroyed")
+        time.sleep(0.01)
+
+
 def sim_sample_cost(samples: int = 2000) -> dict:
     """The sim node's cost per 2 ms sample in realtime mode: physics, then physics + publishing from the CDR
     codec (a1_ros.wire) with truth at the control rate and a reader on every topic, against building every
@@ -298,7 +315,7 @@ def sim_sample_cost(samples: int = 2000) -> dict:
             node.sim.reset(node.pose)
             node.ticks_per_truth = node.config.ticks_per_control  # as stack_realtime.yaml sets it
 
-            def built_messages() -> None:  # every topic built as a Python message, each sample
+            def built_messages() -> None:  # every topic built as a Python message, each sample (no batch, no /tf)
                 ns = node.now_ns()
                 raw = node.sim.read_sensors()
                 truth = node.sim.ground_truth()
@@ -324,22 +341,20 @@ def sim_sample_cost(samples: int = 2000) -> dict:
             # reads): the node writes a topic only while it has a subscriber
             readers = _subscribe_all(node)
             for name, publish in (("physics", None), ("codec", encoded), ("built", built_messages)):
-                if name == "built":
-                    _wait_matched([node.pub_samples])
                 start = time.perf_counter()
                 for _ in range(samples):
                     node.sim.advance(node.ticks_per_publish)
                     if publish is not None:
                         publish()
                 timings[name] = (time.perf_counter() - start) / samples * 1e3
-                if name == "codec":
-                    for reader in readers[1:]:
-                        node.destroy_subscription(reader)
-                    start = time.perf_counter()
-                    for _ in range(samples):
-                        node.sim.advance(node.ticks_per_publish)
-                        encoded()
-                    timings["batch_only"] = (time.perf_counter() - start) / samples * 1e3
+            for reader in readers[1:]:
+                node.destroy_subscription(reader)
+            _wait_unmatched([node.pub_joints, node.pub_imu, node.pub_contacts, node.pub_clock, node.pub_odom])
+            start = time.perf_counter()
+            for _ in range(samples):
+                node.sim.advance(node.ticks_per_publish)
+                encoded()
+            timings["batch_only"] = (time.perf_counter() - start) / samples * 1e3
             node.destroy_node()
         finally:
             rclpy.try_shutdown()

@@ -177,21 +177,22 @@ def test_recorder_survives_sigkill_and_finalises_on_sigint(tmp_path):
         )
         assert wait_for(lambda: "policy running" in procs.log("policy"), 60), procs.log("policy")
         time.sleep(3.0)
+        killed_ns = time.time_ns()  # the recorders stamp what they receive with the system clock
         procs.stop(rec_kill, signal.SIGKILL)
-        killed_at = time.monotonic()
         time.sleep(1.0)
         assert procs.stop(rec_clean, signal.SIGINT) == 0
-        clean_at = time.monotonic()
     finally:
         procs.stop_all()
     clean_msgs, clean_report = read_messages(clean)
     assert clean_report.finalised and not clean_report.warnings
     killed_msgs, killed_report = read_messages(killed)
     assert not killed_report.finalised and killed_report.warnings
-    # the killed bag lost at most about a second: compare with the clean bag up to the kill
-    rate = len(clean_msgs) / (clean_msgs[-1].log_time_ns - clean_msgs[0].log_time_ns) * 1e9
-    expected_at_kill = len(clean_msgs) - rate * (clean_at - killed_at)
-    assert len(killed_msgs) >= expected_at_kill - 1.2 * rate
+    # the killed bag lost at most about a second: it holds what the clean bag received until 1.2 s before the
+    # kill (by the messages' own log times: a rate averaged over the bag undercounts the stream, which starts
+    # after the latched messages of the start-up)
+    assert killed_msgs[-1].log_time_ns >= killed_ns - 1.2e9
+    before_kill = sum(m.log_time_ns <= killed_ns - 1.2e9 for m in clean_msgs)
+    assert before_kill > 1000 and len(killed_msgs) >= before_kill
     decoded = [deserialize(m) for m in killed_msgs if m.topic == "/a1/joint_states"]
     assert len(decoded) > 100 and len(decoded[-1].position) == 12
 
@@ -246,6 +247,7 @@ def test_reset_service_starts_a_new_episode(tmp_path):
     mid-episode however fast the machine runs the lockstep graph (a fixed sleep did not on an idle machine).
     """
     import rclpy
+    from a1_core.messages import stamp_ns
     from a1_msgs.msg import PolicyStep
     from a1_ros import ros_io
     from std_srvs.srv import Trigger
@@ -317,6 +319,10 @@ def test_reset_service_starts_a_new_episode(tmp_path):
     assert asked_at <= steps[restarts[0] - 1] < episode_steps, detail  # the reset cut the first episode short
     assert steps[-1] == episode_steps, detail  # the new episode ran its full length
     assert "new episode" in procs.log("policy")
+    # the new episode's first sample comes after the last one of the episode it cut short: with the same stamp, the
+    # estimator took it for a re-send, or restarted its filters from the old episode's last sample
+    stamps = [stamp_ns(deserialize(m).header) for m in messages if m.topic == "/a1/policy_step"]
+    assert stamps[restarts[0]] > stamps[restarts[0] - 1], (detail, stamps[restarts[0] - 3 : restarts[0] + 3])
 
 
 def test_estimator_holds_odometry_from_a_slower_unsynchronised_source(tmp_path):

@@ -4,7 +4,7 @@
   ros__parameters:
     mode: realtime
     publish_rate_hz: 500.0
-    truth_rate_hz: 25.0   # ground truth once per control period (what the metrics use); /a1/odom at 500 Hz
+    truth_rate_hz: 25.0   # ground truth once per control period (what the metrics use); /a1/odom at 500 Hz while subscribed
     duration: 10.0
     sim:
       scenario: flat

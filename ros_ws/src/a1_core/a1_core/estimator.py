@@ -119,9 +119,9 @@ class FeedbackEstimator:
 
     def prefilter(self, samples: Sequence[RawSensors]) -> None:
         """Pass samples of the current control period through the filters ahead of its control instant, oldest
-        first; `update` then takes the rest. Samples that arrive one by one (realtime) can be filtered as they
-        come, so the control instant, which a policy waits for, filters only its own sample; the numbers are
-        those of one `update` over the whole period."""
+        first; `update` then takes the rest. Samples that arrive one by one (realtime) go through in one call once
+        the sample before the instant is in, so the instant, which a policy waits for, filters only its own; the
+        numbers are those of one `update` over the whole period."""
         if not samples:
             return
         velocities = self._velocities_world(samples, reset=False)

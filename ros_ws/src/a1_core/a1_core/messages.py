@@ -124,6 +124,7 @@ _CHECKED = (  # SensorParts field, and its name in an error
     ("imu_linear_acceleration", "imu acceleration"),
     ("foot_forces", "foot force"),
     ("odom_position", "odometry position"),
+    ("odom_orientation", "odometry orientation"),
     ("odom_velocity_base", "odometry velocity"),
 )
 

@@ -1,7 +1,8 @@
-"""The layout of a1_msgs/SensorSamples: a control period's sensor samples as flat arrays (no ROS imports).
+"""The layout of a1_msgs/SensorSamples: sensor samples as flat arrays (no ROS imports).
 
-The lockstep simulator fills it; the estimator (`a1_core.messages.parts_from_sample_arrays`) and the
-offline tools read it back into the same numbers the four sensor topics carry.
+The simulator fills it (a control period's samples in lockstep, one sample in realtime); the estimator
+(`a1_core.messages.parts_from_sample_arrays`) and the offline tools read it back into the same numbers the four
+sensor topics carry.
 """
 
 from __future__ import annotations

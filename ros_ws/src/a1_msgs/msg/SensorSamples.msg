@@ -1,8 +1,9 @@
-# One control period's sensor samples, oldest first, the last at the control instant: what
-# joint_states, imu, foot_contacts and odom carry at the sensor rate, sample by sample. The lockstep
-# simulator sends them as one message per control period, so the estimator filters every 500 Hz sample
-# without a DDS round trip per sample; a robot driver streams the four topics instead. Joints and legs
-# in canonical order (FL, FR, RL, RR; hip roll, hip pitch, knee), SI units.
+# Sensor samples, oldest first: what joint_states, imu, foot_contacts and odom carry at the sensor
+# rate, sample by sample. The simulator sends a control period's samples in one message in lockstep
+# (the last at the control instant), so the estimator filters every 500 Hz sample without a DDS round
+# trip per sample, and each sample in its own message in realtime (one message instead of four); a
+# robot driver streams the four topics instead. Joints and legs in canonical order (FL, FR, RL, RR;
+# hip roll, hip pitch, knee), SI units.
 std_msgs/Header header
 # Stamp of each sample (ns since the clock's epoch); header.stamp is the last one's.
 int64[] stamp_ns

@@ -77,6 +77,9 @@ class EstimatorNode(Node):
             name: self.create_publisher(FeedbackState, ros_io.feedback_topic(name), ros_io.PER_STATE_QOS)
             for name in (*STATE_NAMES, PHASE)
         }
+        # created first, so it runs first of everything ready at once: an episode's first sample must not be
+        # taken for the next one of the episode it cut short (the simulator waits for this notice's ack)
+        self.create_subscription(Header, ros_io.TOPICS["episode"], self._on_episode, ros_io.COMMAND_QOS)
         self.types = {"joint_states": JointState, "imu": Imu, "foot_contacts": FootContacts, "odom": Odometry}
         self._sensor_subs = []
         for key, msg_type in self.types.items():
@@ -97,7 +100,6 @@ class EstimatorNode(Node):
             ros_io.SAMPLES_QOS,
             raw=True,
         )
-        self.create_subscription(Header, ros_io.TOPICS["episode"], self._on_episode, ros_io.COMMAND_QOS)
         self.get_logger().info(
             f"filtering at {self.config.filter_rate_hz:g} Hz ({self.config.cutoff_hz:g} Hz low-pass), states at "
             f"{self.config.control_rate_hz:g} Hz, velocity from {self.config.velocity_source}"
@@ -123,7 +125,7 @@ class EstimatorNode(Node):
             )
 
     def _on_raw(self, key: str, data: bytes) -> None:
-        if not self.sync.batched:  # (lockstep: the per-topic copies of the batched samples are ignored)
+        if not self.sync.batched:  # (the per-topic copies of batched samples are ignored)
             self.sync.message(key, ros_io.header_stamp_ns(data), data)
 
     def _decode(self, key: str, data: bytes) -> tuple | None:

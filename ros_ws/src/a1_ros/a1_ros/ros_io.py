@@ -54,8 +54,10 @@ STATE_QOS = QoSProfile(
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
     history=HistoryPolicy.KEEP_LAST,
 )
-SAMPLES_QOS = QoSProfile(  # lockstep's sample batches: every one is needed, one per control period
-    history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE
+SAMPLES_QOS = QoSProfile(  # the sample batches: every one is needed; in realtime one per 2 ms sample, so 50 hold
+    history=HistoryPolicy.KEEP_LAST,
+    depth=50,
+    reliability=ReliabilityPolicy.RELIABLE,  # 100 ms of a reader's stall
 )
 # policy steps and live saliency stream to recorders and plots: reliable with a deep history, so a slow
 # recorder keeps up, but volatile, so a late joiner gets nothing old (the stack starts the simulation only

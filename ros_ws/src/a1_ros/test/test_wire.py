@@ -152,13 +152,12 @@ def test_every_cut_of_a_feedback_state_is_a_value_error():
             decode_feedback_state(data[:length])
 
 
-@pytest.mark.parametrize("count", [1, 10, 3])
-def test_samples_encoder_deserialises_to_the_message_rclpy_builds(count):
+def test_samples_encoder_deserialises_to_the_message_rclpy_builds():
     """One encoder serves batches of any size (one sample in realtime, a control period's in lockstep), in
     any order of sizes, and fills every field of every sample."""
-    rng = np.random.default_rng(count)
+    rng = np.random.default_rng(0)
     encoder = SamplesEncoder(ros_io.BASE_FRAME)
-    for _ in range(2):
+    for count in (1, 10, 3, 10, 1):
         samples = [(int(rng.integers(0, 2**40)), random_raw(rng), rng.normal(size=3)) for _ in range(count)]
         arrays = sample_arrays(samples)
         got = deserialize_message(encoder.pack(arrays), SensorSamples)

@@ -111,6 +111,15 @@ def test_joints_other_than_the_urdfs_are_a_message_error(sample_messages):
         messages.raw_sensors_from_parts(parts)
 
 
+NUMBER_FIELDS = [f for f in messages.SensorParts._fields if f not in ("stamp_ns", "joint_names")]
+
+
+def test_every_number_a_sample_carries_is_checked_for_finiteness():
+    """A field left out of the check reaches the filters: a NaN odometry orientation made a NaN world velocity
+    that the filter carried until the next reset."""
+    assert sorted(field for field, _ in messages._CHECKED) == sorted(NUMBER_FIELDS)
+
+
 @pytest.mark.parametrize(("field", "what"), messages._CHECKED)
 def test_a_non_finite_value_is_named(sample_messages, field, what):
     m = sample_messages

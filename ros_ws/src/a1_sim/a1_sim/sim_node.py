@@ -31,6 +31,7 @@ from a1_core.sensors import RawSensors
 from a1_msgs.msg import JointTargets, SensorSamples
 from a1_ros import ros_io
 from a1_ros.wire import SamplesEncoder, SensorEncoders, TransformsEncoder
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -232,7 +233,10 @@ class SimNode(Node):
                 )
 
     def start_episode(self) -> None:
-        self.episode_offset_ns = self.now_ns() if self.sim.tick or self.episode_offset_ns else 0
+        if self.sim.tick or self.episode_offset_ns:
+            # one sample period after the last sample: a first sample stamped like the cut episode's last one
+            # would read as a re-send of it (or restart the estimator's filters from it)
+            self.episode_offset_ns = self.now_ns() + self.tick_ns * self.ticks_per_publish
         self.sim.reset(self.pose)
         self.control_step = 0
         with self._lock:
@@ -241,6 +245,11 @@ class SimNode(Node):
         header = Header(frame_id="episode")
         header.stamp = ros_io.to_time(self.now_ns())
         self.pub_episode.publish(header)
+        # the notice reaches the estimator before the episode's first sample (which, on another topic, could
+        # overtake it and be taken for the next sample of the episode it cut short); the estimator takes
+        # its episode input first of everything that is ready at once
+        if not self.pub_episode.wait_for_all_acked(Duration(seconds=1.0)):
+            self.get_logger().warning("the episode notice was not acknowledged in 1 s; starting anyway")
         self._period_samples = []
         self._period_raw = self.read_sample()
         self.publish_samples()
