@@ -6,6 +6,7 @@ from __future__ import annotations
 import timeit
 from collections.abc import Callable
 from functools import partial
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -23,8 +24,9 @@ def _row(codec: float, rclpy: float) -> dict[str, float]:
 def codec_vs_rclpy() -> dict[str, Any]:
     from a1_core import convention as cv
     from a1_core import messages
+    from a1_core.sensor_samples import sample_arrays
     from a1_core.sensors import RawSensors
-    from a1_msgs.msg import FeedbackState, FootContacts
+    from a1_msgs.msg import FeedbackState, FootContacts, SensorSamples
     from a1_ros import ros_io, wire
     from rclpy.serialization import deserialize_message, serialize_message
     from sensor_msgs.msg import Imu, JointState
@@ -94,6 +96,39 @@ def codec_vs_rclpy() -> dict[str, Any]:
         **_row(whole_sample, whole_sample_rclpy),
         "note": "joint_states + imu + foot_contacts (+ /clock for the codec); rclpy builds each message first",
     }
+    samples_encoder = wire.SamplesEncoder(ros_io.BASE_FRAME)
+
+    def built(batch: list) -> SensorSamples:
+        msg = SensorSamples()
+        for name, values in sample_arrays(batch).items():
+            setattr(msg, name, values)
+        return msg
+
+    for count in (1, 20):  # a realtime sample, a lockstep control period
+        batch = [(ns + i, raw, rng.normal(size=3)) for i in range(count)]
+        encode_result[f"sensor_samples_{count}"] = _row(
+            _best_us(partial(lambda b: samples_encoder.pack(sample_arrays(b), ns), batch)),
+            _best_us(partial(lambda b: serialize_message(built(b)), batch)),
+        )
+        batch_bytes = serialize_message(built(batch))
+        decode[f"sensor_samples_{count}"] = _row(
+            _best_us(partial(wire.decode_sensor_samples, batch_bytes)),
+            _best_us(
+                partial(
+                    lambda b: messages.parts_from_samples_message(deserialize_message(b, SensorSamples)), batch_bytes
+                )
+            ),
+        )
+    pairs = [("odom", "base_link")] + [("trunk", f"link_{i}") for i in range(12)]  # the A1's dynamic /tf
+    transforms = [
+        SimpleNamespace(parent=parent, child=child, translation=rng.normal(size=3), rotation=rng.normal(size=4))
+        for parent, child in pairs
+    ]
+    tf = wire.TransformsEncoder(pairs)
+    encode_result["tf"] = _row(
+        _best_us(lambda: tf.pack(ns, transforms)),
+        _best_us(lambda: serialize_message(ros_io.tf_message(ns, transforms))),
+    )
     return {
         "what": "us per message, fastest of 7 runs of 2000; rclpy = build the message and serialise_message, or "
         "deserialize_message and take the fields the node uses",

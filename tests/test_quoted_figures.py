@@ -506,7 +506,7 @@ def test_the_key_state_recovery_from_random_starts_is_quoted_from_its_files():
 
 
 def _span(values: list[float]) -> str:
-    return f"{min(values)}-{max(values)}"
+    return f"{min(values)}-{max(values)}" if min(values) != max(values) else f"{values[0]}"
 
 
 def test_readme_and_bench_results_quote_the_session_13_graph_figures():
@@ -546,17 +546,44 @@ def test_readme_and_bench_results_quote_the_session_13_graph_figures():
     separate, composed = "filter_500hz", "filter_500hz_composed"
     quoted = (
         f"({_span(lockstep('after', separate))}x separate and {_span(lockstep('after', composed))}x"
-        f" composed, against {_span(lockstep('before', separate))}x and {_span(lockstep('before', composed))}x before)"
+        f" composed, against {_span(lockstep('before', separate))}x and {_span(lockstep('before', composed))}x before;"
     )
     assert quoted in readme
-    physics = [
-        p
-        for side in ("after", "before")
-        for c in ("filter_500hz", "filter_500hz_composed")
-        for p in lockstep(side, c, "physics")
-    ]
-    assert f"physics alone took {_span(physics)} ms per control step" in readme
+    physics = [p for side in ("after", "before") for c in (separate, composed) for p in lockstep(side, c, "physics")]
     assert f"physics took {_span(physics)} ms per control step" in results
+    last = _recorded("graph_session13_lockstep.json")
+
+    def last_rtf(side: str, config: str) -> str:
+        return _span([last[r]["graph_lockstep"][config]["rtf"] for r in last if r.startswith(side + "_")])
+
+    after_rtf, before_rtf = (
+        f"{last_rtf(side, separate)}x and {last_rtf(side, composed)}x" for side in ("after", "before")
+    )
+    assert f"then {after_rtf} against {before_rtf}, `bench/recorded/graph_session13_lockstep.json`" in readme
+    assert (
+        f"{last_rtf('after', separate)}x separate and {last_rtf('after', composed)}x composed after,"
+        f" {last_rtf('before', separate)}x and {last_rtf('before', composed)}x before" in results
+    )
+    last_physics = _span(
+        [
+            last[r]["graph_lockstep"][c]["per_step_ms"]["physics"]
+            for r in last
+            if r[-2] == "_"
+            for c in (separate, composed)
+        ]
+    )
+    assert f"physics alone took {_span(physics)} ms and then {last_physics} ms per control step" in readme
+    assert f"with physics at {last_physics} ms per control step" in results
+    codec = _recorded("codec_session13.json")
+    e, d = codec["encode"], codec["decode"]
+    for row, words in (
+        (e["sensor_samples_1"], "a one-sample batch {codec} us to pack against {rclpy} us"),
+        (e["sensor_samples_20"], "twenty {codec} us against {rclpy} us"),
+        (e["tf"], "`/tf` {codec} us against {rclpy} us"),
+        (d["sensor_samples_1"], "decoding a batch {codec} us against {rclpy} us (one sample)"),
+        (d["sensor_samples_20"], "and {codec} us against {rclpy} us (twenty)"),
+    ):
+        assert words.format(codec=row["codec_us"], rclpy=row["rclpy_us"]) in results and row["speedup"] > 1
     answer = (
         _span(lockstep("after", "filter_500hz", "graph_answer")),
         _span(lockstep("before", "filter_500hz", "graph_answer")),

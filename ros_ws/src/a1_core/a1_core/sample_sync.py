@@ -76,10 +76,13 @@ class SampleSync:
         else:
             self.last_sample_ns = None
 
-    def samples(self, parts: Sequence[SensorParts]) -> None:
+    def samples(self, parts: Sequence[SensorParts], episode_start_ns: int | None = None) -> None:
         """A batch of whole samples (a control period's in lockstep, one in realtime): each goes through the same
-        path as one assembled from topics."""
+        path as one assembled from topics. A batch that names its episode's start starts that episode first, if
+        its notice has not come yet."""
         self.batched = True
+        if episode_start_ns is not None:
+            self.episode(episode_start_ns)
         if parts and parts[-1].stamp_ns == self.last_sample_ns:  # the simulator re-sent: re-send the answer
             self._on_resend()
             return

@@ -172,3 +172,20 @@ def test_a_new_episode_starts_the_filters_again_from_its_first_sample():
     feed(late, 2 * MS)
     late.episode(2 * MS)
     assert late_spy.resets == [0.0, pytest.approx(0.002)] and steps(late_events) == [0, 2 * MS]
+
+
+def test_a_batch_of_a_new_episode_that_overtakes_its_notice_still_starts_the_episode():
+    """The simulator's batches name their episode's start: the first batch of an episode that comes before the
+    episode notice (another topic) starts it, instead of closing the next control step of the episode it cut
+    short. Here the simulator samples at the control rate and resets at the 40 ms instant, so the new episode's
+    first sample (one sample period later) falls on the cut episode's next control instant."""
+    sync, spy, events = make_sync()
+    parts: list[SensorParts] = [assemble_parts(*fields(2 * i * MS).values()) for i in range(0, 21)]
+    sync.samples(parts[:1], 0)
+    sync.samples(parts[1:], 0)  # the first control period, to the 40 ms instant
+    start = 80 * MS
+    sync.samples([assemble_parts(*fields(start, odom_x=1.0).values())], start)
+    sync.episode(start)  # the notice, late: nothing more happens
+    assert spy.resets == [0.0, pytest.approx(start / 1e9)]
+    assert steps(events) == [0, 40 * MS, start]  # step 0 of the new episode, once; no step 2 of the old one
+    assert len(spy.updates) == 1

@@ -5,6 +5,11 @@
 # robot driver streams the four topics instead. Joints and legs in canonical order (FL, FR, RL, RR;
 # hip roll, hip pitch, knee), SI units.
 std_msgs/Header header
+# Stamp (ns) of the first sample of the episode these samples belong to, as /a1/sim/episode_start
+# announces it: a sample of a new episode that overtakes that notice (another topic) still starts the
+# episode, instead of passing for the next sample of the episode it cut short. 0 from a source without
+# episodes.
+int64 episode_start_ns
 # Stamp of each sample (ns since the clock's epoch); header.stamp is the last one's.
 int64[] stamp_ns
 # Per sample: 12 joint positions (rad), velocities (rad/s) and efforts (N m).

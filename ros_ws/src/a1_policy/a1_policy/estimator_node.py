@@ -77,8 +77,7 @@ class EstimatorNode(Node):
             name: self.create_publisher(FeedbackState, ros_io.feedback_topic(name), ros_io.PER_STATE_QOS)
             for name in (*STATE_NAMES, PHASE)
         }
-        # created first, so it runs first of everything ready at once: an episode's first sample must not be
-        # taken for the next one of the episode it cut short (the simulator waits for this notice's ack)
+        # a driver's episode notices (the simulator's sample batches also name their episode's start)
         self.create_subscription(Header, ros_io.TOPICS["episode"], self._on_episode, ros_io.COMMAND_QOS)
         self.types = {"joint_states": JointState, "imu": Imu, "foot_contacts": FootContacts, "odom": Odometry}
         self._sensor_subs = []
@@ -110,12 +109,12 @@ class EstimatorNode(Node):
 
     def _on_samples(self, data: bytes) -> None:
         try:
-            parts = decode_sensor_samples(data)
+            episode_start, parts = decode_sensor_samples(data)
         except ValueError as err:  # not a whole message (CdrError), or not whole samples (MessageError)
             self.sync.batched = True
             self.get_logger().error(f"dropped a sensor_samples message: {err}", throttle_duration_sec=1.0)
             return
-        self.sync.samples(parts)
+        self.sync.samples(parts, episode_start)
         if self._sensor_subs:  # batches from now on: their per-topic copies need not even be delivered here
             for sub in self._sensor_subs:
                 self.destroy_subscription(sub)

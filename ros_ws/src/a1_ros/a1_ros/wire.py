@@ -164,20 +164,24 @@ class SamplesEncoder:
         if encoder is None:
             prototype = {
                 "header": {"frame_id": self.frame_id},
+                "episode_start_ns": 0,
                 "stamp_ns": [0] * count,
                 **{name: [0.0] * (count * width) for name, width in SAMPLE_FIELDS},
             }
-            blocks = {"stamp": STAMP, "stamp_ns": "stamp_ns", **{name: name for name, _ in SAMPLE_FIELDS}}
+            blocks = {"stamp": STAMP, "episode": "episode_start_ns", "stamp_ns": "stamp_ns"}
+            blocks |= {name: name for name, _ in SAMPLE_FIELDS}
             encoder = self._by_count[count] = Encoder("a1_msgs/msg/SensorSamples", prototype, blocks)
         return encoder
 
-    def pack(self, arrays: Mapping[str, np.ndarray]) -> bytes:
-        """The message of one or more samples; header.stamp is the last sample's."""
+    def pack(self, arrays: Mapping[str, np.ndarray], episode_start_ns: int) -> bytes:
+        """The message of one or more samples of the episode that started at `episode_start_ns`; header.stamp is
+        the last sample's."""
         stamps = np.asarray(arrays["stamp_ns"], dtype=np.int64)
         if stamps.size == 0:
             raise ValueError("a SensorSamples message carries at least one sample")
         fields: dict[str, Sequence[float] | Sequence[int]] = {
             "stamp": stamp_fields(int(stamps[-1])),
+            "episode": (int(episode_start_ns),),
             "stamp_ns": stamps.tolist(),
         }
         for name, width in SAMPLE_FIELDS:
@@ -188,16 +192,18 @@ class SamplesEncoder:
         return self._encoder(int(stamps.size)).pack(**fields)
 
 
-_SAMPLES = Decoder("a1_msgs/msg/SensorSamples", ("stamp_ns", *(name for name, _ in SAMPLE_FIELDS)))
+_SAMPLES = Decoder("a1_msgs/msg/SensorSamples", ("episode_start_ns", "stamp_ns", *(name for name, _ in SAMPLE_FIELDS)))
 
 
-def decode_sensor_samples(data: bytes) -> list[messages.SensorParts]:
-    """The samples of serialised a1_msgs/SensorSamples bytes (XCDR1 or XCDR2, either byte order), oldest first;
-    bytes that are not a whole message, or arrays that do not hold whole samples, raise ValueError."""
-    stamps, *arrays = _SAMPLES.decode(data)
-    return messages.parts_from_sample_arrays(
+def decode_sensor_samples(data: bytes) -> tuple[int, list[messages.SensorParts]]:
+    """(episode start, the samples oldest first) of serialised a1_msgs/SensorSamples bytes (XCDR1 or XCDR2,
+    either byte order); bytes that are not a whole message, or arrays that do not hold whole samples, raise
+    ValueError."""
+    episode_start, stamps, *arrays = _SAMPLES.decode(data)
+    parts = messages.parts_from_sample_arrays(
         np.asarray(stamps, dtype=np.int64), dict(zip((name for name, _ in SAMPLE_FIELDS), arrays, strict=True))
     )
+    return int(episode_start), parts
 
 
 class Transform(Protocol):

@@ -160,8 +160,9 @@ def test_samples_encoder_deserialises_to_the_message_rclpy_builds():
     for count in (1, 10, 3, 10, 1):
         samples = [(int(rng.integers(0, 2**40)), random_raw(rng), rng.normal(size=3)) for _ in range(count)]
         arrays = sample_arrays(samples)
-        got = deserialize_message(encoder.pack(arrays), SensorSamples)
-        reference = SensorSamples()
+        episode_start = int(rng.integers(0, 2**40))
+        got = deserialize_message(encoder.pack(arrays, episode_start), SensorSamples)
+        reference = SensorSamples(episode_start_ns=episode_start)
         reference.header.stamp, reference.header.frame_id = ros_io.to_time(samples[-1][0]), ros_io.BASE_FRAME
         for name, values in arrays.items():
             setattr(reference, name, values)
@@ -176,19 +177,19 @@ def test_samples_encoder_refuses_a_batch_that_does_not_add_up():
     arrays = sample_arrays([(5, random_raw(rng), np.zeros(3))])
     encoder = SamplesEncoder(ros_io.BASE_FRAME)
     with pytest.raises(ValueError, match="joint_velocity holds 11 values for 1 samples of 12"):
-        encoder.pack({**arrays, "joint_velocity": arrays["joint_velocity"][:11]})
+        encoder.pack({**arrays, "joint_velocity": arrays["joint_velocity"][:11]}, 0)
     with pytest.raises(ValueError, match="at least one sample"):
-        encoder.pack(sample_arrays([]))
+        encoder.pack(sample_arrays([]), 0)
 
 
 def test_sensor_samples_decoder_reads_what_rclpy_serialises_as_rclpy_messages_give_it():
     rng = np.random.default_rng(3)
-    msg = SensorSamples()
+    msg = SensorSamples(episode_start_ns=5)
     for name, values in sample_arrays([(int(ns), random_raw(rng), rng.normal(size=3)) for ns in (7, 9, 11)]).items():
         setattr(msg, name, values)
-    decoded = decode_sensor_samples(serialize_message(msg))
+    episode_start, decoded = decode_sensor_samples(serialize_message(msg))
     reference = parts_from_samples_message(msg)
-    assert [p.stamp_ns for p in decoded] == [7, 9, 11]
+    assert episode_start == 5 and [p.stamp_ns for p in decoded] == [7, 9, 11]
     for got, want in zip(decoded, reference, strict=True):
         for field, value in zip(got._fields, got, strict=True):
             np.testing.assert_array_equal(value, getattr(want, field), err_msg=field)

@@ -31,7 +31,6 @@ from a1_core.sensors import RawSensors
 from a1_msgs.msg import JointTargets, SensorSamples
 from a1_ros import ros_io
 from a1_ros.wire import SamplesEncoder, SensorEncoders, TransformsEncoder
-from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -176,7 +175,8 @@ class SimNode(Node):
     def publish_samples(self) -> None:
         """The samples read since the last call (lockstep: the control period's; realtime: the one just read) as
         one a1_msgs/SensorSamples, before the sensor topics."""
-        self._samples_data = self.samples_encoder.pack(sample_arrays(self._period_samples))
+        # each batch names its episode: its first one may reach the estimator before the episode notice
+        self._samples_data = self.samples_encoder.pack(sample_arrays(self._period_samples), self.episode_offset_ns)
         self._period_samples = []
         self.pub_samples.publish(self._samples_data)
 
@@ -245,11 +245,6 @@ class SimNode(Node):
         header = Header(frame_id="episode")
         header.stamp = ros_io.to_time(self.now_ns())
         self.pub_episode.publish(header)
-        # the notice reaches the estimator before the episode's first sample (which, on another topic, could
-        # overtake it and be taken for the next sample of the episode it cut short); the estimator takes
-        # its episode input first of everything that is ready at once
-        if not self.pub_episode.wait_for_all_acked(Duration(seconds=1.0)):
-            self.get_logger().warning("the episode notice was not acknowledged in 1 s; starting anyway")
         self._period_samples = []
         self._period_raw = self.read_sample()
         self.publish_samples()
