@@ -544,36 +544,35 @@ def test_readme_and_bench_results_quote_the_session_13_graph_figures():
         return [row[key] if key == "rtf" else row["per_step_ms"][key] for row in rows]
 
     separate, composed = "filter_500hz", "filter_500hz_composed"
-    quoted = (
-        f"({_span(lockstep('after', separate))}x separate and {_span(lockstep('after', composed))}x"
-        f" composed, against {_span(lockstep('before', separate))}x and {_span(lockstep('before', composed))}x before;"
-    )
-    assert quoted in readme
     physics = [p for side in ("after", "before") for c in (separate, composed) for p in lockstep(side, c, "physics")]
     assert f"physics took {_span(physics)} ms per control step" in results
     last = _recorded("graph_session13_lockstep.json")
 
-    def last_rtf(side: str, config: str) -> str:
-        return _span([last[r]["graph_lockstep"][config]["rtf"] for r in last if r.startswith(side + "_")])
+    def last_col(side: str, config: str, key: str = "rtf") -> list[float]:
+        rows = [last[r]["graph_lockstep"][config] for r in last if r.startswith(side + "_")]
+        return [row[key] if key == "rtf" else row["per_step_ms"][key] for row in rows]
 
-    after_rtf, before_rtf = (
-        f"{last_rtf(side, separate)}x and {last_rtf(side, composed)}x" for side in ("after", "before")
-    )
-    assert f"then {after_rtf} against {before_rtf}, `bench/recorded/graph_session13_lockstep.json`" in readme
+    rtf = {side: (_span(last_col(side, separate)), _span(last_col(side, composed))) for side in ("after", "before")}
     assert (
-        f"{last_rtf('after', separate)}x separate and {last_rtf('after', composed)}x composed after,"
-        f" {last_rtf('before', separate)}x and {last_rtf('before', composed)}x before" in results
+        f"`bench/recorded/graph_session13_lockstep.json`): {rtf['after'][0]}x separate and {rtf['after'][1]}x composed,"
+        f" against {rtf['before'][0]}x and {rtf['before'][1]}x in the one round before" in readme
     )
-    last_physics = _span(
-        [
-            last[r]["graph_lockstep"][c]["per_step_ms"]["physics"]
-            for r in last
-            if r[-2] == "_"
-            for c in (separate, composed)
-        ]
+    assert (
+        f"{rtf['after'][0]}x separate and {rtf['after'][1]}x composed after, {rtf['before'][0]}x and"
+        f" {rtf['before'][1]}x before" in results
     )
-    assert f"physics alone took {_span(physics)} ms and then {last_physics} ms per control step" in readme
-    assert f"with physics at {last_physics} ms per control step" in results
+    publishing = {
+        side: _span(last_col(side, separate, "publishing") + last_col(side, composed, "publishing"))
+        for side in ("after", "before")
+    }
+    assert f"publishing took {publishing['after']} ms per control step against {publishing['before']} ms" in readme
+    assert f"publishing {publishing['after']} ms per control step after against {publishing['before']} ms" in results
+    last_physics = [
+        p for side in ("after", "before") for c in (separate, composed) for p in last_col(side, c, "physics")
+    ]
+    assert f"physics alone {_span(last_physics)} ms on this machine" in readme
+    assert f"with physics at {_span(last_physics)} ms per control" in results
+    assert f"slowed by physics at {last_col('before', composed, 'physics')[0]} ms" in readme
     codec = _recorded("codec_session13.json")
     e, d = codec["encode"], codec["decode"]
     for row, words in (
