@@ -349,7 +349,18 @@ def sim_sample_cost(samples: int = 2000) -> dict:
                 timings[name] = (time.perf_counter() - start) / samples * 1e3
             for reader in readers[1:]:
                 node.destroy_subscription(reader)
-            _wait_unmatched([node.pub_joints, node.pub_imu, node.pub_contacts, node.pub_clock, node.pub_odom])
+            _wait_unmatched(
+                [
+                    node.pub_joints,
+                    node.pub_imu,
+                    node.pub_contacts,
+                    node.pub_clock,
+                    node.pub_odom,
+                    node.pub_gt_odom,
+                    node.pub_gt_feet,
+                    node.pub_tf,
+                ]
+            )
             start = time.perf_counter()
             for _ in range(samples):
                 node.sim.advance(node.ticks_per_publish)

@@ -519,5 +519,6 @@ def deserialize(message: BagMessage):
         return func(data[4:], 0, msgdef.cls, typestore())[0]
     except Exception as err:  # noqa: BLE001 - struct, unicode, value and index errors of the decoder
         raise BagError(
-            f"{message.topic}: cannot decode a message as {message.type} ({err}); wrong message type in the bag?"
+            f"{message.topic}: cannot decode a message as {message.type} ({err}); wrong message type in the bag, or "
+            "a bag recorded with another version of the type's definition?"
         ) from None

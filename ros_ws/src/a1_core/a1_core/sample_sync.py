@@ -78,10 +78,13 @@ class SampleSync:
 
     def samples(self, parts: Sequence[SensorParts], episode_start_ns: int | None = None) -> None:
         """A batch of whole samples (a control period's in lockstep, one in realtime): each goes through the same
-        path as one assembled from topics. A batch that names its episode's start starts that episode first, if
-        its notice has not come yet."""
+        path as one assembled from topics. A batch that names a later episode start than the current one starts
+        that episode first (its notice, on another topic, has not come yet); a late batch of an earlier episode
+        never moves the start back, and its samples, older than the start, are dropped below."""
         self.batched = True
-        if episode_start_ns is not None:
+        if episode_start_ns is not None and (
+            self._episode_start_ns is None or episode_start_ns > self._episode_start_ns
+        ):
             self.episode(episode_start_ns)
         if parts and parts[-1].stamp_ns == self.last_sample_ns:  # the simulator re-sent: re-send the answer
             self._on_resend()

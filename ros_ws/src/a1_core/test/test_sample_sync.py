@@ -189,3 +189,18 @@ def test_a_batch_of_a_new_episode_that_overtakes_its_notice_still_starts_the_epi
     assert spy.resets == [0.0, pytest.approx(start / 1e9)]
     assert steps(events) == [0, 40 * MS, start]  # step 0 of the new episode, once; no step 2 of the old one
     assert len(spy.updates) == 1
+
+
+def test_a_late_batch_of_the_cut_episode_never_moves_the_episode_back():
+    """Notice B taken first, then a backlog batch of episode A (naming A's start), then B's first batch: one
+    reset, at B; the old batch's samples are dropped, and no step 0 is published at an old stamp."""
+    sync, spy, events = make_sync()
+    parts: list[SensorParts] = [assemble_parts(*fields(2 * i * MS).values()) for i in range(0, 41)]
+    sync.samples(parts[:1], 0)
+    sync.samples(parts[1:21], 0)
+    new = 82 * MS
+    sync.episode(new)
+    sync.samples(parts[21:], 0)  # the cut episode's last period, late
+    sync.samples([assemble_parts(*fields(new, odom_x=1.0).values())], new)
+    assert spy.resets == [0.0, pytest.approx(new / 1e9)]
+    assert steps(events) == [0, 40 * MS, new]

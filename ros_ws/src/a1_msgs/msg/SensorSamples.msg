@@ -7,8 +7,8 @@
 std_msgs/Header header
 # Stamp (ns) of the first sample of the episode these samples belong to, as /a1/sim/episode_start
 # announces it: a sample of a new episode that overtakes that notice (another topic) still starts the
-# episode, instead of passing for the next sample of the episode it cut short. 0 from a source without
-# episodes.
+# episode, instead of passing for the next sample of the episode it cut short; a start earlier than
+# the estimator's current one is never applied (0: a source without episodes).
 int64 episode_start_ns
 # Stamp of each sample (ns since the clock's epoch); header.stamp is the last one's.
 int64[] stamp_ns

@@ -122,6 +122,7 @@ class SimNode(Node):
         self._latest_target: np.ndarray | None = None
         self._reset_requested = False
         self.episode_offset_ns = 0
+        self._episodes_started = 0
         self.control_step = 0
         self.finished = threading.Event()
         self.run_started = time.monotonic()
@@ -233,10 +234,11 @@ class SimNode(Node):
                 )
 
     def start_episode(self) -> None:
-        if self.sim.tick or self.episode_offset_ns:
+        if self._episodes_started:
             # one sample period after the last sample: a first sample stamped like the cut episode's last one
             # would read as a re-send of it (or restart the estimator's filters from it)
             self.episode_offset_ns = self.now_ns() + self.tick_ns * self.ticks_per_publish
+        self._episodes_started += 1
         self.sim.reset(self.pose)
         self.control_step = 0
         with self._lock:
