@@ -603,3 +603,28 @@ def test_readme_and_bench_results_quote_the_session_13_graph_figures():
         f"{sample_cost('after', every)} ms against {sample_cost('before', every)} ms with a reader on every topic"
         in results
     )
+
+
+def test_the_light_resume_with_the_critic_hold_is_quoted_from_its_log():
+    with open(ROOT / "docs/light_resume/trot_sigma05_light_resume_held_log.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    moving = [r for r in rows if int(r["updates"]) > int(rows[0]["updates"])]  # the actor moves after the hold
+    tests = [round(float(r["test_return"])) for r in moving]
+    velocity = [float(r["test_velocity"]) for r in moving]
+    doc = " ".join((ROOT / "docs/light_resume/README.md").read_text().split())
+    assert f"({moving[0]['epoch']} to {moving[-1]['epoch']}): " + ", ".join(str(t) for t in tests) + ";" in doc
+    assert {float(r["test_length"]) for r in moving} == {250.0}  # "every test episode lasted 250 steps (no fall)"
+    assert f"velocity was {min(velocity):.3f}-{max(velocity):.3f} m/s" in doc
+    assert f"({len(moving)} epochs with the actor moving)" in doc
+    readme = " ".join((ROOT / "training/README.md").read_text().split())
+    assert (
+        f"in the first {len(moving)} epochs after the hold the test return stayed at {min(tests)}-{max(tests)}"
+        in readme
+    )
+
+
+def test_the_scratch_family_table_quotes_trot_irrelevant_s_evaluation():
+    result = json.loads((ROOT / "policies/scratch/trot_irrelevant/eval.json").read_text())
+    table = (ROOT / "policies/scratch/README.md").read_text()
+    speed = result["mean_metrics"]["mean_forward_velocity"]
+    assert f"({result['successes']}/{result['episodes']}, {speed:.3f} m/s at 248k steps)" in table
