@@ -257,21 +257,17 @@ def _median_p99(values: np.ndarray) -> dict:
     return {"median": round(float(np.median(values)), 3), "p99": round(float(np.percentile(values, 99)), 3)}
 
 
+def _lazy_pubs(node) -> list:
+    """The sim node's publishers that write only while subscribed: sensors, ground truth, /tf."""
+    names = ("joints", "imu", "contacts", "clock", "odom", "gt_odom", "gt_feet", "tf")
+    return [getattr(node, f"pub_{name}") for name in names]
+
+
 def _subscribe_all(node) -> list:
     """Raw, never-spun readers on the sensor batch (first) and every sensor and ground-truth topic, matched."""
     from a1_ros import ros_io
 
-    pubs = [
-        node.pub_samples,
-        node.pub_joints,
-        node.pub_imu,
-        node.pub_contacts,
-        node.pub_clock,
-        node.pub_odom,
-        node.pub_gt_odom,
-        node.pub_gt_feet,
-        node.pub_tf,
-    ]
+    pubs = [node.pub_samples, *_lazy_pubs(node)]
     readers = [
         node.create_subscription(pub.msg_type, pub.topic_name, lambda _: None, ros_io.SAMPLES_QOS, raw=True)
         if pub is node.pub_samples
@@ -349,18 +345,7 @@ def sim_sample_cost(samples: int = 2000) -> dict:
                 timings[name] = (time.perf_counter() - start) / samples * 1e3
             for reader in readers[1:]:
                 node.destroy_subscription(reader)
-            _wait_unmatched(
-                [
-                    node.pub_joints,
-                    node.pub_imu,
-                    node.pub_contacts,
-                    node.pub_clock,
-                    node.pub_odom,
-                    node.pub_gt_odom,
-                    node.pub_gt_feet,
-                    node.pub_tf,
-                ]
-            )
+            _wait_unmatched(_lazy_pubs(node))
             start = time.perf_counter()
             for _ in range(samples):
                 node.sim.advance(node.ticks_per_publish)
