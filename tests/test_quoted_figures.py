@@ -616,6 +616,9 @@ def test_the_light_resume_with_the_critic_hold_is_quoted_from_its_log():
     assert {float(r["test_length"]) for r in moving} == {250.0}  # "every test episode lasted 250 steps (no fall)"
     assert f"velocity was {min(velocity):.3f}-{max(velocity):.3f} m/s" in doc
     assert f"({len(moving)} epochs with the actor moving)" in doc
+    before = round(float(rows[[r["epoch"] for r in rows].index(moving[0]["epoch"]) - 1]["test_return"]))
+    assert f"then passed {before}, what the light state's policy scored" in doc and f"(best {max(tests)})" in doc
+    assert max(tests) > before
     readme = " ".join((ROOT / "training/README.md").read_text().split())
     assert (
         f"in the first {len(moving)} epochs after the hold the test return stayed at {min(tests)}-{max(tests)}"
@@ -627,4 +630,4 @@ def test_the_scratch_family_table_quotes_trot_irrelevant_s_evaluation():
     result = json.loads((ROOT / "policies/scratch/trot_irrelevant/eval.json").read_text())
     table = (ROOT / "policies/scratch/README.md").read_text()
     speed = result["mean_metrics"]["mean_forward_velocity"]
-    assert f"({result['successes']}/{result['episodes']}, {speed:.3f} m/s at 248k steps)" in table
+    assert f"({result['successes']}/{result['episodes']}, {speed:.3f} m/s at 278k steps)" in table
