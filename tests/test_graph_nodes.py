@@ -267,11 +267,14 @@ def test_reset_service_starts_a_new_episode(tmp_path):
                 "-p",
                 f"output:={bag}",
                 "-p",
-                "topics:=[/a1/policy_step,/a1/sim/episode_start]",
+                "topics:=[/a1/policy_step,/a1/sim/episode_start,/a1/joint_targets]",
             ),
         )
         procs.start("estimator", node_cmd("a1_policy.estimator_node", "-p", "use_sim_time:=true"))
-        procs.start("policy", node_cmd("a1_policy.policy_node", "-p", f"policy:={policy}", "-p", "use_sim_time:=true"))
+        # the policy answers step 0 once the recorder has matched its outputs (a recorder that matched late had
+        # missed the first episode and the new one's first steps, so the bag showed no restart)
+        policy_args = ("-p", f"policy:={policy}", "-p", "use_sim_time:=true", "-p", "wait_for_recorder:=true")
+        procs.start("policy", node_cmd("a1_policy.policy_node", *policy_args))
         node = rclpy.create_node("reset_client", context=context)
         seen_steps: list[int] = []
         node.create_subscription(

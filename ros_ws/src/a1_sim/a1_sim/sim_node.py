@@ -122,7 +122,7 @@ class SimNode(Node):
         self._latest_target: np.ndarray | None = None
         self._reset_requested = False
         self.episode_offset_ns = 0
-        self._episodes_started = 0
+        self._episode_started = False  # (the first episode starts at stamp 0)
         self.control_step = 0
         self.finished = threading.Event()
         self.run_started = time.monotonic()
@@ -234,11 +234,11 @@ class SimNode(Node):
                 )
 
     def start_episode(self) -> None:
-        if self._episodes_started:
+        if self._episode_started:
             # one sample period after the last sample: a first sample stamped like the cut episode's last one
             # would read as a re-send of it (or restart the estimator's filters from it)
             self.episode_offset_ns = self.now_ns() + self.tick_ns * self.ticks_per_publish
-        self._episodes_started += 1
+        self._episode_started = True
         self.sim.reset(self.pose)
         self.control_step = 0
         with self._lock:
