@@ -122,12 +122,17 @@ class FeedbackEstimator:
         first; `update` then takes the rest. Samples that arrive one by one (realtime) go through in one call once
         the sample before the instant is in, so the instant, which a policy waits for, filters only its own; the
         numbers are those of one `update` over the whole period."""
-        if not samples:
-            return
+        if samples:
+            self._pass_filters(samples)
+
+    def _pass_filters(self, samples: Sequence[RawSensors]) -> np.ndarray | None:
+        """The samples through the velocity source and the state filter, oldest first; the last filtered row."""
         velocities = self._velocities_world(samples, reset=False)
         self.last_velocity_world = velocities[-1]
+        row = None
         for row_in in compute_state_matrix(samples, velocities, self.config.contact):
-            self._filter.step(row_in)
+            row = self._filter.step(row_in)
+        return row
 
     def update(self, samples: RawSensors | Sequence[RawSensors]) -> np.ndarray:
         """Take the sensor samples of one control period, oldest first, the last at the control instant
@@ -136,11 +141,7 @@ class FeedbackEstimator:
         batch = [samples] if isinstance(samples, RawSensors) else list(samples)
         if not batch:
             raise ValueError("a control step needs at least the sample at its control instant")
-        velocities = self._velocities_world(batch, reset=False)
-        self.last_velocity_world = velocities[-1]
-        row = None
-        for row_in in compute_state_matrix(batch, velocities, self.config.contact):
-            row = self._filter.step(row_in)
+        row = self._pass_filters(batch)
         if row is None:  # compute_state_matrix gives one row per sample and `batch` is not empty
             raise RuntimeError("no state row for a non-empty batch")
         self.states = split_states(row)
