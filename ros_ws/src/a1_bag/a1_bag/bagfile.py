@@ -16,6 +16,7 @@ import os
 import struct
 import time
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import yaml
@@ -24,6 +25,7 @@ from mcap.exceptions import McapError
 from mcap.records import Channel, Chunk, Message, Schema
 from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 METADATA = "metadata.yaml"
 
@@ -281,6 +283,7 @@ class BagMessage:
     type: str
     log_time_ns: int
     data: bytes
+    definition: str = ""  # the type's definition (ros2msg text) the bag stored with it; "" when it stored none
 
 
 @dataclass
@@ -426,7 +429,10 @@ def _read_sqlite3(path: Path, topics: set[str] | None, report: ReadReport) -> tu
     try:
         with AnyReader([path if path.is_dir() else path.parent], default_typestore=typestore()) as reader:
             connections = [c for c in reader.connections if topics is None or c.topic in topics]
-            out = [BagMessage(c.topic, c.msgtype, t, bytes(raw)) for c, t, raw in reader.messages(connections)]
+            out = [
+                BagMessage(c.topic, c.msgtype, t, bytes(raw), _stored_definition(c))
+                for c, t, raw in reader.messages(connections)
+            ]
             report.messages = sum(c.msgcount for c in reader.connections)
             report.expected = report.messages
     except AnyReaderError as err:
@@ -485,6 +491,10 @@ def _read_file(file: Path, topics: set[str] | None, report: ReadReport) -> list[
             )
     out: list[BagMessage] = []
     orphans = 0
+    types = {  # each schema's type name and stored definition, decoded once (one text object per schema)
+        key: (schema.name, schema.data.decode() if schema.encoding == "ros2msg" else "")
+        for key, schema in schemas.items()
+    }
     for record in raw:
         channel = channels.get(record.channel_id)
         if channel is None:
@@ -492,8 +502,8 @@ def _read_file(file: Path, topics: set[str] | None, report: ReadReport) -> list[
             continue
         report.messages += 1
         if topics is None or channel.topic in topics:
-            schema = schemas.get(channel.schema_id)
-            out.append(BagMessage(channel.topic, schema.name if schema else "", record.log_time, record.data))
+            name, definition = types.get(channel.schema_id, ("", ""))
+            out.append(BagMessage(channel.topic, name, record.log_time, record.data, definition))
     if orphans:
         report.warnings.append(f"{file.name}: {orphans} messages of channels whose definition was lost are skipped")
     return out
@@ -508,17 +518,52 @@ def _collect(record, schemas: dict[int, Schema], channels: dict[int, Channel], r
         raw.append(record)
 
 
+def _stored_definition(connection) -> str:
+    """The ros2msg text a sqlite3 bag stored for a connection's type ("" when it stored none or another format)."""
+    msgdef = getattr(connection, "msgdef", None)
+    return str(msgdef.data) if msgdef is not None and getattr(msgdef.format, "name", "") == "MSG" else ""
+
+
+@lru_cache(maxsize=64)
+def _store_for(type_name: str, definition: str):
+    """The typestore that decodes `type_name` as `definition` describes it: the installed one when the two
+    definitions agree (same RIHS01 hash), else one built from the bag's own text, so a bag recorded with an
+    older definition of a type decodes as it was written instead of being misread with the new layout."""
+    current = typestore()
+    if not definition or type_name not in current.fielddefs:
+        return current
+    try:
+        stored = get_typestore(Stores.ROS2_JAZZY)
+        stored.register(get_types_from_msg(definition, type_name))
+        if stored.hash_rihs01(type_name) == current.hash_rihs01(type_name):
+            return current
+    except Exception as err:  # noqa: BLE001 - the parser's and the store's errors alike
+        raise BagError(f"cannot read the definition of {type_name} stored in the bag ({err})") from None
+    return stored
+
+
+def definition_changed(message: BagMessage) -> bool:
+    """Whether the bag stored another definition of the message's type than the installed one (its bytes then
+    follow that layout: decode them with `deserialize`, never publish them as the installed type)."""
+    return _store_for(message.type, message.definition) is not typestore()
+
+
 def deserialize(message: BagMessage):
-    """Decode CDR bytes; trailing padding (rclpy's serialize_message leaves some) is ignored."""
+    """Decode CDR bytes by the definition the bag stored with them (the installed one when they agree);
+    trailing padding (rclpy's serialize_message leaves some) is ignored."""
     data = message.data
     if len(data) < 4 or bytes(data[:2]) not in {b"\x00\x00", b"\x00\x01"}:
         raise BagError(f"{message.topic}: message at {message.log_time_ns} ns is not CDR-encoded")
-    msgdef = typestore().get_msgdef(message.type)
+    try:
+        store = _store_for(message.type, message.definition)
+    except BagError as err:
+        raise BagError(f"{message.topic}: {err}") from None
+    msgdef = store.get_msgdef(message.type)
     func = msgdef.deserialize_cdr_le if data[1] else msgdef.deserialize_cdr_be
     try:
-        return func(data[4:], 0, msgdef.cls, typestore())[0]
+        return func(data[4:], 0, msgdef.cls, store)[0]
     except Exception as err:  # noqa: BLE001 - struct, unicode, value and index errors of the decoder
         raise BagError(
             f"{message.topic}: cannot decode a message as {message.type} ({err}); wrong message type in the bag, or "
-            "a bag recorded with another version of the type's definition?"
+            "a bag whose stored definition of the type does not match its bytes?"
         ) from None

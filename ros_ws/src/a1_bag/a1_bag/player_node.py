@@ -1,6 +1,7 @@
 """`player_node` / `a1-play`: publish a bag's messages with their original timing, or scaled.
 
-The serialized messages are published as recorded (no decode and re-encode). With --clock, the
+The serialized messages are published as recorded (no decode and re-encode); a topic whose type the bag
+stored with another definition than the installed one is refused (its bytes would be misread). With --clock, the
 bag's time is published on /clock (unless the bag itself has /clock); topics offered reliable or
 latched in the bag are replayed with that QoS.
 """
@@ -16,7 +17,7 @@ import yaml
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-from a1_bag.bagfile import BagError, read_messages
+from a1_bag.bagfile import BagError, definition_changed, read_messages
 from a1_bag.msgtypes import get_message
 
 _ENUM = {"reliable": "1", "transient_local": "1"}  # older metadata writes the rmw enum values
@@ -92,6 +93,15 @@ def main(args: list[str] | None = None) -> None:
     if not messages:
         print(f"a1-play: {opts.bag} has no messages to play (after --start-offset {opts.start_offset:g} s)", flush=True)
         raise SystemExit(2)
+    changed = _changed_definitions(messages)
+    if changed:
+        print(
+            f"a1-play: {opts.bag} recorded {', '.join(changed)} with another definition of the type than the one "
+            "installed; their bytes would be misread by every subscriber: leave them out with --topics, or replay "
+            "with the message package the bag was recorded with",
+            flush=True,
+        )
+        raise SystemExit(2)
     qos_text = _offered_qos(opts.bag)
     rclpy.init(args=["a1-play", *ros_args])
     node = rclpy.create_node("a1_player")
@@ -136,6 +146,18 @@ def _play_once(messages, publishers, clock_pub, clock_period_ns: int, rate: floa
             next_clock = m.log_time_ns + clock_period_ns
         publishers[m.topic].publish(m.data)
     return len(messages)
+
+
+def _changed_definitions(messages) -> list[str]:
+    """The topics whose stored type definition differs from the installed one (by each topic's first message)."""
+    first: dict = {}
+    for m in messages:
+        first.setdefault(m.topic, m)
+    try:
+        return sorted(f"{topic} ({m.type})" for topic, m in first.items() if definition_changed(m))
+    except BagError as err:
+        print(f"a1-play: {err}", flush=True)
+        raise SystemExit(2) from None
 
 
 def _offered_qos(bag: str) -> dict[str, list | str]:
