@@ -145,6 +145,8 @@ def test_watchdog_holds_when_the_estimator_stops(tmp_path):
     # an overloaded machine can add short outages around the kill; the last one never ends and is logged once
     final_outage = after_kill[after_kill.rfind("resumed") + 1 :] if "resumed" in after_kill else after_kill
     assert final_outage.count("safe hold") == 1
+    # samples at 100 Hz for a policy that filters at 500 Hz: each step from 5 of its 20 samples, said in the log
+    assert "of 20 samples" in procs.log("estimator") and "publish_rate_hz must be 500" in procs.log("estimator")
     messages, _ = read_messages(bag, {"/a1/joint_targets"})
     targets = [deserialize(m) for m in messages]
     normal = [t for t in targets if not t.safe_hold]
@@ -267,7 +269,7 @@ def test_reset_service_starts_a_new_episode(tmp_path):
                 "-p",
                 f"output:={bag}",
                 "-p",
-                "topics:=[/a1/policy_step,/a1/sim/episode_start,/a1/joint_targets]",
+                "topics:=[/a1/policy_step,/a1/sim/episode_start,/a1/joint_targets,/a1/sensor_samples]",
             ),
         )
         procs.start("estimator", node_cmd("a1_policy.estimator_node", "-p", "use_sim_time:=true"))
@@ -289,8 +291,6 @@ def test_reset_service_starts_a_new_episode(tmp_path):
                 "mode:=lockstep",
                 "-p",
                 f"duration:={episode_steps / 25.0}",
-                "-p",
-                "publish_rate_hz:=25.0",
                 "-p",
                 "wait_for_subscribers:=1",
             ),
@@ -326,6 +326,35 @@ def test_reset_service_starts_a_new_episode(tmp_path):
     # estimator took it for a re-send, or restarted its filters from the old episode's last sample
     stamps = [stamp_ns(deserialize(m).header) for m in messages if m.topic == "/a1/policy_step"]
     assert stamps[restarts[0]] > stamps[restarts[0] - 1], (detail, stamps[restarts[0] - 3 : restarts[0] + 3])
+    _assert_rebuilt_episode_by_episode(bag, policy, tmp_path / "raw_only")
+
+
+def _assert_rebuilt_episode_by_episode(bag, policy, raw_only) -> None:
+    """A bag without /a1/policy_step is rebuilt from the sample batches one episode at a time: each episode's
+    filters start from its own first sample, so every rebuilt input equals the one the policy was given."""
+    from a1_bag.bagfile import BagWriter
+    from a1_core.checkpoint import load_policy
+    from a1_saliency.bagdata import load_episodes
+
+    messages, _ = read_messages(bag)
+    writer = BagWriter(raw_only)
+    for m in messages:
+        if m.topic != "/a1/policy_step":
+            writer.add_topic(m.topic, m.type)
+            writer.write(m.topic, m.data, m.log_time_ns)
+    writer.close()
+    _, metadata = load_policy(policy)
+    exact = load_episodes(bag, metadata, warn=lambda _: None)
+    rebuilt = load_episodes(raw_only, metadata, warn=lambda _: None)
+    assert [e.source for e in rebuilt] == ["rebuilt from raw topics"] * 2
+    assert len(rebuilt) == len(exact) == 2
+    for made, given in zip(rebuilt, exact, strict=True):
+        row = {int(ns): i for i, ns in enumerate(made.stamps_ns)}
+        common = [i for i, ns in enumerate(given.stamps_ns) if int(ns) in row]
+        assert len(common) >= len(given.stamps_ns) - 1, (len(common), len(given.stamps_ns))
+        np.testing.assert_allclose(
+            made.observations[[row[int(given.stamps_ns[i])] for i in common]], given.observations[common], atol=1e-9
+        )
 
 
 def test_estimator_holds_odometry_from_a_slower_unsynchronised_source(tmp_path):

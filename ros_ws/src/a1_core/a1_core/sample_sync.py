@@ -39,6 +39,7 @@ class SampleSync:
         on_step: Callable[[int], None],
         on_resend: Callable[[], None],
         log_error: Callable[[str], None],
+        log_warning: Callable[[str], None] | None = None,
     ) -> None:
         self.estimator = estimator
         config = estimator.config
@@ -50,6 +51,10 @@ class SampleSync:
         self._on_step = on_step
         self._on_resend = on_resend
         self._log_error = log_error
+        self._log_warning = log_warning or log_error
+        self.samples_per_control = int(round(config.filter_rate_hz / config.control_rate_hz))
+        self._period_taken = 0  # samples filtered for the control step under way (its instant included)
+        self.samples_missed = 0  # samples the filters should have had and did not, over the run
         self._latest_odom: tuple[int, Any] | None = None
         self._waiting_for_odom: int | None = None
         self._pending: dict[int, dict[str, tuple]] = {}
@@ -189,6 +194,7 @@ class SampleSync:
         """The episode's first sample: the filters start from it, and it is control step 0."""
         self.estimator.reset(raw)
         self._queue = []
+        self._period_taken = 0
         self._last_raw = (stamp, raw)
         self.last_sample_ns = self._last_taken_ns = stamp
         self._next_filter_ns = self._next_on_grid(stamp, self.filter_period_ns, stamp, self.tolerance_ns)
@@ -206,12 +212,27 @@ class SampleSync:
             self.estimator.prefilter(self._queue)
             self._queue = []
 
+    def _count_missed(self, stamp: int) -> None:
+        """A step filtered from fewer samples than its period holds (lost samples, or a source slower than the
+        filter rate) gives states the policy never saw in training: counted, and reported each time."""
+        taken, self._period_taken = self._period_taken, 0
+        if taken >= self.samples_per_control:
+            return
+        self.samples_missed += self.samples_per_control - taken
+        rate = self.estimator.config.filter_rate_hz
+        self._log_warning(
+            f"the control step at {stamp / 1e9:.3f} s filtered {taken} of {self.samples_per_control} samples "
+            f"({self.samples_missed} missed so far): samples are lost, or the sensors run slower than the policy's "
+            f"{rate:g} Hz filter rate (a simulator's publish_rate_hz must be {rate:g})"
+        )
+
     def _take(self, stamp: int, raw: RawSensors) -> None:
         """One complete sample, in stamp order, due for the filters; at a control instant, the step's states."""
         if self.last_sample_ns is None:
             self._start(stamp, raw)
             return
         self._queue.append(raw)
+        self._period_taken += 1
         self._last_raw = (stamp, raw)
         self._last_taken_ns = stamp
         self._next_filter_ns = self._next_on_grid(
@@ -221,6 +242,7 @@ class SampleSync:
             return
         self.estimator.update(self._queue)
         self._queue = []
+        self._count_missed(stamp)
         self.last_sample_ns = stamp
         self._next_sample_ns = self._next_on_grid(
             self._grid(self._next_sample_ns), self.period_ns, stamp, self.tolerance_ns

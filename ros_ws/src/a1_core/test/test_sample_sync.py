@@ -204,3 +204,21 @@ def test_a_late_batch_of_the_cut_episode_never_moves_the_episode_back():
     sync.samples([assemble_parts(*fields(new, odom_x=1.0).values())], new)
     assert spy.resets == [0.0, pytest.approx(new / 1e9)]
     assert steps(events) == [0, 40 * MS, new]
+
+
+def test_a_control_step_filtered_from_fewer_samples_than_its_period_holds_is_reported():
+    """A sensor stream slower than the policy's filter rate (a simulator at publish_rate_hz 25 for a 500 Hz
+    policy) leaves the filters 1 sample of 20 per step: the states then lag as the policy never saw in training,
+    so each such step is counted and reported, never passed silently."""
+    warnings: list[str] = []
+    sync, spy, events = make_sync(log_warning=warnings.append)
+    for i in range(0, 4):
+        feed(sync, 40 * i * MS)  # one sample per control period
+    assert steps(events) == [0, 40 * MS, 80 * MS, 120 * MS]
+    assert sync.samples_missed == 3 * 19 and len(warnings) == 3
+    assert "1 of 20" in warnings[0] and "500 Hz" in warnings[0]
+    clean: list[str] = []
+    sync, spy, events = make_sync(log_warning=clean.append)
+    for i in range(0, 61):
+        feed(sync, 2 * i * MS)
+    assert sync.samples_missed == 0 and not clean

@@ -57,6 +57,7 @@ class EstimatorNode(Node):
             on_step=self._publish,
             on_resend=self._resend,
             log_error=lambda text: self.get_logger().error(text, throttle_duration_sec=1.0),
+            log_warning=lambda text: self.get_logger().warning(text, throttle_duration_sec=5.0),
         )
         # the per-state topics are volatile and written only while subscribed: with a recorder expected, nothing
         # goes out before it has matched them all (or the deadline passed), so its bag misses no early step

@@ -29,7 +29,7 @@ from a1_core.topics import SENSOR_TOPICS, TOPIC_TYPES, TOPICS, bag_namespace, in
 
 from a1_saliency.metrics import Trajectory
 
-STACK_KEYS = ("policy_step", *SENSOR_TOPICS)
+STACK_KEYS = ("policy_step", "episode", *SENSOR_TOPICS)
 RAW_KEYS = ("joint_states", "imu", "foot_contacts", "odom")
 
 
@@ -147,8 +147,12 @@ def load_episodes(path: str | Path, metadata: PolicyMetadata | None = None, warn
             )
         if metadata is None:
             raise BagError(f"{path}: no {names['policy_step']}; pass --policy so observations can be rebuilt")
-        episodes = [rebuild_from_raw(path, topics, metadata.layout, metadata, names)]
+        episodes = rebuild_from_raw(path, topics, metadata.layout, metadata, names)
+        for index, episode in enumerate(episodes):
+            episode.index, episode.episodes_in_bag = index, len(episodes)
         warn(f"note: {path} has no /a1/policy_step: observations rebuilt from the raw topics with the estimator")
+        if len(episodes) > 1:
+            warn(f"note: {path} holds {len(episodes)} episodes (the simulator reset); each is analysed alone")
     for episode in episodes:
         if not np.all(np.isfinite(episode.observations)):
             bad = np.argwhere(~np.isfinite(episode.observations))[0]
@@ -230,36 +234,55 @@ def _refuse_shared_stamps(path: Path, episodes: list[Episode]) -> None:
         seen |= stamps
 
 
-def _raw_samples(path: Path, topics, names: BagTopics) -> dict[int, RawSensors]:
-    """Every complete sensor sample in the bag by stamp: from /a1/sensor_samples (the simulator's batches) when
-    recorded, else from the four sensor topics where all four share a stamp."""
+def _raw_samples(path: Path, topics, names: BagTopics) -> tuple[dict[int, RawSensors], set[int]]:
+    """Every complete sensor sample in the bag by stamp, and the episode starts the bag names: from
+    /a1/sensor_samples (the simulator's batches, each naming its episode's first sample) when recorded, else
+    from the four sensor topics where all four share a stamp; starts also from /a1/sim/episode_start."""
+    starts = {stamp_ns(deserialize(m)) for m in topics.get(names["episode"], [])}  # (a Header: its stamp)
     batches = names["sensor_samples"]
     if batches in topics:
         out: dict[int, RawSensors] = {}
         for message in topics[batches]:
-            for part in parts_from_samples_message(deserialize(message)):
+            batch = deserialize(message)
+            starts.add(int(getattr(batch, "episode_start_ns", 0)))  # (bags from before the field: one episode)
+            for part in parts_from_samples_message(batch):
                 out.setdefault(part.stamp_ns, raw_sensors_from_parts(part))
-        return out
+        return out, starts
     per_topic = {t: _by_stamp(topics[t]) for t in names.raw}
     common = sorted(set.intersection(*(set(v) for v in per_topic.values())))
-    return {ns: raw_sensors_from_messages(*(per_topic[t][ns] for t in names.raw)) for ns in common}
+    return {ns: raw_sensors_from_messages(*(per_topic[t][ns] for t in names.raw)) for ns in common}, starts
 
 
 def rebuild_from_raw(
     path: Path, topics, layout: Layout, metadata: PolicyMetadata, names: BagTopics | None = None
-) -> Episode:
-    """Observations as the estimator made them: every sample on the policy's filter grid passes the filters,
-    and each control instant closes a step. A bag without the samples the filters need is an error."""
+) -> list[Episode]:
+    """Observations as the estimator made them, one episode at a time: each episode's filters start from its
+    first sample, every sample on the policy's filter grid passes them, and each control instant closes a
+    step. A bag without the samples the filters need is an error."""
     try:
-        samples = _raw_samples(path, topics, names or BagTopics())
+        samples, starts = _raw_samples(path, topics, names or BagTopics())
     except MessageError as err:
         raise BagError(f"{path}: {err}") from None
     if not samples:
         raise BagError(f"{path}: the raw topics share no stamp; cannot rebuild observations")
+    stamps = sorted(samples)
+    # an episode runs from its start to the next one; samples before the first start named (a recording that
+    # began mid-episode, or a source without episodes) make one episode from the first of them
+    bounds = sorted({stamps[0], *(ns for ns in starts if stamps[0] < ns <= stamps[-1])})
+    episodes = []
+    for begin, end in zip(bounds, [*bounds[1:], stamps[-1] + 1], strict=True):
+        segment = [ns for ns in stamps if begin <= ns < end]
+        if segment:
+            episodes.append(_rebuild_episode(path, samples, segment, layout, metadata))
+    return episodes
+
+
+def _rebuild_episode(
+    path: Path, samples: dict[int, RawSensors], stamps: list[int], layout: Layout, metadata: PolicyMetadata
+) -> Episode:
     config = metadata.estimator
     filter_ns = int(round(1e9 / config.filter_rate_hz))
     control_ns = int(round(1e9 / config.control_rate_hz))
-    stamps = sorted(samples)
     t0 = stamps[0]
     on_grid = [ns for ns in stamps if (ns - t0) % filter_ns == 0]
     steps = [ns for ns in on_grid if (ns - t0) % control_ns == 0]
@@ -267,8 +290,8 @@ def rebuild_from_raw(
     if len(on_grid) < needed:
         raise BagError(
             f"{path}: the policy filters its inputs at {config.filter_rate_hz:g} Hz, but the bag holds "
-            f"{len(on_grid)} sensor samples for {len(steps)} control steps ({needed} needed); record "
-            "/a1/sensor_samples or the sensor topics at the sensor rate"
+            f"{len(on_grid)} sensor samples for {len(steps)} control steps ({needed} needed) in the episode from "
+            f"{t0 / 1e9:.3f} s; record /a1/sensor_samples or the sensor topics at the sensor rate"
         )
     estimator = FeedbackEstimator(config, layout)
     obs = [estimator.reset(samples[t0])]
