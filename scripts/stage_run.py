@@ -19,7 +19,8 @@ import json
 import shutil
 from pathlib import Path
 
-FILES = ("config.json", "log.csv", "learning_curve.png")
+FILES = ("config.json", "log.csv", "learning_curve.png", "first_success.json")
+ALGORITHMS = {"sac": "SAC", "crossq": "CrossQ", "droq": "DroQ"}  # the learner a run's config names
 
 
 def _rows(log: Path) -> list[dict[str, str]]:
@@ -84,13 +85,15 @@ def main() -> None:
 
     light_steps = int(torch.load(run / "state_light.pt", weights_only=True)["counters"][0])
     task, states = config["task"], config["states"]
+    learner = ALGORITHMS.get(config.get("sac", {}).get("algorithm", "sac"), "SAC")
     evaluation = _evaluate(dest, task) if args.evaluate else None
     if evaluation is None:
         (dest / "eval.json").unlink(missing_ok=True)
     lines = [
         f"# {dest.name}: {task} from scratch ({config['recipe']} recipe), in progress",
         "",
-        f"Task `{task}`, states `{states}`; SAC from scratch with `--recipe {config['recipe']}` (training/README.md):",
+        f"Task `{task}`, states `{states}`; {learner} from scratch with `--recipe {config['recipe']}`",
+        "(training/README.md):",
         "no demonstrations, no cloning term, no scripted controller. **Not finished"
         + (", not evaluated" if evaluation is None else "")
         + ", not used by any",
@@ -104,8 +107,8 @@ def main() -> None:
         "",
         f"Progress when staged: {int(last['env_steps'])} of {total} environment steps ({int(last['updates'])} updates,",
         f"epoch {last.get('epoch', '?')}), {float(last['wall_s']) / 3600:.2f} h of wall time on the 2-core machine.",
-        f"Last epoch's 4 test episodes: mean return {float(last['test_return']):.1f}, length",
-        f"{float(last['test_length']):.0f} steps, forward speed {float(last['test_velocity']):.3f} m/s.",
+        f"Last epoch's {config.get('test_episodes', 4)} test episodes: mean return {float(last['test_return']):.1f},",
+        f"length {float(last['test_length']):.0f} steps, forward speed {float(last['test_velocity']):.3f} m/s.",
         f"The policy here is the run's `best/` (best mean test return {float(best['test_return']):.1f}, after epoch",
         f"{best.get('epoch', '?')}, {int(best['env_steps'])} steps).",
         "",

@@ -34,3 +34,21 @@ def test_the_first_walking_snapshot_is_reported_and_later_ones_are_not_evaluated
     assert summary["first_success"]["env_steps"] == 200 and summary["first_success"]["wall_time_h"] == 1.0
     assert json.loads((tmp_path / "first_success.json").read_text()) == summary
     assert first_success(tmp_path, episodes=2, from_steps=250)["first_success"] is None  # only the standing one left
+
+
+def test_a_run_checked_again_evaluates_only_its_new_snapshots(tmp_path, monkeypatch):
+    from training import first_success as module
+
+    _snapshot(tmp_path, "policies/stand_full", 100, 0.5)
+    assert first_success(tmp_path, episodes=2)["first_success"] is None
+    _snapshot(tmp_path, "policies/scratch/trot_full_sigma05", 200, 1.0)
+    evaluated: list[str] = []
+    real = module.evaluate
+    monkeypatch.setattr(module, "evaluate", lambda folder, n: evaluated.append(folder.name) or real(folder, n))
+    summary = first_success(tmp_path, episodes=2)
+    assert evaluated == ["00000200"] and [r["env_steps"] for r in summary["evaluated"]] == [100, 200]
+    assert summary["first_success"]["env_steps"] == 200
+    evaluated.clear()
+    assert first_success(tmp_path, episodes=2)["first_success"]["env_steps"] == 200 and not evaluated
+    first_success(tmp_path, episodes=3)  # another number of episodes: everything again
+    assert evaluated == ["00000100", "00000200"]

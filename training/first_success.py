@@ -23,13 +23,32 @@ def snapshots(run: Path) -> list[Path]:
     return found
 
 
+def _earlier_rows(run: Path, episodes: int, from_steps: int) -> dict[str, dict]:
+    """The snapshots an earlier report on this run already evaluated the same way, by name: a run in progress is
+    checked again as it goes, and only its new snapshots cost an evaluation."""
+    report = run / "first_success.json"
+    if not report.exists():
+        return {}
+    earlier = json.loads(report.read_text())
+    if earlier.get("requested_episodes", episodes) != episodes or earlier.get("from_steps") != from_steps:
+        return {}
+    return {row["snapshot"]: row for row in earlier.get("evaluated", [])}
+
+
 def first_success(run: Path, episodes: int = 10, from_steps: int = 0) -> dict:
     rows = []
     first = None
+    known = _earlier_rows(run, episodes, from_steps)
     for folder in snapshots(run):
         produced = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
         steps = int(produced.get("env_steps") or 0)
         if steps < from_steps:
+            continue
+        if folder.name in known:
+            rows.append(row := known[folder.name])
+            if row["successes"] == row["episodes"]:
+                first = row
+                break
             continue
         result = evaluate(folder, episodes)
         row = {
@@ -53,6 +72,7 @@ def first_success(run: Path, episodes: int = 10, from_steps: int = 0) -> dict:
         "run": str(run),
         "split": "test",
         "episodes": rows[0]["episodes"] if rows else episodes,  # recovery: its three test poses
+        "requested_episodes": episodes,
         "from_steps": from_steps,
         "first_success": first,
         "evaluated": rows,
