@@ -34,12 +34,13 @@ def plot(folders: list[Path], out: Path) -> None:
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharey="row")
     for folder in folders:
         log = read_log(folder)
+        name = f"{folder.parent.name}/{folder.name}"
         for col, x in enumerate(("steps", "hours")):
-            axes[0, col].plot(log[x], log["test_return"], label=folder.name, linewidth=1.2)
-            axes[1, col].plot(log[x], log["test_velocity"], label=folder.name, linewidth=1.2)
+            axes[0, col].plot(log[x], log["test_return"], label=name, linewidth=1.2)
+            axes[1, col].plot(log[x], log["test_velocity"], label=name, linewidth=1.2)
     for col, label in enumerate(("environment steps (millions)", "wall time (h, 2-core machine)")):
         axes[1, col].set_xlabel(label)
-    axes[0, 0].set_ylabel("test return (4 episodes)")
+    axes[0, 0].set_ylabel("test return (validation episodes)")
     axes[1, 0].set_ylabel("test forward speed (m/s)")
     for ax in axes.flat:
         ax.grid(alpha=0.3)

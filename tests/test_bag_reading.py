@@ -199,3 +199,10 @@ def test_the_player_refuses_to_replay_a_topic_recorded_with_another_definition(t
     assert stop.value.code == 2
     said = capsys.readouterr().out
     assert "/a1/sensor_samples" in said and "--topics" in said
+
+
+def test_a_bag_recorded_with_the_installed_definitions_is_not_taken_for_another(tmp_path):
+    from a1_bag.bagfile import definition_changed
+
+    messages, _ = read_messages(_write(tmp_path / "bag", range(3)))
+    assert messages and messages[0].definition and not any(definition_changed(m) for m in messages)

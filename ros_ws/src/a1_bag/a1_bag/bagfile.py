@@ -492,7 +492,7 @@ def _read_file(file: Path, topics: set[str] | None, report: ReadReport) -> list[
     out: list[BagMessage] = []
     orphans = 0
     types = {  # each schema's type name and stored definition, decoded once (one text object per schema)
-        key: (schema.name, schema.data.decode() if schema.encoding == "ros2msg" else "")
+        key: (schema.name, schema.data.decode(errors="replace") if schema.encoding == "ros2msg" else "")
         for key, schema in schemas.items()
     }
     for record in raw:
@@ -528,14 +528,15 @@ def _stored_definition(connection) -> str:
 def _store_for(type_name: str, definition: str):
     """The typestore that decodes `type_name` as `definition` describes it: the installed one when the two
     definitions agree (same RIHS01 hash), else one built from the bag's own text, so a bag recorded with an
-    older definition of a type decodes as it was written instead of being misread with the new layout."""
+    older definition of a type decodes as it was written instead of being misread with the new layout (and a type
+    not installed here decodes too)."""
     current = typestore()
-    if not definition or type_name not in current.fielddefs:
+    if not definition:
         return current
     try:
-        stored = get_typestore(Stores.ROS2_JAZZY)
+        stored = get_typestore(Stores.EMPTY)  # the stored text carries every type it depends on
         stored.register(get_types_from_msg(definition, type_name))
-        if stored.hash_rihs01(type_name) == current.hash_rihs01(type_name):
+        if type_name in current.fielddefs and stored.hash_rihs01(type_name) == current.hash_rihs01(type_name):
             return current
     except Exception as err:  # noqa: BLE001 - the parser's and the store's errors alike
         raise BagError(f"cannot read the definition of {type_name} stored in the bag ({err})") from None
@@ -558,7 +559,12 @@ def deserialize(message: BagMessage):
         store = _store_for(message.type, message.definition)
     except BagError as err:
         raise BagError(f"{message.topic}: {err}") from None
-    msgdef = store.get_msgdef(message.type)
+    try:
+        msgdef = store.get_msgdef(message.type)
+    except KeyError:
+        raise BagError(
+            f"{message.topic}: the bag names its type {message.type!r}, which is neither installed nor defined in it"
+        ) from None
     func = msgdef.deserialize_cdr_le if data[1] else msgdef.deserialize_cdr_be
     try:
         return func(data[4:], 0, msgdef.cls, store)[0]

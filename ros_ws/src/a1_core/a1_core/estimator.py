@@ -107,14 +107,15 @@ class FeedbackEstimator:
         out.extend(self._velocity.update(raw) for raw in samples[1:])
         return np.array(out)
 
-    def reset(self, raw: RawSensors) -> np.ndarray:
-        """Start an episode: the filter takes the first sample as its state; returns observation 0."""
+    def reset(self, raw: RawSensors, step: int = 0) -> np.ndarray:
+        """Start an episode: the filter takes the first sample as its state; returns observation `step` (0, or the
+        control step a recording that missed the episode's start begins at: the phase clock starts there)."""
         velocities = self._velocities_world([raw], reset=True)
         self.last_velocity_world = velocities[-1]
         row = self._filter.reset(compute_state_matrix([raw], velocities, self.config.contact)[0])
         self.states = split_states(row)
         self._history.reset(self.states)
-        self.step_count = 0
+        self.step_count = step
         return self.observation()
 
     def prefilter(self, samples: Sequence[RawSensors]) -> None:

@@ -52,9 +52,9 @@ class SampleSync:
         self._on_resend = on_resend
         self._log_error = log_error
         self._log_warning = log_warning or log_error
-        self.samples_per_control = int(round(config.filter_rate_hz / config.control_rate_hz))
         self._period_taken = 0  # samples filtered for the control step under way (its instant included)
         self.samples_missed = 0  # samples the filters should have had and did not, over the run
+        self._last_missed = (-1, 0)  # (stamp, samples missed) of the last control step closed short
         self._latest_odom: tuple[int, Any] | None = None
         self._waiting_for_odom: int | None = None
         self._pending: dict[int, dict[str, tuple]] = {}
@@ -76,7 +76,10 @@ class SampleSync:
         self._pending = {k: v for k, v in self._pending.items() if k >= start_ns}
         last = self._last_raw
         if last is not None and last[0] >= start_ns:
-            # its first sample arrived before this notice and was taken as a continuation: redo it
+            # its first sample arrived before this notice and was taken as a continuation: redo it (a step of the
+            # cut episode it closed short was never one, so its missed samples are not counted)
+            if self._last_missed[0] == last[0]:
+                self.samples_missed -= self._last_missed[1]
             self._start(*last)
         else:
             self.last_sample_ns = None
@@ -216,12 +219,14 @@ class SampleSync:
         """A step filtered from fewer samples than its period holds (lost samples, or a source slower than the
         filter rate) gives states the policy never saw in training: counted, and reported each time."""
         taken, self._period_taken = self._period_taken, 0
-        if taken >= self.samples_per_control:
+        expected = self.estimator.config.samples_per_control
+        if taken >= expected:
             return
-        self.samples_missed += self.samples_per_control - taken
+        self.samples_missed += expected - taken
+        self._last_missed = (stamp, expected - taken)
         rate = self.estimator.config.filter_rate_hz
         self._log_warning(
-            f"the control step at {stamp / 1e9:.3f} s filtered {taken} of {self.samples_per_control} samples "
+            f"the control step at {stamp / 1e9:.3f} s filtered {taken} of {expected} samples "
             f"({self.samples_missed} missed so far): samples are lost, or the sensors run slower than the policy's "
             f"{rate:g} Hz filter rate (a simulator's publish_rate_hz must be {rate:g})"
         )

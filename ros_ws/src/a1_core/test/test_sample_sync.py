@@ -19,7 +19,7 @@ class SpyEstimator:
     ahead of its control instant and those at it), and how many samples the control instant itself filtered."""
 
     def __init__(self) -> None:
-        self.config = SimpleNamespace(control_rate_hz=25.0, filter_rate_hz=500.0)
+        self.config = SimpleNamespace(control_rate_hz=25.0, filter_rate_hz=500.0, samples_per_control=20)
         self.resets: list[float] = []
         self.updates: list[list[float]] = []
         self.at_instant: list[int] = []
@@ -51,7 +51,11 @@ def fields(stamp: int, odom_x: float = 0.0) -> dict[str, tuple]:
 def make_sync(**changes):
     spy = SpyEstimator()
     events: list[tuple[str, int | None]] = []
-    options = {"tolerance_ns": 500_000, "odom_hold_ns": 100 * MS} | changes
+    options = {
+        "tolerance_ns": 500_000,
+        "odom_hold_ns": 100 * MS,
+        "log_warning": lambda text: events.append(("warning", None)),
+    } | changes
     sync = SampleSync(
         spy,  # type: ignore[arg-type]
         decode=lambda key, payload: payload,  # the payload is already the fields
@@ -61,6 +65,10 @@ def make_sync(**changes):
         **options,
     )
     return sync, spy, events
+
+
+def warned(events) -> int:
+    return sum(kind == "warning" for kind, _ in events)
 
 
 def feed(sync: SampleSync, stamp: int, order=("odom", "imu", "foot_contacts", "joint_states"), skip=()) -> None:
@@ -156,6 +164,7 @@ def test_a_re_sent_sample_asks_for_the_last_answer_again():
     batched.samples(parts)
     batched.samples(parts[1:])  # the same batch again: its last stamp was answered
     assert batch_events == [("step", 0), ("step", 40 * MS), ("resend", None)]
+    assert not warned(events) and batched.samples_missed == 0  # a re-send is not a short step
 
 
 def test_a_new_episode_starts_the_filters_again_from_its_first_sample():
@@ -172,6 +181,19 @@ def test_a_new_episode_starts_the_filters_again_from_its_first_sample():
     feed(late, 2 * MS)
     late.episode(2 * MS)
     assert late_spy.resets == [0.0, pytest.approx(0.002)] and steps(late_events) == [0, 2 * MS]
+    assert not warned(events) and not warned(late_events)
+
+
+def test_a_cut_episode_s_step_closed_short_by_the_next_episode_s_first_sample_is_not_counted():
+    """Per-topic samples: the new episode's first sample lands on the cut episode's control instant before its
+    notice, closes that step short, and is then redone as the start: the short step never was one."""
+    sync, spy, events = make_sync()
+    for i in range(0, 11):  # 0 to 20 ms of the cut episode
+        feed(sync, 2 * i * MS)
+    feed(sync, 40 * MS)  # the new episode's first sample, taken as the cut episode's step at 40 ms
+    assert sync.samples_missed == 9
+    sync.episode(40 * MS)
+    assert sync.samples_missed == 0 and spy.resets == [0.0, pytest.approx(0.04)]
 
 
 def test_a_batch_of_a_new_episode_that_overtakes_its_notice_still_starts_the_episode():

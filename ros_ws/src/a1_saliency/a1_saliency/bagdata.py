@@ -6,6 +6,7 @@ is rebuilt from the raw sensor topics with the estimator core, and the load says
 
 from __future__ import annotations
 
+from bisect import bisect_left
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -147,7 +148,7 @@ def load_episodes(path: str | Path, metadata: PolicyMetadata | None = None, warn
             )
         if metadata is None:
             raise BagError(f"{path}: no {names['policy_step']}; pass --policy so observations can be rebuilt")
-        episodes = rebuild_from_raw(path, topics, metadata.layout, metadata, names)
+        episodes = rebuild_from_raw(path, topics, metadata.layout, metadata, names, warn)
         for index, episode in enumerate(episodes):
             episode.index, episode.episodes_in_bag = index, len(episodes)
         warn(f"note: {path} has no /a1/policy_step: observations rebuilt from the raw topics with the estimator")
@@ -242,19 +243,41 @@ def _raw_samples(path: Path, topics, names: BagTopics) -> tuple[dict[int, RawSen
     batches = names["sensor_samples"]
     if batches in topics:
         out: dict[int, RawSensors] = {}
+        latest_start = 0
         for message in topics[batches]:
             batch = deserialize(message)
-            starts.add(int(getattr(batch, "episode_start_ns", 0)))  # (bags from before the field: one episode)
+            start = int(getattr(batch, "episode_start_ns", 0))  # (bags from before the field: one episode)
+            if start < latest_start:
+                raise BagError(
+                    f"{path}: the sample batches go back from the episode started at {latest_start / 1e9:.3f} s to "
+                    f"one started at {start / 1e9:.3f} s (two runs with one clock recorded together); record each "
+                    "run in its own bag"
+                )
+            latest_start = start
+            starts.add(start)
             for part in parts_from_samples_message(batch):
-                out.setdefault(part.stamp_ns, raw_sensors_from_parts(part))
+                raw = raw_sensors_from_parts(part)
+                if out.setdefault(part.stamp_ns, raw) is not raw and not _same_sample(out[part.stamp_ns], raw):
+                    raise BagError(
+                        f"{path}: two different sensor samples share the stamp {part.stamp_ns / 1e9:.3f} s (two "
+                        "runs with one clock recorded together); record each run in its own bag"
+                    )
         return out, starts
     per_topic = {t: _by_stamp(topics[t]) for t in names.raw}
     common = sorted(set.intersection(*(set(v) for v in per_topic.values())))
     return {ns: raw_sensors_from_messages(*(per_topic[t][ns] for t in names.raw)) for ns in common}, starts
 
 
+def _same_sample(a: RawSensors, b: RawSensors) -> bool:
+    """Whether two samples with one stamp are one sample sent twice (a lockstep re-send), not two runs'."""
+    return all(
+        np.array_equal(getattr(a, name), getattr(b, name))
+        for name in ("joint_position", "joint_velocity", "imu_orientation", "base_position", "foot_forces")
+    )
+
+
 def rebuild_from_raw(
-    path: Path, topics, layout: Layout, metadata: PolicyMetadata, names: BagTopics | None = None
+    path: Path, topics, layout: Layout, metadata: PolicyMetadata, names: BagTopics | None = None, warn=print
 ) -> list[Episode]:
     """Observations as the estimator made them, one episode at a time: each episode's filters start from its
     first sample, every sample on the policy's filter grid passes them, and each control instant closes a
@@ -266,42 +289,68 @@ def rebuild_from_raw(
     if not samples:
         raise BagError(f"{path}: the raw topics share no stamp; cannot rebuild observations")
     stamps = sorted(samples)
-    # an episode runs from its start to the next one; samples before the first start named (a recording that
-    # began mid-episode, or a source without episodes) make one episode from the first of them
+    # an episode runs from its start to the next one; the samples before the first start inside the recording
+    # (a recording that began mid-episode, or a source without episodes) are one more, on the grid of the
+    # latest start before them when the bag names one
     bounds = sorted({stamps[0], *(ns for ns in starts if stamps[0] < ns <= stamps[-1])})
+    edges = [bisect_left(stamps, ns) for ns in bounds] + [len(stamps)]
     episodes = []
-    for begin, end in zip(bounds, [*bounds[1:], stamps[-1] + 1], strict=True):
-        segment = [ns for ns in stamps if begin <= ns < end]
-        if segment:
-            episodes.append(_rebuild_episode(path, samples, segment, layout, metadata))
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        segment = stamps[lo:hi]
+        anchor = max((ns for ns in starts if ns <= segment[0]), default=segment[0])
+        episode = _rebuild_episode(path, samples, segment, anchor, layout, metadata)
+        if episode is None:
+            warn(
+                f"note: {path}: the samples from {segment[0] / 1e9:.3f} s hold fewer than two control steps of "
+                "their episode; left out"
+            )
+            continue
+        if episode.notes:
+            warn(f"note: {episode.notes[-1]}")
+        episodes.append(episode)
+    if not episodes:
+        raise BagError(f"{path}: no episode in the bag holds two control steps of sensor samples")
     return episodes
 
 
 def _rebuild_episode(
-    path: Path, samples: dict[int, RawSensors], stamps: list[int], layout: Layout, metadata: PolicyMetadata
-) -> Episode:
+    path: Path, samples: dict[int, RawSensors], stamps: list[int], anchor: int, layout: Layout, metadata: PolicyMetadata
+) -> Episode | None:
+    """One episode's observations from its samples, on the filter and control grids anchored at its start
+    (`anchor`); None when it holds fewer than two control steps."""
     config = metadata.estimator
     filter_ns = int(round(1e9 / config.filter_rate_hz))
     control_ns = int(round(1e9 / config.control_rate_hz))
-    t0 = stamps[0]
-    on_grid = [ns for ns in stamps if (ns - t0) % filter_ns == 0]
-    steps = [ns for ns in on_grid if (ns - t0) % control_ns == 0]
+    steps = [ns for ns in stamps if (ns - anchor) % control_ns == 0]
+    if len(steps) < 2:
+        return None
+    on_grid = [ns for ns in stamps if ns >= steps[0] and (ns - anchor) % filter_ns == 0]
     needed = (len(steps) - 1) * config.samples_per_control + 1
     if len(on_grid) < needed:
         raise BagError(
             f"{path}: the policy filters its inputs at {config.filter_rate_hz:g} Hz, but the bag holds "
             f"{len(on_grid)} sensor samples for {len(steps)} control steps ({needed} needed) in the episode from "
-            f"{t0 / 1e9:.3f} s; record /a1/sensor_samples or the sensor topics at the sensor rate"
+            f"{steps[0] / 1e9:.3f} s; record /a1/sensor_samples or the sensor topics at the sensor rate"
         )
+    first_step = (steps[0] - anchor) // control_ns
     estimator = FeedbackEstimator(config, layout)
-    obs = [estimator.reset(samples[t0])]
+    obs = [estimator.reset(samples[steps[0]], step=first_step)]
     batch: list[RawSensors] = []
     for ns in on_grid[1:]:
         batch.append(samples[ns])
-        if (ns - t0) % control_ns == 0:
+        if (ns - anchor) % control_ns == 0:
             obs.append(estimator.update(batch))
             batch = []
-    return Episode(path, list(layout.entries), np.array(obs), np.array(steps), None, "rebuilt from raw topics")
+    episode = Episode(path, list(layout.entries), np.array(obs), np.array(steps), None, "rebuilt from raw topics")
+    episode.first_step = first_step
+    if first_step > 0:
+        episode.notes.append(
+            f"the sensor samples of {path} begin at control step {first_step} of their episode, not 0: the "
+            "recording missed the episode's start, so the filters start from that step's sample (the first rebuilt "
+            "inputs differ from the policy's until they settle) and whole-episode metrics describe only the "
+            "recorded part"
+        )
+    return episode
 
 
 def _canonical(joint_state, field: str, path: Path) -> np.ndarray:
