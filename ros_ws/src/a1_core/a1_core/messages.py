@@ -14,7 +14,7 @@ import numpy as np
 from a1_core import convention as cv
 from a1_core.rotations import quat_to_matrix
 from a1_core.sensor_samples import SAMPLE_FIELDS
-from a1_core.sensors import RawSensors
+from a1_core.sensors import QUATERNION_NORM_TOLERANCE, RAW_MAGNITUDE_LIMITS, RawSensors
 
 NS = 1_000_000_000
 
@@ -129,8 +129,36 @@ _CHECKED = (  # SensorParts field, and its name in an error
 )
 
 
+@lru_cache(maxsize=8)
+def _limits(sizes: tuple[int, ...]) -> np.ndarray:
+    """Each value's magnitude limit, laid out as the checked fields are concatenated (orientations: by norm)."""
+    return np.repeat([RAW_MAGNITUDE_LIMITS.get(field, np.inf) for field, _ in _CHECKED], sizes)
+
+
+def _check_values(p: SensorParts) -> None:
+    """Every value finite and not beyond what any reading can be (sensors.py's limits), and the orientations unit
+    quaternions: a zero quaternion reads as a level robot, and an absurd value poisons the state filters for good.
+    One comparison covers both (a NaN is never within a limit); the culprit is named only when one fails."""
+    checked = [getattr(p, field).ravel() for field, _ in _CHECKED]
+    flat = np.concatenate(checked)
+    if not (np.abs(flat) <= _limits(tuple(len(c) for c in checked))).all():
+        for (field, what), values in zip(_CHECKED, checked, strict=True):
+            _finite(values, what)
+            limit = RAW_MAGNITUDE_LIMITS.get(field, np.inf)
+            worst = float(np.abs(values).max(initial=0.0))
+            if worst > limit:
+                raise MessageError(f"{what} of {worst:g} is beyond what any reading can be (|value| <= {limit:g})")
+    for q, what in ((p.imu_orientation, "imu orientation"), (p.odom_orientation, "odometry orientation")):
+        norm = float(np.sqrt(q @ q))
+        if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
+            raise MessageError(
+                f"{what} has norm {norm:g}, not a unit quaternion (a driver without attitude sends zeros; the "
+                "estimator needs the base orientation)"
+            )
+
+
 def raw_sensors_from_parts(p: SensorParts) -> RawSensors:
-    """RawSensors in canonical joint order, world-frame base velocity; every value checked finite."""
+    """RawSensors in canonical joint order, world-frame base velocity; every value checked finite and possible."""
     order, factor = canonical_order(p.joint_names)
     if not (len(p.joint_position) == len(p.joint_velocity) == len(p.joint_effort) == len(order)):
         raise MessageError(
@@ -139,10 +167,7 @@ def raw_sensors_from_parts(p: SensorParts) -> RawSensors:
         )
     if len(p.foot_forces) != cv.NUM_LEGS:
         raise MessageError(f"foot_contacts has {len(p.foot_forces)} forces, expected 4")
-    checked = [getattr(p, field) for field, _ in _CHECKED]
-    if not np.isfinite(np.concatenate([c.ravel() for c in checked])).all():  # one check; the culprit named below
-        for (_, what), values in zip(_CHECKED, checked, strict=True):
-            _finite(values, what)
+    _check_values(p)
     return RawSensors(
         stamp=p.stamp_ns / NS,
         joint_position=factor * p.joint_position[order],

@@ -30,6 +30,22 @@ class RawSensors:
     base_linear_velocity: np.ndarray
 
 
+# The largest magnitude any reading of each sensor field can have on a robot of the A1's class, in SI units: about
+# ten times the range of the feedback state each feeds (a1_core.states' plausible ranges), so they refuse
+# corruption (a driver's garbage, 1e200) and never a hard landing; a refused sample never reaches the filters.
+RAW_MAGNITUDE_LIMITS = {
+    "joint_position": 63.0,  # rad (ten turns)
+    "joint_velocity": 2000.0,  # rad/s
+    "joint_effort": 2000.0,  # N m
+    "imu_angular_velocity": 600.0,  # rad/s
+    "imu_linear_acceleration": 1e4,  # m/s^2 (about 1000 g)
+    "foot_forces": 1e5,  # N
+    "odom_position": 1e5,  # m
+    "odom_velocity_base": 200.0,  # m/s
+}
+QUATERNION_NORM_TOLERANCE = 0.01  # |norm - 1| of an orientation; a driver without attitude sends zeros
+
+
 @dataclass
 class GroundTruth:
     """Simulation-only truth for evaluation: world-frame base state, feet and ground contacts."""
