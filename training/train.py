@@ -168,11 +168,10 @@ class Trainer:
 
     def load_light(self, path: Path) -> None:
         """Continue from a light state: same networks and counters, an empty replay refilled by the policy."""
-        state = torch.load(path, weights_only=True)
-        saved = RunConfig.from_dict(json.loads(state["config"]))
-        if saved.layout != self.layout or saved.task != self.cfg.task:
-            raise SystemExit(f"a1-train: {path} holds a {saved.task}/{saved.states} run, not {self.cfg.task}")
-        self.sac.load_state_dict(state["sac"])
+        state = _read_state(path)
+        saved = _state_config(state, path)
+        _check_continuation(saved, self.cfg, path)
+        _load_networks(self.sac, state, path)
         self._load_counters(state["counters"])
         self.owed_updates = 0  # they were owed for data this fresh buffer does not hold
         self.resumes += 1
@@ -199,7 +198,9 @@ class Trainer:
 
     def save(self) -> None:
         light = self.light_state()
-        torch.save(light, self.run_dir / "state_light.pt")
+        light_tmp = self.run_dir / "state_light.pt.tmp"  # whole or not at all: a continuation reads it
+        torch.save(light, light_tmp)
+        os.replace(light_tmp, self.run_dir / "state_light.pt")
         state: FullState = {
             **light,
             "torch_rng": torch.get_rng_state(),
@@ -215,8 +216,8 @@ class Trainer:
         self.export_policy(self.run_dir / "snapshots" / f"{self.env_steps:08d}")  # for choosing by evaluation
 
     def load(self) -> None:
-        state = torch.load(self.run_dir / STATE_FILE, weights_only=True)
-        saved = RunConfig.from_dict(json.loads(state["config"]))
+        state = _read_state(self.run_dir / STATE_FILE)
+        saved = _state_config(state, self.run_dir / STATE_FILE)
         if saved.layout != self.layout or saved.task != self.cfg.task:
             raise SystemExit(f"a1-train: {self.run_dir} holds a {saved.task}/{saved.states} run; use another --out")
         self.sac.load_state_dict(state["sac"])
@@ -455,6 +456,71 @@ def resumed_config(cfg: RunConfig, run_dir: Path, total_steps: int | None = None
     if changed:
         print(f"a1-train: resuming {run_dir} with its own settings (the command differs in {', '.join(changed)})")
     return dataclasses.replace(saved, total_steps=saved.total_steps if total_steps is None else total_steps)
+
+
+# the settings a continuation must share with its state: they fix what the networks' inputs and outputs mean
+# (the layout, the contact model and gait period behind the inputs, the action mapping) and which learner's
+# networks the state holds; any other setting may change (a new reward, terrain or seed), and is named
+NETWORK_MEANING = {"task", "states", "phase", "history_length", "history_spacing", "contact_mode", "gait_period"}
+NETWORK_MEANING |= {"action_mapping", "sac.algorithm", "sac.hidden", "sac.critic_hidden"}
+# a continuation's own business: how long, how fast, how the refill goes
+CONTINUATION_FREE = {"total_steps", "start_steps", "light_resume_critic_steps", "learner_threads", "checkpoint_every"}
+
+
+def _flat(values: dict, prefix: str = "") -> dict:
+    out: dict = {}
+    for key, value in values.items():
+        if isinstance(value, dict):
+            out |= _flat(value, f"{prefix}{key}.")
+        else:
+            out[prefix + key] = value
+    return out
+
+
+def _check_continuation(saved: RunConfig, cfg: RunConfig, path: Path) -> None:
+    """Refuse a state whose networks mean something else than this run's; name the other settings that change."""
+    old, new = _flat(saved.to_dict()), _flat(cfg.to_dict())
+    changed = sorted(k for k in old.keys() | new.keys() if old.get(k) != new.get(k) and k not in CONTINUATION_FREE)
+    wrong = [k for k in changed if k in NETWORK_MEANING]
+    if wrong:
+        detail = ", ".join(f"{k} {old.get(k)!r} there, {new.get(k)!r} here" for k in wrong)
+        raise SystemExit(
+            f"a1-train: {path} cannot continue as this run: its networks were trained with {detail}; "
+            "give the command the state's settings, or train from scratch"
+        )
+    if changed:
+        print(f"a1-train: continuing {path} with this command's {', '.join(changed)} (the state's differ)", flush=True)
+
+
+def _read_state(path: Path) -> dict:
+    """A checkpoint file, or one clear line: missing, damaged (a copy cut short) or not a training state."""
+    if not path.is_file():
+        raise SystemExit(f"a1-train: {path} does not exist; give a run's state_light.pt or a staged training_state.pt")
+    try:
+        state = torch.load(path, weights_only=True)
+    except Exception as err:  # noqa: BLE001 - pickle, zip and torch errors of a damaged file alike
+        raise SystemExit(
+            f"a1-train: {path} cannot be read as a training state ({type(err).__name__}); it may be cut short: "
+            "use an intact copy (a staged training_state.pt, or the run's state_light.pt)"
+        ) from None
+    if not isinstance(state, dict) or not {"config", "sac", "counters"} <= state.keys():
+        raise SystemExit(f"a1-train: {path} is not a training state (no config, networks and counters in it)")
+    return state
+
+
+def _state_config(state: dict, path: Path) -> RunConfig:
+    try:
+        return RunConfig.from_dict(json.loads(state["config"]))
+    except (TypeError, ValueError, KeyError) as err:
+        raise SystemExit(f"a1-train: {path} holds settings this version cannot read ({err})") from None
+
+
+def _load_networks(agent, state: dict, path: Path) -> None:
+    try:
+        agent.load_state_dict(state["sac"])
+    except (KeyError, RuntimeError, ValueError) as err:
+        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        raise SystemExit(f"a1-train: {path}: its networks do not fit this run's ({first})") from None
 
 
 def _buffer_state(buffer: ReplayBuffer) -> tuple[dict[str, torch.Tensor], str]:

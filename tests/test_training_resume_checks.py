@@ -1,0 +1,97 @@
+"""A continuation from a light state refuses a state its networks cannot mean the same thing in (another task,
+layout, contact model, gait period, action mapping or learner), says which other settings the command changes, and
+turns a missing or damaged file into one clear line; the light state is replaced whole or not at all."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import pytest
+import torch
+
+from training.config import RunConfig
+from training.train import Trainer
+
+ROOT = Path(__file__).resolve().parents[1]
+STAGED = ROOT / "policies/scratch/trot_full_sigma05/training_state.pt"
+
+
+def _saved() -> tuple[dict, RunConfig]:
+    state = torch.load(STAGED, weights_only=True)
+    return state, RunConfig.from_dict(json.loads(state["config"]))
+
+
+def _state_with(tmp_path: Path, **changes) -> Path:
+    state, cfg = _saved()
+    state["config"] = json.dumps(dataclasses.replace(cfg, **changes).to_dict())
+    path = tmp_path / "state.pt"
+    torch.save(state, path)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("changes", "named"),
+    [
+        ({"contact_mode": "normalized"}, "contact_mode"),
+        ({"gait_period": 1.0}, "gait_period"),
+        ({"action_mapping": "bounds"}, "action_mapping"),
+        ({"states": "key"}, "states"),
+    ],
+)
+def test_a_state_whose_networks_mean_something_else_is_refused(tmp_path, changes, named):
+    _, cfg = _saved()
+    path = _state_with(tmp_path, **changes)
+    with pytest.raises(SystemExit) as stop:
+        Trainer(cfg, tmp_path / "run", "test").load_light(path)
+    assert named in str(stop.value) and str(path) in str(stop.value)
+
+
+def test_a_state_of_another_learner_is_refused_before_its_weights_are_read(tmp_path):
+    _, cfg = _saved()
+    path = _state_with(tmp_path, sac=dataclasses.replace(cfg.sac, algorithm="crossq"))
+    with pytest.raises(SystemExit, match="sac.algorithm"):
+        Trainer(cfg, tmp_path / "run", "test").load_light(path)
+
+
+def test_other_settings_the_command_changes_are_named(tmp_path, capsys):
+    _, cfg = _saved()
+    path = _state_with(tmp_path, velocity_sigma=0.25, scenario="rough")
+    Trainer(cfg, tmp_path / "run", "test").load_light(path)
+    said = capsys.readouterr().out
+    assert "scenario" in said and "velocity_sigma" in said
+
+
+@pytest.mark.parametrize("damage", ["missing", "truncated", "not_a_state"])
+def test_a_missing_or_damaged_state_is_one_clear_line(tmp_path, damage):
+    _, cfg = _saved()
+    path = tmp_path / "state.pt"
+    if damage == "truncated":
+        path.write_bytes(STAGED.read_bytes()[:5000])
+    elif damage == "not_a_state":
+        torch.save({"weights": torch.zeros(3)}, path)
+    with pytest.raises(SystemExit) as stop:
+        Trainer(cfg, tmp_path / "run", "test").load_light(path)
+    text = str(stop.value)
+    assert text.startswith("a1-train: ") and str(path) in text and "\n" not in text
+
+
+def test_an_interrupted_save_leaves_the_last_light_state_whole(tmp_path, monkeypatch):
+    _, cfg = _saved()
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "state_light.pt").write_bytes(b"the last complete state")
+    trainer = Trainer(cfg, run, "test")
+    real_save = torch.save
+
+    def dying_save(obj, target):  # the process dies while the light state is being written
+        if Path(target).name.startswith("state_light"):
+            Path(target).write_bytes(b"half")
+            raise KeyboardInterrupt
+        real_save(obj, target)
+
+    monkeypatch.setattr(torch, "save", dying_save)
+    with pytest.raises(KeyboardInterrupt):
+        trainer.save()
+    assert (run / "state_light.pt").read_bytes() == b"the last complete state"
