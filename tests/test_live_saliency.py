@@ -36,3 +36,28 @@ def test_live_saliency_equals_the_offline_analysis_of_the_recorded_bag(tmp_path)
         offline = [g[step][groups.columns[n]].mean() for n in groups.names]
         np.testing.assert_allclose(msg.importance, offline, rtol=1e-9, atol=1e-12)
         assert abs(sum(msg.share) - 1.0) < 1e-9 and msg.share[groups.names.index("phase")] == 0.0
+
+
+def test_a_step_of_another_layout_is_skipped_never_a_dead_node(tmp_path):
+    """The groups come from the policy the node loaded, not from the first message: a step recorded with other
+    inputs (another policy on the topic, mismatched name and size lists) is skipped with a warning."""
+    import rclpy
+    from a1_msgs.msg import PolicyStep
+    from a1_policy.saliency_node import SaliencyNode
+
+    policy = wobbly_policy(tmp_path / "policy", scale=0.2)
+    rclpy.init(args=["--ros-args", "-p", f"policy:={policy}"])
+    node = SaliencyNode()
+    try:
+        published: list = []
+        node.pub.publish = published.append
+        size = node.controller.layout.size
+        for names, sizes in ((["gravity_vector", "phase"], [3]), (["x[-a]"], [size]), (["gravity_vector"], [size])):
+            node._on_step(PolicyStep(step=1, layout_names=names, layout_sizes=sizes, observation=[0.0] * size))
+        assert not published
+        labels, sizes = node.layout
+        node._on_step(PolicyStep(step=2, layout_names=labels, layout_sizes=sizes, observation=[0.1] * size))
+        assert len(published) == 1 and list(published[0].names) == node.groups.names
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

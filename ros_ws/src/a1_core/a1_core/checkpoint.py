@@ -69,9 +69,12 @@ class PolicyMetadata:
             raise CheckpointError(f"{source}: holds {type(data).__name__}, not a JSON object; re-export the policy")
         if data.get("format") != FORMAT:
             raise CheckpointError(f"{source}: format '{data.get('format')}' is not '{FORMAT}'; re-export the policy")
-        if list(data.get("joint_names", [])) != list(JOINT_NAMES):
+        names = data.get("joint_names", [])
+        if not isinstance(names, list):
+            raise CheckpointError(f"{source}: field 'joint_names' is {names!r}, not a list of the 12 joint names")
+        if names != list(JOINT_NAMES):
             raise CheckpointError(
-                f"{source}: joint order {data.get('joint_names')} differs from the canonical {list(JOINT_NAMES)}"
+                f"{source}: joint order (joint_names) {names} differs from the canonical {list(JOINT_NAMES)}"
             )
         for key in ("task", "layout", "action_bounds", "estimator", "network"):
             if key not in data:
@@ -106,6 +109,7 @@ class PolicyMetadata:
         return cls(task, layout, bounds, estimator, hidden, float(physics), dict(produced_by))
 
 
+FLOAT_DTYPES = ("F32", "F64")  # safetensors' names of the weight types a network may hold (cast to float32)
 MAX_HIDDEN_WIDTH = 4096  # wider layers are refused before anything is allocated
 MAX_HIDDEN_LAYERS = 8
 
@@ -208,7 +212,9 @@ def load_policy(folder: str | Path) -> tuple[GaussianActor, PolicyMetadata]:
     if not meta_path.is_file() or not weights_path.is_file():
         raise CheckpointError(f"{folder} is not a policy folder: it needs {METADATA_FILE} and {WEIGHTS_FILE}")
     try:
-        data = json.loads(meta_path.read_text())
+        data = json.loads(meta_path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise CheckpointError(f"{meta_path}: not UTF-8 text, so not a policy.json; re-export the policy") from None
     except json.JSONDecodeError as err:
         raise CheckpointError(f"{meta_path}: not valid JSON ({err.msg} at line {err.lineno})") from None
     metadata = PolicyMetadata.from_dict(data, str(meta_path))
@@ -216,6 +222,12 @@ def load_policy(folder: str | Path) -> tuple[GaussianActor, PolicyMetadata]:
     try:
         with safe_open(str(weights_path), framework="pt") as handle:  # reads the header only
             found = {name: tuple(handle.get_slice(name).get_shape()) for name in handle.keys()}  # noqa: SIM118
+            kinds = {name: handle.get_slice(name).get_dtype() for name in handle.keys()}  # noqa: SIM118
+        odd = {name: kind for name, kind in kinds.items() if kind not in FLOAT_DTYPES}
+        if odd:
+            raise CheckpointError(
+                f"{weights_path}: weights {odd} are not floating point (F32 or F64 expected); re-export the policy"
+            )
         if expected != found:
             raise CheckpointError(
                 f"{weights_path}: weights {found} do not fit layout size {metadata.layout.size} "

@@ -19,7 +19,6 @@ from a1_core.states import PHASE
 from a1_msgs.msg import PolicyStep, StateImportance
 from a1_ros import ros_io
 from a1_saliency import saliency as sal
-from a1_saliency.bagdata import layout_entries
 from rclpy.node import Node
 
 from a1_policy.node_parameters import SALIENCY_PARAMETERS
@@ -53,7 +52,10 @@ class SaliencyNode(Node):
         self.controller = PolicyController.load(params["policy"])
         self.actor = self.controller.actor.to(torch.float64)
         self.steps = int(params["steps"])
-        self.groups: sal.Groups | None = None
+        # the policy's own layout groups the columns; a step whose recorded layout differs is not this policy's
+        entries = self.controller.layout.entries
+        self.groups = sal.Groups.from_entries(list(entries))
+        self.layout = ([e.label for e in entries], [e.stop - e.start for e in entries])
         self.pub = self.create_publisher(StateImportance, ros_io.TOPICS["saliency"], ros_io.STREAM_QOS)
         self.create_subscription(PolicyStep, ros_io.TOPICS["policy_step"], self._on_step, ros_io.STREAM_QOS)
         self.get_logger().info(f"live saliency of {params['policy']} on {ros_io.TOPICS['saliency']}")
@@ -61,8 +63,13 @@ class SaliencyNode(Node):
     def _on_step(self, msg: PolicyStep) -> None:
         if msg.safe_hold:
             return
-        if self.groups is None:
-            self.groups = sal.Groups.from_entries(layout_entries(list(msg.layout_names), list(msg.layout_sizes)))
+        if (list(msg.layout_names), [int(n) for n in msg.layout_sizes]) != self.layout:
+            self.get_logger().warning(
+                f"step {msg.step}: its inputs {list(msg.layout_names)} are not this policy's {self.layout[0]} "
+                "(another policy on the topic?); skipped",
+                throttle_duration_sec=5.0,
+            )
+            return
         observation = np.asarray(msg.observation, dtype=np.float64)
         if observation.shape != (self.controller.layout.size,) or not np.all(np.isfinite(observation)):
             self.get_logger().warning(f"step {msg.step}: an observation this policy cannot take; skipped")
