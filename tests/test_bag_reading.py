@@ -206,3 +206,26 @@ def test_a_bag_recorded_with_the_installed_definitions_is_not_taken_for_another(
 
     messages, _ = read_messages(_write(tmp_path / "bag", range(3)))
     assert messages and messages[0].definition and not any(definition_changed(m) for m in messages)
+
+
+@pytest.mark.parametrize(
+    "flags",
+    [["--rate", "nan"], ["--rate", "0"], ["--start-offset", "nan"], ["--clock", "inf"], ["--wait-subscribers", "-1"]],
+)
+def test_the_player_refuses_numbers_it_cannot_play_by(tmp_path, flags, capsys):
+    from a1_bag import player_node
+
+    with pytest.raises(SystemExit) as stop:
+        player_node.main(["a1-play", str(_write(tmp_path / "bag", range(3))), *flags])
+    assert stop.value.code == 2 and "a1-play: --rate must be" in capsys.readouterr().out
+
+
+def test_the_recorder_refuses_an_output_it_cannot_create_in_one_line(tmp_path, capfd):
+    from a1_bag import recorder_node
+
+    (tmp_path / "taken").write_text("a file where the bag folder would go")
+    with pytest.raises(SystemExit) as stop:
+        recorder_node.main(["a1-record", "-o", str(tmp_path / "taken" / "bag")])
+    assert stop.value.code == 2
+    said = capfd.readouterr()
+    assert "cannot create the bag" in said.out + said.err and "Traceback" not in said.out + said.err

@@ -9,6 +9,7 @@ latched in the bag are replayed with that QoS.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 
@@ -70,8 +71,13 @@ def main(args: list[str] | None = None) -> None:
         help="seconds to let subscribers discover the publishers before playing",
     )
     opts = parser.parse_args(plain)
-    if opts.rate <= 0 or opts.start_offset < 0 or (opts.clock is not None and opts.clock < 0):
-        print("a1-play: --rate must be positive, --start-offset and --clock HZ not negative", flush=True)
+    numbers = [opts.rate, opts.start_offset, opts.wait_subscribers, *([] if opts.clock is None else [opts.clock])]
+    if not all(math.isfinite(x) for x in numbers) or opts.rate <= 0 or min(numbers[1:]) < 0:
+        print(
+            "a1-play: --rate must be a positive number; --start-offset, --clock HZ and --wait-subscribers finite and "
+            "not negative",
+            flush=True,
+        )
         raise SystemExit(2)
     remap = {}
     for rule in opts.remap:

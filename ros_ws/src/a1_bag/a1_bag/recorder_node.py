@@ -144,6 +144,10 @@ def main(args: list[str] | None = None) -> None:
     rclpy.init(args=["a1-record", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = RecorderNode(opts.output, opts.topics or None)
+    except OSError as err:  # the folder cannot be made: a file in the way, no permission, no space
+        rclpy.logging.get_logger("a1-record").fatal(f"cannot create the bag {opts.output}: {err.strerror or err}")
+        rclpy.try_shutdown()
+        raise SystemExit(2) from None
     except ValueError as err:
         rclpy.logging.get_logger("a1-record").fatal(str(err))
         rclpy.try_shutdown()

@@ -149,7 +149,8 @@ def _check_values(p: SensorParts) -> None:
             if worst > limit:
                 raise MessageError(f"{what} of {worst:g} is beyond what any reading can be (|value| <= {limit:g})")
     for q, what in ((p.imu_orientation, "imu orientation"), (p.odom_orientation, "odometry orientation")):
-        norm = float(np.sqrt(q @ q))
+        with np.errstate(over="ignore"):  # a huge component makes the norm inf, which is refused
+            norm = float(np.sqrt(q @ q))
         if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
             raise MessageError(
                 f"{what} has norm {norm:g}, not a unit quaternion (a driver without attitude sends zeros; the "

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
@@ -34,6 +35,25 @@ class BoxAttackConfig:
     size: float = 0.15  # m edge
 
 
+# (setting, lowest value, whether the lowest itself is refused): rates, gains and limits a world can run with
+_NUMBER_BOUNDS = (
+    ("physics_rate_hz", 0.0, True),
+    ("control_rate_hz", 0.0, True),
+    ("kp", 0.0, False),
+    ("kd", 0.0, False),
+    ("kp_scale", 0.0, False),
+    ("torque_limit", 0.0, True),
+    ("target_filter_cutoff_hz", 0.0, True),
+    ("mass_scale", 0.0, True),
+    ("rubble_count", 0, False),
+    ("rough_max_height", 0.0, False),
+    ("settle_time", 0.0, False),
+    ("lateral_friction", 0.0, False),
+    ("imu_average_ticks", 1, False),
+    ("solver_iterations", 1, False),
+)
+
+
 @dataclass
 class SimConfig:
     """Everything that defines one simulated world. `from_dict` rejects unknown keys."""
@@ -61,6 +81,12 @@ class SimConfig:
     def __post_init__(self) -> None:
         if self.scenario not in SCENARIOS:
             raise ValueError(f"unknown scenario '{self.scenario}'; choose one of {', '.join(SCENARIOS)}")
+        for name, low, strict in _NUMBER_BOUNDS:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+                raise ValueError(f"simulator setting {name} is {value!r}, not a finite number")
+            if value < low or (strict and value == low):
+                raise ValueError(f"simulator setting {name} is {value!r}; it must be {'>' if strict else '>='} {low:g}")
         ratio = self.physics_rate_hz / self.control_rate_hz
         if abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(

@@ -145,6 +145,13 @@ class SimNode(Node):
         except ValueError as err:
             self.get_logger().error(f"ignored joint targets: {err}", throttle_duration_sec=1.0)
             return
+        clamped = cv.clamp_to_limits(q)
+        if not np.array_equal(clamped, q):  # the actuators stop at the limits; a sender should know it asked more
+            worst = int(np.argmax(np.abs(clamped - q)))
+            self.get_logger().warning(
+                f"joint targets beyond the joint limits are clamped ({cv.JOINT_NAMES[worst]} asked {q[worst]:g} rad)",
+                throttle_duration_sec=5.0,
+            )
         with self._lock:
             self._targets[int(msg.step)] = q
             self._latest_target = q
