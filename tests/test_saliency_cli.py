@@ -329,3 +329,10 @@ def test_a_sqlite3_bag_recorded_elsewhere_gives_the_same_analysis(recorded, tmp_
         results[name] = {k: v for k, v in json.loads((out / "analysis.json").read_text())["aggregate"].items()}
         results[name].pop("bags")  # the bag's own name
     assert results["db3"] == results["mcap"] and results["mcap"]["key_states"]
+
+
+@pytest.mark.parametrize(("flag", "value"), [("--steps", "0"), ("--threshold", "0"), ("--threshold", "1.5")])
+def test_saliency_settings_with_no_meaning_are_refused_before_any_work(tmp_path, flag, value):
+    """--steps 0 was a traceback (and NaN saliency with --ig-method generic); --threshold was never checked."""
+    result = saliency("analyze", str(tmp_path), "--policy", str(tmp_path), "--out", str(tmp_path / "o"), flag, value)
+    assert result.returncode == 2 and flag in result.stderr and "Traceback" not in result.stderr

@@ -7,6 +7,8 @@ and the phase advance once per control step, taking the filter's output at the c
 
 from __future__ import annotations
 
+import math
+
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -36,6 +38,10 @@ class EstimatorConfig:
     contact: ContactModel = field(init=False)
 
     def __post_init__(self) -> None:
+        for name in ("filter_rate_hz", "cutoff_hz", "gait_period", "control_rate_hz"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 < value < math.inf:
+                raise ValueError(f"estimator setting {name} is {value!r}; it must be a positive number")
         ratio = self.filter_rate_hz / self.control_rate_hz
         if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(

@@ -30,3 +30,13 @@ def test_initialised_to_first_sample_passes_constants():
 def test_rejects_cutoff_above_nyquist():
     with pytest.raises(ValueError, match="Nyquist"):
         ButterworthLowPass(20.0, 25.0, 1)
+
+
+@pytest.mark.parametrize("setting", ["gait_period", "control_rate_hz", "filter_rate_hz", "cutoff_hz"])
+@pytest.mark.parametrize("value", [0.0, -1.0, float("nan"), float("inf")])
+def test_an_estimator_setting_that_is_not_a_positive_number_is_refused_by_name(setting, value):
+    """A gait period of 0 was accepted and divided by zero in the first callback."""
+    from a1_core.estimator import EstimatorConfig
+
+    with pytest.raises(ValueError, match=setting):
+        EstimatorConfig.from_dict({setting: value})
