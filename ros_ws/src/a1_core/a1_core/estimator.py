@@ -8,7 +8,6 @@ and the phase advance once per control step, taking the filter's output at the c
 from __future__ import annotations
 
 import math
-
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
