@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from a1_core.arg_types import positive_float, positive_int
+
 EXIT_BAD_INPUT = 2
 
 
@@ -91,12 +93,12 @@ def main(argv: list[str] | None = None) -> None:
     run.add_argument("study", help="study YAML (see studies/)")
     run.add_argument("--out", required=True, help="output folder (runs/, tables, figures, report.html)")
     run.add_argument("--backend", choices=["local", "ray"], default="local")
-    run.add_argument("--workers", type=int, help="parallel runs (default: the CPU count; Ray: local CPUs)")
+    run.add_argument("--workers", type=positive_int, help="parallel runs (default: the CPU count; Ray: local CPUs)")
     run.add_argument("--ray-address", help="an existing Ray cluster (default: start a local Ray instance)")
-    run.add_argument("--episodes", type=int, help="override the study's episodes per setting and scenario")
-    run.add_argument("--duration", type=float, help="override the study's episode length (s)")
+    run.add_argument("--episodes", type=positive_int, help="override the study's episodes per setting and scenario")
+    run.add_argument("--duration", type=positive_float, help="override the study's episode length (s)")
     run.add_argument("--path", choices=["rollout", "graph"], help="override the study's path")
-    run.add_argument("--limit", type=int, help="only the first N runs (a quick look)")
+    run.add_argument("--limit", type=positive_int, help="only the first N runs (a quick look)")
     run.add_argument("--root", help="folder that policy paths are relative to (default: current folder)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     lst = sub.add_parser("list", help="print the runs a study expands to")
@@ -107,8 +109,8 @@ def main(argv: list[str] | None = None) -> None:
     repro = sub.add_parser("reproduce", help="run the shipped studies and write the paper-comparison page")
     repro.add_argument("--out", default="docs/reproduction", help="where index.html and reproduction.json go")
     repro.add_argument("--studies-out", default="out/studies", help="study folders (resumable)")
-    repro.add_argument("--workers", type=int)
-    repro.add_argument("--episodes", type=int, help="override every study's episodes (a quick look)")
+    repro.add_argument("--workers", type=positive_int)
+    repro.add_argument("--episodes", type=positive_int, help="override every study's episodes (a quick look)")
     repro.add_argument("--quiet", action="store_true")
     repro.add_argument(
         "--studies", nargs="*", help="only these of the page's studies (a partial page; it lists what it left out)"

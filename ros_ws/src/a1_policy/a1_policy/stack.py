@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
+from a1_core.arg_types import non_negative_float
 from a1_sim.config import SCENARIOS
 
 NODES = {  # parameter-file key -> python module of the node
@@ -403,7 +404,9 @@ def main(argv: list[str] | None = None) -> None:
         "--live-saliency", action="store_true", help="also publish each step's per-state importance on a1/saliency"
     )
     r.add_argument("--namespace", help="run the whole graph under this namespace (two robots can share a domain)")
-    r.add_argument("--startup-wait", type=float, default=1.5, help="seconds between starting the nodes and the sim")
+    r.add_argument(
+        "--startup-wait", type=non_negative_float, default=1.5, help="seconds between starting the nodes and the sim"
+    )
     args = parser.parse_args(argv)
     os.environ.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
     raise SystemExit(run(args))

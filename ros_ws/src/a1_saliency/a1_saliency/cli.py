@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
+from a1_core.arg_types import positive_int, share
 from a1_core.tasks import TASK_NAMES
 
 EXIT_BAD_INPUT = 2
@@ -226,22 +227,6 @@ def cmd_report(args: argparse.Namespace) -> None:
     print(f"a1-saliency: report written to {build_report(args.folder)}")
 
 
-def _path_points(text: str) -> int:
-    """--steps: integrated gradients need at least one point on the path."""
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} path points; give at least 1 (the paper uses 25)")
-    return value
-
-
-def _share(text: str) -> float:
-    """--threshold: a share of the total importance, in (0, 1]."""
-    value = float(text)
-    if not 0.0 < value <= 1.0:
-        raise argparse.ArgumentTypeError(f"{text} is not a share in (0, 1]; the paper uses 0.8")
-    return value
-
-
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(
         prog="a1-saliency", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -256,8 +241,8 @@ def main(argv: list[str] | None = None) -> None:
         action="store_true",
         help="analyse bags whose recorded actions differ from this policy's (another policy of the same layout)",
     )
-    a.add_argument("--threshold", type=_share, default=0.8, help="combined share that defines the key states")
-    a.add_argument("--steps", type=_path_points, default=25, help="integrated-gradients path points p")
+    a.add_argument("--threshold", type=share, default=0.8, help="combined share that defines the key states")
+    a.add_argument("--steps", type=positive_int, default=25, help="integrated-gradients path points p")
     a.add_argument("--dtype", choices=["float64", "float32"], default="float64")
     a.add_argument(
         "--ig-method",
