@@ -95,3 +95,21 @@ def test_an_interrupted_save_leaves_the_last_light_state_whole(tmp_path, monkeyp
     with pytest.raises(KeyboardInterrupt):
         trainer.save()
     assert (run / "state_light.pt").read_bytes() == b"the last complete state"
+
+
+def test_settings_a_state_predates_are_not_announced_and_a_layout_is_compared_as_inputs(tmp_path, capsys):
+    """A state saved before a setting existed holds this version's default for it, which the command did not change;
+    `--states full` and the full state's list of names are one layout."""
+    state, cfg = _saved()
+    written = json.loads(state["config"])
+    written.pop("reject_self_intersecting")
+    state["config"] = json.dumps(written)
+    path = tmp_path / "old.pt"
+    torch.save(state, path)
+    assert cfg.reject_self_intersecting and not RunConfig.from_dict(written).reject_self_intersecting
+    trainer = Trainer(cfg, tmp_path / "run", "test")
+    trainer.load_light(path)
+    assert "continuing" not in capsys.readouterr().out
+    listed = dataclasses.replace(cfg, states=",".join(cfg.layout.states))
+    assert listed.layout == cfg.layout and listed.states != cfg.states
+    Trainer(listed, tmp_path / "run2", "test").load_light(_state_with(tmp_path))

@@ -170,7 +170,7 @@ class Trainer:
         """Continue from a light state: same networks and counters, an empty replay refilled by the policy."""
         state = _read_state(path)
         saved = _state_config(state, path)
-        _check_continuation(saved, self.cfg, path)
+        _check_continuation(saved, json.loads(state["config"]), self.cfg, path)
         _load_networks(self.sac, state, path)
         self._load_counters(state["counters"])
         self.owed_updates = 0  # they were owed for data this fresh buffer does not hold
@@ -459,10 +459,9 @@ def resumed_config(cfg: RunConfig, run_dir: Path, total_steps: int | None = None
 
 
 # the settings a continuation must share with its state: they fix what the networks' inputs and outputs mean
-# (the layout, the contact model and gait period behind the inputs, the action mapping) and which learner's
+# (the inputs' layout, the contact model and gait period behind them, the action mapping) and which learner's
 # networks the state holds; any other setting may change (a new reward, terrain or seed), and is named
-NETWORK_MEANING = {"task", "states", "phase", "history_length", "history_spacing", "contact_mode", "gait_period"}
-NETWORK_MEANING |= {"action_mapping", "sac.algorithm", "sac.hidden", "sac.critic_hidden"}
+NETWORK_MEANING = {"task", "contact_mode", "gait_period", "action_mapping", "sac.algorithm", "sac.hidden"}
 # a continuation's own business: how long, how fast, how the refill goes
 CONTINUATION_FREE = {"total_steps", "start_steps", "light_resume_critic_steps", "learner_threads", "checkpoint_every"}
 
@@ -477,17 +476,32 @@ def _flat(values: dict, prefix: str = "") -> dict:
     return out
 
 
-def _check_continuation(saved: RunConfig, cfg: RunConfig, path: Path) -> None:
-    """Refuse a state whose networks mean something else than this run's; name the other settings that change."""
+def _inputs(cfg: RunConfig) -> str:
+    return f"inputs {[e.label for e in cfg.layout.entries]}"
+
+
+def _check_continuation(saved: RunConfig, written: dict, cfg: RunConfig, path: Path) -> None:
+    """Refuse a state whose networks mean something else than this run's; name the other settings the command
+    changes (`written`: the settings as the state holds them; those it predates are this version's defaults)."""
     old, new = _flat(saved.to_dict()), _flat(cfg.to_dict())
-    changed = sorted(k for k in old.keys() | new.keys() if old.get(k) != new.get(k) and k not in CONTINUATION_FREE)
-    wrong = [k for k in changed if k in NETWORK_MEANING]
+    wrong = [f"{k} {old.get(k)!r} there, {new.get(k)!r} here" for k in sorted(NETWORK_MEANING) if old[k] != new[k]]
+    if saved.layout != cfg.layout:  # compared as layouts: a named layout and its list of states are one
+        wrong.insert(0, f"{_inputs(saved)} (states {saved.states!r}) there, {_inputs(cfg)} here")
+    widths = [c.sac.critic_hidden or c.sac.hidden for c in (saved, cfg)]
+    if tuple(widths[0]) != tuple(widths[1]):
+        wrong.append(f"critic widths {list(widths[0])} there, {list(widths[1])} here")
     if wrong:
-        detail = ", ".join(f"{k} {old.get(k)!r} there, {new.get(k)!r} here" for k in wrong)
         raise SystemExit(
-            f"a1-train: {path} cannot continue as this run: its networks were trained with {detail}; "
+            f"a1-train: {path} cannot continue as this run: its networks were trained with {'; '.join(wrong)}; "
             "give the command the state's settings, or train from scratch"
         )
+    held = _flat(written)
+    layout_keys = {"states", "phase", "history_length", "history_spacing", "sac.critic_hidden"}
+    changed = sorted(
+        k
+        for k in held
+        if k in new and held[k] != new[k] and old[k] != new[k] and k not in CONTINUATION_FREE | layout_keys
+    )
     if changed:
         print(f"a1-train: continuing {path} with this command's {', '.join(changed)} (the state's differ)", flush=True)
 

@@ -226,7 +226,7 @@ def load_policy(folder: str | Path) -> tuple[GaussianActor, PolicyMetadata]:
         odd = {name: kind for name, kind in kinds.items() if kind not in FLOAT_DTYPES}
         if odd:
             raise CheckpointError(
-                f"{weights_path}: weights {odd} are not floating point (F32 or F64 expected); re-export the policy"
+                f"{weights_path}: weights {odd} are not F32 or F64, the types a policy holds; re-export the policy"
             )
         if expected != found:
             raise CheckpointError(
