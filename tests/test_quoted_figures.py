@@ -631,3 +631,25 @@ def test_the_scratch_family_table_quotes_trot_irrelevant_s_evaluation():
     table = (ROOT / "policies/scratch/README.md").read_text()
     speed = result["mean_metrics"]["mean_forward_velocity"]
     assert f"({result['successes']}/{result['episodes']}, {speed:.3f} m/s at 278k steps)" in table
+
+
+def test_training_readme_quotes_the_learner_comparison_as_generated():
+    runs = {r["folder"]: r for r in json.loads((ROOT / "docs/recipe_comparison/summary.json").read_text())["runs"]}
+    sac, crossq = runs["policies/scratch/trot_full_sigma05"], runs["policies/crossq/trot_full_sigma05"]
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    walk_c, walk_s = crossq["first_validation_walk"], sac["first_validation_walk"]
+    assert f"after {walk_c['env_steps']:,} steps, against {walk_s['env_steps']:,} for SAC" in text
+    assert f"after {walk_c['wall_h']:.2f} h, against {walk_s['wall_h']:.2f} h" in text
+    assert f"collects {crossq['env_steps_per_s']:.1f} steps/s here against SAC's {sac['env_steps_per_s']:.1f}" in text
+    ev = crossq["best_policy_eval"]
+    assert f"best/ at {crossq['best_env_steps']:,} steps meets the criterion on {ev['successes']}/10" in text
+    assert f"(overall {ev['overall']:.3f})" in text
+    assert crossq["first_success"] is None and f"none of its {crossq['snapshots_checked']} snapshots" in text
+    report = json.loads((ROOT / "policies/crossq/trot_full_sigma05/first_success.json").read_text())
+    last, best = report["evaluated"][-1], max(report["evaluated"], key=lambda r: r["successes"])
+    assert (
+        f"By {last['env_steps']:,} steps ({last['wall_time_h']:.2f} h)" in text
+        and f"(best {best['successes']}/10)" in text
+    )
+    first = sac["first_success"]
+    assert f"SAC's first did at {first['env_steps']:,} steps, {first['wall_h']:.2f} h" in text
