@@ -24,6 +24,7 @@ import numpy as np
 import torch
 from a1_core.checkpoint import PolicyMetadata, save_policy
 from a1_core.estimator import EstimatorConfig
+from a1_core.nested import flatten
 from a1_core.tasks import get_task
 from tqdm import tqdm
 
@@ -466,16 +467,6 @@ NETWORK_MEANING = {"task", "contact_mode", "gait_period", "action_mapping", "sac
 CONTINUATION_FREE = {"total_steps", "start_steps", "light_resume_critic_steps", "learner_threads", "checkpoint_every"}
 
 
-def _flat(values: dict, prefix: str = "") -> dict:
-    out: dict = {}
-    for key, value in values.items():
-        if isinstance(value, dict):
-            out |= _flat(value, f"{prefix}{key}.")
-        else:
-            out[prefix + key] = value
-    return out
-
-
 def _inputs(cfg: RunConfig) -> str:
     return f"inputs {[e.label for e in cfg.layout.entries]}"
 
@@ -483,7 +474,7 @@ def _inputs(cfg: RunConfig) -> str:
 def _check_continuation(saved: RunConfig, written: dict, cfg: RunConfig, path: Path) -> None:
     """Refuse a state whose networks mean something else than this run's; name the other settings the command
     changes (`written`: the settings as the state holds them; those it predates are this version's defaults)."""
-    old, new = _flat(saved.to_dict()), _flat(cfg.to_dict())
+    old, new = flatten(saved.to_dict()), flatten(cfg.to_dict())
     wrong = [f"{k} {old.get(k)!r} there, {new.get(k)!r} here" for k in sorted(NETWORK_MEANING) if old[k] != new[k]]
     if saved.layout != cfg.layout:  # compared as layouts: a named layout and its list of states are one
         wrong.insert(0, f"{_inputs(saved)} (states {saved.states!r}) there, {_inputs(cfg)} here")
@@ -495,7 +486,7 @@ def _check_continuation(saved: RunConfig, written: dict, cfg: RunConfig, path: P
             f"a1-train: {path} cannot continue as this run: its networks were trained with {'; '.join(wrong)}; "
             "give the command the state's settings, or train from scratch"
         )
-    held = _flat(written)
+    held = flatten(written)
     layout_keys = {"states", "phase", "history_length", "history_spacing", "sac.critic_hidden"}
     changed = sorted(
         k

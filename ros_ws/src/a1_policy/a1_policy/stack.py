@@ -22,6 +22,7 @@ from pathlib import Path
 
 import yaml
 from a1_core.arg_types import non_negative_float
+from a1_core.nested import flatten
 from a1_sim.config import SCENARIOS
 
 NODES = {  # parameter-file key -> python module of the node
@@ -68,16 +69,6 @@ def known_parameters() -> dict[str, set[str]]:
     }
 
 
-def _flatten(params: dict, prefix: str = "") -> dict[str, object]:
-    out: dict[str, object] = {}
-    for key, value in params.items():
-        if isinstance(value, dict):
-            out |= _flatten(value, f"{prefix}{key}.")
-        else:
-            out[f"{prefix}{key}"] = value
-    return out
-
-
 def validate_config(config: object, path: Path) -> None:
     """Unknown nodes or parameters (a typo), a missing ros__parameters section, an unknown scenario
     or a duration that is not a number of seconds: one error each, before anything starts."""
@@ -99,7 +90,7 @@ def validate_config(config: object, path: Path) -> None:
         if not isinstance(params, dict):
             raise ConfigError(f"{path}: {node}.ros__parameters must be a mapping of parameter names to values")
         names = known[node] | COMMON_PARAMETERS
-        for name in _flatten(params):
+        for name in flatten(params):
             if name not in names:
                 hint = difflib.get_close_matches(name, names, n=1)
                 raise ConfigError(
