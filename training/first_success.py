@@ -35,6 +35,25 @@ def _earlier_rows(run: Path, episodes: int, from_steps: int) -> dict[str, dict]:
     return {row["snapshot"]: row for row in earlier.get("evaluated", [])}
 
 
+def _evaluated_row(folder: Path, steps: int, produced: dict, episodes: int) -> dict:
+    """One snapshot on the held-out test starts, as a report row (printed as it comes)."""
+    result = evaluate(folder, episodes)
+    row = {
+        "snapshot": folder.name,
+        "env_steps": steps,
+        "wall_time_h": round(float(produced.get("wall_time_s") or 0.0) / 3600, 3),
+        "successes": result["successes"],
+        "episodes": result["episodes"],
+        "overall": round(result["mean_metrics"]["overall"], 4),
+        "mean_forward_velocity": result["mean_metrics"].get("mean_forward_velocity"),
+    }
+    print(
+        f"{row['snapshot']}: {steps} steps, {row['wall_time_h']:.2f} h: {row['successes']}/{row['episodes']}",
+        flush=True,
+    )
+    return row
+
+
 def first_success(run: Path, episodes: int = 10, from_steps: int = 0) -> dict:
     rows = []
     first = None
@@ -44,28 +63,9 @@ def first_success(run: Path, episodes: int = 10, from_steps: int = 0) -> dict:
         steps = int(produced.get("env_steps") or 0)
         if steps < from_steps:
             continue
-        if folder.name in known:
-            rows.append(row := known[folder.name])
-            if row["successes"] == row["episodes"]:
-                first = row
-                break
-            continue
-        result = evaluate(folder, episodes)
-        row = {
-            "snapshot": folder.name,
-            "env_steps": steps,
-            "wall_time_h": round(float(produced.get("wall_time_s") or 0.0) / 3600, 3),
-            "successes": result["successes"],
-            "episodes": result["episodes"],
-            "overall": round(result["mean_metrics"]["overall"], 4),
-            "mean_forward_velocity": result["mean_metrics"].get("mean_forward_velocity"),
-        }
+        row = known.get(folder.name) or _evaluated_row(folder, steps, produced, episodes)
         rows.append(row)
-        print(
-            f"{row['snapshot']}: {steps} steps, {row['wall_time_h']:.2f} h: {row['successes']}/{row['episodes']}",
-            flush=True,
-        )
-        if result["successes"] == result["episodes"]:
+        if row["successes"] == row["episodes"]:
             first = row
             break
     summary = {

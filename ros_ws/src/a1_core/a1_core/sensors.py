@@ -30,9 +30,10 @@ class RawSensors:
     base_linear_velocity: np.ndarray
 
 
-# The largest magnitude any reading of each sensor field can have on a robot of the A1's class, in SI units: about
-# ten times the range of the feedback state each feeds (a1_core.states' plausible ranges), so they refuse
-# corruption (a driver's garbage, 1e200) and never a hard landing; a refused sample never reaches the filters.
+# The largest magnitude any reading of each sensor field can have on a robot of the A1's class, in SI units, keyed
+# as a1_core.messages.SensorParts names the fields: about ten times the range of the feedback state each feeds
+# (a1_core.states' plausible ranges), so they refuse corruption (a driver's garbage, 1e200) and never a hard
+# landing; a refused sample never reaches the filters.
 RAW_MAGNITUDE_LIMITS = {
     "joint_position": 63.0,  # rad (ten turns)
     "joint_velocity": 2000.0,  # rad/s
