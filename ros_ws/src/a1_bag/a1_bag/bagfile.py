@@ -15,6 +15,8 @@ from __future__ import annotations
 import os
 import struct
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -32,6 +34,10 @@ METADATA = "metadata.yaml"
 
 class BagError(ValueError):
     """A bag that cannot be read, with the reason and the fix."""
+
+
+class BagWriteError(OSError):
+    """The disk refused a write (full, a size limit, gone): the bag keeps what was flushed before it."""
 
 
 INFINITE = {"sec": 9223372036, "nsec": 854775807}  # rmw's "infinite" duration, as rosbag2 writes it
@@ -114,6 +120,8 @@ class BagWriter:
         self._last_flush_log_ns: int | None = None
         self._since_flush = 0
         self._closed = False
+        self._failure: str | None = None  # why the disk refused a write; nothing is written after it
+        self._flushed_count = 0  # messages on disk as of the last flush
         self._write_metadata()
 
     def add_topic(
@@ -186,7 +194,31 @@ class BagWriter:
         return self._channels[name]
 
     def write(self, topic: str, data: bytes, log_time_ns: int) -> None:
-        """Append one serialized message (CDR bytes, as received)."""
+        """Append one serialized message (CDR bytes, as received); a refused write is a BagWriteError."""
+        with self._disk_errors():
+            self._write(topic, data, log_time_ns)
+
+    @contextmanager
+    def _disk_errors(self) -> Iterator[None]:
+        """Turn the disk's refusal into one BagWriteError and write nothing more, so the flushed part stays
+        intact (a later write would only tear it): the files keep every chunk flushed before the error."""
+        if self._failure is not None:
+            raise BagWriteError(self._failure)
+        try:
+            yield
+        except OSError as err:
+            self._failure = (
+                f"cannot write the bag {self.path}: {err.strerror or err}; it keeps the {self._flushed_count} "
+                "messages flushed before this (the project's bag tools read it as an unfinished bag); "
+                "free disk space and record again"
+            )
+            raise BagWriteError(self._failure) from None
+
+    @property
+    def failed(self) -> bool:
+        return self._failure is not None
+
+    def _write(self, topic: str, data: bytes, log_time_ns: int) -> None:
         if self._split_due(log_time_ns):
             self._finish_file()
             self._open_file()
@@ -207,14 +239,19 @@ class BagWriter:
             or log_time_ns - self._last_flush_log_ns >= self.flush_period * 1e9
             or (self.flush_messages and self._since_flush >= self.flush_messages)
         ):
-            self.flush()
+            self._flush()
 
     def flush(self) -> None:
         """Close the open chunk, push it to disk and refresh the metadata."""
+        with self._disk_errors():
+            self._flush()
+
+    def _flush(self) -> None:
         self._writer.flush()
         self._stream.flush()
         os.fsync(self._stream.fileno())
         self._write_metadata()
+        self._flushed_count = self.message_count
         self._last_flush = time.monotonic()
         self._last_flush_log_ns = self.last_ns
         self._since_flush = 0
@@ -270,11 +307,21 @@ class BagWriter:
         return info
 
     def close(self) -> None:
+        """Write the summaries and the final metadata. After a refused write it writes nothing (the error
+        was raised then) and closes the file, which stays an unfinished bag."""
         if self._closed:
             return
-        self._closed = True
-        self._finish_file()  # rosbag2 leaves its metadata inside each MCAP file too (a record named "rosbag2")
-        self._write_metadata()
+        if self._failure is not None:
+            self._closed = True
+            try:
+                self._stream.close()
+            except OSError:  # its buffered bytes are what the disk refused
+                pass
+            return
+        self._closed = True  # before the summary: the metadata stored in it says the bag is finalised
+        with self._disk_errors():
+            self._finish_file()  # rosbag2 leaves its metadata inside each MCAP file too (a record named "rosbag2")
+            self._write_metadata()
 
 
 @dataclass

@@ -23,7 +23,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from a1_bag.bagfile import BagWriter, qos_profile
+from a1_bag.bagfile import BagWriteError, BagWriter, qos_profile
 from a1_bag.msgtypes import get_message
 from a1_bag.recorder_params import LATCHED, PARAMETERS, SENSOR, STACK_TYPES
 
@@ -99,8 +99,10 @@ class RecorderNode(Node):
         self.writer.write(topic, data, self.get_clock().now().nanoseconds)
 
     def close(self) -> None:
+        """Finalise the bag; after a refused write there is nothing more to write (the failure was logged)."""
         self.writer.close()
-        self.get_logger().info(f"bag closed: {self.writer.message_count} messages in {self.writer.path}")
+        if not self.writer.failed:
+            self.get_logger().info(f"bag closed: {self.writer.message_count} messages in {self.writer.path}")
 
 
 def offered_profiles(infos) -> list[dict]:
@@ -162,15 +164,25 @@ def main(args: list[str] | None = None) -> None:
     # its wait set) for every single message, which caps a Python recorder far below 500 Hz x 7 topics
     executor = ros_io.make_executor()
     executor.add_node(node)
+    status = 0
     try:
         while rclpy.ok():
             executor.spin_once(timeout_sec=0.1)  # returns often, so signals are handled promptly
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except BagWriteError as err:  # the disk is full or refuses: stop recording, keep what is on disk
+        node.get_logger().fatal(str(err))
+        status = 1
     finally:
-        node.close()
+        try:
+            node.close()
+        except BagWriteError as err:  # the closing summary itself was refused
+            node.get_logger().fatal(str(err))
+            status = 1
         node.destroy_node()
         rclpy.try_shutdown()
+    if status:
+        raise SystemExit(status)
 
 
 if __name__ == "__main__":

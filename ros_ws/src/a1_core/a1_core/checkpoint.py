@@ -161,7 +161,12 @@ def _layout(value: object) -> Layout:
 
 
 def _estimator(value: object) -> EstimatorConfig:
+    """Every setting stated: the policy owns how its inputs are made, so none is taken from today's defaults."""
     data = _object(value)
+    stated = set(data) | ({"filter_rate_hz"} if "rate_hz" in data else set())  # the legacy name of the rate
+    missing = sorted(set(EstimatorConfig().to_dict()) - stated)
+    if missing:
+        raise ValueError(f"does not state {', '.join(missing)}, which the policy was trained with")
     for key, item in data.items():
         if key in ("contact_mode", "velocity_source"):
             if not isinstance(item, str):

@@ -53,3 +53,20 @@ def test_weights_that_are_not_floating_point(policy, dtype):
     tensors["net.0.weight"] = tensors["net.0.weight"].to(dtype)
     save_file(tensors, str(policy / "policy.safetensors"))
     _refused(policy, "net.0.weight")
+
+
+@pytest.mark.parametrize("key", sorted(EstimatorConfig().to_dict()))
+def test_an_estimator_setting_the_metadata_does_not_state(policy, key):
+    """The policy owns how its inputs are made: a setting it leaves out is refused, not taken from the defaults."""
+    meta = json.loads((policy / "policy.json").read_text())
+    del meta["estimator"][key]
+    (policy / "policy.json").write_text(json.dumps(meta))
+    _refused(policy, key)
+
+
+def test_the_legacy_filter_rate_name_still_states_the_rate(policy):
+    """Policies saved before the filter ran at the sensor rate call it `rate_hz`; that still states it."""
+    meta = json.loads((policy / "policy.json").read_text())
+    meta["estimator"]["rate_hz"] = meta["estimator"].pop("filter_rate_hz")
+    (policy / "policy.json").write_text(json.dumps(meta))
+    assert load_policy(policy)[1].estimator.filter_rate_hz == 500.0

@@ -1,0 +1,94 @@
+"""A recorder whose disk refuses a write stops with one error line and a non-zero exit, and the bag keeps
+every message flushed before the refusal.
+
+The disk filling up is made real with a file size limit on the recorder's process (RLIMIT_FSIZE): past it
+the kernel refuses each write with EFBIG, as a full disk refuses it with ENOSPC (Python ignores SIGXFSZ, so
+the refusal arrives as an OSError, the same path)."""
+
+from __future__ import annotations
+
+import resource
+import subprocess
+import time
+
+from a1_bag import bagfile
+from a1_bag.bagfile import BagWriter, read_messages
+from graph_helpers import Procs, node_cmd, ros_env, wait_for
+from rclpy.serialization import serialize_message
+
+from a1_msgs.msg import JointTargets
+
+LIMIT_BYTES = 256 * 1024
+
+
+def _limited(limit: int):
+    return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+
+def test_the_recorder_stops_with_one_line_and_keeps_the_flushed_messages(tmp_path):
+    env = ros_env(tmp_path)
+    procs = Procs(env, tmp_path / "logs")
+    bag = tmp_path / "bag"
+    try:
+        log = open(tmp_path / "logs" / "recorder.log", "w")  # noqa: SIM115
+        recorder = subprocess.Popen(
+            node_cmd("a1_bag.recorder_node", "-p", f"output:={bag}", "-p", "flush_period:=0.1"),
+            env=env,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+            preexec_fn=_limited(LIMIT_BYTES),
+        )
+        procs.items.append(("recorder", recorder))
+        procs.start(
+            "sim",
+            node_cmd("a1_sim.sim_node", "-p", "mode:=realtime", "-p", "wait_for_subscribers:=1"),
+        )
+        assert wait_for(lambda: recorder.poll() is not None, 120), procs.log("recorder")
+    finally:
+        procs.stop_all()
+    text = procs.log("recorder")
+    assert recorder.returncode == 1, text
+    assert "Traceback" not in text, text
+    errors = [line for line in text.splitlines() if "cannot write the bag" in line]
+    assert len(errors) == 1 and "File too large" in errors[0] and "free disk space" in errors[0], text
+    messages, report = read_messages(bag)
+    assert not report.finalised
+    assert len(messages) > 100  # at 500 Hz the samples fill 256 KiB in well under a minute
+    assert sum(f.stat().st_size for f in bag.glob("*.mcap")) <= LIMIT_BYTES
+
+
+def _refusing_writer(tmp_path, monkeypatch) -> BagWriter:
+    """A writer whose next flush the disk refuses."""
+    writer = BagWriter(tmp_path / "bag", flush_period=1e9)
+    writer.add_topic("/t", "a1_msgs/msg/JointTargets")
+    data = serialize_message(JointTargets(joint_names=["j"] * 12, position=[0.0] * 12, step=0))
+    for step in range(10):
+        writer.write("/t", data, log_time_ns=step)
+    writer.flush()
+
+    def full(*_args):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(writer._stream, "write", full)
+    return writer
+
+
+def test_after_a_refused_write_the_writer_writes_nothing_more(tmp_path, monkeypatch):
+    writer = _refusing_writer(tmp_path, monkeypatch)
+    data = serialize_message(JointTargets(joint_names=["j"] * 12, position=[0.0] * 12, step=1))
+    raised = 0
+    for step in range(10, 20):
+        try:
+            writer.write("/t", data, log_time_ns=step)
+            writer.flush()
+        except bagfile.BagWriteError as err:
+            raised += 1
+            assert "No space left on device" in str(err) and "10 messages flushed" in str(err)
+    assert raised == 10  # each later write is refused at once, with the same line
+    monkeypatch.undo()
+    started = time.monotonic()
+    writer.close()  # writes no summary over the flushed part
+    assert time.monotonic() - started < 5
+    messages, report = read_messages(tmp_path / "bag")
+    assert len(messages) == 10 and not report.finalised
