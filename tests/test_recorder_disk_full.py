@@ -13,10 +13,9 @@ import time
 
 from a1_bag import bagfile
 from a1_bag.bagfile import BagWriter, read_messages
+from a1_msgs.msg import JointTargets
 from graph_helpers import Procs, node_cmd, ros_env, wait_for
 from rclpy.serialization import serialize_message
-
-from a1_msgs.msg import JointTargets
 
 LIMIT_BYTES = 256 * 1024
 

@@ -16,7 +16,7 @@ import os
 import struct
 import time
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -313,10 +313,8 @@ class BagWriter:
             return
         if self._failure is not None:
             self._closed = True
-            try:
+            with suppress(OSError):  # its buffered bytes are what the disk refused
                 self._stream.close()
-            except OSError:  # its buffered bytes are what the disk refused
-                pass
             return
         self._closed = True  # before the summary: the metadata stored in it says the bag is finalised
         with self._disk_errors():
