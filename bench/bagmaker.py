@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from a1_bag.bagfile import BagWriter
+from a1_bag.bagfile import BagWriter, qos_profile
 from a1_core import convention as cv
 from a1_core.controller import PolicyController
 from a1_core.rotations import quat_to_matrix
@@ -20,13 +20,15 @@ def write_rollout_bag(policy: Path, out: Path, steps: int) -> None:
     ts = typestore()
     T = ts.types
     writer = BagWriter(out)
-    for topic, type_name in (
-        ("/a1/policy_step", "a1_msgs/msg/PolicyStep"),
-        ("/a1/ground_truth/odom", "nav_msgs/msg/Odometry"),
-        ("/a1/ground_truth/feet", "a1_msgs/msg/GroundTruthFeet"),
-        ("/a1/joint_states", "sensor_msgs/msg/JointState"),
+    for topic, type_name, reliable in (
+        ("/a1/policy_step", "a1_msgs/msg/PolicyStep", True),  # the stack's offers: policy steps stream reliably,
+        ("/a1/ground_truth/odom", "nav_msgs/msg/Odometry", False),  # the simulator's topics are sensor data
+        ("/a1/ground_truth/feet", "a1_msgs/msg/GroundTruthFeet", False),
+        ("/a1/joint_states", "sensor_msgs/msg/JointState", False),
     ):
-        writer.add_topic(topic, type_name)
+        # as a recorder sees a publisher through discovery, which tells neither history nor depth
+        offer = {**qos_profile(reliable, transient_local=False, depth=0), "history": "unknown"}
+        writer.add_topic(topic, type_name, [offer])
     labels = [e.label for e in controller.layout.entries]
     sizes = np.array([e.stop - e.start for e in controller.layout.entries], dtype=np.uint32)
 

@@ -12,7 +12,7 @@ from a1_ros.typestore import typestore
 from mcap.reader import make_reader
 from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
-from rosbags.interfaces import QosDurability, QosReliability
+from rosbags.interfaces import QosDurability, QosHistory, QosReliability
 from rosbags.rosbag2 import Reader
 
 from tests.graph_helpers import LOCKSTEP_CONFIG, ros_env, stack_run, wobbly_policy
@@ -42,6 +42,7 @@ def _check_opens_everywhere(bag) -> dict[str, list]:
                 assert channel.metadata["topic_type_hash"].startswith("RIHS01_")
                 assert "offered_qos_profiles" in channel.metadata
             records = {m.name: m.metadata for m in reader.iter_metadata()}
+            assert records["rosbag2"]["ROS_DISTRO"] == "jazzy"  # rosbag2's reader logs an error without it
             inner = yaml.safe_load(records["rosbag2"]["serialized_metadata"])
             assert inner["version"] == 9 and name in inner["relative_file_paths"]
             assert sum(1 for _ in reader.iter_messages()) == per_file[name]
@@ -79,6 +80,8 @@ def test_a_recorded_stack_bag_opens_with_rosbags_and_carries_each_publishers_off
         offers = {c.topic: c.ext.offered_qos_profiles for c in reader.connections}
     (targets,) = offers["/a1/joint_targets"]  # one publisher: the policy node, reliable and latched
     assert targets.reliability == QosReliability.RELIABLE and targets.durability == QosDurability.TRANSIENT_LOCAL
+    # discovery does not carry a publisher's history or depth: rosbag2 records them as unknown and 0
+    assert targets.history == QosHistory.UNKNOWN and targets.depth == 0
     (joint_states,) = offers["/a1/joint_states"]  # the simulator's sensor stream: best effort
     assert joint_states.reliability == QosReliability.BEST_EFFORT
 
@@ -101,3 +104,32 @@ def test_a_split_bag_opens_whole_with_rosbags_and_each_file_with_mcap(tmp_path):
     assert [m.step for m in decoded["/a1/joint_targets"]] == list(range(88))
     messages, report = read_messages(bag)
     assert len(messages) == 88 and not report.warnings
+
+
+def test_a_bag_split_by_size_opens_whole_and_lists_every_file(tmp_path):
+    """--max-bag-size: a new file once the open one holds that many bytes, as rosbag2 splits."""
+    bag = tmp_path / "bag"
+    writer = BagWriter(bag, max_bag_size=4096, chunk_size=1024)
+    writer.add_topic("/a1/joint_targets", "a1_msgs/msg/JointTargets", [qos_profile(True, True, 10)])
+    for step in range(200):
+        msg = JointTargets(joint_names=["j"] * 12, position=[0.0] * 12, step=step)
+        writer.write("/a1/joint_targets", serialize_message(msg), step * 40_000_000)
+    writer.close()
+    info = yaml.safe_load((bag / METADATA).read_text())["rosbag2_bagfile_information"]
+    assert len(info["relative_file_paths"]) > 2
+    for name in info["relative_file_paths"][:-1]:  # each closed once it passed the size (plus its summary)
+        assert (bag / name).stat().st_size >= 4096
+    decoded = _check_opens_everywhere(bag)
+    assert [m.step for m in decoded["/a1/joint_targets"]] == list(range(200))
+
+
+def test_the_bench_bag_maker_writes_a_bag_that_opens_everywhere(tmp_path):
+    from bench.bagmaker import write_rollout_bag
+    from tests.graph_helpers import wobbly_policy
+
+    bag = tmp_path / "bag"
+    write_rollout_bag(wobbly_policy(tmp_path / "policy"), bag, steps=3)
+    decoded = _check_opens_everywhere(bag)
+    assert len(decoded["/a1/policy_step"]) == 3
+    with Reader(bag) as reader:
+        assert all(len(c.ext.offered_qos_profiles) == 1 for c in reader.connections)

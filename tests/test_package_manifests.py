@@ -10,7 +10,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("a1_sim", "a1_policy", "a1_saliency")
+PACKAGES = tuple(
+    sorted(p.name for p in (ROOT / "ros_ws/src").iterdir() if (p / "package.xml").is_file() and p.name != "a1_msgs")
+)
 ROS = {
     "rclpy",
     "builtin_interfaces",
@@ -32,9 +34,6 @@ ROS = {
 # requirements.txt through pip, as README says
 PYTHON_KEYS = {"numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib"}
 PYTHON_KEYS["tqdm"] = "python3-tqdm"
-# a1-stack starts a1_saliency's recorder, and a1_saliency imports a1_policy: declaring the first would make a
-# dependency cycle. The launcher belongs in a bringup package of its own (issue on the package re-cut).
-KNOWN_GAPS = {("a1_policy", "a1_saliency")}
 
 
 def _imports(package: str) -> set[str]:
@@ -59,7 +58,7 @@ def _declared(package: str) -> set[str]:
 @pytest.mark.parametrize("package", PACKAGES)
 def test_every_import_is_declared(package):
     imports, declared = _imports(package), _declared(package)
-    ros_missing = {m for m in imports & ROS if m != package and (package, m) not in KNOWN_GAPS} - declared
+    ros_missing = {m for m in imports & ROS if m != package} - declared
     python_missing = {PYTHON_KEYS[m] for m in imports if m in PYTHON_KEYS} - declared
     assert not ros_missing, f"{package}/package.xml lacks {sorted(ros_missing)}"
     assert not python_missing, f"{package}/package.xml lacks {sorted(python_missing)}"

@@ -9,11 +9,12 @@ import sys
 import time
 
 import pytest
+import yaml
 from a1_bag.bagfile import BagWriter, qos_profile
 from a1_msgs.msg import JointTargets
 from rclpy.serialization import serialize_message
 
-from tests.graph_helpers import Procs, ros_env, wait_for
+from tests.graph_helpers import Procs, node_cmd, ros_env, wait_for
 
 pytestmark = pytest.mark.slow
 
@@ -101,3 +102,34 @@ def test_the_recorder_names_its_default_folder_by_date(tmp_path):
         procs.stop(proc, signal.SIGINT)
     (folder,) = tmp_path.glob("rosbag2_*")
     assert len(folder.name) == len("rosbag2_2026_12_15-23_05_00")
+
+
+def test_the_recorder_splits_by_duration_as_ros2_bag_record_d(tmp_path):
+    env = ros_env(tmp_path)
+    procs = Procs(env, tmp_path / "logs")
+    bag = tmp_path / "bag"
+    try:
+        recorder = procs.start(
+            "recorder", [sys.executable, "-u", "-m", "a1_bag.recorder_node", "-o", str(bag), "-d", "0.5"]
+        )
+        procs.start("sim", node_cmd("a1_sim.sim_node", "-p", "mode:=realtime", "-p", "wait_for_subscribers:=1"))
+        assert wait_for(lambda: len(list(bag.glob("*.mcap"))) >= 3, 60), procs.log("recorder")
+        assert procs.stop(recorder, signal.SIGINT) == 0, procs.log("recorder")
+    finally:
+        procs.stop_all()
+    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert len(info["relative_file_paths"]) >= 3
+    assert all(f["duration"]["nanoseconds"] <= 0.5e9 for f in info["files"])
+
+
+@pytest.mark.parametrize("flag", [["-b", "-3"], ["-d", "nan"]])
+def test_the_recorder_refuses_a_split_that_is_not_a_size(tmp_path, flag):
+    result = subprocess.run(
+        [sys.executable, "-m", "a1_bag.recorder_node", "-o", str(tmp_path / "bag"), *flag],
+        env=ros_env(tmp_path),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
+    assert not (tmp_path / "bag").exists()

@@ -11,6 +11,7 @@ import resource
 import subprocess
 import time
 
+import pytest
 from a1_bag import bagfile
 from a1_bag.bagfile import BagWriter, read_messages
 from a1_msgs.msg import JointTargets
@@ -24,6 +25,7 @@ def _limited(limit: int):
     return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
 
 
+@pytest.mark.slow  # starts DDS processes
 def test_the_recorder_stops_with_one_line_and_keeps_the_flushed_messages(tmp_path):
     env = ros_env(tmp_path)
     procs = Procs(env, tmp_path / "logs")

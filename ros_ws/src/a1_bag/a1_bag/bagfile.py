@@ -30,6 +30,7 @@ from mcap.writer import CompressionType, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 METADATA = "metadata.yaml"
+ROS_DISTRO = "jazzy"  # what rosbag2 stores in metadata.yaml and in the MCAP file's "rosbag2" record
 
 
 class BagError(ValueError):
@@ -165,7 +166,7 @@ class BagWriter:
     def _finish_file(self) -> None:
         """Write the open file's summary and rosbag2's metadata record, and close it."""
         serialized = yaml.safe_dump(self._metadata(), sort_keys=False)
-        self._writer.add_metadata("rosbag2", {"serialized_metadata": serialized})
+        self._writer.add_metadata("rosbag2", {"serialized_metadata": serialized, "ROS_DISTRO": ROS_DISTRO})
         self._writer.finish()
         self._stream.flush()
         os.fsync(self._stream.fileno())
@@ -302,7 +303,7 @@ class BagWriter:
                 for f in self.files
             ],
             "custom_data": {"finalised": str(self._closed).lower()},
-            "ros_distro": "jazzy",
+            "ros_distro": ROS_DISTRO,
         }
         return info
 

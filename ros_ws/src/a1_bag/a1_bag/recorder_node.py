@@ -12,15 +12,16 @@ import signal
 import sys
 import time
 from collections.abc import Callable
-from typing import cast
+from dataclasses import replace
+from typing import Any, cast
 
 import rclpy
+from a1_core.arg_types import non_negative_float, non_negative_int
 from a1_ros import ros_io
-from a1_ros.node_params import Param
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from a1_bag.bagfile import BagWriteError, BagWriter, qos_profile
@@ -29,13 +30,17 @@ from a1_bag.recorder_params import LATCHED, PARAMETERS, SENSOR, STACK_TYPES
 
 
 class RecorderNode(Node):
-    def __init__(self, output: str | None = None, topics: list[str] | None = None) -> None:
+    def __init__(
+        self, output: str | None = None, topics: list[str] | None = None, defaults: dict[str, Any] | None = None
+    ) -> None:
+        """`output`, `topics` and `defaults` (by parameter name) replace the parameters' defaults: the command
+        line's values, which a parameter file or `-p` still overrides, as for every parameter."""
         super().__init__("a1_recorder")
-        specs = dict(PARAMETERS)
-        if output:
-            specs["output"] = Param(output, PARAMETERS["output"].description)
-        if topics:
-            specs["topics"] = Param(list(topics), PARAMETERS["topics"].description)
+        given = {"output": output or None, "topics": list(topics) if topics else None, **(defaults or {})}
+        specs = {
+            name: replace(spec, default=given[name]) if given.get(name) is not None else spec
+            for name, spec in PARAMETERS.items()
+        }
         params = ros_io.declare_and_read(self, specs)
         out, wanted = params["output"], params["topics"]
         self.flush_period = float(params["flush_period"])
@@ -90,12 +95,20 @@ class RecorderNode(Node):
             callback = cast(Callable[[bytes], None], lambda data, t=topic: self._on_message(t, data))
             self.create_subscription(get_message(type_name), topic, callback, qos, raw=True)
             self.subscribed.add(topic)
+        for topic in self.subscribed:  # offers seen so far, so a topic that never sends still lists them
+            if not self.writer.has_channel(topic):
+                self._take_offers(topic)
+
+    def _take_offers(self, topic: str) -> None:
+        """The publishers' offers and type hash as discovery tells them (fixed once the topic has a message)."""
+        infos = self.get_publishers_info_by_topic(topic)
+        if infos:
+            hashes = [str(i.topic_type_hash) for i in infos if str(i.topic_type_hash).startswith("RIHS01_")]
+            self.writer.update_topic(topic, offered_profiles(infos), hashes[0] if hashes else None)
 
     def _on_message(self, topic: str, data: bytes) -> None:
         if not self.writer.has_channel(topic):  # the first message: its publishers are known by now
-            infos = self.get_publishers_info_by_topic(topic)
-            hashes = [str(i.topic_type_hash) for i in infos if str(i.topic_type_hash).startswith("RIHS01_")]
-            self.writer.update_topic(topic, offered_profiles(infos), hashes[0] if hashes else None)
+            self._take_offers(topic)
         self.writer.write(topic, data, self.get_clock().now().nanoseconds)
 
     def close(self) -> None:
@@ -107,28 +120,35 @@ class RecorderNode(Node):
 
 def offered_profiles(infos) -> list[dict]:
     """Each publisher's offered QoS as a complete rosbag2 profile (what `ros2 bag record` stores)."""
-    out = []
-    for info in infos:
-        qos = info.qos_profile
+    return [profile_of(info.qos_profile) for info in infos]
 
-        def duration(d) -> dict:
-            sec, nsec = divmod(int(d.nanoseconds), 10**9)
-            return {"sec": sec, "nsec": nsec}
 
-        out.append(
-            qos_profile(
-                qos.reliability == ReliabilityPolicy.RELIABLE,
-                qos.durability == DurabilityPolicy.TRANSIENT_LOCAL,
-                qos.depth,
-                keep_all=qos.history == HistoryPolicy.KEEP_ALL,
-                durations={
-                    "deadline": duration(qos.deadline),
-                    "lifespan": duration(qos.lifespan),
-                    "liveliness_lease_duration": duration(qos.liveliness_lease_duration),
-                },
-            )
-        )
-    return out
+def profile_of(qos: QoSProfile) -> dict:
+    """One QoS profile in rosbag2's words: each policy by its rmw name, so what discovery cannot tell (a remote
+    publisher's history and depth) is written as rosbag2 writes it, `unknown` and 0, not guessed."""
+
+    def duration(d) -> dict:
+        sec, nsec = divmod(int(d.nanoseconds), 10**9)
+        return {"sec": sec, "nsec": nsec}
+
+    profile = qos_profile(
+        qos.reliability == ReliabilityPolicy.RELIABLE,
+        qos.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+        qos.depth,
+        durations={
+            "deadline": duration(qos.deadline),
+            "lifespan": duration(qos.lifespan),
+            "liveliness_lease_duration": duration(qos.liveliness_lease_duration),
+        },
+    )
+    profile.update(
+        history=qos.history.name.lower(),
+        reliability=qos.reliability.name.lower(),
+        durability=qos.durability.name.lower(),
+        liveliness=qos.liveliness.name.lower(),
+        avoid_ros_namespace_conventions=bool(qos.avoid_ros_namespace_conventions),
+    )
+    return profile
 
 
 def main(args: list[str] | None = None) -> None:
@@ -139,13 +159,28 @@ def main(args: list[str] | None = None) -> None:
     parser.add_argument(
         "-o", "--output", help="bag folder to create (default: rosbag2_YYYY_MM_DD-HH_MM_SS here, as ros2 bag names it)"
     )
+    parser.add_argument(
+        "-d",
+        "--max-bag-duration",
+        type=non_negative_float,
+        metavar="SECONDS",
+        help="split the bag into files of this many seconds of log time, as ros2 bag record -d (default: one file)",
+    )
+    parser.add_argument(
+        "-b",
+        "--max-bag-size",
+        type=non_negative_int,
+        metavar="BYTES",
+        help="split the bag into files of about this many bytes, as ros2 bag record -b (default: one file)",
+    )
     parser.add_argument("topics", nargs="*", help="topics (default: the whole A1 stack)")
     opts = parser.parse_args(plain)
+    splits = {"max_bag_duration": opts.max_bag_duration, "max_bag_size": opts.max_bag_size}
     if opts.output is None and not any("output:=" in a for a in ros_args):
         opts.output = time.strftime("rosbag2_%Y_%m_%d-%H_%M_%S")
     rclpy.init(args=["a1-record", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
     try:
-        node = RecorderNode(opts.output, opts.topics or None)
+        node = RecorderNode(opts.output, opts.topics or None, splits)
     except OSError as err:  # the folder cannot be made: a file in the way, no permission, no space
         rclpy.logging.get_logger("a1-record").fatal(f"cannot create the bag {opts.output}: {err.strerror or err}")
         rclpy.try_shutdown()
