@@ -653,3 +653,25 @@ def test_training_readme_quotes_the_learner_comparison_as_generated():
     )
     first = sac["first_success"]
     assert f"SAC's first did at {first['env_steps']:,} steps, {first['wall_h']:.2f} h" in text
+
+
+def test_each_policy_readmes_per_episode_line_is_its_evaluation():
+    """The per-episode summary under each refreshed evaluation is what per_episode() makes of eval.json, and a
+    gait's training-time range quotes eval_at_training.json."""
+    from scripts.refresh_seeded_evaluations import AT_TRAINING, per_episode
+
+    checked = 0
+    for readme in sorted(ROOT.glob("policies/*/*/README.md")):
+        text = " ".join(readme.read_text().split())
+        if "Per episode on the held-out" not in text and "Per test pose:" not in text:
+            continue
+        result = json.loads((readme.parent / "eval.json").read_text())
+        assert per_episode(result) in text, readme
+        checked += 1
+        then = readme.parent / AT_TRAINING
+        if then.is_file() and result["task"] != "recovery" and "at training time, on the 10 validation" in text:
+            cases = json.loads(then.read_text())["cases"]
+            speeds = [c["metrics"]["mean_forward_velocity"] for c in cases]
+            worst = max(c["metrics"]["heading_error_deg"] for c in cases)
+            assert f"{min(speeds):.2f}-{max(speeds):.2f} m/s, heading error up to {worst:.1f} deg" in text, readme
+    assert checked >= 17
