@@ -8,6 +8,9 @@ from pathlib import Path
 
 from a1_core.arg_types import positive_float, positive_int
 
+from experiments.backends import BACKENDS
+from experiments.study import PATHS
+
 EXIT_BAD_INPUT = 2
 
 
@@ -92,12 +95,12 @@ def main(argv: list[str] | None = None) -> None:
     run = sub.add_parser("run", help="run a study (resumes: finished runs are skipped)")
     run.add_argument("study", help="study YAML (see studies/)")
     run.add_argument("--out", required=True, help="output folder (runs/, tables, figures, report.html)")
-    run.add_argument("--backend", choices=["local", "ray"], default="local")
+    run.add_argument("--backend", choices=BACKENDS, default=BACKENDS[0])
     run.add_argument("--workers", type=positive_int, help="parallel runs (default: the CPU count; Ray: local CPUs)")
     run.add_argument("--ray-address", help="an existing Ray cluster (default: start a local Ray instance)")
     run.add_argument("--episodes", type=positive_int, help="override the study's episodes per setting and scenario")
     run.add_argument("--duration", type=positive_float, help="override the study's episode length (s)")
-    run.add_argument("--path", choices=["rollout", "graph"], help="override the study's path")
+    run.add_argument("--path", choices=PATHS, help="override the study's path")
     run.add_argument("--limit", type=positive_int, help="only the first N runs (a quick look)")
     run.add_argument("--root", help="folder that policy paths are relative to (default: current folder)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -9,11 +9,14 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from a1_core.contact import CONTACT_MODES
 from a1_core.tasks import TASK_NAMES
 from a1_sim.config import SCENARIOS
 
-from training.config import RunConfig
-from training.sac import SACConfig
+from experiments.backends import BACKENDS
+from training.config import INIT_MODES, RunConfig
+from training.recipes import RECIPES
+from training.sac import UPDATE_PATHS, SACConfig
 
 # flag -> (the RunConfig field it sets, "sac." for SACConfig's; argparse options): the default of each flag is its
 # field's, written once in the dataclasses
@@ -27,7 +30,7 @@ FLAGS: dict[str, tuple[str, dict[str, Any]]] = {
     "updates_per_step": ("updates_per_step", {"type": float}),
     "smoothing": ("sac.smoothing_coef", {"type": float, "help": "smoothing-loss coefficient c"}),
     "scenario": ("scenario", {"choices": SCENARIOS}),
-    "contact": ("contact_mode", {"choices": ["sigmoid", "normalized"]}),
+    "contact": ("contact_mode", {"choices": CONTACT_MODES}),
     "gait_period": ("gait_period", {"type": float}),
     "velocity_frame": (
         "velocity_frame",
@@ -60,7 +63,7 @@ FLAGS: dict[str, tuple[str, dict[str, Any]]] = {
     "initial_alpha": ("sac.initial_alpha", {"type": float, "help": "SAC's starting temperature"}),
     "update_path": (
         "sac.update_path",
-        {"choices": ["autograd", "manual"], "help": "SAC update: autograd (the definition) or hand-written (fast)"},
+        {"choices": UPDATE_PATHS, "help": "SAC update: autograd (the definition) or hand-written (fast)"},
     ),
     "checkpoint_every": ("checkpoint_every", {"type": int}),
     "start_steps": ("start_steps", {"type": int, "help": "random-action steps before learning"}),
@@ -81,10 +84,10 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         "train", help="train (or resume) a SAC policy", formatter_class=argparse.ArgumentDefaultsHelpFormatter
     )
     train.add_argument("--phase", choices=["on", "off"], default=None, help="default: on for gaits")
-    train.add_argument("--init", choices=["random", "key", "mixed"], default=None)
+    train.add_argument("--init", choices=INIT_MODES, default=None)
     train.add_argument(
         "--recipe",
-        choices=["project", "paper", "crossq", "droq"],
+        choices=RECIPES,
         default="project",
         help="paper: the authors' published SAC recipe from scratch; crossq and droq: the same problem learned by "
         "CrossQ or DroQ (training/recipes.py). Each fixes every learning setting, so only the task, states, layout, "
@@ -131,7 +134,7 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     first.add_argument("--from-steps", type=int, default=0, help="skip snapshots before this many environment steps")
     sweep = sub.add_parser("sweep", help="many resumable runs (seeds, skills, layouts) from a sweep file")
     sweep.add_argument("file", type=Path, help="sweep YAML (see training/sweep.py)")
-    sweep.add_argument("--backend", choices=["local", "ray"], default="local")
+    sweep.add_argument("--backend", choices=BACKENDS, default=BACKENDS[0])
     sweep.add_argument("--workers", type=int, default=1, help="runs at once (local), or Ray CPUs when it starts Ray")
     sweep.add_argument("--ray-address", help="an existing Ray cluster (default: start a local Ray instance)")
     sweep.add_argument("--summary-only", action="store_true", help="only write the summary of what exists")

@@ -11,6 +11,8 @@ from a1_core.tasks import get_task
 
 from training.sac import SACConfig
 
+INIT_MODES = ("random", "key", "mixed")  # where episodes start: random poses, the key poses, or both
+
 
 @dataclass
 class RunConfig:
@@ -79,6 +81,8 @@ class RunConfig:
             self.phase = task.gait is not None
         if self.init_mode is None:
             self.init_mode = "random" if self.states == "full" else "key"
+        if self.init_mode not in INIT_MODES:
+            raise ValueError(f"init_mode {self.init_mode!r} is not one of {', '.join(INIT_MODES)}")
         if isinstance(self.sac, dict):
             tuples = ("hidden", "adam_betas", "critic_hidden")
             values: dict[str, Any] = {k: tuple(v) if k in tuples and v is not None else v for k, v in self.sac.items()}

@@ -29,6 +29,8 @@ from training import backprop as bp
 from training.networks import EnsembleCritic
 from training.replay import Batch
 
+UPDATE_PATHS = ("autograd", "manual")  # the readable definition, and the hand-written backward pass tested equal
+
 
 @dataclass
 class SACConfig:
@@ -67,8 +69,8 @@ class SACConfig:
             raise ValueError(f"optimizer {self.optimizer!r} is not adam or adamw")
         if self.init not in ("torch", "paper"):
             raise ValueError(f"init {self.init!r} is not torch or paper")
-        if self.update_path not in ("autograd", "manual"):
-            raise ValueError(f"update_path {self.update_path!r} is not autograd or manual")
+        if self.update_path not in UPDATE_PATHS:
+            raise ValueError(f"update_path {self.update_path!r} is not one of {', '.join(UPDATE_PATHS)}")
         if self.algorithm not in ("sac", "crossq", "droq"):
             raise ValueError(f"algorithm {self.algorithm!r} is not sac, crossq or droq")
         if self.algorithm == "sac" and (self.policy_delay != 1 or self.critic_hidden not in (None, self.hidden)):

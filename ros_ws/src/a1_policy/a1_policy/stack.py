@@ -377,13 +377,15 @@ def _namespace(value: str | None) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
+    from a1_sim import sim_parameters  # the modes (it loads rclpy, which a run needs anyway)
+
     parser = argparse.ArgumentParser(prog="a1-stack", description="Run the A1 node graph without ros2 launch.")
     sub = parser.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="start the graph from a parameter file")
     r.add_argument("config", help="ROS 2 parameter file (e.g. ros_ws/src/a1_bringup/config/stack_lockstep.yaml)")
     r.add_argument("--policy", help="policy folder (overrides a1_policy.policy)")
     r.add_argument("--scenario", choices=SCENARIOS)
-    r.add_argument("--mode", choices=["lockstep", "realtime"])
+    r.add_argument("--mode", choices=sim_parameters.MODES)
     r.add_argument("--duration", type=float, help="simulated seconds (0: until Ctrl-C)")
     r.add_argument("--seed", type=int)
     r.add_argument("--record", help="record a bag to this folder")
