@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from a1_saliency.saliency import KEY_SHARE
 from a1_sim.config import SimConfig
 
 PATHS = ("rollout", "graph")
@@ -93,7 +94,7 @@ class Study:
     episodes: int = 3
     saliency: bool = False
     baseline: str | None = None
-    threshold: float = 0.8
+    threshold: float = KEY_SHARE
     root: Path = Path(".")
 
     def expand(self) -> list[RunSpec]:
@@ -208,12 +209,12 @@ def load_study(path: str | Path, root: str | Path | None = None) -> Study:
         name=str(data["name"]),
         settings=settings,
         scenarios=scenarios,
-        path=str(data.get("path", "rollout")),
-        duration=float(data.get("duration", 10.0)),
-        episodes=int(data.get("episodes", 3)),
-        saliency=bool(data.get("saliency", False)),
+        path=str(data.get("path", Study.path)),  # the dataclass's defaults, written once
+        duration=float(data.get("duration", Study.duration)),
+        episodes=int(data.get("episodes", Study.episodes)),
+        saliency=bool(data.get("saliency", Study.saliency)),
         baseline=data.get("baseline"),
-        threshold=float(data.get("threshold", 0.8)),
+        threshold=float(data.get("threshold", Study.threshold)),
         root=root,
     )
     if study.path not in PATHS:

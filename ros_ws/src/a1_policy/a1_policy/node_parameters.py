@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from a1_core.estimator import EstimatorConfig
 from a1_ros.node_params import Param
+from a1_saliency.saliency import PATH_POINTS
 
 POLICY_PARAMETERS = {
     "policy": Param("", "policy folder (policy.json + policy.safetensors) to run"),
@@ -47,5 +48,5 @@ def estimator_parameters() -> set[str]:
 
 SALIENCY_PARAMETERS = {
     "policy": Param("", "the policy folder the policy node runs (the same weights)"),
-    "steps": Param(25, "integrated-gradients path points", low=1, high=1000),
+    "steps": Param(PATH_POINTS, "integrated-gradients path points", low=1, high=1000),
 }

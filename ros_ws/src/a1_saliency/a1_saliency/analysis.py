@@ -56,8 +56,8 @@ class BagAnalysis:
 def analyze_episode(
     episode: Episode,
     controller: PolicyController,
-    threshold: float = 0.8,
-    n_steps: int = 25,
+    threshold: float = sal.KEY_SHARE,
+    n_steps: int = sal.PATH_POINTS,
     dtype: torch.dtype = torch.float64,
     chunk_size: int = 32,
     method: str = "auto",
@@ -103,7 +103,7 @@ def analyze_g(name: str, g: np.ndarray, groups: sal.Groups, observations: np.nda
     )
 
 
-def aggregate(analyses: list[BagAnalysis], threshold: float = 0.8) -> dict:
+def aggregate(analyses: list[BagAnalysis], threshold: float = sal.KEY_SHARE) -> dict:
     """Across bags: mean, spread and key states of the relative importance."""
     names = list(analyses[0].relative)
     table = np.array([[a.relative[n] for n in names] for a in analyses])

@@ -20,6 +20,7 @@ from typing import cast
 import torch
 
 from a1_saliency.relu_ig import ReluMlpIntegratedGradients
+from a1_saliency.saliency import PATH_POINTS
 
 ForwardFunc = Callable[[torch.Tensor], torch.Tensor]
 
@@ -34,7 +35,7 @@ class IntegratedGradients:
         self,
         inputs: torch.Tensor,
         baselines: torch.Tensor | None = None,
-        n_steps: int = 25,
+        n_steps: int = PATH_POINTS,
         chunk_size: int = 512,
     ) -> torch.Tensor:
         """Attributions [J, T, D]: for each output j, (x - xhat) * mean_k dF_j/dx on the right Riemann path."""
@@ -65,7 +66,7 @@ class IntegratedGradients:
 
 
 def saliency_g(
-    forward_func: ForwardFunc, inputs: torch.Tensor, n_steps: int = 25, chunk_size: int = 512
+    forward_func: ForwardFunc, inputs: torch.Tensor, n_steps: int = PATH_POINTS, chunk_size: int = 512
 ) -> torch.Tensor:
     """G [T, D]: the absolute integrated gradients summed over all action outputs (zero baseline)."""
     attributions = IntegratedGradients(forward_func).attribute(inputs, None, n_steps, chunk_size)
@@ -73,7 +74,11 @@ def saliency_g(
 
 
 def actor_saliency_g(
-    actor: torch.nn.Module, inputs: torch.Tensor, n_steps: int = 25, chunk_size: int = 512, method: str = "auto"
+    actor: torch.nn.Module,
+    inputs: torch.Tensor,
+    n_steps: int = PATH_POINTS,
+    chunk_size: int = 512,
+    method: str = "auto",
 ) -> torch.Tensor:
     """G [T, D] for a GaussianActor-like module (`net`, `action_dim`, `deterministic`).
 

@@ -20,6 +20,8 @@ import numpy as np
 from a1_core.arg_types import positive_int, share
 from a1_core.tasks import TASK_NAMES
 
+from a1_saliency.saliency import KEY_SHARE, PATH_POINTS
+
 EXIT_BAD_INPUT = 2
 
 
@@ -241,8 +243,8 @@ def main(argv: list[str] | None = None) -> None:
         action="store_true",
         help="analyse bags whose recorded actions differ from this policy's (another policy of the same layout)",
     )
-    a.add_argument("--threshold", type=share, default=0.8, help="combined share that defines the key states")
-    a.add_argument("--steps", type=positive_int, default=25, help="integrated-gradients path points p")
+    a.add_argument("--threshold", type=share, default=KEY_SHARE, help="combined share that defines the key states")
+    a.add_argument("--steps", type=positive_int, default=PATH_POINTS, help="integrated-gradients path points p")
     a.add_argument("--dtype", choices=["float64", "float32"], default="float64")
     a.add_argument(
         "--ig-method",

@@ -24,6 +24,8 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from a1_saliency.saliency import PATH_POINTS
+
 
 class ReluMlpIntegratedGradients:
     """Per-input saliency G [T, D] (sum over outputs of |IG|) for a two-hidden-layer ReLU MLP with tanh."""
@@ -51,7 +53,7 @@ class ReluMlpIntegratedGradients:
 
     @torch.no_grad()
     def saliency_g(
-        self, inputs: torch.Tensor, baselines: torch.Tensor | None = None, n_steps: int = 25
+        self, inputs: torch.Tensor, baselines: torch.Tensor | None = None, n_steps: int = PATH_POINTS
     ) -> torch.Tensor:
         """G [T, D] = sum_j |(x - xhat) / p * sum_{k=1..p} dF_j(xhat + k/p (x - xhat)) / dx|."""
         x = inputs

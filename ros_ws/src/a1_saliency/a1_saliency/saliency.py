@@ -24,6 +24,9 @@ import numpy as np
 from a1_core.layouts import LayoutEntry
 from a1_core.states import PHASE, SENSOR_SIGMA
 
+PATH_POINTS = 25  # integrated gradients' path points p: every caller's default
+KEY_SHARE = 0.8  # the combined importance share r_o that makes the key states: every caller's default
+
 
 def saliency_map(g: np.ndarray, columns: np.ndarray | None = None) -> np.ndarray:
     """S from G: subtract the mean, keep what is above it, scale to a maximum of 1; the mean and the maximum
@@ -99,7 +102,7 @@ def history_shares(s: np.ndarray, groups: Groups) -> dict[int, float]:
     return {h: (v / total if total > 0 else 0.0) for h, v in raw.items()}
 
 
-def key_states(relative: dict[str, float], threshold: float = 0.8) -> list[str]:
+def key_states(relative: dict[str, float], threshold: float = KEY_SHARE) -> list[str]:
     ranked = sorted(relative, key=relative.__getitem__, reverse=True)
     out, total = [], 0.0
     for name in ranked:
