@@ -5,13 +5,14 @@ own foot positions."""
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
 from a1_bag.bagfile import deserialize, read_messages
 from a1_core import convention as cv
 from a1_core.rotations import quat_multiply, quat_to_matrix
-from a1_sim.robot_frames import BASE_FRAME, ODOM_FRAME, RobotFrames
+from a1_sim.robot_frames import BASE_FRAME, ODOM_FRAME, RobotFrames, robot_description
 from a1_sim.simulator import A1_URDF, A1Simulator
 
 from tests.graph_helpers import LOCKSTEP_CONFIG, ros_env, stack_run, wobbly_policy
@@ -50,6 +51,22 @@ def test_the_frame_tree_reproduces_the_simulators_feet():
         sim.close()
 
 
+def test_the_robot_description_names_meshes_a_viewer_can_open():
+    """RViz and Foxglove resolve a mesh only from a URI: every mesh is an existing file:// path, and apart from
+    those attributes the text is the URDF PyBullet loads."""
+    from urllib.parse import urlparse
+    from urllib.request import url2pathname
+
+    text = robot_description(A1_URDF)
+    meshes = [m.get("filename") for m in ET.fromstring(text).iter("mesh")]
+    assert meshes and all(name.startswith("file:///") for name in meshes)
+    assert all(Path(url2pathname(urlparse(name).path)).is_file() for name in meshes)
+    original = ET.fromstring(A1_URDF.read_text())
+    for mesh in original.iter("mesh"):
+        mesh.set("filename", (A1_URDF.parent / mesh.get("filename")).resolve().as_uri())
+    assert ET.tostring(original) == ET.tostring(ET.fromstring(text))
+
+
 def _pose(transform) -> tuple[np.ndarray, np.ndarray]:
     t, r = transform.translation, transform.rotation
     return np.array([t.x, t.y, t.z]), np.array([r.x, r.y, r.z, r.w])
@@ -68,7 +85,7 @@ def test_a_recorded_bag_holds_the_robot_description_and_a_tf_tree_that_matches_t
     for m in messages:
         by_topic.setdefault(m.topic, []).append((m, deserialize(m)))
     (description,) = [msg for _, msg in by_topic["/robot_description"]]
-    assert description.data == A1_URDF.read_text()
+    assert description.data == robot_description(A1_URDF)
     urdf_links = {link.get("name") for link in ET.fromstring(description.data).iter("link")}
     (static,) = [msg for _, msg in by_topic["/tf_static"]]
     static_tree = {t.child_frame_id: t for t in static.transforms}

@@ -8,7 +8,9 @@ the sim node turns these into tf2_msgs/TFMessage.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from a1_core.rotations import quat_conjugate, quat_multiply, quat_to_matrix
@@ -62,3 +64,20 @@ class RobotFrames:
     @staticmethod
     def _transforms(pairs: list[tuple[str, str]], frames: dict) -> list[FrameTransform]:
         return [FrameTransform(parent, child, *relative(frames[parent], frames[child])) for parent, child in pairs]
+
+
+def robot_description(urdf: Path) -> str:
+    """The URDF as /robot_description carries it: the text PyBullet loads, with each relative mesh path made an
+    absolute file:// URI. RViz and Foxglove resolve a mesh against no folder of their own, so `meshes/calf.obj`
+    (what the file says) shows no robot; the rewrite changes only those attributes, so every number is the file's."""
+
+    def absolute(match: re.Match[str]) -> str:
+        name = match.group(2)
+        if "://" in name or name.startswith("/"):
+            return match.group(0)
+        return f"{match.group(1)}{(urdf.parent / name).resolve().as_uri()}{match.group(3)}"
+
+    return _MESH_FILENAME.sub(absolute, urdf.read_text())
+
+
+_MESH_FILENAME = re.compile(r'(<mesh\b[^>]*?\bfilename=")([^"]+)(")')

@@ -39,7 +39,7 @@ from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 
 from a1_sim.config import SimConfig
-from a1_sim.robot_frames import RobotFrames
+from a1_sim.robot_frames import RobotFrames, robot_description
 from a1_sim.sim_parameters import INITIAL_POSE_PARAMETERS, MODES, PARAMETERS
 from a1_sim.simulator import A1_URDF, A1Simulator
 
@@ -115,7 +115,7 @@ class SimNode(Node):
         self.pub_tf = self.create_publisher(TFMessage, ros_io.TOPICS["tf"], ros_io.TF_QOS)
         self.pub_tf_static = self.create_publisher(TFMessage, ros_io.TOPICS["tf_static"], ros_io.LATCHED_QOS)
         self.pub_description = self.create_publisher(String, ros_io.TOPICS["robot_description"], ros_io.LATCHED_QOS)
-        self.pub_description.publish(String(data=A1_URDF.read_text()))
+        self.pub_description.publish(String(data=robot_description(A1_URDF)))
         self._static_sent = False
         self._lock = threading.Condition()
         self._targets: dict[int, np.ndarray] = {}
