@@ -210,14 +210,21 @@ def test_a_bag_recorded_with_the_installed_definitions_is_not_taken_for_another(
 
 @pytest.mark.parametrize(
     "flags",
-    [["--rate", "nan"], ["--rate", "0"], ["--start-offset", "nan"], ["--clock", "inf"], ["--wait-subscribers", "-1"]],
+    [
+        ["--rate", "nan"],
+        ["--rate", "0"],
+        ["--start-offset", "nan"],
+        ["--clock", "inf"],
+        ["--clock", "0"],
+        ["--wait-subscribers", "-1"],
+    ],
 )
 def test_the_player_refuses_numbers_it_cannot_play_by(tmp_path, flags, capsys):
     from a1_bag import player_node
 
     with pytest.raises(SystemExit) as stop:
         player_node.main(["a1-play", str(_write(tmp_path / "bag", range(3))), *flags])
-    assert stop.value.code == 2 and "a1-play: --rate must be" in capsys.readouterr().out
+    assert stop.value.code == 2 and "a1-play: --rate and --clock HZ must be" in capsys.readouterr().out
 
 
 def test_the_recorder_refuses_an_output_it_cannot_create_in_one_line(tmp_path, capfd):

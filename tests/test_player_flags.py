@@ -133,3 +133,36 @@ def test_the_recorder_refuses_a_split_that_is_not_a_size(tmp_path, flag):
     )
     assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
     assert not (tmp_path / "bag").exists()
+
+
+def test_the_clock_ticks_at_its_rate_in_wall_time_with_the_bag_time(tmp_path):
+    """--clock 20 on a 2 s bag played at rate 1: /clock every 50 ms of wall time, carrying the bag time then
+    (one per message would be 25 ticks 80 ms apart, and none while the bag is quiet)."""
+    import rclpy
+    from rosgraph_msgs.msg import Clock
+
+    bag = _bag(tmp_path / "bag")
+    env = ros_env(tmp_path)
+    ticks: list = []
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    node = rclpy.create_node("clock_listener", context=context)
+    node.create_subscription(Clock, "/clock", ticks.append, 100)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        cmd = [sys.executable, "-m", "a1_bag.player_node", str(bag), "--clock", "20", "--wait-subscribers", "5"]
+        player = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        end = time.monotonic() + 60
+        while player.poll() is None and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.01)
+        for _ in range(20):
+            executor.spin_once(timeout_sec=0.05)
+        assert player.returncode == 0, player.stdout.read()
+    finally:
+        rclpy.try_shutdown(context=context)
+    stamps = [t.clock.sec * 10**9 + t.clock.nanosec for t in ticks]
+    assert 36 <= len(stamps) <= 40, len(stamps)  # 1.96 s of playback at 20 Hz (the first ones may beat discovery)
+    gaps = {b - a for a, b in zip(stamps, stamps[1:], strict=False)}
+    assert max(gaps) - min(gaps) <= 1 and abs(min(gaps) - 50_000_000) <= 1, gaps
+    assert stamps[-1] <= 49 * 40_000_000  # never past the last message

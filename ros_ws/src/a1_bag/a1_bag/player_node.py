@@ -1,9 +1,9 @@
 """`player_node` / `a1-play`: publish a bag's messages with their original timing, or scaled.
 
 The serialized messages are published as recorded (no decode and re-encode); a topic whose type the bag
-stored with another definition than the installed one is refused (its bytes would be misread). With --clock, the
-bag's time is published on /clock (unless the bag itself has /clock); topics offered reliable or
-latched in the bag are replayed with that QoS.
+stored with another definition than the installed one is refused (its bytes would be misread). With --clock,
+the bag's time is published on /clock at a steady wall-clock rate (unless the bag itself has /clock); topics
+offered reliable or latched in the bag are replayed with that QoS.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from rosgraph_msgs.msg import Clock
 from a1_bag.bagfile import BagError, definition_changed, read_messages
 from a1_bag.msgtypes import get_message
 
+CLOCK_HZ = 40.0  # ros2 bag play --clock's rate when given no value
 _ENUM = {"reliable": "1", "transient_local": "1"}  # older metadata writes the rmw enum values
 
 
@@ -53,10 +54,10 @@ def main(args: list[str] | None = None) -> None:
         "--clock",
         nargs="?",
         type=float,
-        const=0.0,
+        const=CLOCK_HZ,
         default=None,
         metavar="HZ",
-        help="publish the bag time on /clock (at HZ; without a value, with every message)",
+        help=f"publish the bag time on /clock HZ times per wall-clock second (default {CLOCK_HZ:g}, as ros2 bag play)",
     )
     parser.add_argument("--topics", nargs="*", help="only these topics")
     parser.add_argument("-l", "--loop", action="store_true", help="play the bag again and again until Ctrl-C")
@@ -72,10 +73,11 @@ def main(args: list[str] | None = None) -> None:
     )
     opts = parser.parse_args(plain)
     numbers = [opts.rate, opts.start_offset, opts.wait_subscribers, *([] if opts.clock is None else [opts.clock])]
-    if not all(math.isfinite(x) for x in numbers) or opts.rate <= 0 or min(numbers[1:]) < 0:
+    clock_bad = opts.clock is not None and not opts.clock > 0
+    if not all(math.isfinite(x) for x in numbers) or opts.rate <= 0 or min(numbers[1:]) < 0 or clock_bad:
         print(
-            "a1-play: --rate must be a positive number; --start-offset, --clock HZ and --wait-subscribers finite and "
-            "not negative",
+            "a1-play: --rate and --clock HZ must be positive numbers; --start-offset and --wait-subscribers finite "
+            "and not negative",
             flush=True,
         )
         raise SystemExit(2)
@@ -119,12 +121,12 @@ def main(args: list[str] | None = None) -> None:
             )
     clock_wanted = opts.clock is not None and "/clock" not in publishers
     clock_pub = node.create_publisher(Clock, "/clock", 10) if clock_wanted else None
-    clock_period_ns = int(1e9 / opts.clock) if clock_wanted and opts.clock else 0  # 0: with every message
+    clock_period_s = 1.0 / opts.clock if clock_wanted else 0.0
     time.sleep(opts.wait_subscribers)
     published = 0
     try:
         while True:
-            published += _play_once(messages, publishers, clock_pub, clock_period_ns, opts.rate)
+            published += _play_once(messages, publishers, clock_pub, clock_period_s, opts.rate)
             if not opts.loop:
                 break
         time.sleep(0.5)  # let the last reliable messages drain
@@ -136,22 +138,32 @@ def main(args: list[str] | None = None) -> None:
         rclpy.try_shutdown()
 
 
-def _play_once(messages, publishers, clock_pub, clock_period_ns: int, rate: float) -> int:
-    """The messages once, at their recorded spacing divided by `rate`; /clock with each message or every
-    `clock_period_ns` of bag time. Returns how many were published."""
+def _play_once(messages, publishers, clock_pub, clock_period_s: float, rate: float) -> int:
+    """The messages once, at their recorded spacing divided by `rate`. With a clock, /clock carries the bag
+    time every `clock_period_s` of wall time in between (from the first message's time on), as ros2 bag play's
+    --clock does, so a node on sim time sees time pass while the bag is quiet. Returns how many were published."""
     start_wall = time.monotonic()
     start_bag = messages[0].log_time_ns
-    next_clock = start_bag
+    next_tick = start_wall
+
+    def bag_time(wall: float) -> int:
+        return start_bag + int((wall - start_wall) * rate * 1e9)
+
     for m in messages:
         due = start_wall + (m.log_time_ns - start_bag) / 1e9 / rate
-        delay = due - time.monotonic()
-        if delay > 0:
-            time.sleep(delay)
-        if clock_pub is not None and (clock_period_ns == 0 or m.log_time_ns >= next_clock):
-            clock_pub.publish(Clock(clock=rclpy.time.Time(nanoseconds=m.log_time_ns).to_msg()))
-            next_clock = m.log_time_ns + clock_period_ns
+        while clock_pub is not None and next_tick <= due:
+            _sleep_until(next_tick)
+            clock_pub.publish(Clock(clock=rclpy.time.Time(nanoseconds=bag_time(next_tick)).to_msg()))
+            next_tick += clock_period_s
+        _sleep_until(due)
         publishers[m.topic].publish(m.data)
     return len(messages)
+
+
+def _sleep_until(wall: float) -> None:
+    delay = wall - time.monotonic()
+    if delay > 0:
+        time.sleep(delay)
 
 
 def _changed_definitions(messages) -> list[str]:
