@@ -54,7 +54,7 @@ def test_a_bad_policy_folder_is_one_error_line_and_exit_2(tmp_path, corrupt, exp
     procs = Procs(ros_env(tmp_path), tmp_path / "logs")
     assert _start_policy(procs, policy).wait(timeout=60) == 2
     out = procs.log("policy")
-    errors = [line for line in out.splitlines() if line.startswith("[FATAL]") and "[policy_node]: " in line]
+    errors = [line for line in out.splitlines() if line.startswith("[FATAL]") and "[a1_policy]: " in line]
     assert len(errors) == 1 and expected in errors[0], out
     assert "Traceback" not in out
 

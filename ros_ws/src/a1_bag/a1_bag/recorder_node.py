@@ -182,11 +182,11 @@ def main(args: list[str] | None = None) -> None:
     try:
         node = RecorderNode(opts.output, opts.topics or None, splits)
     except OSError as err:  # the folder cannot be made: a file in the way, no permission, no space
-        rclpy.logging.get_logger("a1-record").fatal(f"cannot create the bag {opts.output}: {err.strerror or err}")
+        ros_io.log_fatal("a1_recorder", f"cannot create the bag {opts.output}: {err.strerror or err}")
         rclpy.try_shutdown()
         raise SystemExit(2) from None
     except ValueError as err:
-        rclpy.logging.get_logger("a1-record").fatal(str(err))
+        ros_io.log_fatal("a1_recorder", str(err))
         rclpy.try_shutdown()
         raise SystemExit(2) from None
 

@@ -209,7 +209,7 @@ class EstimatorNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
-    ros_io.spin_until_shutdown(ros_io.create_or_exit("estimator_node", EstimatorNode))
+    ros_io.spin_until_shutdown(ros_io.create_or_exit("a1_estimator", EstimatorNode))
 
 
 if __name__ == "__main__":

@@ -306,7 +306,7 @@ def main(args: list[str] | None = None) -> None:
     # cores the simulator and estimator need
     torch.set_num_threads(1)
     rclpy.init(args=args)
-    ros_io.spin_until_shutdown(ros_io.create_or_exit("policy_node", PolicyNode, (CheckpointError, LayoutMismatchError)))
+    ros_io.spin_until_shutdown(ros_io.create_or_exit("a1_policy", PolicyNode, (CheckpointError, LayoutMismatchError)))
 
 
 if __name__ == "__main__":

@@ -86,7 +86,7 @@ def main(args: list[str] | None = None) -> None:
 
     torch.set_num_threads(1)
     rclpy.init(args=args)
-    ros_io.spin_until_shutdown(ros_io.create_or_exit("saliency_node", SaliencyNode, (CheckpointError,)))
+    ros_io.spin_until_shutdown(ros_io.create_or_exit("a1_saliency_live", SaliencyNode, (CheckpointError,)))
 
 
 if __name__ == "__main__":

@@ -214,10 +214,10 @@ def policy_step_msg(
 
 
 def create_or_exit(
-    program: str, factory: Callable[[], NodeT], errors: tuple[type[BaseException], ...] = (ValueError,)
+    node_name: str, factory: Callable[[], NodeT], errors: tuple[type[BaseException], ...] = (ValueError,)
 ) -> NodeT:
-    """Build a node after rclpy.init; a bad setting ends the process with one line through the ROS logger
-    (the console and the ROS log file) and exit code 2."""
+    """Build a node after rclpy.init; a bad setting ends the process with one line through the node's logger
+    (the console, the ROS log file and /rosout) and exit code 2."""
     import rclpy
     from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
@@ -225,9 +225,39 @@ def create_or_exit(
     try:
         return factory()
     except caught as err:
-        rclpy.logging.get_logger(program).fatal(str(err))
+        log_fatal(node_name, str(err))
         rclpy.try_shutdown()
         raise SystemExit(2) from None
+
+
+# how long a refused node waits for a /rosout reader to match before it exits: a process that fails at once has a
+# participant still announcing itself, and here its first match took 0.4 to over 0.5 s
+ROSOUT_LINGER_S = 2.0
+
+
+def log_fatal(node_name: str, text: str) -> None:
+    """One fatal line from a node that could not be built, through a stand-in node of its name: rcl puts a line
+    on /rosout only for a live node's logger. /rosout is transient local, so a reader that matches while the
+    stand-in lives gets the line; it waits up to ROSOUT_LINGER_S for one."""
+    import time
+
+    import rclpy
+
+    # the refused node may still exist (it failed after rcl made it): its name's /rosout publisher then carries
+    # the line, and rcl's warning that the name is registered twice would be noise
+    rclpy.logging.set_logger_level("rcl.logging_rosout", rclpy.logging.LoggingSeverity.ERROR)
+    try:
+        reporter = rclpy.create_node(node_name)
+    except Exception:  # noqa: BLE001 - a name rcl refuses: the console and the log file still get the line
+        rclpy.logging.get_logger(node_name).fatal(text)
+        return
+    reporter.get_logger().fatal(text)
+    deadline = time.monotonic() + ROSOUT_LINGER_S
+    while time.monotonic() < deadline and reporter.count_subscribers("/rosout") == 0:
+        time.sleep(0.01)
+    if reporter.count_subscribers("/rosout"):
+        time.sleep(0.2)  # matched: the history reaches it on the next heartbeat
+    reporter.destroy_node()
 
 
 LEAN_EXECUTOR_RCLPY = ("7.1.",)  # the rclpy releases (Jazzy) whose private wait-set API LeanExecutor was tested on

@@ -371,7 +371,7 @@ class SimNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
-    node = ros_io.create_or_exit("sim_node", SimNode)
+    node = ros_io.create_or_exit("a1_sim", SimNode)
     executor = ros_io.make_executor()
     executor.add_node(node)
 
