@@ -6,7 +6,7 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from a1_core.actions import ActionBounds
-from a1_core.layouts import Layout
+from a1_core.layouts import NAMED_STATE_SETS, Layout
 from a1_core.tasks import get_task
 
 from training.sac import SACConfig
@@ -102,7 +102,7 @@ class RunConfig:
     def layout(self) -> Layout:
         if self.states == "key":
             base = Layout.named(self.task)
-        elif "," in self.states or self.states not in ("full", "irrelevant"):
+        elif "," in self.states or self.states not in NAMED_STATE_SETS:
             base = Layout(tuple(s.strip() for s in self.states.split(",")))
         else:
             base = Layout.named(self.states)

@@ -14,6 +14,11 @@ from a1_core.tasks import TASKS
 
 KEY_STATES: dict[str, tuple[str, ...]] = {name: task.key_states for name, task in TASKS.items()}  # from the tasks
 IRRELEVANT_STATES: tuple[str, ...] = tuple(n for n in STATE_NAMES if n not in KEY_STATES["bound"])
+# the state sets a layout may be named by besides a task's key set: one entry makes a new one (a name here and in
+# KEY_STATES must not clash)
+NAMED_STATE_SETS: dict[str, tuple[str, ...]] = {"full": STATE_NAMES, "irrelevant": IRRELEVANT_STATES}
+if set(NAMED_STATE_SETS) & set(KEY_STATES):
+    raise ImportError(f"layout names {sorted(set(NAMED_STATE_SETS) & set(KEY_STATES))} are also task names")
 
 
 @dataclass(frozen=True)
@@ -62,18 +67,11 @@ class Layout:
 
     @classmethod
     def named(cls, name: str, phase: bool = False, history_length: int = 0, history_spacing: int = 1) -> Layout:
-        """`full`, `irrelevant`, a task's key set (`recovery`, `trot`, `pace`, `bound`, `gallop`)."""
-        if name == "full":
-            states = STATE_NAMES
-        elif name == "irrelevant":
-            states = IRRELEVANT_STATES
-        elif name in KEY_STATES:
-            states = KEY_STATES[name]
-        else:
-            raise ValueError(
-                f"unknown layout '{name}'; use full, irrelevant, {', '.join(KEY_STATES)} or a list of states"
-            )
-        return cls(tuple(states), phase, history_length, history_spacing)
+        """A named state set (NAMED_STATE_SETS: `full`, `irrelevant`) or a task's key set (`trot`, `recovery`, ...)."""
+        sets = {**NAMED_STATE_SETS, **KEY_STATES}
+        if name not in sets:
+            raise ValueError(f"unknown layout '{name}'; use {', '.join(sets)} or a list of states")
+        return cls(tuple(sets[name]), phase, history_length, history_spacing)
 
     @property
     def entries(self) -> tuple[LayoutEntry, ...]:

@@ -6,6 +6,8 @@ import math
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
+from a1_core.states import SENSOR_SIGMA
+
 from a1_sim.terrain import TERRAINS
 
 SCENARIOS = tuple(TERRAINS)  # a1_sim.terrain is the registry
@@ -13,13 +15,14 @@ SCENARIOS = tuple(TERRAINS)  # a1_sim.terrain is the registry
 
 @dataclass
 class NoiseConfig:
-    """Gaussian sensor-noise standard deviations (0 disables each); defaults are the paper's."""
+    """Gaussian sensor-noise standard deviations (0 disables each); the defaults are the states' registered
+    sensor noise (a1_core.states, the paper's), each applied to the raw signal the state is made from."""
 
     enabled: bool = False
-    joint_position: float = 0.02  # rad
-    gravity_vector: float = 0.01  # tilt noise (rad) on the IMU orientation ~ gravity-vector std
-    base_linear_velocity: float = 0.02  # m/s on the odometry velocity
-    base_angular_velocity: float = 0.4  # rad/s on the gyro
+    joint_position: float = SENSOR_SIGMA["joint_position"]  # rad
+    gravity_vector: float = SENSOR_SIGMA["gravity_vector"]  # tilt noise (rad) on the IMU orientation
+    base_linear_velocity: float = SENSOR_SIGMA["base_linear_velocity"]  # m/s on the odometry velocity
+    base_angular_velocity: float = SENSOR_SIGMA["base_angular_velocity"]  # rad/s on the gyro
 
 
 @dataclass

@@ -4,6 +4,7 @@ parameter file against them before anything starts (importing the node would loa
 from __future__ import annotations
 
 from a1_core import convention as cv
+from a1_core.contact import ContactModel
 from a1_ros import ros_io
 from a1_ros.node_params import Param
 
@@ -20,8 +21,8 @@ PARAMETERS = {  # the node's own parameters (the simulator's are "sim.*", the st
     "resend_period": Param(
         0.2, "lockstep: wall seconds without an answer before the samples are sent again", low=0.01, high=60.0
     ),
-    "contact_c1": Param(2.0, "foot-contact sigmoid steepness on /a1/foot_contacts"),
-    "contact_c2": Param(2.0, "foot-contact sigmoid threshold (N) on /a1/foot_contacts"),
+    "contact_c1": Param(ContactModel.c1, "foot-contact sigmoid steepness on /a1/foot_contacts"),
+    "contact_c2": Param(ContactModel.c2, "foot-contact sigmoid threshold (N) on /a1/foot_contacts"),
     "wait_for_subscribers": Param(0, "wait for this many control subscribers before the first sample", low=0, high=100),
     "wait_for_recorder": Param(False, "also wait until a recorder subscribes to the policy steps"),
     "wait_timeout": Param(10.0, "seconds to wait for them before starting anyway", low=0.0, high=3600.0),
