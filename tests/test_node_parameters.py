@@ -11,6 +11,7 @@ from a1_core.layouts import Layout
 from tests.graph_helpers import Procs, node_cmd, ros_env, wait_for, wobbly_policy
 
 pytestmark = pytest.mark.slow
+UNBOUNDED = {"sim.seed"}  # numbers with no range that means anything
 
 
 def test_parameters_are_described_read_only_where_read_at_start_and_ranged(tmp_path):
@@ -48,6 +49,10 @@ def test_parameters_are_described_read_only_where_read_at_start_and_ranged(tmp_p
             for d in descriptors:
                 assert d.description, f"{node_name} {d.name} has no description"
                 assert d.read_only == (d.name not in writable), f"{node_name} {d.name}"
+                if d.type in (ParameterType.PARAMETER_DOUBLE, ParameterType.PARAMETER_INTEGER) and d.name not in (
+                    UNBOUNDED
+                ):
+                    assert d.floating_point_range or d.integer_range, f"{node_name} {d.name} has no range"
 
         def set_param(name: str, value: ParameterValue):
             request = SetParameters.Request(parameters=[Parameter(name=name, value=value)])

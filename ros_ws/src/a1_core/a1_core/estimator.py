@@ -7,17 +7,18 @@ and the phase advance once per control step, taking the filter's output at the c
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 
+from a1_core.contact import CONTACT_MODES
 from a1_core.filters import ButterworthLowPass
 from a1_core.layouts import Layout
 from a1_core.observation import ObservationBuilder
 from a1_core.sensors import RawSensors
+from a1_core.settings import check_ranges, setting
 from a1_core.states import STATE_NAMES, STATE_SIZE, ContactModel, compute_state_matrix, phase_vector, split_states
 from a1_core.velocity import LegImuVelocityEstimator
 
@@ -28,19 +29,20 @@ VELOCITY_SOURCES = ("odometry", "estimated")
 class EstimatorConfig:
     """How feedback states are made: filter, contact model, velocity source, phase clock."""
 
-    filter_rate_hz: float = 500.0  # sensor samples per second that pass the state filters
-    cutoff_hz: float = 10.0
-    contact_mode: str = "sigmoid"
-    velocity_source: str = "odometry"  # 'odometry' (ground truth in sim) or 'estimated' (IMU + legs)
-    gait_period: float = 0.48  # s
-    control_rate_hz: float = 25.0
+    filter_rate_hz: float = setting(
+        500.0, "sensor samples per second that pass the state filters (Hz)", 0.0, 1e5, above=True
+    )
+    cutoff_hz: float = setting(10.0, "state filters' cutoff (Hz), below half the filter rate", 0.0, 5e4, above=True)
+    contact_mode: str = setting("sigmoid", f"foot contact from the force: {', '.join(CONTACT_MODES)}")
+    velocity_source: str = setting(
+        "odometry", f"base velocity from: {', '.join(VELOCITY_SOURCES)} (odometry: the truth in simulation)"
+    )
+    gait_period: float = setting(0.48, "phase clock period (s)", 0.0, 100.0, above=True)
+    control_rate_hz: float = setting(25.0, "control steps per second (Hz)", 0.0, 1e4, above=True)
     contact: ContactModel = field(init=False)
 
     def __post_init__(self) -> None:
-        for name in ("filter_rate_hz", "cutoff_hz", "gait_period", "control_rate_hz"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 < value < math.inf:
-                raise ValueError(f"estimator setting {name} is {value!r}; it must be a positive number")
+        check_ranges(self, "estimator")
         ratio = self.filter_rate_hz / self.control_rate_hz
         if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(

@@ -2,24 +2,30 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from a1_core import convention as cv
+from a1_core.settings import check_ranges, setting
+
+TURN = 2 * math.pi  # an angle of the start pose lies within one turn either way
 
 
 @dataclass
 class InitialPose:
     """Where a reset puts the robot: base height (m), roll/pitch/yaw (rad), canonical joints (rad)."""
 
-    height: float = cv.NOMINAL_HEIGHT
-    roll: float = 0.0
-    pitch: float = 0.0
-    yaw: float = 0.0
-    joints: np.ndarray = field(default_factory=lambda: cv.NOMINAL_POSE.copy())
-    x: float = 0.0
-    y: float = 0.0
+    height: float = setting(cv.NOMINAL_HEIGHT, "start height of the base (m)", 0.0, 2.0)
+    roll: float = setting(0.0, "start roll (rad)", -TURN, TURN)
+    pitch: float = setting(0.0, "start pitch (rad)", -TURN, TURN)
+    yaw: float = setting(0.0, "start yaw (rad)", -TURN, TURN)
+    joints: np.ndarray = setting(
+        description="start joint angles (rad, canonical order)", default_factory=lambda: cv.NOMINAL_POSE.copy()
+    )
+    x: float = setting(0.0, "start x of the base (m)", -1e4, 1e4)
+    y: float = setting(0.0, "start y of the base (m)", -1e4, 1e4)
 
     def __post_init__(self) -> None:
         """A start the simulator can place: 12 finite joint angles inside the joint limits (the PD loop would
@@ -35,7 +41,5 @@ class InitialPose:
                 f"initial pose joint {cv.JOINT_NAMES[i]} at {joints[i]:g} rad is outside its limits; give angles "
                 "inside the URDF's range"
             )
-        base = (self.height, self.roll, self.pitch, self.yaw, self.x, self.y)
-        if not all(isinstance(v, int | float) and np.isfinite(v) for v in base):
-            raise ValueError(f"initial pose height, roll, pitch, yaw, x and y must be finite numbers, not {base}")
+        check_ranges(self, "initial pose")
         self.joints = joints

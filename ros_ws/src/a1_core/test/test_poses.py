@@ -32,5 +32,10 @@ def test_a_start_pose_the_simulator_cannot_place_is_refused(joints, phrase):
 
 
 def test_a_non_finite_base_pose_is_refused():
-    with pytest.raises(ValueError, match="finite numbers"):
+    with pytest.raises(ValueError, match="height is nan, not a finite number"):
         InitialPose(height=float("nan"))
+
+
+def test_a_base_pose_outside_its_range_is_refused_by_name():
+    with pytest.raises(ValueError, match=r"roll is 7.0; it must lie in \[-6.28319, 6.28319\]"):
+        InitialPose(roll=7.0)

@@ -31,7 +31,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Header, String
 
-from a1_policy.node_parameters import ESTIMATOR_PARAMETERS
+from a1_policy.node_parameters import ESTIMATOR_PARAMETERS, TRAINED_SETTINGS
 
 PARAMETERS = ESTIMATOR_PARAMETERS
 RECORDER_WAIT_S = 60.0  # as the policy node's
@@ -40,9 +40,7 @@ RECORDER_WAIT_S = 60.0  # as the policy node's
 class EstimatorNode(Node):
     def __init__(self) -> None:
         super().__init__("a1_estimator")
-        values = ros_io.declare_and_read(
-            self, EstimatorConfig().to_dict(), owner="owned by the policy's checkpoint; a1-stack sets it; read at start"
-        )
+        values = ros_io.declare_and_read(self, TRAINED_SETTINGS)
         self.config = EstimatorConfig.from_dict(values)
         own = ros_io.declare_and_read(self, PARAMETERS)
         self.estimator = FeedbackEstimator(self.config, Layout.named("full", phase=True))

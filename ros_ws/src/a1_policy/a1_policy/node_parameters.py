@@ -4,7 +4,7 @@ before any process starts (in a fraction of a second), and each node declares it
 from __future__ import annotations
 
 from a1_core.estimator import EstimatorConfig
-from a1_ros.node_params import Param
+from a1_ros.node_params import Param, dataclass_params
 from a1_saliency.saliency import PATH_POINTS
 
 POLICY_PARAMETERS = {
@@ -41,9 +41,15 @@ ESTIMATOR_PARAMETERS = {
 }
 
 
+# the estimator settings each policy was trained with: the launcher sets them from the checkpoint
+TRAINED_SETTINGS = dataclass_params(
+    EstimatorConfig(), "owned by the policy's checkpoint; a1-stack sets it; read at start"
+)
+
+
 def estimator_parameters() -> set[str]:
     """The estimator node's parameter names: the checkpoint-owned settings and its own."""
-    return set(EstimatorConfig().to_dict()) | set(ESTIMATOR_PARAMETERS)
+    return set(TRAINED_SETTINGS) | set(ESTIMATOR_PARAMETERS)
 
 
 SALIENCY_PARAMETERS = {

@@ -4,8 +4,10 @@ turns each into a ROS parameter with a descriptor: `ros2 param set` on a read-on
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, is_dataclass
 from typing import Any
+
+from a1_core.settings import described
 
 
 @dataclass(frozen=True)
@@ -20,3 +22,23 @@ class Param:
 def as_param(name: str, value: Any, owner: str = "read at start") -> Param:
     """A plain default as a read-only Param (for settings tables such as SimConfig's fields)."""
     return value if isinstance(value, Param) else Param(value, f"{name} ({owner})")
+
+
+def dataclass_params(obj: Any, owner: str, prefix: str = "") -> dict[str, Param]:
+    """A settings dataclass (nested ones flattened to dotted names) as read-only Params, each with the description
+    and range its field declares (a1_core.settings.setting); `owner` says who owns the values."""
+    out: dict[str, Param] = {}
+    for f in fields(obj):
+        if not f.init:  # derived from the others
+            continue
+        value = getattr(obj, f.name)
+        name = f"{prefix}{f.name}"
+        if is_dataclass(value):
+            out.update(dataclass_params(value, owner, name + "."))
+        else:
+            description, low, high, above = described(f)
+            note = f"; above {low:g}" if above and low is not None else ""
+            text = f"{description or name}{note} ({owner})"
+            plain = value.tolist() if hasattr(value, "tolist") else list(value) if isinstance(value, tuple) else value
+            out[name] = Param(plain, text, True, low, high)  # (ROS parameters hold lists, not arrays or tuples)
+    return out

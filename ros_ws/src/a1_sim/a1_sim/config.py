@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
+from a1_core.settings import check_ranges, setting
 from a1_core.states import SENSOR_SIGMA
 
 from a1_sim.terrain import TERRAINS
@@ -18,86 +18,74 @@ class NoiseConfig:
     """Gaussian sensor-noise standard deviations (0 disables each); the defaults are the states' registered
     sensor noise (a1_core.states, the paper's), each applied to the raw signal the state is made from."""
 
-    enabled: bool = False
-    joint_position: float = SENSOR_SIGMA["joint_position"]  # rad
-    gravity_vector: float = SENSOR_SIGMA["gravity_vector"]  # tilt noise (rad) on the IMU orientation
-    base_linear_velocity: float = SENSOR_SIGMA["base_linear_velocity"]  # m/s on the odometry velocity
-    base_angular_velocity: float = SENSOR_SIGMA["base_angular_velocity"]  # rad/s on the gyro
+    enabled: bool = setting(False, "add Gaussian sensor noise (the noise scenario)")
+    joint_position: float = setting(SENSOR_SIGMA["joint_position"], "joint angle noise std (rad)", 0.0, 1.0)
+    gravity_vector: float = setting(SENSOR_SIGMA["gravity_vector"], "IMU orientation tilt noise std (rad)", 0.0, 1.0)
+    base_linear_velocity: float = setting(
+        SENSOR_SIGMA["base_linear_velocity"], "odometry velocity noise std (m/s)", 0.0, 10.0
+    )
+    base_angular_velocity: float = setting(SENSOR_SIGMA["base_angular_velocity"], "gyro noise std (rad/s)", 0.0, 10.0)
+
+
+BOX_DIRECTIONS = ("left", "right", "above")
 
 
 @dataclass
 class BoxAttackConfig:
-    """A box thrown at the body: `direction` is 'left', 'right' or 'above' (where it comes from)."""
+    """A box thrown at the body from `direction` (where it comes from)."""
 
-    enabled: bool = False
-    time: float = 2.0  # s after reset
-    direction: str = "right"
-    mass: float = 10.0  # kg
-    speed: float = 11.0  # m/s
-    distance: float = 1.0  # m from the base at launch
-    size: float = 0.15  # m edge
-
-
-# (setting, lowest value, whether the lowest itself is refused): rates, gains and limits a world can run with
-_NUMBER_BOUNDS = (
-    ("physics_rate_hz", 0.0, True),
-    ("control_rate_hz", 0.0, True),
-    ("kp", 0.0, False),
-    ("kd", 0.0, False),
-    ("kp_scale", 0.0, False),
-    ("torque_limit", 0.0, True),
-    ("target_filter_cutoff_hz", 0.0, True),
-    ("mass_scale", 0.0, True),
-    ("rubble_count", 0, False),
-    ("rough_max_height", 0.0, False),
-    ("settle_time", 0.0, False),
-    ("lateral_friction", 0.0, False),
-    ("imu_average_ticks", 1, False),
-    ("solver_iterations", 1, False),
-)
+    enabled: bool = setting(False, "throw a box at the body (the box scenarios)")
+    time: float = setting(2.0, "when, in s after the reset", 0.0, 1e6)
+    direction: str = setting("right", f"where it comes from: {', '.join(BOX_DIRECTIONS)}")
+    mass: float = setting(10.0, "box mass (kg)", 0.0, 1000.0, above=True)
+    speed: float = setting(11.0, "launch speed (m/s)", 0.0, 100.0)
+    distance: float = setting(1.0, "distance from the base at launch (m)", 0.0, 100.0, above=True)
+    size: float = setting(0.15, "box edge (m)", 0.0, 10.0, above=True)
 
 
 @dataclass
 class SimConfig:
-    """Everything that defines one simulated world. `from_dict` rejects unknown keys."""
+    """Everything that defines one simulated world. `from_dict` rejects unknown keys; each number is refused
+    outside its range, by name."""
 
-    physics_rate_hz: float = 1000.0
-    control_rate_hz: float = 25.0
-    kp: float = 100.0
-    kd: float = 5.0
-    kp_scale: float = 1.0
-    torque_limit: float = 33.5
-    target_filter_cutoff_hz: float = 4.0  # low-pass on the desired joint positions
-    mass_scale: float = 1.0
-    scenario: str = "flat"
-    rubble_area: tuple[float, float] = (0.8, 0.8)
-    rubble_count: int = 200
-    rough_max_height: float = 0.03
-    settle_time: float = 0.05  # s of PD settling after a reset
-    lateral_friction: float = 1.0
-    imu_average_ticks: int = 2  # the accelerometer reports the mean over this many ticks (2 ms)
-    solver_iterations: int = 10  # PyBullet's default is 50; 10 keeps contacts stable at 1 kHz
-    seed: int = 0
-    noise: NoiseConfig = field(default_factory=NoiseConfig)
-    box_attack: BoxAttackConfig = field(default_factory=BoxAttackConfig)
+    physics_rate_hz: float = setting(1000.0, "physics steps per second", 0.0, 1e5, above=True)
+    control_rate_hz: float = setting(25.0, "control steps per second (divides the physics rate)", 0.0, 1e4, above=True)
+    kp: float = setting(100.0, "joint PD stiffness (N m/rad)", 0.0, 1e4)
+    kd: float = setting(5.0, "joint PD damping (N m s/rad)", 0.0, 1e3)
+    kp_scale: float = setting(1.0, "factor on the stiffness (a robustness scenario)", 0.0, 100.0)
+    torque_limit: float = setting(33.5, "motor torque limit (N m)", 0.0, 1e3, above=True)
+    target_filter_cutoff_hz: float = setting(
+        4.0, "low-pass cutoff on the desired joint positions (Hz)", 0.0, 1e4, above=True
+    )
+    mass_scale: float = setting(1.0, "factor on every link's mass", 0.0, 100.0, above=True)
+    scenario: str = setting("flat", f"terrain or scenario: {', '.join(SCENARIOS)}")
+    rubble_area: tuple[float, float] = setting((0.8, 0.8), "rubble field size along x and y (m)")
+    rubble_count: int = setting(200, "rubble cubes", 0, 100_000)
+    rough_max_height: float = setting(0.03, "rough terrain's highest bump (m)", 0.0, 1.0)
+    settle_time: float = setting(0.05, "s of PD settling after a reset", 0.0, 60.0)
+    lateral_friction: float = setting(1.0, "ground friction coefficient", 0.0, 100.0)
+    imu_average_ticks: int = setting(2, "physics ticks the accelerometer averages over (2 ms)", 1, 1000)
+    solver_iterations: int = setting(
+        10, "PyBullet solver iterations (its default is 50; 10 keeps contacts stable at 1 kHz)", 1, 10_000
+    )
+    seed: int = setting(0, "seed of the world's randomness (terrain, noise, pushes)")
+    noise: NoiseConfig = setting(description="sensor noise", default_factory=NoiseConfig)
+    box_attack: BoxAttackConfig = setting(description="box attack", default_factory=BoxAttackConfig)
 
     def __post_init__(self) -> None:
         if self.scenario not in SCENARIOS:
             raise ValueError(f"unknown scenario '{self.scenario}'; choose one of {', '.join(SCENARIOS)}")
-        for name, low, strict in _NUMBER_BOUNDS:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-                raise ValueError(f"simulator setting {name} is {value!r}, not a finite number")
-            if value < low or (strict and value == low):
-                raise ValueError(f"simulator setting {name} is {value!r}; it must be {'>' if strict else '>='} {low:g}")
+        check_ranges(self, "simulator")
         ratio = self.physics_rate_hz / self.control_rate_hz
         if abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(
                 f"physics rate {self.physics_rate_hz} Hz must be a whole multiple of the control rate "
                 f"{self.control_rate_hz} Hz"
             )
-        if self.box_attack.direction not in ("left", "right", "above"):
-            raise ValueError(f"box attack direction '{self.box_attack.direction}' must be left, right or above")
+        if self.box_attack.direction not in BOX_DIRECTIONS:
+            raise ValueError(
+                f"box attack direction '{self.box_attack.direction}' must be one of {', '.join(BOX_DIRECTIONS)}"
+            )
 
     @property
     def ticks_per_control(self) -> int:

@@ -40,7 +40,7 @@ from tf2_msgs.msg import TFMessage
 
 from a1_sim.config import SimConfig
 from a1_sim.robot_frames import RobotFrames, robot_description
-from a1_sim.sim_parameters import INITIAL_POSE_PARAMETERS, MODES, PARAMETERS
+from a1_sim.sim_parameters import INITIAL_POSE_PARAMETERS, MODES, PARAMETERS, SIM_PARAMETERS
 from a1_sim.simulator import A1_URDF, A1Simulator
 
 
@@ -48,12 +48,7 @@ class SimNode(Node):
     def __init__(self) -> None:
         super().__init__("a1_sim")
         params = ros_io.declare_and_read(self, PARAMETERS)
-        sim_values = ros_io.declare_and_read(
-            self,
-            ros_io.flatten_dataclass(SimConfig()),
-            "sim.",
-            owner="simulator setting, a1_sim/config.py; read at start",
-        )
+        sim_values = ros_io.declare_and_read(self, SIM_PARAMETERS, "sim.")
         pose_values = ros_io.declare_and_read(self, INITIAL_POSE_PARAMETERS, "initial_pose.")
         if params["mode"] not in MODES:
             raise ValueError(f"parameter mode '{params['mode']}' must be one of {MODES}")
