@@ -11,7 +11,7 @@ from typing import Any
 
 from a1_core.estimator import EstimatorConfig
 from a1_saliency.figures import pretty
-from a1_saliency.metrics import GAIT_METRICS, RECOVERY_METRICS, key_ratio
+from a1_saliency.metrics import key_ratio, metric_names
 
 from experiments.paper import PAPER, PAPER_KEY_STATES
 from experiments.study import load_study
@@ -149,7 +149,7 @@ def family_summaries(summaries: dict[str, dict], prefix: str) -> dict[str, dict]
 def s_key(key: dict, full: dict, task: str) -> float | None:
     """The paper's s_key of two study cells: the mean over the task's five metrics of key / full (None when a
     cell lacks one of them)."""
-    names = RECOVERY_METRICS if task == "recovery" else GAIT_METRICS
+    names = metric_names(task)
     if not all(key["metrics"].get(n) is not None and full["metrics"].get(n) is not None for n in names):
         return None
     ratio = key_ratio(key["metrics"], full["metrics"], task)

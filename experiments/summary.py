@@ -9,8 +9,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from a1_core.tasks import get_task
 from a1_saliency import saliency as sal
-from a1_saliency.metrics import GAIT_METRICS, RECOVERY_METRICS, key_ratio
+from a1_saliency.metrics import extra_metrics, key_ratio, metric_names
 
 from experiments.backends import result_path
 from experiments.study import Study
@@ -47,8 +48,8 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
             if not runs:
                 continue
             task = tasks[setting.name]
-            names = list(RECOVERY_METRICS if task == "recovery" else GAIT_METRICS) + ["overall"]
-            extras = ["time_to_stand"] if task == "recovery" else ["mean_forward_velocity", "heading_error_deg"]
+            names = [*metric_names(task), "overall"]
+            extras = list(extra_metrics(task))
             metrics = {n: _mean([r["result"]["metrics"].get(n) for r in runs]) for n in names + extras}
             cells.append(
                 {
@@ -58,7 +59,7 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
                     "runs": len(runs),
                     "successes": int(sum(r["result"]["success"] for r in runs)),
                     "success_rate": float(np.mean([r["result"]["success"] for r in runs])),
-                    "falls": None if task == "recovery" else int(sum(bool(r["result"]["fell"]) for r in runs)),
+                    "falls": None if get_task(task).gait is None else int(sum(bool(r["result"]["fell"]) for r in runs)),
                     "metrics": metrics,
                     "path": runs[0]["spec"]["path"],
                 }

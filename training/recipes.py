@@ -30,6 +30,8 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Any
 
+from a1_core.tasks import get_task
+
 from training.config import RunConfig
 from training.sac import SACConfig
 
@@ -70,7 +72,8 @@ def paper_config(**choices: Any) -> RunConfig:
             hidden=(256, 256),
             target_entropy=-12.0,
             initial_alpha=1.0,
-            smoothing_coef=(1.0 if choices.get("task", "trot") == "recovery" else 0.5) / 12.0,
+            smoothing_coef=(1.0 if get_task(choices.get("task", "trot")).gait is None else 0.5)
+            / 12.0,  # self-righting 1
             optimizer="adamw",
             alpha_min=0.001,
             alpha_max=5.0,

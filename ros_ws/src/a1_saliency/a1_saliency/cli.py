@@ -41,7 +41,7 @@ def cmd_analyze(args: argparse.Namespace) -> None:
     from a1_saliency import figures
     from a1_saliency.analysis import aggregate, analyze_episode, episode_name
     from a1_saliency.bagdata import load_episodes
-    from a1_saliency.metrics import GAIT_METRICS, RECOVERY_METRICS, task_metrics
+    from a1_saliency.metrics import metric_names, task_metrics
 
     _check_out(args.out)
     controller = PolicyController.load(args.policy)
@@ -139,7 +139,7 @@ def cmd_analyze(args: argparse.Namespace) -> None:
     }
     (out / "analysis.json").write_text(json.dumps(analysis, indent=2) + "\n")
     if metrics:
-        names = list(RECOVERY_METRICS if task == "recovery" else GAIT_METRICS)
+        names = list(metric_names(task))
         _write_metrics(out, metrics, names, None, None)
         figures.metric_bars(metrics, [*names, "overall"], fig_dir, "metrics", f"Task metrics ({task})")
     key = ", ".join(summary["key_states"])
@@ -192,7 +192,7 @@ def cmd_metrics(args: argparse.Namespace) -> None:
     from a1_saliency import figures
     from a1_saliency.analysis import episode_name
     from a1_saliency.bagdata import load_episode, load_episodes
-    from a1_saliency.metrics import GAIT_METRICS, RECOVERY_METRICS, key_ratio, task_metrics
+    from a1_saliency.metrics import key_ratio, metric_names, task_metrics
 
     _check_out(args.out)
     task = args.task
@@ -202,7 +202,7 @@ def cmd_metrics(args: argparse.Namespace) -> None:
             if episode.trajectory is None:
                 _fail(f"{bag}: no ground-truth topics (/a1/ground_truth/odom, /a1/ground_truth/feet) for the metrics")
             metrics[episode_name(episode)] = task_metrics(episode.trajectory, task)
-    names = list(RECOVERY_METRICS if task == "recovery" else GAIT_METRICS)
+    names = list(metric_names(task))
     s_key = None
     if args.baseline:
         base = load_episode(args.baseline, None, _warn)

@@ -26,6 +26,18 @@ STAND_TILT = np.radians(15.0)
 GAIT_SPEED = {name: TASKS[name].desired_velocity for name in GAITS}  # m/s, each gait's target (its task)
 RECOVERY_METRICS = ("s_tau", "s_r", "s_f", "s_hN", "s_phiN")
 GAIT_METRICS = ("s_tau", "s_v", "s_psi", "s_h", "s_phi")
+GAIT_EXTRAS = ("mean_forward_velocity", "heading_error_deg")  # descriptive figures beside the five
+RECOVERY_EXTRAS = ("time_to_stand",)
+
+
+def metric_names(task: str) -> tuple[str, ...]:
+    """The task's five metrics: a gait's (it has a contact schedule) or self-righting's."""
+    return GAIT_METRICS if TASKS[task].gait is not None else RECOVERY_METRICS
+
+
+def extra_metrics(task: str) -> tuple[str, ...]:
+    """The descriptive figures reported beside the task's five metrics."""
+    return GAIT_EXTRAS if TASKS[task].gait is not None else RECOVERY_EXTRAS
 
 
 @dataclass
@@ -138,18 +150,16 @@ def heading_error_deg(velocity_xy: np.ndarray, desired_xy: np.ndarray) -> float:
 
 def task_metrics(traj: Trajectory, task: str) -> dict[str, float]:
     """The five metrics of the task, their mean as `overall`, and a few descriptive extras."""
-    if task == "recovery":
-        out, names = recovery_metrics(traj), RECOVERY_METRICS
-    elif task in GAIT_SPEED:
-        out, names = gait_metrics(traj, GAIT_SPEED[task]), GAIT_METRICS
-    else:
-        raise ValueError(f"unknown task '{task}'; choose recovery, {', '.join(GAIT_SPEED)}")
+    if task not in TASKS:
+        raise ValueError(f"unknown task '{task}'; choose one of {', '.join(TASKS)}")
+    names = metric_names(task)
+    out = gait_metrics(traj, GAIT_SPEED[task]) if names is GAIT_METRICS else recovery_metrics(traj)
     out["overall"] = float(np.mean([out[n] for n in names]))
     return out
 
 
 def key_ratio(key: dict[str, float], full: dict[str, float], task: str) -> float:
     """s_key: mean over the five metrics of s_i,key / s_i,full (metrics where full is 0 are skipped)."""
-    names = RECOVERY_METRICS if task == "recovery" else GAIT_METRICS
+    names = metric_names(task)
     ratios = [key[n] / full[n] for n in names if full[n] > 0]
     return float(np.mean(ratios)) if ratios else float("nan")
