@@ -1,8 +1,10 @@
 """ros2 launch a1_bringup a1_stack.launch.py config:=PARAMS.yaml policy:=DIR [record:=BAG_DIR] [compose:=true]
-    [namespace:=robot2]
+    [namespace:=robot2] [live_saliency:=true]
 
 The same graph `a1-stack run` starts, for users with a full ROS 2 install (launch, launch_ros).
-compose:=true runs the estimator and the policy node in one process (control_node), like --compose.
+compose:=true runs the estimator and the policy node in one process (control_node), like --compose;
+live_saliency:=true adds the node that publishes each step's integrated-gradients importance on a1/saliency,
+like --live-saliency.
 """
 
 import os
@@ -103,6 +105,18 @@ def generate_launch_description() -> LaunchDescription:
             ),
             DeclareLaunchArgument(
                 "compose", default_value="false", description="estimator and policy node in one process"
+            ),
+            DeclareLaunchArgument(
+                "live_saliency",
+                default_value="false",
+                description="publish each control step's integrated-gradients importance on a1/saliency",
+            ),
+            _graph_node(
+                package="a1_policy",
+                executable="saliency_node",
+                name="a1_saliency_live",
+                parameters=[config, {"policy": LaunchConfiguration("policy")}],
+                condition=IfCondition(LaunchConfiguration("live_saliency")),
             ),
             _graph_node(
                 package="a1_bag",
