@@ -37,9 +37,11 @@ def _with_out(command: str, folder: str) -> str:
 
 
 def _evaluate(dest: Path, task: str) -> dict:
+    from a1_core.tasks import get_task
+
     from training.evaluate import evaluate
 
-    result = evaluate(dest, drops=20 if task == "recovery" else 0)
+    result = evaluate(dest, drops=20 if get_task(task).gait is None else 0)  # self-righting: random drops too
     (dest / "eval.json").write_text(json.dumps(result, indent=2) + "\n")
     return result
 

@@ -122,7 +122,9 @@ def test_the_recorder_splits_by_duration_as_ros2_bag_record_d(tmp_path):
     assert all(f["duration"]["nanoseconds"] <= 0.5e9 for f in info["files"])
 
 
-@pytest.mark.parametrize("flag", [["-b", "-3"], ["-d", "nan"]])
+@pytest.mark.parametrize(
+    "flag", [["-b", "-3"], ["-d", "nan"], ["-d", "2e9"], ["--ros-args", "-p", "flush_period:=100.0"]]
+)
 def test_the_recorder_refuses_a_split_that_is_not_a_size(tmp_path, flag):
     result = subprocess.run(
         [sys.executable, "-m", "a1_bag.recorder_node", "-o", str(tmp_path / "bag"), *flag],
@@ -131,7 +133,8 @@ def test_the_recorder_refuses_a_split_that_is_not_a_size(tmp_path, flag):
         text=True,
         timeout=60,
     )
-    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
+    output = result.stdout + result.stderr
+    assert result.returncode == 2 and "Traceback" not in output, output
     assert not (tmp_path / "bag").exists()
 
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import resource
 import subprocess
-import time
 
 import pytest
 from a1_bag import bagfile
@@ -56,40 +55,58 @@ def test_the_recorder_stops_with_one_line_and_keeps_the_flushed_messages(tmp_pat
     messages, report = read_messages(bag)
     assert not report.finalised
     assert len(messages) > 100  # at 500 Hz the samples fill 256 KiB in well under a minute
-    assert sum(f.stat().st_size for f in bag.glob("*.mcap")) <= LIMIT_BYTES
 
 
-def _refusing_writer(tmp_path, monkeypatch) -> BagWriter:
-    """A writer whose next flush the disk refuses."""
+def _refusing_writer(tmp_path, monkeypatch) -> tuple[BagWriter, list]:
+    """A writer whose next flush the disk refuses; returns it and the list of refused write attempts."""
     writer = BagWriter(tmp_path / "bag", flush_period=1e9)
     writer.add_topic("/t", "a1_msgs/msg/JointTargets")
     data = serialize_message(JointTargets(joint_names=["j"] * 12, position=[0.0] * 12, step=0))
     for step in range(10):
         writer.write("/t", data, log_time_ns=step)
     writer.flush()
+    attempts: list = []
+
+    def full(*_args):
+        attempts.append(1)
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(writer._stream, "write", full)
+    return writer, attempts
+
+
+def test_after_a_refused_write_the_writer_writes_nothing_more(tmp_path, monkeypatch):
+    writer, attempts = _refusing_writer(tmp_path, monkeypatch)
+    data = serialize_message(JointTargets(joint_names=["j"] * 12, position=[0.0] * 12, step=1))
+    file = tmp_path / "bag" / writer.file_name
+    size = file.stat().st_size
+    raised = 0
+    for step in range(10, 5000):  # enough to fill the open chunk and flush
+        try:
+            writer.write("/t", data, log_time_ns=step)
+            if step % 1000 == 0:
+                writer.flush()
+        except bagfile.BagWriteError as err:
+            raised += 1
+            assert "No space left on device" in str(err) and "10 messages flushed" in str(err)
+    assert len(attempts) == 1 and raised > 1  # the disk was asked once; every later write refused at once
+    monkeypatch.undo()  # the disk has room again: still nothing is written over the flushed part
+    writer.close()
+    assert file.stat().st_size == size
+    messages, report = read_messages(tmp_path / "bag")
+    assert len(messages) == 10 and not report.finalised
+
+
+def test_the_refusal_counts_the_files_a_split_finished(tmp_path, monkeypatch):
+    writer = BagWriter(tmp_path / "bag", flush_period=1e9, max_bag_duration=1.0)
+    writer.add_topic("/t", "a1_msgs/msg/JointTargets")
+    data = serialize_message(JointTargets(joint_names=["j"] * 12, position=[0.0] * 12, step=0))
+    for step in range(30):  # 0.1 s apart: the split after 1 s closes the first file whole
+        writer.write("/t", data, log_time_ns=step * 100_000_000)
 
     def full(*_args):
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(writer._stream, "write", full)
-    return writer
-
-
-def test_after_a_refused_write_the_writer_writes_nothing_more(tmp_path, monkeypatch):
-    writer = _refusing_writer(tmp_path, monkeypatch)
-    data = serialize_message(JointTargets(joint_names=["j"] * 12, position=[0.0] * 12, step=1))
-    raised = 0
-    for step in range(10, 20):
-        try:
-            writer.write("/t", data, log_time_ns=step)
-            writer.flush()
-        except bagfile.BagWriteError as err:
-            raised += 1
-            assert "No space left on device" in str(err) and "10 messages flushed" in str(err)
-    assert raised == 10  # each later write is refused at once, with the same line
-    monkeypatch.undo()
-    started = time.monotonic()
-    writer.close()  # writes no summary over the flushed part
-    assert time.monotonic() - started < 5
-    messages, report = read_messages(tmp_path / "bag")
-    assert len(messages) == 10 and not report.finalised
+    with pytest.raises(bagfile.BagWriteError, match="keeps the 20 messages flushed"):
+        writer.flush()

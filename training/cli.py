@@ -15,6 +15,7 @@ from a1_sim.config import SCENARIOS
 
 from experiments.backends import BACKENDS
 from training.config import INIT_MODES, RunConfig
+from training.env import VELOCITY_FRAMES
 from training.recipes import RECIPES
 from training.sac import UPDATE_PATHS, SACConfig
 
@@ -35,7 +36,7 @@ FLAGS: dict[str, tuple[str, dict[str, Any]]] = {
     "velocity_frame": (
         "velocity_frame",
         {
-            "choices": ["heading", "initial"],
+            "choices": VELOCITY_FRAMES,
             "help": "measure the velocity reward in the current heading or in the episode's initial heading",
         },
     ),

@@ -27,6 +27,9 @@ if TYPE_CHECKING:
     from training.config import RunConfig
 
 
+VELOCITY_FRAMES = ("heading", "initial")  # the velocity term in the current heading, or the episode's first
+
+
 class A1LocomotionEnv(gym.Env):
     metadata = {"render_modes": []}
 
@@ -51,8 +54,8 @@ class A1LocomotionEnv(gym.Env):
         `reject_self_intersecting`: draw random start poses again while a leg lies inside the body
         (18-25% of the random poses do; off only for runs started before the check existed).
         `velocity_sigma`: the paper reward's gait velocity scale (None: the authors' 0.25 m/s)."""
-        if velocity_frame not in ("heading", "initial"):
-            raise ValueError(f"velocity_frame {velocity_frame!r} is not heading or initial")
+        if velocity_frame not in VELOCITY_FRAMES:
+            raise ValueError(f"velocity_frame {velocity_frame!r} is not one of {', '.join(VELOCITY_FRAMES)}")
         self.velocity_frame = velocity_frame
         self._reference_yaw: float | None = None
         self.task = get_task(task) if isinstance(task, str) else task

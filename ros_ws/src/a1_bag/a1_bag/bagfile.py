@@ -224,6 +224,7 @@ class BagWriter:
             self._finish_file()
             self._open_file()
             self._write_metadata()
+            self._flushed_count = self.message_count  # the finished file is on disk whole
         self._writer.add_message(self._channel(topic), log_time=log_time_ns, data=bytes(data), publish_time=log_time_ns)
         self.topics[topic].count += 1
         current = self.files[-1]
@@ -312,15 +313,25 @@ class BagWriter:
         was raised then) and closes the file, which stays an unfinished bag."""
         if self._closed:
             return
-        if self._failure is not None:
-            self._closed = True
-            with suppress(OSError):  # its buffered bytes are what the disk refused
-                self._stream.close()
-            return
         self._closed = True  # before the summary: the metadata stored in it says the bag is finalised
-        with self._disk_errors():
-            self._finish_file()  # rosbag2 leaves its metadata inside each MCAP file too (a record named "rosbag2")
-            self._write_metadata()
+        if self._failure is not None:  # refused earlier (and said so then): nothing more is written
+            self._discard_unwritten()
+            return
+        try:
+            with self._disk_errors():
+                self._finish_file()  # rosbag2 leaves its metadata inside each MCAP file too (a record "rosbag2")
+                self._write_metadata()
+        finally:
+            if self._failure is not None:
+                self._discard_unwritten()
+
+    def _discard_unwritten(self) -> None:
+        """Close the file without writing what its buffer still holds: those bytes are what the disk refused,
+        and written later (once space is back) they would tear the flushed part's end."""
+        with suppress(OSError):
+            os.close(self._stream.fileno())
+        with suppress(OSError, ValueError):  # its flush now fails on the closed descriptor, and nothing is written
+            self._stream.close()
 
 
 @dataclass

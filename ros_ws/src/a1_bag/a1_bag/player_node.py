@@ -152,6 +152,11 @@ def _play_once(messages, publishers, clock_pub, clock_period_s: float, rate: flo
     for m in messages:
         due = start_wall + (m.log_time_ns - start_bag) / 1e9 / rate
         while clock_pub is not None and next_tick <= due:
+            behind = time.monotonic() - next_tick
+            if behind > clock_period_s:  # late (a slow machine): skip the ticks already past, never burst them
+                next_tick += math.floor(behind / clock_period_s) * clock_period_s
+                if next_tick > due:
+                    break
             _sleep_until(next_tick)
             clock_pub.publish(Clock(clock=rclpy.time.Time(nanoseconds=bag_time(next_tick)).to_msg()))
             next_tick += clock_period_s

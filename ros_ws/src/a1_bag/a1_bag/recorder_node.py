@@ -30,12 +30,14 @@ from a1_bag.recorder_params import LATCHED, PARAMETERS, SENSOR, STACK_TYPES
 
 
 class RecorderNode(Node):
+    NAME = "a1_recorder"
+
     def __init__(
         self, output: str | None = None, topics: list[str] | None = None, defaults: dict[str, Any] | None = None
     ) -> None:
         """`output`, `topics` and `defaults` (by parameter name) replace the parameters' defaults: the command
         line's values, which a parameter file or `-p` still overrides, as for every parameter."""
-        super().__init__("a1_recorder")
+        super().__init__(self.NAME)
         given = {"output": output or None, "topics": list(topics) if topics else None, **(defaults or {})}
         specs = {
             name: replace(spec, default=given[name]) if given.get(name) is not None else spec
@@ -49,13 +51,16 @@ class RecorderNode(Node):
         flush_messages = int(params["flush_messages"])
         # chunks reach the disk every flush_period seconds of wall *or* sim time (lockstep runs faster than
         # real time), or every flush_messages messages: a SIGKILL loses at most about that much
-        self.writer = BagWriter(
-            out,
-            flush_period=self.flush_period,
-            flush_messages=flush_messages,
-            max_bag_duration=float(params["max_bag_duration"]),
-            max_bag_size=int(params["max_bag_size"]),
-        )
+        try:
+            self.writer = BagWriter(
+                out,
+                flush_period=self.flush_period,
+                flush_messages=flush_messages,
+                max_bag_duration=float(params["max_bag_duration"]),
+                max_bag_size=int(params["max_bag_size"]),
+            )
+        except OSError as err:  # the folder cannot be made: a file in the way, no permission, no space
+            raise ValueError(f"cannot create the bag {out}: {err.strerror or err}") from None
         # names as the node resolves them: the stack's relative names land in this node's namespace
         self.wanted = [self.resolve_topic_name(t) for t in wanted if t]
         self.stack_types = {self.resolve_topic_name(t): v for t, v in STACK_TYPES.items()}
@@ -179,16 +184,8 @@ def main(args: list[str] | None = None) -> None:
     if opts.output is None and not any("output:=" in a for a in ros_args):
         opts.output = time.strftime("rosbag2_%Y_%m_%d-%H_%M_%S")
     rclpy.init(args=["a1-record", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
-    try:
-        node = RecorderNode(opts.output, opts.topics or None, splits)
-    except OSError as err:  # the folder cannot be made: a file in the way, no permission, no space
-        ros_io.log_fatal("a1_recorder", f"cannot create the bag {opts.output}: {err.strerror or err}")
-        rclpy.try_shutdown()
-        raise SystemExit(2) from None
-    except ValueError as err:
-        ros_io.log_fatal("a1_recorder", str(err))
-        rclpy.try_shutdown()
-        raise SystemExit(2) from None
+    # a bad setting (a parameter out of its range, a folder that cannot be made): one line, exit 2
+    node = ros_io.create_or_exit(RecorderNode.NAME, lambda: RecorderNode(opts.output, opts.topics or None, splits))
 
     def stop(signum, frame):  # finish the bag on SIGTERM as on Ctrl-C
         raise KeyboardInterrupt
@@ -207,12 +204,14 @@ def main(args: list[str] | None = None) -> None:
         pass
     except BagWriteError as err:  # the disk is full or refuses: stop recording, keep what is on disk
         node.get_logger().fatal(str(err))
+        ros_io.linger_for_rosout(node)
         status = 1
     finally:
         try:
             node.close()
         except BagWriteError as err:  # the closing summary itself was refused
             node.get_logger().fatal(str(err))
+            ros_io.linger_for_rosout(node)
             status = 1
         node.destroy_node()
         rclpy.try_shutdown()

@@ -167,13 +167,10 @@ def _estimator(value: object) -> EstimatorConfig:
     missing = sorted(set(EstimatorConfig().to_dict()) - stated)
     if missing:
         raise ValueError(f"does not state {', '.join(missing)}, which the policy was trained with")
-    for key, item in data.items():
-        if key in ("contact_mode", "velocity_source"):
-            if not isinstance(item, str):
-                raise TypeError(f"{key} must be a string, not {item!r}")
-        elif not _is_number(item) or not math.isfinite(item) or item <= 0:
-            raise ValueError(f"{key} must be a positive number, not {item!r}")
-    return EstimatorConfig.from_dict(data)
+    for key in ("contact_mode", "velocity_source"):
+        if key in data and not isinstance(data[key], str):
+            raise TypeError(f"{key} must be a string, not {data[key]!r}")
+    return EstimatorConfig.from_dict(data)  # which refuses a number outside its range, by name
 
 
 def _hidden(value: object) -> tuple[int, ...]:

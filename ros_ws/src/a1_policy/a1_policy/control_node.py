@@ -25,9 +25,9 @@ def main(args: list[str] | None = None) -> None:
 
     torch.set_num_threads(1)  # as in policy_node: one small MLP per control step
     rclpy.init(args=args)
-    estimator = ros_io.create_or_exit("a1_estimator", EstimatorNode)
+    estimator = ros_io.create_or_exit(EstimatorNode.NAME, EstimatorNode)
     policy = ros_io.create_or_exit(
-        "a1_policy", lambda: PolicyNode(subscribe_feedback=False), (CheckpointError, LayoutMismatchError)
+        PolicyNode.NAME, lambda: PolicyNode(subscribe_feedback=False), (CheckpointError, LayoutMismatchError)
     )
     problem = settings_mismatch(policy.controller.metadata.estimator, estimator.config.to_dict())
     if problem is not None:  # composed: the estimator is in this process, so check it directly

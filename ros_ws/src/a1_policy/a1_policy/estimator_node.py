@@ -38,8 +38,10 @@ RECORDER_WAIT_S = 60.0  # as the policy node's
 
 
 class EstimatorNode(Node):
+    NAME = "a1_estimator"
+
     def __init__(self) -> None:
-        super().__init__("a1_estimator")
+        super().__init__(self.NAME)
         values = ros_io.declare_and_read(self, TRAINED_SETTINGS)
         self.config = EstimatorConfig.from_dict(values)
         own = ros_io.declare_and_read(self, PARAMETERS)
@@ -207,7 +209,7 @@ class EstimatorNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
-    ros_io.spin_until_shutdown(ros_io.create_or_exit("a1_estimator", EstimatorNode))
+    ros_io.spin_until_shutdown(ros_io.create_or_exit(EstimatorNode.NAME, EstimatorNode))
 
 
 if __name__ == "__main__":

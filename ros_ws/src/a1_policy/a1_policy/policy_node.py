@@ -49,10 +49,12 @@ class LayoutMismatchError(ValueError):
 
 
 class PolicyNode(Node):
+    NAME = "a1_policy"
+
     def __init__(self, subscribe_feedback: bool = True) -> None:
         """`subscribe_feedback=False`: the feedback states come from an estimator in this process
         (`EstimatorNode.connect_local(node.on_sample, node.inputs)`), not from DDS subscriptions."""
-        super().__init__("a1_policy")
+        super().__init__(self.NAME)
         params = ros_io.declare_and_read(self, PARAMETERS)
         requested = params["feedback_states"]
         if not params["policy"]:
@@ -306,7 +308,9 @@ def main(args: list[str] | None = None) -> None:
     # cores the simulator and estimator need
     torch.set_num_threads(1)
     rclpy.init(args=args)
-    ros_io.spin_until_shutdown(ros_io.create_or_exit("a1_policy", PolicyNode, (CheckpointError, LayoutMismatchError)))
+    ros_io.spin_until_shutdown(
+        ros_io.create_or_exit(PolicyNode.NAME, PolicyNode, (CheckpointError, LayoutMismatchError))
+    )
 
 
 if __name__ == "__main__":

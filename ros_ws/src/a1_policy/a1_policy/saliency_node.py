@@ -41,8 +41,10 @@ def step_importance(actor: Any, observation: np.ndarray, groups: sal.Groups, ste
 
 
 class SaliencyNode(Node):
+    NAME = "a1_saliency_live"
+
     def __init__(self) -> None:
-        super().__init__("a1_saliency_live")
+        super().__init__(self.NAME)
         params = ros_io.declare_and_read(self, PARAMETERS)
         if not params["policy"]:
             raise CheckpointError("parameter 'policy' is empty: set it to the policy folder the policy node runs")
@@ -86,7 +88,7 @@ def main(args: list[str] | None = None) -> None:
 
     torch.set_num_threads(1)
     rclpy.init(args=args)
-    ros_io.spin_until_shutdown(ros_io.create_or_exit("a1_saliency_live", SaliencyNode, (CheckpointError,)))
+    ros_io.spin_until_shutdown(ros_io.create_or_exit(SaliencyNode.NAME, SaliencyNode, (CheckpointError,)))
 
 
 if __name__ == "__main__":

@@ -23,6 +23,7 @@ from pathlib import Path
 import yaml
 from a1_core.arg_types import non_negative_float
 from a1_core.nested import flatten
+from a1_sim import sim_parameters
 from a1_sim.config import SCENARIOS
 
 NODES = {  # parameter-file key -> python module of the node
@@ -56,7 +57,6 @@ COMMON_PARAMETERS = {"use_sim_time"}  # every ROS 2 node has it
 def known_parameters() -> dict[str, set[str]]:
     """Each node's parameter names, from the nodes' own declarations (nested names joined with '.')."""
     from a1_bag import recorder_params
-    from a1_sim import sim_parameters
 
     from a1_policy import node_parameters as nodes  # the tables alone: no rclpy, no torch
 
@@ -102,13 +102,12 @@ def validate_config(config: object, path: Path) -> None:
 
 def validate_sim(sim: dict, path: Path) -> None:
     """The sim's settings as the node will read them: a known scenario and mode, a sensible duration."""
-    from a1_sim import sim_parameters as sim_node
     from a1_sim.config import SimConfig
 
-    mode = sim.get("mode", sim_node.PARAMETERS["mode"].default)
-    if mode not in sim_node.MODES:
-        raise ConfigError(f"{path}: a1_sim.mode '{mode}' is not one of {', '.join(sim_node.MODES)}")
-    duration = sim.get("duration", sim_node.PARAMETERS["duration"].default)
+    mode = sim.get("mode", sim_parameters.PARAMETERS["mode"].default)
+    if mode not in sim_parameters.MODES:
+        raise ConfigError(f"{path}: a1_sim.mode '{mode}' is not one of {', '.join(sim_parameters.MODES)}")
+    duration = sim.get("duration", sim_parameters.PARAMETERS["duration"].default)
     if isinstance(duration, bool) or not isinstance(duration, int | float) or not duration >= 0:
         raise ConfigError(f"{path}: a1_sim.duration {duration!r} must be a number of seconds >= 0")
     if duration == 0 and mode == "lockstep":
@@ -377,8 +376,6 @@ def _namespace(value: str | None) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    from a1_sim import sim_parameters  # the modes (it loads rclpy, which a run needs anyway)
-
     parser = argparse.ArgumentParser(prog="a1-stack", description="Run the A1 node graph without ros2 launch.")
     sub = parser.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="start the graph from a parameter file")

@@ -8,7 +8,6 @@ from __future__ import annotations
 import os
 import struct
 from collections.abc import Callable
-from dataclasses import fields, is_dataclass
 from typing import Any, TypeVar
 
 import numpy as np
@@ -239,8 +238,6 @@ def log_fatal(node_name: str, text: str) -> None:
     """One fatal line from a node that could not be built, through a stand-in node of its name: rcl puts a line
     on /rosout only for a live node's logger. /rosout is transient local, so a reader that matches while the
     stand-in lives gets the line; it waits up to ROSOUT_LINGER_S for one."""
-    import time
-
     import rclpy
 
     # the refused node may still exist (it failed after rcl made it): its name's /rosout publisher then carries
@@ -252,12 +249,21 @@ def log_fatal(node_name: str, text: str) -> None:
         rclpy.logging.get_logger(node_name).fatal(text)
         return
     reporter.get_logger().fatal(text)
-    deadline = time.monotonic() + ROSOUT_LINGER_S
-    while time.monotonic() < deadline and reporter.count_subscribers("/rosout") == 0:
-        time.sleep(0.01)
-    if reporter.count_subscribers("/rosout"):
-        time.sleep(0.2)  # matched: the history reaches it on the next heartbeat
+    linger_for_rosout(reporter)
     reporter.destroy_node()
+
+
+def linger_for_rosout(node: Node) -> None:
+    """Keep a node that has just logged its last line alive until a /rosout reader has matched (at most
+    ROSOUT_LINGER_S), and a little longer, so the line reaches it (/rosout keeps its history for late joiners
+    only while the node lives). Not an acknowledgement: rcl does not expose the rosout publisher."""
+    import time
+
+    deadline = time.monotonic() + ROSOUT_LINGER_S
+    while time.monotonic() < deadline and node.count_subscribers("/rosout") == 0:
+        time.sleep(0.01)
+    if node.count_subscribers("/rosout"):
+        time.sleep(0.2)  # matched: the history reaches it on the next heartbeat
 
 
 LEAN_EXECUTOR_RCLPY = ("7.1.",)  # the rclpy releases (Jazzy) whose private wait-set API LeanExecutor was tested on
@@ -285,8 +291,12 @@ def make_executor(context: Any = None) -> Any:
     """The stack's executor: LeanExecutor, or rclpy's SingleThreadedExecutor when A1_EXECUTOR=rclpy or when
     the installed rclpy is not a release LeanExecutor was tested on (it uses rclpy's private wait-set API)."""
     choice = os.environ.get("A1_EXECUTOR", "lean")
-    if choice not in ("lean", "rclpy"):
-        raise SystemExit(f"A1_EXECUTOR={choice!r} is not an executor: use lean (default) or rclpy")
+    if choice not in ("lean", "rclpy", "events"):
+        raise SystemExit(f"A1_EXECUTOR={choice!r} is not an executor: use lean (default), rclpy or events")
+    if choice == "events":  # rclpy's experimental EventsExecutor, for comparison in the bench
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor(context=context)
     version = rclpy_version() if choice == "lean" else None
     if choice == "lean" and not (version and version.startswith(LEAN_EXECUTOR_RCLPY)):
         import rclpy.logging
@@ -338,19 +348,6 @@ def spin_until_shutdown(*nodes: Node) -> None:
 
 
 # ---------------------------------------------------------------------------- parameters
-def flatten_dataclass(obj: Any, prefix: str = "") -> dict[str, Any]:
-    """Dataclass to {dotted.name: value} for ROS parameters (tuples become lists)."""
-    out: dict[str, Any] = {}
-    for f in fields(obj):
-        value = getattr(obj, f.name)
-        name = f"{prefix}{f.name}"
-        if is_dataclass(value):
-            out.update(flatten_dataclass(value, name + "."))
-        elif f.init:
-            out[name] = list(value) if isinstance(value, tuple) else value
-    return out
-
-
 def unflatten(values: dict[str, Any]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for key, value in values.items():

@@ -20,7 +20,7 @@ from typing import cast
 import torch
 
 from a1_saliency.relu_ig import ReluMlpIntegratedGradients
-from a1_saliency.saliency import PATH_POINTS
+from a1_saliency.saliency import IG_METHODS, PATH_POINTS
 
 ForwardFunc = Callable[[torch.Tensor], torch.Tensor]
 
@@ -85,8 +85,8 @@ def actor_saliency_g(
     method "auto" uses the exact ReLU-MLP shortcut where the architecture allows, "generic" always
     back-propagates (any differentiable policy), "relu_mlp" insists on the shortcut.
     """
-    if method not in ("auto", "generic", "relu_mlp"):
-        raise ValueError(f"method '{method}' must be auto, generic or relu_mlp")
+    if method not in IG_METHODS:
+        raise ValueError(f"method '{method}' must be one of {', '.join(IG_METHODS)}")
     fast = None
     if method != "generic":
         fast = ReluMlpIntegratedGradients.for_module(getattr(actor, "net", None), getattr(actor, "action_dim", 0))

@@ -20,7 +20,7 @@ import numpy as np
 from a1_core.arg_types import positive_int, share
 from a1_core.tasks import TASK_NAMES
 
-from a1_saliency.saliency import KEY_SHARE, PATH_POINTS
+from a1_saliency.saliency import IG_METHODS, KEY_SHARE, PATH_POINTS
 
 EXIT_BAD_INPUT = 2
 
@@ -248,9 +248,10 @@ def main(argv: list[str] | None = None) -> None:
     a.add_argument("--dtype", choices=["float64", "float32"], default="float64")
     a.add_argument(
         "--ig-method",
-        choices=["auto", "generic"],
-        default="auto",
-        help="auto: exact ReLU-MLP shortcut where the policy allows it; generic: autograd for any policy",
+        choices=IG_METHODS,
+        default=IG_METHODS[0],
+        help="auto: exact ReLU-MLP shortcut where the policy allows it; generic: autograd for any policy; relu_mlp: "
+        "the shortcut or an error",
     )
     m = sub.add_parser("metrics", help="the paper's task metrics from ground truth")
     m.add_argument("bags", nargs="+")

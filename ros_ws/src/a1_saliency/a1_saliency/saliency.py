@@ -26,6 +26,8 @@ from a1_core.states import PHASE, SENSOR_SIGMA
 
 PATH_POINTS = 25  # integrated gradients' path points p: every caller's default
 KEY_SHARE = 0.8  # the combined importance share r_o that makes the key states: every caller's default
+# how G is computed: the exact ReLU-MLP shortcut where it applies, autograd always, or the shortcut or refuse
+IG_METHODS = ("auto", "generic", "relu_mlp")
 
 
 def saliency_map(g: np.ndarray, columns: np.ndarray | None = None) -> np.ndarray:

@@ -45,8 +45,10 @@ from a1_sim.simulator import A1_URDF, A1Simulator
 
 
 class SimNode(Node):
+    NAME = "a1_sim"
+
     def __init__(self) -> None:
-        super().__init__("a1_sim")
+        super().__init__(self.NAME)
         params = ros_io.declare_and_read(self, PARAMETERS)
         sim_values = ros_io.declare_and_read(self, SIM_PARAMETERS, "sim.")
         pose_values = ros_io.declare_and_read(self, INITIAL_POSE_PARAMETERS, "initial_pose.")
@@ -366,7 +368,7 @@ class SimNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
-    node = ros_io.create_or_exit("a1_sim", SimNode)
+    node = ros_io.create_or_exit(SimNode.NAME, SimNode)
     executor = ros_io.make_executor()
     executor.add_node(node)
 
