@@ -291,12 +291,9 @@ def make_executor(context: Any = None) -> Any:
     """The stack's executor: LeanExecutor, or rclpy's SingleThreadedExecutor when A1_EXECUTOR=rclpy or when
     the installed rclpy is not a release LeanExecutor was tested on (it uses rclpy's private wait-set API)."""
     choice = os.environ.get("A1_EXECUTOR", "lean")
-    if choice not in ("lean", "rclpy", "events"):
-        raise SystemExit(f"A1_EXECUTOR={choice!r} is not an executor: use lean (default), rclpy or events")
-    if choice == "events":  # rclpy's experimental EventsExecutor, for comparison in the bench
-        from rclpy.experimental import EventsExecutor
-
-        return EventsExecutor(context=context)
+    if choice not in ("lean", "rclpy"):
+        # (rclpy.experimental.EventsExecutor is not offered: bench/RESULTS.md says why)
+        raise SystemExit(f"A1_EXECUTOR={choice!r} is not an executor: use lean (default) or rclpy")
     version = rclpy_version() if choice == "lean" else None
     if choice == "lean" and not (version and version.startswith(LEAN_EXECUTOR_RCLPY)):
         import rclpy.logging
