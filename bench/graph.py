@@ -58,7 +58,7 @@ def _stack(tmp: Path, config: Path, *extra: str, env: dict[str, str] | None = No
     cmd = [
         sys.executable,
         "-m",
-        "a1_policy.stack",
+        "a1_bringup.stack",
         "run",
         str(config),
         "--policy",

@@ -138,7 +138,7 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
     controller = PolicyController.load(spec["policy"])
     task = get_task(controller.metadata.task)
     name, pose = task.evaluation_case(spec["episode"], STUDY_SPLIT)
-    from a1_policy.stack import node_key
+    from a1_bringup.stack import node_key
 
     config = {node_key(k): v for k, v in yaml.safe_load(STACK_CONFIG.read_text()).items()}
     sim = config["a1_sim"]["ros__parameters"]
@@ -164,7 +164,7 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
             ROS_HOME=str(tmp_path / "ros"),
             ROS_LOG_DIR=str(tmp_path / "ros" / "log"),
         )
-        command = [sys.executable, "-m", "a1_policy.stack", "run", str(params), "--record", str(bag)]
+        command = [sys.executable, "-m", "a1_bringup.stack", "run", str(params), "--record", str(bag)]
         command += ["--log-dir", str(tmp_path / "logs")]
         started = time.monotonic()
         done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=600)

@@ -38,7 +38,7 @@ def main() -> None:
     run(
         py,
         "-m",
-        "a1_policy.stack",
+        "a1_bringup.stack",
         "run",
         str(CONFIG),
         "--policy",

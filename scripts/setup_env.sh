@@ -37,7 +37,7 @@ if ! python -c "import a1_core, a1_ros, a1_sim, a1_bag, a1_policy, a1_saliency, 
   echo "[setup] installing the project's packages (editable)"
   pip install --quiet --no-deps --no-build-isolation \
     -e ros_ws/src/a1_core -e ros_ws/src/a1_ros -e ros_ws/src/a1_sim -e ros_ws/src/a1_bag \
-    -e ros_ws/src/a1_policy -e ros_ws/src/a1_saliency -e . 2>&1 | grep -v -E "BuildBackendWarning|!!|\*\*\*|Please be careful|name as your package|with strategy|^ *$" || true
+    -e ros_ws/src/a1_policy -e ros_ws/src/a1_saliency -e ros_ws/src/a1_bringup -e . 2>&1 | grep -v -E "BuildBackendWarning|!!|\*\*\*|Please be careful|name as your package|with strategy|^ *$" || true
   cat ros_ws/src/*/setup.py pyproject.toml | sha256sum > "$venv/.editable.sha"
 fi
 

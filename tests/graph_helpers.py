@@ -105,7 +105,7 @@ def wait_for(predicate, timeout: float, period: float = 0.1) -> bool:
 
 def stack_run(env: dict[str, str], *args: str, timeout: float = 180) -> subprocess.CompletedProcess:
     """`a1-stack run ...`; on a time-out it gets SIGTERM, so it stops its own nodes by PID."""
-    cmd = [sys.executable, "-m", "a1_policy.stack", "run", *args]
+    cmd = [sys.executable, "-m", "a1_bringup.stack", "run", *args]
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         out, err = proc.communicate(timeout=timeout)

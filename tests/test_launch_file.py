@@ -26,7 +26,7 @@ def _declared_arguments() -> set[str]:
 
 
 def _stack_options() -> set[str]:
-    from a1_policy import stack
+    from a1_bringup import stack
 
     tree = ast.parse(Path(stack.__file__).read_text())
     options = set()

@@ -11,13 +11,13 @@ from pathlib import Path
 
 import pytest
 import yaml
-from a1_policy.stack import node_key
+from a1_bringup.stack import node_key
 
 from tests.graph_helpers import LOCKSTEP_CONFIG, REALTIME_CONFIG, ROOT, ros_env, wait_for, wobbly_policy
 
 
 def _stack(env: dict[str, str], *args: str) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, "-m", "a1_policy.stack", "run", *args]
+    cmd = [sys.executable, "-m", "a1_bringup.stack", "run", *args]
     return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120, cwd=ROOT)
 
 
@@ -101,7 +101,7 @@ def _alive(pid: int) -> bool:
 def test_no_node_outlives_a_killed_launcher(tmp_path):
     policy = wobbly_policy(tmp_path / "policy")
     log_dir = tmp_path / "logs"
-    cmd = [sys.executable, "-m", "a1_policy.stack", "run", str(REALTIME_CONFIG), "--policy", str(policy)]
+    cmd = [sys.executable, "-m", "a1_bringup.stack", "run", str(REALTIME_CONFIG), "--policy", str(policy)]
     cmd += ["--duration", "600", "--log-dir", str(log_dir)]
     launcher = subprocess.Popen(cmd, env=ros_env(tmp_path), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     params_file = log_dir / "params.yaml"

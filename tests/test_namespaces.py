@@ -19,7 +19,7 @@ def test_two_namespaced_graphs_share_a_domain_and_their_bags_are_analysed(tmp_pa
     env = ros_env(tmp_path)  # one domain for both robots
     procs = {}
     for robot in ("robot1", "robot2"):
-        cmd = [sys.executable, "-m", "a1_policy.stack", "run", str(LOCKSTEP_CONFIG), "--policy", str(policy)]
+        cmd = [sys.executable, "-m", "a1_bringup.stack", "run", str(LOCKSTEP_CONFIG), "--policy", str(policy)]
         cmd += ["--duration", "2", "--namespace", robot, "--record", str(tmp_path / robot)]
         cmd += ["--log-dir", str(tmp_path / f"logs_{robot}")]
         procs[robot] = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

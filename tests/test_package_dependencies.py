@@ -51,3 +51,11 @@ def test_the_no_ros_packages_import_no_ros_layer(package):
     uses = imported(package)
     assert not {"rclpy", "a1_ros", "a1_sim", "a1_policy", "a1_msgs"} & set(uses), uses
     assert not {"rclpy", "a1_ros", "a1_sim", "a1_policy"} & declared(package)
+
+
+def test_the_deployment_nodes_need_no_simulator_and_no_bag_tools():
+    """a1_policy runs on a real robot beside its drivers: it must not pull in PyBullet (a1_sim) or the bag tools;
+    the launcher that starts the simulated graph with them lives in a1_bringup."""
+    uses, needs = imported("a1_policy"), declared("a1_policy")
+    assert not {"a1_sim", "a1_bag", "pybullet"} & set(uses), uses
+    assert not {"a1_sim", "a1_bag"} & needs

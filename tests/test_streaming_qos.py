@@ -19,7 +19,7 @@ pytestmark = pytest.mark.slow
 def test_a_late_subscriber_gets_no_old_feedback_or_policy_steps(tmp_path):
     policy = wobbly_policy(tmp_path / "policy")
     env = ros_env(tmp_path)
-    cmd = [sys.executable, "-m", "a1_policy.stack", "run", str(REALTIME_CONFIG), "--policy", str(policy)]
+    cmd = [sys.executable, "-m", "a1_bringup.stack", "run", str(REALTIME_CONFIG), "--policy", str(policy)]
     cmd += ["--duration", "14", "--log-dir", str(tmp_path / "logs")]
     stack = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:

@@ -3,13 +3,17 @@
 <package format="3">
   <name>a1_bringup</name>
   <version>0.1.0</version>
-  <description>Launch and parameter files that start the A1 stack (simulator, estimator, policy, recorder).</description>
+  <description>Starting the A1 stack: the a1-stack launcher, the launch file and the parameter files (simulator, estimator, policy, recorder).</description>
   <maintainer email="a1-stack@example.com">A1 stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>a1_core</exec_depend>
+  <exec_depend>a1_ros</exec_depend>
+  <exec_depend>a1_msgs</exec_depend>
   <exec_depend>a1_sim</exec_depend>
   <exec_depend>a1_policy</exec_depend>
   <exec_depend>a1_bag</exec_depend>
+  <exec_depend>rclpy</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
   <exec_depend>ament_index_python</exec_depend>

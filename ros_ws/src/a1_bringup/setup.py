@@ -14,10 +14,10 @@ setup(
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
-    install_requires=["setuptools"],
+    install_requires=["setuptools", "pyyaml", "rich"],
     extras_require={"test": ["pytest"]},
     zip_safe=True,
-    description="Launch and parameter files that start the A1 stack (simulator, estimator, policy, recorder).",
+    description="Starting the A1 stack: the a1-stack launcher, the launch file and the parameter files.",
     license="Apache-2.0",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": ["a1-stack = a1_bringup.stack:main"]},
 )

@@ -3,14 +3,12 @@
 <package format="3">
   <name>a1_policy</name>
   <version>0.1.0</version>
-  <description>The deployment nodes: feedback-state estimator, policy, live saliency, and the stack launcher that starts or composes them with the simulator and recorder.</description>
+  <description>The deployment nodes: feedback-state estimator, policy and live saliency (a1_bringup starts or composes them with the simulator and recorder).</description>
   <maintainer email="a1-stack@example.com">A1 stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>a1_core</exec_depend>
   <exec_depend>a1_ros</exec_depend>
-  <exec_depend>a1_sim</exec_depend>
-  <exec_depend>a1_bag</exec_depend>
   <exec_depend>a1_saliency</exec_depend>
   <exec_depend>a1_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>

@@ -1,5 +1,3 @@
-from glob import glob
-
 from setuptools import find_packages, setup
 
 PACKAGE = "a1_policy"
@@ -11,13 +9,11 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
-        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
-        (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
     install_requires=["setuptools", "numpy", "torch", "pyyaml"],
     extras_require={"test": ["pytest"]},
     zip_safe=True,
-    description="The A1 stack's deployment nodes (estimator, policy, live saliency) and its launcher.",
+    description="The A1 stack's deployment nodes: estimator, policy, live saliency.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
@@ -25,7 +21,6 @@ setup(
             "policy_node = a1_policy.policy_node:main",
             "control_node = a1_policy.control_node:main",
             "saliency_node = a1_policy.saliency_node:main",
-            "a1-stack = a1_policy.stack:main",
         ]
     },
 )

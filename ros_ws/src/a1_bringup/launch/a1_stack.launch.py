@@ -11,7 +11,7 @@ import os
 from pathlib import Path
 
 import yaml
-from a1_policy.stack import configure_estimator_from_policy, node_key
+from a1_bringup.stack import configure_estimator_from_policy, node_key
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler

@@ -57,7 +57,6 @@ COMMON_PARAMETERS = {"use_sim_time"}  # every ROS 2 node has it
 def known_parameters() -> dict[str, set[str]]:
     """Each node's parameter names, from the nodes' own declarations (nested names joined with '.')."""
     from a1_bag import recorder_params
-
     from a1_policy import node_parameters as nodes  # the tables alone: no rclpy, no torch
 
     return {
