@@ -236,3 +236,25 @@ def test_the_recorder_refuses_an_output_it_cannot_create_in_one_line(tmp_path, c
     assert stop.value.code == 2
     said = capfd.readouterr()
     assert "cannot create the bag" in said.out + said.err and "Traceback" not in said.out + said.err
+
+
+@pytest.mark.parametrize("mode", ["FILE", "MESSAGE"])
+def test_a_compressed_bag_recorded_elsewhere_is_read_whole(tmp_path, mode):
+    """`ros2 bag record --compression-mode file|message --compression-format zstd` (here written by rosbags, an
+    implementation of rosbag2's formats): a complete bag is read as rosbag2's readers read it. Before, the
+    file-compressed one was refused as "not an MCAP file" and the message-compressed one as "not CDR-encoded"."""
+    from a1_ros.typestore import typestore
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.rosbag2.writer import CompressionFormat, CompressionMode
+
+    bag = tmp_path / "bag"
+    writer = Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.set_compression(CompressionMode[mode], CompressionFormat.ZSTD)
+    with writer:
+        connection = writer.add_connection(TOPIC, "a1_msgs/msg/JointTargets", typestore=typestore())
+        for step in range(30):
+            msg = JointTargets(joint_names=["j"] * 12, position=[0.01 * step] * 12, step=step)
+            writer.write(connection, step * 40_000_000, bytes(serialize_message(msg)))
+    messages, report = read_messages(bag)
+    assert _steps(messages) == list(range(30)) and not report.warnings and report.finalised
+    assert messages[0].definition  # the stored definition comes with each message

@@ -5,9 +5,10 @@ as received. Chunks are flushed to disk at least every `flush_period` seconds an
 rewritten then, so a recorder killed with SIGKILL loses at most the last chunk; a clean close
 writes the MCAP summary and final metadata, as `ros2 bag record -s mcap` leaves them.
 
-Reader: reads the files metadata.yaml lists (split bags in order), checks every chunk's CRC (a
-corrupt chunk is skipped and named, the rest is used), and salvages unfinished files (no summary, torn
-last record), reporting how much was lost.
+Reader: a complete bag (metadata.yaml says so) is read through rosbags, which implements rosbag2's storage
+plugins, split files and compression and checks every chunk's CRC. An unfinished or damaged bag is read here,
+file by file as metadata.yaml lists them: a corrupt chunk is skipped and named, the rest is used, and an
+unfinished file (no summary, torn last record) is salvaged, with a report of how much was lost.
 """
 
 from __future__ import annotations
@@ -447,19 +448,30 @@ def bag_topics(path: str | Path) -> set[str]:
 def read_messages(path: str | Path, topics: set[str] | None = None) -> tuple[list[BagMessage], ReadReport]:
     """All messages of `topics` (all when None) in log-time order, from every file of the bag.
 
-    Every chunk's CRC is checked: a corrupt chunk is skipped with a warning naming the time range it
-    held, and the rest of the file is used (channels and schemas defined in a lost chunk come back from
+    A complete bag goes through rosbags (as any rosbag2 tool reads it: compressed or split, either storage). If
+    that fails, or the bag is unfinished, it is read chunk by chunk here. Every chunk's CRC is checked: a corrupt
+    chunk is skipped with a warning naming the time range it held, and the rest of the file is used (channels and schemas defined in a lost chunk come back from
     the summary, which repeats them). Unfinished files (no summary, a torn last record) are salvaged;
     the report says what was lost."""
     report = ReadReport(Path(path))
     if _storage(Path(path)) == "sqlite3":  # rosbag2's default storage, as recorded on a robot
-        return _read_sqlite3(Path(path), topics, report)
+        return _read_with_rosbags(Path(path), topics, report)
     files = bag_files(path, report)
     meta = Path(path) / METADATA if Path(path).is_dir() else None
     if meta is not None and meta.exists():
         info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
         report.expected = int(info.get("message_count", 0) or 0)
         report.finalised = str((info.get("custom_data") or {}).get("finalised", "true")) == "true"
+        if report.finalised:  # a complete bag: read as rosbag2's own readers do (compression, split files)
+            from rosbags.highlevel import AnyReaderError
+            from rosbags.rosbag2 import ReaderError
+
+            try:
+                whole = ReadReport(Path(path), warnings=list(report.warnings))  # (an unlisted file, say)
+                return _read_with_rosbags(Path(path), topics, whole)
+            except (BagError, AnyReaderError, ReaderError, ValueError, OSError, struct.error) as err:
+                # damaged after all (a corrupt chunk, a torn file): read it file by file, which salvages and names
+                report.warnings.append(f"rosbags could not read it whole ({err}); read chunk by chunk instead")
     out: list[BagMessage] = []
     for file in files:
         out.extend(_read_file(file, topics, report))
@@ -479,8 +491,11 @@ def _storage(path: Path) -> str:
         return "mcap"
 
 
-def _read_sqlite3(path: Path, topics: set[str] | None, report: ReadReport) -> tuple[list[BagMessage], ReadReport]:
-    """A complete sqlite3 (.db3) bag through rosbags, which implements rosbag2's storage (split files included)."""
+def _read_with_rosbags(
+    path: Path, topics: set[str] | None, report: ReadReport
+) -> tuple[list[BagMessage], ReadReport]:
+    """A complete bag through rosbags, which implements rosbag2's storage plugins (mcap and sqlite3), split files
+    and compression, and checks each MCAP chunk's CRC (a failed one raises, and the caller salvages instead)."""
     from rosbags.highlevel import AnyReader, AnyReaderError
 
     try:
@@ -493,7 +508,7 @@ def _read_sqlite3(path: Path, topics: set[str] | None, report: ReadReport) -> tu
             report.messages = sum(c.msgcount for c in reader.connections)
             report.expected = report.messages
     except AnyReaderError as err:
-        raise BagError(f"{path}: cannot read the sqlite3 bag ({err})") from None
+        raise BagError(f"{path}: cannot read the bag ({err})") from None
     out.sort(key=lambda m: m.log_time_ns)
     return out, report
 
