@@ -450,9 +450,9 @@ def read_messages(path: str | Path, topics: set[str] | None = None) -> tuple[lis
 
     A complete bag goes through rosbags (as any rosbag2 tool reads it: compressed or split, either storage). If
     that fails, or the bag is unfinished, it is read chunk by chunk here. Every chunk's CRC is checked: a corrupt
-    chunk is skipped with a warning naming the time range it held, and the rest of the file is used (channels and schemas defined in a lost chunk come back from
-    the summary, which repeats them). Unfinished files (no summary, a torn last record) are salvaged;
-    the report says what was lost."""
+    chunk is skipped with a warning naming the time range it held, and the rest of the file is used (channels
+    and schemas defined in a lost chunk come back from the summary, which repeats them). Unfinished files (no
+    summary, a torn last record) are salvaged; the report says what was lost."""
     report = ReadReport(Path(path))
     if _storage(Path(path)) == "sqlite3":  # rosbag2's default storage, as recorded on a robot
         return _read_with_rosbags(Path(path), topics, report)
@@ -491,9 +491,7 @@ def _storage(path: Path) -> str:
         return "mcap"
 
 
-def _read_with_rosbags(
-    path: Path, topics: set[str] | None, report: ReadReport
-) -> tuple[list[BagMessage], ReadReport]:
+def _read_with_rosbags(path: Path, topics: set[str] | None, report: ReadReport) -> tuple[list[BagMessage], ReadReport]:
     """A complete bag through rosbags, which implements rosbag2's storage plugins (mcap and sqlite3), split files
     and compression, and checks each MCAP chunk's CRC (a failed one raises, and the caller salvages instead)."""
     from rosbags.highlevel import AnyReader, AnyReaderError
