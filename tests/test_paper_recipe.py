@@ -242,7 +242,8 @@ def test_random_start_poses_with_a_leg_inside_the_body_are_drawn_again():
 def test_a_run_folder_resumes_with_the_settings_it_started_with(tmp_path):
     import json
 
-    from training.train import STATE_FILE, resumed_config
+    from training.continuation import resumed_config
+    from training.run_state import STATE_FILE
 
     started = _small(450)
     legacy = started.to_dict()

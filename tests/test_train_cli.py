@@ -59,8 +59,9 @@ def test_the_run_config_holds_the_tasks_discount_so_a_resume_compares_like_with_
     (0.995) and every resume reported a changed setting."""
     import json
 
+    from training.continuation import resumed_config
     from training.recipes import recipe_config
-    from training.train import STATE_FILE, resumed_config
+    from training.run_state import STATE_FILE
 
     assert RunConfig(task="recovery").sac.discount == 0.995 and RunConfig(task="trot").sac.discount == 0.955
     run = tmp_path / "run"

@@ -192,7 +192,8 @@ def main(argv: list[str] | None = None) -> None:
         return
 
     torch.set_num_threads(1)
-    from training.train import Trainer, resumed_config
+    from training.continuation import resumed_config
+    from training.train import Trainer
 
     command = "a1-train " + shlex.join(argv)
     if args.recipe in ("paper", "crossq", "droq"):

@@ -7,10 +7,16 @@ without executing code. States saved by older versions lack the later counters a
 
 from __future__ import annotations
 
+import json
 from dataclasses import astuple, dataclass, fields
 from typing import TypedDict
 
+import numpy as np
 import torch
+
+from training.replay import ReplayBuffer
+
+STATE_FILE = "state.pt"  # a run folder's full state
 
 
 @dataclass
@@ -57,3 +63,17 @@ class FullState(LightState, total=False):
 
 LIGHT_KEYS = frozenset(LightState.__annotations__)
 FULL_KEYS = frozenset(FullState.__annotations__) | LIGHT_KEYS
+
+
+def buffer_state(buffer: ReplayBuffer) -> tuple[dict[str, torch.Tensor], str]:
+    """A replay buffer's filled part and its sampling RNG state, as a checkpoint holds them."""
+    return (
+        {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in buffer.state().items()},
+        json.dumps(buffer.rng.bit_generator.state),
+    )
+
+
+def load_buffer(state: dict, key: str, buffer: ReplayBuffer) -> None:
+    """The inverse of `buffer_state`, from the checkpoint's `key` and `key`_rng."""
+    buffer.load_state({k: v.numpy() for k, v in state[key].items()})
+    buffer.rng.bit_generator.state = json.loads(state[f"{key}_rng"])

@@ -10,7 +10,6 @@ from __future__ import annotations
 import contextlib
 import copy
 import csv
-import dataclasses
 import json
 import multiprocessing as mp
 import os
@@ -24,40 +23,20 @@ import numpy as np
 import torch
 from a1_core.checkpoint import PolicyMetadata, save_policy
 from a1_core.estimator import EstimatorConfig
-from a1_core.nested import flatten
 from a1_core.tasks import get_task
 from tqdm import tqdm
 
 from training.agents import make_agent
 from training.config import RunConfig
+from training.continuation import check_continuation, load_networks, read_state, state_config
 from training.epochs import mean_update_losses, run_epochs
 from training.plots import plot_learning_curve
 from training.replay import Batch, ReplayBuffer
 from training.rewards import relabel_velocity
-from training.run_state import Counters, FullState, LightState
+from training.run_log import EPOCH_LOG_COLUMNS, LOG_COLUMNS, LOG_FILE, log_columns, recent_rows, truncate_log
+from training.run_state import STATE_FILE, Counters, FullState, LightState, buffer_state, load_buffer
 from training.worker import worker_main
 
-STATE_FILE = "state.pt"
-LOG_FILE = "log.csv"
-_COUNTS = ("env_steps", "updates", "episodes")
-_LOSSES = ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing")
-_PROGRESS = ("env_steps_per_s", "wall_s", "forward_velocity", "target_velocity")
-LOG_COLUMNS = (*_COUNTS, "return_mean", "length_mean", *_LOSSES, *_PROGRESS, "bc", "bc_kept")
-# the paper's loop: per epoch, with the test episodes and where the time went
-EPOCH_LOG_COLUMNS = (
-    *_COUNTS,
-    "epoch",
-    "return_mean",
-    "length_mean",
-    "test_return",
-    "test_length",
-    "test_velocity",
-    *_LOSSES,
-    *_PROGRESS[:1],
-    "collect_s",
-    "update_s",
-    *_PROGRESS[1:],
-)
 RECENT_EPISODES = 20
 
 
@@ -169,10 +148,10 @@ class Trainer:
 
     def load_light(self, path: Path) -> None:
         """Continue from a light state: same networks and counters, an empty replay refilled by the policy."""
-        state = _read_state(path)
-        saved = _state_config(state, path)
-        _check_continuation(saved, json.loads(state["config"]), self.cfg, path)
-        _load_networks(self.sac, state, path)
+        state = read_state(path)
+        saved = state_config(state, path)
+        check_continuation(saved, json.loads(state["config"]), self.cfg, path)
+        load_networks(self.sac, state, path)
         self._load_counters(state["counters"])
         self.owed_updates = 0  # they were owed for data this fresh buffer does not hold
         self.resumes += 1
@@ -207,9 +186,9 @@ class Trainer:
             "torch_rng": torch.get_rng_state(),
             "recent": torch.tensor(list(self.recent), dtype=torch.float64).reshape(-1, 3),
         }
-        state["buffer"], state["buffer_rng"] = _buffer_state(self.buffer)
+        state["buffer"], state["buffer_rng"] = buffer_state(self.buffer)
         if self.demo_buffer is not None:
-            state["demo_buffer"], state["demo_buffer_rng"] = _buffer_state(self.demo_buffer)
+            state["demo_buffer"], state["demo_buffer_rng"] = buffer_state(self.demo_buffer)
         tmp = self.run_dir / (STATE_FILE + ".tmp")
         torch.save(state, tmp)
         os.replace(tmp, self.run_dir / STATE_FILE)
@@ -217,27 +196,27 @@ class Trainer:
         self.export_policy(self.run_dir / "snapshots" / f"{self.env_steps:08d}")  # for choosing by evaluation
 
     def load(self) -> None:
-        state = _read_state(self.run_dir / STATE_FILE)
-        saved = _state_config(state, self.run_dir / STATE_FILE)
+        state = read_state(self.run_dir / STATE_FILE)
+        saved = state_config(state, self.run_dir / STATE_FILE)
         if saved.layout != self.layout or saved.task != self.cfg.task:
             raise SystemExit(f"a1-train: {self.run_dir} holds a {saved.task}/{saved.states} run; use another --out")
         self.sac.load_state_dict(state["sac"])
-        _load_buffer(state, "buffer", self.buffer)
+        load_buffer(state, "buffer", self.buffer)
         if self.curriculum and not self.buffer.has_velocity:
             raise SystemExit(
                 f"a1-train: {self.run_dir} was saved without replayed velocities, which the velocity curriculum "
                 "relabels; start a new --out with --resume-from RUN/state_light.pt"
             )
         if self.demo_buffer is not None and "demo_buffer" in state:
-            _load_buffer(state, "demo_buffer", self.demo_buffer)
+            load_buffer(state, "demo_buffer", self.demo_buffer)
         torch.set_rng_state(state["torch_rng"])
         self._load_counters(state["counters"])
         self.resumes += 1
         self.wall_s = float(state["wall_s"])
-        self.recent.extend((float(r), int(n), float(v)) for r, n, v in _recent_rows(state["recent"]))
+        self.recent.extend((float(r), int(n), float(v)) for r, n, v in recent_rows(state["recent"]))
         self.best_return = float(state["best_return"])
         self.load_curriculum(state)
-        _truncate_log(self.run_dir / LOG_FILE, self.env_steps)
+        truncate_log(self.run_dir / LOG_FILE, self.env_steps)
 
     def export_policy(self, folder: Path, actor_state: dict | None = None) -> None:
         """The actor (or the weights `actor_state`, e.g. those a test episode ran) as a policy folder."""
@@ -321,7 +300,7 @@ class Trainer:
             self.seed_with_demonstrations()
         epochs = cfg.epoch_steps > 0
         fresh_columns = EPOCH_LOG_COLUMNS if epochs else LOG_COLUMNS
-        columns = _log_columns(self.run_dir / LOG_FILE, fresh_columns)
+        columns = log_columns(self.run_dir / LOG_FILE, fresh_columns)
         log_file = open(self.run_dir / LOG_FILE, "a", newline="")  # noqa: SIM115 - kept open for the run
         log = csv.DictWriter(log_file, columns, extrasaction="ignore")
         if columns is fresh_columns:
@@ -443,131 +422,3 @@ class Trainer:
                 proc.join(timeout=10)
                 if proc.is_alive():
                     proc.terminate()
-
-
-def resumed_config(cfg: RunConfig, run_dir: Path, total_steps: int | None = None) -> RunConfig:
-    """The settings of a run to resume: a folder that holds a checkpoint keeps those it started with (its
-    config.json), so a later change of defaults never alters a running experiment; only `total_steps`, when the
-    new command gives it, changes. A fresh folder takes `cfg`."""
-    saved_path = run_dir / "config.json"
-    if not (run_dir / STATE_FILE).exists() or not saved_path.exists():
-        return cfg
-    saved = RunConfig.from_dict(json.loads(saved_path.read_text()))
-    changed = sorted(k for k, v in cfg.to_dict().items() if k != "total_steps" and saved.to_dict().get(k) != v)
-    if changed:
-        print(f"a1-train: resuming {run_dir} with its own settings (the command differs in {', '.join(changed)})")
-    return dataclasses.replace(saved, total_steps=saved.total_steps if total_steps is None else total_steps)
-
-
-# the settings a continuation must share with its state: they fix what the networks' inputs and outputs mean
-# (the inputs' layout, the contact model and gait period behind them, the action mapping) and which learner's
-# networks the state holds; any other setting may change (a new reward, terrain or seed), and is named
-NETWORK_MEANING = {"task", "contact_mode", "gait_period", "action_mapping", "sac.algorithm", "sac.hidden"}
-# a continuation's own business: how long, how fast, how the refill goes
-CONTINUATION_FREE = {"total_steps", "start_steps", "light_resume_critic_steps", "learner_threads", "checkpoint_every"}
-
-
-def _inputs(cfg: RunConfig) -> str:
-    return f"inputs {[e.label for e in cfg.layout.entries]}"
-
-
-def _check_continuation(saved: RunConfig, written: dict, cfg: RunConfig, path: Path) -> None:
-    """Refuse a state whose networks mean something else than this run's; name the other settings the command
-    changes (`written`: the settings as the state holds them; those it predates are this version's defaults)."""
-    old, new = flatten(saved.to_dict()), flatten(cfg.to_dict())
-    wrong = [f"{k} {old.get(k)!r} there, {new.get(k)!r} here" for k in sorted(NETWORK_MEANING) if old[k] != new[k]]
-    if saved.layout != cfg.layout:  # compared as layouts: a named layout and its list of states are one
-        wrong.insert(0, f"{_inputs(saved)} (states {saved.states!r}) there, {_inputs(cfg)} here")
-    widths = [c.sac.critic_hidden or c.sac.hidden for c in (saved, cfg)]
-    if tuple(widths[0]) != tuple(widths[1]):
-        wrong.append(f"critic widths {list(widths[0])} there, {list(widths[1])} here")
-    if wrong:
-        raise SystemExit(
-            f"a1-train: {path} cannot continue as this run: its networks were trained with {'; '.join(wrong)}; "
-            "give the command the state's settings, or train from scratch"
-        )
-    held = flatten(written)
-    layout_keys = {"states", "phase", "history_length", "history_spacing", "sac.critic_hidden"}
-    changed = sorted(
-        k
-        for k in held
-        if k in new and held[k] != new[k] and old[k] != new[k] and k not in CONTINUATION_FREE | layout_keys
-    )
-    if changed:
-        print(f"a1-train: continuing {path} with this command's {', '.join(changed)} (the state's differ)", flush=True)
-
-
-def _read_state(path: Path) -> dict:
-    """A checkpoint file, or one clear line: missing, damaged (a copy cut short) or not a training state."""
-    if not path.is_file():
-        raise SystemExit(f"a1-train: {path} does not exist; give a run's state_light.pt or a staged training_state.pt")
-    try:
-        state = torch.load(path, weights_only=True)
-    except Exception as err:  # noqa: BLE001 - pickle, zip and torch errors of a damaged file alike
-        raise SystemExit(
-            f"a1-train: {path} cannot be read as a training state ({type(err).__name__}); it may be cut short: "
-            "use an intact copy (a staged training_state.pt, or the run's state_light.pt)"
-        ) from None
-    if not isinstance(state, dict) or not {"config", "sac", "counters"} <= state.keys():
-        raise SystemExit(f"a1-train: {path} is not a training state (no config, networks and counters in it)")
-    return state
-
-
-def _state_config(state: dict, path: Path) -> RunConfig:
-    try:
-        return RunConfig.from_dict(json.loads(state["config"]))
-    except (TypeError, ValueError, KeyError) as err:
-        raise SystemExit(f"a1-train: {path} holds settings this version cannot read ({err})") from None
-
-
-def _load_networks(agent, state: dict, path: Path) -> None:
-    try:
-        agent.load_state_dict(state["sac"])
-    except (KeyError, RuntimeError, ValueError) as err:
-        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        raise SystemExit(f"a1-train: {path}: its networks do not fit this run's ({first})") from None
-
-
-def _buffer_state(buffer: ReplayBuffer) -> tuple[dict[str, torch.Tensor], str]:
-    """A replay buffer's filled part and its sampling RNG state, as a checkpoint holds them."""
-    return (
-        {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in buffer.state().items()},
-        json.dumps(buffer.rng.bit_generator.state),
-    )
-
-
-def _load_buffer(state: dict, key: str, buffer: ReplayBuffer) -> None:
-    """The inverse of `_buffer_state`, from the checkpoint's `key` and `key`_rng."""
-    buffer.load_state({k: v.numpy() for k, v in state[key].items()})
-    buffer.rng.bit_generator.state = json.loads(state[f"{key}_rng"])
-
-
-def _log_columns(path: Path, fresh: tuple[str, ...] = LOG_COLUMNS) -> tuple[str, ...]:
-    """The columns of an existing log (older runs lack the newer ones), or `fresh` for a new one."""
-    if not path.exists() or path.stat().st_size == 0:
-        return fresh
-    with open(path, newline="") as f:
-        return tuple(next(csv.reader(f)))
-
-
-def _truncate_log(path: Path, env_steps: int) -> None:
-    """Drop log rows written after the checkpoint a run resumes from, which the resumed run writes again."""
-    if not path.exists():
-        return
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows:
-        return
-    step_column = rows[0].index("env_steps")
-    kept = [rows[0], *(r for r in rows[1:] if r and int(r[step_column]) <= env_steps)]
-    if len(kept) < len(rows):
-        tmp = path.with_suffix(".tmp")
-        with open(tmp, "w", newline="") as f:
-            csv.writer(f).writerows(kept)
-        os.replace(tmp, path)
-
-
-def _recent_rows(recent: torch.Tensor) -> list[list[float]]:
-    """Saved recent episodes; checkpoints from before speeds were kept have two columns (speed NaN)."""
-    rows = recent.tolist()
-    return [row if len(row) >= 3 else [*row, float("nan")] for row in rows]

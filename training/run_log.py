@@ -1,0 +1,62 @@
+"""A run's log.csv: its columns (older runs lack the newer ones), and rows dropped back to the checkpoint a
+resumed run starts from, so the log of a stopped and resumed run reads as one run's."""
+
+from __future__ import annotations
+
+import csv
+import os
+from pathlib import Path
+
+import torch
+
+LOG_FILE = "log.csv"
+_COUNTS = ("env_steps", "updates", "episodes")
+_LOSSES = ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing")
+_PROGRESS = ("env_steps_per_s", "wall_s", "forward_velocity", "target_velocity")
+LOG_COLUMNS = (*_COUNTS, "return_mean", "length_mean", *_LOSSES, *_PROGRESS, "bc", "bc_kept")
+# the paper's loop: per epoch, with the test episodes and where the time went
+EPOCH_LOG_COLUMNS = (
+    *_COUNTS,
+    "epoch",
+    "return_mean",
+    "length_mean",
+    "test_return",
+    "test_length",
+    "test_velocity",
+    *_LOSSES,
+    *_PROGRESS[:1],
+    "collect_s",
+    "update_s",
+    *_PROGRESS[1:],
+)
+
+
+def log_columns(path: Path, fresh: tuple[str, ...] = LOG_COLUMNS) -> tuple[str, ...]:
+    """The columns of an existing log (older runs lack the newer ones), or `fresh` for a new one."""
+    if not path.exists() or path.stat().st_size == 0:
+        return fresh
+    with open(path, newline="") as f:
+        return tuple(next(csv.reader(f)))
+
+
+def truncate_log(path: Path, env_steps: int) -> None:
+    """Drop log rows written after the checkpoint a run resumes from, which the resumed run writes again."""
+    if not path.exists():
+        return
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return
+    step_column = rows[0].index("env_steps")
+    kept = [rows[0], *(r for r in rows[1:] if r and int(r[step_column]) <= env_steps)]
+    if len(kept) < len(rows):
+        tmp = path.with_suffix(".tmp")
+        with open(tmp, "w", newline="") as f:
+            csv.writer(f).writerows(kept)
+        os.replace(tmp, path)
+
+
+def recent_rows(recent: torch.Tensor) -> list[list[float]]:
+    """Saved recent episodes; checkpoints from before speeds were kept have two columns (speed NaN)."""
+    rows = recent.tolist()
+    return [row if len(row) >= 3 else [*row, float("nan")] for row in rows]
