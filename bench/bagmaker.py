@@ -9,7 +9,7 @@ from a1_bag.bagfile import BagWriter, qos_profile
 from a1_core import convention as cv
 from a1_core.controller import PolicyController
 from a1_core.rotations import quat_to_matrix
-from a1_ros.typestore import typestore
+from a1_core.typestore import typestore
 from a1_sim.config import SimConfig
 from a1_sim.rollout import rollout
 

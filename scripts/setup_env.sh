@@ -32,12 +32,25 @@ np_inc=$(python -c "import numpy; print(numpy.get_include())")
 done
 
 # The project's own Python packages, editable, so the venv runs the working tree.
-if ! python -c "import a1_core, a1_ros, a1_sim, a1_bag, a1_policy, a1_saliency, training" 2>/dev/null \
+packages=(a1_core a1_ros a1_sim a1_bag a1_bag_transport a1_policy a1_saliency a1_bringup)
+scripts=(a1-stack a1-record a1-play a1-saliency a1-train a1-bench sim_node policy_node recorder_node)
+editable() {
+  local args=()
+  for package in "${packages[@]}"; do args+=(-e "ros_ws/src/$package"); done
+  pip install --quiet --no-deps --no-build-isolation "${args[@]}" -e . 2>&1 \
+    | grep -v -E "BuildBackendWarning|!!|\*\*\*|Please be careful|name as your package|with strategy|^ *$" || true
+}
+if ! python -c "import $(IFS=,; echo "${packages[*]}"), training" 2>/dev/null \
    || [ "$(cat "$venv/.editable.sha" 2>/dev/null)" != "$(cat ros_ws/src/*/setup.py pyproject.toml | sha256sum)" ]; then
   echo "[setup] installing the project's packages (editable)"
-  pip install --quiet --no-deps --no-build-isolation \
-    -e ros_ws/src/a1_core -e ros_ws/src/a1_ros -e ros_ws/src/a1_sim -e ros_ws/src/a1_bag \
-    -e ros_ws/src/a1_policy -e ros_ws/src/a1_saliency -e ros_ws/src/a1_bringup -e . 2>&1 | grep -v -E "BuildBackendWarning|!!|\*\*\*|Please be careful|name as your package|with strategy|^ *$" || true
+  editable
+  for exe in "${scripts[@]}"; do  # a command that moved between packages can be removed by the old one's uninstall
+    if [ ! -x "$venv/bin/$exe" ]; then
+      echo "[setup] $exe went missing in the reinstall (it moved between packages): installing once more"
+      editable
+      break
+    fi
+  done
   cat ros_ws/src/*/setup.py pyproject.toml | sha256sum > "$venv/.editable.sha"
 fi
 

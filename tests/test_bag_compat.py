@@ -7,8 +7,8 @@ from __future__ import annotations
 import pytest
 import yaml
 from a1_bag.bagfile import METADATA, BagWriter, qos_profile
+from a1_core.typestore import typestore
 from a1_msgs.msg import JointTargets
-from a1_ros.typestore import typestore
 from mcap.reader import make_reader
 from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 import yaml
 from a1_bag.bagfile import METADATA, BagError, BagWriter, deserialize, read_messages
+from a1_core.typestore import a1_msgs_dir
 from a1_msgs.msg import JointTargets
-from a1_ros.typestore import a1_msgs_dir
 from rclpy.serialization import serialize_message
 
 TOPIC = "/a1/joint_targets"
@@ -191,7 +191,7 @@ def test_a_message_recorded_with_an_older_definition_decodes_by_the_definition_t
 
 
 def test_the_player_refuses_to_replay_a_topic_recorded_with_another_definition(tmp_path, monkeypatch, capsys):
-    from a1_bag import player_node
+    from a1_bag_transport import player_node
 
     bag, _ = _old_samples_bag(tmp_path / "old", monkeypatch)
     with pytest.raises(SystemExit) as stop:
@@ -220,7 +220,7 @@ def test_a_bag_recorded_with_the_installed_definitions_is_not_taken_for_another(
     ],
 )
 def test_the_player_refuses_numbers_it_cannot_play_by(tmp_path, flags, capsys):
-    from a1_bag import player_node
+    from a1_bag_transport import player_node
 
     with pytest.raises(SystemExit) as stop:
         player_node.main(["a1-play", str(_write(tmp_path / "bag", range(3))), *flags])
@@ -228,7 +228,7 @@ def test_the_player_refuses_numbers_it_cannot_play_by(tmp_path, flags, capsys):
 
 
 def test_the_recorder_refuses_an_output_it_cannot_create_in_one_line(tmp_path, capfd):
-    from a1_bag import recorder_node
+    from a1_bag_transport import recorder_node
 
     (tmp_path / "taken").write_text("a file where the bag folder would go")
     with pytest.raises(SystemExit) as stop:
@@ -243,7 +243,7 @@ def test_a_compressed_bag_recorded_elsewhere_is_read_whole(tmp_path, mode):
     """`ros2 bag record --compression-mode file|message --compression-format zstd` (here written by rosbags, an
     implementation of rosbag2's formats): a complete bag is read as rosbag2's readers read it. Before, the
     file-compressed one was refused as "not an MCAP file" and the message-compressed one as "not CDR-encoded"."""
-    from a1_ros.typestore import typestore
+    from a1_core.typestore import typestore
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.rosbag2.writer import CompressionFormat, CompressionMode
 

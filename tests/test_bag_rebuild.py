@@ -13,7 +13,7 @@ from a1_core import convention as cv
 from a1_core.checkpoint import load_policy
 from a1_core.sensor_samples import SAMPLE_FIELDS
 from a1_core.states import phase_vector
-from a1_ros.typestore import typestore
+from a1_core.typestore import typestore
 from a1_saliency.bagdata import load_episodes
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -11,7 +11,7 @@ import sys
 CORE_PACKAGES = ("a1_core", "a1_saliency")
 CORES = (
     "a1_bag.bagfile",
-    "a1_ros.typestore",
+    "a1_core.typestore",
     "a1_sim.config",
     "a1_sim.terrain",
     "training.sac",
@@ -51,7 +51,7 @@ def test_the_cores_import_without_ros_or_pybullet():
 
 def test_the_parameter_tables_a1_stack_checks_import_without_ros_or_torch():
     """a1-stack refuses a bad parameter file before any node starts, so the tables it checks against load fast."""
-    tables = ("a1_policy.node_parameters", "a1_bag.recorder_params")
+    tables = ("a1_policy.node_parameters", "a1_bag_transport.recorder_params")
     code = PROBE.format(blocked=(*BLOCKED, "torch"), cores=tables, packages=())
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr

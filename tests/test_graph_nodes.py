@@ -116,7 +116,9 @@ def test_watchdog_holds_when_the_estimator_stops(tmp_path):
     try:
         recorder = procs.start(
             "recorder",
-            node_cmd("a1_bag.recorder_node", "-p", f"output:={bag}", "-p", "topics:=[/a1/joint_targets,/clock]"),
+            node_cmd(
+                "a1_bag_transport.recorder_node", "-p", f"output:={bag}", "-p", "topics:=[/a1/joint_targets,/clock]"
+            ),
         )
         estimator = procs.start("estimator", node_cmd("a1_policy.estimator_node", "-p", "use_sim_time:=true"))
         procs.start("policy", node_cmd("a1_policy.policy_node", "-p", f"policy:={policy}", "-p", "use_sim_time:=true"))
@@ -161,8 +163,8 @@ def test_recorder_survives_sigkill_and_finalises_on_sigint(tmp_path):
     procs = Procs(env, tmp_path / "logs")
     killed, clean = tmp_path / "killed", tmp_path / "clean"
     try:
-        rec_kill = procs.start("rec_kill", node_cmd("a1_bag.recorder_node", "-p", f"output:={killed}"))
-        rec_clean = procs.start("rec_clean", node_cmd("a1_bag.recorder_node", "-p", f"output:={clean}"))
+        rec_kill = procs.start("rec_kill", node_cmd("a1_bag_transport.recorder_node", "-p", f"output:={killed}"))
+        rec_clean = procs.start("rec_clean", node_cmd("a1_bag_transport.recorder_node", "-p", f"output:={clean}"))
         procs.start("estimator", node_cmd("a1_policy.estimator_node", "-p", "use_sim_time:=true"))
         procs.start("policy", node_cmd("a1_policy.policy_node", "-p", f"policy:={policy}", "-p", "use_sim_time:=true"))
         procs.start(
@@ -219,11 +221,11 @@ def test_player_round_trip(tmp_path):
     procs = Procs(env, tmp_path / "logs2")
     replayed = tmp_path / "replayed"
     try:
-        recorder = procs.start("recorder", node_cmd("a1_bag.recorder_node", "-p", f"output:={replayed}"))
+        recorder = procs.start("recorder", node_cmd("a1_bag_transport.recorder_node", "-p", f"output:={replayed}"))
         time.sleep(2.0)
         player = procs.start(
             "player",
-            [*node_cmd("a1_bag.player_node")[:4], str(original), "--rate", "2", "--wait-subscribers", "2"],
+            [*node_cmd("a1_bag_transport.player_node")[:4], str(original), "--rate", "2", "--wait-subscribers", "2"],
         )
         assert player.wait(timeout=60) == 0, procs.log("player")
         time.sleep(1.0)
@@ -265,7 +267,7 @@ def test_reset_service_starts_a_new_episode(tmp_path):
         recorder = procs.start(
             "recorder",
             node_cmd(
-                "a1_bag.recorder_node",
+                "a1_bag_transport.recorder_node",
                 "-p",
                 f"output:={bag}",
                 "-p",

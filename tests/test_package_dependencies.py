@@ -11,7 +11,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "ros_ws/src"
 PACKAGES = sorted(p.parent.name for p in SRC.glob("*/package.xml"))
-NO_ROS = {"a1_core", "a1_saliency"}  # importable without ROS: training and the offline tools use them
+NO_ROS = {"a1_core", "a1_bag", "a1_saliency"}  # importable without ROS: training and the offline tools use them
 
 
 def declared(package: str) -> set[str]:

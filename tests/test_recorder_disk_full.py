@@ -32,7 +32,7 @@ def test_the_recorder_stops_with_one_line_and_keeps_the_flushed_messages(tmp_pat
     try:
         log = open(tmp_path / "logs" / "recorder.log", "w")  # noqa: SIM115
         recorder = subprocess.Popen(
-            node_cmd("a1_bag.recorder_node", "-p", f"output:={bag}", "-p", "flush_period:=0.1"),
+            node_cmd("a1_bag_transport.recorder_node", "-p", f"output:={bag}", "-p", "flush_period:=0.1"),
             env=env,
             stdout=log,
             stderr=subprocess.STDOUT,

@@ -36,7 +36,7 @@ def ros_context(tmp_path):
 
 def test_a_silent_publishers_offer_is_recorded_as_discovery_reports_it(ros_context, tmp_path):
     from a1_bag.bagfile import METADATA
-    from a1_bag.recorder_node import RecorderNode
+    from a1_bag_transport.recorder_node import RecorderNode
     from a1_ros import ros_io
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node

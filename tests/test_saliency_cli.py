@@ -12,7 +12,7 @@ from a1_core.controller import PolicyController
 from a1_core.kinematics import leg_points_base
 from a1_core.layouts import Layout
 from a1_core.rotations import quat_to_matrix
-from a1_ros.typestore import typestore
+from a1_core.typestore import typestore
 from a1_saliency.bagdata import load_episodes
 from graph_helpers import LOCKSTEP_CONFIG, ros_env, stack_run, wobbly_policy
 from PIL import Image

@@ -16,7 +16,8 @@ EXECUTABLES = {
     "a1_ros": [],
     "a1_sim": ["sim_node"],
     "a1_policy": ["estimator_node", "policy_node", "control_node", "saliency_node"],
-    "a1_bag": ["recorder_node", "player_node", "a1-record", "a1-play"],
+    "a1_bag": [],
+    "a1_bag_transport": ["recorder_node", "player_node", "a1-record", "a1-play"],
     "a1_saliency": ["a1-saliency"],
     "a1_bringup": ["a1-stack"],
 }

@@ -3,17 +3,12 @@
 <package format="3">
   <name>a1_bag</name>
   <version>0.1.0</version>
-  <description>MCAP bags as ros2 bag record -s mcap writes them: writer, reader, and the recorder and player nodes.</description>
+  <description>Bag files as ros2 bag record -s mcap writes them, written and read without ROS: the MCAP writer, and the reader of complete bags (through rosbags) and of unfinished or damaged ones (salvage). a1_bag_transport records and plays them on a live graph.</description>
   <maintainer email="a1-stack@example.com">A1 stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>a1_core</exec_depend>
-  <exec_depend>a1_ros</exec_depend>
   <exec_depend>a1_msgs</exec_depend>
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>ament_index_python</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
 

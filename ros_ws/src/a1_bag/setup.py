@@ -1,5 +1,3 @@
-from glob import glob
-
 from setuptools import find_packages, setup
 
 PACKAGE = "a1_bag"
@@ -11,20 +9,11 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
-        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
-        (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
-    install_requires=["setuptools", "numpy", "rosbags", "mcap"],
+    install_requires=["setuptools", "pyyaml", "rosbags", "mcap"],
     extras_require={"test": ["pytest"]},
     zip_safe=True,
-    description="MCAP bags as ros2 bag record -s mcap writes them: writer, reader, and the recorder and player nodes.",
+    description="Bag files as ros2 bag record -s mcap writes them, written and read without ROS.",
     license="Apache-2.0",
-    entry_points={
-        "console_scripts": [
-            "recorder_node = a1_bag.recorder_node:main",
-            "player_node = a1_bag.player_node:main",
-            "a1-record = a1_bag.recorder_node:main",
-            "a1-play = a1_bag.player_node:main",
-        ]
-    },
+    entry_points={"console_scripts": []},
 )

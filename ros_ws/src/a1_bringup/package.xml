@@ -12,7 +12,7 @@
   <exec_depend>a1_msgs</exec_depend>
   <exec_depend>a1_sim</exec_depend>
   <exec_depend>a1_policy</exec_depend>
-  <exec_depend>a1_bag</exec_depend>
+  <exec_depend>a1_bag_transport</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>

@@ -7,6 +7,7 @@
   <maintainer email="a1-stack@example.com">A1 stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-torch</exec_depend>
   <exec_depend>python3-safetensors</exec_depend>

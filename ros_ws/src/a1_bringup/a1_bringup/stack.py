@@ -27,7 +27,7 @@ from a1_sim import sim_parameters
 from a1_sim.config import SCENARIOS
 
 NODES = {  # parameter-file key -> python module of the node
-    "a1_recorder": "a1_bag.recorder_node",
+    "a1_recorder": "a1_bag_transport.recorder_node",
     "a1_saliency_live": "a1_policy.saliency_node",
     "a1_estimator": "a1_policy.estimator_node",
     "a1_policy": "a1_policy.policy_node",
@@ -56,7 +56,7 @@ COMMON_PARAMETERS = {"use_sim_time"}  # every ROS 2 node has it
 
 def known_parameters() -> dict[str, set[str]]:
     """Each node's parameter names, from the nodes' own declarations (nested names joined with '.')."""
-    from a1_bag import recorder_params
+    from a1_bag_transport import recorder_params
     from a1_policy import node_parameters as nodes  # the tables alone: no rclpy, no torch
 
     return {

@@ -119,7 +119,7 @@ def generate_launch_description() -> LaunchDescription:
                 condition=IfCondition(LaunchConfiguration("live_saliency")),
             ),
             _graph_node(
-                package="a1_bag",
+                package="a1_bag_transport",
                 executable="recorder_node",
                 name="a1_recorder",
                 parameters=[config, {"output": record}],

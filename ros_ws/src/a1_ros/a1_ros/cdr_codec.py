@@ -2,7 +2,7 @@
 
 The nodes send and read a few message types at 500 Hz. Building a Python message and letting rclpy
 serialise it (or parse one to copy a few numbers out) costs tens of microseconds each, a large share
-of a core. Here the field layout comes from the type's definition in the typestore (a1_ros.typestore:
+of a core. Here the field layout comes from the type's definition in the typestore (a1_core.typestore:
 Jazzy's types and a1_msgs, parsed from their .msg text), so no message has hand-placed offsets:
 
 - `Encoder`: a message whose strings and sequence lengths are fixed (frame ids, joint names, array
@@ -21,9 +21,8 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
+from a1_core.typestore import typestore
 from rosbags.typesys.store import Nodetype
-
-from a1_ros.typestore import typestore
 
 PRIMITIVES = {
     "bool": "?",
@@ -56,7 +55,7 @@ def fields_of(type_name: str) -> list[tuple[str, Field]]:
     try:
         return typestore().fielddefs[type_name][1]
     except KeyError:
-        raise KeyError(f"message type '{type_name}' is not in the typestore (a1_ros.typestore)") from None
+        raise KeyError(f"message type '{type_name}' is not in the typestore (a1_core.typestore)") from None
 
 
 def _uniform_kind(node: Any, detail: Any) -> str | None:

@@ -7,8 +7,8 @@ import struct
 
 import numpy as np
 import pytest
+from a1_core.typestore import typestore
 from a1_ros.cdr_codec import PRIMITIVES, CdrError, Decoder, Encoder, fields_of
-from a1_ros.typestore import typestore
 from rosbags.typesys.store import Nodetype
 
 TYPES = (

@@ -16,6 +16,7 @@ from dataclasses import replace
 from typing import Any, cast
 
 import rclpy
+from a1_bag.bagfile import BagWriteError, BagWriter, qos_profile
 from a1_core.arg_types import non_negative_float, non_negative_int
 from a1_ros import ros_io
 from rclpy.clock import Clock, ClockType
@@ -24,9 +25,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from a1_bag.bagfile import BagWriteError, BagWriter, qos_profile
-from a1_bag.msgtypes import get_message
-from a1_bag.recorder_params import LATCHED, PARAMETERS, SENSOR, STACK_TYPES
+from a1_bag_transport.msgtypes import get_message
+from a1_bag_transport.recorder_params import LATCHED, PARAMETERS, SENSOR, STACK_TYPES
 
 
 class RecorderNode(Node):

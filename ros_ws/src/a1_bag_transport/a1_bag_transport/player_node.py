@@ -15,11 +15,11 @@ import time
 
 import rclpy
 import yaml
+from a1_bag.bagfile import BagError, definition_changed, read_messages
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-from a1_bag.bagfile import BagError, definition_changed, read_messages
-from a1_bag.msgtypes import get_message
+from a1_bag_transport.msgtypes import get_message
 
 CLOCK_HZ = 40.0  # ros2 bag play --clock's rate when given no value
 _ENUM = {"reliable": "1", "transient_local": "1"}  # older metadata writes the rmw enum values
