@@ -18,7 +18,7 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("a1_core", "a1_ros", "a1_sim", "a1_bag", "a1_policy", "a1_saliency")
+PACKAGES = ("a1_core", "a1_ros", "a1_sim", "a1_bag", "a1_bag_transport", "a1_policy", "a1_saliency", "a1_bringup")
 
 
 def _round(only: list[str], pythonpath: str | None) -> dict:

@@ -33,7 +33,7 @@ done
 
 # The project's own Python packages, editable, so the venv runs the working tree.
 packages=(a1_core a1_ros a1_sim a1_bag a1_bag_transport a1_policy a1_saliency a1_bringup)
-scripts=(a1-stack a1-record a1-play a1-saliency a1-train a1-bench sim_node policy_node recorder_node)
+scripts=(a1-stack a1-record a1-play a1-saliency a1-train a1-bench sim_node policy_node recorder_node player_node)
 editable() {
   local args=()
   for package in "${packages[@]}"; do args+=(-e "ros_ws/src/$package"); done
@@ -44,13 +44,15 @@ if ! python -c "import $(IFS=,; echo "${packages[*]}"), training" 2>/dev/null \
    || [ "$(cat "$venv/.editable.sha" 2>/dev/null)" != "$(cat ros_ws/src/*/setup.py pyproject.toml | sha256sum)" ]; then
   echo "[setup] installing the project's packages (editable)"
   editable
-  for exe in "${scripts[@]}"; do  # a command that moved between packages can be removed by the old one's uninstall
-    if [ ! -x "$venv/bin/$exe" ]; then
-      echo "[setup] $exe went missing in the reinstall (it moved between packages): installing once more"
-      editable
-      break
-    fi
-  done
+  missing() { for exe in "${scripts[@]}"; do [ -x "$venv/bin/$exe" ] || echo "$exe"; done; }
+  if [ -n "$(missing)" ]; then  # a command that moved between packages can be removed by the old one's uninstall
+    echo "[setup] $(missing | tr '\n' ' ')went missing in the reinstall (moved between packages): installing again"
+    editable
+  fi
+  if [ -n "$(missing)" ]; then
+    echo "[setup] error: $(missing | tr '\n' ' ')still missing after installing the packages; see pip's output above" >&2
+    exit 1
+  fi
   cat ros_ws/src/*/setup.py pyproject.toml | sha256sum > "$venv/.editable.sha"
 fi
 

@@ -258,3 +258,26 @@ def test_a_compressed_bag_recorded_elsewhere_is_read_whole(tmp_path, mode):
     messages, report = read_messages(bag)
     assert _steps(messages) == list(range(30)) and not report.warnings and report.finalised
     assert messages[0].definition  # the stored definition comes with each message
+    assert read_messages(bag, {"/not_recorded"})[0] == []  # (rosbags reads an empty selection as "all")
+
+
+def test_a_compressed_bag_that_yields_fewer_messages_than_it_lists_is_refused(tmp_path):
+    """rosbags trusts a file's summary without its CRC (a flipped byte there lost messages silently): what it
+    reads is counted against the bag's own count, and a shortfall is one error line, never a short result."""
+    from a1_core.typestore import typestore
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.rosbag2.writer import CompressionFormat, CompressionMode
+
+    bag = tmp_path / "bag"
+    writer = Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.set_compression(CompressionMode.FILE, CompressionFormat.ZSTD)
+    with writer:
+        connection = writer.add_connection(TOPIC, "a1_msgs/msg/JointTargets", typestore=typestore())
+        for step in range(30):
+            msg = JointTargets(joint_names=["j"] * 12, position=[0.0] * 12, step=step)
+            writer.write(connection, step * 40_000_000, bytes(serialize_message(msg)))
+    info = yaml.safe_load((bag / METADATA).read_text())
+    info["rosbag2_bagfile_information"]["topics_with_message_count"][0]["message_count"] = 31
+    (bag / METADATA).write_text(yaml.safe_dump(info))
+    with pytest.raises(BagError, match="30 of 31"):
+        read_messages(bag)

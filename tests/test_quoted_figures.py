@@ -627,10 +627,12 @@ def test_the_light_resume_with_the_critic_hold_is_quoted_from_its_log():
 
 
 def test_the_scratch_family_table_quotes_trot_irrelevant_s_evaluation():
-    result = json.loads((ROOT / "policies/scratch/trot_irrelevant/eval.json").read_text())
+    folder = ROOT / "policies/scratch/trot_irrelevant"
+    result = json.loads((folder / "eval.json").read_text())
+    steps = json.loads((folder / "policy.json").read_text())["produced_by"]["env_steps"]  # the staged best's
     table = (ROOT / "policies/scratch/README.md").read_text()
     speed = result["mean_metrics"]["mean_forward_velocity"]
-    assert f"({result['successes']}/{result['episodes']}, {speed:.3f} m/s at 278k steps)" in table
+    assert f"({result['successes']}/{result['episodes']}, {speed:.3f} m/s at {round(steps / 1000)}k steps)" in table
 
 
 def test_training_readme_quotes_the_learner_comparison_as_generated():

@@ -3,7 +3,7 @@
 <package format="3">
   <name>a1_bag</name>
   <version>0.1.0</version>
-  <description>Bag files as ros2 bag record -s mcap writes them, written and read without ROS: the MCAP writer, and the reader of complete bags (through rosbags) and of unfinished or damaged ones (salvage). a1_bag_transport records and plays them on a live graph.</description>
+  <description>Bag files as ros2 bag record -s mcap writes them, written and read without ROS: the MCAP writer, and a reader that checks every chunk, salvages unfinished or damaged files and reads compressed and sqlite3 bags through rosbags. a1_bag_transport records and plays them on a live graph.</description>
   <maintainer email="a1-stack@example.com">A1 stack maintainers</maintainer>
   <license>Apache-2.0</license>
 

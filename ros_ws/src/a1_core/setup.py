@@ -14,7 +14,7 @@ setup(
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
     ],
-    install_requires=["setuptools", "numpy", "torch", "safetensors"],
+    install_requires=["setuptools", "numpy", "torch", "safetensors", "rosbags"],
     extras_require={"test": ["pytest"]},
     zip_safe=True,
     description="The A1 conventions and the no-ROS, no-PyBullet cores (states, estimator, tasks, network, checkpoint).",

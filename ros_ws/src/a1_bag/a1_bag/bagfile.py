@@ -5,10 +5,10 @@ as received. Chunks are flushed to disk at least every `flush_period` seconds an
 rewritten then, so a recorder killed with SIGKILL loses at most the last chunk; a clean close
 writes the MCAP summary and final metadata, as `ros2 bag record -s mcap` leaves them.
 
-Reader: a complete bag (metadata.yaml says so) is read through rosbags, which implements rosbag2's storage
-plugins, split files and compression and checks every chunk's CRC. An unfinished or damaged bag is read here,
-file by file as metadata.yaml lists them: a corrupt chunk is skipped and named, the rest is used, and an
-unfinished file (no summary, torn last record) is salvaged, with a report of how much was lost.
+Reader: an MCAP bag is read here, file by file as metadata.yaml lists them: every chunk's CRC is checked, a
+corrupt chunk is skipped and named, the rest is used, and an unfinished file (no summary, torn last record) is
+salvaged, with a report of how much was lost. A compressed or sqlite3 bag goes through rosbags, which implements
+rosbag2's storage plugins and compression, with its counts checked against the bag's own.
 """
 
 from __future__ import annotations
@@ -448,35 +448,42 @@ def bag_topics(path: str | Path) -> set[str]:
 def read_messages(path: str | Path, topics: set[str] | None = None) -> tuple[list[BagMessage], ReadReport]:
     """All messages of `topics` (all when None) in log-time order, from every file of the bag.
 
-    A complete bag goes through rosbags (as any rosbag2 tool reads it: compressed or split, either storage). If
-    that fails, or the bag is unfinished, it is read chunk by chunk here. Every chunk's CRC is checked: a corrupt
-    chunk is skipped with a warning naming the time range it held, and the rest of the file is used (channels
-    and schemas defined in a lost chunk come back from the summary, which repeats them). Unfinished files (no
-    summary, a torn last record) are salvaged; the report says what was lost."""
+    An MCAP bag is read chunk by chunk here. Every chunk's CRC is checked: a corrupt chunk is skipped with a
+    warning naming the time range it held, and the rest of the file is used (channels and schemas defined in a
+    lost chunk come back from the summary, which repeats them). Unfinished files (no summary, a torn last record)
+    are salvaged; the report says what was lost. What this reader cannot open, a compressed bag (rosbag2's file or
+    message compression) or a sqlite3 one, goes through rosbags, its counts checked against the bag's own: rosbags
+    trusts an MCAP file's summary without its CRC, and a flipped byte there lost messages without a word."""
     report = ReadReport(Path(path))
-    if _storage(Path(path)) == "sqlite3":  # rosbag2's default storage, as recorded on a robot
+    info = _bag_info(Path(path))
+    if _storage(Path(path)) == "sqlite3" or _compressed(info):
         return _read_with_rosbags(Path(path), topics, report)
     files = bag_files(path, report)
-    meta = Path(path) / METADATA if Path(path).is_dir() else None
-    if meta is not None and meta.exists():
-        info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+    if info is not None:
         report.expected = int(info.get("message_count", 0) or 0)
         report.finalised = str((info.get("custom_data") or {}).get("finalised", "true")) == "true"
-        if report.finalised:  # a complete bag: read as rosbag2's own readers do (compression, split files)
-            from rosbags.highlevel import AnyReaderError
-            from rosbags.rosbag2 import ReaderError
-
-            try:
-                whole = ReadReport(Path(path), warnings=list(report.warnings))  # (an unlisted file, say)
-                return _read_with_rosbags(Path(path), topics, whole)
-            except (BagError, AnyReaderError, ReaderError, ValueError, OSError, struct.error) as err:
-                # damaged after all (a corrupt chunk, a torn file): read it file by file, which salvages and names
-                report.warnings.append(f"rosbags could not read it whole ({err}); read chunk by chunk instead")
     out: list[BagMessage] = []
     for file in files:
         out.extend(_read_file(file, topics, report))
     out.sort(key=lambda m: m.log_time_ns)
     return out, report
+
+
+def _bag_info(path: Path) -> dict | None:
+    """metadata.yaml's rosbag2_bagfile_information, when the bag is a folder that has one."""
+    meta = path / METADATA
+    if not path.is_dir() or not meta.exists():
+        return None
+    try:
+        info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+    except (yaml.YAMLError, KeyError, TypeError) as err:
+        raise BagError(f"{meta}: unreadable ({type(err).__name__}: {err}); fix or remove metadata.yaml") from None
+    return info if isinstance(info, dict) else None
+
+
+def _compressed(info: dict | None) -> bool:
+    """Whether rosbag2 compressed the bag (by file or by message), which only rosbags reads here."""
+    return bool(info and str(info.get("compression_mode", "") or "").strip().lower() not in ("", "none"))
 
 
 def _storage(path: Path) -> str:
@@ -492,21 +499,35 @@ def _storage(path: Path) -> str:
 
 
 def _read_with_rosbags(path: Path, topics: set[str] | None, report: ReadReport) -> tuple[list[BagMessage], ReadReport]:
-    """A complete bag through rosbags, which implements rosbag2's storage plugins (mcap and sqlite3), split files
-    and compression, and checks each MCAP chunk's CRC (a failed one raises, and the caller salvages instead)."""
-    from rosbags.highlevel import AnyReader, AnyReaderError
+    """A bag through rosbags, which implements rosbag2's storage plugins (mcap and sqlite3), split files and
+    compression. Each topic's messages read must be as many as the bag lists, or the read is refused: a damaged
+    summary can make rosbags return fewer without an error, and a compressed bag cannot be salvaged here."""
+    from collections import Counter
 
+    from rosbags.highlevel import AnyReader
+
+    folder = path if path.is_dir() else path.parent
     try:
-        with AnyReader([path if path.is_dir() else path.parent], default_typestore=typestore()) as reader:
+        with AnyReader([folder], default_typestore=typestore()) as reader:
             connections = [c for c in reader.connections if topics is None or c.topic in topics]
-            out = [
-                BagMessage(c.topic, c.msgtype, t, bytes(raw), _stored_definition(c))
-                for c, t, raw in reader.messages(connections)
-            ]
-            report.messages = sum(c.msgcount for c in reader.connections)
-            report.expected = report.messages
-    except AnyReaderError as err:
-        raise BagError(f"{path}: cannot read the bag ({err})") from None
+            if not connections:  # (rosbags reads an empty selection as no selection)
+                return [], report
+            read: Counter = Counter()
+            out = []
+            for c, t, raw in reader.messages(connections):
+                read[c.id] += 1
+                out.append(BagMessage(c.topic, c.msgtype, t, bytes(raw), _stored_definition(c)))
+            listed = {c.id: c.msgcount for c in reader.connections}
+    except Exception as err:  # noqa: BLE001 - rosbags raises many types for a damaged file: one line for all
+        raise BagError(f"{path}: cannot read the bag ({type(err).__name__}: {err})") from None
+    short = [f"{c.topic} {read[c.id]} of {listed[c.id]}" for c in connections if read[c.id] != listed[c.id]]
+    if short:
+        raise BagError(
+            f"{path}: read fewer or more messages than the bag lists ({'; '.join(short)}): its files may be "
+            "damaged; for a compressed bag, decompress it (ros2 bag decompress) and read that, which salvages"
+        )
+    report.messages = len(out)
+    report.expected = sum(listed.values())
     out.sort(key=lambda m: m.log_time_ns)
     return out, report
 
