@@ -17,6 +17,9 @@ from rclpy.serialization import serialize_message
 from tests.graph_helpers import Procs, node_cmd, ros_env, wait_for
 
 pytestmark = pytest.mark.slow
+PLAYER = "a1_bag_transport.player_node"
+RECORDER = "a1_bag_transport.recorder_node"
+REMAP = "/a1/joint_targets:=/elsewhere"
 
 
 def _bag(folder):
@@ -27,6 +30,18 @@ def _bag(folder):
         writer.write("/a1/joint_targets", serialize_message(msg), step * 40_000_000)
     writer.close()
     return folder
+
+
+def _play_to_the_end(env, executor, *args: str) -> None:
+    """Run a1-play on `args` to its end while `executor` takes what it publishes, then drain."""
+    cmd = [sys.executable, "-m", PLAYER, *args, "--wait-subscribers", "5"]
+    player = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    end = time.monotonic() + 60
+    while player.poll() is None and time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.01)
+    for _ in range(20):
+        executor.spin_once(timeout_sec=0.05)
+    assert player.returncode == 0, player.stdout.read() if player.stdout else ""
 
 
 def _listen(env, topic: str, received: list):
@@ -52,15 +67,7 @@ def test_start_offset_and_remap_play_the_rest_of_the_bag_on_another_topic(tmp_pa
     received: list = []
     context, executor = _listen(env, "/elsewhere", received)
     try:
-        cmd = [sys.executable, "-m", "a1_bag_transport.player_node", str(bag), "--rate", "4", "--start-offset", "1.0"]
-        cmd += ["--remap", "/a1/joint_targets:=/elsewhere", "--wait-subscribers", "5"]
-        player = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        end = time.monotonic() + 60
-        while player.poll() is None and time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.05)
-        for _ in range(20):
-            executor.spin_once(timeout_sec=0.05)
-        assert player.returncode == 0, player.stdout.read()
+        _play_to_the_end(env, executor, str(bag), "--rate", "4", "--start-offset", "1.0", "--remap", REMAP)
     finally:
         rclpy.try_shutdown(context=context)
     assert [m.step for m in received] == list(range(25, 50))  # from 1.0 s of bag time on
@@ -75,17 +82,7 @@ def test_loop_plays_again_until_stopped(tmp_path):
     context, executor = _listen(env, "/a1/joint_targets", received)
     procs = Procs(env, tmp_path / "logs")
     try:
-        cmd = [
-            sys.executable,
-            "-m",
-            "a1_bag_transport.player_node",
-            str(bag),
-            "--rate",
-            "10",
-            "--loop",
-            "--clock",
-            "50",
-        ]
+        cmd = [sys.executable, "-m", PLAYER, str(bag), "--rate", "10", "--loop", "--clock", "50"]
         player = procs.start("player", [*cmd, "--wait-subscribers", "5"])
 
         def looped() -> bool:
@@ -104,7 +101,7 @@ def test_loop_plays_again_until_stopped(tmp_path):
 def test_the_recorder_names_its_default_folder_by_date(tmp_path):
     env = ros_env(tmp_path)
     procs = Procs(env, tmp_path / "logs")
-    cmd = [sys.executable, "-u", "-m", "a1_bag_transport.recorder_node"]
+    cmd = [sys.executable, "-u", "-m", RECORDER]
     proc = subprocess.Popen(cmd, env=env, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         assert wait_for(lambda: list(tmp_path.glob("rosbag2_*/metadata.yaml")), 30)
@@ -119,9 +116,7 @@ def test_the_recorder_splits_by_duration_as_ros2_bag_record_d(tmp_path):
     procs = Procs(env, tmp_path / "logs")
     bag = tmp_path / "bag"
     try:
-        recorder = procs.start(
-            "recorder", [sys.executable, "-u", "-m", "a1_bag_transport.recorder_node", "-o", str(bag), "-d", "0.5"]
-        )
+        recorder = procs.start("recorder", [sys.executable, "-u", "-m", RECORDER, "-o", str(bag), "-d", "0.5"])
         procs.start("sim", node_cmd("a1_sim.sim_node", "-p", "mode:=realtime", "-p", "wait_for_subscribers:=1"))
         assert wait_for(lambda: len(list(bag.glob("*.mcap"))) >= 3, 60), procs.log("recorder")
         assert procs.stop(recorder, signal.SIGINT) == 0, procs.log("recorder")
@@ -137,7 +132,7 @@ def test_the_recorder_splits_by_duration_as_ros2_bag_record_d(tmp_path):
 )
 def test_the_recorder_refuses_a_split_that_is_not_a_size(tmp_path, flag):
     result = subprocess.run(
-        [sys.executable, "-m", "a1_bag_transport.recorder_node", "-o", str(tmp_path / "bag"), *flag],
+        [sys.executable, "-m", RECORDER, "-o", str(tmp_path / "bag"), *flag],
         env=ros_env(tmp_path),
         capture_output=True,
         text=True,
@@ -164,23 +159,7 @@ def test_the_clock_ticks_at_its_rate_in_wall_time_with_the_bag_time(tmp_path):
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
     executor.add_node(node)
     try:
-        cmd = [
-            sys.executable,
-            "-m",
-            "a1_bag_transport.player_node",
-            str(bag),
-            "--clock",
-            "20",
-            "--wait-subscribers",
-            "5",
-        ]
-        player = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        end = time.monotonic() + 60
-        while player.poll() is None and time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.01)
-        for _ in range(20):
-            executor.spin_once(timeout_sec=0.05)
-        assert player.returncode == 0, player.stdout.read()
+        _play_to_the_end(env, executor, str(bag), "--clock", "20")
     finally:
         rclpy.try_shutdown(context=context)
     stamps = [t.clock.sec * 10**9 + t.clock.nanosec for t in ticks]
