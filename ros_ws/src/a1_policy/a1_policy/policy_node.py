@@ -270,8 +270,9 @@ class PolicyNode(Node):
         if self._last_targets is None:
             return  # nothing commanded yet: the robot keeps what it holds
         step = (self._last_step or 0) + 1
-        msg = ros_io.joint_targets_msg(self.get_clock().now().nanoseconds, step, self._last_targets, safe_hold=True)
-        self.pub_targets.publish(msg)
+        self.pub_targets.publish(
+            self.encoders.targets(self.get_clock().now().nanoseconds, step, self._last_targets, safe_hold=True)
+        )
 
     def _watchdog(self) -> None:
         if self._last_input_time is None:

@@ -187,7 +187,8 @@ def ground_truth_feet_msg(ns: int, truth: GroundTruth) -> GroundTruthFeet:
 
 # ---------------------------------------------------------------------------- running nodes
 def joint_targets_msg(ns: int, step: int, q: np.ndarray, safe_hold: bool) -> JointTargets:
-    """Targets for control step `step`, clamped to the joint limits."""
+    """Targets for control step `step`, clamped to the joint limits: the oracle that wire.PolicyOutputEncoders,
+    which the policy node publishes with, is tested against."""
     msg = JointTargets(
         joint_names=list(cv.JOINT_NAMES), position=cv.clamp_to_limits(q).tolist(), step=step, safe_hold=safe_hold
     )

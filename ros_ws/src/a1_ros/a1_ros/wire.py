@@ -304,21 +304,25 @@ STEP_ARRAYS = ("observation", "network_output", "action", "joint_targets")  # Po
 
 
 class PolicyOutputEncoders:
-    """/a1/joint_targets (not safe-hold) and /a1/policy_step for one policy layout."""
+    """/a1/joint_targets (the policy's, and the safe hold's) and /a1/policy_step for one policy layout."""
 
     def __init__(self, labels: list[str], sizes: list[int]) -> None:
         self.labels, self.sizes = list(labels), list(sizes)
-        self._targets = Encoder(
-            "a1_msgs/msg/JointTargets",
-            {"joint_names": list(cv.JOINT_NAMES), "position": [0.0] * cv.NUM_JOINTS},
-            {"stamp": STAMP, "step": "step", "position": "position"},
-        )
+        self._targets = {
+            hold: Encoder(
+                "a1_msgs/msg/JointTargets",
+                {"joint_names": list(cv.JOINT_NAMES), "position": [0.0] * cv.NUM_JOINTS, "safe_hold": hold},
+                {"stamp": STAMP, "step": "step", "position": "position"},
+            )
+            for hold in (False, True)
+        }
         self._step: Encoder | None = None
         self._step_sizes: tuple[int, ...] = ()
 
-    def targets(self, ns: int, step: int, q: np.ndarray) -> bytes:
+    def targets(self, ns: int, step: int, q: np.ndarray, safe_hold: bool = False) -> bytes:
+        """Serialised targets, clamped to the joint limits; `safe_hold` marks the hold of the last good command."""
         position = cv.clamp_to_limits(q).tolist()
-        return self._targets.pack(stamp=stamp_fields(ns), step=(int(step),), position=position)
+        return self._targets[safe_hold].pack(stamp=stamp_fields(ns), step=(int(step),), position=position)
 
     def policy_step(self, ns: int, step: int, obs, network_output, action, joint_targets) -> bytes:
         arrays = [np.asarray(a, dtype=np.float64).ravel() for a in (obs, network_output, action, joint_targets)]

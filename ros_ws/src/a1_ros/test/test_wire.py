@@ -141,6 +141,8 @@ def test_policy_output_encoders_decode_to_the_built_messages():
         obs, net, action = rng.normal(size=17), rng.normal(size=24), rng.uniform(-1, 1, 12)
         targets = deserialize_message(encoders.targets(ns, step, q), JointTargets)
         assert targets == joint_targets_msg(ns, step, q, safe_hold=False)
+        held = deserialize_message(encoders.targets(ns, step, q, safe_hold=True), JointTargets)
+        assert held == joint_targets_msg(ns, step, q, safe_hold=True) and held.safe_hold
         packed = deserialize_message(encoders.policy_step(ns, step, obs, net, action, q), PolicyStep)
         assert packed == policy_step_msg(ns, step, labels, sizes, obs, net, action, q)
 
