@@ -44,6 +44,10 @@ def _scenario(config):
     config["a1_sim"]["ros__parameters"]["sim"]["scenario"] = "lava"
 
 
+def _control_rate(config):
+    config["a1_sim"]["ros__parameters"]["sim"]["control_rate_hz"] = 50.0
+
+
 @pytest.mark.parametrize(
     ("edit", "flags", "expected"),
     [
@@ -52,6 +56,7 @@ def _scenario(config):
         (_set("a1_sim", "duration", -1.0), [], "a1_sim.duration -1.0 must be a number of seconds >= 0"),
         (_set("a1_sim", "duration", 0.0), [], "a1_sim.duration is 0 in lockstep"),
         (_scenario, [], "unknown scenario 'lava'"),
+        (_control_rate, [], "a1_sim.sim.control_rate_hz is 50 but"),
         (None, ["--duration", "0"], "--duration 0 must be a positive number"),
         (None, ["--duration", "-2"], "--duration -2 must be a positive number"),
     ],

@@ -168,6 +168,7 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
     policy["policy"] = str(policy_dir.resolve())
     config.setdefault("a1_estimator", {}).setdefault("ros__parameters", {})
     configure_estimator_from_policy(config["a1_estimator"]["ros__parameters"], policy_dir, path)
+    check_control_rate(sim, config["a1_estimator"]["ros__parameters"]["control_rate_hz"], policy_dir, path)
     if args.live_saliency:
         config.setdefault("a1_saliency_live", {}).setdefault("ros__parameters", {})["policy"] = policy["policy"]
     if args.record:
@@ -197,6 +198,19 @@ def configure_estimator_from_policy(params: dict, policy_dir: Path, config_path:
                 f"with {value!r}; remove it from the parameter file (the policy sets it)"
             )
         params[key] = value
+
+
+def check_control_rate(sim: dict, trained_hz: float, policy_dir: Path, config_path: Path) -> None:
+    """The simulator must step the policy at the rate it was trained at: at another, the estimator's control
+    instants never line up with the simulator's and the graph waits for ever (a lockstep run hung)."""
+    from a1_sim.config import SimConfig
+
+    sim_hz = SimConfig.from_dict(sim.get("sim", {})).control_rate_hz
+    if abs(sim_hz - trained_hz) > 1e-9:
+        raise ConfigError(
+            f"{config_path}: a1_sim.sim.control_rate_hz is {sim_hz:g} but {policy_dir} was trained at "
+            f"{trained_hz:g} Hz; remove it from the parameter file or set {trained_hz:g}"
+        )
 
 
 def start(name: str, module: str, params_file: Path, log_dir: Path, namespace: str = "") -> Child:
