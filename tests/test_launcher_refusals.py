@@ -57,6 +57,7 @@ def _control_rate(config):
         (_set("a1_sim", "duration", 0.0), [], "a1_sim.duration is 0 in lockstep"),
         (_scenario, [], "unknown scenario 'lava'"),
         (_control_rate, [], "a1_sim.sim.control_rate_hz is 50 but"),
+        (_set("a1_estimator", "gait_period", 0.3), [], "a1_estimator.gait_period is 0.3 but"),  # the policy's
         (None, ["--duration", "0"], "--duration 0 must be a positive number"),
         (None, ["--duration", "-2"], "--duration -2 must be a positive number"),
     ],
