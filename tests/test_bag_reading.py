@@ -197,7 +197,7 @@ def test_the_player_refuses_to_replay_a_topic_recorded_with_another_definition(t
     with pytest.raises(SystemExit) as stop:
         player_node.main(["a1-play", str(bag)])
     assert stop.value.code == 2
-    said = capsys.readouterr().out
+    said = capsys.readouterr().err
     assert "/a1/sensor_samples" in said and "--topics" in said
 
 
@@ -224,7 +224,7 @@ def test_the_player_refuses_numbers_it_cannot_play_by(tmp_path, flags, capsys):
 
     with pytest.raises(SystemExit) as stop:
         player_node.main(["a1-play", str(_write(tmp_path / "bag", range(3))), *flags])
-    assert stop.value.code == 2 and "a1-play: --rate and --clock HZ must be" in capsys.readouterr().out
+    assert stop.value.code == 2 and "a1-play: --rate and --clock HZ must be" in capsys.readouterr().err
 
 
 def test_the_recorder_refuses_an_output_it_cannot_create_in_one_line(tmp_path, capfd):

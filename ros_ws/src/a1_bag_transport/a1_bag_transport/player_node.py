@@ -79,27 +79,32 @@ def main(args: list[str] | None = None) -> None:
             "a1-play: --rate and --clock HZ must be positive numbers; --start-offset and --wait-subscribers finite "
             "and not negative",
             flush=True,
+            file=sys.stderr,
         )
         raise SystemExit(2)
     remap = {}
     for rule in opts.remap:
         if ":=" not in rule:
-            print(f"a1-play: --remap {rule!r} is not FROM:=TO", flush=True)
+            print(f"a1-play: --remap {rule!r} is not FROM:=TO", flush=True, file=sys.stderr)
             raise SystemExit(2)
         source, target = rule.split(":=", 1)
         remap[source] = target
     try:
         messages, report = read_messages(opts.bag, set(opts.topics) if opts.topics else None)
     except BagError as err:
-        print(f"a1-play: {err}", flush=True)
+        print(f"a1-play: {err}", flush=True, file=sys.stderr)
         raise SystemExit(2) from None
     for warning in report.warnings:
-        print(f"a1-play: warning: {warning}", flush=True)
+        print(f"a1-play: warning: {warning}", flush=True, file=sys.stderr)
     if messages:
         first = messages[0].log_time_ns + int(opts.start_offset * 1e9)
         messages = [m for m in messages if m.log_time_ns >= first]
     if not messages:
-        print(f"a1-play: {opts.bag} has no messages to play (after --start-offset {opts.start_offset:g} s)", flush=True)
+        print(
+            f"a1-play: {opts.bag} has no messages to play (after --start-offset {opts.start_offset:g} s)",
+            flush=True,
+            file=sys.stderr,
+        )
         raise SystemExit(2)
     changed = _changed_definitions(messages)
     if changed:
@@ -108,6 +113,7 @@ def main(args: list[str] | None = None) -> None:
             "installed; their bytes would be misread by every subscriber: leave them out with --topics, or replay "
             "with the message package the bag was recorded with",
             flush=True,
+            file=sys.stderr,
         )
         raise SystemExit(2)
     qos_text = _offered_qos(opts.bag)
@@ -179,7 +185,7 @@ def _changed_definitions(messages) -> list[str]:
     try:
         return sorted(f"{topic} ({m.type})" for topic, m in first.items() if definition_changed(m))
     except BagError as err:
-        print(f"a1-play: {err}", flush=True)
+        print(f"a1-play: {err}", flush=True, file=sys.stderr)
         raise SystemExit(2) from None
 
 
