@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import random
 import signal
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +22,23 @@ from a1_core.tasks import get_task
 ROOT = Path(__file__).resolve().parents[1]
 LOCKSTEP_CONFIG = ROOT / "ros_ws/src/a1_bringup/config/stack_lockstep.yaml"
 REALTIME_CONFIG = ROOT / "ros_ws/src/a1_bringup/config/stack_realtime.yaml"
+
+
+@contextlib.contextmanager
+def ros_in_this_process(tmp_path: Path, args: list[str] | None = None) -> Iterator[None]:
+    """rclpy in the test process on a private domain, with ROS_HOME and the logs under tmp; restores the
+    environment and shuts rclpy down afterwards."""
+    import rclpy
+
+    saved = dict(os.environ)
+    os.environ.update({k: v for k, v in ros_env(tmp_path).items() if k.startswith("ROS_")})
+    rclpy.init(args=args)
+    try:
+        yield
+    finally:
+        rclpy.try_shutdown()
+        os.environ.clear()
+        os.environ.update(saved)
 
 
 def ros_env(tmp_path: Path) -> dict[str, str]:

@@ -4,34 +4,19 @@ publisher never sends (rosbag2 takes the offers when it subscribes, not at the f
 
 from __future__ import annotations
 
-import os
-import random
 import time
 
 import pytest
 import yaml
+from graph_helpers import ros_in_this_process
 
 pytestmark = pytest.mark.slow  # DDS discovery in the test process
 
 
 @pytest.fixture
 def ros_context(tmp_path):
-    import rclpy
-
-    saved = dict(os.environ)
-    os.environ.update(
-        ROS_DOMAIN_ID=str(random.randint(1, 100)),
-        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-        ROS_HOME=str(tmp_path / "ros"),
-        ROS_LOG_DIR=str(tmp_path / "ros_log"),
-    )
-    rclpy.init()
-    try:
+    with ros_in_this_process(tmp_path):
         yield
-    finally:
-        rclpy.try_shutdown()
-        os.environ.clear()
-        os.environ.update(saved)
 
 
 def test_a_silent_publishers_offer_is_recorded_as_discovery_reports_it(ros_context, tmp_path):

@@ -4,26 +4,15 @@ waits behind the simulator's writes."""
 
 from __future__ import annotations
 
-import os
-import random
 import time
 
 import pytest
+from graph_helpers import ros_in_this_process
 
 
 @pytest.fixture
 def sim_node(tmp_path):
-    import rclpy
-
-    saved = dict(os.environ)
-    os.environ.update(
-        ROS_DOMAIN_ID=str(random.randint(1, 100)),
-        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-        ROS_HOME=str(tmp_path / "ros"),
-        ROS_LOG_DIR=str(tmp_path / "ros_log"),
-    )
-    rclpy.init(args=["--ros-args", "-p", "mode:=realtime"])
-    try:
+    with ros_in_this_process(tmp_path, ["--ros-args", "-p", "mode:=realtime"]):
         from a1_sim.sim_node import SimNode
 
         node = SimNode()
@@ -31,10 +20,6 @@ def sim_node(tmp_path):
         yield node
         node.sim.close()
         node.destroy_node()
-    finally:
-        rclpy.try_shutdown()
-        os.environ.clear()
-        os.environ.update(saved)
 
 
 def test_only_the_batch_and_the_topics_someone_reads_are_written(sim_node):
