@@ -174,6 +174,7 @@ def odometry_msg(
 
 
 def ground_truth_feet_msg(ns: int, truth: GroundTruth) -> GroundTruthFeet:
+    """The oracle that wire.SensorEncoders.ground_truth_feet, which the simulator publishes with, is tested against."""
     msg = GroundTruthFeet()
     msg.header.stamp = to_time(ns)
     msg.header.frame_id = WORLD_FRAME

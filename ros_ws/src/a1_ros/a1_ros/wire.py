@@ -15,7 +15,7 @@ import numpy as np
 from a1_core import convention as cv
 from a1_core import messages
 from a1_core.sensor_samples import SAMPLE_FIELDS
-from a1_core.sensors import RawSensors
+from a1_core.sensors import GroundTruth, RawSensors
 
 from a1_ros.cdr_codec import CdrError, Decoder, Encoder
 from a1_ros.ros_io import NS, base_twist
@@ -40,6 +40,8 @@ class SensorEncoders:
     """/clock, joint_states, imu and foot_contacts for one sample, and the ground-truth odometry."""
 
     def __init__(self, base_frame: str, world_frame: str) -> None:
+        self._world_frame = world_frame
+        self._feet: dict[tuple[str, ...], Encoder] = {}  # ground-truth feet, by the links that touch the ground
         header = {"header": {"frame_id": base_frame}}
         zeros12 = [0.0] * cv.NUM_JOINTS
         self.clock = Encoder("rosgraph_msgs/msg/Clock", {}, {"stamp": "clock"})
@@ -74,6 +76,34 @@ class SensorEncoders:
                 "linear": "twist.twist.linear",
                 "angular": "twist.twist.angular",
             },
+        )
+
+    FEET_ENCODERS_KEPT = 256  # sets of touching links an encoder is kept for (a handful occur in practice)
+
+    def ground_truth_feet(self, ns: int, truth: GroundTruth) -> bytes:
+        """a1_msgs/GroundTruthFeet bytes equal to ros_io.ground_truth_feet_msg's. The names of the links that touch
+        the ground are its only variable-length part: one encoder per set of them."""
+        links = tuple(truth.contact_links)
+        encoder = self._feet.get(links)
+        if encoder is None:
+            if len(self._feet) >= self.FEET_ENCODERS_KEPT:
+                self._feet.clear()
+            encoder = self._feet[links] = Encoder(
+                "a1_msgs/msg/GroundTruthFeet",
+                {
+                    "header": {"frame_id": self._world_frame},
+                    "leg_names": list(cv.LEG_NAMES),
+                    "position": [{}] * len(cv.LEG_NAMES),
+                    "in_contact": [False] * len(cv.LEG_NAMES),
+                    "contact_links": list(links),
+                },
+                {"stamp": STAMP, "position": "position", "in_contact": "in_contact", "body": "body_ground_contact"},
+            )
+        return encoder.pack(
+            stamp=stamp_fields(ns),
+            position=_floats(np.asarray(truth.foot_positions).ravel()),
+            in_contact=[bool(c) for c in truth.foot_contacts],
+            body=(bool(truth.body_ground_contact),),
         )
 
     def odometry(

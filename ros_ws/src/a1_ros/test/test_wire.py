@@ -236,3 +236,29 @@ def test_sample_arrays_carry_each_sample_s_numbers_in_order():
         for field in ("joint_position", "joint_velocity", "joint_torque", "imu_orientation", "foot_forces"):
             np.testing.assert_array_equal(getattr(got, field), getattr(raw, field), err_msg=field)
         np.testing.assert_allclose(got.base_linear_velocity, raw.base_linear_velocity, atol=1e-12)
+
+
+def test_ground_truth_feet_pack_to_the_built_message_for_any_touching_links():
+    from a1_core.sensors import GroundTruth
+    from a1_msgs.msg import GroundTruthFeet
+    from a1_ros.ros_io import ground_truth_feet_msg
+    from a1_ros.wire import SensorEncoders
+
+    rng = np.random.default_rng(7)
+    encoders = SensorEncoders("base_link", "odom")
+    for links in ((), ("FL_calf",), ("trunk", "RR_thigh"), ("FL_calf",)):  # the last again: the kept encoder
+        truth = GroundTruth(
+            stamp=0.0,
+            base_position=rng.normal(size=3),
+            base_orientation=np.array([0.0, 0.0, 0.0, 1.0]),
+            base_linear_velocity=rng.normal(size=3),
+            base_angular_velocity=rng.normal(size=3),
+            foot_positions=rng.normal(size=(4, 3)),
+            foot_velocities=rng.normal(size=(4, 3)),
+            foot_contacts=rng.random(4) > 0.5,
+            body_ground_contact=bool(links),
+            contact_links=links,
+        )
+        ns = int(rng.integers(0, 10**12))
+        packed = deserialize_message(encoders.ground_truth_feet(ns, truth), GroundTruthFeet)
+        assert packed == ground_truth_feet_msg(ns, truth)

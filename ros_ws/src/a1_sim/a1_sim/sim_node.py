@@ -226,7 +226,7 @@ class SimNode(Node):
                     )
                 )
             if feet_wanted:
-                self.pub_gt_feet.publish(ros_io.ground_truth_feet_msg(ns, truth))
+                self.pub_gt_feet.publish(self.encoders.ground_truth_feet(ns, truth))
         if control_instant and (not self._static_sent or self.pub_tf.get_subscription_count()):
             frames = self.sim.link_frames()
             if not self._static_sent:  # latched: sent once, whoever joins later
