@@ -456,7 +456,7 @@ def read_messages(path: str | Path, topics: set[str] | None = None) -> tuple[lis
     trusts an MCAP file's summary without its CRC, and a flipped byte there lost messages without a word."""
     report = ReadReport(Path(path))
     info = _bag_info(Path(path))
-    if _storage(Path(path)) == "sqlite3" or _compressed(info):
+    if _storage(Path(path), info) == "sqlite3" or _compressed(info):
         return _read_with_rosbags(Path(path), topics, report)
     files = bag_files(path, report)
     if info is not None:
@@ -486,16 +486,11 @@ def _compressed(info: dict | None) -> bool:
     return bool(info and str(info.get("compression_mode", "") or "").strip().lower() not in ("", "none"))
 
 
-def _storage(path: Path) -> str:
-    """The bag's storage plugin from metadata.yaml ("mcap" when it says nothing or is not a folder)."""
-    meta = path / METADATA
-    if not path.is_dir() or not meta.exists():
+def _storage(path: Path, info: dict | None) -> str:
+    """The bag's storage plugin, from its metadata.yaml (`info`); without one, by the file's suffix."""
+    if info is None:
         return "sqlite3" if path.suffix == ".db3" else "mcap"
-    try:
-        info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
-        return str(info.get("storage_identifier", "mcap"))
-    except (yaml.YAMLError, KeyError, TypeError):
-        return "mcap"
+    return str(info.get("storage_identifier", "mcap"))
 
 
 def _read_with_rosbags(path: Path, topics: set[str] | None, report: ReadReport) -> tuple[list[BagMessage], ReadReport]:
