@@ -12,6 +12,7 @@ import argparse
 import math
 import sys
 import time
+from typing import NoReturn
 
 import rclpy
 import yaml
@@ -41,6 +42,12 @@ def replay_qos(offers: list | str) -> QoSProfile:
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
     )
+
+
+def _refuse(text: str) -> NoReturn:
+    """One line on stderr naming the problem and the fix, and exit code 2: nothing is played."""
+    print(f"a1-play: {text}", flush=True, file=sys.stderr)
+    raise SystemExit(2)
 
 
 def main(args: list[str] | None = None) -> None:
@@ -75,47 +82,34 @@ def main(args: list[str] | None = None) -> None:
     numbers = [opts.rate, opts.start_offset, opts.wait_subscribers, *([] if opts.clock is None else [opts.clock])]
     clock_bad = opts.clock is not None and not opts.clock > 0
     if not all(math.isfinite(x) for x in numbers) or opts.rate <= 0 or min(numbers[1:]) < 0 or clock_bad:
-        print(
-            "a1-play: --rate and --clock HZ must be positive numbers; --start-offset and --wait-subscribers finite "
-            "and not negative",
-            flush=True,
-            file=sys.stderr,
+        _refuse(
+            "--rate and --clock HZ must be positive numbers; --start-offset and --wait-subscribers finite and not "
+            "negative"
         )
-        raise SystemExit(2)
     remap = {}
     for rule in opts.remap:
         if ":=" not in rule:
-            print(f"a1-play: --remap {rule!r} is not FROM:=TO", flush=True, file=sys.stderr)
-            raise SystemExit(2)
+            _refuse(f"--remap {rule!r} is not FROM:=TO")
         source, target = rule.split(":=", 1)
         remap[source] = target
     try:
         messages, report = read_messages(opts.bag, set(opts.topics) if opts.topics else None)
     except BagError as err:
-        print(f"a1-play: {err}", flush=True, file=sys.stderr)
-        raise SystemExit(2) from None
+        _refuse(str(err))
     for warning in report.warnings:
         print(f"a1-play: warning: {warning}", flush=True, file=sys.stderr)
     if messages:
         first = messages[0].log_time_ns + int(opts.start_offset * 1e9)
         messages = [m for m in messages if m.log_time_ns >= first]
     if not messages:
-        print(
-            f"a1-play: {opts.bag} has no messages to play (after --start-offset {opts.start_offset:g} s)",
-            flush=True,
-            file=sys.stderr,
-        )
-        raise SystemExit(2)
+        _refuse(f"{opts.bag} has no messages to play (after --start-offset {opts.start_offset:g} s)")
     changed = _changed_definitions(messages)
     if changed:
-        print(
-            f"a1-play: {opts.bag} recorded {', '.join(changed)} with another definition of the type than the one "
-            "installed; their bytes would be misread by every subscriber: leave them out with --topics, or replay "
-            "with the message package the bag was recorded with",
-            flush=True,
-            file=sys.stderr,
+        _refuse(
+            f"{opts.bag} recorded {', '.join(changed)} with another definition of the type than the one installed; "
+            "their bytes would be misread by every subscriber: leave them out with --topics, or replay with the "
+            "message package the bag was recorded with"
         )
-        raise SystemExit(2)
     qos_text = _offered_qos(opts.bag)
     rclpy.init(args=["a1-play", *ros_args])
     node = rclpy.create_node("a1_player")
@@ -185,8 +179,7 @@ def _changed_definitions(messages) -> list[str]:
     try:
         return sorted(f"{topic} ({m.type})" for topic, m in first.items() if definition_changed(m))
     except BagError as err:
-        print(f"a1-play: {err}", flush=True, file=sys.stderr)
-        raise SystemExit(2) from None
+        _refuse(str(err))
 
 
 def _offered_qos(bag: str) -> dict[str, list | str]:
