@@ -39,6 +39,9 @@ def test_the_frame_tree_reproduces_the_simulators_feet():
         frames = RobotFrames(sim.joint_tree())
         links = sim.link_frames()
         base_position, base_orientation = links["trunk"]
+        # the encoders' fixed layouts are the pairs each call returns, in its order
+        assert [(t.parent, t.child) for t in frames.static(links)] == frames.static_pairs
+        assert [(t.parent, t.child) for t in frames.dynamic(links, *links["trunk"])] == frames.dynamic_pairs
         tree = {t.child: (t.parent, t.translation, t.rotation) for t in frames.static(links)}
         tree |= {t.child: (t.parent, t.translation, t.rotation) for t in frames.dynamic(links, *links["trunk"])}
         assert tree[BASE_FRAME][0] == ODOM_FRAME and set(tree) >= set(links)  # every URDF link is in the tree

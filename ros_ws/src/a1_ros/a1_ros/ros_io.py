@@ -83,7 +83,8 @@ LATCHED_QOS = QoSProfile(  # /tf_static and /robot_description: one message, for
 
 
 def tf_message(ns: int, transforms) -> Any:
-    """tf2_msgs/TFMessage of `robot_frames.FrameTransform`s, all stamped `ns`."""
+    """tf2_msgs/TFMessage of `robot_frames.FrameTransform`s, all stamped `ns`: the oracle that
+    wire.TransformsEncoder, which the simulator publishes /tf and /tf_static with, is tested against."""
     from geometry_msgs.msg import TransformStamped
     from tf2_msgs.msg import TFMessage
 

@@ -3,7 +3,7 @@
 `base_link` is the URDF's root link `trunk` (a static identity joins them, so tools that expect either
 name find it); each URDF joint becomes the transform from its parent link's frame to its child's. Fixed
 joints go to /tf_static once, the twelve revolute ones to /tf at every control instant. No ROS imports:
-the sim node turns these into tf2_msgs/TFMessage.
+the sim node packs these as tf2_msgs/TFMessage (a1_ros.wire.TransformsEncoder).
 """
 
 from __future__ import annotations
@@ -48,6 +48,11 @@ class RobotFrames:
         """base_link -> trunk (identity) and every fixed joint: what /tf_static carries."""
         identity = FrameTransform(BASE_FRAME, ROOT_LINK, np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]))
         return [identity, *self._transforms(self.fixed, frames)]
+
+    @property
+    def static_pairs(self) -> list[tuple[str, str]]:
+        """(parent, child) of each transform `static` returns, in its order."""
+        return [(BASE_FRAME, ROOT_LINK), *self.fixed]
 
     @property
     def dynamic_pairs(self) -> list[tuple[str, str]]:

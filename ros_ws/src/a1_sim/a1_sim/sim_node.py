@@ -109,6 +109,7 @@ class SimNode(Node):
         # the robot as tools see it: the URDF PyBullet loads, latched, and its frames on /tf and /tf_static
         self.frames = RobotFrames(self.sim.joint_tree())
         self.tf_encoder = TransformsEncoder(self.frames.dynamic_pairs)
+        self.tf_static_encoder = TransformsEncoder(self.frames.static_pairs)
         self.pub_tf = self.create_publisher(TFMessage, ros_io.TOPICS["tf"], ros_io.TF_QOS)
         self.pub_tf_static = self.create_publisher(TFMessage, ros_io.TOPICS["tf_static"], ros_io.LATCHED_QOS)
         self.pub_description = self.create_publisher(String, ros_io.TOPICS["robot_description"], ros_io.LATCHED_QOS)
@@ -230,7 +231,7 @@ class SimNode(Node):
         if control_instant and (not self._static_sent or self.pub_tf.get_subscription_count()):
             frames = self.sim.link_frames()
             if not self._static_sent:  # latched: sent once, whoever joins later
-                self.pub_tf_static.publish(ros_io.tf_message(ns, self.frames.static(frames)))
+                self.pub_tf_static.publish(self.tf_static_encoder.pack(ns, self.frames.static(frames)))
                 self._static_sent = True
             if self.pub_tf.get_subscription_count():
                 self.pub_tf.publish(
