@@ -24,7 +24,7 @@ import yaml
 from a1_core.arg_types import non_negative_float
 from a1_core.nested import flatten
 from a1_sim import sim_parameters
-from a1_sim.config import SCENARIOS
+from a1_sim.config import SCENARIOS, SimConfig
 
 NODES = {  # parameter-file key -> python module of the node
     "a1_recorder": "a1_bag_transport.recorder_node",
@@ -99,10 +99,9 @@ def validate_config(config: object, path: Path) -> None:
                 )
 
 
-def validate_sim(sim: dict, path: Path) -> None:
-    """The sim's settings as the node will read them: a known scenario and mode, a sensible duration."""
-    from a1_sim.config import SimConfig
-
+def validate_sim(sim: dict, path: Path) -> SimConfig:
+    """The sim's settings as the node will read them: a known scenario and mode, a sensible duration; returns
+    its SimConfig."""
     mode = sim.get("mode", sim_parameters.PARAMETERS["mode"].default)
     if mode not in sim_parameters.MODES:
         raise ConfigError(f"{path}: a1_sim.mode '{mode}' is not one of {', '.join(sim_parameters.MODES)}")
@@ -115,7 +114,7 @@ def validate_sim(sim: dict, path: Path) -> None:
             "give the simulated seconds (--duration S)"
         )
     try:
-        SimConfig.from_dict(sim.get("sim", {}))
+        return SimConfig.from_dict(sim.get("sim", {}))
     except (TypeError, ValueError) as err:
         raise ConfigError(f"{path}: a1_sim.sim: {err}") from None
 
@@ -155,7 +154,7 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
         sim.setdefault("sim", {})["scenario"] = args.scenario
     if args.seed is not None:
         sim.setdefault("sim", {})["seed"] = int(args.seed)
-    validate_sim(sim, path)
+    sim_config = validate_sim(sim, path)
     policy = config["a1_policy"]["ros__parameters"]
     if args.policy:
         policy["policy"] = str(args.policy)
@@ -168,7 +167,7 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
     policy["policy"] = str(policy_dir.resolve())
     config.setdefault("a1_estimator", {}).setdefault("ros__parameters", {})
     configure_estimator_from_policy(config["a1_estimator"]["ros__parameters"], policy_dir, path)
-    check_control_rate(sim, config["a1_estimator"]["ros__parameters"]["control_rate_hz"], policy_dir, path)
+    check_control_rate(sim_config, config["a1_estimator"]["ros__parameters"]["control_rate_hz"], policy_dir, path)
     if args.live_saliency:
         config.setdefault("a1_saliency_live", {}).setdefault("ros__parameters", {})["policy"] = policy["policy"]
     if args.record:
@@ -200,12 +199,10 @@ def configure_estimator_from_policy(params: dict, policy_dir: Path, config_path:
         params[key] = value
 
 
-def check_control_rate(sim: dict, trained_hz: float, policy_dir: Path, config_path: Path) -> None:
+def check_control_rate(sim: SimConfig, trained_hz: float, policy_dir: Path, config_path: Path) -> None:
     """The simulator must step the policy at the rate it was trained at: at another, the estimator's control
     instants never line up with the simulator's and the graph waits for ever (a lockstep run hung)."""
-    from a1_sim.config import SimConfig
-
-    sim_hz = SimConfig.from_dict(sim.get("sim", {})).control_rate_hz
+    sim_hz = sim.control_rate_hz
     if abs(sim_hz - trained_hz) > 1e-9:
         raise ConfigError(
             f"{config_path}: a1_sim.sim.control_rate_hz is {sim_hz:g} but {policy_dir} was trained at "

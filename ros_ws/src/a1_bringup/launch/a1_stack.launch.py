@@ -11,7 +11,7 @@ import os
 from pathlib import Path
 
 import yaml
-from a1_bringup.stack import check_control_rate, configure_estimator_from_policy, node_key
+from a1_bringup.stack import check_control_rate, configure_estimator_from_policy, node_key, validate_sim
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
@@ -31,7 +31,7 @@ def _estimator_settings(context) -> dict:
     params = dict(params)
     policy_dir = Path(LaunchConfiguration("policy").perform(context)).expanduser().resolve()
     configure_estimator_from_policy(params, policy_dir, config_path)
-    sim = nodes.get("a1_sim", {}).get("ros__parameters", {})
+    sim = validate_sim(nodes.get("a1_sim", {}).get("ros__parameters", {}), config_path)
     check_control_rate(sim, params["control_rate_hz"], policy_dir, config_path)
     return {k: v for k, v in params.items() if k != "use_sim_time"}
 
