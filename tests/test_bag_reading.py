@@ -209,22 +209,25 @@ def test_a_bag_recorded_with_the_installed_definitions_is_not_taken_for_another(
 
 
 @pytest.mark.parametrize(
-    "flags",
+    ("flags", "reason"),
     [
-        ["--rate", "nan"],
-        ["--rate", "0"],
-        ["--start-offset", "nan"],
-        ["--clock", "inf"],
-        ["--clock", "0"],
-        ["--wait-subscribers", "-1"],
+        (["--rate", "nan"], "nan is not a finite number"),
+        (["--rate", "0"], "0: give a number above 0"),
+        (["--start-offset", "nan"], "nan is not a finite number"),
+        (["--clock", "inf"], "inf is not a finite number"),
+        (["--clock", "0"], "0: give a number above 0"),
+        (["--wait-subscribers", "-1"], "-1: give 0 or more"),
     ],
 )
-def test_the_player_refuses_numbers_it_cannot_play_by(tmp_path, flags, capsys):
+def test_the_player_refuses_numbers_it_cannot_play_by(tmp_path, flags, reason, capsys):
+    """One error line naming the flag and why, with argparse's usage line above it, and exit code 2."""
     from a1_bag_transport import player_node
 
     with pytest.raises(SystemExit) as stop:
         player_node.main(["a1-play", str(_write(tmp_path / "bag", range(3))), *flags])
-    assert stop.value.code == 2 and "a1-play: --rate and --clock HZ must be" in capsys.readouterr().err
+    error = capsys.readouterr().err.strip().splitlines()[-1]
+    assert stop.value.code == 2 and error.startswith("a1-play: error: argument") and flags[0] in error
+    assert error.endswith(reason)
 
 
 def test_the_recorder_refuses_an_output_it_cannot_create_in_one_line(tmp_path, capfd):

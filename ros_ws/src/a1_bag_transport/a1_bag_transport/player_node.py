@@ -17,6 +17,7 @@ from typing import NoReturn
 import rclpy
 import yaml
 from a1_bag.bagfile import BagError, definition_changed, read_messages
+from a1_core.arg_types import non_negative_float, positive_float
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
@@ -56,11 +57,11 @@ def main(args: list[str] | None = None) -> None:
     plain = argv[1 : argv.index("--ros-args")] if "--ros-args" in argv else argv[1:]
     parser = argparse.ArgumentParser(prog="a1-play", description="Replay a rosbag2 MCAP bag.")
     parser.add_argument("bag")
-    parser.add_argument("-r", "--rate", type=float, default=1.0, help="playback rate factor")
+    parser.add_argument("-r", "--rate", type=positive_float, default=1.0, help="playback rate factor")
     parser.add_argument(
         "--clock",
         nargs="?",
-        type=float,
+        type=positive_float,
         const=CLOCK_HZ,
         default=None,
         metavar="HZ",
@@ -68,24 +69,19 @@ def main(args: list[str] | None = None) -> None:
     )
     parser.add_argument("--topics", nargs="*", help="only these topics")
     parser.add_argument("-l", "--loop", action="store_true", help="play the bag again and again until Ctrl-C")
-    parser.add_argument("--start-offset", type=float, default=0.0, help="skip the first seconds of the bag")
+    parser.add_argument(
+        "--start-offset", type=non_negative_float, default=0.0, help="skip the first seconds of the bag"
+    )
     parser.add_argument(
         "--remap", nargs="*", default=[], metavar="FROM:=TO", help="publish topic FROM as TO (as ros2 bag play)"
     )
     parser.add_argument(
         "--wait-subscribers",
-        type=float,
+        type=non_negative_float,
         default=1.0,
         help="seconds to let subscribers discover the publishers before playing",
     )
-    opts = parser.parse_args(plain)
-    numbers = [opts.rate, opts.start_offset, opts.wait_subscribers, *([] if opts.clock is None else [opts.clock])]
-    clock_bad = opts.clock is not None and not opts.clock > 0
-    if not all(math.isfinite(x) for x in numbers) or opts.rate <= 0 or min(numbers[1:]) < 0 or clock_bad:
-        _refuse(
-            "--rate and --clock HZ must be positive numbers; --start-offset and --wait-subscribers finite and not "
-            "negative"
-        )
+    opts = parser.parse_args(plain)  # a number out of its range is argparse's usage error, exit code 2
     remap = {}
     for rule in opts.remap:
         if ":=" not in rule:
