@@ -158,6 +158,16 @@ def test_rebuilds_observations_from_raw_topics(recorded, tmp_path):
     np.testing.assert_allclose(rebuilt, exact, atol=1e-9)
 
 
+def test_a_file_that_is_not_mcap_is_one_error_line_and_no_output(tmp_path):
+    fake = tmp_path / "notes.mcap"
+    fake.write_text("these are my notes, not a bag\n" * 10)
+    out = tmp_path / "out"
+    assert_clean_failure(
+        saliency("analyze", str(fake), "--policy", "policies/seeded/trot_full", "--out", str(out)), "not an MCAP file"
+    )
+    assert not out.exists()  # no half-written output
+
+
 def test_missing_topics(recorded, tmp_path):
     policy, bag = recorded
     clock_only = tmp_path / "clock_only"

@@ -55,9 +55,10 @@ def test_colcon_build_installs_a_ros2_workspace(tmp_path):
     assert list(Path(install / "a1_msgs/share/a1_msgs/msg").glob("*.msg"))
     generated = install / "a1_msgs/lib/python3.11/site-packages/a1_msgs/msg/_policy_step.py"
     assert generated.exists()
-    # and `colcon test` runs in the built workspace (each package's own tests; the suite itself lives in tests/)
+    # and `colcon test` runs in the built workspace: each package's own unit tests (the slow ones, which start
+    # nodes, run in `make test` beside the suite in tests/; a leading space keeps colcon from reading -m itself)
     tested = subprocess.run(
-        [*cmd[:3], "test", *cmd[4:8], "--event-handlers", "console_direct-"],
+        [*cmd[:3], "test", *cmd[4:8], "--event-handlers", "console_direct-", "--pytest-args", " -m", "not slow"],
         cwd=ROOT / "ros_ws",
         env=env,
         capture_output=True,

@@ -10,6 +10,7 @@
   <exec_depend>a1_core</exec_depend>
   <exec_depend>a1_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <test_depend>python3-numpy</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -6,9 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 from a1_core.layouts import Layout
+from a1_core.testing import wobbly_policy
 from a1_ros.wire import FeedbackBundleEncoder, FeedbackSample
-
-from tests.graph_helpers import wobbly_policy
 
 TWO_STATES = Layout(("gravity_vector", "base_linear_velocity"), False)
 

@@ -12,9 +12,8 @@ import pytest
 import yaml
 from a1_bag.bagfile import BagWriter, qos_profile
 from a1_msgs.msg import JointTargets
+from a1_ros.testing import Procs, node_cmd, ros_env, wait_for
 from rclpy.serialization import serialize_message
-
-from tests.graph_helpers import Procs, node_cmd, ros_env, wait_for
 
 pytestmark = pytest.mark.slow
 PLAYER = "a1_bag_transport.player_node"

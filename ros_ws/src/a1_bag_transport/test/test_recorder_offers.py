@@ -8,7 +8,7 @@ import time
 
 import pytest
 import yaml
-from graph_helpers import ros_in_this_process
+from a1_ros.testing import ros_in_this_process
 
 pytestmark = pytest.mark.slow  # DDS discovery in the test process
 

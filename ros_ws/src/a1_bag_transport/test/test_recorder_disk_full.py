@@ -14,7 +14,7 @@ import pytest
 from a1_bag import bagfile
 from a1_bag.bagfile import BagWriter, read_messages
 from a1_msgs.msg import JointTargets
-from graph_helpers import Procs, node_cmd, ros_env, wait_for
+from a1_ros.testing import Procs, node_cmd, ros_env, wait_for
 from rclpy.serialization import serialize_message
 
 LIMIT_BYTES = 256 * 1024

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from a1_core import convention as cv
 from a1_core.layouts import Layout
+from a1_core.testing import wobbly_policy
+from a1_ros.testing import Procs, node_cmd, ros_env, wait_for
 from safetensors.torch import load_file, save_file
-
-from tests.graph_helpers import Procs, node_cmd, ros_env, wait_for, wobbly_policy
 
 pytestmark = pytest.mark.slow
 
