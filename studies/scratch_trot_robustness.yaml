@@ -1,6 +1,7 @@
 # From-scratch family: performance and robustness in the paper's perturbations. The key-state trot from scratch
 # walks but turns off its start direction (no yaw among its inputs; policies/scratch/trot_key_sigma05/README.md);
-# an irrelevant-state trot from scratch is not trained yet.
+# the irrelevant-state trot is the paper's control (the irrelevant set: foot position, base position, foot contact,
+# joint torque and velocity, with the phase).
 name: scratch_trot_robustness
 path: rollout
 duration: 10.0
@@ -9,6 +10,7 @@ baseline: full
 settings:
   - {name: full, policy: policies/scratch/trot_full_sigma05}
   - {name: key, policy: policies/scratch/trot_key_sigma05}
+  - {name: irrelevant, policy: policies/scratch/trot_irrelevant}
   - {name: open_loop_full, open_loop_of: full}   # two gait periods of its targets, replayed
   - {name: open_loop_key, open_loop_of: key}
 scenarios:
