@@ -20,6 +20,7 @@ import shutil
 from pathlib import Path
 
 FILES = ("config.json", "log.csv", "learning_curve.png", "first_success.json")
+ROOT = Path(__file__).resolve().parents[1]
 ALGORITHMS = {"sac": "SAC", "crossq": "CrossQ", "droq": "DroQ"}  # the learner a run's config names
 
 
@@ -34,6 +35,36 @@ def _with_out(command: str, folder: str) -> str:
     if "--out" in words:
         words[words.index("--out") + 1] = folder
     return " ".join(words)
+
+
+def used_by(dest: Path) -> list[str]:
+    """What in the repository runs the policy in `dest`: the studies that list it as a setting, and `make demo`."""
+    import yaml
+
+    name = dest.resolve().relative_to(ROOT).as_posix()
+    users = []
+    for study in sorted((ROOT / "studies").glob("*.yaml")):
+        settings = (yaml.safe_load(study.read_text()) or {}).get("settings", [])
+        if any(s.get("policy") == name for s in settings):
+            users.append(f"`studies/{study.name}`")
+    from scripts.demo import CANDIDATES
+
+    if name == f"policies/{CANDIDATES[0]}":  # the policy make demo runs
+        users.append("`make demo`")
+    return users
+
+
+def status_lines(dest: Path, evaluated: bool) -> list[str]:
+    """The README's status: unfinished, whether evaluated, and what uses the policy as staged."""
+    users = used_by(dest)
+    used = f"used by {', '.join(users)}" if users else "not used by any study yet"
+    return [
+        "no demonstrations, no cloning term, no scripted controller. **Not finished"
+        + ("" if evaluated else ", not evaluated")
+        + f"**; {used}. Staged",
+        f"with `python -m scripts.stage_run RUN {dest.resolve().relative_to(ROOT).as_posix()} --evaluate`"
+        " (RUN: the command's `--out`).",
+    ]
 
 
 def _evaluate(dest: Path, task: str) -> dict:
@@ -96,10 +127,7 @@ def main() -> None:
         "",
         f"Task `{task}`, states `{states}`; {learner} from scratch with `--recipe {config['recipe']}`",
         "(training/README.md):",
-        "no demonstrations, no cloning term, no scripted controller. **Not finished"
-        + (", not evaluated" if evaluation is None else "")
-        + ", not used by any",
-        "comparison yet.**",
+        *status_lines(dest, evaluation is not None),
         "",
         "Made by:",
         "",

@@ -677,3 +677,15 @@ def test_each_policy_readmes_per_episode_line_is_its_evaluation():
             worst = max(c["metrics"]["heading_error_deg"] for c in cases)
             assert f"{min(speeds):.2f}-{max(speeds):.2f} m/s, heading error up to {worst:.1f} deg" in text, readme
     assert checked >= 17
+
+
+def test_each_staged_run_readme_says_what_uses_it():
+    """The status of every run staged by scripts.stage_run names the studies (and make demo) that run its policy,
+    from the study files themselves: a policy added to a study, or dropped from one, changes the README."""
+    from scripts.stage_run import status_lines
+
+    staged = [r.parent for r in sorted(ROOT.glob("policies/*/*/README.md")) if "scripts.stage_run RUN" in r.read_text()]
+    assert {p.parent.name for p in staged} >= {"scratch", "crossq"}
+    for folder in staged:
+        expected = "\n".join(status_lines(folder, (folder / "eval.json").exists()))
+        assert expected in (folder / "README.md").read_text(), folder
