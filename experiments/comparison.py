@@ -110,17 +110,19 @@ def _full_state_seeds(summary: dict) -> dict[str, dict]:
 
 
 def _key_state_match(name: str, found: list[str], reference: list[str]) -> str:
-    """One seed's key states against the paper's for the skill: matched, missing, extra."""
+    """One seed's key states against the paper's for the skill: how many of the paper's it found, then matched,
+    missing, extra."""
+    matched = [n for n in reference if n in found]
     parts = [
         f"{label} " + ", ".join(pretty(n) for n in states)
         for label, states in (
-            ("matched", [n for n in reference if n in found]),
+            ("matched", matched),
             ("missing", [n for n in reference if n not in found]),
             ("extra", [n for n in found if n not in reference]),
         )
         if states
     ]
-    return f"{name}: " + "; ".join(parts)
+    return f"{name}: {len(matched)} of the paper's {len(reference)}; " + "; ".join(parts)
 
 
 # The two training families on the page. The paper's comparisons use the from-scratch one (its policies were all
@@ -182,8 +184,11 @@ def _family_rows(summaries: dict[str, dict], family: str) -> list[dict[str, Any]
         seeds = _full_state_seeds(summaries.get(f"{task}_importance", _EMPTY))
         if not seeds:
             continue
+        # how many states the 80% rule needs, and the share they reach (which the rule makes at least 80%)
         found = "; ".join(
-            f"{name}: " + ", ".join(pretty(n) for n in imp["key_states"]) + f" ({pct(imp['key_share'])})"
+            f"{name}: "
+            + ", ".join(pretty(n) for n in imp["key_states"])
+            + f" ({len(imp['key_states'])} states, {pct(imp['key_share'])})"
             for name, imp in seeds.items()
         )
         reference = PAPER_KEY_STATES[task]
@@ -191,7 +196,7 @@ def _family_rows(summaries: dict[str, dict], family: str) -> list[dict[str, Any]
         rows.append(
             {
                 "figure": f"key states, {task}",
-                "paper": ", ".join(pretty(n) for n in reference) + " (about 80%)",
+                "paper": ", ".join(pretty(n) for n in reference) + f" ({len(reference)} states)",
                 "project": found,
                 "difference": "; ".join(
                     _key_state_match(name, imp["key_states"], reference) for name, imp in seeds.items()
@@ -212,6 +217,11 @@ def _family_rows(summaries: dict[str, dict], family: str) -> list[dict[str, Any]
             row["project"] = pct(mean_share) + (
                 f" (per policy {', '.join(pct(v) for v in shares)})" if len(shares) > 1 else ""
             )
+            # the paper does not define its convention exactly: the other one beside it (floor and scale over
+            # every input, the phase's dimensions included), where the runs recorded it
+            others = [imp.get("phase_share_all_dims_floor_mean") for imp in gait_seeds.values()]
+            if others and all(v is not None for v in others):
+                row["project"] += f"; floor and scale over every input: {pct(sum(others) / len(others))}"
             row["difference"] = f"{100 * (mean_share - PAPER['phase_share'][task]):+.1f} points"
         (rows if gait_seeds or task == "trot" else late_rows).append(row)
     not_yet = f"not measured: needs a {family} key-state (or irrelevant-state) policy, not shipped yet"
@@ -272,10 +282,24 @@ def _family_rows(summaries: dict[str, dict], family: str) -> list[dict[str, Any]
             speed = data["mean_metrics"]["mean_forward_velocity"]
             starts = "test starts" if "split" in data else "validation starts from the stand"
             where = f"policies/{family}/{task}_key, {data['episodes']} {starts}"
-            row["project"] = f"{speed:.2f} m/s ({where})"
+            row["project"] = f"{speed:.2f} m/s ({where})" + _layout_deviation(evaluation.parent, task)
             row["difference"] = f"{100 * (speed / value - 1):+.1f}%"
         rows.append(row)
     return rows + late_rows
+
+
+def _layout_deviation(policy: Path, task: str) -> str:
+    """A key-state policy trained on other states than the skill's key set (tasks.py, after the paper) says so."""
+    from a1_core.tasks import get_task
+
+    trained = json.loads((policy / "policy.json").read_text())["layout"]["states"]
+    wanted = list(get_task(task).key_states)
+    if sorted(trained) == sorted(wanted):
+        return ""
+    return (
+        f"; deviation: trained on {', '.join(pretty(n) for n in trained)}, not the skill's key set "
+        f"{', '.join(pretty(n) for n in wanted)}"
+    )
 
 
 def circumstance_of(run_config: dict[str, Any], control_rate_hz: float | None = None) -> str:

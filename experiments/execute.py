@@ -58,6 +58,7 @@ def _saliency_summary(observations: np.ndarray, controller, run_id: str, thresho
         "relative_importance": summary["relative_importance"],
         "relative_importance_max": summary["relative_importance_max"],
         "phase_share": summary["phase_share"],
+        "phase_share_all_dims_floor": summary["phase_share_all_dims_floor"],  # the other convention, for the page
         "history_shares": summary["history_shares"],  # current vs past samples, for history layouts
         "key_states": summary["key_states"],
         "key_share": summary["key_share"],

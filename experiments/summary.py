@@ -83,6 +83,7 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
         mean = dict(zip(names, table.mean(0).tolist(), strict=True))
         key = sal.key_states(mean, study.threshold)
         phase = [r["result"]["saliency"]["phase_share"] for r in runs]
+        phase_all = [r["result"]["saliency"].get("phase_share_all_dims_floor") for r in runs]
         by_contact = [r["result"]["saliency"].get("phase_share_by_contact") or {} for r in runs]
         history = [r["result"]["saliency"].get("history_shares") or {} for r in runs]
         importance[setting.name] = {
@@ -96,6 +97,7 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
             "key_states": key,
             "key_share": float(sum(mean[n] for n in key)),
             "phase_share_mean": _mean(phase),
+            "phase_share_all_dims_floor_mean": _mean(phase_all),  # floor and scale over every input, phase included
             "phase_share_swing_mean": _mean([b.get("swing") for b in by_contact]),
             "phase_share_stance_mean": _mean([b.get("stance") for b in by_contact]),
             # per sample ("0" current, "1", "2" past), for history layouts; empty without history

@@ -84,6 +84,9 @@ def test_local_study_runs_summarises_and_resumes(tmp_path):
     assert importance["runs"] == 4 and "replay" not in summary["importance"]
     assert sum(importance["relative_importance_mean"].values()) == pytest.approx(1.0)
     assert importance["key_share"] >= 0.8 - 1e-9
+    # the phase share by both conventions, each run's recorded and averaged (they differ: other floors and scales)
+    assert 0 < importance["phase_share_all_dims_floor_mean"] < 1
+    assert importance["phase_share_all_dims_floor_mean"] != pytest.approx(importance["phase_share_mean"])
     header = (out / "results.csv").read_text().splitlines()[0]
     assert (
         header.startswith("run_id,setting,scenario,episode")
@@ -159,6 +162,7 @@ def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
             "key_share": 0.9,
             "runs": 3,
             "phase_share_mean": 0.31,
+            "phase_share_all_dims_floor_mean": 0.25,
             "relative_importance_mean": relative,
         }
     }
@@ -174,12 +178,17 @@ def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
     # trotting's reference is the paper's trot set (3 states), not the union of every skill's
     assert PAPER_KEY_STATES["trot"] == ["joint_position", "gravity_vector", "base_linear_velocity"]
     assert len(PAPER_KEY_STATES["recovery"]) == 2 and len(PAPER_KEY_STATES["bound"]) == 4
-    assert rows["key states, trot"]["paper"].startswith("joint position, gravity vector, base lin. vel.")
+    # the rule's count and the share of the paper's set, not "about 80%", which the 80% rule makes true
+    assert rows["key states, trot"]["paper"] == "joint position, gravity vector, base lin. vel. (3 states)"
+    found = rows["key states, trot"]["project"]
+    assert "full_s0: joint position, gravity vector, foot contact (3 states, 90.0%)" in found
     assert (
-        "full_s0: matched joint position, gravity vector; missing base lin. vel.; extra foot contact"
-        in (rows["key states, trot"]["difference"])
+        "full_s0: 2 of the paper's 3; matched joint position, gravity vector; missing base lin. vel.; "
+        "extra foot contact" in rows["key states, trot"]["difference"]
     )
     assert rows["phase-vector share, trot"]["difference"] == "+3.0 points"
+    # the other convention beside it: the floor and scale over every input, the phase's own dimensions included
+    assert rows["phase-vector share, trot"]["project"] == "31.0%; floor and scale over every input: 25.0%"
     assert "full-state rubble / flat overall: 75.0%" in rows["rubble attack, trot: key vs full (s_key)"]["project"]
     assert rows["key vs full (s_key), trot"]["project"].startswith("not measured")
     # s_key is the mean of the per-metric ratios, not the ratio of overall scores: by hand, flat:
@@ -273,8 +282,11 @@ def test_reproduction_rows_pool_the_full_state_seeds():
     rows = _rows(summaries)
     assert "full_s0:" in rows["key states, trot"]["project"] and "full_s1:" in rows["key states, trot"]["project"]
     difference = rows["key states, trot"]["difference"]
-    assert "full_s0: matched joint position, gravity vector; missing base lin. vel." in difference
-    assert "full_s1: matched joint position; missing gravity vector, base lin. vel.; extra foot contact" in difference
+    assert "full_s0: 2 of the paper's 3; matched joint position, gravity vector; missing base lin. vel." in difference
+    assert (
+        "full_s1: 1 of the paper's 3; matched joint position; missing gravity vector, base lin. vel.; "
+        "extra foot contact" in difference
+    )
     assert "6 episodes of 2 full-state policies" in rows["key states, trot"]["difference"]
     assert rows["phase-vector share, trot"]["project"].startswith("35.0%")
     assert rows["phase-vector share, trot"]["difference"] == "+7.0 points"
@@ -398,3 +410,19 @@ def test_a_family_without_studies_gets_no_rows_and_a_partial_page_says_what_it_l
     page = json.loads((tmp_path / "reproduction.json").read_text())
     assert "trot_importance" in page["studies_not_run"] and "scratch_trot_importance" not in page["studies_not_run"]
     assert "A partial page" in (tmp_path / "index.html").read_text()
+
+
+def test_a_key_state_policy_trained_on_another_set_than_its_skills_is_labelled():
+    """The paper's pace and gallop use bounding's key states; the seeded pace_key was trained on trotting's."""
+    from experiments.comparison import _layout_deviation
+
+    pace = ROOT / "policies/seeded/pace_key"
+    assert json.loads((pace / "policy.json").read_text())["layout"]["states"] == [
+        "joint_position",
+        "gravity_vector",
+        "base_linear_velocity",
+    ]
+    said = _layout_deviation(pace, "pace")
+    assert said.startswith("; deviation: trained on joint position, gravity vector, base lin. vel.")
+    assert said.endswith("base lin. vel., base ang. vel.")
+    assert _layout_deviation(ROOT / "policies/seeded/gallop_key", "gallop") == ""  # trained on the bound set
