@@ -9,6 +9,7 @@ pure functions (experiments/comparison.py) and the rendering (experiments/reprod
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 from experiments.backends import run_specs
@@ -48,4 +49,7 @@ def reproduce(
 ) -> Path:
     """Run (or resume) the page's studies, all of them or `only` these, and write the page from what ran."""
     summaries = run_studies(studies_out, workers, episodes, progress, only)
-    return write_page(compare(summaries), summaries, out, episodes)
+    page = write_page(compare(summaries), summaries, out, episodes)
+    for name in summaries:  # each run's metrics beside its study's summary
+        shutil.copy2(studies_out / name / "results.csv", out / "studies" / f"{name}.results.csv")
+    return page

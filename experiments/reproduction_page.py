@@ -60,6 +60,14 @@ def _circumstance_table(rows: list[dict[str, Any]]) -> str:
 
 def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path, episodes: int | None = None) -> Path:
     out.mkdir(parents=True, exist_ok=True)
+    # the page's data, committed beside it: every row follows from these summaries (and the policies' eval.json)
+    studies_dir = out / "studies"
+    studies_dir.mkdir(exist_ok=True)
+    for stale in studies_dir.glob("*.json"):
+        if stale.stem not in summaries:
+            stale.unlink()
+    for name, summary in summaries.items():
+        (studies_dir / f"{name}.json").write_text(json.dumps(summary, indent=1, sort_keys=True) + "\n")
     status = policy_status()
     circumstances, methods = [], []
     if "trot_circumstances" in summaries:

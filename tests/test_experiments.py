@@ -410,6 +410,9 @@ def test_a_family_without_studies_gets_no_rows_and_a_partial_page_says_what_it_l
     page = json.loads((tmp_path / "reproduction.json").read_text())
     assert "trot_importance" in page["studies_not_run"] and "scratch_trot_importance" not in page["studies_not_run"]
     assert "A partial page" in (tmp_path / "index.html").read_text()
+    # the page's data beside it: its rows follow again from the summaries it wrote
+    written = {p.stem: json.loads(p.read_text()) for p in (tmp_path / "studies").glob("*.json")}
+    assert set(written) == set(summaries) and compare(written) == page["rows"]
 
 
 def test_a_key_state_policy_trained_on_another_set_than_its_skills_is_labelled():
