@@ -220,8 +220,9 @@ def _family_rows(summaries: dict[str, dict], family: str) -> list[dict[str, Any]
             # the paper does not define its convention exactly: the other one beside it (floor and scale over
             # every input, the phase's dimensions included), where the runs recorded it
             others = [imp.get("phase_share_all_dims_floor_mean") for imp in gait_seeds.values()]
-            if others and all(v is not None for v in others):
-                row["project"] += f"; floor and scale over every input: {pct(sum(others) / len(others))}"
+            recorded = [float(v) for v in others if v is not None]
+            if recorded and len(recorded) == len(others):
+                row["project"] += f"; floor and scale over every input: {pct(sum(recorded) / len(recorded))}"
             row["difference"] = f"{100 * (mean_share - PAPER['phase_share'][task]):+.1f} points"
         (rows if gait_seeds or task == "trot" else late_rows).append(row)
     not_yet = f"not measured: needs a {family} key-state (or irrelevant-state) policy, not shipped yet"

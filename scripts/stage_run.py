@@ -19,7 +19,7 @@ import json
 import shutil
 from pathlib import Path
 
-FILES = ("config.json", "log.csv", "learning_curve.png", "first_success.json")
+FILES = ("config.json", "log.csv", "learning_curve.png", "first_success.json", "reward_terms.csv", "reward_terms.png")
 ROOT = Path(__file__).resolve().parents[1]
 ALGORITHMS = {"sac": "SAC", "crossq": "CrossQ", "droq": "DroQ"}  # the learner a run's config names
 
@@ -159,6 +159,16 @@ def main() -> None:
         "",
         "![learning curve](learning_curve.png)",
         "",
+        *(
+            [
+                "Each reward term's mean per epoch (`reward_terms.csv`, since the run first resumed with it):",
+                "",
+                "![reward terms](reward_terms.png)",
+                "",
+            ]
+            if (dest / "reward_terms.png").exists()
+            else []
+        ),
     ]
     (dest / "README.md").write_text("\n".join(lines))
     print(f"stage_run: {run} -> {dest} at {last['env_steps']} steps")

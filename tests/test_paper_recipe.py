@@ -203,6 +203,11 @@ def _log_rows(run) -> list[dict[str, str]]:
         ]
 
 
+def _terms_rows(run) -> list[dict[str, str]]:
+    with open(run / "reward_terms.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(
     "overlap, recipe",
@@ -218,6 +223,13 @@ def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, 
     rows = _log_rows(interrupted)
     assert 1 < first_leg < len(rows) and int(rows[-1]["updates"]) > 0
     assert rows == _log_rows(straight)
+    # each reward term's learning curve: one row per epoch, the same whether or not the run was stopped
+    terms = _terms_rows(interrupted)
+    assert terms == _terms_rows(straight) and len(terms) == len(rows)
+    assert [t["env_steps"] for t in terms] == [r["env_steps"] for r in rows]
+    names = set(terms[0]) - {"env_steps", "epoch"}
+    assert {"velocity_x", "imitation", "orientation"} <= names
+    assert all(0.0 <= float(t[n]) <= 1.0 for t in terms for n in names)
     a, b = (load_file(str(run / "policy" / "policy.safetensors")) for run in (straight, interrupted))
     assert all(torch.equal(a[name], b[name]) for name in a)
     assert (straight / "best" / "policy.json").is_file()

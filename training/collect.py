@@ -24,6 +24,14 @@ class Collector:
         self.env = env
         self.obs, self.info = env.reset(seed=seed)
         self._return, self._length, self._distance = 0.0, 0, 0.0
+        self._term_sums: dict[str, float] = {}  # each reward term (before weighting) summed since the last take
+        self._term_steps = 0
+
+    def take_term_means(self) -> dict[str, float]:
+        """Each reward term's mean over the steps collected since the last call (its learning curve's point)."""
+        means = {name: total / self._term_steps for name, total in self._term_sums.items()} if self._term_steps else {}
+        self._term_sums, self._term_steps = {}, 0
+        return means
 
     def collect(self, steps: int, act: Act, desc: str | None = None) -> tuple[dict[str, np.ndarray], list[Episode]]:
         """`steps` transitions with actions from act(obs, info); `desc` shows a progress bar."""
@@ -72,6 +80,9 @@ class Collector:
             self._return += reward
             self._length += 1
             self._distance += float(velocity[0])
+            for name, value in next_info["terms"].items():
+                self._term_sums[name] = self._term_sums.get(name, 0.0) + float(value)
+            self._term_steps += 1
             self.obs, self.info = next_obs, next_info
             if terminated or truncated:
                 episodes.append((self._return, self._length, self._distance / self._length))

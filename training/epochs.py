@@ -33,10 +33,12 @@ def run_epochs(
     trainer: Trainer,
     pipes: list[Connection],
     write_row: Callable[[dict[str, object]], None],
+    write_terms: Callable[[dict[str, object]], None],
     stop_requested: list[int],
     progress: Callable[[int, dict[str, str]], None],
 ) -> None:
-    """Epochs until the run's total steps or a stop request (which lets the current epoch finish)."""
+    """Epochs until the run's total steps or a stop request (which lets the current epoch finish). Each epoch
+    writes its log row, and each reward term's mean over its collected steps (the terms' learning curves)."""
     cfg = trainer.cfg
     torch.set_num_threads(cfg.learner_threads)
     next_checkpoint = (trainer.env_steps // cfg.checkpoint_every + 1) * cfg.checkpoint_every
@@ -52,7 +54,7 @@ def run_epochs(
         if cfg.epoch_overlap and trainer.owed_updates:  # the last epoch's updates, while this one is collected
             overlapped = mean_update_losses(trainer, trainer.owed_updates)
             trainer.owed_updates = 0
-        data, episodes = collector.recv()
+        data, episodes, term_means = collector.recv()
         data["reward"] = data["reward"] * np.float32(cfg.reward_scale)
         trainer.buffer.add_many(**data)
         collected = len(data["reward"])
@@ -97,6 +99,8 @@ def run_epochs(
         for key in ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing"):
             row[key] = f"{losses.get(key, float('nan')):.5g}"
         write_row(row)
+        terms: dict[str, object] = {"env_steps": trainer.env_steps, "epoch": trainer.epochs}
+        write_terms(terms | {k: f"{v:.5g}" for k, v in term_means.items()})
         progress(collected, {"ret": f"{mean_return:.1f}", "test": f"{test_return:.1f}", "v": f"{mean_speed:.2f}"})
         if trainer.env_steps >= next_checkpoint or trainer.env_steps >= cfg.total_steps or stop_requested:
             trainer.checkpoint()

@@ -31,6 +31,30 @@ EPOCH_LOG_COLUMNS = (
 )
 
 
+TERMS_FILE = "reward_terms.csv"  # the paper's loop: each reward term's mean over an epoch's collected steps
+
+
+class TermsLog:
+    """reward_terms.csv: a row per epoch, the task's reward terms as columns (fixed by the file's header, or by
+    the first row of a new file); runs older than it start the file where they resume."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.columns: tuple[str, ...] | None = None
+        if path.exists() and path.stat().st_size:
+            self.columns = log_columns(path)
+
+    def write(self, row: dict[str, object]) -> None:
+        new = self.columns is None
+        if self.columns is None:
+            self.columns = tuple(row)
+        with open(self.path, "a", newline="") as f:
+            writer = csv.DictWriter(f, self.columns, extrasaction="ignore")
+            if new:
+                writer.writeheader()
+            writer.writerow(row)
+
+
 def log_columns(path: Path, fresh: tuple[str, ...] = LOG_COLUMNS) -> tuple[str, ...]:
     """The columns of an existing log (older runs lack the newer ones), or `fresh` for a new one."""
     if not path.exists() or path.stat().st_size == 0:

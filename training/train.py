@@ -30,10 +30,19 @@ from training.agents import make_agent
 from training.config import RunConfig
 from training.continuation import check_continuation, load_networks, read_state, state_config
 from training.epochs import mean_update_losses, run_epochs
-from training.plots import plot_learning_curve
+from training.plots import plot_learning_curve, plot_reward_terms
 from training.replay import Batch, ReplayBuffer
 from training.rewards import relabel_velocity
-from training.run_log import EPOCH_LOG_COLUMNS, LOG_COLUMNS, LOG_FILE, log_columns, recent_rows, truncate_log
+from training.run_log import (
+    EPOCH_LOG_COLUMNS,
+    LOG_COLUMNS,
+    LOG_FILE,
+    TERMS_FILE,
+    TermsLog,
+    log_columns,
+    recent_rows,
+    truncate_log,
+)
 from training.run_state import STATE_FILE, Counters, FullState, LightState, buffer_state, load_buffer
 from training.worker import worker_main
 
@@ -175,6 +184,7 @@ class Trainer:
         self.save()
         self.checkpointed_steps = self.env_steps
         plot_learning_curve(self.run_dir / LOG_FILE, self.run_dir / "learning_curve.png")
+        plot_reward_terms(self.run_dir / TERMS_FILE, self.run_dir / "reward_terms.png")
 
     def save(self) -> None:
         light = self.light_state()
@@ -217,6 +227,7 @@ class Trainer:
         self.best_return = float(state["best_return"])
         self.load_curriculum(state)
         truncate_log(self.run_dir / LOG_FILE, self.env_steps)
+        truncate_log(self.run_dir / TERMS_FILE, self.env_steps)
 
     def export_policy(self, folder: Path, actor_state: dict | None = None) -> None:
         """The actor (or the weights `actor_state`, e.g. those a test episode ran) as a policy folder."""
@@ -343,7 +354,7 @@ class Trainer:
                     bar.update(collected)
                     bar.set_postfix(postfix)
 
-                run_epochs(self, pipes, write_row, stop_requested, progress)
+                run_epochs(self, pipes, write_row, TermsLog(self.run_dir / TERMS_FILE).write, stop_requested, progress)
             while not epochs and self.env_steps < cfg.total_steps and not stop_requested:
                 started = time.perf_counter()
                 random_actions = self.env_steps < cfg.start_steps

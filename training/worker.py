@@ -3,7 +3,8 @@
 Requests are dicts. {"kind": "steps"}: the next `steps` transitions (episodes continue across
 requests, so a request is a slice of experience). {"kind": "episodes"}: whole episodes from a reset
 seeded by the request, at least `steps` transitions (one epoch of the paper's loop; the action
-noise is seeded by the request too, so the answer depends on the request alone). {"kind": "test"}:
+noise is seeded by the request too, so the answer depends on the request alone), answered with each reward
+term's mean over them. {"kind": "test"}:
 `episodes` deterministic episodes from the task's test starts. None ends the worker.
 """
 
@@ -62,7 +63,8 @@ def worker_main(conn: Connection, run: dict[str, Any], worker_seed: int) -> None
         if request["kind"] == "steps":
             conn.send(collector.collect(request["steps"], act))
         elif request["kind"] == "episodes":
-            conn.send(collector.collect_episodes(request["steps"], act, request["seed"]))
+            data, episodes = collector.collect_episodes(request["steps"], act, request["seed"])
+            conn.send((data, episodes, collector.take_term_means()))
         elif request["kind"] == "test":
             env.sim.seed_noise(request["seed"])
             conn.send(run_test_episodes(env, request["episodes"], act_deterministic))
