@@ -1,7 +1,8 @@
 """The reproduction page: this project's figures beside the paper's, from the shipped studies.
 
 `a1-bench reproduce --out docs/reproduction` runs (or resumes) every study in REPRODUCTION_STUDIES
-on the non-ROS path, then writes `index.html` and `reproduction.json`. Each row names where its
+on the non-ROS path, then writes `index.html`, `reproduction.json` and, under `studies/`, each study's summary
+and its runs' results.csv (the data every row follows from, committed with the page). Each row names where its
 number comes from; a figure the project cannot produce yet says why instead of showing a number.
 Three parts: the paper's figures as data (experiments/paper.py, paper_reference.yaml), the comparison as
 pure functions (experiments/comparison.py) and the rendering (experiments/reproduction_page.py).
@@ -50,6 +51,9 @@ def reproduce(
     """Run (or resume) the page's studies, all of them or `only` these, and write the page from what ran."""
     summaries = run_studies(studies_out, workers, episodes, progress, only)
     page = write_page(compare(summaries), summaries, out, episodes)
+    for stale in (out / "studies").glob("*.results.csv"):
+        if stale.name.removesuffix(".results.csv") not in summaries:
+            stale.unlink()
     for name in summaries:  # each run's metrics beside its study's summary
         shutil.copy2(studies_out / name / "results.csv", out / "studies" / f"{name}.results.csv")
     return page

@@ -97,7 +97,9 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
             "key_states": key,
             "key_share": float(sum(mean[n] for n in key)),
             "phase_share_mean": _mean(phase),
-            "phase_share_all_dims_floor_mean": _mean(phase_all),  # floor and scale over every input, phase included
+            # floor and scale over every input, phase included; None unless every run recorded it (a study resumed
+            # across the change would otherwise average a subset)
+            "phase_share_all_dims_floor_mean": _mean(phase_all) if None not in phase_all else None,
             "phase_share_swing_mean": _mean([b.get("swing") for b in by_contact]),
             "phase_share_stance_mean": _mean([b.get("stance") for b in by_contact]),
             # per sample ("0" current, "1", "2" past), for history layouts; empty without history

@@ -37,11 +37,17 @@ def _with_out(command: str, folder: str) -> str:
     return " ".join(words)
 
 
+def _repo_path(dest: Path) -> str:
+    """`dest` as the studies name it (relative to the repository root), or as given when it lies outside."""
+    resolved = dest.resolve()
+    return resolved.relative_to(ROOT).as_posix() if resolved.is_relative_to(ROOT) else str(dest)
+
+
 def used_by(dest: Path) -> list[str]:
     """What in the repository runs the policy in `dest`: the studies that list it as a setting, and `make demo`."""
     import yaml
 
-    name = dest.resolve().relative_to(ROOT).as_posix()
+    name = _repo_path(dest)
     users = []
     for study in sorted((ROOT / "studies").glob("*.yaml")):
         settings = (yaml.safe_load(study.read_text()) or {}).get("settings", [])
@@ -62,9 +68,14 @@ def status_lines(dest: Path, evaluated: bool) -> list[str]:
         "no demonstrations, no cloning term, no scripted controller. **Not finished"
         + ("" if evaluated else ", not evaluated")
         + f"**; {used}. Staged",
-        f"with `python -m scripts.stage_run RUN {dest.resolve().relative_to(ROOT).as_posix()} --evaluate`"
+        f"with `python -m scripts.stage_run RUN {_repo_path(dest)}{' --evaluate' if evaluated else ''}`"
         " (RUN: the command's `--out`).",
     ]
+
+
+def _first_step(dest: Path) -> int:
+    """The first epoch reward_terms.csv holds (runs older than the file begin it where they resumed)."""
+    return int(_rows(dest / "reward_terms.csv")[0]["env_steps"])
 
 
 def _evaluate(dest: Path, task: str) -> dict:
@@ -161,7 +172,7 @@ def main() -> None:
         "",
         *(
             [
-                "Each reward term's mean per epoch (`reward_terms.csv`, since the run first resumed with it):",
+                f"Each reward term's mean per epoch (`reward_terms.csv`, logged from {_first_step(dest)} steps on):",
                 "",
                 "![reward terms](reward_terms.png)",
                 "",

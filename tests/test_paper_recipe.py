@@ -237,6 +237,20 @@ def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, 
     assert (produced_by["recipe"], produced_by["algorithm"]) == (recipe, "sac" if recipe == "paper" else recipe)
 
 
+@pytest.mark.slow
+def test_a_run_killed_before_its_first_checkpoint_writes_its_logs_afresh(tmp_path):
+    """No state.pt yet, only the rows the killed attempt logged: running the command again starts the logs over."""
+    import shutil
+
+    straight, again = tmp_path / "straight", tmp_path / "again"
+    Trainer(_small(250, False, "paper"), straight, "test").run()
+    again.mkdir()
+    for name in ("log.csv", "reward_terms.csv"):
+        shutil.copy(straight / name, again / name)
+    Trainer(_small(250, False, "paper"), again, "test").run()
+    assert _log_rows(again) == _log_rows(straight) and _terms_rows(again) == _terms_rows(straight)
+
+
 def test_random_start_poses_with_a_leg_inside_the_body_are_drawn_again():
     from training.env import make_env
 

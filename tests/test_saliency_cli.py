@@ -4,6 +4,7 @@ import json
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,6 +18,7 @@ from a1_saliency.bagdata import load_episodes
 from graph_helpers import LOCKSTEP_CONFIG, ros_env, stack_run, wobbly_policy
 from PIL import Image
 
+ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.slow
 
 
@@ -163,7 +165,8 @@ def test_a_file_that_is_not_mcap_is_one_error_line_and_no_output(tmp_path):
     fake.write_text("these are my notes, not a bag\n" * 10)
     out = tmp_path / "out"
     assert_clean_failure(
-        saliency("analyze", str(fake), "--policy", "policies/seeded/trot_full", "--out", str(out)), "not an MCAP file"
+        saliency("analyze", str(fake), "--policy", str(ROOT / "policies/seeded/trot_full"), "--out", str(out)),
+        "not an MCAP file",
     )
     assert not out.exists()  # no half-written output
 

@@ -45,6 +45,7 @@ class Collector:
         self.env.sim.seed_noise(seed)
         self.obs, self.info = self.env.reset(seed=seed)
         self._return, self._length, self._distance = 0.0, 0, 0.0
+        self._term_sums, self._term_steps = {}, 0  # the terms' means cover this call's steps alone
         remaining = iter(range(min_steps))
         return self._run(act, remaining.__next__, stop_at_episode_end=True)
 

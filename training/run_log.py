@@ -1,5 +1,6 @@
-"""A run's log.csv: its columns (older runs lack the newer ones), and rows dropped back to the checkpoint a
-resumed run starts from, so the log of a stopped and resumed run reads as one run's."""
+"""A run's log.csv and, in the paper's loop, reward_terms.csv (TermsLog): their columns (older runs lack the newer
+ones), and rows dropped back to where a resumed run starts, so the logs of a stopped and resumed run read as one
+run's."""
 
 from __future__ import annotations
 
@@ -45,6 +46,8 @@ class TermsLog:
             self.columns = log_columns(path)
 
     def write(self, row: dict[str, object]) -> None:
+        if self.columns is None and not set(row) - {"env_steps", "epoch"}:
+            return  # no terms to fix the header by (an epoch without steps): wait for one that has them
         new = self.columns is None
         if self.columns is None:
             self.columns = tuple(row)

@@ -226,8 +226,6 @@ class Trainer:
         self.recent.extend((float(r), int(n), float(v)) for r, n, v in recent_rows(state["recent"]))
         self.best_return = float(state["best_return"])
         self.load_curriculum(state)
-        truncate_log(self.run_dir / LOG_FILE, self.env_steps)
-        truncate_log(self.run_dir / TERMS_FILE, self.env_steps)
 
     def export_policy(self, folder: Path, actor_state: dict | None = None) -> None:
         """The actor (or the weights `actor_state`, e.g. those a test episode ran) as a policy folder."""
@@ -309,6 +307,11 @@ class Trainer:
             print(f"a1-train: continued from {self.resume_from} at {self.env_steps} steps (replay buffer refilled)")
         elif cfg.demo_steps > 0:
             self.seed_with_demonstrations()
+        # rows an earlier attempt wrote past where this one starts are written again (a fresh start keeps none):
+        # a run killed before its first checkpoint has no state.pt, and its rows would otherwise stay
+        continued = (self.run_dir / STATE_FILE).exists() or self.resume_from is not None
+        for name in (LOG_FILE, TERMS_FILE):
+            truncate_log(self.run_dir / name, self.env_steps if continued else -1)
         epochs = cfg.epoch_steps > 0
         fresh_columns = EPOCH_LOG_COLUMNS if epochs else LOG_COLUMNS
         columns = log_columns(self.run_dir / LOG_FILE, fresh_columns)

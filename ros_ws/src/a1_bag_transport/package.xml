@@ -14,6 +14,7 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <test_depend>a1_sim</test_depend>
   <test_depend>std_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
 
