@@ -689,3 +689,28 @@ def test_each_staged_run_readme_says_what_uses_it():
     for folder in staged:
         expected = "\n".join(status_lines(folder, (folder / "eval.json").exists()))
         assert expected in (folder / "README.md").read_text(), folder
+
+
+def test_the_learner_importance_page_quotes_its_summary():
+    from a1_saliency.figures import pretty
+
+    folder = ROOT / "docs/learner_importance"
+    summary = json.loads((folder / "summary.json").read_text())
+    text = (folder / "README.md").read_text()
+    policies = {"sac_full": "scratch/trot_full_sigma05", "crossq_full": "crossq/trot_full_sigma05"}
+    for setting, policy in policies.items():
+        imp = summary["importance"][setting]
+        key = ", ".join(pretty(n) for n in imp["key_states"])
+        assert f"{key} ({len(imp['key_states'])} states, {100 * imp['key_share']:.1f}%)" in text
+        top = sorted(imp["relative_importance_mean"].items(), key=lambda t: -t[1])
+        assert ", ".join(f"{pretty(n)} {100 * v:.1f}%" for n, v in top[:4]) in text
+        phase, other = imp["phase_share_mean"], imp["phase_share_all_dims_floor_mean"]
+        assert f"{100 * phase:.1f}% (" in text and f"{100 * other:.1f}%)" in text
+        (cell,) = [c for c in summary["cells"] if c["setting"] == setting]
+        assert f"{cell['metrics']['overall']:.3f} at {cell['metrics']['mean_forward_velocity']:.3f} m/s" in text
+        steps = json.loads((ROOT / "policies" / policy / "policy.json").read_text())["produced_by"]["env_steps"]
+        evaluation = json.loads((ROOT / "policies" / policy / "eval.json").read_text())
+        assert f"`policies/{policy}`, best/ at {steps:,} steps, {evaluation['successes']}/10" in " ".join(text.split())
+    contact = {s: summary["importance"][s]["relative_importance_mean"]["foot_contact"] for s in policies}
+    quoted = f"foot contact ({100 * contact['sac_full']:.1f}% against {100 * contact['crossq_full']:.1f}%)"
+    assert quoted in " ".join(text.split())
