@@ -714,3 +714,17 @@ def test_the_learner_importance_page_quotes_its_summary():
     contact = {s: summary["importance"][s]["relative_importance_mean"]["foot_contact"] for s in policies}
     quoted = f"foot contact ({100 * contact['sac_full']:.1f}% against {100 * contact['crossq_full']:.1f}%)"
     assert quoted in " ".join(text.split())
+
+
+def test_the_learner_importance_page_quotes_its_moved_starts():
+    folder = ROOT / "docs/learner_importance"
+    moved = json.loads((folder / "moved_starts.json").read_text())
+    text = (folder / "README.md").read_text()
+    for setting, label in (("sac_full", "SAC"), ("crossq_full", "CrossQ")):
+        cells = []
+        for shift in moved["shifts_m"]:
+            episodes = moved["policies"][setting][f"{shift:g}"]
+            speed = sum(e["forward_velocity"] for e in episodes) / len(episodes)
+            cells.append(f"{speed:.3f}, {sum(e['fell'] for e in episodes)}")
+        assert f"| {label} | " + " | ".join(cells) + " |" in text
+    assert f"first {moved['starts']} test starts" in " ".join(text.split())
