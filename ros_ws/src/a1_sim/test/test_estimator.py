@@ -1,3 +1,6 @@
+"""The feedback estimator fed by the simulator: its states, filters at the sensor rate, history and velocity
+estimate (it lives in a1_core; these tests need simulated sensors, so they sit with a1_sim)."""
+
 import dataclasses
 
 import numpy as np
