@@ -6,8 +6,7 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-LAUNCH = ROOT / "ros_ws/src/a1_bringup/launch/a1_stack.launch.py"
+LAUNCH = Path(__file__).resolve().parents[1] / "launch/a1_stack.launch.py"
 # a1-stack's graph options, each a launch argument of the same name (the rest are a1-stack's own: scenario, mode,
 # duration and seed are parameter-file settings; log dir and startup wait are how a1-stack runs processes)
 GRAPH_OPTIONS = {"config", "policy", "record", "compose", "namespace", "live_saliency"}

@@ -12,13 +12,17 @@ from pathlib import Path
 import pytest
 import yaml
 from a1_bringup.stack import node_key
+from a1_core.testing import wobbly_policy
+from a1_ros.testing import ros_env, wait_for
 
-from tests.graph_helpers import LOCKSTEP_CONFIG, REALTIME_CONFIG, ROOT, ros_env, wait_for, wobbly_policy
+PACKAGE = Path(__file__).resolve().parents[1]
+LOCKSTEP_CONFIG = PACKAGE / "config/stack_lockstep.yaml"
+REALTIME_CONFIG = PACKAGE / "config/stack_realtime.yaml"
 
 
 def _stack(env: dict[str, str], *args: str) -> subprocess.CompletedProcess:
     cmd = [sys.executable, "-m", "a1_bringup.stack", "run", *args]
-    return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120, cwd=ROOT)
+    return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120, cwd=PACKAGE)
 
 
 def _edited(tmp_path: Path, edit) -> Path:
