@@ -429,3 +429,23 @@ def test_a_key_state_policy_trained_on_another_set_than_its_skills_is_labelled()
     assert said.startswith("; deviation: trained on joint position, gravity vector, base lin. vel.")
     assert said.endswith("base lin. vel., base ang. vel.")
     assert _layout_deviation(ROOT / "policies/seeded/gallop_key", "gallop") == ""  # trained on the bound set
+
+
+def test_the_committed_page_follows_from_its_committed_study_summaries():
+    """docs/reproduction/: every row, circumstance and training-method row is what the comparison computes from
+    the study summaries committed beside the page (and the policies' own files), so no figure on it is orphaned."""
+    from experiments.comparison import circumstance_rows, compare, training_method_rows
+
+    folder = ROOT / "docs/reproduction"
+    page = json.loads((folder / "reproduction.json").read_text())
+    summaries = {p.stem: json.loads(p.read_text()) for p in sorted((folder / "studies").glob("*.json"))}
+    assert set(summaries) == set(page["studies"])
+    assert compare(summaries) == page["rows"]
+    if "trot_circumstances" in summaries:
+        study = ROOT / "studies/trot_circumstances.yaml"
+        assert circumstance_rows(summaries["trot_circumstances"], study) == page["circumstances"]
+    if "trot_training_method" in summaries:
+        study = ROOT / "studies/trot_training_method.yaml"
+        assert training_method_rows(summaries["trot_training_method"], study) == page["training_methods"]
+    for name in summaries:  # each study's runs beside its summary
+        assert (folder / "studies" / f"{name}.results.csv").is_file(), name

@@ -728,3 +728,11 @@ def test_the_learner_importance_page_quotes_its_moved_starts():
             cells.append(f"{speed:.3f}, {sum(e['fell'] for e in episodes)}")
         assert f"| {label} | " + " | ".join(cells) + " |" in text
     assert f"first {moved['starts']} test starts" in " ".join(text.split())
+
+
+def test_readme_study_summary_is_generated_from_the_page():
+    from scripts.readme_studies import BEGIN, END, PAGE, studies_block
+
+    text = (ROOT / "README.md").read_text()
+    block = text[text.index(BEGIN) : text.index(END) + len(END)]
+    assert block == studies_block(json.loads(PAGE.read_text())), "run python -m scripts.readme_studies"
