@@ -51,9 +51,6 @@ def reproduce(
     """Run (or resume) the page's studies, all of them or `only` these, and write the page from what ran."""
     summaries = run_studies(studies_out, workers, episodes, progress, only)
     page = write_page(compare(summaries), summaries, out, episodes)
-    for stale in (out / "studies").glob("*.results.csv"):
-        if stale.name.removesuffix(".results.csv") not in summaries:
-            stale.unlink()
     for name in summaries:  # each run's metrics beside its study's summary
         shutil.copy2(studies_out / name / "results.csv", out / "studies" / f"{name}.results.csv")
     return page

@@ -63,8 +63,8 @@ def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path
     # the page's data, committed beside it: every row follows from these summaries (and the policies' eval.json)
     studies_dir = out / "studies"
     studies_dir.mkdir(exist_ok=True)
-    for stale in studies_dir.glob("*.json"):
-        if stale.stem not in summaries:
+    for stale in studies_dir.iterdir():  # a study's summary and results.csv, both named by the study
+        if stale.name.split(".")[0] not in summaries:
             stale.unlink()
     for name, summary in summaries.items():
         (studies_dir / f"{name}.json").write_text(json.dumps(summary, indent=1, sort_keys=True) + "\n")

@@ -2,6 +2,8 @@
 
   python -m scripts.learner_importance [--out docs/learner_importance] [--work /tmp/learner_importance]
 
+(the study runs in WORK/trot_learner_importance, as `make reproduce` runs its studies; finished runs are kept)
+
 1. `studies/trot_learner_importance.yaml` (the full-state trot from SAC and from CrossQ) on the non-ROS path;
    its summary.json is copied to OUT.
 2. The causal check of scripts/training_method_study.py for each policy: the first test starts moved along the
@@ -16,13 +18,12 @@ import json
 import shutil
 from pathlib import Path
 
-from experiments.backends import run_specs
+from experiments.reproduction import run_studies
 from experiments.study import load_study
-from experiments.summary import load_results, summarise, write_tables
 from scripts.training_method_study import SHIFTS, shifted_starts
 
 ROOT = Path(__file__).resolve().parents[1]
-STUDY = ROOT / "studies" / "trot_learner_importance.yaml"
+STUDY = "trot_learner_importance"  # studies/trot_learner_importance.yaml
 STARTS = 4  # test starts per shift
 
 
@@ -31,12 +32,10 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "learner_importance")
     parser.add_argument("--work", type=Path, default=Path("/tmp/learner_importance"), help="the study's run folder")
     args = parser.parse_args()
-    study = load_study(STUDY, ROOT)
-    run_specs(study.expand(), args.work, "local", 1, progress=True)
-    records = load_results(study, args.work)
-    write_tables(summarise(study, records), records, args.work)
+    run_studies(args.work, workers=1, episodes=None, progress=True, only=[STUDY])
     args.out.mkdir(parents=True, exist_ok=True)
-    shutil.copy2(args.work / "summary.json", args.out / "summary.json")
+    shutil.copy2(args.work / STUDY / "summary.json", args.out / "summary.json")
+    study = load_study(ROOT / "studies" / f"{STUDY}.yaml", ROOT)
     moved = {
         "shifts_m": list(SHIFTS),
         "starts": STARTS,
