@@ -36,11 +36,12 @@ def _load(args: argparse.Namespace):
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    study = _load(args)  # a bad study file is refused before the runners and the plotting load
+
     from experiments.backends import run_specs
     from experiments.report import build_report
     from experiments.summary import load_results, summarise, write_tables
 
-    study = _load(args)
     out = Path(args.out)
     specs = study.expand()
     if args.limit:

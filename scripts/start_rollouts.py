@@ -10,8 +10,8 @@ from typing import Any
 
 import numpy as np
 import torch
-from a1_core.checkpoint import PolicyMetadata
 from a1_core.controller import PolicyController
+from a1_core.policy_metadata import PolicyMetadata
 from a1_sim.config import SimConfig
 
 from training.env import A1LocomotionEnv

@@ -56,3 +56,18 @@ def test_the_parameter_tables_a1_stack_checks_import_without_ros_or_torch():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "", result.stdout
+
+
+def test_a1_stack_reads_the_policys_settings_without_torch():
+    """The launcher checks a parameter file against the policy's settings before any node starts: reading
+    policy.json must not import the learner's framework (it took 2 s per refusal when it did)."""
+    check = (
+        "from pathlib import Path\n"
+        "from a1_bringup.stack import configure_estimator_from_policy\n"
+        "params = {}\n"
+        "configure_estimator_from_policy(params, Path('policies/scratch/trot_full_sigma05'), Path('stack.yaml'))\n"
+        "assert params['gait_period'] > 0, params\n"
+    )
+    code = PROBE.format(blocked=(*BLOCKED, "torch"), cores=(), packages=()) + check
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr

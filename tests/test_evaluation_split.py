@@ -54,7 +54,7 @@ def test_snapshot_selection_evaluates_on_the_validation_starts(tmp_path, monkeyp
         (run / name / "policy.json").write_text(json.dumps({"produced_by": {"env_steps": 1}}))
     splits = []
 
-    def fake_evaluate(folder, episodes, split="test"):
+    def fake_evaluate(folder, episodes, duration=10.0, split="test"):
         splits.append(split)
         return {"successes": 0, "episodes": episodes, "mean_metrics": {"overall": 0.5}}
 

@@ -313,7 +313,7 @@ def test_select_ranks_a_runs_policies_by_evaluation(tmp_path):
     trainer.export_policy(run / "snapshots" / "00000500")
     trainer.export_policy(run / "best")
     assert [p.name for p in candidates(run)] == ["00000250", "00000500", "best"]
-    summary = select(run, episodes=1)
+    summary = select(run, episodes=1, duration=2.0)
     rows = summary["candidates"]
     assert [r["env_steps"] for r in rows] == [0, 500, 500]
     best = max(rows, key=lambda r: (r["successes"], r["overall"]))

@@ -29,13 +29,14 @@ def candidates(run: Path) -> list[Path]:
     return snapshots(run) + named
 
 
-def select(run: Path, episodes: int = 3) -> dict:
+def select(run: Path, episodes: int = 3, duration: float = 10.0) -> dict:
+    """Evaluate every policy folder of `run` on `episodes` validation starts of `duration` seconds each."""
     folders = candidates(run)
     if not folders:
         raise SystemExit(f"a1-train: {run} holds no policy folders; train it first (a1-train train --out {run})")
     # validation starts: the test starts that eval.json reports are never used to choose
     results = {
-        folder: evaluate(folder, episodes, split="validation")
+        folder: evaluate(folder, episodes, duration=duration, split="validation")
         for folder in tqdm(folders, desc="evaluating", unit="policy")
     }
     rows = []

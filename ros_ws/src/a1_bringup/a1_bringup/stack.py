@@ -183,7 +183,7 @@ def configure_estimator_from_policy(params: dict, policy_dir: Path, config_path:
     """The policy's checkpoint owns how its inputs are made (filter rate and cutoff, contact model, gait
     period, velocity source, control rate): copy its settings into the estimator's parameters, and refuse
     a parameter file that says otherwise instead of feeding the policy inputs it was not trained on."""
-    from a1_core.checkpoint import CheckpointError, PolicyMetadata
+    from a1_core.policy_metadata import CheckpointError, PolicyMetadata
 
     source = policy_dir / "policy.json"
     try:

@@ -14,7 +14,6 @@ from typing import Any
 import numpy as np
 from a1_bag.bagfile import BagError, BagMessage, bag_topics, deserialize, read_messages
 from a1_core import convention as cv
-from a1_core.checkpoint import PolicyMetadata
 from a1_core.estimator import FeedbackEstimator
 from a1_core.layouts import Layout, LayoutEntry
 from a1_core.messages import (
@@ -24,6 +23,7 @@ from a1_core.messages import (
     raw_sensors_from_parts,
     stamp_ns,
 )
+from a1_core.policy_metadata import PolicyMetadata
 from a1_core.rotations import quat_to_matrix
 from a1_core.sensors import RawSensors
 from a1_core.topics import SENSOR_TOPICS, TOPIC_TYPES, TOPICS, bag_namespace, in_namespace
