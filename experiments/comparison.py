@@ -28,6 +28,9 @@ def _cell(summary: dict, setting: str, scenario: str) -> dict | None:
     return next((c for c in summary["cells"] if c["setting"] == setting and c["scenario"] == scenario), None)
 
 
+LEARNER_NAMES = {"sac": "SAC", "crossq": "CrossQ", "droq": "DroQ"}  # as their papers write them
+
+
 def training_of(folder: Path, task: str) -> tuple[str, str]:
     """(recipe, training) of a policy folder, in words, from its policy.json: the recipe of its run, and what the
     chosen snapshot of it went through."""
@@ -48,7 +51,7 @@ def training_of(folder: Path, task: str) -> tuple[str, str]:
     elif run_config.get("recipe") in ("paper", "crossq", "droq"):
         name = run_config["recipe"]
         algorithm = made.get("algorithm") or ("sac" if name == "paper" else name)
-        recipe = training = f"{'SAC' if algorithm == 'sac' else algorithm} from scratch ({name} recipe)"
+        recipe = training = f"{LEARNER_NAMES.get(algorithm, algorithm)} from scratch ({name} recipe)"
     return recipe, training
 
 

@@ -138,10 +138,11 @@ def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path
         ),
         *(
             [
-                "<h2>Does the training method change what a policy relies on? (trot)</h2>",
+                "<h2>Do the training method and the learner change what a policy relies on? (trot)</h2>",
                 "<p>From studies/trot_training_method.yaml: the demonstration-seeded full-state trot beside the "
-                "from-scratch ones, analysed on flat ground from the stand. The paper has no such comparison: all "
-                "its policies were trained by SAC from scratch.</p>",
+                "from-scratch ones, SAC with the paper's recipe and CrossQ, analysed on flat ground from the stand. "
+                "One policy per method, so a difference is between two policies, not yet between two methods. The "
+                "paper has no such comparison: all its policies were trained by SAC from scratch.</p>",
                 html_table(
                     [
                         [

@@ -31,10 +31,21 @@ def test_gait_validation_and_test_starts_are_disjoint_and_the_test_starts_includ
         assert (pose.height, pose.roll, pose.pitch) == (key_pose.height, key_pose.roll, key_pose.pitch)
 
 
-def test_recovery_reports_on_the_three_poses_its_criterion_names_in_both_splits():
+def test_recovery_reports_on_its_three_poses_and_chooses_on_other_starts():
     task = get_task("recovery")
-    names = [task.evaluation_case(i, split)[0] for split in ("validation", "test") for i in range(3)]
-    assert names == ["back", "left_side", "right_side"] * 2
+    test_cases = [task.evaluation_case(i, "test") for i in range(3)]
+    assert [name for name, _ in test_cases] == ["back", "left_side", "right_side"]
+    validation = [task.evaluation_case(i, "validation") for i in range(30)]
+    assert [name for name, _ in validation[:3]] == [
+        "validation_0_back",
+        "validation_1_left_side",
+        "validation_2_right_side",
+    ]
+    assert not {_key(pose) for _, pose in validation} & {_key(pose) for _, pose in test_cases}
+    assert len({_key(pose) for _, pose in validation}) == 30
+    for (name, pose), (_, lying) in zip(validation, test_cases * 10, strict=True):  # the same way of lying, moved
+        assert 0 < abs(pose.roll - lying.roll) <= 0.25 and 0 < abs(pose.pitch - lying.pitch) <= 0.25, name
+        assert 0 < np.abs(pose.joints - lying.joints).max() <= 0.1 and pose.height == pytest.approx(lying.height + 0.1)
     with pytest.raises(ValueError, match="split 'train'"):
         task.evaluation_case(0, "train")
 

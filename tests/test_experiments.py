@@ -360,7 +360,7 @@ def test_every_shipped_study_loads_with_shipped_policies_of_its_task():
         tasks = {PolicyController.load(s.policy).metadata.task for s in study.settings}
         scratch = path.stem.startswith("scratch_")
         assert tasks == {path.stem.removeprefix("scratch_").split("_")[0]}, (path.name, tasks)
-        if path.stem not in ("trot_training_method", "trot_learner_importance"):  # these compare across families
+        if path.stem != "trot_training_method":  # it compares across families
             assert all(("policies/scratch/" in s.policy) == scratch for s in study.settings), path.name
 
 

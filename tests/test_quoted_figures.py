@@ -691,43 +691,17 @@ def test_each_staged_run_readme_says_what_uses_it():
         assert expected in (folder / "README.md").read_text(), folder
 
 
-def test_the_learner_importance_page_quotes_its_summary():
-    from a1_saliency.figures import pretty
+def test_the_training_method_page_follows_from_the_studys_committed_summary():
+    """docs/training_method/ and the reproduction page read one set of runs: its importance rows follow from the
+    study's summary committed with the page, and its README is generated from its own summary."""
+    from scripts.training_method_study import STUDY, _readme, importance_rows, study_of
 
-    folder = ROOT / "docs/learner_importance"
-    summary = json.loads((folder / "summary.json").read_text())
-    text = (folder / "README.md").read_text()
-    policies = {"sac_full": "scratch/trot_full_sigma05", "crossq_full": "crossq/trot_full_sigma05"}
-    for setting, policy in policies.items():
-        imp = summary["importance"][setting]
-        key = ", ".join(pretty(n) for n in imp["key_states"])
-        assert f"{key} ({len(imp['key_states'])} states, {100 * imp['key_share']:.1f}%)" in text
-        top = sorted(imp["relative_importance_mean"].items(), key=lambda t: -t[1])
-        assert ", ".join(f"{pretty(n)} {100 * v:.1f}%" for n, v in top[:4]) in text
-        phase, other = imp["phase_share_mean"], imp["phase_share_all_dims_floor_mean"]
-        assert f"{100 * phase:.1f}% (" in text and f"{100 * other:.1f}%)" in text
-        (cell,) = [c for c in summary["cells"] if c["setting"] == setting]
-        assert f"{cell['metrics']['overall']:.3f} at {cell['metrics']['mean_forward_velocity']:.3f} m/s" in text
-        steps = json.loads((ROOT / "policies" / policy / "policy.json").read_text())["produced_by"]["env_steps"]
-        evaluation = json.loads((ROOT / "policies" / policy / "eval.json").read_text())
-        assert f"`policies/{policy}`, best/ at {steps:,} steps, {evaluation['successes']}/10" in " ".join(text.split())
-    contact = {s: summary["importance"][s]["relative_importance_mean"]["foot_contact"] for s in policies}
-    quoted = f"foot contact ({100 * contact['sac_full']:.1f}% against {100 * contact['crossq_full']:.1f}%)"
-    assert quoted in " ".join(text.split())
-
-
-def test_the_learner_importance_page_quotes_its_moved_starts():
-    folder = ROOT / "docs/learner_importance"
-    moved = json.loads((folder / "moved_starts.json").read_text())
-    text = (folder / "README.md").read_text()
-    for setting, label in (("sac_full", "SAC"), ("crossq_full", "CrossQ")):
-        cells = []
-        for shift in moved["shifts_m"]:
-            episodes = moved["policies"][setting][f"{shift:g}"]
-            speed = sum(e["forward_velocity"] for e in episodes) / len(episodes)
-            cells.append(f"{speed:.3f}, {sum(e['fell'] for e in episodes)}")
-        assert f"| {label} | " + " | ".join(cells) + " |" in text
-    assert f"first {moved['starts']} test starts" in " ".join(text.split())
+    doc = json.loads((ROOT / "docs/training_method/summary.json").read_text())
+    page = json.loads((ROOT / f"docs/reproduction/studies/{STUDY}.json").read_text())
+    study = study_of()
+    assert doc["importance"] == importance_rows(page, study), "run python -m scripts.training_method_study"
+    assert set(doc["shifted_starts"]) == {s.name for s in study.settings if s.policy} and doc["episodes"] == study.episodes
+    assert (ROOT / "docs/training_method/README.md").read_text() == _readme(doc)
 
 
 def test_readme_study_summary_is_generated_from_the_page():

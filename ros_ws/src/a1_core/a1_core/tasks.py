@@ -49,6 +49,9 @@ _SCHEDULES: dict[str, Schedule] = {
 # so the robot lies on its right side
 RECOVERY_TEST_CASES = ("back", "left_side", "right_side")
 RECOVERY_KEY_POSE = {"back": 2, "right_side": 3, "left_side": 4}  # indices into the recovery key poses
+# recovery's validation starts: each test pose tilted by up to this (rad) in roll and pitch, its joints moved by up
+# to this (rad), and dropped from this much higher (m)
+RECOVERY_VALIDATION_MOVES = (0.25, 0.1, 0.1)
 SPLITS = ("validation", "test")  # evaluation starts that choose a policy, and those that report on it
 TEST_SEED_OFFSET = 1_000_000  # test starts' perturbation (and simulator) seeds; validation's are 0, 1, 2, ...
 
@@ -198,16 +201,29 @@ class TaskSpec:
         """Start number `index` of a split of test starts.
 
         "validation" (training's test episodes, which pick `best/`, and snapshot selection): recovery cycles
-        through lying on its back, left and right side; gaits start from the nominal stand with joints perturbed
-        by up to +-0.05 rad (seeded by `index`). "test" (eval.json; never used to choose a policy): recovery the
-        same three poses (the criterion is defined on them; random drops add starts no selection saw); gaits
-        cycle through the stand and the skill's key poses, each perturbed by up to +-0.05 rad from seeds
-        disjoint from validation's (`evaluation_seed`)."""
+        through lying on its back, left and right side, each tilted, its joints moved and dropped from a little
+        higher (seeded by `index`), so that no start that chooses a policy is one that eval.json reports; gaits
+        start from the nominal stand with joints perturbed by up to +-0.05 rad (seeded by `index`). "test"
+        (eval.json; never used to choose a policy): recovery the three poses as they are (the criterion is
+        defined on them; random drops add more starts no selection saw); gaits cycle through the stand and the
+        skill's key poses, each perturbed by up to +-0.05 rad from seeds disjoint from validation's
+        (`evaluation_seed`)."""
         if split not in SPLITS:
             raise ValueError(f"split {split!r} is not one of {', '.join(SPLITS)}")
         if self.gait is None:
             name = RECOVERY_TEST_CASES[index % len(RECOVERY_TEST_CASES)]
-            return name, self.key_poses[RECOVERY_KEY_POSE[name]]
+            pose = self.key_poses[RECOVERY_KEY_POSE[name]]
+            if split == "test":
+                return name, pose
+            rng = np.random.default_rng(evaluation_seed(index, split))
+            tilt, bend, lift = RECOVERY_VALIDATION_MOVES
+            return f"validation_{index}_{name}", dataclasses.replace(
+                pose,
+                height=pose.height + lift,  # clear of the ground whatever the tilt
+                roll=pose.roll + float(rng.uniform(-tilt, tilt)),
+                pitch=pose.pitch + float(rng.uniform(-tilt, tilt)),
+                joints=np.clip(pose.joints + rng.uniform(-bend, bend, cv.NUM_JOINTS), cv.JOINT_LOWER, cv.JOINT_UPPER),
+            )
         if split == "validation":
             rng = np.random.default_rng(evaluation_seed(index, split))
             return f"seed_{index}", InitialPose(joints=cv.NOMINAL_POSE + rng.uniform(-0.05, 0.05, cv.NUM_JOINTS))
