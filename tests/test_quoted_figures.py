@@ -700,7 +700,8 @@ def test_the_training_method_page_follows_from_the_studys_committed_summary():
     page = json.loads((ROOT / f"docs/reproduction/studies/{STUDY}.json").read_text())
     study = study_of()
     assert doc["importance"] == importance_rows(page, study), "run python -m scripts.training_method_study"
-    assert set(doc["shifted_starts"]) == {s.name for s in study.settings if s.policy} and doc["episodes"] == study.episodes
+    assert set(doc["shifted_starts"]) == {s.name for s in study.settings if s.policy}
+    assert doc["episodes"] == study.episodes
     assert (ROOT / "docs/training_method/README.md").read_text() == _readme(doc)
 
 
