@@ -34,7 +34,7 @@ def deterministic_test_episodes(folder: str, reward: str, episodes: int) -> tupl
     runs: list[list[tuple[float, dict[str, Any]]]] = []
     try:
         for index in range(episodes):
-            _, pose = env.task.evaluation_case(index)
+            _, pose = env.task.evaluation_case(index, "validation")
             obs, _ = env.reset(options={"pose": pose})
             steps, done = [], False
             while not done:

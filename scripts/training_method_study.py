@@ -1,6 +1,6 @@
 """Do the training method and the learner change which feedback a trot relies on, and does the ranking hold up?
 
-  python -m scripts.training_method_study [--out docs/training_method] [--work /tmp/a1_studies] [--starts 4]
+  python -m scripts.training_method_study [--out docs/training_method] [--work out/studies] [--starts 4]
 
 Two parts, both written to summary.json with README.md generated from it:
 1. Importance: `studies/trot_training_method.yaml` (the seeded full-state trot beside the from-scratch ones, SAC
@@ -148,7 +148,9 @@ def _readme(summary: dict[str, Any]) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "training_method")
-    parser.add_argument("--work", type=Path, default=Path("/tmp/a1_studies"), help="the studies' run folders")
+    parser.add_argument(
+        "--work", type=Path, default=ROOT / "out" / "studies", help="the studies' run folders (make reproduce's)"
+    )
     parser.add_argument("--starts", type=int, default=4)
     args = parser.parse_args()
     torch.set_num_threads(1)

@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
 
 # every module of the core package and of the offline analysis, found by walking the packages (a new module is
 # checked without being listed), plus the bag reader and the learners
@@ -65,7 +68,8 @@ def test_a1_stack_reads_the_policys_settings_without_torch():
         "from pathlib import Path\n"
         "from a1_bringup.stack import configure_estimator_from_policy\n"
         "params = {}\n"
-        "configure_estimator_from_policy(params, Path('policies/scratch/trot_full_sigma05'), Path('stack.yaml'))\n"
+        f"configure_estimator_from_policy(params, Path({str(ROOT / 'policies/scratch/trot_full_sigma05')!r}), "
+        "Path('stack.yaml'))\n"
         "assert params['gait_period'] > 0, params\n"
     )
     code = PROBE.format(blocked=(*BLOCKED, "torch"), cores=(), packages=()) + check

@@ -66,9 +66,9 @@ def test_snapshot_selection_evaluates_on_the_validation_starts(tmp_path, monkeyp
     splits = []
 
     def fake_evaluate(folder, episodes, duration=10.0, split="test"):
-        splits.append(split)
+        splits.append((split, duration))
         return {"successes": 0, "episodes": episodes, "mean_metrics": {"overall": 0.5}}
 
     monkeypatch.setattr(select, "evaluate", fake_evaluate)
-    select.select(run, episodes=2)
-    assert splits == ["validation", "validation"]
+    select.select(run, episodes=2, duration=3.0)
+    assert splits == [("validation", 3.0), ("validation", 3.0)]

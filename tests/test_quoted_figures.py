@@ -231,6 +231,14 @@ def test_training_readme_quotes_the_training_method_study():
     assert f"fall from {falls[0]}/4 and {falls[1]}/4 of the starts" in text and min(falls) >= 3
     assert not any(e["fell"] for e in moved["seeded_full"]["5"]) and all(e["fell"] for e in moved["seeded_full"]["-5"])
     assert not any(e["fell"] for e in moved["scratch_full_sigma05"]["0"])
+    crossq = summary["importance"]["crossq_full_sigma05"]
+    *others, last = [names[n] for n in crossq["key_states"]]
+    assert f"relies on {', '.join(others)} and {last} ({len(crossq['key_states'])} states to reach 80%)" in text
+    foot = (crossq["relative_importance"]["foot_contact"], rel["foot_contact"])
+    assert f"({foot[0]:.3f} against {foot[1]:.3f})" in text
+    assert f"phase share is {crossq['phase_share']:.3f} against SAC's {scratch['phase_share']:.3f}" in text
+    falls = sum(e["fell"] for e in summary["shifted_starts"]["crossq_full_sigma05"]["5"])
+    assert f"Moved 5 m along x it falls from {falls}/4 of the starts" in text
 
 
 def test_readme_opening_describes_the_from_scratch_trot_as_its_evaluation_says():

@@ -319,6 +319,7 @@ def test_select_ranks_a_runs_policies_by_evaluation(tmp_path):
     best = max(rows, key=lambda r: (r["successes"], r["overall"]))
     assert summary["selected"] == best
     assert json.loads((run / "selection.json").read_text())["selected"] == best
+    assert summary["duration_s"] == 2.0 and rows[0]["episodes"] == 1
     assert (run / "selected" / "policy.safetensors").exists()
 
 

@@ -93,11 +93,12 @@ class Collector:
 
 
 def run_test_episodes(env, count: int, act: Act) -> list[Episode]:
-    """`count` episodes from the task's test starts (gaits: the stand; recovery: back and sides), acting
-    with `act` (the deterministic policy); environment rewards, before any scaling."""
+    """`count` episodes from the task's validation starts (they pick `best/`; never those eval.json reports:
+    gaits the stand, joints perturbed; recovery its back and sides, tilted and moved), acting with `act` (the
+    deterministic policy); environment rewards, before any scaling."""
     episodes: list[Episode] = []
     for index in range(count):
-        _, pose = env.task.evaluation_case(index)
+        _, pose = env.task.evaluation_case(index, "validation")
         obs, info = env.reset(options={"pose": pose})
         total, length, distance, done = 0.0, 0, 0.0, False
         while not done:

@@ -3,9 +3,11 @@
 Recovery: from lying on its back, on its left and on its right side; success = standing (height
 >= 0.22 m, tilt < 15 deg) within 3 s and until the episode's end (10 s). Gaits: 10 s from `episodes`
 starts; success = no fall, mean forward velocity >= 80% of the target (0.4 m/s for trotting) and heading
-within 15 deg. Two splits of starts (TaskSpec.evaluation_case): "validation" (the stand with joints perturbed
-by up to +-0.05 rad, seeds 0, 1, ...) chooses between policies (training's test episodes, `a1-train select`);
-"test" (the stand and each key pose in turn, perturbed from disjoint seeds) is what eval.json reports.
+within 15 deg. Two splits of starts (TaskSpec.evaluation_case): "validation" (gaits: the stand with joints
+perturbed by up to +-0.05 rad, seeds 0, 1, ...; recovery: its three poses tilted, moved and dropped a little,
+`RECOVERY_VALIDATION_MOVES`) chooses between policies (training's test episodes, `a1-train select`); "test" (the
+stand and each key pose in turn, perturbed from disjoint seeds; recovery's three poses as they are) is what
+eval.json reports.
 eval.json files written before the split (no "split" field) hold validation starts.
 """
 

@@ -58,7 +58,7 @@ def select(run: Path, episodes: int = 3, duration: float = 10.0) -> dict:
     if selected.exists():
         shutil.rmtree(selected)
     shutil.copytree(best_folder, selected)
-    summary = {"run": str(run), "episodes": episodes, "selected": winner, "candidates": rows}
+    summary = {"run": str(run), "episodes": episodes, "duration_s": duration, "selected": winner, "candidates": rows}
     (run / "selection.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 

@@ -102,7 +102,7 @@ def test_foot_force_is_the_full_3d_contact_force(make_sim):
 def test_recovery_test_poses_lie_as_named_and_the_settle_leaves_them_there(make_sim, case):
     from a1_core.tasks import get_task
 
-    name, pose = get_task("recovery").evaluation_case(("back", "left_side", "right_side").index(case))
+    name, pose = get_task("recovery").evaluation_case(("back", "left_side", "right_side").index(case), "test")
     assert name == case
     sim = make_sim(settle_time=0.0)
     sim.reset(pose)
