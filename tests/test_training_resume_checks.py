@@ -113,3 +113,35 @@ def test_settings_a_state_predates_are_not_announced_and_a_layout_is_compared_as
     listed = dataclasses.replace(cfg, states=",".join(cfg.layout.states))
     assert listed.layout == cfg.layout and listed.states != cfg.states
     Trainer(listed, tmp_path / "run2", "test").load_light(_state_with(tmp_path))
+
+
+@pytest.mark.parametrize(
+    ("saved_starts", "reset", "kept"),
+    [("same", False, True), ("other", False, False), (None, False, True), ("same", True, False)],
+)
+def test_best_is_chosen_afresh_when_the_validation_starts_that_chose_it_differ(
+    tmp_path, capsys, saved_starts, reset, kept
+):
+    """best/ is the best mean test return over the run's validation starts; a return over other starts (the starts
+    were changed in the code since it was saved, or `--reset-best`) cannot be compared with it."""
+    state, cfg = _saved()
+    trainer = Trainer(cfg, tmp_path / "run", "test", reset_best=reset)
+    if saved_starts is None:  # a state saved before the starts were recorded
+        state.pop("validation_starts", None)
+    else:
+        state["validation_starts"] = trainer.validation_starts if saved_starts == "same" else "0123456789abcdef"
+    path = tmp_path / "state.pt"
+    torch.save(state, path)
+    trainer.load_light(path)
+    assert (trainer.best_return == float(state["best_return"])) is kept
+    assert kept or (trainer.best_return == float("-inf") and "is chosen afresh from here" in capsys.readouterr().out)
+    assert trainer.light_state()["validation_starts"] == trainer.validation_starts
+
+
+def test_the_validation_starts_digest_follows_the_starts():
+    from a1_core.tasks import get_task
+
+    from training.collect import validation_starts_digest
+
+    digests = {validation_starts_digest(get_task(t), n) for t, n in (("recovery", 4), ("trot", 4), ("trot", 3))}
+    assert len(digests) == 3 and validation_starts_digest(get_task("trot"), 4) in digests

@@ -117,6 +117,11 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     )
     train.add_argument("--out", type=Path, required=True, help="run folder (resumed if it holds a checkpoint)")
     train.add_argument("--resume-from", type=Path, help="a state_light.pt (no replay buffer) to continue from")
+    train.add_argument(
+        "--reset-best",
+        action="store_true",
+        help="on resuming, choose best/ afresh: the saved best test return was measured on other validation starts",
+    )
     ev = sub.add_parser("evaluate", help="roll a policy out from the paper's test poses; write eval.json")
     ev.add_argument("policy", help="policy folder")
     ev.add_argument("--episodes", type=int, default=10, help="seeded episodes for gaits")
@@ -198,7 +203,7 @@ def main(argv: list[str] | None = None) -> None:
     command = "a1-train " + shlex.join(argv)
     if args.recipe in ("paper", "crossq", "droq"):
         cfg = resumed_config(_recipe_config(train, args), args.out, args.steps)
-        Trainer(cfg, args.out, command, args.resume_from).run()
+        Trainer(cfg, args.out, command, args.resume_from, args.reset_best).run()
         return
     if args.velocity_sigma is not None:
         raise SystemExit("a1-train: --velocity-sigma scales the paper reward of --recipe paper or crossq")
@@ -207,7 +212,7 @@ def main(argv: list[str] | None = None) -> None:
             "a1-train: --overlap and --learner-threads belong to the epoch loop of --recipe paper or crossq"
         )
     cfg = project_config(args)
-    Trainer(resumed_config(cfg, args.out, args.steps), args.out, command, args.resume_from).run()
+    Trainer(resumed_config(cfg, args.out, args.steps), args.out, command, args.resume_from, args.reset_best).run()
 
 
 # command-line flag -> RunConfig field, for the settings a paper- or crossq-recipe run may choose
@@ -221,7 +226,7 @@ _PAPER_FLAGS = {
     "overlap": "epoch_overlap",
     "velocity_sigma": "velocity_sigma",
 }
-_RUN_FLAGS = {"command", "recipe", "out", "resume_from"}
+_RUN_FLAGS = {"command", "recipe", "out", "resume_from", "reset_best"}
 
 
 def _recipe_config(parser: argparse.ArgumentParser, args: argparse.Namespace):

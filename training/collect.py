@@ -7,6 +7,8 @@ across calls, so a call is a slice of experience, not an episode.
 
 from __future__ import annotations
 
+import hashlib
+import json
 from collections.abc import Callable
 from typing import Any
 
@@ -90,6 +92,17 @@ class Collector:
                 self._return, self._length, self._distance = 0.0, 0, 0.0
                 self.obs, self.info = self.env.reset()
         return {name: np.asarray(values, dtype=np.float32) for name, values in out.items()}, episodes
+
+
+def validation_starts_digest(task, count: int) -> str:
+    """A digest of the `count` validation starts training's test episodes run: their mean return chooses best/, so a
+    continuation over other starts (changed in the code since) cannot compare its returns with the saved best."""
+    starts = []
+    for index in range(count):
+        name, pose = task.evaluation_case(index, "validation")
+        place = (pose.height, pose.roll, pose.pitch, pose.yaw, pose.x, pose.y)
+        starts.append([name, *(float(v) for v in place), *(float(q) for q in pose.joints)])
+    return hashlib.sha256(json.dumps(starts).encode()).hexdigest()[:16]
 
 
 def run_test_episodes(env, count: int, act: Act) -> list[Episode]:

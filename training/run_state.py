@@ -47,6 +47,7 @@ class LightState(TypedDict, total=False):
     counters: torch.Tensor  # Counters
     wall_s: torch.Tensor  # float64 scalar: wall time trained so far
     best_return: torch.Tensor  # float64 scalar: the best mean test return, which chose best/
+    validation_starts: str  # digest of the starts that return was measured on (training.collect)
     curriculum: torch.Tensor  # float64 [target speed, episodes at that speed]
 
 

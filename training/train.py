@@ -27,6 +27,7 @@ from a1_core.tasks import get_task
 from tqdm import tqdm
 
 from training.agents import make_agent
+from training.collect import validation_starts_digest
 from training.config import RunConfig
 from training.continuation import check_continuation, load_networks, read_state, state_config
 from training.epochs import mean_update_losses, run_epochs
@@ -63,7 +64,14 @@ def git_commit() -> str:
 
 
 class Trainer:
-    def __init__(self, cfg: RunConfig, run_dir: Path, command: str, resume_from: Path | None = None) -> None:
+    def __init__(
+        self,
+        cfg: RunConfig,
+        run_dir: Path,
+        command: str,
+        resume_from: Path | None = None,
+        reset_best: bool = False,
+    ) -> None:
         self.cfg, self.run_dir, self.command = cfg, run_dir, command
         self.resume_from = resume_from
         self.refill_until = 0
@@ -89,6 +97,8 @@ class Trainer:
         self.resumes = 0
         self.recent: deque[tuple[float, int, float]] = deque(maxlen=RECENT_EPISODES)  # return, length, speed
         self.best_return = -np.inf
+        self.reset_best = reset_best  # choose best/ afresh after loading a state (a1-train train --reset-best)
+        self.validation_starts = validation_starts_digest(self.task, cfg.test_episodes)
         self.curriculum = cfg.velocity_curriculum_start > 0.0 and self.task.desired_velocity > 0.0
         self.target_velocity = cfg.velocity_curriculum_start if self.curriculum else self.task.desired_velocity
         self.episodes_at_target = 0
@@ -147,6 +157,7 @@ class Trainer:
             "counters": self.counters().to_tensor(),
             "wall_s": torch.tensor(self.wall_s, dtype=torch.float64),
             "best_return": torch.tensor(float(self.best_return), dtype=torch.float64),
+            "validation_starts": self.validation_starts,
             "curriculum": self.curriculum_state(),
         }
 
@@ -165,7 +176,7 @@ class Trainer:
         self.owed_updates = 0  # they were owed for data this fresh buffer does not hold
         self.resumes += 1
         self.wall_s = float(state["wall_s"])
-        self.best_return = float(state["best_return"])
+        self._load_best(state)
         self.load_curriculum(state)
         self.cfg.start_steps = min(self.cfg.start_steps, self.env_steps)  # the policy refills the buffer
         self.refill_until = self.env_steps + self.cfg.sac.batch_size * 20
@@ -173,6 +184,17 @@ class Trainer:
         # the actor follows them (measured: a trot's test return fell from 1779 to 259 within 9 epochs,
         # docs/light_resume/). The actor and temperature wait while the critics learn from the refilled data.
         self.actor_hold_until = self.env_steps + self.cfg.light_resume_critic_steps
+
+    def _load_best(self, state: LightState) -> None:
+        """The saved best test return, unless the starts it was measured on are not this run's (a state saved
+        before they were recorded keeps it) or --reset-best asks to choose again."""
+        self.best_return = float(state["best_return"])
+        saved = state.get("validation_starts")
+        moved = saved is not None and saved != self.validation_starts
+        if self.reset_best or moved:
+            why = "--reset-best" if self.reset_best else "its validation starts differ from this version's"
+            print(f"a1-train: best/ (test return {self.best_return:.1f}) is chosen afresh from here: {why}")
+            self.best_return = -np.inf
 
     def _load_counters(self, values: torch.Tensor) -> None:
         c = Counters.from_tensor(values)
@@ -224,7 +246,7 @@ class Trainer:
         self.resumes += 1
         self.wall_s = float(state["wall_s"])
         self.recent.extend((float(r), int(n), float(v)) for r, n, v in recent_rows(state["recent"]))
-        self.best_return = float(state["best_return"])
+        self._load_best(state)
         self.load_curriculum(state)
 
     def export_policy(self, folder: Path, actor_state: dict | None = None) -> None:
