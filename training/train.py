@@ -185,7 +185,7 @@ class Trainer:
         # docs/light_resume/). The actor and temperature wait while the critics learn from the refilled data.
         self.actor_hold_until = self.env_steps + self.cfg.light_resume_critic_steps
 
-    def _load_best(self, state: LightState) -> None:
+    def _load_best(self, state: dict) -> None:
         """The saved best test return, unless the starts it was measured on are not this run's (a state saved
         before they were recorded keeps it) or --reset-best asks to choose again."""
         self.best_return = float(state["best_return"])
