@@ -641,6 +641,37 @@ def test_the_scratch_family_table_quotes_trot_irrelevant_s_evaluation():
     table = (ROOT / "policies/scratch/README.md").read_text()
     speed = result["mean_metrics"]["mean_forward_velocity"]
     assert f"({result['successes']}/{result['episodes']}, {speed:.3f} m/s at {round(steps / 1000)}k steps)" in table
+    speeds = [c["metrics"]["mean_forward_velocity"] for c in result["cases"]]
+    turns = [c["metrics"]["heading_error_deg"] for c in result["cases"]]
+    quoted = (
+        f"walks at {min(speeds):.2f}-{max(speeds):.2f} m/s along its start heading but turns "
+        f"{min(turns):.0f}-{max(turns):.0f} deg away from it"
+    )
+    readme = " ".join((ROOT / "training/README.md").read_text().split())
+    assert quoted in table and quoted in readme and f"its best/ ({round(steps / 1000)}k steps)" in readme
+
+
+def test_training_readme_quotes_trot_irrelevants_collapse_from_its_logs():
+    folder = ROOT / "policies/scratch/trot_irrelevant"
+    with (folder / "log.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    with (folder / "reward_terms.csv").open() as f:
+        terms = {r["env_steps"]: r for r in csv.DictReader(f)}
+    length = [float(r["test_length"]) for r in rows]
+    # the first epoch of falls after five of walking (the run's early epochs fall before they walk)
+    at = next(i for i in range(5, len(rows)) if length[i] < 50 and min(length[i - 5 : i]) == 250)
+    back = next(i for i in range(len(rows) - at) if length[at + i] == 250)
+    fallen = [n for n in length[at : at + back] if n < 50]
+    critic = (float(rows[at - 2]["critic_loss"]), float(rows[at - 1]["critic_loss"]))
+    imitation = (float(terms[rows[at - 1]["env_steps"]]["imitation"]), float(terms[rows[at]["env_steps"]]["imitation"]))
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    assert (
+        f"at {rows[at]['env_steps']} steps its test episodes fell from 250 steps to "
+        f"{min(fallen):.0f}-{max(fallen):.0f} for {len(fallen)} epochs" in text
+    )
+    assert f"imitation reward term went from {imitation[0]:.2f} to {imitation[1]:.2f} in one epoch" in text
+    assert f"critic loss had risen from {critic[0]:.3f} to {critic[1]:.3f} in the epoch before" in text
+    assert f"{back} epochs after the first fall they lasted 250 steps again" in text
 
 
 def test_training_readme_quotes_the_learner_comparison_as_generated():
