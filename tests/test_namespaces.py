@@ -29,6 +29,8 @@ def test_two_namespaced_graphs_share_a_domain_and_their_bags_are_analysed(tmp_pa
     for robot in procs:
         names = bag_topics(tmp_path / robot)
         assert f"/{robot}/a1/policy_step" in names and f"/{robot}/a1/feedback/phase" in names
+        # the recorder's defaults (a1-stack names no topics): every topic of the graph, the episode starts too
+        assert {f"/{robot}/a1/sim/episode_start", f"/{robot}/a1/odom"} <= names, sorted(names)
         assert not any(n.startswith("/a1/") for n in names)  # nothing leaked into the root namespace
         other = "robot2" if robot == "robot1" else "robot1"
         assert not any(n.startswith(f"/{other}/") for n in names)  # nor from the other robot

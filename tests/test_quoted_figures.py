@@ -750,3 +750,13 @@ def test_readme_study_summary_is_generated_from_the_page():
     text = (ROOT / "README.md").read_text()
     block = text[text.index(BEGIN) : text.index(END) + len(END)]
     assert block == studies_block(json.loads(PAGE.read_text())), "run python -m scripts.readme_studies"
+
+
+def test_training_readme_quotes_the_recorded_learner_speed():
+    bench = json.loads((ROOT / "bench/recorded/sac_vs_sb3_session17.json").read_text())
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    assert (
+        f"makes {bench['ours_updates_per_s']} updates/s where stable-baselines3 makes {bench['sb3_updates_per_s']} in "
+        f"the same run ({bench['ratio']}x); the autograd update makes {bench['autograd_updates_per_s']} "
+        f"({bench['autograd_ratio']}x)" in text
+    )

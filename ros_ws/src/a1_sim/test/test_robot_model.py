@@ -54,6 +54,27 @@ def test_every_link_has_the_urdf_mass_and_inertia_tensor(make_sim):
         np.testing.assert_allclose(simulated, tensor, rtol=0, atol=1e-6 * np.abs(tensor).max(), err_msg=name)
 
 
+def test_the_readme_quotes_how_far_off_the_trunk_pitch_inertia_is_without_the_files():
+    """What loading without URDF_USE_INERTIA_FROM_FILE would give: PyBullet derives the inertia from the collision
+    boxes, and the README says by how much the trunk's pitch moment falls short."""
+    from pathlib import Path
+
+    import pybullet
+    from pybullet_utils.bullet_client import BulletClient
+
+    client = BulletClient(connection_mode=pybullet.DIRECT)
+    try:
+        robot = client.loadURDF(str(A1_URDF), [0, 0, 0.5])
+        derived = client.getDynamicsInfo(robot, -1)[2]  # principal moments, the trunk's axes (x, y, z)
+    finally:
+        client.disconnect()
+    urdf = np.diag(urdf_inertials()["trunk"][2])
+    short = 1.0 - derived[1] / urdf[1]
+    assert 0.3 < short < 0.5  # the URDF's axes are principal: the diagonal compares moment with moment
+    readme = (Path(__file__).resolve().parents[4] / "README.md").read_text()
+    assert f"trunk pitch inertia {100 * short:.0f}% low" in readme
+
+
 def test_a_calf_driven_into_the_trunk_collides_with_it(make_sim):
     # weightless, high above the ground: the FL leg rolls inward and swings back and up, a target whose
     # foot lies inside the trunk
@@ -123,3 +144,23 @@ def test_recovery_test_poses_lie_as_named_and_the_settle_leaves_them_there(make_
     turned = np.degrees(np.arccos(np.clip((np.trace(rot.T @ quat_to_matrix(truth.base_orientation)) - 1) / 2, -1, 1)))
     assert turned < 1.0
     assert np.linalg.norm(truth.base_position - placed.base_position) < 0.01
+
+
+def test_the_simulator_keeps_pybullets_own_prints_off_the_console():
+    """PyBullet prints its build time and argv from C on import and connect; a node's console and log files carry only
+    the node's lines. The first run shows the prints exist, so the second's silence is the simulator's doing."""
+    import subprocess
+    import sys
+
+    raw = subprocess.run([sys.executable, "-c", "import pybullet"], capture_output=True, text=True, timeout=60)
+    assert "pybullet build time" in raw.stdout + raw.stderr
+    code = (
+        "from a1_sim.config import SimConfig\n"
+        "from a1_sim.simulator import A1Simulator\n"
+        "sim = A1Simulator(SimConfig(seed=0))\n"
+        "sim.reset()\n"
+        "sim.close()\n"
+    )
+    quiet = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert quiet.returncode == 0, quiet.stderr
+    assert quiet.stdout == "" and quiet.stderr == ""
