@@ -33,6 +33,28 @@ def evaluation_line(name: str, result: dict) -> str:
     )
 
 
+# what this script evaluated on when it shipped the seeded family (before session 10 split the starts in two)
+SEEDED_STARTS = {
+    "gait": "the starts of the time (the nominal stand, joints perturbed: today's validation starts)",
+    "recovery": "its three poses on the back and sides (today's test starts: recovery had no others until session 17)",
+}
+
+
+def shipping_line(name: str, chosen: str, stopped: int, starts: str = "the validation starts") -> str:
+    """The README sentence that says how the shipped folder was chosen (on which starts) and where the run stopped."""
+    ship = f"`python -m scripts.ship_policy RUN {name}`"
+    how = (
+        f"Chosen by `a1-train select RUN` (which made `selected/` from the run's snapshots) and {ship}"
+        if chosen == "selected"
+        else f"Chosen and shipped by {ship}"
+    )
+    return (
+        f"{how} (RUN: the run folder); the script evaluates the run's `selected/`, `best/` and `policy/` on {starts} "
+        f"and ships the one with the most successes, then the higher overall score: here `{chosen}/`. The run "
+        f"stopped at {stopped} environment steps."
+    )
+
+
 def light_state(run: Path, out: Path) -> None:
     if (run / "state_light.pt").exists():
         shutil.copy(run / "state_light.pt", out)
@@ -82,6 +104,8 @@ def main(run_dir: str, name: str) -> None:
         f"({made['updates']} SAC updates), "
         f"{made['wall_time_s'] / 3600:.2f} h of wall time on the 2-core development machine (wall time "
         "counts whatever else ran there), git commit " + str(made.get("git_commit")) + ".",
+        "",
+        shipping_line(name, chosen, _state_steps(target / "training_state.pt")),
         "",
         f"Continue the run from its latest state ({_state_steps(target / 'training_state.pt')} environment steps; "
         "the replay buffer is refilled):",

@@ -72,3 +72,44 @@ def test_snapshot_selection_evaluates_on_the_validation_starts(tmp_path, monkeyp
     monkeypatch.setattr(select, "evaluate", fake_evaluate)
     select.select(run, episodes=2, duration=3.0)
     assert splits == [("validation", 3.0), ("validation", 3.0)]
+
+
+def test_ship_policy_chooses_on_the_validation_starts_and_reports_on_the_test_starts(tmp_path, monkeypatch):
+    import shutil
+
+    from scripts import ship_policy
+
+    source = Path(__file__).resolve().parents[1] / "policies/scratch/trot_full_sigma05"
+    run = tmp_path / "run"
+    for name in ("best", "policy"):
+        shutil.copytree(source, run / name)
+    shutil.copy(source / "training_state.pt", run / "state_light.pt")
+    calls = []
+
+    def fake_evaluate(folder, episodes=10, duration=10.0, drops=0, split="test"):
+        calls.append((Path(folder).name, split))
+        overall = 0.9 if Path(folder).name == "policy" else 0.5  # the latest is the better on validation
+        return {
+            "successes": 0,
+            "episodes": 1,
+            "split": split,
+            "distinct_starts": 1,
+            "mean_metrics": {"overall": overall},
+        }
+
+    monkeypatch.setattr(ship_policy, "evaluate", fake_evaluate)
+    monkeypatch.setattr(ship_policy, "ROOT", tmp_path)
+    ship_policy.main(str(run), "shipped")
+    assert calls == [("best", "validation"), ("policy", "validation"), ("shipped", "test")]
+    shipped = tmp_path / "policies/shipped"
+    assert "The `policy/` policy of that run" in (shipped / "README.md").read_text()
+    assert json.loads((shipped / "eval.json").read_text())["split"] == "test"
+
+
+def test_a_recovery_evaluation_has_no_falls_a_gait_evaluation_does():
+    """A recovery episode starts fallen, so "fell" would mean nothing there; a gait's episode records it."""
+    root = Path(__file__).resolve().parents[1]
+    recovery = evaluate(root / "policies/scratch/recovery_full", duration=0.2)
+    trot = evaluate(root / "policies/stand_full", episodes=1, duration=0.2)
+    assert recovery["cases"] and not any("fell" in case for case in recovery["cases"])
+    assert all("fell" in case for case in trot["cases"])

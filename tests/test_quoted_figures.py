@@ -760,3 +760,18 @@ def test_training_readme_quotes_the_recorded_learner_speed():
         f"the same run ({bench['ratio']}x); the autograd update makes {bench['autograd_updates_per_s']} "
         f"({bench['autograd_ratio']}x)" in text
     )
+
+
+def test_each_seeded_readme_says_how_its_policy_was_chosen_and_where_its_run_stopped():
+    import re
+
+    from scripts.ship_policy import SEEDED_STARTS, _state_steps, shipping_line
+
+    for readme in sorted((ROOT / "policies/seeded").glob("*/README.md")):
+        text = readme.read_text()
+        chosen = re.search(r"The `([a-z]+)/` policy of that run", text).group(1)
+        task = json.loads((readme.parent / "policy.json").read_text())["task"]
+        starts = SEEDED_STARTS["recovery" if task == "recovery" else "gait"]
+        stopped = _state_steps(readme.parent / "training_state.pt")
+        assert shipping_line(f"seeded/{readme.parent.name}", chosen, stopped, starts) in text, readme
+        assert f"latest state ({stopped} environment steps" in text, readme

@@ -145,3 +145,78 @@ def test_the_recovery_criterion_at_its_edges():
     assert not ok(3.01)
     assert not ok(math.inf)  # never stood (or never for good)
     assert not ok(math.nan)
+
+
+def _recovering_state() -> StepContext:
+    """Rolled 0.3 rad, 10 cm below the stand's 0.3 m, drifting back 0.2 m/s, right 0.1 m/s and up 0.05 m/s, the trunk
+    touching the ground, two feet down, every foot 2 cm ahead of its symmetric stance spot."""
+    roll = 0.3
+    base = np.array([0.0, 0.0, 0.2])
+    spots = np.array([[0.18, 0.13], [0.18, -0.13], [-0.18, 0.13], [-0.18, -0.13]])
+    feet = np.column_stack([spots + [0.02, 0.0], np.zeros(4)]) + [base[0], base[1], 0.0]
+    truth = GroundTruth(
+        stamp=0.0,
+        base_position=base,
+        base_orientation=np.array([math.sin(roll / 2), 0.0, 0.0, math.cos(roll / 2)]),
+        base_linear_velocity=np.array([-0.2, -0.1, 0.05]),
+        base_angular_velocity=np.zeros(3),
+        foot_positions=feet,
+        foot_velocities=np.zeros((4, 3)),
+        foot_contacts=np.array([True, False, False, True]),
+        body_ground_contact=True,
+    )
+    return StepContext(_Raw(), truth, truth.foot_velocities, 0, 0.48, 25.0)  # type: ignore[arg-type]
+
+
+def test_each_recovery_term_on_a_state_worked_out_by_hand():
+    recovery = get_task("recovery")
+    assert (recovery.desired_velocity, recovery.desired_height) == (0.0, 0.3)
+    tilt = 2 - 2 * math.cos(0.3)  # |gravity in the base frame - straight down|^2 after a 0.3 rad roll
+    orientation, height = math.exp(-2.35 * tilt), math.exp(-51.16 * 0.1**2)
+    by_hand = {
+        "orientation": orientation,
+        "height": height,
+        "base_linear_velocity": math.exp(-18.42 * (0.2**2 + 0.1**2 + 0.05**2)),  # any motion, either way
+        "joint_torque": math.exp(-0.004 * 2.0**2),
+        "joint_velocity": math.exp(-0.032 * 3.0**2),
+        "body_ground_contact": 0.0,
+        "symmetric_foot_placement": math.exp(-51.16 * 4 * 0.02**2) * orientation * height,
+        "foot_ground_contact": 1.0,
+    }
+    terms = reward_terms(recovery, _recovering_state())
+    assert terms.keys() == by_hand.keys()
+    for name, value in by_hand.items():
+        assert terms[name] == pytest.approx(value, rel=1e-9), name
+    reward, _ = task_reward(recovery, _recovering_state())
+    assert reward == pytest.approx(sum(WEIGHTS["recovery"][n] * v for n, v in by_hand.items()), rel=1e-9)
+    forward = _recovering_state()
+    forward.truth.base_linear_velocity[0] = 0.2  # the project penalises drifting forward as much as back
+    assert reward_terms(recovery, forward)["base_linear_velocity"] == pytest.approx(by_hand["base_linear_velocity"])
+
+
+def test_each_paper_recovery_term_on_a_state_worked_out_by_hand():
+    from training.rewards import paper_reward_terms
+
+    def phi(error: float, scale: float) -> float:
+        return math.exp(math.log(0.01) * (error / scale) ** 2)
+
+    orientation, height = phi(math.sqrt(2 - 2 * math.cos(0.3)), 1.4), phi(0.1, 0.3)
+    by_hand = {
+        "height": height,
+        "orientation": orientation,
+        "joint_velocity": math.exp(math.log(0.01) * (3.0 / 12.0) ** 2),  # mean over joints of (qdot / qdot_max)^2
+        "joint_torque": math.exp(math.log(0.01) * (2.0 / 33.5) ** 2),
+        "not_fallen": 0.0,  # the trunk on the ground
+        "velocity_x": phi(0.2, 1.0),  # moving backwards is penalised (forwards would not be)
+        "velocity_y": phi(0.1, 1.0),
+        "velocity_z": phi(0.05, 1.0),
+        "foot_placement": phi(math.sqrt(4 * 0.02**2), 0.3) * orientation * height,
+        "feet_down": 1.0,  # at least two feet on the ground
+    }
+    terms = paper_reward_terms(get_task("recovery"), _recovering_state())
+    assert terms.keys() == by_hand.keys()
+    for name, value in by_hand.items():
+        assert terms[name] == pytest.approx(value, rel=1e-9), name
+    forward = _recovering_state()
+    forward.truth.base_linear_velocity[0] = 0.2  # the authors' term penalises only drifting back
+    assert paper_reward_terms(get_task("recovery"), forward)["velocity_x"] == 1.0
