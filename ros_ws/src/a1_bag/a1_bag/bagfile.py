@@ -5,10 +5,12 @@ as received. Chunks are flushed to disk at least every `flush_period` seconds an
 rewritten then, so a recorder killed with SIGKILL loses at most the last chunk; a clean close
 writes the MCAP summary and final metadata, as `ros2 bag record -s mcap` leaves them.
 
-Reader: an MCAP bag is read here, file by file as metadata.yaml lists them: every chunk's CRC is checked, a
-corrupt chunk is skipped and named, the rest is used, and an unfinished file (no summary, torn last record) is
-salvaged, with a report of how much was lost. A compressed or sqlite3 bag goes through rosbags, which implements
-rosbag2's storage plugins and compression, with its counts checked against the bag's own.
+Reader: a complete bag goes through rosbags, which implements rosbag2's storage plugins (mcap and sqlite3), split
+files and compression, with its counts checked against the bag's own. rosbags checks each chunk's CRC but trusts an
+MCAP file's summary, so an MCAP bag goes to it only when every file ends in a footer whose summary CRC holds.
+Anything else (an unfinished file, a damaged summary or chunk) is salvaged here, file by file as metadata.yaml lists
+them: every chunk's CRC is checked, a corrupt chunk is skipped and named, the rest is used, and an unfinished file
+(no summary, torn last record) is read to its last whole record, with a report of how much was lost.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from __future__ import annotations
 import os
 import struct
 import time
+import zlib
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
@@ -355,6 +358,7 @@ class ReadReport:
     lost_bytes: int = 0
     corrupt_chunks: int = 0
     warnings: list[str] = field(default_factory=list)
+    reader: str = "salvage"  # "rosbags" for a complete bag, "salvage" for this module's own MCAP reader
 
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
@@ -462,11 +466,40 @@ def read_messages(path: str | Path, topics: set[str] | None = None) -> tuple[lis
     if info is not None:
         report.expected = int(info.get("message_count", 0) or 0)
         report.finalised = str((info.get("custom_data") or {}).get("finalised", "true")) == "true"
+        if report.finalised and all(_summary_intact(file) for file in files):
+            trial = ReadReport(Path(path), warnings=list(report.warnings))  # (an unlisted file, say)
+            with suppress(BagError):  # a corrupt chunk rosbags refuses: salvaged below, the rest kept
+                return _read_with_rosbags(Path(path), topics, trial)
     out: list[BagMessage] = []
     for file in files:
         out.extend(_read_file(file, topics, report))
     out.sort(key=lambda m: m.log_time_ns)
     return out, report
+
+
+FOOTER_SIZE = 1 + 8 + 8 + 8 + 4  # opcode, record length, summary start, summary offset start, summary CRC
+
+
+def _summary_intact(file: Path) -> bool:
+    """Whether an MCAP file ends in its footer with a summary whose CRC holds (MCAP spec: over the summary section
+    and the footer's fields before the CRC). A file written without CRCs cannot show it, so it counts as not."""
+    try:
+        size = file.stat().st_size
+        with open(file, "rb") as stream:
+            if size < 2 * len(MCAP_MAGIC) + FOOTER_SIZE:
+                return False
+            stream.seek(size - len(MCAP_MAGIC) - FOOTER_SIZE)
+            footer = stream.read(FOOTER_SIZE)
+            if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC or footer[0] != 0x02:
+                return False
+            summary_start, _, crc = struct.unpack("<QQI", footer[9:])
+            if summary_start == 0 or crc == 0 or summary_start > size:
+                return False
+            stream.seek(summary_start)
+            covered = stream.read(size - len(MCAP_MAGIC) - 4 - summary_start)
+    except OSError:
+        return False
+    return zlib.crc32(covered) == crc
 
 
 def _bag_info(path: Path) -> dict | None:
@@ -502,6 +535,7 @@ def _read_with_rosbags(path: Path, topics: set[str] | None, report: ReadReport) 
     from rosbags.highlevel import AnyReader
 
     folder = path if path.is_dir() else path.parent
+    report.reader = "rosbags"
     try:
         with AnyReader([folder], default_typestore=typestore()) as reader:
             connections = [c for c in reader.connections if topics is None or c.topic in topics]

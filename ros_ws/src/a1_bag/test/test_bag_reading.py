@@ -43,10 +43,13 @@ def _split_bag(tmp_path):
     bag.mkdir()
     shutil.copy(first / "a_0.mcap", bag / "bag_0.mcap")
     shutil.copy(second / "b_0.mcap", bag / "bag_1.mcap")
-    info = yaml.safe_load((first / METADATA).read_text())
-    info["rosbag2_bagfile_information"]["relative_file_paths"] = ["bag_0.mcap", "bag_1.mcap"]
-    info["rosbag2_bagfile_information"]["message_count"] = 100
-    (bag / METADATA).write_text(yaml.safe_dump(info))
+    info = yaml.safe_load((first / METADATA).read_text())["rosbag2_bagfile_information"]
+    second_file = yaml.safe_load((second / METADATA).read_text())["rosbag2_bagfile_information"]["files"][0]
+    info["relative_file_paths"] = ["bag_0.mcap", "bag_1.mcap"]
+    info["files"] = [{**info["files"][0], "path": "bag_0.mcap"}, {**second_file, "path": "bag_1.mcap"}]
+    info["message_count"] = 100
+    info["topics_with_message_count"][0]["message_count"] = 100
+    (bag / METADATA).write_text(yaml.safe_dump({"rosbag2_bagfile_information": info}))
     return bag
 
 
@@ -104,6 +107,41 @@ def test_a_corrupt_chunk_is_skipped_and_named_and_the_rest_is_used(tmp_path):
     assert "from 0.000 s" in warning  # the first chunk: the messages logged from t = 0
     assert 0 < len(steps) < 300 and steps == list(range(300 - len(steps), 300))  # only the first chunk lost
     assert steps[-1] == 299  # the channel defined in the lost chunk came back from the summary
+    assert report.reader == "salvage"  # rosbags refused the chunk; the rest was salvaged here
+
+
+def test_a_complete_bag_is_read_through_rosbags_split_or_not(tmp_path):
+    for bag in (_write(tmp_path / "one", range(0, 120), chunk_size=4096), _split_bag(tmp_path)):
+        messages, report = read_messages(bag)
+        assert report.reader == "rosbags" and report.finalised and not report.warnings, bag
+        assert _steps(messages) == list(range(len(messages))) and report.messages == report.expected
+
+
+def _summary_start(path) -> int:
+    data = path.read_bytes()
+    return int.from_bytes(data[-8 - 29 + 9 : -8 - 29 + 17], "little")  # the footer's summary_start field
+
+
+def test_a_bag_whose_summary_is_damaged_is_not_trusted_to_rosbags(tmp_path):
+    """rosbags reads the message counts and chunk index from the summary without its CRC: a flipped byte there
+    goes to the salvaging reader, which still finds every message."""
+    bag = _write(tmp_path / "bag", range(0, 300), chunk_size=4096)
+    file = bag / "bag_0.mcap"
+    data = bytearray(file.read_bytes())
+    data[_summary_start(file) + 20] ^= 0xFF
+    file.write_bytes(bytes(data))
+    messages, report = read_messages(bag)
+    assert report.reader == "salvage"
+    assert _steps(messages) == list(range(300))
+
+
+def test_an_unfinished_bag_is_salvaged_not_read_by_rosbags(tmp_path):
+    bag = _write(tmp_path / "bag", range(0, 300), chunk_size=4096)
+    file = bag / "bag_0.mcap"
+    file.write_bytes(file.read_bytes()[: file.stat().st_size // 2])  # the writer died half-way
+    messages, report = read_messages(bag)
+    assert report.reader == "salvage" and not report.finalised
+    assert 0 < len(messages) < 300
 
 
 def test_a_file_that_is_not_mcap_says_so(tmp_path):
