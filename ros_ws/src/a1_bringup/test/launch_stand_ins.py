@@ -1,0 +1,101 @@
+"""Stand-ins for the parts of ROS 2's `launch` and `launch_ros` that a1_stack.launch.py uses (neither is installable
+from PyPI), recording what the file builds so a test can evaluate it as `ros2 launch` would: substitutions are
+performed against a context of launch arguments, OpaqueFunctions are called with it, conditions are evaluated."""
+
+from __future__ import annotations
+
+import types
+from typing import Any
+
+
+def perform(value: Any, context: dict[str, str]) -> Any:
+    """A substitution (or a list of them, concatenated) as its text; anything else unchanged."""
+    if isinstance(value, list) and value and all(isinstance(v, (str, Substitution)) for v in value):
+        return "".join(perform(v, context) for v in value)
+    if isinstance(value, Substitution):
+        return value.perform(context)
+    if isinstance(value, dict):
+        return {k: perform(v, context) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return type(value)(perform(v, context) for v in value)
+    return value
+
+
+class Substitution:
+    def perform(self, context: dict[str, str]) -> str:
+        raise NotImplementedError
+
+
+class LaunchConfiguration(Substitution):
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def perform(self, context: dict[str, str]) -> str:
+        return context[self.name]
+
+
+class PythonExpression(Substitution):
+    def __init__(self, parts: list) -> None:
+        self.parts = parts
+
+    def perform(self, context: dict[str, str]) -> str:
+        return str(eval(perform(self.parts, context)))  # noqa: S307 - launch_ros evaluates it the same way
+
+
+class Action:
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self.args, self.kwargs = args, kwargs
+
+
+class Condition:
+    def __init__(self, predicate: Any) -> None:
+        self.predicate = predicate
+
+    def holds(self, context: dict[str, str]) -> bool:
+        text = str(perform(self.predicate, context)).strip().lower()
+        return text in ("true", "1") if self.expected else text not in ("true", "1")
+
+
+class IfCondition(Condition):
+    expected = True
+
+
+class UnlessCondition(Condition):
+    expected = False
+
+
+class OpaqueFunction(Action):
+    def __init__(self, function: Any) -> None:
+        super().__init__()
+        self.function = function
+
+
+class LaunchDescription(Action):
+    def __init__(self, entities: list) -> None:
+        super().__init__()
+        self.entities = entities
+
+
+def install(share_directory: str, setitem: Any) -> None:
+    """Put the stand-ins under launch's and launch_ros's module names, through `setitem(name, module)` (pytest's
+    monkeypatch.setitem on sys.modules, which takes them out again after the test)."""
+    modules = {
+        "launch": {"LaunchDescription": LaunchDescription},
+        "launch.actions": {
+            "DeclareLaunchArgument": type("DeclareLaunchArgument", (Action,), {}),
+            "EmitEvent": type("EmitEvent", (Action,), {}),
+            "OpaqueFunction": OpaqueFunction,
+            "RegisterEventHandler": type("RegisterEventHandler", (Action,), {}),
+        },
+        "launch.conditions": {"IfCondition": IfCondition, "UnlessCondition": UnlessCondition},
+        "launch.event_handlers": {"OnProcessExit": type("OnProcessExit", (Action,), {})},
+        "launch.events": {"Shutdown": type("Shutdown", (Action,), {})},
+        "launch.substitutions": {"LaunchConfiguration": LaunchConfiguration, "PythonExpression": PythonExpression},
+        "launch_ros": {},
+        "launch_ros.actions": {"Node": type("Node", (Action,), {})},
+        "ament_index_python.packages": {"get_package_share_directory": lambda package: share_directory},
+    }
+    for name, attributes in modules.items():
+        module = types.ModuleType(name)
+        module.__dict__.update(attributes)
+        setitem(name, module)

@@ -1,0 +1,109 @@
+"""a1_stack.launch.py evaluated as `ros2 launch` would (ROS 2's launch is not installable here; stand-ins for the
+parts it uses record what it builds): the estimator is configured from the policy, a parameter file that
+contradicts the policy stops the launch naming both values, recording makes the simulator wait for the recorder,
+a namespace moves every node and its clock, and composition runs the estimator and the policy in one process."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import launch_stand_ins as stand_ins
+import pytest
+import yaml
+from a1_bringup.stack import ConfigError, node_key
+
+PACKAGE = Path(__file__).resolve().parents[1]
+LAUNCH = PACKAGE / "launch/a1_stack.launch.py"
+CONFIG = PACKAGE / "config/stack_lockstep.yaml"
+ROOT = PACKAGE.parents[2]
+POLICY = ROOT / "policies/seeded/trot_full_1hz"  # a 1 s gait period and a 25 Hz filter: not the defaults
+
+
+@pytest.fixture
+def launch_file(monkeypatch):
+    stand_ins.install(str(PACKAGE), lambda name, module: monkeypatch.setitem(sys.modules, name, module))
+    spec = importlib.util.spec_from_file_location("a1_stack_launch", LAUNCH)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _graph(launch_file, config: Path = CONFIG, **arguments: str) -> dict[str, dict]:
+    """Each node the launch would start under `arguments`: its package, executable, namespace, remappings and
+    merged parameters, every substitution performed."""
+    context = {"config": str(config), "policy": str(POLICY), "record": "", "namespace": "", "compose": "false"}
+    context |= {"live_saliency": "false", **arguments}
+    entities = []
+    for entity in launch_file.generate_launch_description().entities:
+        entities += entity.function(context) if isinstance(entity, stand_ins.OpaqueFunction) else [entity]
+    nodes = {}
+    for node in (e for e in entities if type(e).__name__ == "Node"):
+        kwargs = node.kwargs
+        if "condition" in kwargs and not kwargs["condition"].holds(context):
+            continue
+        parameters: dict = {}
+        for entry in kwargs.get("parameters", []):
+            performed = stand_ins.perform(entry, context)
+            if isinstance(performed, str):  # a parameter file: the node's own section
+                sections = {node_key(k): v for k, v in yaml.safe_load(Path(performed).read_text()).items()}
+                performed = sections.get(kwargs.get("name", ""), {}).get("ros__parameters", {})
+            parameters |= performed
+        name = kwargs.get("name") or kwargs["executable"]
+        nodes[name] = {
+            "executable": kwargs["executable"],
+            "namespace": stand_ins.perform(kwargs["namespace"], context),
+            "remappings": [tuple(stand_ins.perform(part, context) for part in r) for r in kwargs["remappings"]],
+            "parameters": parameters,
+        }
+    return nodes
+
+
+def test_the_estimator_takes_its_settings_from_the_policy(launch_file):
+    trained = json.loads((POLICY / "policy.json").read_text())["estimator"]
+    nodes = _graph(launch_file)
+    assert set(nodes) == {"a1_sim", "a1_estimator", "a1_policy"}
+    estimator = nodes["a1_estimator"]["parameters"]
+    assert estimator["gait_period"] == trained["gait_period"] == 1.0
+    assert estimator["filter_rate_hz"] == trained["rate_hz"] == 25.0  # the policy's legacy name for the rate
+    assert nodes["a1_policy"]["parameters"]["policy"] == str(POLICY)
+
+
+def test_a_parameter_file_that_contradicts_the_policy_stops_the_launch_naming_both(launch_file, tmp_path, capsys):
+    config = {node_key(k): v for k, v in yaml.safe_load(CONFIG.read_text()).items()}
+    config["a1_estimator"]["ros__parameters"]["gait_period"] = 0.3
+    edited = tmp_path / "stack.yaml"
+    edited.write_text(yaml.safe_dump(config))
+    with pytest.raises(ConfigError) as stop:
+        _graph(launch_file, edited)
+    assert stop.value.code == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "a1_estimator.gait_period is 0.3 but" in line and "was trained with 1.0" in line
+
+
+def test_recording_makes_the_simulator_wait_for_the_recorder(launch_file, tmp_path):
+    quiet, recording = _graph(launch_file), _graph(launch_file, record=str(tmp_path / "bag"))
+    assert "a1_recorder" not in quiet and recording["a1_recorder"]["parameters"]["output"] == str(tmp_path / "bag")
+    sim_quiet, sim_recording = quiet["a1_sim"]["parameters"], recording["a1_sim"]["parameters"]
+    assert (sim_quiet["wait_for_subscribers"], sim_quiet["wait_for_recorder"]) == ("1", "False")
+    assert (sim_recording["wait_for_subscribers"], sim_recording["wait_for_recorder"]) == ("2", "True")
+    assert recording["a1_policy"]["parameters"]["wait_for_recorder"] is True
+    assert quiet["a1_estimator"]["parameters"]["wait_for_recorder"] is False
+
+
+def test_a_namespace_moves_every_node_and_its_clock(launch_file):
+    for namespace, clock in (("", "/clock"), ("robot2", "/robot2/clock")):
+        nodes = _graph(launch_file, namespace=namespace, live_saliency="true", record="/tmp/never_written")
+        assert "a1_saliency_live" in nodes and "a1_recorder" in nodes
+        for name, node in nodes.items():
+            assert node["namespace"] == namespace, name
+            assert node["remappings"] == [("/clock", clock)], name
+
+
+def test_composition_runs_the_estimator_and_the_policy_in_one_process(launch_file):
+    nodes = _graph(launch_file, compose="true")
+    assert set(nodes) == {"a1_sim", "control_node"}
+    control = nodes["control_node"]["parameters"]
+    assert control["gait_period"] == 1.0 and control["policy"] == str(POLICY)
