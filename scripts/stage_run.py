@@ -61,15 +61,26 @@ def used_by(dest: Path) -> list[str]:
 
 
 def status_lines(dest: Path, evaluated: bool) -> list[str]:
-    """The README's status: unfinished, whether evaluated, and what uses the policy as staged."""
+    """The README's status: unfinished, whether evaluated, what uses the policy as staged, and, for a recovery
+    policy chosen before its validation starts differed from its test starts, that its test poses chose it."""
     users = used_by(dest)
     used = f"used by {', '.join(users)}" if users else "not used by any study yet"
+    meta = json.loads((dest / "policy.json").read_text())
+    chosen_on_test = meta["task"] == "recovery" and "validation_starts" not in meta.get("produced_by", {})
     return [
         "no demonstrations, no cloning term, no scripted controller. **Not finished"
         + ("" if evaluated else ", not evaluated")
         + f"**; {used}. Staged",
         f"with `python -m scripts.stage_run RUN {_repo_path(dest)}{' --evaluate' if evaluated else ''}`"
         " (RUN: the command's `--out`).",
+        *(
+            [
+                "Its best/ was chosen before session 17, when recovery's validation starts were its three test poses, "
+                "so eval.json's three poses chose it; its random drops did not."
+            ]
+            if chosen_on_test
+            else []
+        ),
     ]
 
 

@@ -775,3 +775,12 @@ def test_each_seeded_readme_says_how_its_policy_was_chosen_and_where_its_run_sto
         stopped = _state_steps(readme.parent / "training_state.pt")
         assert shipping_line(f"seeded/{readme.parent.name}", chosen, stopped, starts) in text, readme
         assert f"latest state ({stopped} environment steps" in text, readme
+
+
+def test_readme_quotes_the_recorded_executor_and_live_saliency_figures():
+    text = " ".join((ROOT / "README.md").read_text().split())
+    graph = json.loads((ROOT / "bench/recorded/graph_session11_idle_before_after.json").read_text())
+    ratios = [graph[run]["graph_lockstep"]["lean_vs_rclpy_executor"] for run in ("after_1", "after_2")]
+    assert f"it ran {ratios[0]}x and {ratios[1]}x as fast as rclpy's SingleThreadedExecutor" in text
+    cost = json.loads((ROOT / "bench/recorded/graph_realtime_idle.json").read_text())["live_saliency_ms_per_step"]
+    assert f"(`graph_realtime`: median {cost['median']} ms, p99 {cost['p99']} ms on the idle" in text

@@ -138,6 +138,18 @@ def test_best_is_chosen_afresh_when_the_validation_starts_that_chose_it_differ(
     assert trainer.light_state()["validation_starts"] == trainer.validation_starts
 
 
+def test_an_exact_resume_ignores_reset_best_so_the_first_command_resumes_unchanged(tmp_path):
+    state, cfg = _saved()
+    trainer = Trainer(cfg, tmp_path / "run", "test", reset_best=True)
+    state["validation_starts"] = trainer.validation_starts
+    trainer._load_best(state, exact=True)
+    assert trainer.best_return == float(state["best_return"])
+    assert trainer.light_state()["validation_starts"] == trainer.validation_starts
+    trainer.export_policy(tmp_path / "best")  # an exported policy says which starts chose it
+    made = json.loads((tmp_path / "best/policy.json").read_text())["produced_by"]
+    assert made["validation_starts"] == trainer.validation_starts
+
+
 def test_the_validation_starts_digest_follows_the_starts():
     from a1_core.tasks import get_task
 

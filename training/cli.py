@@ -120,7 +120,8 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     train.add_argument(
         "--reset-best",
         action="store_true",
-        help="on resuming, choose best/ afresh: the saved best test return was measured on other validation starts",
+        help="with --resume-from, choose best/ afresh (the saved best test return was measured on other starts); "
+        "an exact resume of the run folder ignores it",
     )
     ev = sub.add_parser("evaluate", help="roll a policy out from the paper's test poses; write eval.json")
     ev.add_argument("policy", help="policy folder")

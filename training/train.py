@@ -97,7 +97,7 @@ class Trainer:
         self.resumes = 0
         self.recent: deque[tuple[float, int, float]] = deque(maxlen=RECENT_EPISODES)  # return, length, speed
         self.best_return = -np.inf
-        self.reset_best = reset_best  # choose best/ afresh after loading a state (a1-train train --reset-best)
+        self.reset_best = reset_best  # choose best/ afresh on continuing from a light state (--reset-best)
         self.validation_starts = validation_starts_digest(self.task, cfg.test_episodes)
         self.curriculum = cfg.velocity_curriculum_start > 0.0 and self.task.desired_velocity > 0.0
         self.target_velocity = cfg.velocity_curriculum_start if self.curriculum else self.task.desired_velocity
@@ -185,13 +185,14 @@ class Trainer:
         # docs/light_resume/). The actor and temperature wait while the critics learn from the refilled data.
         self.actor_hold_until = self.env_steps + self.cfg.light_resume_critic_steps
 
-    def _load_best(self, state: dict) -> None:
+    def _load_best(self, state: dict, exact: bool = False) -> None:
         """The saved best test return, unless the starts it was measured on are not this run's (a state saved
-        before they were recorded keeps it) or --reset-best asks to choose again."""
+        before they were recorded keeps it) or, continuing from a light state, --reset-best asks to choose again
+        (an exact resume ignores the flag, so the command that began a continuation resumes it unchanged)."""
         self.best_return = float(state["best_return"])
         saved = state.get("validation_starts")
         moved = saved is not None and saved != self.validation_starts
-        if self.reset_best or moved:
+        if (self.reset_best and not exact) or moved:
             why = "--reset-best" if self.reset_best else "its validation starts differ from this version's"
             print(f"a1-train: best/ (test return {self.best_return:.1f}) is chosen afresh from here: {why}")
             self.best_return = -np.inf
@@ -246,7 +247,7 @@ class Trainer:
         self.resumes += 1
         self.wall_s = float(state["wall_s"])
         self.recent.extend((float(r), int(n), float(v)) for r, n, v in recent_rows(state["recent"]))
-        self._load_best(state)
+        self._load_best(state, exact=True)
         self.load_curriculum(state)
 
     def export_policy(self, folder: Path, actor_state: dict | None = None) -> None:
@@ -268,6 +269,7 @@ class Trainer:
                 "git_commit": git_commit(),
                 "run_config": self.cfg.to_dict(),
                 "desired_velocity": self.target_velocity,
+                "validation_starts": self.validation_starts,  # what chose a best/ export (training.collect)
             },
         )
         actor = self.sac.actor

@@ -452,12 +452,12 @@ def bag_topics(path: str | Path) -> set[str]:
 def read_messages(path: str | Path, topics: set[str] | None = None) -> tuple[list[BagMessage], ReadReport]:
     """All messages of `topics` (all when None) in log-time order, from every file of the bag.
 
-    An MCAP bag is read chunk by chunk here. Every chunk's CRC is checked: a corrupt chunk is skipped with a
-    warning naming the time range it held, and the rest of the file is used (channels and schemas defined in a
-    lost chunk come back from the summary, which repeats them). Unfinished files (no summary, a torn last record)
-    are salvaged; the report says what was lost. What this reader cannot open, a compressed bag (rosbag2's file or
-    message compression) or a sqlite3 one, goes through rosbags, its counts checked against the bag's own: rosbags
-    trusts an MCAP file's summary without its CRC, and a flipped byte there lost messages without a word."""
+    A complete bag goes through rosbags, its counts checked against the bag's own: a sqlite3 or compressed bag
+    always, an MCAP bag when metadata.yaml says it was finalised and every file's summary CRC holds (rosbags checks
+    chunk CRCs but not the summary's). Anything else is read chunk by chunk here (`report.reader` says which):
+    every chunk's CRC is checked, a corrupt chunk is skipped with a warning naming the time range it held, and the
+    rest of the file is used (channels and schemas defined in a lost chunk come back from the summary, which repeats
+    them); unfinished files (no summary, a torn last record) are salvaged; the report says what was lost."""
     report = ReadReport(Path(path))
     info = _bag_info(Path(path))
     if _storage(Path(path), info) == "sqlite3" or _compressed(info):

@@ -122,17 +122,25 @@ def _summary_start(path) -> int:
     return int.from_bytes(data[-8 - 29 + 9 : -8 - 29 + 17], "little")  # the footer's summary_start field
 
 
-def test_a_bag_whose_summary_is_damaged_is_not_trusted_to_rosbags(tmp_path):
-    """rosbags reads the message counts and chunk index from the summary without its CRC: a flipped byte there
-    goes to the salvaging reader, which still finds every message."""
+def test_the_summary_crc_is_checked_before_rosbags_is_trusted_with_a_file(tmp_path):
+    """rosbags reads the chunk index and counts from an MCAP summary without its CRC; the reader checks that CRC
+    first (the MCAP spec's: the summary section and the footer's fields before it), so a file whose summary is
+    damaged is salvaged here, which still finds every message."""
+    from a1_bag.bagfile import _summary_intact
+
     bag = _write(tmp_path / "bag", range(0, 300), chunk_size=4096)
     file = bag / "bag_0.mcap"
-    data = bytearray(file.read_bytes())
-    data[_summary_start(file) + 20] ^= 0xFF
-    file.write_bytes(bytes(data))
-    messages, report = read_messages(bag)
-    assert report.reader == "salvage"
-    assert _steps(messages) == list(range(300))
+    intact = file.read_bytes()
+    assert _summary_intact(file)
+    for where in (_summary_start(file) + 20, len(intact) - 8 - 29 + 12):  # in the summary; in the footer's fields
+        data = bytearray(intact)
+        data[where] ^= 0x01
+        file.write_bytes(bytes(data))
+        assert not _summary_intact(file), where
+        messages, report = read_messages(bag)
+        assert report.reader == "salvage" and _steps(messages) == list(range(300))
+    file.write_bytes(intact[:-1])  # no whole footer
+    assert not _summary_intact(file)
 
 
 def test_an_unfinished_bag_is_salvaged_not_read_by_rosbags(tmp_path):
