@@ -784,3 +784,10 @@ def test_readme_quotes_the_recorded_executor_and_live_saliency_figures():
     assert f"it ran {ratios[0]}x and {ratios[1]}x as fast as rclpy's SingleThreadedExecutor" in text
     cost = json.loads((ROOT / "bench/recorded/graph_realtime_idle.json").read_text())["live_saliency_ms_per_step"]
     assert f"(`graph_realtime`: median {cost['median']} ms, p99 {cost['p99']} ms on the idle" in text
+
+
+def test_training_readme_shows_the_scripted_gaits_table_as_generated():
+    from scripts.scripted_gaits import table
+
+    summary = json.loads((ROOT / "docs/scripted_gaits/summary.json").read_text())
+    assert table(summary) in (ROOT / "training/README.md").read_text(), "run python -m scripts.scripted_gaits"
