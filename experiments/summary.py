@@ -120,9 +120,14 @@ def write_tables(summary: dict[str, Any], records: list[dict[str, Any]], out: Pa
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     metric_names = sorted({k for r in records for k in r["result"]["metrics"]})
+    # a recovery episode starts fallen, so its runs record no fall and its table has no such column
+    falls = any(r["result"]["fell"] is not None for r in records)
     with (out / "results.csv").open("w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["run_id", "setting", "scenario", "episode", "path", "case", "success", "fell", *metric_names])
+        fell_column = ["fell"] if falls else []
+        writer.writerow(
+            ["run_id", "setting", "scenario", "episode", "path", "case", "success", *fell_column, *metric_names]
+        )
         for r in sorted(records, key=lambda r: r["run_id"]):
             s, res = r["spec"], r["result"]
             writer.writerow(
@@ -134,7 +139,7 @@ def write_tables(summary: dict[str, Any], records: list[dict[str, Any]], out: Pa
                     s["path"],
                     res["case"],
                     res["success"],
-                    "" if res["fell"] is None else res["fell"],
+                    *([res["fell"]] if falls else []),
                     *[res["metrics"].get(m) for m in metric_names],
                 ]
             )

@@ -449,3 +449,16 @@ def test_the_committed_page_follows_from_its_committed_study_summaries():
         assert training_method_rows(summaries["trot_training_method"], study) == page["training_methods"]
     for name in summaries:  # each study's runs beside its summary
         assert (folder / "studies" / f"{name}.results.csv").is_file(), name
+
+
+def test_a_recovery_studys_table_has_no_fall_column_and_a_gaits_has_one(tmp_path):
+    from experiments.summary import write_tables
+
+    def record(run_id: str, fell):
+        spec = {"setting": "full", "scenario": "flat", "episode": 0, "path": "rollout"}
+        return {"run_id": run_id, "spec": spec, "result": {"case": "c", "success": True, "fell": fell, "metrics": {}}}
+
+    for name, fell in (("recovery", None), ("trot", False)):
+        write_tables({"cells": [], "importance": {}}, [record("a", fell), record("b", fell)], tmp_path / name)
+        header = (tmp_path / name / "results.csv").read_text().splitlines()[0].split(",")
+        assert ("fell" in header) is (fell is not None), name
