@@ -60,7 +60,8 @@ def light_state(run: Path, out: Path) -> None:
         shutil.copy(run / "state_light.pt", out)
         return
     state = torch.load(run / "state.pt", weights_only=True)
-    torch.save({k: state[k] for k in ("config", "sac", "counters", "wall_s", "best_return")}, out)
+    light = ("config", "sac", "counters", "wall_s", "best_return", "validation_starts", "curriculum")
+    torch.save({k: state[k] for k in light if k in state}, out)
 
 
 def _state_steps(path: Path) -> int:

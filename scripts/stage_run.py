@@ -30,11 +30,19 @@ def _rows(log: Path) -> list[dict[str, str]]:
 
 
 def _with_out(command: str, folder: str) -> str:
-    """`command` with its --out value replaced by `folder`."""
+    """`command` with its --out value replaced by `folder`, and without a continuation it began with
+    (--resume-from FILE, --reset-best): the light state here replaces them."""
     words = command.split()
     if "--out" in words:
         words[words.index("--out") + 1] = folder
-    return " ".join(words)
+    if "--resume-from" in words:
+        del words[words.index("--resume-from") : words.index("--resume-from") + 2]
+    return " ".join(w for w in words if w != "--reset-best")
+
+
+def _test_return(row: dict) -> float:
+    value = row.get("test_return")
+    return float(value) if value not in (None, "", "nan") else -1.0
 
 
 def _repo_path(dest: Path) -> str:
@@ -134,7 +142,10 @@ def main() -> None:
     rows = _rows(run / "log.csv")
     last = rows[-1]
     total = int(config["total_steps"])
-    best = max(rows, key=lambda r: float(r["test_return"]) if r.get("test_return") not in (None, "", "nan") else -1)
+    # the epoch that exported best/ (after a reset of the best, an earlier epoch may have a higher return measured
+    # on other starts); runs whose best/ matches no row fall back to the highest test return
+    exported = [r for r in rows if int(r["env_steps"]) == int(produced["env_steps"])]
+    best = exported[-1] if exported else max(rows, key=lambda r: _test_return(r))
     command = produced["command"]
     import torch
 

@@ -138,13 +138,25 @@ def test_best_is_chosen_afresh_when_the_validation_starts_that_chose_it_differ(
     assert trainer.light_state()["validation_starts"] == trainer.validation_starts
 
 
-def test_an_exact_resume_ignores_reset_best_so_the_first_command_resumes_unchanged(tmp_path):
-    state, cfg = _saved()
-    trainer = Trainer(cfg, tmp_path / "run", "test", reset_best=True)
-    state["validation_starts"] = trainer.validation_starts
-    trainer._load_best(state, exact=True)
-    assert trainer.best_return == float(state["best_return"])
-    assert trainer.light_state()["validation_starts"] == trainer.validation_starts
+@pytest.mark.parametrize(("saved_starts", "kept"), [("same", True), ("other", False)])
+def test_an_exact_resume_keeps_its_best_unless_its_starts_changed_whatever_reset_best_says(
+    tmp_path, saved_starts, kept
+):
+    """A run folder's state.pt resumed by the command that began a continuation (with --reset-best) keeps its best:
+    only a change of the validation starts resets it."""
+    cfg = RunConfig(task="trot", states="key", replay_capacity=64, test_episodes=4)
+    (tmp_path / "run").mkdir()
+    first = Trainer(cfg, tmp_path / "run", "test")
+    first.best_return = 1234.5
+    first.save()
+    if saved_starts == "other":
+        state = torch.load(tmp_path / "run/state.pt", weights_only=True)
+        state["validation_starts"] = "0123456789abcdef"
+        torch.save(state, tmp_path / "run/state.pt")
+    again = Trainer(cfg, tmp_path / "run", "test", reset_best=True)
+    again.load()
+    assert (again.best_return == 1234.5) is kept and (kept or again.best_return == float("-inf"))
+    trainer = again
     trainer.export_policy(tmp_path / "best")  # an exported policy says which starts chose it
     made = json.loads((tmp_path / "best/policy.json").read_text())["produced_by"]
     assert made["validation_starts"] == trainer.validation_starts
@@ -156,4 +168,8 @@ def test_the_validation_starts_digest_follows_the_starts():
     from training.collect import validation_starts_digest
 
     digests = {validation_starts_digest(get_task(t), n) for t, n in (("recovery", 4), ("trot", 4), ("trot", 3))}
-    assert len(digests) == 3 and validation_starts_digest(get_task("trot"), 4) in digests
+    assert len(digests) == 3
+    # pinned: a saved run compares its digest with one computed in another process, perhaps another version; if the
+    # starts are changed on purpose, these change with them (and every saved run's best is chosen afresh)
+    assert validation_starts_digest(get_task("recovery"), 4) == "f5034569fa60c3a3"
+    assert validation_starts_digest(get_task("trot"), 4) == "59acc726fa120a3e"

@@ -353,6 +353,8 @@ class ReadReport:
 
     path: Path
     finalised: bool = True
+    # read against listed: rosbags' path counts the topics asked for (equal when nothing is lost), the salvaging
+    # reader every message of the files (fewer than listed when something was lost)
     messages: int = 0
     expected: int | None = None
     lost_bytes: int = 0
@@ -468,8 +470,10 @@ def read_messages(path: str | Path, topics: set[str] | None = None) -> tuple[lis
         report.finalised = str((info.get("custom_data") or {}).get("finalised", "true")) == "true"
         if report.finalised and all(_summary_intact(file) for file in files):
             trial = ReadReport(Path(path), warnings=list(report.warnings))  # (an unlisted file, say)
-            with suppress(BagError):  # a corrupt chunk rosbags refuses: salvaged below, the rest kept
+            try:
                 return _read_with_rosbags(Path(path), topics, trial)
+            except BagError as err:  # a corrupt chunk, counts that disagree: salvaged below, the rest kept
+                report.warnings.append(f"rosbags refused the bag ({err}); salvaged chunk by chunk instead")
     out: list[BagMessage] = []
     for file in files:
         out.extend(_read_file(file, topics, report))
@@ -555,8 +559,8 @@ def _read_with_rosbags(path: Path, topics: set[str] | None, report: ReadReport) 
             f"{path}: read fewer or more messages than the bag lists ({'; '.join(short)}): its files may be "
             "damaged; for a compressed bag, decompress it (ros2 bag decompress) and read that, which salvages"
         )
-    report.messages = len(out)
-    report.expected = sum(listed.values())
+    report.messages = len(out)  # of the topics read, as many as the bag lists for them (checked above)
+    report.expected = sum(listed[c.id] for c in connections)
     out.sort(key=lambda m: m.log_time_ns)
     return out, report
 

@@ -77,8 +77,9 @@ def _graph_node(**kwargs) -> Node:
 
 def _clock_remap() -> list:
     """Under a namespace each graph keeps its own simulated clock (/NS/clock), as a1-stack --namespace does."""
-    namespace = LaunchConfiguration("namespace")
-    return [("/clock", PythonExpression(["'/", namespace, "/clock' if '", namespace, "' else '/clock'"]))]
+    namespace = LaunchConfiguration("namespace")  # robot2 or /robot2 alike
+    bare = ["'", namespace, "'.strip('/')"]
+    return [("/clock", PythonExpression(["'/' + ", *bare, " + '/clock' if ", *bare, " else '/clock'"]))]
 
 
 def generate_launch_description() -> LaunchDescription:

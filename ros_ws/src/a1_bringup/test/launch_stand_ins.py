@@ -64,6 +64,61 @@ class UnlessCondition(Condition):
     expected = False
 
 
+class DeclareLaunchArgument(Action):
+    def __init__(self, name: str, default_value: str | None = None, description: str = "") -> None:
+        super().__init__(name)
+        self.name, self.default_value, self.description = name, default_value, description
+
+
+class Node(Action):
+    """launch_ros.actions.Node's keywords, so a misspelt one fails as it would there."""
+
+    def __init__(
+        self,
+        *,
+        executable: str,
+        package: str | None = None,
+        name: str | None = None,
+        namespace: Any = None,
+        parameters: list | None = None,
+        remappings: list | None = None,
+        output: str = "log",
+        condition: Condition | None = None,
+    ) -> None:
+        super().__init__()
+        self.kwargs = {"executable": executable, "package": package, "name": name, "namespace": namespace}
+        self.kwargs |= {"parameters": parameters or [], "remappings": remappings or [], "output": output}
+        self.kwargs |= {"condition": condition} if condition is not None else {}
+
+
+def parameter_value(value: Any, context: dict[str, str]) -> Any:
+    """A node parameter as launch_ros passes it: a substitution is performed and its text read as YAML (so "2" is
+    the integer 2 and "True" the boolean), anything else as given."""
+    import yaml
+
+    if isinstance(value, Substitution) or (isinstance(value, list) and any(isinstance(v, Substitution) for v in value)):
+        return yaml.safe_load(perform(value, context))
+    return value
+
+
+def launch_context(entities: list, arguments: dict[str, str]) -> dict[str, str]:
+    """The launch arguments as `ros2 launch` resolves them: each declared default, overridden by the given ones; a
+    declared argument without a default that is not given is an error, as there."""
+    context = {}
+    for entity in entities:
+        if isinstance(entity, DeclareLaunchArgument):
+            if entity.name in arguments:
+                context[entity.name] = arguments[entity.name]
+            elif entity.default_value is not None:
+                context[entity.name] = entity.default_value
+            else:
+                raise RuntimeError(f"Included launch description missing required argument '{entity.name}'")
+    unknown = set(arguments) - set(context)
+    if unknown:
+        raise RuntimeError(f"unknown launch arguments {sorted(unknown)}")
+    return context
+
+
 class OpaqueFunction(Action):
     def __init__(self, function: Any) -> None:
         super().__init__()
@@ -82,7 +137,7 @@ def install(share_directory: str, setitem: Any) -> None:
     modules = {
         "launch": {"LaunchDescription": LaunchDescription},
         "launch.actions": {
-            "DeclareLaunchArgument": type("DeclareLaunchArgument", (Action,), {}),
+            "DeclareLaunchArgument": DeclareLaunchArgument,
             "EmitEvent": type("EmitEvent", (Action,), {}),
             "OpaqueFunction": OpaqueFunction,
             "RegisterEventHandler": type("RegisterEventHandler", (Action,), {}),
@@ -92,7 +147,7 @@ def install(share_directory: str, setitem: Any) -> None:
         "launch.events": {"Shutdown": type("Shutdown", (Action,), {})},
         "launch.substitutions": {"LaunchConfiguration": LaunchConfiguration, "PythonExpression": PythonExpression},
         "launch_ros": {},
-        "launch_ros.actions": {"Node": type("Node", (Action,), {})},
+        "launch_ros.actions": {"Node": Node},
         "ament_index_python.packages": {"get_package_share_directory": lambda package: share_directory},
     }
     for name, attributes in modules.items():

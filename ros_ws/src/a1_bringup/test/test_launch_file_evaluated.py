@@ -34,23 +34,24 @@ def launch_file(monkeypatch):
 def _graph(launch_file, config: Path = CONFIG, **arguments: str) -> dict[str, dict]:
     """Each node the launch would start under `arguments`: its package, executable, namespace, remappings and
     merged parameters, every substitution performed."""
-    context = {"config": str(config), "policy": str(POLICY), "record": "", "namespace": "", "compose": "false"}
-    context |= {"live_saliency": "false", **arguments}
+    declared = launch_file.generate_launch_description().entities
+    context = stand_ins.launch_context(declared, {"config": str(config), "policy": str(POLICY), **arguments})
     entities = []
-    for entity in launch_file.generate_launch_description().entities:
+    for entity in declared:
         entities += entity.function(context) if isinstance(entity, stand_ins.OpaqueFunction) else [entity]
     nodes = {}
-    for node in (e for e in entities if type(e).__name__ == "Node"):
+    for node in (e for e in entities if isinstance(e, stand_ins.Node)):
         kwargs = node.kwargs
         if "condition" in kwargs and not kwargs["condition"].holds(context):
             continue
         parameters: dict = {}
         for entry in kwargs.get("parameters", []):
-            performed = stand_ins.perform(entry, context)
-            if isinstance(performed, str):  # a parameter file: the node's own section
-                sections = {node_key(k): v for k, v in yaml.safe_load(Path(performed).read_text()).items()}
-                performed = sections.get(kwargs.get("name", ""), {}).get("ros__parameters", {})
-            parameters |= performed
+            if isinstance(entry, dict):
+                parameters |= {k: stand_ins.parameter_value(v, context) for k, v in entry.items()}
+                continue
+            performed = stand_ins.perform(entry, context)  # a parameter file: the node's own section
+            sections = {node_key(k): v for k, v in yaml.safe_load(Path(performed).read_text()).items()}
+            parameters |= sections.get(kwargs.get("name") or "", {}).get("ros__parameters", {})
         name = kwargs.get("name") or kwargs["executable"]
         nodes[name] = {
             "executable": kwargs["executable"],
@@ -87,14 +88,14 @@ def test_recording_makes_the_simulator_wait_for_the_recorder(launch_file, tmp_pa
     quiet, recording = _graph(launch_file), _graph(launch_file, record=str(tmp_path / "bag"))
     assert "a1_recorder" not in quiet and recording["a1_recorder"]["parameters"]["output"] == str(tmp_path / "bag")
     sim_quiet, sim_recording = quiet["a1_sim"]["parameters"], recording["a1_sim"]["parameters"]
-    assert (sim_quiet["wait_for_subscribers"], sim_quiet["wait_for_recorder"]) == ("1", "False")
-    assert (sim_recording["wait_for_subscribers"], sim_recording["wait_for_recorder"]) == ("2", "True")
+    assert (sim_quiet["wait_for_subscribers"], sim_quiet["wait_for_recorder"]) == (1, False)
+    assert (sim_recording["wait_for_subscribers"], sim_recording["wait_for_recorder"]) == (2, True)
     assert recording["a1_policy"]["parameters"]["wait_for_recorder"] is True
     assert quiet["a1_estimator"]["parameters"]["wait_for_recorder"] is False
 
 
 def test_a_namespace_moves_every_node_and_its_clock(launch_file):
-    for namespace, clock in (("", "/clock"), ("robot2", "/robot2/clock")):
+    for namespace, clock in (("", "/clock"), ("robot2", "/robot2/clock"), ("/robot2", "/robot2/clock")):
         nodes = _graph(launch_file, namespace=namespace, live_saliency="true", record="/tmp/never_written")
         assert "a1_saliency_live" in nodes and "a1_recorder" in nodes
         for name, node in nodes.items():
@@ -107,3 +108,16 @@ def test_composition_runs_the_estimator_and_the_policy_in_one_process(launch_fil
     assert set(nodes) == {"a1_sim", "control_node"}
     control = nodes["control_node"]["parameters"]
     assert control["gait_period"] == 1.0 and control["policy"] == str(POLICY)
+
+
+def test_the_policy_is_a_required_argument_and_the_defaults_are_the_lockstep_graph(launch_file):
+    with pytest.raises(RuntimeError, match="missing required argument 'policy'"):
+        stand_ins.launch_context(launch_file.generate_launch_description().entities, {})
+    context = stand_ins.launch_context(launch_file.generate_launch_description().entities, {"policy": str(POLICY)})
+    assert Path(context["config"]).name == "stack_lockstep.yaml"
+    assert (context["record"], context["namespace"], context["compose"], context["live_saliency"]) == (
+        "",
+        "",
+        "false",
+        "false",
+    )
