@@ -1,6 +1,7 @@
 """The simulated robot is the one its URDF describes: inertia, self-collision, contact forces."""
 
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -164,3 +165,22 @@ def test_the_simulator_keeps_pybullets_own_prints_off_the_console():
     quiet = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert quiet.returncode == 0, quiet.stderr
     assert quiet.stdout == "" and quiet.stderr == ""
+
+
+@pytest.mark.parametrize("case", ["left_side", "right_side"])
+def test_a_side_start_held_in_its_pose_tips_onto_the_back_within_a_fifth_of_a_second(make_sim, case):
+    """The side key poses rest on the lower legs, the body 0.275 m up: the settle leaves them in place (above), but
+    a policy that only held the pose would meet the ground on its back, as the README says."""
+    from a1_core.tasks import get_task
+
+    _, pose = get_task("recovery").evaluation_case(("back", "left_side", "right_side").index(case), "test")
+    sim = make_sim()
+    sim.reset(pose)
+    gravity = quat_to_matrix(sim.ground_truth().base_orientation).T @ np.array([0.0, 0.0, -1.0])
+    assert abs(gravity[1]) > 0.99  # on its side after the settle
+    for _ in range(100):  # 0.2 s at 500 Hz, the joints held at the pose
+        sim.step(pose.joints)
+    gravity = quat_to_matrix(sim.ground_truth().base_orientation).T @ np.array([0.0, 0.0, -1.0])
+    assert gravity[2] > 0.99  # gravity along the body's +z: lying on its back
+    readme = " ".join((Path(__file__).resolve().parents[4] / "README.md").read_text().split())
+    assert "held in their pose by PD alone, the side starts tip onto the back within 0.2 s" in readme
