@@ -498,11 +498,11 @@ def test_bench_results_quote_the_session_11_idle_graph_figures():
 def test_the_key_state_recovery_from_random_starts_is_quoted_from_its_files():
     import csv
 
-    folder = ROOT / "policies/scratch/recovery_key"
-    with open(folder / "log.csv", newline="") as f:
+    folder = ROOT / "docs/recovery_key_init"  # the random-start run's files as staged at 630k steps
+    with open(folder / "random_init_log.csv", newline="") as f:
         returns = {int(r["env_steps"]): float(r["test_return"]) for r in csv.DictReader(f)}
-    result = json.loads((folder / "eval.json").read_text())
-    note = " ".join((ROOT / "docs/recovery_key_init/README.md").read_text().split())
+    result = json.loads((folder / "random_init_eval.json").read_text())
+    note = " ".join((folder / "README.md").read_text().split())
     last = max(returns)
     assert f"at 490000 steps its test return was {returns[490000]:.1f}" in note
     assert f"its best over {last} steps {max(returns.values()):.1f}" in note
