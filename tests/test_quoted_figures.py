@@ -508,9 +508,23 @@ def test_the_key_state_recovery_from_random_starts_is_quoted_from_its_files():
     assert f"its best over {last} steps {max(returns.values()):.1f}" in note
     drops = result["random_drops"]
     assert f"{result['successes']}/3 test poses and {drops['successes']}/{drops['episodes']} random drops" in note
+    # the continuation, as staged: its own log (on the new validation starts) and the held-out evaluation
+    staged = ROOT / "policies/scratch/recovery_key"
+    with open(staged / "log.csv", newline="") as f:
+        now = {int(r["env_steps"]): float(r["test_return"]) for r in csv.DictReader(f)}
+    evaluation = json.loads((staged / "eval.json").read_text())
+    with open(ROOT / "policies/scratch/recovery_full/log.csv", newline="") as f:
+        full = {int(r["env_steps"]): float(r["test_return"]) for r in csv.DictReader(f)}
     training = " ".join((ROOT / "training/README.md").read_text().split())
-    assert f"does not stand up after {last // 1000}k steps ({result['successes']}/3 test poses" in training
-    assert f"best test return {max(returns.values()):.1f} where" in training
+    drops = evaluation["random_drops"]
+    assert (
+        f"does not stand up after {max(now) // 1000}k steps ({evaluation['successes']}/3 test poses, "
+        f"{drops['successes']}/{drops['episodes']} drops)" in training
+    )
+    assert f"to a best of {max(now.values()):.1f} on the validation starts" in training and min(now) > 630_000
+    assert max(v for k, v in full.items() if k <= 500_000) > 2200  # "the full state passed 2200 by 500k"
+    table = (ROOT / "policies/scratch/README.md").read_text()
+    assert f"({evaluation['successes']}/3, {drops['successes']}/20 drops at {max(now) // 1000}k steps;" in table
 
 
 def _span(values: list[float]) -> str:
