@@ -192,8 +192,9 @@ class Trainer:
         self.best_return = float(state["best_return"])
         saved = state.get("validation_starts")
         moved = saved is not None and saved != self.validation_starts
-        if (self.reset_best and not exact) or moved:
-            why = "--reset-best" if self.reset_best else "its validation starts differ from this version's"
+        asked = self.reset_best and not exact
+        if asked or moved:
+            why = "--reset-best" if asked else "its validation starts differ from this version's"
             print(f"a1-train: best/ (test return {self.best_return:.1f}) is chosen afresh from here: {why}")
             self.best_return = -np.inf
 
