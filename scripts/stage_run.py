@@ -145,7 +145,7 @@ def main() -> None:
     # the epoch that exported best/ (after a reset of the best, an earlier epoch may have a higher return measured
     # on other starts); runs whose best/ matches no row fall back to the highest test return
     exported = [r for r in rows if int(r["env_steps"]) == int(produced["env_steps"])]
-    best = exported[-1] if exported else max(rows, key=lambda r: _test_return(r))
+    best = exported[-1] if exported else max(rows, key=_test_return)
     command = produced["command"]
     import torch
 
