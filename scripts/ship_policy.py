@@ -17,6 +17,7 @@ from pathlib import Path
 import torch
 
 from training.evaluate import evaluate, ranking
+from training.run_state import LIGHT_KEYS
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -60,8 +61,7 @@ def light_state(run: Path, out: Path) -> None:
         shutil.copy(run / "state_light.pt", out)
         return
     state = torch.load(run / "state.pt", weights_only=True)
-    light = ("config", "sac", "counters", "wall_s", "best_return", "validation_starts", "curriculum")
-    torch.save({k: state[k] for k in light if k in state}, out)
+    torch.save({k: state[k] for k in LIGHT_KEYS if k in state}, out)
 
 
 def _state_steps(path: Path) -> int:
