@@ -805,3 +805,71 @@ def test_training_readme_shows_the_scripted_gaits_table_as_generated():
 
     summary = json.loads((ROOT / "docs/scripted_gaits/summary.json").read_text())
     assert table(summary) in (ROOT / "training/README.md").read_text(), "run python -m scripts.scripted_gaits"
+
+
+def test_bench_results_quote_the_session_18_graph_goals_from_their_file():
+    runs = _recorded("graph_session18_idle.json")
+    text = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
+    lock = [runs[r]["graph_lockstep"] for r in ("run_1", "run_2")]
+    real = [runs[r]["graph_realtime"] for r in ("run_1", "run_2")]
+
+    def both(key: str) -> str:
+        return f"{lock[0][key]['rtf']}x and {lock[1][key]['rtf']}x"
+
+    assert f"{both('filter_500hz')} real time separate, {both('filter_500hz_composed')} composed" in text
+    assert f"with the filters at 25 Hz {both('filter_25hz')}" in text
+    assert f"same separate graph: {both('filter_500hz_rclpy_executor')}" in text
+    assert f"LeanExecutor is {lock[0]['lean_vs_rclpy_executor']}x and {lock[1]['lean_vs_rclpy_executor']}x" in text
+    physics = [
+        run[k]["per_step_ms"]["physics"]
+        for run in lock
+        for k in run
+        if isinstance(run[k], dict) and "per_step_ms" in run[k]
+    ]
+    assert f"in {min(physics)}-{max(physics)} ms in the graph" in text
+    for side in ("separate", "composed"):
+        (a, b) = (r[side]["latency_ms"] for r in real)
+        assert f"{side} {a['median']} ms and {a['p99']} ms, then {b['median']} ms and {b['p99']} ms" in text
+        assert all(r[side]["steady_state_missed"] == 0 for r in real)
+    jitter = [
+        [r[s]["period_jitter_ms"]["p99"] for r in real] for s in ("separate", "composed", "composed_with_live_saliency")
+    ]
+    assert f"separate {jitter[0][0]} ms and {jitter[0][1]} ms, composed {jitter[1][0]} ms and {jitter[1][1]} ms" in text
+    assert f"jitter p99 is {jitter[2][0]} ms and {jitter[2][1]} ms" in text
+    # "met" stays true only while every goal figure is within its goal
+    assert all(run[k]["rtf"] >= run["goal_rtf"] for run in lock for k in ("filter_500hz", "filter_500hz_composed"))
+    goal = real[0]["goal"]
+    for r in real:
+        for side in ("separate", "composed"):
+            assert r[side]["latency_ms"]["median"] < goal["latency_median_ms"]
+            assert r[side]["period_jitter_ms"]["p99"] < goal["jitter_p99_ms"]
+
+
+def test_readme_quotes_the_session_18_graph_figures_from_their_file():
+    runs = _recorded("graph_session18_idle.json")
+    text = " ".join((ROOT / "README.md").read_text().split())
+    lock = [runs[r]["graph_lockstep"] for r in ("run_1", "run_2")]
+    real = [runs[r]["graph_realtime"] for r in ("run_1", "run_2")]
+    sep, comp = (
+        (lock[0]["filter_500hz"]["rtf"], lock[1]["filter_500hz"]["rtf"]),
+        (
+            lock[0]["filter_500hz_composed"]["rtf"],
+            lock[1]["filter_500hz_composed"]["rtf"],
+        ),
+    )
+    assert (
+        f"ran at {sep[0]}x and {sep[1]}x real time as separate processes and {comp[0]}x and {comp[1]}x composed" in text
+    )
+    med = {s: [r[s]["latency_ms"]["median"] for r in real] for s in ("separate", "composed")}
+    assert f"{med['separate'][0]} ms and {med['separate'][1]} ms separate, {med['composed'][0]} ms and " in text
+    jitter = [r[s]["period_jitter_ms"]["p99"] for r in real for s in ("separate", "composed")]
+    assert f"jitter p99 {min(jitter)}-{max(jitter)} ms (goal 2 ms)" in text
+    ratios = [run["lean_vs_rclpy_executor"] for run in lock]
+    assert f"{ratios[0]}x and {ratios[1]}x in session 18's runs" in text
+    physics = [
+        run[k]["per_step_ms"]["physics"]
+        for run in lock
+        for k in run
+        if isinstance(run[k], dict) and "per_step_ms" in run[k]
+    ]
+    assert f"against {min(physics):.1f}-{max(physics):.1f} ms here" in text
