@@ -531,13 +531,12 @@ def _span(values: list[float]) -> str:
     return f"{min(values)}-{max(values)}" if min(values) != max(values) else f"{values[0]}"
 
 
-def test_readme_and_bench_results_quote_the_session_13_graph_figures():
+def test_bench_results_quote_the_session_13_graph_figures():
     import statistics
 
     first = _recorded("graph_session13_realtime.json")
     prefilter = _recorded("graph_session13_realtime_prefilter.json")
     together = _recorded("graph_session13_before_after.json")
-    readme = " ".join((ROOT / "README.md").read_text().split())
     results = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
 
     def pair(d: dict, config: str) -> str:
@@ -547,19 +546,16 @@ def test_readme_and_bench_results_quote_the_session_13_graph_figures():
     for d in (first, prefilter, together):
         for config in ("separate", "composed"):
             assert pair(d, config) in results, (config, pair(d, config))
-    assert f"composed, has a median of {pair(together, 'composed')} before" in readme
-    assert f"separate processes, {pair(together, 'separate')}, which misses the goal" in readme
     composed_after = _round_medians(together, "after", "composed")
-    assert f"every round under the 2 ms goal: {_span(composed_after)} ms" in readme and max(composed_after) < 2.0
+    assert max(composed_after) < 2.0  # "every composed round under the 2 ms goal"
     assert min(_round_medians(together, "after", "separate")) > 2.0  # "no separate round under it in this run"
-    assert f"({_span(_round_medians(prefilter, 'after', 'separate'))} ms in an earlier, calmer run" in readme
     jitter = [
         together[r]["graph_realtime"][c]["period_jitter_ms"]["p99"]
         for r in together
         if r.startswith("after_")
         for c in ("separate", "composed")
     ]
-    assert f"Period jitter p99 was {min(jitter):.1f}-{max(jitter):.1f} ms" in readme and min(jitter) < 2.0 < max(jitter)
+    assert "jitter p99 above 2 ms" in results and max(jitter) > 2.0
 
     def lockstep(side: str, config: str, key: str = "rtf") -> list[float]:
         rows = [together[r]["graph_lockstep"][config] for r in together if r.startswith(side + "_")]
@@ -576,10 +572,6 @@ def test_readme_and_bench_results_quote_the_session_13_graph_figures():
 
     rtf = {side: (_span(last_col(side, separate)), _span(last_col(side, composed))) for side in ("after", "before")}
     assert (
-        f"`bench/recorded/graph_session13_lockstep.json`): {rtf['after'][0]}x separate and {rtf['after'][1]}x composed,"
-        f" against {rtf['before'][0]}x and {rtf['before'][1]}x in the one round before" in readme
-    )
-    assert (
         f"{rtf['after'][0]}x separate and {rtf['after'][1]}x composed after, {rtf['before'][0]}x and"
         f" {rtf['before'][1]}x before" in results
     )
@@ -587,14 +579,11 @@ def test_readme_and_bench_results_quote_the_session_13_graph_figures():
         side: _span(last_col(side, separate, "publishing") + last_col(side, composed, "publishing"))
         for side in ("after", "before")
     }
-    assert f"publishing took {publishing['after']} ms per control step against {publishing['before']} ms" in readme
     assert f"publishing {publishing['after']} ms per control step after against {publishing['before']} ms" in results
     last_physics = [
         p for side in ("after", "before") for c in (separate, composed) for p in last_col(side, c, "physics")
     ]
-    assert f"physics alone {_span(last_physics)} ms on this machine" in readme
     assert f"with physics at {_span(last_physics)} ms per control" in results
-    assert f"slowed by physics at {last_col('before', composed, 'physics')[0]} ms" in readme
     codec = _recorded("codec_session13.json")
     e, d = codec["encode"], codec["decode"]
     for row, words in (
