@@ -100,7 +100,8 @@ def lockstep_rtf(repeats: int = 3) -> dict:
     per control period as /a1/sensor_samples. The policy's filters at 500 Hz (every sample; the default) as
     separate processes and composed (--compose), on rclpy's SingleThreadedExecutor (the baseline of the
     executor ratio), and at 25 Hz (once per control step, how policies before the sensor-rate filter were
-    trained). Each the median of `repeats` runs (the spread between runs is about 0.2x here)."""
+    trained). Each the median of `repeats` runs (one trial in three has run at well under half the others'
+    speed here, hence the median)."""
     out: dict = {"goal_rtf": 5.0}
     runs = (
         ("filter_500hz", 500, "lean", False),

@@ -6,6 +6,8 @@ import csv
 import json
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -796,6 +798,24 @@ def test_training_readme_shows_the_scripted_gaits_table_as_generated():
     assert table(summary) in (ROOT / "training/README.md").read_text(), "run python -m scripts.scripted_gaits"
 
 
+def _session13_lockstep(side: str, config: str, key: str) -> list[float]:
+    last = _recorded("graph_session13_lockstep.json")
+    rows = [last[r]["graph_lockstep"][config] for r in last if r.startswith(side + "_")]
+    return [row[key] if key == "rtf" else row["per_step_ms"][key] for row in rows]
+
+
+def _session13_physics_span() -> str:
+    configs = ("filter_500hz", "filter_500hz_composed")
+    return _span([p for side in ("after", "before") for c in configs for p in _session13_lockstep(side, c, "physics")])
+
+
+def _session13_after_rtf() -> tuple[str, str]:
+    return (
+        _span(_session13_lockstep("after", "filter_500hz", "rtf")),
+        _span(_session13_lockstep("after", "filter_500hz_composed", "rtf")),
+    )
+
+
 def test_bench_results_quote_the_session_18_graph_goals_from_their_file():
     runs = _recorded("graph_session18_idle.json")
     text = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
@@ -807,6 +827,12 @@ def test_bench_results_quote_the_session_18_graph_goals_from_their_file():
 
     assert f"{both('filter_500hz')} real time separate, {both('filter_500hz_composed')} composed" in text
     assert f"with the filters at 25 Hz {both('filter_25hz')}" in text
+    ratios = " and ".join(str(run["filter_500hz_vs_25hz"]) for run in lock)
+    assert f"(500 Hz against 25 Hz: {ratios})" in text
+    sep13, comp13 = _session13_after_rtf()
+    assert f"had physics at {_session13_physics_span()} ms and ran {sep13}x separate and {comp13}x composed" in text
+    loads = [f"{runs[r]['graph_lockstep']['context']['load_average_at_start']:.2f}" for r in ("run_1", "run_2")]
+    assert f"load average at the start, {loads[0]} and {loads[1]}, is that" in text
     assert f"same separate graph: {both('filter_500hz_rclpy_executor')}" in text
     assert f"LeanExecutor is {lock[0]['lean_vs_rclpy_executor']}x and {lock[1]['lean_vs_rclpy_executor']}x" in text
     physics = [
@@ -861,4 +887,48 @@ def test_readme_quotes_the_session_18_graph_figures_from_their_file():
         for k in run
         if isinstance(run[k], dict) and "per_step_ms" in run[k]
     ]
-    assert f"against {min(physics):.1f}-{max(physics):.1f} ms here" in text
+    assert f"physics at {_session13_physics_span()} ms against {min(physics)}-{max(physics)} ms here" in text
+    sep13, comp13 = _session13_after_rtf()
+    assert f"ran lockstep at {sep13}x separate and {comp13}x composed" in text
+    slowest = min(t for run in lock for t in run["filter_500hz"]["rtf_trials"])
+    assert f"three trials, one of which ran at {slowest}x" in text
+
+
+def test_bench_results_quote_the_filter_rate_repeat_from_its_file():
+    repeat = _recorded("graph_filter_rate_before_after.json")["repeat_on_same_machine_minutes_later"]
+    text = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
+    before, composed, separate = (
+        repeat["before_filter_25hz_composed_rtf"],
+        repeat["after_filter_500hz_composed_rtf"],
+        repeat["after_filter_500hz_separate_rtf"],
+    )
+    assert (
+        f"before {before}x composed with the 25 Hz filter, after {composed}x composed and {separate}x separate" in text
+    )
+    assert before > composed  # "the same order"
+
+
+def test_the_deviations_table_says_which_policies_filter_at_which_rate():
+    rates: dict[str, set[float]] = {}
+    for meta in sorted((ROOT / "policies").glob("**/policy.json")):
+        family = meta.relative_to(ROOT / "policies").parts[0]
+        estimator = json.loads(meta.read_text())["estimator"]
+        rates.setdefault(family, set()).add(float(estimator.get("filter_rate_hz", estimator.get("rate_hz", 500.0))))
+    assert rates["scratch"] == rates["crossq"] == {500.0}
+    assert rates["seeded"] == rates["stand_full"] == {25.0}
+    seeded = len(list((ROOT / "policies/seeded").glob("*/policy.json")))
+    text = " ".join((ROOT / "docs/deviations.md").read_text().split())
+    assert f"the {seeded} seeded policies and `policies/stand_full` filter once per 25 Hz control step" in text
+
+
+@pytest.mark.parametrize(
+    ("folder", "about"), [("physics_reevaluation", "PHYSICS"), ("heldout_reevaluation", "HELDOUT")]
+)
+def test_the_reevaluation_pages_are_their_summaries_rendered(tmp_path, folder, about):
+    from scripts import reevaluate_policies
+
+    source = ROOT / "docs" / folder
+    reevaluate_policies.write_table(
+        tmp_path, json.loads((source / "summary.json").read_text()), getattr(reevaluate_policies, about)
+    )
+    assert (tmp_path / "README.md").read_text() == (source / "README.md").read_text()

@@ -1,6 +1,7 @@
 """Training pieces that decide what is learned: reward relabelling and the velocity curriculum."""
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,8 @@ from training.env import A1LocomotionEnv
 from training.replay import ReplayBuffer
 from training.rewards import heading_velocity, relabel_velocity
 from training.train import Trainer
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_relabelled_reward_equals_the_reward_of_the_other_speed():
@@ -455,3 +458,26 @@ def test_a_checkpoint_holds_exactly_the_keys_its_schema_documents(tmp_path):
     old = Counters.from_tensor(torch.tensor([5000, 20, 1, 1, 0], dtype=torch.int64))
     assert old == Counters(5000, 20, 1, 1, 0, 0)
     assert Counters.from_tensor(Counters(1, 2, 3, 4, 5, 6).to_tensor()) == Counters(1, 2, 3, 4, 5, 6)
+
+
+def test_the_training_env_filters_every_sensor_sample_as_the_rollout_does():
+    """The env the policies learn in makes its observations as the rollout (and so the graph) does: the
+    estimator takes every 500 Hz sample of a control period, not only the one at the control instant."""
+    from a1_core.controller import PolicyController
+    from a1_core.poses import InitialPose
+    from a1_sim.config import SimConfig
+    from a1_sim.rollout import rollout
+
+    controller = PolicyController.load(ROOT / "policies/scratch/trot_full_sigma05")
+    estimator = controller.metadata.estimator
+    assert estimator.filter_rate_hz == 500.0 and estimator.samples_per_control == 20
+    env = A1LocomotionEnv("trot", controller.layout, SimConfig(), estimator, episode_seconds=1.0)
+    obs, _ = env.reset(options={"pose": InitialPose()})
+    observations, targets = [obs], []
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        obs, *_, info = env.step(rng.uniform(-1.0, 1.0, 12))
+        observations.append(obs)
+        targets.append(info["joint_targets"])
+    record = rollout(controller, SimConfig(), InitialPose(), duration=0.4, open_loop_targets=np.array(targets))
+    np.testing.assert_array_equal(np.array(record.observations), np.array(observations[:10]))

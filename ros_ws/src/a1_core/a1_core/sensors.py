@@ -13,7 +13,8 @@ class RawSensors:
 
     joint_*: canonical order. imu_orientation: base-to-world quaternion (x, y, z, w);
     imu_angular_velocity and imu_linear_acceleration: base frame (REP 103, specific force, so
-    +9.81 on z when at rest). foot_forces: ground reaction on each foot, world frame, [4, 3].
+    +9.81 on z when at rest). foot_forces: the whole contact force on each foot from what
+    it stands on (ground, rubble, a box; not the robot itself), world frame, [4, 3].
     base_position / base_linear_velocity: an external odometry source in the world frame (in
     simulation the ground truth, plus noise when the noise scenario is on).
     """

@@ -39,7 +39,8 @@ from a1_sim.terrain import TERRAINS
 GRAVITY = 9.81
 A1_URDF = Path(pybullet_data.getDataPath()) / "a1" / "a1.urdf"
 # The URDF's inertia tensors (PyBullet would otherwise derive them from the collision boxes: trunk pitch
-# inertia 40% low), and self-collision between every pair of links except parent and child.
+# inertia 40% low), and self-collision between every pair of links except parent and child (and siblings under one
+# leg link, `_exclude_adjacent_self_collisions`).
 URDF_FLAGS = (
     pybullet.URDF_USE_INERTIA_FROM_FILE
     | pybullet.URDF_USE_SELF_COLLISION
@@ -378,11 +379,14 @@ class A1Simulator:
         return self._contacts
 
     def _foot_forces(self) -> np.ndarray:
-        """Sum of contact forces on each foot (world frame), from every body it touches."""
+        """Sum of the contact forces on each foot (world frame) from every other body it touches: the ground,
+        rubble, a box. A foot against the robot itself is left out (PyBullet lists such a pair once, with either
+        link first, so it could not be counted on both sides alike)."""
         forces = [[0.0, 0.0, 0.0] for _ in range(cv.NUM_LEGS)]
+        robot = self.robot
         for point in self._contact_points():
             leg = self._foot_index.get(point[3])
-            if leg is None:
+            if leg is None or point[2] == robot:
                 continue
             normal, f1, f2 = point[9], point[10], point[12]
             n, d1, d2, total = point[7], point[11], point[13], forces[leg]

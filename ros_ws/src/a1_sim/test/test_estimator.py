@@ -80,22 +80,29 @@ def test_filter_starts_at_first_sample_and_follows_a_step_sample_by_sample(make_
     assert (late.states["joint_position"] - raw.joint_position < response - 0.1).all()  # when the step came matters
 
 
-def test_state_filter_at_500_hz_is_3_db_down_at_10_hz(make_sim):
-    """Measured through the estimator at the control instants: a 10 Hz sine on the joint positions,
-    sampled at 500 Hz, comes out at -3 dB (25 Hz sampling lands on five evenly spread phases)."""
+@pytest.mark.parametrize("frequency", [10.0, 12.0])
+def test_state_filter_at_500_hz_is_3_db_down_at_10_hz(make_sim, frequency):
+    """Measured through the estimator at the control instants: a sine on the joint positions, sampled at
+    500 Hz, comes out with the gain of the first-order filter run at 500 Hz: -3 dB at 10 Hz, -3.88 dB at 12 Hz.
+    The 10 Hz point alone cannot tell the rates apart (a bilinear filter is warped to its cutoff at any rate);
+    at 12 Hz the filter run once per 25 Hz control step gives about -14 dB."""
     sim = make_sim()
     sim.reset(InitialPose())
     est = FeedbackEstimator(EstimatorConfig())
+    assert est.config.filter_rate_hz == 500.0
     raw = sim.read_sensors()
     est.reset(_shifted(raw, 0.0))
     out = []
     for k in range(400):
         t = (k * 20 + np.arange(1, 21)) / 500.0
-        est.update([_shifted(raw, np.sin(2 * np.pi * 10.0 * ti)) for ti in t])
+        est.update([_shifted(raw, np.sin(2 * np.pi * frequency * ti)) for ti in t])
         out.append(est.states["joint_position"][0] - raw.joint_position[0])
     tail = np.array(out[200:])
     amplitude = np.sqrt(2 * np.mean(tail**2))
-    assert 20 * np.log10(amplitude) == pytest.approx(-3.01, abs=0.1)
+    warped = np.tan(np.pi * frequency / 500.0) / np.tan(np.pi * 10.0 / 500.0)
+    expected_db = -10 * np.log10(1 + warped**2)
+    assert expected_db == pytest.approx(-3.01 if frequency == 10.0 else -3.88, abs=0.01)
+    assert 20 * np.log10(amplitude) == pytest.approx(expected_db, abs=0.1)
 
 
 def test_history_holds_past_samples(make_sim):
@@ -147,7 +154,7 @@ def test_policies_saved_with_the_filter_at_the_control_rate_keep_it():
 @pytest.mark.parametrize("velocity_source", ["odometry", "estimated"])
 def test_samples_filtered_ahead_of_the_control_instant_give_the_same_states(make_sim, velocity_source):
     """What a realtime estimator does (a period's samples through the filters as they come, the instant's at
-    the instant) gives the observation of one update over the period, to float rounding."""
+    the instant) gives the observation of one update over the period, bit for bit."""
     sim = make_sim()
     sim.reset(InitialPose())
     config = EstimatorConfig(velocity_source=velocity_source)
@@ -164,6 +171,6 @@ def test_samples_filtered_ahead_of_the_control_instant_give_the_same_states(make
         expected = whole.update(period)
         for raw in period[:-1]:
             ahead.prefilter([raw])
-        np.testing.assert_allclose(ahead.update(period[-1:]), expected, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(ahead.update(period[-1:]), expected)  # bit-identical
         for name, value in whole.states.items():
-            np.testing.assert_allclose(ahead.states[name], value, rtol=0, atol=1e-12)
+            np.testing.assert_array_equal(ahead.states[name], value)

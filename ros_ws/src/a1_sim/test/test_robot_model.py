@@ -104,6 +104,24 @@ def test_no_self_contact_in_any_key_pose_or_the_stand(make_sim):
         assert sim.self_contacts() == [], pose
 
 
+def test_foot_force_counts_what_the_foot_stands_on_and_not_the_robot_itself(make_sim):
+    """A contact of a foot with another body adds to that foot's force; one with the robot's own links (which
+    PyBullet lists with either link first) does not."""
+    sim = make_sim()
+    sim.reset(InitialPose())
+    fl, fr = sim._foot_links[0], sim._foot_links[1]
+    x, y, z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
+
+    def point(body_b: int, link_a: int, normal: float, friction: float) -> tuple:
+        return (0, sim.robot, body_b, link_a, -1, (0, 0, 0), (0, 0, 0), z, 0.0, normal, friction, x, 0.0, y)
+
+    ground = sim.ground_ids[0]
+    sim._contacts, sim._contacts_tick = (point(ground, fl, 30.0, 2.0), point(sim.robot, fr, 50.0, 0.0)), sim.tick
+    forces = sim.read_sensors().foot_forces
+    np.testing.assert_array_equal(forces[0], [2.0, 0.0, 30.0])
+    np.testing.assert_array_equal(forces[1:], 0.0)
+
+
 def test_foot_force_is_the_full_3d_contact_force(make_sim):
     """The foot-contact state uses |F| of the whole contact force (normal and both friction directions):
     on ground tilted against gravity the friction share is what holds the robot, so the feet's forces add
@@ -168,19 +186,29 @@ def test_the_simulator_keeps_pybullets_own_prints_off_the_console():
 
 
 @pytest.mark.parametrize("case", ["left_side", "right_side"])
-def test_a_side_start_held_in_its_pose_tips_onto_the_back_within_a_fifth_of_a_second(make_sim, case):
+def test_a_side_start_held_in_its_pose_tips_onto_the_back_in_about_half_a_second(make_sim, case):
     """The side key poses rest on the lower legs, the body 0.275 m up: the settle leaves them in place (above), but
-    a policy that only held the pose would meet the ground on its back, as the README says."""
+    they leave it moving, and a policy that only held the pose would meet the ground on its back, as the README
+    and the deviations table say."""
     from a1_core.tasks import get_task
 
     _, pose = get_task("recovery").evaluation_case(("back", "left_side", "right_side").index(case), "test")
     sim = make_sim()
     sim.reset(pose)
-    gravity = quat_to_matrix(sim.ground_truth().base_orientation).T @ np.array([0.0, 0.0, -1.0])
+    truth = sim.ground_truth()
+    gravity = quat_to_matrix(truth.base_orientation).T @ np.array([0.0, 0.0, -1.0])
     assert abs(gravity[1]) > 0.99  # on its side after the settle
-    for _ in range(100):  # 0.2 s at 500 Hz, the joints held at the pose
-        sim.step(pose.joints)
-    gravity = quat_to_matrix(sim.ground_truth().base_orientation).T @ np.array([0.0, 0.0, -1.0])
-    assert gravity[2] > 0.99  # gravity along the body's +z: lying on its back
-    readme = " ".join((Path(__file__).resolve().parents[4] / "README.md").read_text().split())
-    assert "held in their pose by PD alone, the side starts tip onto the back within 0.2 s" in readme
+    speed, turn = np.linalg.norm(truth.base_linear_velocity), np.linalg.norm(truth.base_angular_velocity)
+    sim.set_target(pose.joints)
+    for tick in range(1, 1001):  # up to 1 s at the 1 kHz physics rate, the joints held at the pose
+        sim.advance(1)
+        gravity = quat_to_matrix(sim.ground_truth().base_orientation).T @ np.array([0.0, 0.0, -1.0])
+        if gravity[2] > 0.99:  # gravity along the body's +z: lying on its back
+            break
+    assert 0.45 < tick * sim.dt <= 0.55
+    root = Path(__file__).resolve().parents[4]
+    readme = " ".join((root / "README.md").read_text().split())
+    assert "held in their pose by PD alone, the side starts tip onto the back in about 0.5 s" in readme
+    deviations = " ".join((root / "docs/deviations.md").read_text().split())
+    assert 0.3 < speed < 0.4 and 0.5 < turn < 0.65
+    assert "the side poses leave it moving at about 0.35 m/s and 0.6 rad/s" in deviations
