@@ -200,12 +200,13 @@ def test_a_side_start_held_in_its_pose_tips_onto_the_back_in_about_half_a_second
     assert abs(gravity[1]) > 0.99  # on its side after the settle
     speed, turn = np.linalg.norm(truth.base_linear_velocity), np.linalg.norm(truth.base_angular_velocity)
     sim.set_target(pose.joints)
-    for tick in range(1, 1001):  # up to 1 s at the 1 kHz physics rate, the joints held at the pose
+    start = sim.time
+    while sim.time - start < 1.0:  # up to 1 s, tick by tick at the 1 kHz physics rate, the joints held at the pose
         sim.advance(1)
         gravity = quat_to_matrix(sim.ground_truth().base_orientation).T @ np.array([0.0, 0.0, -1.0])
         if gravity[2] > 0.99:  # gravity along the body's +z: lying on its back
             break
-    assert 0.45 < tick * sim.dt <= 0.55
+    assert 0.45 < sim.time - start <= 0.55
     root = Path(__file__).resolve().parents[4]
     readme = " ".join((root / "README.md").read_text().split())
     assert "held in their pose by PD alone, the side starts tip onto the back in about 0.5 s" in readme
