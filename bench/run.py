@@ -8,6 +8,7 @@ graph_realtime, sim_sample_cost, codec_vs_rclpy, dds_round_trip, long_bag.
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import os
 import platform
@@ -16,22 +17,28 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from bench import codec, dds, graph, learners, saliency_bench, simulation, training_throughput
-
-BENCHMARKS: dict[str, Callable[[], dict[str, Any]]] = {
-    "pd_loop": simulation.pd_loop,
-    "env_vs_bare": simulation.env_vs_bare,
-    "sac_vs_sb3": learners.sac_vs_sb3,
-    "crossq_vs_sac": learners.crossq_vs_sac,
-    "paper_recipe_throughput": training_throughput.paper_recipe,
-    "ig_vs_captum": saliency_bench.ig_vs_captum,
-    "graph_lockstep": graph.lockstep_rtf,
-    "graph_realtime": graph.realtime_latency,
-    "sim_sample_cost": graph.sim_sample_cost,
-    "codec_vs_rclpy": codec.codec_vs_rclpy,
-    "dds_round_trip": dds.round_trip,
-    "long_bag": saliency_bench.long_bag,
+# name -> "module:function" in bench/, imported only when run: a benchmark of one part imports only that part's
+# code, so `bench.before_after` can run the graph benchmarks against old packages that lack what the others import
+BENCHMARKS: dict[str, str] = {
+    "pd_loop": "simulation:pd_loop",
+    "env_vs_bare": "simulation:env_vs_bare",
+    "sac_vs_sb3": "learners:sac_vs_sb3",
+    "crossq_vs_sac": "learners:crossq_vs_sac",
+    "paper_recipe_throughput": "training_throughput:paper_recipe",
+    "ig_vs_captum": "saliency_bench:ig_vs_captum",
+    "graph_lockstep": "graph:lockstep_rtf",
+    "graph_realtime": "graph:realtime_latency",
+    "sim_sample_cost": "graph:sim_sample_cost",
+    "codec_vs_rclpy": "codec:codec_vs_rclpy",
+    "dds_round_trip": "dds:round_trip",
+    "long_bag": "saliency_bench:long_bag",
 }
+
+
+def benchmark(name: str) -> Callable[[], dict[str, Any]]:
+    """The function that runs benchmark `name`."""
+    module, function = BENCHMARKS[name].split(":")
+    return getattr(importlib.import_module(f"bench.{module}"), function)
 
 
 def main() -> None:
@@ -51,7 +58,7 @@ def main() -> None:
     for name in args.only or list(BENCHMARKS):
         print(f"bench: {name} ...", flush=True)
         started = time.perf_counter()
-        result = BENCHMARKS[name]()
+        result = benchmark(name)()
         result["bench_seconds"] = round(time.perf_counter() - started, 1)
         result["context"] = context
         (out / f"{name}.json").write_text(json.dumps(result, indent=2) + "\n")
