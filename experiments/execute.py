@@ -181,7 +181,7 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
         if traj.body_ground_contact is None:
             raise RuntimeError(f"{bag}: the bag's ground truth has no body contacts")
         down = any(map(is_fallen, traj.base_orientation[1:], traj.body_ground_contact[1:]))
-        fell = down if task.gait is not None else None  # recovery starts fallen (training.evaluate.run_case)
+        fell = None if task.kind_spec.starts_fallen else down  # as training.evaluate.run_case
         result: dict[str, Any] = {"case": name, "metrics": metrics, "fell": fell, "graph_wall_s": wall}
         result["success"] = case_success(task, metrics, down)
         if spec["saliency"]:

@@ -59,7 +59,9 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
                     "runs": len(runs),
                     "successes": int(sum(r["result"]["success"] for r in runs)),
                     "success_rate": float(np.mean([r["result"]["success"] for r in runs])),
-                    "falls": None if get_task(task).gait is None else int(sum(bool(r["result"]["fell"]) for r in runs)),
+                    "falls": None
+                    if get_task(task).kind_spec.starts_fallen
+                    else int(sum(bool(r["result"]["fell"]) for r in runs)),
                     "metrics": metrics,
                     "path": runs[0]["spec"]["path"],
                 }

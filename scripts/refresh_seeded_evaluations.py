@@ -33,7 +33,7 @@ THEN = {  # what the older file held
 def per_episode(result: dict) -> str:
     """One sentence over the cases: speeds, heading errors and falls for gaits; stand times for recovery."""
     cases = result["cases"]
-    if get_task(result["task"]).gait is None:
+    if get_task(result["task"]).kind_spec.starts_fallen:
         stand = [c["metrics"]["time_to_stand"] for c in cases]
         times = ", ".join(
             f"{c['case']} {'did not stand' if math.isnan(t) else f'{t:.2f} s'}"
@@ -67,7 +67,7 @@ def refresh(name: str) -> str:
     if new_line not in text:  # (present: a refresh stopped after the README; the seeded evaluation repeats it)
         if old_line not in text:
             raise SystemExit(f"{readme}: its evaluation line does not quote eval.json; fix the README first")
-        then = THEN["recovery" if get_task(result["task"]).gait is None else "gait"].format(file=AT_TRAINING)
+        then = THEN[get_task(result["task"]).kind].format(file=AT_TRAINING)
         then += old_line.partition("): ")[2]
         text = text.replace(old_line, f"{new_line}\n\n{per_episode(result)}\n\n{then}")
     (folder / AT_TRAINING).write_text(json.dumps(before, indent=2) + "\n")

@@ -102,7 +102,7 @@ def _evaluate(dest: Path, task: str) -> dict:
 
     from training.evaluate import evaluate
 
-    result = evaluate(dest, drops=20 if get_task(task).gait is None else 0)  # self-righting: random drops too
+    result = evaluate(dest, drops=20 if get_task(task).kind_spec.starts_fallen else 0)  # random drops too
     (dest / "eval.json").write_text(json.dumps(result, indent=2) + "\n")
     return result
 

@@ -78,7 +78,7 @@ class RunConfig:
         if self.action_mapping not in ("bounds", "full_range_clip"):
             raise ValueError(f"action_mapping {self.action_mapping!r} is not bounds or full_range_clip")
         if self.phase is None:
-            self.phase = task.gait is not None
+            self.phase = task.kind_spec.has_gait  # the phase input exists where a contact schedule does
         if self.init_mode is None:
             self.init_mode = "random" if self.states == "full" else "key"
         if self.init_mode not in INIT_MODES:

@@ -20,6 +20,7 @@ while this routine rolls the robot onto its feet from the back and both sides.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Protocol
@@ -27,7 +28,7 @@ from typing import Protocol
 import numpy as np
 import torch
 from a1_core import convention as cv
-from a1_core.tasks import TaskSpec, reference_contact
+from a1_core.tasks import TaskSpec, for_kind, reference_contact
 from tqdm import tqdm
 
 from training.collect import Collector
@@ -138,9 +139,16 @@ def demonstration_script(
     task: TaskSpec, steps_per_cycle: int, stride: float, lift: float, pitch_gain: float = 0.0
 ) -> Script:
     """The task's scripted controller: the reference gait, or the self-righting routine for recovery."""
-    if task.gait is None:
-        return ScriptedRecovery()
-    return ScriptedGait(task, steps_per_cycle, stride=stride, lift=lift, pitch_gain=pitch_gain)
+    make = for_kind(SCRIPTS_BY_KIND, task, "training.demos.SCRIPTS_BY_KIND")
+    return make(task, steps_per_cycle, stride, lift, pitch_gain)
+
+
+SCRIPTS_BY_KIND: dict[str, Callable[[TaskSpec, int, float, float, float], Script]] = {  # one per TASK_KINDS
+    "gait": lambda task, steps, stride, lift, gain: ScriptedGait(
+        task, steps, stride=stride, lift=lift, pitch_gain=gain
+    ),
+    "recovery": lambda task, steps, stride, lift, gain: ScriptedRecovery(),
+}
 
 
 def collect_demonstrations(env, gait: Script, steps: int, noise: float, seed: int) -> tuple[dict, list]:

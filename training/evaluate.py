@@ -14,13 +14,14 @@ eval.json files written before the split (no "split" field) hold validation star
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 from a1_core.controller import PolicyController
 from a1_core.poses import InitialPose
-from a1_core.tasks import RECOVERY_TEST_CASES, TaskSpec, evaluation_seed, fallen, get_task
-from a1_saliency.metrics import GAIT_SPEED, Trajectory, task_metrics
+from a1_core.tasks import TaskSpec, evaluation_seed, fallen, for_kind, get_task
+from a1_saliency.metrics import Trajectory, task_metrics
 from a1_sim.config import SimConfig
 from a1_sim.rollout import RolloutRecord, rollout
 from a1_sim.simulator import A1Simulator
@@ -47,18 +48,29 @@ def fell(record: RolloutRecord) -> bool:
 
 
 def case_success(task: TaskSpec, metrics: dict[str, float], down: bool) -> bool:
-    """The training issue's criterion: recovery stands within 3 s and stays standing to the episode's end
-    (time_to_stand is that lasting stand's start); gaits keep 80% of the target speed with the heading
-    within 15 deg and no fall."""
-    if task.gait is None:
-        stand = metrics["time_to_stand"]
-        return bool(np.isfinite(stand) and stand <= STAND_WITHIN)
-    target = GAIT_SPEED[task.name]
+    """The training issue's criterion for one episode, its task kind's (SUCCESS_BY_KIND)."""
+    return for_kind(SUCCESS_BY_KIND, task, "training.evaluate.SUCCESS_BY_KIND")(task, metrics, down)
+
+
+def _recovery_success(task: TaskSpec, metrics: dict[str, float], down: bool) -> bool:
+    """Stands within 3 s and stays standing to the episode's end (time_to_stand is that lasting stand's start)."""
+    stand = metrics["time_to_stand"]
+    return bool(np.isfinite(stand) and stand <= STAND_WITHIN)
+
+
+def _gait_success(task: TaskSpec, metrics: dict[str, float], down: bool) -> bool:
+    """Keeps 80% of the target speed with the heading within 15 deg, and no fall."""
     return bool(
         not down
-        and metrics["mean_forward_velocity"] >= SPEED_FRACTION * target
+        and metrics["mean_forward_velocity"] >= SPEED_FRACTION * task.desired_velocity
         and metrics["heading_error_deg"] <= HEADING_WITHIN
     )
+
+
+SUCCESS_BY_KIND: dict[str, Callable[[TaskSpec, dict[str, float], bool], bool]] = {  # one per TASK_KINDS
+    "gait": _gait_success,
+    "recovery": _recovery_success,
+}
 
 
 def run_case(
@@ -72,13 +84,16 @@ def run_case(
     """One evaluation episode from start `index` of `split` (see TaskSpec.evaluation_case)."""
     task = get_task(controller.metadata.task)
     name, pose = task.evaluation_case(index, split)
-    config = sim_config or SimConfig(seed=evaluation_seed(index, split) if task.gait is not None else 0)
+    # a gait's start is a seeded perturbation and its simulator takes the same seed; a fallen start's poses are
+    # the task's own (validation's moves are seeded in evaluation_case), its simulator seed 0
+    fallen_start = task.kind_spec.starts_fallen
+    config = sim_config or SimConfig(seed=0 if fallen_start else evaluation_seed(index, split))
     record = rollout(controller, config, pose, duration, open_loop_targets=open_loop_targets)
     dt = 1.0 / controller.metadata.estimator.control_rate_hz
     metrics = task_metrics(trajectory_of(record, dt), task.name)
     down = fell(record)
     case = {"case": name, "metrics": metrics, "success": case_success(task, metrics, down)}
-    if task.gait is not None:  # a recovery episode starts fallen: "fell" means nothing there
+    if not fallen_start:  # an episode that starts fallen (recovery): "fell" means nothing there
         case["fell"] = down
     return case, record
 
@@ -99,8 +114,8 @@ def random_drops(controller: PolicyController, count: int, duration: float = 4.0
     """Recovery beyond the three test poses: stand within 3 s after `count` random-pose drops (the
     training initialisation's distribution, from seed `seed`, which training never uses)."""
     task = get_task(controller.metadata.task)
-    if task.gait is not None:
-        raise ValueError("random drops are a balance-recovery evaluation; this policy is for a gait")
+    if not task.kind_spec.starts_fallen:
+        raise ValueError(f"random drops are a balance-recovery evaluation; this policy is for a {task.kind}")
     dt = 1.0 / controller.metadata.estimator.control_rate_hz
     times = []
     for pose in drop_poses(count, seed):
@@ -117,7 +132,7 @@ def evaluate(
     (eval.json), "validation" for choosing between policies (never the starts that are reported)."""
     controller = PolicyController.load(policy)
     task = get_task(controller.metadata.task)
-    count = len(RECOVERY_TEST_CASES) if task.gait is None else episodes
+    count = task.kind_spec.test_starts or episodes
     cases = [run_case(controller, index, duration=duration, split=split)[0] for index in range(count)]
     starts = [task.evaluation_case(index, split)[1] for index in range(count)]
     distinct = {(round(p.height, 6), round(p.roll, 6), round(p.pitch, 6), *np.round(p.joints, 6)) for p in starts}
@@ -133,7 +148,7 @@ def evaluate(
         "distinct_starts": len(distinct),
         # since session 10 a gait's s_v and s_psi are in the robot's heading frame (the paper's); older eval.json
         # files, without this field, took the initial heading
-        **({"gait_frame": "heading"} if task.gait is not None else {}),
+        **({"gait_frame": "heading"} if task.kind == "gait" else {}),
         "successes": int(sum(c["success"] for c in cases)),
         "mean_metrics": summary,
         "cases": cases,

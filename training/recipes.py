@@ -30,12 +30,14 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Any
 
-from a1_core.tasks import get_task
+from a1_core.tasks import for_kind, get_task
 
 from training.config import RunConfig
 from training.sac import SACConfig
 
 RECIPES = ("project", "paper", "crossq", "droq")
+# the authors' smoothing-loss coefficient per task kind (their configuration: gaits 0.5, self-righting 1.0)
+PAPER_SMOOTHING: dict[str, float] = {"gait": 0.5, "recovery": 1.0}  # one entry per a1_core.tasks.TASK_KINDS
 
 # the only settings a paper-recipe run takes from the command line
 PAPER_FREE = {"task", "states", "phase", "history_length", "history_spacing", "init_mode", "seed", "total_steps"}
@@ -72,8 +74,8 @@ def paper_config(**choices: Any) -> RunConfig:
             hidden=(256, 256),
             target_entropy=-12.0,
             initial_alpha=1.0,
-            smoothing_coef=(1.0 if get_task(choices.get("task", "trot")).gait is None else 0.5)
-            / 12.0,  # self-righting 1
+            smoothing_coef=for_kind(PAPER_SMOOTHING, get_task(choices.get("task", "trot")), "PAPER_SMOOTHING")
+            / 12.0,  # the authors' coefficient is on the mean over the 12 joints
             optimizer="adamw",
             alpha_min=0.001,
             alpha_max=5.0,

@@ -10,13 +10,14 @@ authors' released configuration, normalised; see training/README.md for the deri
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from a1_core import convention as cv
 from a1_core.rotations import gravity_in_base, yaw_matrix, yaw_of
 from a1_core.sensors import GroundTruth, RawSensors
-from a1_core.tasks import TaskSpec, fallen, reference_contact
+from a1_core.tasks import TaskSpec, fallen, for_kind, reference_contact
 
 ALPHA = {
     "orientation": -2.35,
@@ -99,7 +100,7 @@ def velocity_term(task: TaskSpec, velocity: np.ndarray, desired: float | None = 
 
 def relabel_velocity(task: TaskSpec, reward: np.ndarray, velocity: np.ndarray, desired: float) -> np.ndarray:
     """Rewards as if the task's desired forward speed were `desired` (all other terms unchanged)."""
-    weight = WEIGHTS["recovery" if task.gait is None else "gait"]["base_linear_velocity"]
+    weight = _kind(task).project_weights["base_linear_velocity"]
     return reward + weight * (velocity_term(task, velocity, desired) - velocity_term(task, velocity))
 
 
@@ -118,29 +119,45 @@ def reward_terms(task: TaskSpec, ctx: StepContext) -> dict[str, float]:
         "joint_velocity": rbf(ALPHA["joint_velocity"], np.sqrt(np.mean(np.square(ctx.raw.joint_velocity)))),
         "body_ground_contact": 0.0 if truth.body_ground_contact else 1.0,
     }
-    if task.gait is None:
-        placement = rbf(ALPHA["symmetric_foot_placement"], feet_rel[:, :2] - SYMMETRIC_FEET_XY)
-        terms["symmetric_foot_placement"] = placement * terms["orientation"] * terms["height"]
-        terms["foot_ground_contact"] = 1.0 if truth.foot_contacts.any() else 0.0
-        return terms
-    terms["symmetric_foot_placement"] = rbf(ALPHA["symmetric_foot_placement"], feet_rel[:, :2].mean(axis=0))
+    return terms | _kind(task).project_terms(task, ctx, terms, feet_rel)
+
+
+def _recovery_terms(task: TaskSpec, ctx: StepContext, shared: dict[str, float], feet_rel: np.ndarray) -> dict:
+    """Self-righting's own project terms: feet under the hips (counted only when upright and high), a foot down."""
+    placement = rbf(ALPHA["symmetric_foot_placement"], feet_rel[:, :2] - SYMMETRIC_FEET_XY)
+    return {
+        "symmetric_foot_placement": placement * shared["orientation"] * shared["height"],
+        "foot_ground_contact": 1.0 if ctx.truth.foot_contacts.any() else 0.0,
+    }
+
+
+def _gait_terms(task: TaskSpec, ctx: StepContext, shared: dict[str, float], feet_rel: np.ndarray) -> dict:
+    """A gait's own project terms: feet centred under the base, swing height, yaw rate, the reference contacts."""
+    truth = ctx.truth
     swing_error = truth.foot_positions[:, 2] - task.swing_height
     if task.one_sided:
         swing_error = np.minimum(swing_error, 0.0)
     speed = np.sqrt(np.square(ctx.foot_velocities[:, :2]).sum(1))
-    terms["swing_stance"] = float(np.exp(ALPHA["swing_stance"] * np.square(swing_error * speed)).mean())
-    yaw_rate = truth.base_angular_velocity[2]
-    terms["yaw_velocity"] = rbf(ALPHA["yaw_velocity"], yaw_rate)
     steps_per_cycle = ctx.gait_period * ctx.control_rate_hz
     phi = (ctx.step % steps_per_cycle) / steps_per_cycle
-    wanted = reference_contact(task.gait, phi)
-    terms["reference_foot_contact"] = 1.0 if np.array_equal(wanted, truth.foot_contacts) else 0.0
-    return terms
+    wanted = reference_contact(_schedule(task), phi)
+    return {
+        "symmetric_foot_placement": rbf(ALPHA["symmetric_foot_placement"], feet_rel[:, :2].mean(axis=0)),
+        "swing_stance": float(np.exp(ALPHA["swing_stance"] * np.square(swing_error * speed)).mean()),
+        "yaw_velocity": rbf(ALPHA["yaw_velocity"], truth.base_angular_velocity[2]),
+        "reference_foot_contact": 1.0 if np.array_equal(wanted, truth.foot_contacts) else 0.0,
+    }
+
+
+def _schedule(task: TaskSpec) -> str:
+    if task.gait is None:
+        raise ValueError(f"task '{task.name}' has no contact schedule")
+    return task.gait
 
 
 def task_reward(task: TaskSpec, ctx: StepContext) -> tuple[float, dict[str, float]]:
     terms = reward_terms(task, ctx)
-    weights = WEIGHTS["recovery" if task.gait is None else "gait"]
+    weights = _kind(task).project_weights
     return float(sum(weights[name] * terms[name] for name in weights)), terms
 
 
@@ -170,8 +187,6 @@ def paper_reward_terms(task: TaskSpec, ctx: StepContext, velocity_sigma: float |
     `velocity_sigma`: the gait velocity terms' scale (default the authors' code's 0.25 m/s; the paper's
     text has 0.5, see docs/velocity_term)."""
     truth = ctx.truth
-    yaw = yaw_matrix(yaw_of(truth.base_orientation))
-    velocity = yaw.T @ truth.base_linear_velocity
     gravity_error = float(np.linalg.norm(np.array([0.0, 0.0, -1.0]) - gravity_in_base(truth.base_orientation)))
     normalised_speed = float(np.mean(np.square(ctx.raw.joint_velocity / cv.MAX_JOINT_VELOCITY)))
     normalised_torque = float(np.mean(np.square(ctx.raw.joint_torque / cv.MAX_TORQUE)))
@@ -183,34 +198,56 @@ def paper_reward_terms(task: TaskSpec, ctx: StepContext, velocity_sigma: float |
         "joint_torque": math.exp(LN_001 * normalised_torque),
         "not_fallen": 0.0 if fallen(truth) else 1.0,
     }
-    if task.gait is None:
-        scale = PAPER_SCALE["velocity_recovery"]
-        feet = (yaw.T @ (truth.foot_positions - truth.base_position).T).T[:, :2]
-        placement = float(np.linalg.norm(feet - SYMMETRIC_FEET_XY))
-        terms |= {
-            "velocity_x": phi(max(-float(velocity[0]), 0.0), scale),  # only moving backwards is penalised
-            "velocity_y": phi(float(velocity[1]), scale),
-            "velocity_z": phi(float(velocity[2]), scale),
-            "foot_placement": phi(placement, PAPER_SCALE["foot_placement"]) * terms["orientation"] * terms["height"],
-            "feet_down": 1.0 if int(np.count_nonzero(truth.foot_contacts)) >= 2 else 0.0,
-        }
-        return terms
-    scale = PAPER_SCALE["velocity_gait"] if velocity_sigma is None else velocity_sigma
+    return terms | _kind(task).paper_terms(task, ctx, terms, velocity_sigma)
+
+
+def _paper_recovery_terms(task: TaskSpec, ctx: StepContext, shared: dict[str, float], sigma: float | None) -> dict:
+    """The stand-up environment's own terms: backward speed only, feet under the hips, two feet down."""
+    truth = ctx.truth
+    yaw = yaw_matrix(yaw_of(truth.base_orientation))
+    velocity = yaw.T @ truth.base_linear_velocity
+    scale = PAPER_SCALE["velocity_recovery"]
+    feet = (yaw.T @ (truth.foot_positions - truth.base_position).T).T[:, :2]
+    placement = float(np.linalg.norm(feet - SYMMETRIC_FEET_XY))
+    return {
+        "velocity_x": phi(max(-float(velocity[0]), 0.0), scale),  # only moving backwards is penalised
+        "velocity_y": phi(float(velocity[1]), scale),
+        "velocity_z": phi(float(velocity[2]), scale),
+        "foot_placement": phi(placement, PAPER_SCALE["foot_placement"]) * shared["orientation"] * shared["height"],
+        "feet_down": 1.0 if int(np.count_nonzero(truth.foot_contacts)) >= 2 else 0.0,
+    }
+
+
+def _paper_gait_terms(task: TaskSpec, ctx: StepContext, shared: dict[str, float], sigma: float | None) -> dict:
+    """The trotting environment's own terms: velocity per axis, base over the feet, yaw rate, swing, imitation."""
+    truth = ctx.truth
+    velocity = yaw_matrix(yaw_of(truth.base_orientation)).T @ truth.base_linear_velocity
+    scale = PAPER_SCALE["velocity_gait"] if sigma is None else sigma
     over_feet = float(np.linalg.norm(truth.base_position[:2] - truth.foot_positions[:, :2].mean(axis=0)))
     foot_speed = np.sqrt(np.square(ctx.foot_velocities[:, :2]).sum(axis=1))
     swing_error = (truth.foot_positions[:, 2] - PAPER_SWING_HEIGHT) / PAPER_SWING_HEIGHT * foot_speed
     steps_per_cycle = ctx.gait_period * ctx.control_rate_hz
     phase = (ctx.step % steps_per_cycle) / steps_per_cycle
-    terms |= {
+    return {
         "velocity_x": phi(task.desired_velocity - float(velocity[0]), scale),
         "velocity_y": phi(float(velocity[1]), scale),
         "velocity_z": phi(float(velocity[2]), scale),
         "base_over_feet": phi(over_feet, PAPER_SCALE["base_over_feet"]),
         "yaw_rate": phi(float(truth.base_angular_velocity[2]), PAPER_SCALE["yaw_rate"]),
         "swing": float(np.mean(np.exp(LN_001 * np.square(swing_error)))),
-        "imitation": 1.0 if np.array_equal(reference_contact(task.gait, phase), truth.foot_contacts) else 0.0,
+        "imitation": 1.0 if np.array_equal(reference_contact(_schedule(task), phase), truth.foot_contacts) else 0.0,
     }
-    return terms
+
+
+def _paper_recovery_total(terms: dict[str, float]) -> float:
+    weighted = sum(w * terms[name] for name, w in PAPER_RECOVERY_WEIGHTS.items())
+    return 10.0 / 22.0 * weighted + terms["feet_down"] + terms["not_fallen"]
+
+
+def _paper_gait_total(terms: dict[str, float]) -> float:
+    weighted = sum(w * terms[name] for name, w in PAPER_GAIT_WEIGHTS.items())
+    task_part = 10.0 / 28.0 * weighted + terms["not_fallen"]
+    return 0.5 * task_part + 0.5 * 10.0 * terms["imitation"]
 
 
 def paper_reward(
@@ -218,9 +255,25 @@ def paper_reward(
 ) -> tuple[float, dict[str, float]]:
     """The authors' reward of one step (before their 0.1 replay scale): gaits in [0, 10.5], recovery in [0, 12]."""
     terms = paper_reward_terms(task, ctx, velocity_sigma)
-    if task.gait is None:
-        weighted = sum(w * terms[name] for name, w in PAPER_RECOVERY_WEIGHTS.items())
-        return 10.0 / 22.0 * weighted + terms["feet_down"] + terms["not_fallen"], terms
-    weighted = sum(w * terms[name] for name, w in PAPER_GAIT_WEIGHTS.items())
-    task_part = 10.0 / 28.0 * weighted + terms["not_fallen"]
-    return 0.5 * task_part + 0.5 * 10.0 * terms["imitation"], terms
+    return _kind(task).paper_total(terms), terms
+
+
+@dataclass(frozen=True)
+class KindReward:
+    """A task kind's part of both rewards: the project reward's weights and own terms, the authors' own terms and
+    how they add up. The terms every kind shares are computed once, in reward_terms and paper_reward_terms."""
+
+    project_weights: dict[str, float]
+    project_terms: Callable[[TaskSpec, StepContext, dict[str, float], np.ndarray], dict[str, float]]
+    paper_terms: Callable[[TaskSpec, StepContext, dict[str, float], float | None], dict[str, float]]
+    paper_total: Callable[[dict[str, float]], float]
+
+
+REWARDS_BY_KIND: dict[str, KindReward] = {  # one entry per a1_core.tasks.TASK_KINDS
+    "gait": KindReward(WEIGHTS["gait"], _gait_terms, _paper_gait_terms, _paper_gait_total),
+    "recovery": KindReward(WEIGHTS["recovery"], _recovery_terms, _paper_recovery_terms, _paper_recovery_total),
+}
+
+
+def _kind(task: TaskSpec) -> KindReward:
+    return for_kind(REWARDS_BY_KIND, task, "training.rewards.REWARDS_BY_KIND")

@@ -3,15 +3,16 @@ target speed and height, swing height, one-sided terms, action bounds, discount 
 
 Shared by training (rewards, initialisation), the node graph (action bounds via checkpoints) and the offline
 tools (reference contacts for swing/stance analysis, metric targets); every command line's task choices come
-from `TASKS`. A new skill is one entry here (and its key-pose function beside it).
+from `TASKS`. A new skill is one entry here (and its key-pose function beside it); a new kind of skill is one
+`TASK_KINDS` entry here and one in each per-kind table (see `TaskKind`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import Any, TypeVar, cast
 
 import numpy as np
 
@@ -24,6 +25,7 @@ from a1_core.sensors import GroundTruth
 N = (0.0, -0.785, 1.57)  # nominal leg: hip roll, hip pitch, knee (rad)
 FL, FR, RL, RR = 0, 1, 2, 3
 _DEG = np.pi / 180.0
+T = TypeVar("T")
 
 # reference foot contact: (phase start, phase end, legs in stance), phase in [0, 1)
 Schedule = tuple[tuple[float, float, tuple[int, ...]], ...]
@@ -156,12 +158,79 @@ def _gallop_key_poses() -> list[InitialPose]:
     return poses
 
 
+def _recovery_case(task: TaskSpec, index: int, split: str) -> tuple[str, InitialPose]:
+    """Recovery: the three test poses as they are ("test"), or each tilted, its joints moved and dropped from a
+    little higher ("validation", seeded by `index`)."""
+    name = RECOVERY_TEST_CASES[index % len(RECOVERY_TEST_CASES)]
+    pose = task.key_poses[RECOVERY_KEY_POSE[name]]
+    if split == "test":
+        return name, pose
+    rng = np.random.default_rng(evaluation_seed(index, split))
+    tilt, bend, lift = RECOVERY_VALIDATION_MOVES
+    return f"validation_{index}_{name}", dataclasses.replace(
+        pose,
+        height=pose.height + lift,  # clear of the ground whatever the tilt
+        roll=pose.roll + float(rng.uniform(-tilt, tilt)),
+        pitch=pose.pitch + float(rng.uniform(-tilt, tilt)),
+        joints=np.clip(pose.joints + rng.uniform(-bend, bend, cv.NUM_JOINTS), cv.JOINT_LOWER, cv.JOINT_UPPER),
+    )
+
+
+def _gait_case(task: TaskSpec, index: int, split: str) -> tuple[str, InitialPose]:
+    """Gaits: the stand with joints perturbed ("validation"), or the stand and each key pose in turn, perturbed
+    from seeds disjoint from validation's ("test")."""
+    if split == "validation":
+        rng = np.random.default_rng(evaluation_seed(index, split))
+        return f"seed_{index}", InitialPose(joints=cv.NOMINAL_POSE + rng.uniform(-0.05, 0.05, cv.NUM_JOINTS))
+    bases = [InitialPose(), *task.key_poses]
+    which = index % len(bases)
+    base = bases[which]
+    rng = np.random.default_rng(evaluation_seed(index, split))
+    joints = np.clip(base.joints + rng.uniform(-0.05, 0.05, cv.NUM_JOINTS), cv.JOINT_LOWER, cv.JOINT_UPPER)
+    pose = dataclasses.replace(base, joints=joints)
+    return f"test_{index}_" + ("stand" if which == 0 else f"key_pose_{which - 1}"), pose
+
+
+@dataclass(frozen=True)
+class TaskKind:
+    """What a sort of skill decides beyond its tasks' settings. Each layer that treats kinds differently keeps
+    one table keyed by kind name (training.rewards, training.evaluate, training.recipes, training.demos,
+    a1_saliency.metrics), and a test checks that every table names every kind: a new kind is one entry here
+    and one in each of those, and a missing one is an error, never another kind's behaviour."""
+
+    name: str
+    has_gait: bool  # a contact schedule and a phase (its tasks name one)
+    starts_fallen: bool  # episodes begin lying down: no "fell" in a case, random drops test it further
+    test_starts: int | None  # a fixed number of distinct test starts, or None: as many as asked
+    evaluation_case: Callable[[TaskSpec, int, str], tuple[str, InitialPose]]
+
+
+TASK_KINDS: dict[str, TaskKind] = {
+    "gait": TaskKind("gait", has_gait=True, starts_fallen=False, test_starts=None, evaluation_case=_gait_case),
+    "recovery": TaskKind(
+        "recovery",
+        has_gait=False,
+        starts_fallen=True,
+        test_starts=len(RECOVERY_TEST_CASES),
+        evaluation_case=_recovery_case,
+    ),
+}
+
+
+def for_kind(table: Mapping[str, T], task: TaskSpec, what: str) -> T:
+    """`table`'s entry for the task's kind, or one clear error naming the table to extend."""
+    if task.kind not in table:
+        raise KeyError(f"task kind '{task.kind}' (task '{task.name}') has no entry in {what}; add one")
+    return table[task.kind]
+
+
 @dataclass(frozen=True)
 class TaskSpec:
     """What a skill asks for: targets, bounds, discount, initialisation, and what the paper found it relies on."""
 
     name: str
-    gait: str | None  # None for balance recovery
+    kind: str  # one of TASK_KINDS: what sort of skill, which decides its reward terms, metrics and starts
+    gait: str | None  # the contact schedule's name; None for a kind without one (recovery)
     desired_velocity: float  # m/s forward (heading x); 0 for recovery
     hip_roll_bound: float | None  # rad; None keeps the joint range
     discount: float
@@ -175,6 +244,21 @@ class TaskSpec:
     contact_schedule: Schedule | None = None  # the imitation reference; None for recovery
     swing_height: float = 0.1  # m, the swing-foot height term's target
     one_sided: bool = False  # faster than desired, or feet above the swing height, is not penalised
+
+    def __post_init__(self) -> None:
+        if self.kind not in TASK_KINDS:
+            raise ValueError(
+                f"task '{self.name}' has kind '{self.kind}'; add it to TASK_KINDS or use one of {', '.join(TASK_KINDS)}"
+            )
+        if (self.contact_schedule is not None) != TASK_KINDS[self.kind].has_gait:
+            raise ValueError(
+                f"task '{self.name}': a {self.kind} task "
+                f"{'needs' if TASK_KINDS[self.kind].has_gait else 'has no'} contact schedule"
+            )
+
+    @property
+    def kind_spec(self) -> TaskKind:
+        return TASK_KINDS[self.kind]
 
     @property
     def action_bounds(self) -> ActionBounds:
@@ -210,30 +294,7 @@ class TaskSpec:
         (`evaluation_seed`)."""
         if split not in SPLITS:
             raise ValueError(f"split {split!r} is not one of {', '.join(SPLITS)}")
-        if self.gait is None:
-            name = RECOVERY_TEST_CASES[index % len(RECOVERY_TEST_CASES)]
-            pose = self.key_poses[RECOVERY_KEY_POSE[name]]
-            if split == "test":
-                return name, pose
-            rng = np.random.default_rng(evaluation_seed(index, split))
-            tilt, bend, lift = RECOVERY_VALIDATION_MOVES
-            return f"validation_{index}_{name}", dataclasses.replace(
-                pose,
-                height=pose.height + lift,  # clear of the ground whatever the tilt
-                roll=pose.roll + float(rng.uniform(-tilt, tilt)),
-                pitch=pose.pitch + float(rng.uniform(-tilt, tilt)),
-                joints=np.clip(pose.joints + rng.uniform(-bend, bend, cv.NUM_JOINTS), cv.JOINT_LOWER, cv.JOINT_UPPER),
-            )
-        if split == "validation":
-            rng = np.random.default_rng(evaluation_seed(index, split))
-            return f"seed_{index}", InitialPose(joints=cv.NOMINAL_POSE + rng.uniform(-0.05, 0.05, cv.NUM_JOINTS))
-        bases = [InitialPose(), *self.key_poses]
-        which = index % len(bases)
-        base = bases[which]
-        rng = np.random.default_rng(evaluation_seed(index, split))
-        joints = np.clip(base.joints + rng.uniform(-0.05, 0.05, cv.NUM_JOINTS), cv.JOINT_LOWER, cv.JOINT_UPPER)
-        pose = dataclasses.replace(base, joints=joints)
-        return f"test_{index}_" + ("stand" if which == 0 else f"key_pose_{which - 1}"), pose
+        return self.kind_spec.evaluation_case(self, index, split)
 
     def initial_pose(self, rng: np.random.Generator, mode: str = "mixed") -> InitialPose:
         """'random', 'key' or 'mixed' (each with probability 1/2, as in the paper)."""
@@ -263,6 +324,7 @@ def _gait(name: str, speed: float, hip_roll_bound: float, key_states: tuple[str,
     starts with the gait joint ranges, its own contact schedule and key-pose function), plus `extra`."""
     return TaskSpec(
         name=name,
+        kind="gait",
         gait=name,
         desired_velocity=speed,
         hip_roll_bound=hip_roll_bound,
@@ -288,6 +350,7 @@ _KEY_POSE_BUILDERS = {
 TASKS: dict[str, TaskSpec] = {
     "recovery": TaskSpec(
         name="recovery",
+        kind="recovery",
         gait=None,
         desired_velocity=0.0,
         hip_roll_bound=None,
@@ -305,7 +368,7 @@ TASKS: dict[str, TaskSpec] = {
     "gallop": _gait("gallop", 1.7, 0.26, _BOUND_KEY, desired_height=0.35, one_sided=True),
 }
 TASK_NAMES: tuple[str, ...] = tuple(TASKS)
-GAITS: tuple[str, ...] = tuple(n for n, t in TASKS.items() if t.gait is not None)
+GAITS: tuple[str, ...] = tuple(n for n, t in TASKS.items() if t.kind_spec.has_gait)
 CONTACT_SCHEDULES: dict[str, Schedule] = {n: t.contact_schedule for n, t in TASKS.items() if t.contact_schedule}
 
 

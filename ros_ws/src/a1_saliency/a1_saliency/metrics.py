@@ -13,12 +13,13 @@ Overall = mean of the five; s_key = mean over metrics of s_i,key / s_i,full (aga
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from a1_core.convention import MAX_TORQUE
 from a1_core.rotations import quat_to_matrix, yaw_matrix, yaw_of
-from a1_core.tasks import GAITS, TASKS
+from a1_core.tasks import GAITS, TASKS, TaskSpec, for_kind
 
 FOOT_TARGETS_XY = np.array([[0.18, 0.13], [0.18, -0.13], [-0.18, 0.13], [-0.18, -0.13]])  # FL FR RL RR
 STAND_HEIGHT = 0.22  # m
@@ -31,13 +32,13 @@ RECOVERY_EXTRAS = ("time_to_stand",)
 
 
 def metric_names(task: str) -> tuple[str, ...]:
-    """The task's five metrics: a gait's (it has a contact schedule) or self-righting's."""
-    return GAIT_METRICS if TASKS[task].gait is not None else RECOVERY_METRICS
+    """The task's five metrics: its kind's (a gait's or self-righting's)."""
+    return _kind_metrics(task).names
 
 
 def extra_metrics(task: str) -> tuple[str, ...]:
     """The descriptive figures reported beside the task's five metrics."""
-    return GAIT_EXTRAS if TASKS[task].gait is not None else RECOVERY_EXTRAS
+    return _kind_metrics(task).extras
 
 
 @dataclass
@@ -152,10 +153,31 @@ def task_metrics(traj: Trajectory, task: str) -> dict[str, float]:
     """The five metrics of the task, their mean as `overall`, and a few descriptive extras."""
     if task not in TASKS:
         raise ValueError(f"unknown task '{task}'; choose one of {', '.join(TASKS)}")
-    names = metric_names(task)
-    out = gait_metrics(traj, GAIT_SPEED[task]) if names is GAIT_METRICS else recovery_metrics(traj)
-    out["overall"] = float(np.mean([out[n] for n in names]))
+    kind = _kind_metrics(task)
+    out = kind.compute(traj, TASKS[task])
+    out["overall"] = float(np.mean([out[n] for n in kind.names]))
     return out
+
+
+@dataclass(frozen=True)
+class KindMetrics:
+    """A task kind's five metrics (their mean is `overall`), its descriptive extras, and how they are computed."""
+
+    names: tuple[str, ...]
+    extras: tuple[str, ...]
+    compute: Callable[[Trajectory, TaskSpec], dict[str, float]]
+
+
+METRICS_BY_KIND: dict[str, KindMetrics] = {  # one entry per a1_core.tasks.TASK_KINDS
+    "gait": KindMetrics(GAIT_METRICS, GAIT_EXTRAS, lambda traj, task: gait_metrics(traj, task.desired_velocity)),
+    "recovery": KindMetrics(RECOVERY_METRICS, RECOVERY_EXTRAS, lambda traj, task: recovery_metrics(traj)),
+}
+
+
+def _kind_metrics(task: str) -> KindMetrics:
+    if task not in TASKS:
+        raise ValueError(f"unknown task '{task}'; choose one of {', '.join(TASKS)}")
+    return for_kind(METRICS_BY_KIND, TASKS[task], "a1_saliency.metrics.METRICS_BY_KIND")
 
 
 def key_ratio(key: dict[str, float], full: dict[str, float], task: str) -> float:
