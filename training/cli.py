@@ -4,26 +4,32 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import inspect
 import shlex
 import sys
 from pathlib import Path
 from typing import Any
 
 from a1_core.contact import CONTACT_MODES
+from a1_core.layouts import NAMED_STATE_SETS
 from a1_core.tasks import TASK_NAMES
 from a1_sim.config import SCENARIOS
 
 from experiments.backends import BACKENDS
 from training.config import INIT_MODES, RunConfig
 from training.env import VELOCITY_FRAMES
-from training.recipes import RECIPES
+from training.evaluate import evaluate
+from training.first_success import first_success
+from training.recipes import PAPER_STEPS, RECIPES
+from training.rewards import PAPER_SCALE
 from training.sac import UPDATE_PATHS, SACConfig
+from training.select import select
 
 # flag -> (the RunConfig field it sets, "sac." for SACConfig's; argparse options): the default of each flag is its
 # field's, written once in the dataclasses
 FLAGS: dict[str, tuple[str, dict[str, Any]]] = {
     "task": ("task", {"choices": TASK_NAMES}),
-    "states": ("states", {"help": "full, key, irrelevant or comma-separated state names"}),
+    "states": ("states", {"help": f"{', '.join(NAMED_STATE_SETS)}, key or comma-separated state names"}),
     "history": ("history_length", {"type": int, "help": "past samples in the observation"}),
     "history_spacing": ("history_spacing", {"type": int, "help": "control steps between past samples"}),
     "seed": ("seed", {"type": int}),
@@ -77,6 +83,11 @@ def _default(path: str) -> Any:
     return {f.name: f.default for f in dataclasses.fields(owner)}[name]
 
 
+def _parameter_default(function: Any, name: str) -> Any:
+    """The default of `function`'s parameter `name`: a subcommand's defaults are its function's."""
+    return inspect.signature(function).parameters[name].default
+
+
 def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     """The command line and its `train` subcommand."""
     parser = argparse.ArgumentParser(prog="a1-train", description=__doc__)
@@ -94,7 +105,12 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         "CrossQ or DroQ (training/recipes.py). Each fixes every learning setting, so only the task, states, layout, "
         "seed, steps, scenario and estimator flags apply (and --updates-per-step for droq)",
     )
-    train.add_argument("--steps", type=int, default=None, help="environment steps (default 1M; paper: 2.5M)")
+    train.add_argument(
+        "--steps",
+        type=int,
+        default=None,
+        help=f"environment steps (default {RunConfig.total_steps:,}; paper: {PAPER_STEPS:,})",
+    )
     train.add_argument("--learner-threads", type=int, default=None, help="paper/crossq recipes: threads for updates")
     train.add_argument(
         "--overlap",
@@ -107,13 +123,16 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         "--velocity-sigma",
         type=float,
         default=None,
-        help="paper/crossq recipes: the gait velocity terms' scale in m/s (default 0.25, the authors' code; "
-        "the paper's text has 0.5: docs/velocity_term)",
+        help="paper/crossq recipes: the gait velocity terms' scale in m/s "
+        f"(default {PAPER_SCALE['velocity_gait']}, the authors' code; the paper's text has 0.5: docs/velocity_term)",
     )
     for flag, (path, options) in FLAGS.items():
         train.add_argument("--" + flag.replace("_", "-"), default=_default(path), **options)
     train.add_argument(
-        "--q-filter", choices=["on", "off"], default="on", help="clone only where the critics prefer the demonstration"
+        "--q-filter",
+        choices=["on", "off"],
+        default="on" if _default("sac.q_filter") else "off",
+        help="clone only where the critics prefer the demonstration",
     )
     train.add_argument("--out", type=Path, required=True, help="run folder (resumed if it holds a checkpoint)")
     train.add_argument("--resume-from", type=Path, help="a state_light.pt (no replay buffer) to continue from")
@@ -125,20 +144,40 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     )
     ev = sub.add_parser("evaluate", help="roll a policy out from the paper's test poses; write eval.json")
     ev.add_argument("policy", help="policy folder")
-    ev.add_argument("--episodes", type=int, default=10, help="seeded episodes for gaits")
+    ev.add_argument(
+        "--episodes", type=int, default=_parameter_default(evaluate, "episodes"), help="seeded episodes for gaits"
+    )
     ev.add_argument("--out", help="JSON path (default: POLICY/eval.json)")
     ev.add_argument(
-        "--random-drops", type=int, default=0, help="recovery: also stand up from this many seeded random-pose drops"
+        "--random-drops",
+        type=int,
+        default=_parameter_default(evaluate, "drops"),
+        help="recovery: also stand up from this many seeded random-pose drops",
     )
     pick = sub.add_parser("select", help="evaluate a run's snapshots; copy the best by the task criterion")
     pick.add_argument("run", help="run folder")
-    pick.add_argument("--episodes", type=int, default=3, help="seeded episodes per policy for gaits")
+    pick.add_argument(
+        "--episodes",
+        type=int,
+        default=_parameter_default(select, "episodes"),
+        help="seeded episodes per policy for gaits",
+    )
     first = sub.add_parser(
         "first-success", help="the first snapshot of a run that meets the criterion on the test starts"
     )
     first.add_argument("run", help="run folder")
-    first.add_argument("--episodes", type=int, default=10, help="seeded test episodes per snapshot for gaits")
-    first.add_argument("--from-steps", type=int, default=0, help="skip snapshots before this many environment steps")
+    first.add_argument(
+        "--episodes",
+        type=int,
+        default=_parameter_default(first_success, "episodes"),
+        help="seeded test episodes per snapshot for gaits",
+    )
+    first.add_argument(
+        "--from-steps",
+        type=int,
+        default=_parameter_default(first_success, "from_steps"),
+        help="skip snapshots before this many environment steps",
+    )
     sweep = sub.add_parser("sweep", help="many resumable runs (seeds, skills, layouts) from a sweep file")
     sweep.add_argument("file", type=Path, help="sweep YAML (see training/sweep.py)")
     sweep.add_argument("--backend", choices=BACKENDS, default=BACKENDS[0])

@@ -7,7 +7,7 @@ from typing import Any
 
 from a1_core.actions import ActionBounds
 from a1_core.layouts import NAMED_STATE_SETS, Layout
-from a1_core.tasks import get_task
+from a1_core.tasks import DEFAULT_TASK, get_task
 
 from training.sac import SACConfig
 
@@ -16,7 +16,7 @@ INIT_MODES = ("random", "key", "mixed")  # where episodes start: random poses, t
 
 @dataclass
 class RunConfig:
-    task: str = "trot"
+    task: str = DEFAULT_TASK
     states: str = "full"  # a named layout (full, key, irrelevant) or comma-separated state names
     phase: bool | None = None  # default: on for gaits, off for recovery
     history_length: int = 0

@@ -36,6 +36,7 @@ from training.config import RunConfig
 from training.sac import SACConfig
 
 RECIPES = ("project", "paper", "crossq", "droq")
+PAPER_STEPS = 2_500_000  # 500 epochs of 5000 environment steps
 # the authors' smoothing-loss coefficient per task kind (their configuration: gaits 0.5, self-righting 1.0)
 PAPER_SMOOTHING: dict[str, float] = {"gait": 0.5, "recovery": 1.0}  # one entry per a1_core.tasks.TASK_KINDS
 
@@ -62,7 +63,7 @@ def paper_config(**choices: Any) -> RunConfig:
         epoch_steps=5000,
         test_episodes=4,
         start_steps=10_000,
-        total_steps=2_500_000,
+        total_steps=PAPER_STEPS,
         replay_capacity=1_000_000,
         checkpoint_every=25_000,
         learner_threads=2,
@@ -74,7 +75,7 @@ def paper_config(**choices: Any) -> RunConfig:
             hidden=(256, 256),
             target_entropy=-12.0,
             initial_alpha=1.0,
-            smoothing_coef=for_kind(PAPER_SMOOTHING, get_task(choices.get("task", "trot")), "PAPER_SMOOTHING")
+            smoothing_coef=for_kind(PAPER_SMOOTHING, get_task(choices.get("task", RunConfig.task)), "PAPER_SMOOTHING")
             / 12.0,  # the authors' coefficient is on the mean over the 12 joints
             optimizer="adamw",
             alpha_min=0.001,

@@ -368,6 +368,7 @@ TASKS: dict[str, TaskSpec] = {
     "gallop": _gait("gallop", 1.7, 0.26, _BOUND_KEY, desired_height=0.35, one_sided=True),
 }
 TASK_NAMES: tuple[str, ...] = tuple(TASKS)
+DEFAULT_TASK = "trot"  # what a command line trains or measures when it is not told
 GAITS: tuple[str, ...] = tuple(n for n, t in TASKS.items() if t.kind_spec.has_gait)
 CONTACT_SCHEDULES: dict[str, Schedule] = {n: t.contact_schedule for n, t in TASKS.items() if t.contact_schedule}
 

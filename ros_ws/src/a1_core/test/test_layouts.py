@@ -2,23 +2,37 @@ import pytest
 from a1_core.layouts import Layout
 from a1_core.states import STATE_DIMS, STATE_NAMES
 
+# the paper's nine feedback states in canonical order; a state added to the registry comes after them
+PAPER_STATES = (
+    "joint_position",
+    "gravity_vector",
+    "base_linear_velocity",
+    "base_angular_velocity",
+    "foot_position",
+    "base_position",
+    "foot_contact",
+    "joint_torque",
+    "joint_velocity",
+)
+ADDED = sum(STATE_DIMS[name] for name in STATE_NAMES[len(PAPER_STATES) :])  # dims of states beyond the paper's
 
-def test_nine_states_sum_to_64_in_canonical_order():
-    assert STATE_NAMES[0] == "joint_position" and STATE_NAMES[-1] == "joint_velocity"
-    assert len(STATE_NAMES) == 9 and sum(STATE_DIMS.values()) == 64
+
+def test_the_papers_nine_states_come_first_in_canonical_order_and_sum_to_64():
+    assert STATE_NAMES[: len(PAPER_STATES)] == PAPER_STATES
+    assert sum(STATE_DIMS[name] for name in PAPER_STATES) == 64
 
 
 @pytest.mark.parametrize(
     ("name", "phase", "size"),
     [
-        ("full", False, 64),
-        ("full", True, 66),
+        ("full", False, 64 + ADDED),
+        ("full", True, 66 + ADDED),
         ("recovery", False, 15),
         ("trot", True, 20),
         ("bound", True, 23),
         ("pace", True, 23),  # the bounding set, as the paper says
         ("gallop", True, 23),
-        ("irrelevant", False, 43),
+        ("irrelevant", False, 43 + ADDED),  # every state not key to bounding
     ],
 )
 def test_named_layout_sizes(name, phase, size):

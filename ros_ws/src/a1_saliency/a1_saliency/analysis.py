@@ -14,6 +14,8 @@ from a1_saliency import saliency as sal
 from a1_saliency.attribution import actor_saliency_g
 from a1_saliency.bagdata import Episode
 
+DTYPES = {name: getattr(torch, name) for name in sal.DTYPE_NAMES}  # integrated gradients' precision, by name
+
 
 @dataclass
 class BagAnalysis:
@@ -58,7 +60,7 @@ def analyze_episode(
     controller: PolicyController,
     threshold: float = sal.KEY_SHARE,
     n_steps: int = sal.PATH_POINTS,
-    dtype: torch.dtype = torch.float64,
+    dtype: torch.dtype = DTYPES[sal.DEFAULT_DTYPE],
     chunk_size: int = 32,
     method: str = "auto",
 ) -> BagAnalysis:

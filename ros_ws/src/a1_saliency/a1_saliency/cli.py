@@ -18,9 +18,9 @@ from typing import NoReturn
 
 import numpy as np
 from a1_core.arg_types import positive_int, share
-from a1_core.tasks import TASK_NAMES
+from a1_core.tasks import DEFAULT_TASK, TASK_NAMES
 
-from a1_saliency.saliency import IG_METHODS, KEY_SHARE, PATH_POINTS
+from a1_saliency.saliency import DEFAULT_DTYPE, DTYPE_NAMES, IG_METHODS, KEY_SHARE, PATH_POINTS
 
 EXIT_BAD_INPUT = 2
 
@@ -48,7 +48,7 @@ def cmd_analyze(args: argparse.Namespace) -> None:
     episodes = [e for bag in args.bags for e in load_episodes(bag, controller.metadata, _warn)]
     for episode in episodes:
         _check_recorded_actions(episode, controller, episode_name(episode), args.allow_other_policy)
-    dtype = torch.float64 if args.dtype == "float64" else torch.float32
+    dtype = getattr(torch, args.dtype)
     analyses = [
         analyze_episode(e, controller, args.threshold, args.steps, dtype, method=args.ig_method) for e in episodes
     ]
@@ -245,7 +245,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     a.add_argument("--threshold", type=share, default=KEY_SHARE, help="combined share that defines the key states")
     a.add_argument("--steps", type=positive_int, default=PATH_POINTS, help="integrated-gradients path points p")
-    a.add_argument("--dtype", choices=["float64", "float32"], default="float64")
+    a.add_argument("--dtype", choices=DTYPE_NAMES, default=DEFAULT_DTYPE, help="integrated gradients' precision")
     a.add_argument(
         "--ig-method",
         choices=IG_METHODS,
@@ -255,7 +255,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     m = sub.add_parser("metrics", help="the paper's task metrics from ground truth")
     m.add_argument("bags", nargs="+")
-    m.add_argument("--task", default="trot", choices=TASK_NAMES)
+    m.add_argument("--task", default=DEFAULT_TASK, choices=TASK_NAMES)
     m.add_argument("--baseline", help="a full-state policy's bag, for s_key")
     m.add_argument("--out", help="write metrics.json, metrics.csv and a bar chart here")
     r = sub.add_parser("report", help="one self-contained HTML page from an analysis folder")

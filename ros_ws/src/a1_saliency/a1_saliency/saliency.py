@@ -28,6 +28,8 @@ PATH_POINTS = 25  # integrated gradients' path points p: every caller's default
 KEY_SHARE = 0.8  # the combined importance share r_o that makes the key states: every caller's default
 # how G is computed: the exact ReLU-MLP shortcut where it applies, autograd always, or the shortcut or refuse
 IG_METHODS = ("auto", "generic", "relu_mlp")
+DTYPE_NAMES = ("float64", "float32")  # the precision integrated gradients run in (torch dtypes by name)
+DEFAULT_DTYPE = "float64"
 
 
 def saliency_map(g: np.ndarray, columns: np.ndarray | None = None) -> np.ndarray:

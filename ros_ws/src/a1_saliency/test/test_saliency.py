@@ -166,3 +166,13 @@ def test_the_phase_vector_sets_neither_the_floor_nor_the_scale_of_the_feedback_r
     # the phase share under both conventions: 4/3 of 4/3 + 1/3 + 7/30, and 12/11 of 12/11 + 1/11
     assert result.relative_with_phase["phase"] == pytest.approx((4 / 3) / (4 / 3 + 1 / 3 + 7 / 30))
     assert result.phase_share_all_dims_floor == pytest.approx(12 / 13)
+
+
+def test_every_registered_state_has_its_own_figure_colour_and_the_first_ten_are_tab10():
+    import matplotlib.pyplot as plt
+    from a1_core.states import DISPLAY_NAMES
+    from a1_saliency.figures import COLORS
+
+    assert set(COLORS) == set(DISPLAY_NAMES)
+    assert len(set(COLORS.values())) == len(COLORS)
+    assert list(COLORS.values())[:10] == list(plt.get_cmap("tab10").colors)[: min(10, len(COLORS))]

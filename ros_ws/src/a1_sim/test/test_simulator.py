@@ -170,8 +170,8 @@ def test_scenarios_are_the_terrain_registry_and_an_unknown_one_is_refused():
     from a1_sim.config import SCENARIOS, SimConfig
     from a1_sim.terrain import TERRAINS
 
-    assert SCENARIOS == tuple(TERRAINS) == ("flat", "rough", "rubble")
-    with pytest.raises(ValueError, match="unknown scenario 'gravel'; choose one of flat, rough, rubble"):
+    assert tuple(TERRAINS) == SCENARIOS and {"flat", "rough", "rubble"} <= set(TERRAINS)
+    with pytest.raises(ValueError, match=f"unknown scenario 'gravel'; choose one of {', '.join(TERRAINS)}"):
         SimConfig(scenario="gravel")
 
 
