@@ -17,7 +17,7 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 PRETTY = DISPLAY_NAMES  # the states' display names, from their registry (a1_core.states)
 # tab10's ten colours (every figure so far), then tab20's ten lighter shades: twenty distinct state colours
 _RGB = list[tuple[float, float, float]]
-_TAB10, _TAB20 = (cast(_RGB, list(cast(ListedColormap, plt.get_cmap(name)).colors)) for name in ("tab10", "tab20"))
+_TAB10, _TAB20 = (cast(_RGB, list(cast(Any, cast(ListedColormap, plt.get_cmap(n)).colors))) for n in ("tab10", "tab20"))
 _PALETTE = _TAB10 + _TAB20[1::2]
 if len(PRETTY) > len(_PALETTE):
     raise RuntimeError(f"{len(PRETTY)} feedback states but {len(_PALETTE)} figure colours: extend _PALETTE")
