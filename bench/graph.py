@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import random
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -95,6 +97,63 @@ def _lockstep_trial(filter_rate: int, executor: str, compose: bool) -> dict:
     }
 
 
+def events_executor_trial(limit_s: float = 90.0) -> dict:
+    """One separate-process lockstep trial with every node on rclpy.experimental.EventsExecutor
+    (A1_EXECUTOR=events), as `lockstep_rtf`'s others: whether the 10 s episode ends within `limit_s` of wall time,
+    and if not, what the simulator's log says. The launcher is stopped with SIGINT, so it stops every node."""
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        env = _env(tmp)
+        env["A1_EXECUTOR"] = "events"
+        cmd = [sys.executable, "-m", "a1_bringup.stack", "run", str(CONFIG / "stack_lockstep.yaml")]
+        cmd += ["--policy", str(_policy_filtering_at(500.0, tmp)), "--log-dir", str(tmp / "logs")]
+        cmd += ["--duration", "10", "--record", str(tmp / "bag")]
+        launcher = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            code = launcher.wait(timeout=limit_s)
+            finished = True
+        except subprocess.TimeoutExpired:
+            launcher.send_signal(signal.SIGINT)
+            try:
+                code = launcher.wait(timeout=30.0)
+            except subprocess.TimeoutExpired:
+                launcher.kill()
+                code = launcher.wait()
+            finished = False
+        left = _kill_processes_naming(str(tmp))  # nodes that outlived their launcher (each has its own session)
+        log_path = tmp / "logs" / "a1_sim.log"
+        log = log_path.read_text(errors="replace") if log_path.exists() else ""
+    match = re.search(r"in ([0-9.]+) s \(([0-9.]+)x real time\)", log)
+    resends = re.search(RESENDS, log)
+    return {
+        "executor": "events",
+        "limit_s": limit_s,
+        "episode_finished": bool(finished and match),
+        "rtf": float(match.group(2)) if match else None,
+        "launcher_exit": code,
+        "resends": int(resends.group(1)) if resends else None,
+        "sim_log_tail": log.strip().splitlines()[-3:],
+        "nodes_left_running": left,
+    }
+
+
+def _kill_processes_naming(text: str) -> list[str]:
+    """SIGKILL every process whose command line holds `text` (a trial's temporary folder); their commands."""
+    killed = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit() or int(proc.name) == os.getpid():
+            continue
+        try:
+            command = (proc / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if text in command:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(int(proc.name), signal.SIGKILL)
+                killed.append(command.strip())
+    return killed
+
+
 def lockstep_rtf(repeats: int = 3) -> dict:
     """Full graph (sim + estimator + policy + recorder), 10 s episode, sensors sampled at 500 Hz and sent once
     per control period as /a1/sensor_samples. The policy's filters at 500 Hz (every sample; the default) as
@@ -119,6 +178,7 @@ def lockstep_rtf(repeats: int = 3) -> dict:
             "composed": compose,
             "rtf_trials": [t["rtf"] for t in trials],
         }
+    out["filter_500hz_events_executor"] = events_executor_trial()
     out["lean_vs_rclpy_executor"] = round(out["filter_500hz"]["rtf"] / out["filter_500hz_rclpy_executor"]["rtf"], 2)
     out["filter_500hz_vs_25hz"] = round(out["filter_500hz"]["rtf"] / out["filter_25hz"]["rtf"], 2)
     return out

@@ -932,3 +932,17 @@ def test_the_reevaluation_pages_are_their_summaries_rendered(tmp_path, folder, a
         tmp_path, json.loads((source / "summary.json").read_text()), getattr(reevaluate_policies, about)
     )
     assert (tmp_path / "README.md").read_text() == (source / "README.md").read_text()
+
+
+def test_bench_results_describe_the_events_executor_trial_as_recorded():
+    trial = _recorded("events_executor_session18.json")["trial"]
+    text = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
+    assert not trial["episode_finished"] and trial["rtf"] is None
+    assert f"did not finish its 10 s episode within {trial['limit_s']:g} s" in text
+    assert any("started without the expected subscribers after 10 s" in line for line in trial["sim_log_tail"])
+    assert trial["launcher_exit"] == -9 and "was killed" in text
+    left = {command.split(" -m ")[1].split()[0] for command in trial["nodes_left_running"]}
+    assert (
+        left == {"a1_bag_transport.recorder_node", "a1_sim.sim_node"}
+        and "the recorder and the simulator outlived" in text
+    )

@@ -290,13 +290,21 @@ def rclpy_version() -> str | None:
         return None
 
 
+EXECUTORS = ("lean", "rclpy", "events")  # A1_EXECUTOR's choices (make_executor)
+
+
 def make_executor(context: Any = None) -> Any:
     """The stack's executor: LeanExecutor, or rclpy's SingleThreadedExecutor when A1_EXECUTOR=rclpy or when
-    the installed rclpy is not a release LeanExecutor was tested on (it uses rclpy's private wait-set API)."""
+    the installed rclpy is not a release LeanExecutor was tested on (it uses rclpy's private wait-set API).
+    A1_EXECUTOR=events gives rclpy.experimental.EventsExecutor, for the benchmark that measures it (the lockstep
+    graph has not run on it: bench/RESULTS.md)."""
     choice = os.environ.get("A1_EXECUTOR", "lean")
-    if choice not in ("lean", "rclpy"):
-        # (rclpy.experimental.EventsExecutor is not offered: bench/RESULTS.md says why)
-        raise SystemExit(f"A1_EXECUTOR={choice!r} is not an executor: use lean (default) or rclpy")
+    if choice not in EXECUTORS:
+        raise SystemExit(f"A1_EXECUTOR={choice!r} is not an executor: use {', '.join(EXECUTORS)} (lean: the default)")
+    if choice == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor(context=context)
     version = rclpy_version() if choice == "lean" else None
     if choice == "lean" and not (version and version.startswith(LEAN_EXECUTOR_RCLPY)):
         import rclpy.logging

@@ -34,6 +34,10 @@ def test_another_rclpy_release_falls_back_to_rclpys_executor(context, monkeypatc
 def test_a1_executor_chooses_and_an_unknown_one_is_refused(context, monkeypatch):
     monkeypatch.setenv("A1_EXECUTOR", "rclpy")
     assert isinstance(ros_io.make_executor(context), SingleThreadedExecutor)
-    monkeypatch.setenv("A1_EXECUTOR", "events")
-    with pytest.raises(SystemExit, match="not an executor"):
+    monkeypatch.setenv("A1_EXECUTOR", "events")  # offered for the benchmark that measures it
+    events = ros_io.make_executor(context)
+    assert type(events).__name__ == "EventsExecutor"  # rclpy.experimental's (a factory of a C++ class)
+    events.shutdown()
+    monkeypatch.setenv("A1_EXECUTOR", "multi")
+    with pytest.raises(SystemExit, match="'multi' is not an executor: use lean, rclpy, events"):
         ros_io.make_executor(context)
