@@ -1,9 +1,9 @@
-"""The reproduction's comparison as pure functions: study summaries and the shipped policies' evaluations in,
-rows beside the paper's figures out (no rendering; experiments/reproduction_page.py draws them)."""
+"""The reproduction's comparison as pure functions: study summaries, the studies' settings and the shipped
+policies' files (`Policies`: each folder's policy.json and eval.json, read by `experiments.reproduction`) in, rows
+beside the paper's figures out. No file is read here and nothing is drawn (experiments/reproduction_page.py)."""
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Iterator
 from pathlib import Path
@@ -14,10 +14,13 @@ from a1_saliency.figures import pretty
 from a1_saliency.metrics import key_ratio, metric_names
 
 from experiments.paper import PAPER, PAPER_KEY_STATES
-from experiments.study import load_study
+from experiments.study import Study
 
 ROOT = Path(__file__).resolve().parents[1]
 _EMPTY: dict[str, Any] = {"importance": {}, "cells": []}
+# a shipped policy folder by its path under policies/ ("seeded/trot_full"): {"policy": policy.json's content,
+# "eval": eval.json's, or None where it has none}
+Policies = dict[str, dict[str, Any]]
 
 
 def pct(value: float | None) -> str:
@@ -31,10 +34,10 @@ def _cell(summary: dict, setting: str, scenario: str) -> dict | None:
 LEARNER_NAMES = {"sac": "SAC", "crossq": "CrossQ", "droq": "DroQ"}  # as their papers write them
 
 
-def training_of(folder: Path, task: str) -> tuple[str, str]:
-    """(recipe, training) of a policy folder, in words, from its policy.json: the recipe of its run, and what the
-    chosen snapshot of it went through."""
-    made = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
+def training_of(meta: dict[str, Any], task: str) -> tuple[str, str]:
+    """(recipe, training) of a policy, in words, from its policy.json (`meta`): the recipe of its run, and what
+    the chosen snapshot of it went through."""
+    made = meta.get("produced_by", {})
     run_config = made.get("run_config", {})
     demos = int(run_config.get("demo_steps", 0) or 0)
     bc_weight = float((run_config.get("sac") or {}).get("bc_weight", 0.0) or 0.0)
@@ -55,16 +58,16 @@ def training_of(folder: Path, task: str) -> tuple[str, str]:
     return recipe, training
 
 
-def policy_status() -> list[dict[str, Any]]:
+def policy_status(policies: Policies) -> list[dict[str, Any]]:
+    """A row per evaluated policy: how it was trained and how it did on its test starts."""
     rows = []
-    shipped = [*(ROOT / "policies").glob("*/eval.json"), *(ROOT / "policies").glob("*/*/eval.json")]
-    for folder in sorted(p.parent for p in shipped):
-        data = json.loads((folder / "eval.json").read_text())
-        made = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
-        recipe, training = training_of(folder, data["task"])
+    for name in sorted(n for n, files in policies.items() if files["eval"] is not None):
+        data, meta = policies[name]["eval"], policies[name]["policy"]
+        made = meta.get("produced_by", {})
+        recipe, training = training_of(meta, data["task"])
         rows.append(
             {
-                "policy": folder.relative_to(ROOT / "policies").as_posix(),  # seeded/..., scratch/...
+                "policy": name,  # seeded/..., scratch/...
                 "recipe": recipe,
                 "training": training,
                 "env_steps": made.get("env_steps"),
@@ -78,25 +81,25 @@ def policy_status() -> list[dict[str, Any]]:
     return rows
 
 
-def _analysed_settings(summary: dict, study_file: Path) -> Iterator[tuple[str, dict, dict, Path]]:
-    """(setting, importance, first scenario's cell, policy folder) of each setting with results in the summary."""
-    study = load_study(study_file, ROOT)
+def _analysed_settings(summary: dict, study: Study) -> Iterator[tuple[str, dict, dict, str]]:
+    """(setting, importance, first scenario's cell, policy under policies/) of each setting with results."""
     for setting in study.settings:
         importance = summary["importance"].get(setting.name)
         cell = _cell(summary, setting.name, study.scenarios[0].name)
         if importance is not None and cell is not None:
-            yield setting.name, importance, cell, Path(study.root) / setting.policy
+            folder = (Path(study.root) / setting.policy).resolve()
+            yield setting.name, importance, cell, folder.relative_to(ROOT / "policies").as_posix()
 
 
-def training_method_rows(summary: dict, study_file: Path) -> list[dict[str, Any]]:
+def training_method_rows(summary: dict, study: Study, policies: Policies) -> list[dict[str, Any]]:
     """Per policy of the training-method study: how it was trained, how it walks, what it relies on."""
     rows = []
-    for name, importance, cell, folder in _analysed_settings(summary, study_file):
+    for name, importance, cell, folder in _analysed_settings(summary, study):
         rows.append(
             {
                 "setting": name,
-                "policy": folder.resolve().relative_to(ROOT / "policies").as_posix(),
-                "training": training_of(folder, cell["task"])[1],
+                "policy": folder,
+                "training": training_of(policies[folder]["policy"], cell["task"])[1],
                 "successes": f"{cell['successes']}/{cell['runs']}",
                 "forward_velocity": cell["metrics"].get("mean_forward_velocity"),
                 "key_states": ", ".join(pretty(n) for n in importance["key_states"]),
@@ -168,19 +171,19 @@ def _overall_ratio(key: dict, full: dict) -> str:
     return f"overall ratio {pct(key['metrics']['overall'] / full['metrics']['overall'])}; "
 
 
-def compare(summaries: dict[str, dict]) -> list[dict[str, Any]]:
+def compare(summaries: dict[str, dict], policies: Policies) -> list[dict[str, Any]]:
     """Every family's rows, the from-scratch family first; each row names its family and training method."""
     rows: list[dict[str, Any]] = []
     for family, training, prefix in FAMILIES:
         studies = family_summaries(summaries, prefix)
         if not FAMILY_STUDIES & set(studies):  # a partial page without this family's studies: no "not measured" rows
             continue
-        for row in _family_rows(studies, family):
+        for row in _family_rows(studies, family, policies):
             rows.append({**row, "family": family, "training": training})
     return rows
 
 
-def _family_rows(summaries: dict[str, dict], family: str) -> list[dict[str, Any]]:
+def _family_rows(summaries: dict[str, dict], family: str, policies: Policies) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = []
     late_rows: list[dict[str, Any]] = []  # figures not measured yet, listed last
     for task in ("trot", "recovery", "bound"):
@@ -280,23 +283,23 @@ def _family_rows(summaries: dict[str, dict], family: str) -> list[dict[str, Any]
         rows.append(row)
     for task, value in PAPER["key_forward_velocity"].items():
         row = {"figure": f"key-state forward velocity, {task}", "paper": f"{value} m/s", "project": not_yet}
-        evaluation = ROOT / "policies" / family / f"{task}_key" / "eval.json"
-        if evaluation.exists():  # from the policy's own evaluation (a1-train evaluate), not a study
-            data = json.loads(evaluation.read_text())
+        shipped = policies.get(f"{family}/{task}_key", {})
+        if shipped.get("eval") is not None:  # from the policy's own evaluation (a1-train evaluate), not a study
+            data = shipped["eval"]
             speed = data["mean_metrics"]["mean_forward_velocity"]
             starts = "test starts" if "split" in data else "validation starts from the stand"
             where = f"policies/{family}/{task}_key, {data['episodes']} {starts}"
-            row["project"] = f"{speed:.2f} m/s ({where})" + _layout_deviation(evaluation.parent, task)
+            row["project"] = f"{speed:.2f} m/s ({where})" + _layout_deviation(shipped["policy"], task)
             row["difference"] = f"{100 * (speed / value - 1):+.1f}%"
         rows.append(row)
     return rows + late_rows
 
 
-def _layout_deviation(policy: Path, task: str) -> str:
+def _layout_deviation(meta: dict[str, Any], task: str) -> str:
     """A key-state policy trained on other states than the skill's key set (tasks.py, after the paper) says so."""
     from a1_core.tasks import get_task
 
-    trained = json.loads((policy / "policy.json").read_text())["layout"]["states"]
+    trained = meta["layout"]["states"]
     wanted = list(get_task(task).key_states)
     if sorted(trained) == sorted(wanted):
         return ""
@@ -326,11 +329,11 @@ def circumstance_of(run_config: dict[str, Any], control_rate_hz: float | None = 
     )
 
 
-def circumstance_rows(summary: dict, study_file: Path) -> list[dict[str, Any]]:
+def circumstance_rows(summary: dict, study: Study, policies: Policies) -> list[dict[str, Any]]:
     """Per training variant of the circumstance study: what changed, how it walks, what it relies on."""
     rows = []
-    for name, importance, cell, folder in _analysed_settings(summary, study_file):
-        meta = json.loads((folder / "policy.json").read_text())
+    for name, importance, cell, folder in _analysed_settings(summary, study):
+        meta = policies[folder]["policy"]
         history = importance.get("history_shares_mean") or {}
         rows.append(
             {

@@ -10,17 +10,39 @@ pure functions (experiments/comparison.py) and the rendering (experiments/reprod
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 
 from experiments.backends import run_specs
-from experiments.comparison import ROOT, circumstance_of, circumstance_rows, compare
+from experiments.comparison import ROOT, Policies, circumstance_of, circumstance_rows, compare
 from experiments.paper import PAPER, PAPER_KEY_STATES
 from experiments.reproduction_page import REPRODUCTION_STUDIES, write_page
 from experiments.study import load_study
 from experiments.summary import load_results, summarise, write_tables
 
-__all__ = ["PAPER", "PAPER_KEY_STATES", "REPRODUCTION_STUDIES", "circumstance_of", "circumstance_rows", "compare"]
+__all__ = [
+    "PAPER",
+    "PAPER_KEY_STATES",
+    "REPRODUCTION_STUDIES",
+    "circumstance_of",
+    "circumstance_rows",
+    "compare",
+    "load_policies",
+]
+
+
+def load_policies(root: Path = ROOT) -> Policies:
+    """Every shipped policy folder's policy.json and eval.json (None where it has none), by its path under
+    policies/: what the comparison reads of the policies, read once here."""
+    folders = sorted(p.parent for p in (root / "policies").glob("**/policy.json"))
+    return {
+        folder.relative_to(root / "policies").as_posix(): {
+            "policy": json.loads((folder / "policy.json").read_text()),
+            "eval": json.loads((folder / "eval.json").read_text()) if (folder / "eval.json").exists() else None,
+        }
+        for folder in folders
+    }
 
 
 def run_studies(
@@ -50,7 +72,8 @@ def reproduce(
 ) -> Path:
     """Run (or resume) the page's studies, all of them or `only` these, and write the page from what ran."""
     summaries = run_studies(studies_out, workers, episodes, progress, only)
-    page = write_page(compare(summaries), summaries, out, episodes)
+    policies = load_policies()
+    page = write_page(compare(summaries, policies), summaries, policies, out, episodes)
     for name in summaries:  # each run's metrics beside its study's summary
         shutil.copy2(studies_out / name / "results.csv", out / "studies" / f"{name}.results.csv")
     return page

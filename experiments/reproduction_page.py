@@ -9,8 +9,17 @@ from typing import Any
 
 from a1_saliency.report import STYLE, html_table
 
-from experiments.comparison import ROOT, circumstance_rows, pct, policy_status, training_method_rows, why_notes
+from experiments.comparison import (
+    ROOT,
+    Policies,
+    circumstance_rows,
+    pct,
+    policy_status,
+    training_method_rows,
+    why_notes,
+)
 from experiments.paper import PAPER
+from experiments.study import load_study
 
 REPRODUCTION_STUDIES = (  # the from-scratch family's first (the paper's comparisons), then the seeded family's
     "scratch_trot_importance",
@@ -58,7 +67,13 @@ def _circumstance_table(rows: list[dict[str, Any]]) -> str:
     )
 
 
-def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path, episodes: int | None = None) -> Path:
+def write_page(
+    rows: list[dict[str, Any]],
+    summaries: dict[str, dict],
+    policies: Policies,
+    out: Path,
+    episodes: int | None = None,
+) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     # the page's data, committed beside it: every row follows from these summaries (and the policies' eval.json)
     studies_dir = out / "studies"
@@ -68,14 +83,14 @@ def write_page(rows: list[dict[str, Any]], summaries: dict[str, dict], out: Path
             stale.unlink()
     for name, summary in summaries.items():
         (studies_dir / f"{name}.json").write_text(json.dumps(summary, indent=1, sort_keys=True) + "\n")
-    status = policy_status()
+    status = policy_status(policies)
     circumstances, methods = [], []
     if "trot_circumstances" in summaries:
-        circumstances = circumstance_rows(summaries["trot_circumstances"], ROOT / "studies" / "trot_circumstances.yaml")
+        study = load_study(ROOT / "studies" / "trot_circumstances.yaml", ROOT)
+        circumstances = circumstance_rows(summaries["trot_circumstances"], study, policies)
     if "trot_training_method" in summaries:
-        methods = training_method_rows(
-            summaries["trot_training_method"], ROOT / "studies" / "trot_training_method.yaml"
-        )
+        study = load_study(ROOT / "studies" / "trot_training_method.yaml", ROOT)
+        methods = training_method_rows(summaries["trot_training_method"], study, policies)
     (out / "reproduction.json").write_text(
         json.dumps(
             {

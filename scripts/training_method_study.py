@@ -48,7 +48,7 @@ def importance_rows(summary: dict[str, Any], study: Study) -> dict[str, dict[str
         cell = next(c for c in summary["cells"] if c["setting"] == name)
         rows[name] = {
             "policy": policies[name],
-            "training": training_of(ROOT / policies[name], cell["task"])[1],
+            "training": training_of(json.loads((ROOT / policies[name] / "policy.json").read_text()), cell["task"])[1],
             "relative_importance": imp["relative_importance_mean"],
             "key_states": imp["key_states"],
             "key_share": imp["key_share"],

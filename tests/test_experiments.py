@@ -147,9 +147,9 @@ def _gait_metrics(overall: float, **values: float) -> dict[str, float]:
 
 
 def _rows(summaries: dict, family: str = "seeded") -> dict[str, dict]:
-    from experiments.reproduction import compare
+    from experiments.reproduction import compare, load_policies
 
-    return {r["figure"]: r for r in compare(summaries) if r["family"] == family}
+    return {r["figure"]: r for r in compare(summaries, load_policies()) if r["family"] == family}
 
 
 def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
@@ -222,7 +222,7 @@ def test_reproduction_rows_compare_with_the_paper_and_say_what_is_missing():
 
 
 def test_each_family_reads_its_own_studies_and_the_scratch_family_comes_first():
-    from experiments.reproduction import compare
+    from experiments.reproduction import compare, load_policies
 
     def seed(keys):
         return {"key_states": keys, "key_share": 0.8, "runs": 3, "phase_share_mean": 0.3}
@@ -231,7 +231,7 @@ def test_each_family_reads_its_own_studies_and_the_scratch_family_comes_first():
         "trot_importance": {"importance": {"full_s0": seed(["joint_position"])}, "cells": []},
         "scratch_trot_importance": {"importance": {"full_s0": seed(["gravity_vector"])}, "cells": []},
     }
-    rows = compare(summaries)
+    rows = compare(summaries, load_policies())
     families = [r["family"] for r in rows]
     assert families == sorted(families, key=lambda f: f != "scratch") and set(families) == {"scratch", "seeded"}
     scratch, seeded = _rows(summaries, "scratch"), _rows(summaries, "seeded")
@@ -293,7 +293,8 @@ def test_reproduction_rows_pool_the_full_state_seeds():
 
 
 def test_circumstance_rows_name_each_variants_change_and_history_shares(tmp_path):
-    from experiments.reproduction import circumstance_of, circumstance_rows
+    from experiments.reproduction import circumstance_of, circumstance_rows, load_policies
+    from experiments.study import load_study
 
     assert circumstance_of({}).startswith("the shipped recipe")
     assert circumstance_of({"scenario": "rough"}) == "trained on rough terrain (0-3 cm)"
@@ -318,13 +319,16 @@ def test_circumstance_rows_name_each_variants_change_and_history_shares(tmp_path
 
     cell = {"setting": "full", "scenario": "flat", "runs": 3, "successes": 2, "metrics": {"mean_forward_velocity": 0.5}}
     summary = {"importance": {"full": importance({"0": 0.7, "1": 0.2, "2": 0.1})}, "cells": [cell]}
-    rows = circumstance_rows(summary, study)
+    study = load_study(study, ROOT)
+    rows = circumstance_rows(summary, study, load_policies())
     assert len(rows) == 1  # the setting without results is left out, not shown as zeros
     row = rows[0]
     assert row["successes"] == "2/3" and row["circumstance"].startswith("the shipped recipe")
     assert row["history_shares"] == {"0": 0.7, "1": 0.2, "2": 0.1}
     summary["importance"]["full"] = importance({"0": 1.0})
-    assert circumstance_rows(summary, study)[0]["history_shares"] is None  # no history layout, no history column
+    assert (
+        circumstance_rows(summary, study, load_policies())[0]["history_shares"] is None
+    )  # no history layout, no history column
 
 
 def test_bound_rows_come_from_the_bound_studies_when_they_exist():
@@ -376,6 +380,8 @@ def test_the_shipped_robustness_studies_use_the_papers_rubble_patch_per_skill():
 
 def test_training_method_rows_name_each_policys_training(tmp_path):
     from experiments.comparison import training_method_rows
+    from experiments.reproduction import load_policies
+    from experiments.study import load_study
 
     study = tmp_path / "method.yaml"
     study.write_text(
@@ -390,7 +396,7 @@ def test_training_method_rows_name_each_policys_training(tmp_path):
         for name, n in (("seeded_full", 5), ("scratch_full", 4))
     ]
     summary = {"importance": {"seeded_full": importance, "scratch_full": importance}, "cells": cells}
-    rows = {r["setting"]: r for r in training_method_rows(summary, study)}
+    rows = {r["setting"]: r for r in training_method_rows(summary, load_study(study, ROOT), load_policies())}
     assert set(rows) == {"seeded_full", "scratch_full"}  # no results, no row
     assert rows["seeded_full"]["training"].startswith("cloned from 20000 scripted-gait steps, then SAC")
     assert rows["scratch_full"]["training"] == "SAC from scratch (paper recipe)"
@@ -399,20 +405,20 @@ def test_training_method_rows_name_each_policys_training(tmp_path):
 
 
 def test_a_family_without_studies_gets_no_rows_and_a_partial_page_says_what_it_left_out(tmp_path):
-    from experiments.reproduction import compare, write_page
+    from experiments.reproduction import compare, load_policies, write_page
 
     seed = {"key_states": ["gravity_vector"], "key_share": 0.8, "runs": 3, "phase_share_mean": 0.3}
     summaries = {"scratch_trot_importance": {"importance": {"full_s0": seed}, "cells": []}}
     summaries["trot_training_method"] = {"importance": {}, "cells": []}  # not a seeded family study
-    rows = compare(summaries)
+    rows = compare(summaries, load_policies())
     assert rows and {r["family"] for r in rows} == {"scratch"}  # no seeded "not measured" rows
-    write_page(rows, summaries, tmp_path)
+    write_page(rows, summaries, load_policies(), tmp_path)
     page = json.loads((tmp_path / "reproduction.json").read_text())
     assert "trot_importance" in page["studies_not_run"] and "scratch_trot_importance" not in page["studies_not_run"]
     assert "A partial page" in (tmp_path / "index.html").read_text()
     # the page's data beside it: its rows follow again from the summaries it wrote
     written = {p.stem: json.loads(p.read_text()) for p in (tmp_path / "studies").glob("*.json")}
-    assert set(written) == set(summaries) and compare(written) == page["rows"]
+    assert set(written) == set(summaries) and compare(written, load_policies()) == page["rows"]
 
 
 def test_a_key_state_policy_trained_on_another_set_than_its_skills_is_labelled():
@@ -425,28 +431,32 @@ def test_a_key_state_policy_trained_on_another_set_than_its_skills_is_labelled()
         "gravity_vector",
         "base_linear_velocity",
     ]
-    said = _layout_deviation(pace, "pace")
+    said = _layout_deviation(json.loads((pace / "policy.json").read_text()), "pace")
     assert said.startswith("; deviation: trained on joint position, gravity vector, base lin. vel.")
     assert said.endswith("base lin. vel., base ang. vel.")
-    assert _layout_deviation(ROOT / "policies/seeded/gallop_key", "gallop") == ""  # trained on the bound set
+    gallop = json.loads((ROOT / "policies/seeded/gallop_key/policy.json").read_text())
+    assert _layout_deviation(gallop, "gallop") == ""  # trained on the bound set
 
 
 def test_the_committed_page_follows_from_its_committed_study_summaries():
     """docs/reproduction/: every row, circumstance and training-method row is what the comparison computes from
     the study summaries committed beside the page (and the policies' own files), so no figure on it is orphaned."""
     from experiments.comparison import circumstance_rows, compare, training_method_rows
+    from experiments.reproduction import load_policies
+    from experiments.study import load_study
 
+    policies = load_policies()
     folder = ROOT / "docs/reproduction"
     page = json.loads((folder / "reproduction.json").read_text())
     summaries = {p.stem: json.loads(p.read_text()) for p in sorted((folder / "studies").glob("*.json"))}
     assert set(summaries) == set(page["studies"])
-    assert compare(summaries) == page["rows"]
+    assert compare(summaries, policies) == page["rows"]
     if "trot_circumstances" in summaries:
-        study = ROOT / "studies/trot_circumstances.yaml"
-        assert circumstance_rows(summaries["trot_circumstances"], study) == page["circumstances"]
+        study = load_study(ROOT / "studies/trot_circumstances.yaml", ROOT)
+        assert circumstance_rows(summaries["trot_circumstances"], study, policies) == page["circumstances"]
     if "trot_training_method" in summaries:
-        study = ROOT / "studies/trot_training_method.yaml"
-        assert training_method_rows(summaries["trot_training_method"], study) == page["training_methods"]
+        study = load_study(ROOT / "studies/trot_training_method.yaml", ROOT)
+        assert training_method_rows(summaries["trot_training_method"], study, policies) == page["training_methods"]
     for name in summaries:  # each study's runs beside its summary
         assert (folder / "studies" / f"{name}.results.csv").is_file(), name
 
