@@ -946,3 +946,17 @@ def test_bench_results_describe_the_events_executor_trial_as_recorded():
         left == {"a1_bag_transport.recorder_node", "a1_sim.sim_node"}
         and "the recorder and the simulator outlived" in text
     )
+
+
+def test_bench_results_quote_the_learner_before_and_after_from_its_file():
+    runs = _recorded("learner_before_after_session18.json")
+    text = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
+    bench = {name: runs[name]["sac_vs_sb3"] for name in ("after_1", "before_1", "after_2")}
+    assert runs["before"] == "15443c5" and runs["before_from_its_own_tree"]
+    for key, words in (
+        ("ratio", "the hand-written fast path"),
+        ("autograd_ratio", "autograd update (the default since)"),
+    ):
+        a1, b, a2 = (bench[n][key] for n in ("after_1", "before_1", "after_2"))
+        assert f"{words} {a1}x and {a2}x after, {b}x before" in text
+    assert all(run["ratio"] < run["goal_ratio"] for run in bench.values())  # "not met in either"
