@@ -53,7 +53,8 @@ def main() -> None:
         tree = Path(tmp) / "before"
         subprocess.run(["git", "worktree", "add", "--detach", str(tree), args.commit], cwd=ROOT, check=True)
         try:
-            old = os.pathsep.join([*(str(tree / "ros_ws/src" / p) for p in PACKAGES), *([str(tree)] * args.whole_tree)])
+            paths = [str(tree / "ros_ws/src" / p) for p in PACKAGES] + ([str(tree)] if args.whole_tree else [])
+            old = os.pathsep.join(paths)
             result = {"what": args.what, "after": head.stdout.strip(), "before": args.commit}
             result["before_from_its_own_tree"] = args.whole_tree
             rounds: list[tuple[str, str | None]] = [("after_1", None)]

@@ -97,17 +97,22 @@ def _lockstep_trial(filter_rate: int, executor: str, compose: bool) -> dict:
     }
 
 
+EVENTS_EPISODE_S = 10.0  # simulated seconds of the EventsExecutor trial's episode, as lockstep_rtf's
+EVENTS_STOP_WAIT_S = 30.0  # how long the launcher gets after SIGINT before it is killed
+
+
 def events_executor_trial(limit_s: float = 90.0) -> dict:
     """One separate-process lockstep trial with every node on rclpy.experimental.EventsExecutor
-    (A1_EXECUTOR=events), as `lockstep_rtf`'s others: whether the 10 s episode ends within `limit_s` of wall time,
-    and if not, what the simulator's log says. The launcher is stopped with SIGINT, so it stops every node."""
+    (A1_EXECUTOR=events; the launcher's monitor stays on LeanExecutor), as `lockstep_rtf`'s others: whether the
+    episode ends within `limit_s` of wall time, and if not, what the simulator's log says. The launcher is then
+    stopped with SIGINT (and killed after EVENTS_STOP_WAIT_S), and any node that outlives it is killed."""
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         env = _env(tmp)
         env["A1_EXECUTOR"] = "events"
         cmd = [sys.executable, "-m", "a1_bringup.stack", "run", str(CONFIG / "stack_lockstep.yaml")]
         cmd += ["--policy", str(_policy_filtering_at(500.0, tmp)), "--log-dir", str(tmp / "logs")]
-        cmd += ["--duration", "10", "--record", str(tmp / "bag")]
+        cmd += ["--duration", f"{EVENTS_EPISODE_S:g}", "--record", str(tmp / "bag")]
         launcher = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
             code = launcher.wait(timeout=limit_s)
@@ -115,7 +120,7 @@ def events_executor_trial(limit_s: float = 90.0) -> dict:
         except subprocess.TimeoutExpired:
             launcher.send_signal(signal.SIGINT)
             try:
-                code = launcher.wait(timeout=30.0)
+                code = launcher.wait(timeout=EVENTS_STOP_WAIT_S)
             except subprocess.TimeoutExpired:
                 launcher.kill()
                 code = launcher.wait()
@@ -128,6 +133,8 @@ def events_executor_trial(limit_s: float = 90.0) -> dict:
     return {
         "executor": "events",
         "limit_s": limit_s,
+        "episode_s": EVENTS_EPISODE_S,
+        "stop_wait_s": EVENTS_STOP_WAIT_S,
         "episode_finished": bool(finished and match),
         "rtf": float(match.group(2)) if match else None,
         "launcher_exit": code,
@@ -159,8 +166,8 @@ def lockstep_rtf(repeats: int = 3) -> dict:
     per control period as /a1/sensor_samples. The policy's filters at 500 Hz (every sample; the default) as
     separate processes and composed (--compose), on rclpy's SingleThreadedExecutor (the baseline of the
     executor ratio), and at 25 Hz (once per control step, how policies before the sensor-rate filter were
-    trained). Each the median of `repeats` runs (one trial in three has run at well under half the others'
-    speed here, hence the median)."""
+    trained). Each the median of `repeats` runs (a trial has run at well under half the others' speed on this
+    machine, hence the median)."""
     out: dict = {"goal_rtf": 5.0}
     runs = (
         ("filter_500hz", 500, "lean", False),
@@ -178,7 +185,6 @@ def lockstep_rtf(repeats: int = 3) -> dict:
             "composed": compose,
             "rtf_trials": [t["rtf"] for t in trials],
         }
-    out["filter_500hz_events_executor"] = events_executor_trial()
     out["lean_vs_rclpy_executor"] = round(out["filter_500hz"]["rtf"] / out["filter_500hz_rclpy_executor"]["rtf"], 2)
     out["filter_500hz_vs_25hz"] = round(out["filter_500hz"]["rtf"] / out["filter_25hz"]["rtf"], 2)
     return out

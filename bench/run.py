@@ -2,7 +2,7 @@
 
   python -m bench.run [--only NAME ...] [--out DIR]
 Benchmarks: pd_loop, env_vs_bare, sac_vs_sb3, crossq_vs_sac, paper_recipe_throughput, ig_vs_captum, graph_lockstep,
-graph_realtime, sim_sample_cost, codec_vs_rclpy, dds_round_trip, long_bag.
+graph_events_executor, graph_realtime, sim_sample_cost, codec_vs_rclpy, dds_round_trip, long_bag.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ BENCHMARKS: dict[str, str] = {
     "paper_recipe_throughput": "training_throughput:paper_recipe",
     "ig_vs_captum": "saliency_bench:ig_vs_captum",
     "graph_lockstep": "graph:lockstep_rtf",
+    "graph_events_executor": "graph:events_executor_trial",
     "graph_realtime": "graph:realtime_latency",
     "sim_sample_cost": "graph:sim_sample_cost",
     "codec_vs_rclpy": "codec:codec_vs_rclpy",

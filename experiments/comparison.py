@@ -1,5 +1,5 @@
 """The reproduction's comparison as pure functions: study summaries, the studies' settings and the shipped
-policies' files (`Policies`: each folder's policy.json and eval.json, read by `experiments.reproduction`) in, rows
+policies' files (`Policies`: each folder's policy.json and eval.json, read by `experiments.policy_files`) in, rows
 beside the paper's figures out. No file is read here and nothing is drawn (experiments/reproduction_page.py)."""
 
 from __future__ import annotations
@@ -10,17 +10,16 @@ from pathlib import Path
 from typing import Any
 
 from a1_core.estimator import EstimatorConfig
+from a1_core.tasks import for_kind, get_task
 from a1_saliency.figures import pretty
 from a1_saliency.metrics import key_ratio, metric_names
 
 from experiments.paper import PAPER, PAPER_KEY_STATES
+from experiments.policy_files import Policies, policy_key
 from experiments.study import Study
 
 ROOT = Path(__file__).resolve().parents[1]
 _EMPTY: dict[str, Any] = {"importance": {}, "cells": []}
-# a shipped policy folder by its path under policies/ ("seeded/trot_full"): {"policy": policy.json's content,
-# "eval": eval.json's, or None where it has none}
-Policies = dict[str, dict[str, Any]]
 
 
 def pct(value: float | None) -> str:
@@ -32,6 +31,10 @@ def _cell(summary: dict, setting: str, scenario: str) -> dict | None:
 
 
 LEARNER_NAMES = {"sac": "SAC", "crossq": "CrossQ", "droq": "DroQ"}  # as their papers write them
+SCRIPT_WORDS = {"gait": "scripted-gait", "recovery": "scripted self-righting"}  # a seeded policy's demonstrations
+# the box scenario of each skill's robustness study (studies/*_robustness.yaml): dropped from above on the gaits,
+# thrown from the side at the standing-up robot
+PAPER_BOX_SCENARIO = {"trot": "box_above", "bound": "box_above", "recovery": "box_right"}
 
 
 def training_of(meta: dict[str, Any], task: str) -> tuple[str, str]:
@@ -41,7 +44,7 @@ def training_of(meta: dict[str, Any], task: str) -> tuple[str, str]:
     run_config = made.get("run_config", {})
     demos = int(run_config.get("demo_steps", 0) or 0)
     bc_weight = float((run_config.get("sac") or {}).get("bc_weight", 0.0) or 0.0)
-    script = "scripted self-righting" if task == "recovery" else "scripted-gait"
+    script = for_kind(SCRIPT_WORDS, get_task(task), "experiments.comparison.SCRIPT_WORDS")
     recipe, training = "SAC", "SAC"
     if demos and (bc_weight or made.get("updates") == 0):
         recipe = f"cloned from {demos} {script} steps"
@@ -82,13 +85,12 @@ def policy_status(policies: Policies) -> list[dict[str, Any]]:
 
 
 def _analysed_settings(summary: dict, study: Study) -> Iterator[tuple[str, dict, dict, str]]:
-    """(setting, importance, first scenario's cell, policy under policies/) of each setting with results."""
+    """(setting, importance, first scenario's cell, policy key) of each setting with results."""
     for setting in study.settings:
         importance = summary["importance"].get(setting.name)
         cell = _cell(summary, setting.name, study.scenarios[0].name)
         if importance is not None and cell is not None:
-            folder = (Path(study.root) / setting.policy).resolve()
-            yield setting.name, importance, cell, folder.relative_to(ROOT / "policies").as_posix()
+            yield setting.name, importance, cell, policy_key(Path(study.root) / setting.policy)
 
 
 def training_method_rows(summary: dict, study: Study, policies: Policies) -> list[dict[str, Any]]:
@@ -247,7 +249,7 @@ def _family_rows(summaries: dict[str, dict], family: str, policies: Policies) ->
                 }
             )
             measured.add(task)
-        for scenario in ("box_right" if task == "recovery" else "box_above", "rubble"):
+        for scenario in (PAPER_BOX_SCENARIO[task], "rubble"):
             kind = "box" if scenario.startswith("box") else "rubble"
             full, key = _cell(summary, "full", scenario), _cell(summary, "key", scenario)
             if full is None:

@@ -10,13 +10,13 @@ pure functions (experiments/comparison.py) and the rendering (experiments/reprod
 
 from __future__ import annotations
 
-import json
 import shutil
 from pathlib import Path
 
 from experiments.backends import run_specs
-from experiments.comparison import ROOT, Policies, circumstance_of, circumstance_rows, compare
+from experiments.comparison import ROOT, circumstance_of, circumstance_rows, compare
 from experiments.paper import PAPER, PAPER_KEY_STATES
+from experiments.policy_files import load_policies
 from experiments.reproduction_page import REPRODUCTION_STUDIES, write_page
 from experiments.study import load_study
 from experiments.summary import load_results, summarise, write_tables
@@ -30,19 +30,6 @@ __all__ = [
     "compare",
     "load_policies",
 ]
-
-
-def load_policies(root: Path = ROOT) -> Policies:
-    """Every shipped policy folder's policy.json and eval.json (None where it has none), by its path under
-    policies/: what the comparison reads of the policies, read once here."""
-    folders = sorted(p.parent for p in (root / "policies").glob("**/policy.json"))
-    return {
-        folder.relative_to(root / "policies").as_posix(): {
-            "policy": json.loads((folder / "policy.json").read_text()),
-            "eval": json.loads((folder / "eval.json").read_text()) if (folder / "eval.json").exists() else None,
-        }
-        for folder in folders
-    }
 
 
 def run_studies(

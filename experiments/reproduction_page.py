@@ -11,7 +11,6 @@ from a1_saliency.report import STYLE, html_table
 
 from experiments.comparison import (
     ROOT,
-    Policies,
     circumstance_rows,
     pct,
     policy_status,
@@ -19,7 +18,8 @@ from experiments.comparison import (
     why_notes,
 )
 from experiments.paper import PAPER
-from experiments.study import load_study
+from experiments.policy_files import Policies, policy_key, read_policy
+from experiments.study import Study, load_study
 
 REPRODUCTION_STUDIES = (  # the from-scratch family's first (the paper's comparisons), then the seeded family's
     "scratch_trot_importance",
@@ -67,6 +67,12 @@ def _circumstance_table(rows: list[dict[str, Any]]) -> str:
     )
 
 
+def _with_settings(policies: Policies, study: Study) -> Policies:
+    """`policies` and the study's own policy folders (a setting may name a run folder outside policies/)."""
+    folders = [Path(study.root) / s.policy for s in study.settings if s.policy]
+    return policies | {policy_key(f): read_policy(f) for f in folders if policy_key(f) not in policies and f.is_dir()}
+
+
 def write_page(
     rows: list[dict[str, Any]],
     summaries: dict[str, dict],
@@ -87,10 +93,10 @@ def write_page(
     circumstances, methods = [], []
     if "trot_circumstances" in summaries:
         study = load_study(ROOT / "studies" / "trot_circumstances.yaml", ROOT)
-        circumstances = circumstance_rows(summaries["trot_circumstances"], study, policies)
+        circumstances = circumstance_rows(summaries["trot_circumstances"], study, _with_settings(policies, study))
     if "trot_training_method" in summaries:
         study = load_study(ROOT / "studies" / "trot_training_method.yaml", ROOT)
-        methods = training_method_rows(summaries["trot_training_method"], study, policies)
+        methods = training_method_rows(summaries["trot_training_method"], study, _with_settings(policies, study))
     (out / "reproduction.json").write_text(
         json.dumps(
             {

@@ -15,7 +15,8 @@ import json
 import math
 from pathlib import Path
 
-from a1_core.tasks import get_task
+from a1_core.tasks import for_kind, get_task
+from a1_saliency.metrics import extra_metrics
 
 from scripts.ship_policy import evaluation_line
 from training.evaluate import evaluate
@@ -33,7 +34,7 @@ THEN = {  # what the older file held
 def per_episode(result: dict) -> str:
     """One sentence over the cases: speeds, heading errors and falls for gaits; stand times for recovery."""
     cases = result["cases"]
-    if get_task(result["task"]).kind_spec.starts_fallen:
+    if "time_to_stand" in extra_metrics(result["task"]):
         stand = [c["metrics"]["time_to_stand"] for c in cases]
         times = ", ".join(
             f"{c['case']} {'did not stand' if math.isnan(t) else f'{t:.2f} s'}"
@@ -67,7 +68,9 @@ def refresh(name: str) -> str:
     if new_line not in text:  # (present: a refresh stopped after the README; the seeded evaluation repeats it)
         if old_line not in text:
             raise SystemExit(f"{readme}: its evaluation line does not quote eval.json; fix the README first")
-        then = THEN[get_task(result["task"]).kind].format(file=AT_TRAINING)
+        then = for_kind(THEN, get_task(result["task"]), "scripts.refresh_seeded_evaluations.THEN").format(
+            file=AT_TRAINING
+        )
         then += old_line.partition("): ")[2]
         text = text.replace(old_line, f"{new_line}\n\n{per_episode(result)}\n\n{then}")
     (folder / AT_TRAINING).write_text(json.dumps(before, indent=2) + "\n")

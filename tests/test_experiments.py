@@ -472,3 +472,29 @@ def test_a_recovery_studys_table_has_no_fall_column_and_a_gaits_has_one(tmp_path
         write_tables({"cells": [], "importance": {}}, [record("a", fell), record("b", fell)], tmp_path / name)
         header = (tmp_path / name / "results.csv").read_text().splitlines()[0].split(",")
         assert ("fell" in header) is (fell is not None), name
+
+
+def test_a_study_may_analyse_a_policy_folder_outside_policies(tmp_path):
+    """A setting may name a run's folder: the page reads its files beside the shipped ones (policy_files)."""
+    import shutil
+
+    from experiments.comparison import training_method_rows
+    from experiments.policy_files import load_policies
+    from experiments.reproduction_page import _with_settings
+    from experiments.study import load_study
+
+    best = tmp_path / "run" / "best"
+    best.mkdir(parents=True)
+    shutil.copy2(ROOT / "policies/scratch/trot_full_sigma05/policy.json", best / "policy.json")
+    study = tmp_path / "method.yaml"
+    study.write_text(
+        f"name: trot_training_method\nsaliency: true\nsettings:\n  - {{name: run, policy: {best}}}\n"
+        "scenarios:\n  - {name: flat}\n"
+    )
+    importance = {"key_states": ["joint_position"], "key_share": 0.8, "phase_share_mean": 0.3}
+    cell = {"setting": "run", "scenario": "flat", "task": "trot", "runs": 2, "successes": 1, "metrics": {}}
+    loaded = load_study(study, ROOT)
+    rows = training_method_rows(
+        {"importance": {"run": importance}, "cells": [cell]}, loaded, _with_settings(load_policies(), loaded)
+    )
+    assert rows[0]["policy"] == str(best.resolve()) and rows[0]["training"] == "SAC from scratch (paper recipe)"

@@ -549,8 +549,9 @@ def test_bench_results_quote_the_session_13_graph_figures():
         for config in ("separate", "composed"):
             assert pair(d, config) in results, (config, pair(d, config))
     composed_after = _round_medians(together, "after", "composed")
-    assert max(composed_after) < 2.0  # "every composed round under the 2 ms goal"
-    assert min(_round_medians(together, "after", "separate")) > 2.0  # "no separate round under it in this run"
+    assert "every composed round under the 2 ms goal" in results and max(composed_after) < 2.0
+    assert "no separate round under it in this run" in results
+    assert min(_round_medians(together, "after", "separate")) > 2.0
     jitter = [
         together[r]["graph_realtime"][c]["period_jitter_ms"]["p99"]
         for r in together
@@ -805,8 +806,9 @@ def _session13_lockstep(side: str, config: str, key: str) -> list[float]:
 
 
 def _session13_physics_span() -> str:
+    """Physics per control step of session 13's final code (its after rounds), 500 Hz separate and composed."""
     configs = ("filter_500hz", "filter_500hz_composed")
-    return _span([p for side in ("after", "before") for c in configs for p in _session13_lockstep(side, c, "physics")])
+    return _span([p for c in configs for p in _session13_lockstep("after", c, "physics")])
 
 
 def _session13_after_rtf() -> tuple[str, str]:
@@ -835,6 +837,8 @@ def test_bench_results_quote_the_session_18_graph_goals_from_their_file():
     assert f"load average at the start, {loads[0]} and {loads[1]}, is that" in text
     assert f"same separate graph: {both('filter_500hz_rclpy_executor')}" in text
     assert f"LeanExecutor is {lock[0]['lean_vs_rclpy_executor']}x and {lock[1]['lean_vs_rclpy_executor']}x" in text
+    slowest = min(t for t in lock[1]["filter_500hz"]["rtf_trials"])
+    assert f"one separate trial of the second run ran at {slowest}x" in text
     physics = [
         run[k]["per_step_ms"]["physics"]
         for run in lock
@@ -876,7 +880,12 @@ def test_readme_quotes_the_session_18_graph_figures_from_their_file():
         f"ran at {sep[0]}x and {sep[1]}x real time as separate processes and {comp[0]}x and {comp[1]}x composed" in text
     )
     med = {s: [r[s]["latency_ms"]["median"] for r in real] for s in ("separate", "composed")}
-    assert f"{med['separate'][0]} ms and {med['separate'][1]} ms separate, {med['composed'][0]} ms and " in text
+    assert (
+        f"{med['separate'][0]} ms and {med['separate'][1]} ms separate, {med['composed'][0]} ms and "
+        f"{med['composed'][1]} ms composed (goal 2 ms)" in text
+    )
+    assert "composed (goal 5x;" in text and lock[0]["goal_rtf"] == 5.0
+    assert "with no answer missed" in text and all(r[s]["steady_state_missed"] == 0 for r in real for s in med)
     jitter = [r[s]["period_jitter_ms"]["p99"] for r in real for s in ("separate", "composed")]
     assert f"jitter p99 {min(jitter)}-{max(jitter)} ms (goal 2 ms)" in text
     ratios = [run["lean_vs_rclpy_executor"] for run in lock]
@@ -890,8 +899,8 @@ def test_readme_quotes_the_session_18_graph_figures_from_their_file():
     assert f"physics at {_session13_physics_span()} ms against {min(physics)}-{max(physics)} ms here" in text
     sep13, comp13 = _session13_after_rtf()
     assert f"ran lockstep at {sep13}x separate and {comp13}x composed" in text
-    slowest = min(t for run in lock for t in run["filter_500hz"]["rtf_trials"])
-    assert f"three trials, one of which ran at {slowest}x" in text
+    slowest = min(lock[1]["filter_500hz"]["rtf_trials"])
+    assert f"three trials; one trial of the second run's separate graph ran at {slowest}x" in text
 
 
 def test_bench_results_quote_the_filter_rate_repeat_from_its_file():
@@ -909,11 +918,13 @@ def test_bench_results_quote_the_filter_rate_repeat_from_its_file():
 
 
 def test_the_deviations_table_says_which_policies_filter_at_which_rate():
+    from a1_core.policy_metadata import PolicyMetadata
+
     rates: dict[str, set[float]] = {}
     for meta in sorted((ROOT / "policies").glob("**/policy.json")):
         family = meta.relative_to(ROOT / "policies").parts[0]
-        estimator = json.loads(meta.read_text())["estimator"]
-        rates.setdefault(family, set()).add(float(estimator.get("filter_rate_hz", estimator.get("rate_hz", 500.0))))
+        loaded = PolicyMetadata.from_dict(json.loads(meta.read_text()), str(meta))
+        rates.setdefault(family, set()).add(loaded.estimator.filter_rate_hz)
     assert rates["scratch"] == rates["crossq"] == {500.0}
     assert rates["seeded"] == rates["stand_full"] == {25.0}
     seeded = len(list((ROOT / "policies/seeded").glob("*/policy.json")))
@@ -935,17 +946,21 @@ def test_the_reevaluation_pages_are_their_summaries_rendered(tmp_path, folder, a
 
 
 def test_bench_results_describe_the_events_executor_trial_as_recorded():
+    from bench.graph import EVENTS_STOP_WAIT_S
+
     trial = _recorded("events_executor_session18.json")["trial"]
     text = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
     assert not trial["episode_finished"] and trial["rtf"] is None
-    assert f"did not finish its 10 s episode within {trial['limit_s']:g} s" in text
-    assert any("started without the expected subscribers after 10 s" in line for line in trial["sim_log_tail"])
-    assert trial["launcher_exit"] == -9 and "was killed" in text
-    left = {command.split(" -m ")[1].split()[0] for command in trial["nodes_left_running"]}
-    assert (
-        left == {"a1_bag_transport.recorder_node", "a1_sim.sim_node"}
-        and "the recorder and the simulator outlived" in text
+    assert f"did not finish its {trial['episode_s']:g} s episode within {trial['limit_s']:g} s" in text
+    assert not any(
+        "a1_sim]" in line and "started" not in line and "mode lockstep" not in line for line in trial["sim_log_tail"]
     )
+    assert "the simulator logged nothing after its start-up lines" in text
+    assert trial["stop_wait_s"] == EVENTS_STOP_WAIT_S and trial["launcher_exit"] == -9
+    assert f"had not stopped {trial['stop_wait_s']:g} s after its own SIGINT and was killed" in text
+    left = {command.split(" -m ")[1].split()[0] for command in trial["nodes_left_running"]}
+    assert left == {"a1_bag_transport.recorder_node", "a1_sim.sim_node"}
+    assert "the recorder and the simulator outlived it until the trial killed them" in text
 
 
 def test_bench_results_quote_the_learner_before_and_after_from_its_file():
@@ -959,4 +974,12 @@ def test_bench_results_quote_the_learner_before_and_after_from_its_file():
     ):
         a1, b, a2 = (bench[n][key] for n in ("after_1", "before_1", "after_2"))
         assert f"{words} {a1}x and {a2}x after, {b}x before" in text
-    assert all(run["ratio"] < run["goal_ratio"] for run in bench.values())  # "not met in either"
+    assert all(run["ratio"] < run["goal_ratio"] for run in bench.values())  # "met in neither"
+    fast = [100 * (1 - bench[n]["ratio"] / bench["before_1"]["ratio"]) for n in ("after_1", "after_2")]
+    grad = [
+        100 * (bench[n]["autograd_ratio"] / bench["before_1"]["autograd_ratio"] - 1) for n in ("after_1", "after_2")
+    ]
+    assert f"the fast path stood {min(fast):.0f}-{max(fast):.0f}% lower" in text
+    assert f"the autograd update {min(grad):.0f}-{max(grad):.0f}% higher" in text
+    loads = [f"{bench[n]['context']['load_average_at_start']:.1f}" for n in ("after_1", "before_1", "after_2")]
+    assert f"load average {loads[0]}, {loads[1]} and {loads[2]} at the rounds' starts" in text

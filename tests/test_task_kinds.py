@@ -16,17 +16,21 @@ ROOT = Path(__file__).resolve().parents[1]
 def _tables() -> dict[str, dict]:
     from a1_saliency.metrics import METRICS_BY_KIND
 
+    from experiments.comparison import SCRIPT_WORDS
+    from scripts.refresh_seeded_evaluations import THEN
     from training.demos import SCRIPTS_BY_KIND
     from training.evaluate import SUCCESS_BY_KIND
     from training.recipes import PAPER_SMOOTHING
     from training.rewards import REWARDS_BY_KIND
 
     return {
+        "THEN": THEN,
         "METRICS_BY_KIND": METRICS_BY_KIND,
         "SCRIPTS_BY_KIND": SCRIPTS_BY_KIND,
         "SUCCESS_BY_KIND": SUCCESS_BY_KIND,
         "PAPER_SMOOTHING": PAPER_SMOOTHING,
         "REWARDS_BY_KIND": REWARDS_BY_KIND,
+        "SCRIPT_WORDS": SCRIPT_WORDS,
     }
 
 
@@ -47,10 +51,14 @@ def test_every_task_names_a_registered_kind_and_gaits_have_a_schedule():
     assert {task.kind for task in TASKS.values()} == set(TASK_KINDS)
     with pytest.raises(ValueError, match="add it to TASK_KINDS"):
         dataclasses.replace(TASKS["trot"], name="hop", kind="hop")
-    with pytest.raises(ValueError, match="a recovery task has no contact schedule"):
+    with pytest.raises(ValueError, match="a recovery task has no contact schedule and gait name"):
         dataclasses.replace(TASKS["recovery"], contact_schedule=TASKS["trot"].contact_schedule)
+    with pytest.raises(ValueError, match="a gait task needs contact schedule and gait name"):
+        dataclasses.replace(TASKS["trot"], contact_schedule=None)
+    with pytest.raises(ValueError, match="a gait task needs contact schedule and gait name"):
+        dataclasses.replace(TASKS["trot"], gait=None)
 
 
 def test_a_kind_missing_from_a_table_is_one_clear_error():
-    with pytest.raises(KeyError, match="task kind 'gait' \\(task 'trot'\\) has no entry in SOME_TABLE; add one"):
+    with pytest.raises(ValueError, match="task kind 'gait' \\(task 'trot'\\) has no entry in SOME_TABLE; add one"):
         for_kind({"recovery": 1}, TASKS["trot"], "SOME_TABLE")

@@ -21,7 +21,7 @@ import numpy as np
 from a1_core.controller import PolicyController
 from a1_core.poses import InitialPose
 from a1_core.tasks import TaskSpec, evaluation_seed, fallen, for_kind, get_task
-from a1_saliency.metrics import Trajectory, task_metrics
+from a1_saliency.metrics import Trajectory, kind_metrics, task_metrics
 from a1_sim.config import SimConfig
 from a1_sim.rollout import RolloutRecord, rollout
 from a1_sim.simulator import A1Simulator
@@ -148,7 +148,7 @@ def evaluate(
         "distinct_starts": len(distinct),
         # since session 10 a gait's s_v and s_psi are in the robot's heading frame (the paper's); older eval.json
         # files, without this field, took the initial heading
-        **({"gait_frame": "heading"} if task.kind == "gait" else {}),
+        **kind_metrics(task.name).evaluation_fields,
         "successes": int(sum(c["success"] for c in cases)),
         "mean_metrics": summary,
         "cases": cases,

@@ -75,7 +75,9 @@ def paper_config(**choices: Any) -> RunConfig:
             hidden=(256, 256),
             target_entropy=-12.0,
             initial_alpha=1.0,
-            smoothing_coef=for_kind(PAPER_SMOOTHING, get_task(choices.get("task", RunConfig.task)), "PAPER_SMOOTHING")
+            smoothing_coef=for_kind(
+                PAPER_SMOOTHING, get_task(choices.get("task", RunConfig.task)), "training.recipes.PAPER_SMOOTHING"
+            )
             / 12.0,  # the authors' coefficient is on the mean over the 12 joints
             optimizer="adamw",
             alpha_min=0.001,

@@ -274,7 +274,7 @@ class ClockWatcher:
         self._stamp_ns = ros_io.header_stamp_ns
         topic = ros_io.feedback_topic("phase")
         self.node.create_subscription(FeedbackState, topic, self._on_stamp, ros_io.PER_STATE_QOS, raw=True)
-        self.executor = ros_io.make_executor(self.context)
+        self.executor = ros_io.make_executor(self.context, events_allowed=False)  # A1_EXECUTOR=events: the nodes
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self._spin, daemon=True)
         self.thread.start()

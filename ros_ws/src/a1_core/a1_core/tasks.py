@@ -220,7 +220,7 @@ TASK_KINDS: dict[str, TaskKind] = {
 def for_kind(table: Mapping[str, T], task: TaskSpec, what: str) -> T:
     """`table`'s entry for the task's kind, or one clear error naming the table to extend."""
     if task.kind not in table:
-        raise KeyError(f"task kind '{task.kind}' (task '{task.name}') has no entry in {what}; add one")
+        raise ValueError(f"task kind '{task.kind}' (task '{task.name}') has no entry in {what}; add one")
     return table[task.kind]
 
 
@@ -250,10 +250,11 @@ class TaskSpec:
             raise ValueError(
                 f"task '{self.name}' has kind '{self.kind}'; add it to TASK_KINDS or use one of {', '.join(TASK_KINDS)}"
             )
-        if (self.contact_schedule is not None) != TASK_KINDS[self.kind].has_gait:
+        has_gait = TASK_KINDS[self.kind].has_gait
+        if (self.contact_schedule is not None) != has_gait or (self.gait is not None) != has_gait:
             raise ValueError(
                 f"task '{self.name}': a {self.kind} task "
-                f"{'needs' if TASK_KINDS[self.kind].has_gait else 'has no'} contact schedule"
+                f"{'needs' if has_gait else 'has no'} contact schedule and gait name"
             )
 
     @property

@@ -293,17 +293,25 @@ def rclpy_version() -> str | None:
 EXECUTORS = ("lean", "rclpy", "events")  # A1_EXECUTOR's choices (make_executor)
 
 
-def make_executor(context: Any = None) -> Any:
+def make_executor(context: Any = None, events_allowed: bool = True) -> Any:
     """The stack's executor: LeanExecutor, or rclpy's SingleThreadedExecutor when A1_EXECUTOR=rclpy or when
     the installed rclpy is not a release LeanExecutor was tested on (it uses rclpy's private wait-set API).
-    A1_EXECUTOR=events gives rclpy.experimental.EventsExecutor, for the benchmark that measures it (the lockstep
-    graph has not run on it: bench/RESULTS.md)."""
+    A1_EXECUTOR=events gives rclpy.experimental.EventsExecutor, with a warning, for the benchmark that measures
+    it (the lockstep graph has not run on it: bench/RESULTS.md); `events_allowed=False` (the launcher's own
+    monitor) keeps LeanExecutor then, so that only the nodes are measured."""
     choice = os.environ.get("A1_EXECUTOR", "lean")
     if choice not in EXECUTORS:
-        raise SystemExit(f"A1_EXECUTOR={choice!r} is not an executor: use {', '.join(EXECUTORS)} (lean: the default)")
+        raise SystemExit(f"A1_EXECUTOR={choice!r} is not an executor: use lean (the default) or rclpy")
+    if choice == "events" and not events_allowed:
+        choice = "lean"
     if choice == "events":
+        import rclpy.logging
         from rclpy.experimental import EventsExecutor
 
+        rclpy.logging.get_logger("a1_executor").warning(
+            "A1_EXECUTOR=events: rclpy's experimental EventsExecutor, offered to benchmark it; the lockstep graph "
+            "has not run on it (bench/RESULTS.md)"
+        )
         return EventsExecutor(context=context)
     version = rclpy_version() if choice == "lean" else None
     if choice == "lean" and not (version and version.startswith(LEAN_EXECUTOR_RCLPY)):

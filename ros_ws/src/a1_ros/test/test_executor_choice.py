@@ -39,5 +39,5 @@ def test_a1_executor_chooses_and_an_unknown_one_is_refused(context, monkeypatch)
     assert type(events).__name__ == "EventsExecutor"  # rclpy.experimental's (a factory of a C++ class)
     events.shutdown()
     monkeypatch.setenv("A1_EXECUTOR", "multi")
-    with pytest.raises(SystemExit, match="'multi' is not an executor: use lean, rclpy, events"):
+    with pytest.raises(SystemExit, match="'multi' is not an executor: use lean \\(the default\\) or rclpy"):
         ros_io.make_executor(context)

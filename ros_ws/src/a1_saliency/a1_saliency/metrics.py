@@ -14,7 +14,7 @@ Overall = mean of the five; s_key = mean over metrics of s_i,key / s_i,full (aga
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from a1_core.convention import MAX_TORQUE
@@ -33,12 +33,12 @@ RECOVERY_EXTRAS = ("time_to_stand",)
 
 def metric_names(task: str) -> tuple[str, ...]:
     """The task's five metrics: its kind's (a gait's or self-righting's)."""
-    return _kind_metrics(task).names
+    return kind_metrics(task).names
 
 
 def extra_metrics(task: str) -> tuple[str, ...]:
     """The descriptive figures reported beside the task's five metrics."""
-    return _kind_metrics(task).extras
+    return kind_metrics(task).extras
 
 
 @dataclass
@@ -153,7 +153,7 @@ def task_metrics(traj: Trajectory, task: str) -> dict[str, float]:
     """The five metrics of the task, their mean as `overall`, and a few descriptive extras."""
     if task not in TASKS:
         raise ValueError(f"unknown task '{task}'; choose one of {', '.join(TASKS)}")
-    kind = _kind_metrics(task)
+    kind = kind_metrics(task)
     out = kind.compute(traj, TASKS[task])
     out["overall"] = float(np.mean([out[n] for n in kind.names]))
     return out
@@ -166,15 +166,22 @@ class KindMetrics:
     names: tuple[str, ...]
     extras: tuple[str, ...]
     compute: Callable[[Trajectory, TaskSpec], dict[str, float]]
+    # what an evaluation states about how the metrics were taken (a gait's s_v and s_psi: the heading frame)
+    evaluation_fields: dict[str, str] = field(default_factory=dict)
 
 
 METRICS_BY_KIND: dict[str, KindMetrics] = {  # one entry per a1_core.tasks.TASK_KINDS
-    "gait": KindMetrics(GAIT_METRICS, GAIT_EXTRAS, lambda traj, task: gait_metrics(traj, task.desired_velocity)),
+    "gait": KindMetrics(
+        GAIT_METRICS,
+        GAIT_EXTRAS,
+        lambda traj, task: gait_metrics(traj, task.desired_velocity),
+        {"gait_frame": "heading"},
+    ),
     "recovery": KindMetrics(RECOVERY_METRICS, RECOVERY_EXTRAS, lambda traj, task: recovery_metrics(traj)),
 }
 
 
-def _kind_metrics(task: str) -> KindMetrics:
+def kind_metrics(task: str) -> KindMetrics:
     if task not in TASKS:
         raise ValueError(f"unknown task '{task}'; choose one of {', '.join(TASKS)}")
     return for_kind(METRICS_BY_KIND, TASKS[task], "a1_saliency.metrics.METRICS_BY_KIND")

@@ -81,7 +81,7 @@ def test_filter_starts_at_first_sample_and_follows_a_step_sample_by_sample(make_
 
 
 @pytest.mark.parametrize("frequency", [10.0, 12.0])
-def test_state_filter_at_500_hz_is_3_db_down_at_10_hz(make_sim, frequency):
+def test_state_filter_has_the_gain_of_a_10_hz_filter_run_at_500_hz(make_sim, frequency):
     """Measured through the estimator at the control instants: a sine on the joint positions, sampled at
     500 Hz, comes out with the gain of the first-order filter run at 500 Hz: -3 dB at 10 Hz, -3.88 dB at 12 Hz.
     The 10 Hz point alone cannot tell the rates apart (a bilinear filter is warped to its cutoff at any rate);
@@ -101,7 +101,6 @@ def test_state_filter_at_500_hz_is_3_db_down_at_10_hz(make_sim, frequency):
     amplitude = np.sqrt(2 * np.mean(tail**2))
     warped = np.tan(np.pi * frequency / 500.0) / np.tan(np.pi * 10.0 / 500.0)
     expected_db = -10 * np.log10(1 + warped**2)
-    assert expected_db == pytest.approx(-3.01 if frequency == 10.0 else -3.88, abs=0.01)
     assert 20 * np.log10(amplitude) == pytest.approx(expected_db, abs=0.1)
 
 

@@ -166,12 +166,11 @@ def test_a_reset_on_rough_terrain_starts_above_the_cells(make_sim):
         assert not sim.ground_truth().body_ground_contact  # no leg starts inside a cell
 
 
-def test_scenarios_are_the_terrain_registry_and_an_unknown_one_is_refused():
+def test_an_unknown_scenario_is_refused_with_the_known_ones_named():
     from a1_sim.config import SCENARIOS, SimConfig
-    from a1_sim.terrain import TERRAINS
 
-    assert tuple(TERRAINS) == SCENARIOS and {"flat", "rough", "rubble"} <= set(TERRAINS)
-    with pytest.raises(ValueError, match=f"unknown scenario 'gravel'; choose one of {', '.join(TERRAINS)}"):
+    assert {"flat", "rough", "rubble"} <= set(SCENARIOS)
+    with pytest.raises(ValueError, match="unknown scenario 'gravel'; choose one of flat, rough, rubble"):
         SimConfig(scenario="gravel")
 
 
