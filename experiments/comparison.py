@@ -13,6 +13,7 @@ from a1_core.estimator import EstimatorConfig
 from a1_core.tasks import for_kind, get_task
 from a1_saliency.figures import pretty
 from a1_saliency.metrics import key_ratio, metric_names
+from a1_sim.terrain import TERRAINS
 
 from experiments.paper import PAPER, PAPER_KEY_STATES
 from experiments.policy_files import Policies, policy_key
@@ -316,8 +317,9 @@ def circumstance_of(run_config: dict[str, Any], control_rate_hz: float | None = 
     default = EstimatorConfig()
     rate = control_rate_hz or default.control_rate_hz
     changes = []
-    if run_config.get("scenario", "flat") != "flat":
-        changes.append("trained on rough terrain (0-3 cm)")
+    scenario = run_config.get("scenario", "flat")
+    if scenario != "flat":
+        changes.append(f"trained on {TERRAINS[scenario].description or scenario}")
     if int(run_config.get("history_length", 0) or 0):
         step = int(run_config.get("history_spacing", 1)) / rate
         changes.append(f"history: {run_config['history_length']} past samples, {step:.2f} s apart")

@@ -4,13 +4,14 @@ figures all know it. Run in a subprocess on a copy of the module with one extra 
 
 from __future__ import annotations
 
+from a1_core.states import STATE_SIZE
 from registry_probe import run_with_entry
 
 ENTRY = (
     'FEEDBACK_STATES = (*FEEDBACK_STATES, FeedbackState("base_height", ("z",), "base height", "m", (-1.0, 10.0), '
     'lambda b: b.field("base_position")[:, 2:3]))\n'
 )
-CHECKS = """
+CHECKS = f"""
 import numpy as np
 from a1_core.layouts import Layout
 from a1_core.states import STATE_NAMES, STATE_SIZE, implausible
@@ -18,7 +19,7 @@ from a1_saliency.figures import pretty
 from a1_saliency.saliency import Groups
 from training.env import A1LocomotionEnv
 
-assert STATE_NAMES[-1] == "base_height" and STATE_SIZE == 65
+assert STATE_NAMES[-1] == "base_height" and STATE_SIZE == {STATE_SIZE} + 1
 layout = Layout(("joint_position", "base_height"), True)
 env = A1LocomotionEnv("trot", layout, init_mode="key", seed=0)
 obs, info = env.reset(seed=0)

@@ -100,7 +100,7 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
     train.add_argument(
         "--recipe",
         choices=RECIPES,
-        default="project",
+        default=_default("recipe"),
         help="paper: the authors' published SAC recipe from scratch; crossq and droq: the same problem learned by "
         "CrossQ or DroQ (training/recipes.py). Each fixes every learning setting, so only the task, states, layout, "
         "seed, steps, scenario and estimator flags apply (and --updates-per-step for droq)",

@@ -12,6 +12,10 @@ from a1_core.tasks import DEFAULT_TASK, get_task
 from training.sac import SACConfig
 
 INIT_MODES = ("random", "key", "mixed")  # where episodes start: random poses, the key poses, or both
+# the layouts whose project-recipe runs start from random poses unless told (`--init`); every other layout (key,
+# irrelevant, any list of states) starts from the task's key poses. The from-scratch recipes start every layout
+# from random poses (training/recipes.py).
+RANDOM_START_LAYOUTS = ("full",)
 
 
 @dataclass
@@ -80,7 +84,7 @@ class RunConfig:
         if self.phase is None:
             self.phase = task.kind_spec.has_gait  # the phase input exists where a contact schedule does
         if self.init_mode is None:
-            self.init_mode = "random" if self.states == "full" else "key"
+            self.init_mode = "random" if self.states in RANDOM_START_LAYOUTS else "key"
         if self.init_mode not in INIT_MODES:
             raise ValueError(f"init_mode {self.init_mode!r} is not one of {', '.join(INIT_MODES)}")
         if isinstance(self.sac, dict):

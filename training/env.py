@@ -20,6 +20,7 @@ from a1_core.rotations import yaw_of
 from a1_core.tasks import TaskSpec, fallen, get_task
 from a1_sim.config import SimConfig
 from a1_sim.simulator import A1Simulator
+from a1_sim.terrain import TERRAINS
 
 from training.rewards import StepContext, heading_velocity, paper_reward, task_reward
 
@@ -83,7 +84,7 @@ class A1LocomotionEnv(gym.Env):
         pose = (options or {}).get("pose")
         if not isinstance(pose, InitialPose):
             pose = self._draw_pose((options or {}).get("init_mode", self.init_mode))
-        self.sim.reset(pose, rebuild_world=self.sim_config.scenario == "rubble")
+        self.sim.reset(pose, rebuild_world=TERRAINS[self.sim_config.scenario].loose)
         obs = self.estimator.reset(self.sim.read_sensors())
         self.steps = 0
         if self.velocity_frame == "initial":

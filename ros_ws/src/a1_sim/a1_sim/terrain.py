@@ -81,6 +81,8 @@ class Terrain:
     settle_s: float = 0.0  # s of physics before the robot is placed (loose bodies come to rest)
     # m above a pose's height where the robot starts, so no leg starts inside the ground (it drops while settling)
     start_lift: Callable[[Any], float] = lambda cfg: 0.0
+    loose: bool = False  # its bodies move (rubble): a training episode builds it afresh, as the last one left it
+    description: str = ""  # how a policy trained on it is described (experiments.comparison), "" for flat ground
 
 
 TERRAINS: dict[str, Terrain] = {
@@ -88,9 +90,12 @@ TERRAINS: dict[str, Terrain] = {
     "rough": Terrain(
         lambda client, rng, cfg: build_rough(client, rng, cfg.rough_max_height, cfg.lateral_friction),
         start_lift=lambda cfg: cfg.rough_max_height,  # above the highest cell
+        description="rough terrain (0-3 cm)",
     ),
     "rubble": Terrain(
         lambda client, rng, cfg: build_rubble(client, rng, cfg.rubble_count, cfg.rubble_area, cfg.lateral_friction),
         settle_s=0.5,
+        loose=True,
+        description="rubble",
     ),
 }

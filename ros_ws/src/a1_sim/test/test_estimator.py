@@ -10,7 +10,7 @@ from a1_core.estimator import EstimatorConfig, FeedbackEstimator
 from a1_core.layouts import Layout
 from a1_core.observation import ObservationBuilder
 from a1_core.poses import InitialPose
-from a1_core.states import ContactModel, phase_vector
+from a1_core.states import STATE_DIMS, ContactModel, phase_vector
 
 
 def test_phase_vector_formula():
@@ -32,7 +32,7 @@ def test_states_while_standing(make_sim):
     sim.reset(InitialPose())
     est = FeedbackEstimator(EstimatorConfig(), Layout.named("full", phase=True))
     obs = est.reset(sim.read_sensors())
-    assert obs.shape == (66,)
+    assert obs.shape == (sum(STATE_DIMS.values()) + 2,)  # every state and the phase
     for _ in range(10):
         obs = est.update(sim.step_sampled(cv.NOMINAL_POSE, est.config.samples_per_control))
     s = est.states
