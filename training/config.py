@@ -9,6 +9,7 @@ from a1_core.actions import ActionBounds
 from a1_core.layouts import NAMED_STATE_SETS, Layout
 from a1_core.tasks import DEFAULT_TASK, get_task
 
+from training.rewards import REWARDS
 from training.sac import SACConfig
 
 INIT_MODES = ("random", "key", "mixed")  # where episodes start: random poses, the key poses, or both
@@ -77,8 +78,8 @@ class RunConfig:
 
     def __post_init__(self) -> None:
         task = get_task(self.task)
-        if self.reward not in ("project", "paper"):
-            raise ValueError(f"reward {self.reward!r} is not project or paper")
+        if self.reward not in REWARDS:
+            raise ValueError(f"reward {self.reward!r} is not one of {', '.join(REWARDS)}")
         if self.action_mapping not in ("bounds", "full_range_clip"):
             raise ValueError(f"action_mapping {self.action_mapping!r} is not bounds or full_range_clip")
         if self.phase is None:

@@ -22,7 +22,7 @@ from a1_sim.config import SimConfig
 from a1_sim.simulator import A1Simulator
 from a1_sim.terrain import TERRAINS
 
-from training.rewards import StepContext, heading_velocity, paper_reward, task_reward
+from training.rewards import REWARDS, StepContext, heading_velocity
 
 if TYPE_CHECKING:
     from training.config import RunConfig
@@ -68,6 +68,8 @@ class A1LocomotionEnv(gym.Env):
         self.sim = A1Simulator(self.sim_config)
         self.estimator = FeedbackEstimator(self.estimator_config, layout)
         self.bounds = action_bounds or self.task.action_bounds
+        if reward not in REWARDS:
+            raise ValueError(f"reward {reward!r} is not one of {', '.join(REWARDS)}")
         self.reward_kind = reward
         self.velocity_sigma = velocity_sigma
         self.reject_self_intersecting = reject_self_intersecting
@@ -116,10 +118,7 @@ class A1LocomotionEnv(gym.Env):
             self.estimator_config.control_rate_hz,
             self._reference_yaw,
         )
-        if self.reward_kind == "paper":
-            reward, terms = paper_reward(self.task, ctx, self.velocity_sigma)
-        else:
-            reward, terms = task_reward(self.task, ctx)
+        reward, terms = REWARDS[self.reward_kind](self.task, ctx, self.velocity_sigma)
         terminated = bool(self.task.terminate_early and fallen(truth))
         truncated = self.steps >= self.max_steps
         info = self._info()

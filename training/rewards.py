@@ -277,3 +277,11 @@ REWARDS_BY_KIND: dict[str, KindReward] = {  # one entry per a1_core.tasks.TASK_K
 
 def _kind(task: TaskSpec) -> KindReward:
     return for_kind(REWARDS_BY_KIND, task, "training.rewards.REWARDS_BY_KIND")
+
+
+# the rewards a run may train on, by name (RunConfig.reward): the project's weighted terms, or the authors'
+# published reward; each takes the velocity terms' scale (the project reward has its own and ignores it)
+REWARDS: dict[str, Callable[[TaskSpec, StepContext, float | None], tuple[float, dict[str, float]]]] = {
+    "project": lambda task, ctx, velocity_sigma: task_reward(task, ctx),
+    "paper": paper_reward,
+}
