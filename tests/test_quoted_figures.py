@@ -983,3 +983,21 @@ def test_bench_results_quote_the_learner_before_and_after_from_its_file():
     assert f"the autograd update {min(grad):.0f}-{max(grad):.0f}% higher" in text
     loads = [f"{bench[n]['context']['load_average_at_start']:.1f}" for n in ("after_1", "before_1", "after_2")]
     assert f"load average {loads[0]}, {loads[1]} and {loads[2]} at the rounds' starts" in text
+
+
+def test_the_recovery_feedback_page_is_its_summary_rendered():
+    from scripts import recovery_feedback
+
+    folder = ROOT / "docs/recovery_key_feedback"
+    committed = json.loads((folder / "summary.json").read_text())
+    assert recovery_feedback.summarize() == committed  # the summary follows from the runs' committed files
+    text = (folder / "README.md").read_text()
+    assert recovery_feedback.render(committed) in text
+    runs = committed["runs"]
+    added = [runs[name] for name in ("key + base angular velocity", "key + joint velocity")]
+    # "Neither velocity is what the key state lacks": neither passed the key state's best, nor stood
+    assert all(r["first_above_key_best"] is None and r["test_poses"] == "0/3" and r["drops"] == "0/20" for r in added)
+    assert (
+        runs["full"]["first_above_key_best"] == 205_000
+        and "the full state had passed the key state's best by 205k" in text
+    )

@@ -1,0 +1,138 @@
+"""Which missing feedback keeps the key-state recovery from standing up: the paper recipe from scratch on the key
+states (joint position, gravity vector) with one more state each, against the key and full states.
+
+  python -m scripts.recovery_feedback --out docs/recovery_key_feedback
+
+Reads each run's committed log.csv and the evaluation of its best/ policy (`a1-train evaluate --random-drops 20`,
+eval.json) and writes `summary.json`, `learning_curves.png` and a README table rendered from the summary alone
+(`render`, which a test holds the committed README to).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs/recovery_key_feedback"
+# the key state's run to 1.2M steps: its best validation return is one the key state alone never passed
+KEY_RUN_LOG = ROOT / "policies/scratch/recovery_key/log.csv"
+# run name -> (states beyond joint position and gravity vector, log.csv, eval.json of its best/, validation starts)
+RUNS: dict[str, tuple[str, Path, Path, str]] = {
+    "full": (
+        "every other state",
+        ROOT / "policies/scratch/recovery_full/log.csv",
+        ROOT / "policies/scratch/recovery_full/eval.json",
+        "the three test poses",
+    ),
+    "key": (
+        "none",
+        ROOT / "docs/recovery_key_init/random_init_log.csv",
+        ROOT / "docs/recovery_key_init/random_init_eval.json",
+        "the three test poses",
+    ),
+    "key + base angular velocity": (
+        "base angular velocity",
+        DOCS / "key_plus_base_angular_velocity_log.csv",
+        DOCS / "key_plus_base_angular_velocity_eval.json",
+        "the test poses tilted, moved and dropped",
+    ),
+    "key + joint velocity": (
+        "joint velocity",
+        DOCS / "key_plus_joint_velocity_log.csv",
+        DOCS / "key_plus_joint_velocity_eval.json",
+        "the test poses tilted, moved and dropped",
+    ),
+}
+
+
+def _log(path: Path) -> list[tuple[int, float]]:
+    with open(path, newline="") as f:
+        return [(int(r["env_steps"]), float(r["test_return"])) for r in csv.DictReader(f)]
+
+
+def summarize() -> dict:
+    """Each run's figures, read from its files: how far it got, its best validation return and when it first
+    passed the key state's best, and how its best/ did on the test poses and 20 random drops."""
+    key_step, key_best = max(_log(KEY_RUN_LOG), key=lambda row: row[1])
+    runs = {}
+    for name, (added, log_path, eval_path, starts) in RUNS.items():
+        log = _log(log_path)
+        best_step, best = max(log, key=lambda row: row[1])
+        passed = next((step for step, value in log if value > key_best), None)
+        evaluation = json.loads(eval_path.read_text())
+        drops = evaluation.get("random_drops", {})
+        runs[name] = {
+            "added": added,
+            "log": log_path.relative_to(ROOT).as_posix(),
+            "validation_starts": starts,
+            "steps": log[-1][0],
+            "best_return": round(best, 1),
+            "best_step": best_step,
+            "first_above_key_best": passed,
+            "evaluation": eval_path.relative_to(ROOT).as_posix(),
+            "test_poses": f"{evaluation['successes']}/{evaluation['episodes']}",
+            "drops": f"{drops['successes']}/{drops['episodes']}" if drops else None,
+            "overall": round(evaluation["mean_metrics"]["overall"], 3),
+        }
+    return {
+        "key_best": round(key_best, 1),
+        "key_best_step": key_step,
+        "key_run": KEY_RUN_LOG.relative_to(ROOT).as_posix(),
+        "runs": runs,
+    }
+
+
+def render(summary: dict) -> str:
+    rows = [
+        "| run | added to the key states | steps | best validation return (step) | first above "
+        f"{summary['key_best']} | best/ on the test poses | random drops | overall |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for name, r in summary["runs"].items():
+        passed = f"{r['first_above_key_best']:,}" if r["first_above_key_best"] is not None else "never"
+        rows.append(
+            f"| {name} | {r['added']} | {r['steps']:,} | {r['best_return']} ({r['best_step']:,}) | {passed} | "
+            f"{r['test_poses']} | {r['drops'] or '-'} | {r['overall']} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
+def plot(summary: dict, out: Path) -> None:
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for name, r in summary["runs"].items():
+        steps, values = zip(*_log(ROOT / r["log"]), strict=True)
+        ax.plot([s / 1e6 for s in steps], values, label=name, linewidth=1.2)
+    ax.axhline(summary["key_best"], color="grey", linestyle=":", linewidth=1, label="key state's best to 1.2M steps")
+    ax.set_xlabel("environment steps (millions)")
+    ax.set_ylabel("validation test return")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, default=DOCS)
+    args = parser.parse_args()
+    summary = summarize()
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    plot(summary, args.out / "learning_curves.png")
+    readme = args.out / "README.md"
+    text = readme.read_text() if readme.exists() else "<!-- table:start -->\n<!-- table:end -->\n"
+    head, _, rest = text.partition("<!-- table:start -->\n")
+    _, _, tail = rest.partition("<!-- table:end -->")
+    readme.write_text(f"{head}<!-- table:start -->\n{render(summary)}<!-- table:end -->{tail}")
+    print(f"wrote {args.out}/summary.json, learning_curves.png, README.md")
+
+
+if __name__ == "__main__":
+    main()
