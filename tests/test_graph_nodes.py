@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from a1_bag.bagfile import deserialize, read_messages
 from a1_core.layouts import Layout
+from a1_core.states import STATE_NAMES
 from graph_helpers import LOCKSTEP_CONFIG, Procs, node_cmd, ros_env, stack_run, wait_for, wobbly_policy
 
 pytestmark = pytest.mark.slow
@@ -52,18 +53,7 @@ def test_topics_and_rates_in_lockstep(tmp_path):
     for topic in ("/a1/joint_states", "/a1/imu", "/a1/foot_contacts", "/clock", "/a1/odom", "/a1/ground_truth/odom"):
         assert counts[topic] == 26, topic
     assert counts["/a1/ground_truth/feet"] == 26
-    for name in (
-        "joint_position",
-        "gravity_vector",
-        "base_linear_velocity",
-        "base_angular_velocity",
-        "foot_position",
-        "base_position",
-        "foot_contact",
-        "joint_torque",
-        "joint_velocity",
-        "phase",
-    ):
+    for name in (*STATE_NAMES, "phase"):  # the recorded policy's layout is every state and the phase
         assert counts[f"/a1/feedback/{name}"] == 26, name
     assert counts["/a1/policy_step"] == 26 and counts["/a1/joint_targets"] == 26
     # re-sends are rare once the policy answers; the episode's first sample may be re-sent while it starts up

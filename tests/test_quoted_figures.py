@@ -818,6 +818,16 @@ def _session13_after_rtf() -> tuple[str, str]:
     )
 
 
+def _session18_physics(lock: list[dict]) -> list[float]:
+    """Physics per control step in every lockstep configuration of session 18's runs."""
+    return [
+        run[k]["per_step_ms"]["physics"]
+        for run in lock
+        for k in run
+        if isinstance(run[k], dict) and "per_step_ms" in run[k]
+    ]
+
+
 def test_bench_results_quote_the_session_18_graph_goals_from_their_file():
     runs = _recorded("graph_session18_idle.json")
     text = " ".join((ROOT / "bench/RESULTS.md").read_text().split())
@@ -839,12 +849,7 @@ def test_bench_results_quote_the_session_18_graph_goals_from_their_file():
     assert f"LeanExecutor is {lock[0]['lean_vs_rclpy_executor']}x and {lock[1]['lean_vs_rclpy_executor']}x" in text
     slowest = min(t for t in lock[1]["filter_500hz"]["rtf_trials"])
     assert f"one separate trial of the second run ran at {slowest}x" in text
-    physics = [
-        run[k]["per_step_ms"]["physics"]
-        for run in lock
-        for k in run
-        if isinstance(run[k], dict) and "per_step_ms" in run[k]
-    ]
+    physics = _session18_physics(lock)
     assert f"in {min(physics)}-{max(physics)} ms in the graph" in text
     for side in ("separate", "composed"):
         (a, b) = (r[side]["latency_ms"] for r in real)
@@ -890,12 +895,7 @@ def test_readme_quotes_the_session_18_graph_figures_from_their_file():
     assert f"jitter p99 {min(jitter)}-{max(jitter)} ms (goal 2 ms)" in text
     ratios = [run["lean_vs_rclpy_executor"] for run in lock]
     assert f"{ratios[0]}x and {ratios[1]}x in session 18's runs" in text
-    physics = [
-        run[k]["per_step_ms"]["physics"]
-        for run in lock
-        for k in run
-        if isinstance(run[k], dict) and "per_step_ms" in run[k]
-    ]
+    physics = _session18_physics(lock)
     assert f"physics at {_session13_physics_span()} ms against {min(physics)}-{max(physics)} ms here" in text
     sep13, comp13 = _session13_after_rtf()
     assert f"ran lockstep at {sep13}x separate and {comp13}x composed" in text
