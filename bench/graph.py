@@ -56,19 +56,15 @@ def _env(tmp: Path) -> dict[str, str]:
     return env
 
 
+def _stack_command(tmp: Path, config: Path, *extra: str, filter_rate: float = 500.0) -> list[str]:
+    """`a1-stack run` of `config` with the benchmark policy filtering at `filter_rate`, its logs under `tmp`."""
+    policy = str(_policy_filtering_at(filter_rate, tmp))
+    launcher = [sys.executable, "-m", "a1_bringup.stack", "run", str(config)]
+    return [*launcher, "--policy", policy, "--log-dir", str(tmp / "logs"), *extra]
+
+
 def _stack(tmp: Path, config: Path, *extra: str, env: dict[str, str] | None = None, filter_rate: float = 500.0) -> str:
-    cmd = [
-        sys.executable,
-        "-m",
-        "a1_bringup.stack",
-        "run",
-        str(config),
-        "--policy",
-        str(_policy_filtering_at(filter_rate, tmp)),
-        "--log-dir",
-        str(tmp / "logs"),
-        *extra,
-    ]
+    cmd = _stack_command(tmp, config, *extra, filter_rate=filter_rate)
     subprocess.run(cmd, env=env or _env(tmp), capture_output=True, text=True, timeout=600, check=True)
     return (tmp / "logs" / "a1_sim.log").read_text()
 
@@ -110,9 +106,8 @@ def events_executor_trial(limit_s: float = 90.0) -> dict:
         tmp = Path(d)
         env = _env(tmp)
         env["A1_EXECUTOR"] = "events"
-        cmd = [sys.executable, "-m", "a1_bringup.stack", "run", str(CONFIG / "stack_lockstep.yaml")]
-        cmd += ["--policy", str(_policy_filtering_at(500.0, tmp)), "--log-dir", str(tmp / "logs")]
-        cmd += ["--duration", f"{EVENTS_EPISODE_S:g}", "--record", str(tmp / "bag")]
+        extra = ("--duration", f"{EVENTS_EPISODE_S:g}", "--record", str(tmp / "bag"))
+        cmd = _stack_command(tmp, CONFIG / "stack_lockstep.yaml", *extra)
         launcher = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
             code = launcher.wait(timeout=limit_s)

@@ -194,9 +194,11 @@ def _gait_case(task: TaskSpec, index: int, split: str) -> tuple[str, InitialPose
 @dataclass(frozen=True)
 class TaskKind:
     """What a sort of skill decides beyond its tasks' settings. Each layer that treats kinds differently keeps
-    one table keyed by kind name (training.rewards, training.evaluate, training.recipes, training.demos,
-    a1_saliency.metrics), and a test checks that every table names every kind: a new kind is one entry here
-    and one in each of those, and a missing one is an error, never another kind's behaviour."""
+    one table keyed by kind name, looked up through `for_kind` (training.rewards, training.evaluate,
+    training.recipes, training.demos, a1_saliency.metrics, experiments.comparison,
+    scripts.refresh_seeded_evaluations), and tests/test_task_kinds.py checks that every table names every kind:
+    a new kind is one entry here and one in each of those, and a missing one is an error, never another kind's
+    behaviour."""
 
     name: str
     has_gait: bool  # a contact schedule and a phase (its tasks name one)
