@@ -5,7 +5,6 @@ folder). Reading happens here; experiments/comparison.py only looks the data up.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -28,8 +27,7 @@ def read_policy(folder: Path) -> dict[str, Any]:
     }
 
 
-def load_policies(extra: Iterable[Path] = ()) -> Policies:
-    """Every folder under policies/ with a policy.json, and the `extra` folders (a study's settings elsewhere)."""
+def load_policies() -> Policies:
+    """Every folder under policies/ with a policy.json (a study's folders elsewhere: reproduction_page adds them)."""
     folders = {policy_key(p.parent): p.parent for p in POLICIES.glob("**/policy.json")}
-    folders |= {policy_key(folder): folder for folder in extra}
     return {key: read_policy(folders[key]) for key in sorted(folders)}
