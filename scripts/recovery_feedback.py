@@ -50,6 +50,12 @@ RUNS: dict[str, tuple[str, Path, Path, str]] = {
         DOCS / "key_plus_joint_velocity_eval.json",
         "the test poses tilted, moved and dropped",
     ),
+    "key + base position": (
+        "base position",
+        DOCS / "key_plus_base_position_log.csv",
+        DOCS / "key_plus_base_position_eval.json",
+        "the test poses tilted, moved and dropped",
+    ),
 }
 
 

@@ -994,10 +994,19 @@ def test_the_recovery_feedback_page_is_its_summary_rendered():
     text = (folder / "README.md").read_text()
     assert recovery_feedback.render(committed) in text
     runs = committed["runs"]
-    added = [runs[name] for name in ("key + base angular velocity", "key + joint velocity")]
+    added = [runs[name] for name in ("key + base angular velocity", "key + joint velocity", "key + base position")]
     # "Neither velocity is what the key state lacks": neither passed the key state's best, nor stood
     assert all(r["first_above_key_best"] is None and r["test_poses"] == "0/3" and r["drops"] == "0/20" for r in added)
+    prose = " ".join(text.split())
     assert (
         runs["full"]["first_above_key_best"] == 205_000
-        and "the full state had passed the key state's best by 205k" in text
+        and "the full state had passed the key state's best by 205k" in prose
     )
+    walls = {}
+    for name in ("key_plus_base_angular_velocity", "key_plus_joint_velocity", "key_plus_base_position"):
+        with open(folder / f"{name}_log.csv", newline="") as f:
+            last = list(csv.DictReader(f))[-1]
+        walls[name] = (int(last["env_steps"]), float(last["wall_s"]) / 3600)
+    first, second, third = walls.values()
+    assert f"{first[1]:.1f}" == f"{second[1]:.1f}" and f"{first[1]:.1f} h of wall time each" in prose
+    assert f"the third at {third[0] / 1e6:.2f}M (alone, {third[1]:.1f} h)" in prose
