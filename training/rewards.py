@@ -138,8 +138,7 @@ def _gait_terms(task: TaskSpec, ctx: StepContext, shared: dict[str, float], feet
     if task.one_sided:
         swing_error = np.minimum(swing_error, 0.0)
     speed = np.sqrt(np.square(ctx.foot_velocities[:, :2]).sum(1))
-    steps_per_cycle = ctx.gait_period * ctx.control_rate_hz
-    phi = (ctx.step % steps_per_cycle) / steps_per_cycle
+    phi = _gait_phase(ctx)
     wanted = reference_contact(_schedule(task), phi)
     return {
         "symmetric_foot_placement": rbf(ALPHA["symmetric_foot_placement"], feet_rel[:, :2].mean(axis=0)),
@@ -147,6 +146,12 @@ def _gait_terms(task: TaskSpec, ctx: StepContext, shared: dict[str, float], feet
         "yaw_velocity": rbf(ALPHA["yaw_velocity"], truth.base_angular_velocity[2]),
         "reference_foot_contact": 1.0 if np.array_equal(wanted, truth.foot_contacts) else 0.0,
     }
+
+
+def _gait_phase(ctx: StepContext) -> float:
+    """The gait phase in [0, 1) at the step, from the estimator's step count and the gait period."""
+    steps_per_cycle = ctx.gait_period * ctx.control_rate_hz
+    return (ctx.step % steps_per_cycle) / steps_per_cycle
 
 
 def _schedule(task: TaskSpec) -> str:
@@ -226,8 +231,7 @@ def _paper_gait_terms(task: TaskSpec, ctx: StepContext, shared: dict[str, float]
     over_feet = float(np.linalg.norm(truth.base_position[:2] - truth.foot_positions[:, :2].mean(axis=0)))
     foot_speed = np.sqrt(np.square(ctx.foot_velocities[:, :2]).sum(axis=1))
     swing_error = (truth.foot_positions[:, 2] - PAPER_SWING_HEIGHT) / PAPER_SWING_HEIGHT * foot_speed
-    steps_per_cycle = ctx.gait_period * ctx.control_rate_hz
-    phase = (ctx.step % steps_per_cycle) / steps_per_cycle
+    phase = _gait_phase(ctx)
     return {
         "velocity_x": phi(task.desired_velocity - float(velocity[0]), scale),
         "velocity_y": phi(float(velocity[1]), scale),

@@ -151,9 +151,7 @@ def heading_error_deg(velocity_xy: np.ndarray, desired_xy: np.ndarray) -> float:
 
 def task_metrics(traj: Trajectory, task: str) -> dict[str, float]:
     """The five metrics of the task, their mean as `overall`, and a few descriptive extras."""
-    if task not in TASKS:
-        raise ValueError(f"unknown task '{task}'; choose one of {', '.join(TASKS)}")
-    kind = kind_metrics(task)
+    kind = kind_metrics(task)  # refuses an unknown task
     out = kind.compute(traj, TASKS[task])
     out["overall"] = float(np.mean([out[n] for n in kind.names]))
     return out
