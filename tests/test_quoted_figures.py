@@ -1010,3 +1010,31 @@ def test_the_recovery_feedback_page_is_its_summary_rendered():
     first, second, third = walls.values()
     assert f"{first[1]:.1f}" == f"{second[1]:.1f}" and f"{first[1]:.1f} h of wall time each" in prose
     assert f"the third at {third[0] / 1e6:.2f}M (alone, {third[1]:.1f} h)" in prose
+
+
+def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_again():
+    import numpy as np
+
+    from scripts import heading_drift
+
+    folder = ROOT / "docs/trot_heading"
+    committed = json.loads((folder / "summary.json").read_text())
+    assert list(committed["policies"]) == list(heading_drift.POLICIES)
+    text = (folder / "README.md").read_text()
+    assert heading_drift.render(committed) in text
+    # the summary follows from the policies as committed: one start of the key-state trot, rolled out again
+    policy = "policies/scratch/trot_key_sigma05"
+    yaw, case = heading_drift.yaw_track(policy, 3)
+    figures = committed["policies"][policy]
+    assert [round(float(yaw[25 * s]), 2) for s in range(1, 11)] == figures["yaw_deg_each_second"][3]
+    assert round(case["metrics"]["heading_error_deg"], 1) == figures["heading_error_deg"][3]
+    # the prose's figures
+    prose = " ".join(text.split())
+    key, seeded = figures, committed["policies"]["policies/seeded/trot_key"]
+    tracks = np.array(key["yaw_deg_each_second"])
+    assert key["turning_right"] == 10 and "turns right from every start (10/10)" in prose
+    assert f"{np.median(tracks[:, 0]):.1f} deg after 1 s, {np.median(tracks[:, 1]):.0f} deg after 2 s" in prose
+    assert f"slower ({np.median(key['turn_rate_deg_s']):.1f} deg/s)" in prose
+    assert f"({np.median(key['early_turn_rate_deg_s']):.1f} deg/s) it still pays" in prose
+    assert f"{key['yaw_rate_term_at_median']['early']:.2f} of its most" in prose
+    assert seeded["successes"] == 10 and f"{np.median(np.array(seeded['yaw_deg_each_second'])[:, -1]):.1f} deg" in prose

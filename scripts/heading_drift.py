@@ -1,0 +1,148 @@
+"""How each trot turns away from its start heading: a steady turn the policy cannot see, or a start transient?
+
+  python -m scripts.heading_drift --out docs/trot_heading
+
+Rolls every listed trot out from its task's 10 held-out test starts (the starts eval.json reports) and records
+the base yaw relative to the start, once a second. A policy whose inputs carry no yaw feedback (no base angular
+velocity, no world position) cannot tell that it turns, so a gait that is a little asymmetric walks a circle:
+the figures say whether the heading error the trot criterion reads comes from such a steady turn, from every
+start alike, or from the first second. Writes `summary.json`, `yaw.png` and the README table, rendered from the
+summary alone (`render`, which a test holds the committed README to; a test also rolls one case again).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+from a1_core.controller import PolicyController
+from a1_core.rotations import yaw_of
+
+from training.evaluate import run_case
+from training.rewards import PAPER_SCALE, phi
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs/trot_heading"
+POLICIES = (
+    "policies/scratch/trot_full_sigma05",
+    "policies/scratch/trot_key_sigma05",
+    "policies/scratch/trot_irrelevant",
+    "policies/crossq/trot_full_sigma05",
+    "policies/seeded/trot_full",
+    "policies/seeded/trot_key",
+)
+# inputs from which a policy can tell that it turns: the yaw rate, or its world position drifting sideways
+YAW_FEEDBACK = ("base_angular_velocity", "base_position")
+STEADY_FROM = 4.0  # s: the turn rate is fitted from here to the end, once the trot has reached its speed
+SHOWN_AT = (1, 2, 4, 10)  # s: the yaw columns of the table
+TEST_STARTS = 10
+
+
+def yaw_track(policy: str, index: int) -> tuple[np.ndarray, dict]:
+    """Yaw relative to the start (deg, unwrapped) at every control step of test start `index`, and its case."""
+    controller = PolicyController.load(ROOT / policy)
+    case, record = run_case(controller, index)
+    yaw = np.degrees(np.unwrap([yaw_of(t.base_orientation) for t in record.truths]))
+    return yaw - yaw[0], case
+
+
+def summarize_policy(policy: str) -> dict:
+    meta = json.loads((ROOT / policy / "policy.json").read_text())
+    rate_hz = meta["estimator"]["control_rate_hz"]
+    tracks, cases = zip(*(yaw_track(policy, i) for i in range(TEST_STARTS)), strict=True)
+    seconds = range(1, int((len(tracks[0]) - 1) / rate_hz) + 1)
+    steady = int(STEADY_FROM * rate_hz)
+    turn_rates = [float(np.polyfit(np.arange(steady, len(t)) / rate_hz, t[steady:], 1)[0]) for t in tracks]
+    # the mean rate while it gathers speed, from 1 s to STEADY_FROM
+    early_rates = [(t[steady] - t[int(rate_hz)]) / (STEADY_FROM - 1.0) for t in tracks]
+    states = meta["layout"]["states"]
+    return {
+        "states": states,
+        "yaw_feedback": [s for s in YAW_FEEDBACK if s in states],
+        "yaw_deg_each_second": [[round(float(t[int(s * rate_hz)]), 2) for s in seconds] for t in tracks],
+        "turn_rate_deg_s": [round(r, 2) for r in turn_rates],
+        "turning_right": sum(r < 0 for r in turn_rates),
+        "early_turn_rate_deg_s": [round(float(r), 2) for r in early_rates],
+        # what the reward's yaw-rate term pays at the median of each rate: how little a steady turn costs it
+        "yaw_rate_term_at_median": {
+            "early": round(phi(np.radians(float(np.median(early_rates))), PAPER_SCALE["yaw_rate"]), 3),
+            "steady": round(phi(np.radians(float(np.median(turn_rates))), PAPER_SCALE["yaw_rate"]), 3),
+        },
+        "heading_error_deg": [round(c["metrics"]["heading_error_deg"], 1) for c in cases],
+        "mean_forward_velocity": [round(c["metrics"]["mean_forward_velocity"], 3) for c in cases],
+        "successes": sum(c["success"] for c in cases),
+    }
+
+
+def summarize() -> dict:
+    policies = {}
+    for policy in POLICIES:
+        print(f"rolling {policy} out from {TEST_STARTS} test starts", flush=True)
+        policies[policy] = summarize_policy(policy)
+    return {"steady_from_s": STEADY_FROM, "policies": policies}
+
+
+def render(summary: dict) -> str:
+    yaw_heads = " | ".join(f"yaw at {t} s" for t in SHOWN_AT)
+    rows = [
+        f"| policy | yaw feedback among its inputs | {yaw_heads} | turn rate after {summary['steady_from_s']:g} s, "
+        "deg/s (min to max) | turning right | rate from 1 s to that, deg/s | yaw-rate term at the two rates "
+        "(before; after) | heading error, deg | criterion |",
+        "| --- | --- | " + "--- | " * len(SHOWN_AT) + "--- | --- | --- | --- | --- | --- |",
+    ]
+    for policy, r in summary["policies"].items():
+        rates = r["turn_rate_deg_s"]
+        tracks = np.array(r["yaw_deg_each_second"])
+        term = r["yaw_rate_term_at_median"]
+        yaws = " | ".join(f"{np.median(tracks[:, t - 1]):.1f}" for t in SHOWN_AT)
+        rows.append(
+            f"| `{policy}` | {', '.join(r['yaw_feedback']) or 'none'} | {yaws} | {np.median(rates):.1f} "
+            f"({min(rates):.1f} to {max(rates):.1f}) | {r['turning_right']}/{len(rates)} | "
+            f"{np.median(r['early_turn_rate_deg_s']):.1f} | {term['early']:.2f}; {term['steady']:.2f} | "
+            f"{np.median(r['heading_error_deg']):.1f} | {r['successes']}/{len(rates)} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
+def plot(summary: dict, out: Path) -> None:
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for n, (policy, r) in enumerate(summary["policies"].items()):
+        tracks = np.array(r["yaw_deg_each_second"])
+        seconds = np.arange(0, tracks.shape[1] + 1)
+        tracks = np.hstack([np.zeros((len(tracks), 1)), tracks])
+        colour = f"C{n}"
+        ax.plot(seconds, np.median(tracks, 0), color=colour, label=policy.removeprefix("policies/"))
+        ax.fill_between(seconds, tracks.min(0), tracks.max(0), color=colour, alpha=0.15)
+    ax.axhspan(-15, 15, color="grey", alpha=0.1, label="within 15 deg of the start heading")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("yaw from the start heading (deg)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, default=DOCS)
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    summary = summarize()
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    plot(summary, args.out / "yaw.png")
+    readme = args.out / "README.md"
+    text = readme.read_text() if readme.exists() else "<!-- table:start -->\n<!-- table:end -->\n"
+    head, _, rest = text.partition("<!-- table:start -->\n")
+    _, _, tail = rest.partition("<!-- table:end -->")
+    readme.write_text(f"{head}<!-- table:start -->\n{render(summary)}<!-- table:end -->{tail}")
+    print(f"wrote {args.out}/summary.json, yaw.png, README.md")
+
+
+if __name__ == "__main__":
+    main()
