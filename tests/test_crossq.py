@@ -212,3 +212,50 @@ def test_droq_keeps_target_critics_that_trail_by_tau_and_the_recipe_sets_its_rat
     cfg = droq_config(task="trot", states="key")
     assert (cfg.updates_per_step, cfg.sac.policy_delay, cfg.sac.algorithm) == (20.0, 20, "droq")
     assert droq_config(task="trot", states="key", updates_per_step=5).sac.policy_delay == 5
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("update_path", ["manual", "autograd"])
+def test_the_paper_recipes_sac_learns_the_same_bandit(update_path):
+    """The bandit of the CrossQ test, learned by SAC with the paper recipe's learner (AdamW with weight decay,
+    the authors' initialisation, temperature bounds, twin target critics) on both update paths: the hand-written
+    one the recipe runs and the autograd definition. Faster settings than the recipe's (lr, width) so it learns
+    in 1000 batches, and three critic-only updates before each full one: with one actor step per critic step
+    (the recipe's), the actor chases critics that have not yet learned the action's effect, and after 4000
+    batches the critics still rate every action alike (CrossQ's test delays its actor 3 steps, DroQ's takes 2
+    critic steps per batch, for the same reason)."""
+    from dataclasses import replace
+
+    from training.recipes import paper_config
+
+    torch.manual_seed(1)
+    generator = torch.Generator().manual_seed(2)
+    best = torch.linspace(-0.6, 0.6, 12)
+    recipe = paper_config(task="trot", states="key").sac
+    assert (recipe.optimizer, recipe.init, recipe.update_path) == ("adamw", "paper", "manual")
+    config = replace(
+        recipe, hidden=(64, 64), lr=1e-3, smoothing_coef=0.0, initial_alpha=0.05, alpha_min=0.01, alpha_max=0.05,
+        update_path=update_path,
+    )  # fmt: skip
+    agent = make_agent(4, -torch.ones(12), torch.ones(12), config)
+    assert type(agent) is SAC
+    for _ in range(1000):
+        obs = torch.randn(128, 4, generator=generator)
+        with torch.no_grad():
+            action = agent.actor.sample(obs)[0]
+        reward = -(action - best).square().sum(-1)
+        batch = Batch(obs, action, reward, obs, torch.ones(128), torch.zeros(128, 12), torch.zeros(128, 3))
+        for _ in range(3):
+            agent.update(batch, actor=False)
+        agent.update(batch)
+    probe = torch.randn(256, 4, generator=generator)
+    with torch.no_grad():
+        # the known answer is for the policy SAC learns, a stochastic one: its samples' mean is `best`
+        samples = torch.stack([agent.actor.sample(probe)[0] for _ in range(64)]).mean(0)
+        value_at_best = float(agent.critic(probe, best.expand(256, 12)).min(0).values.mean())
+        aside = best + 0.15 * torch.tensor([1.0, -1.0] * 6)
+        value_aside = float(agent.critic(probe, aside.expand(256, 12)).min(0).values.mean())
+    assert float((samples.mean(0) - best).abs().max()) < 0.1  # the best action, on average over states
+    assert float((samples - best).abs().max()) < 0.3  # and in every probed state
+    assert abs(value_at_best) < 0.15
+    assert abs(value_aside + 0.27) < 0.15

@@ -209,6 +209,32 @@ def _terms_rows(run) -> list[dict[str, str]]:
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("recipe", ["paper", "crossq", "droq"])
+def test_a_short_run_of_each_recipe_from_scratch_raises_the_trots_return(tmp_path, recipe):
+    """End to end on the real task (trot, full state, 8000 steps, about a minute each idle): environment, replay,
+    updates and the exported policy together. The first two epochs act at random (the start steps); after six
+    epochs of learning the episodes of the stochastic policy score well above them: at random the robot falls
+    within half a second, and a policy that stays up longer is paid for every step it does."""
+    ratio = {"updates_per_step": 2} if recipe == "droq" else {}  # DroQ's ratio, small for a minute
+    cfg = recipe_config(
+        recipe, task="trot", states="full", seed=3, learner_threads=1, epoch_overlap=True, velocity_sigma=0.5,
+        **ratio,
+    )  # fmt: skip
+    if recipe == "crossq":
+        cfg = replace(cfg, sac=replace(cfg.sac, renorm_warmup=1000))
+    cfg = replace(
+        cfg, epoch_steps=1000, start_steps=1000, total_steps=8000, replay_capacity=20_000, checkpoint_every=100_000,
+        test_episodes=1,
+    )  # fmt: skip
+    Trainer(cfg, tmp_path / "run", "test").run()
+    rows = _log_rows(tmp_path / "run")
+    returns = [float(r["return_mean"]) for r in rows]
+    assert len(rows) == 8 and [int(r["updates"]) for r in rows[:1]] == [0]
+    at_random, learned = np.mean(returns[:2]), np.mean(returns[-3:])
+    assert learned > 1.5 * at_random, returns
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "overlap, recipe",
     [(False, "paper"), (True, "paper"), (True, "crossq"), (True, "droq")],
