@@ -788,8 +788,17 @@ def test_readme_quotes_the_recorded_executor_and_live_saliency_figures():
     graph = json.loads((ROOT / "bench/recorded/graph_session11_idle_before_after.json").read_text())
     ratios = [graph[run]["graph_lockstep"]["lean_vs_rclpy_executor"] for run in ("after_1", "after_2")]
     assert f"it ran {ratios[0]}x and {ratios[1]}x as fast as rclpy's SingleThreadedExecutor" in text
-    cost = json.loads((ROOT / "bench/recorded/graph_realtime_idle.json").read_text())["live_saliency_ms_per_step"]
-    assert f"(`graph_realtime`: median {cost['median']} ms, p99 {cost['p99']} ms on the idle" in text
+    before = json.loads((ROOT / "bench/recorded/graph_realtime_idle.json").read_text())["live_saliency_ms_per_step"]
+    now = [_recorded("graph_session18_idle.json")[r]["graph_realtime"] for r in ("run_1", "run_2")]
+    cost = [r["live_saliency_ms_per_step"] for r in now]
+    assert (
+        f"(`graph_realtime`: median {cost[0]['median']} ms and {cost[1]['median']} ms, p99 {cost[0]['p99']} ms and "
+        f"{cost[1]['p99']} ms in session 18's two idle runs" in text
+    )
+    assert f"{before['median']} ms and {before['p99']} ms on the machine before" in text
+    live = [r["composed_with_live_saliency"]["period_jitter_ms"]["p99"] for r in now]
+    goal = now[0]["goal"]["jitter_p99_ms"]
+    assert min(live) > goal and f"jitter p99 was {live[0]} ms and {live[1]} ms, over the goal" in text
 
 
 def test_training_readme_shows_the_scripted_gaits_table_as_generated():
