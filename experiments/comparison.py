@@ -157,6 +157,12 @@ def family_summaries(summaries: dict[str, dict], prefix: str) -> dict[str, dict]
     return {name: s for name, s in summaries.items() if not any(name.startswith(p) for p in prefixes)}
 
 
+def _successes(key: dict, full: dict) -> str:
+    """How often each policy met its task's criterion in the two cells: an s_key near 100% says little when the
+    key policy fails where the full one succeeds."""
+    return f"criterion met: key {key['successes']}/{key['runs']}, full {full['successes']}/{full['runs']}"
+
+
 def s_key(key: dict, full: dict, task: str) -> float | None:
     """The paper's s_key of two study cells: the mean over the task's five metrics of key / full (None when a
     cell lacks one of them)."""
@@ -245,7 +251,8 @@ def _family_rows(summaries: dict[str, dict], family: str, policies: Policies) ->
                 {
                     "figure": f"key vs full (s_key), {task}",
                     "paper": pct(PAPER["key_vs_full_s_key"][task]),
-                    "project": f"{pct(value)} ({_overall_ratio(flat_key, flat_full)}{flat_key['runs']} episodes, flat)",
+                    "project": f"{pct(value)} ({_overall_ratio(flat_key, flat_full)}{flat_key['runs']} episodes, flat; "
+                    f"{_successes(flat_key, flat_full)})",
                     "difference": f"{100 * (value - PAPER['key_vs_full_s_key'][task]):+.1f} points",
                 }
             )
