@@ -1,18 +1,21 @@
 """The paper recipe's end-to-end training speed on this machine: environment steps per second and the
 hours 1M environment steps take, with the learner on two threads against one (the baseline, in the same
 run), with --overlap (updates beside the collection), and for the crossq and droq recipes (always overlapped;
-droq at its publication's 20 critic updates per environment step).
+droq at its publication's 20 critic updates per environment step), against stable-baselines3's SAC stepping the
+same environment in the same run (its own loop: one update per step, collection and updates in turn).
 
 Each configuration trains a real paper-recipe run for three 2000-step epochs (updates from the
 second), so the figures include collection with the stochastic policy, the test episodes, replay
 sampling and the epoch loop's idle hand-overs. Early policies fall within ~10 steps, so collection
-here resets far more often than a trained gait's 250-step episodes do.
+here resets far more often than a trained gait's 250-step episodes do. DroQ's epochs are 250 steps (its
+20 updates per step make a 2000-step epoch take over ten minutes here); the rate is per step either way.
 """
 
 from __future__ import annotations
 
 import csv
 import tempfile
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -22,9 +25,17 @@ from training.train import Trainer
 EPOCH = 2000
 
 
-def _measure(threads: int, overlap: bool = False, recipe: str = "paper") -> dict[str, float]:
+def _rates(steps: int, seconds: float) -> dict[str, float]:
+    return {
+        "env_steps_per_s_end_to_end": round(steps / seconds, 1),
+        "hours_to_1M_steps": round(1e6 / (steps / seconds) / 3600, 2),
+        "hours_to_2_5M_steps": round(2.5e6 / (steps / seconds) / 3600, 2),
+    }
+
+
+def _measure(threads: int, overlap: bool = False, recipe: str = "paper", epoch: int = EPOCH) -> dict[str, float]:
     cfg = recipe_config(recipe, task="trot", states="full", seed=0, learner_threads=threads, epoch_overlap=overlap)
-    cfg = replace(cfg, epoch_steps=EPOCH, start_steps=EPOCH, total_steps=3 * EPOCH, checkpoint_every=10**9)
+    cfg = replace(cfg, epoch_steps=epoch, start_steps=epoch, total_steps=3 * epoch, checkpoint_every=10**9)
     cfg = replace(cfg, test_episodes=4)  # the same test load for every recipe
     with tempfile.TemporaryDirectory() as folder:
         Trainer(cfg, Path(folder) / "run", "bench").run()
@@ -34,25 +45,49 @@ def _measure(threads: int, overlap: bool = False, recipe: str = "paper") -> dict
     steps = sum(int(r["env_steps"]) - int(p["env_steps"]) for p, r in zip(rows, learning, strict=False))
     collect_s = sum(float(r["collect_s"]) for r in learning)  # with --overlap this includes the updates
     update_s = sum(float(r["update_s"]) for r in learning)
-    end_to_end = steps / (collect_s + update_s)
-    return {
-        "env_steps_per_s_collecting": round(steps / collect_s, 1),
-        "env_steps_per_s_end_to_end": round(end_to_end, 1),
-        "hours_to_1M_steps": round(1e6 / end_to_end / 3600, 2),
-        "hours_to_2_5M_steps": round(2.5e6 / end_to_end / 3600, 2),
-    }
+    return {"env_steps_per_s_collecting": round(steps / collect_s, 1), **_rates(steps, collect_s + update_s)}
+
+
+def _sb3_end_to_end(threads: int = 2) -> dict[str, float]:
+    """stable-baselines3's SAC on the paper recipe's trot environment, at the recipe's batch, width, rates and
+    discount: an epoch of random steps to fill its buffer, then two epochs' steps with one update each, timed.
+    Its rewards are unscaled and it runs no test episodes; neither changes what a step costs much."""
+    import torch
+    from stable_baselines3 import SAC as SB3SAC
+
+    from training.env import make_env
+
+    cfg = recipe_config("paper", task="trot", states="full", seed=0)
+    torch.set_num_threads(threads)
+    model = SB3SAC(
+        "MlpPolicy", make_env(cfg, 0), learning_starts=EPOCH, batch_size=cfg.sac.batch_size, buffer_size=10 * EPOCH,
+        learning_rate=cfg.sac.lr, tau=cfg.sac.tau, gamma=cfg.sac.discount, train_freq=1, gradient_steps=1,
+        policy_kwargs={"net_arch": list(cfg.sac.hidden)}, device="cpu", seed=0, verbose=0,
+    )  # fmt: skip
+    model.learn(EPOCH)
+    start = time.perf_counter()
+    model.learn(2 * EPOCH, reset_num_timesteps=False)
+    return _rates(2 * EPOCH, time.perf_counter() - start)
 
 
 def paper_recipe() -> dict[str, object]:
     two, one, overlapped = _measure(2), _measure(1), _measure(1, overlap=True)
     crossq = _measure(1, overlap=True, recipe="crossq")
-    droq = _measure(1, overlap=True, recipe="droq")
+    droq = _measure(1, overlap=True, recipe="droq", epoch=EPOCH // 8)
+    sb3 = _sb3_end_to_end(threads=2)
     return {
         "learner_2_threads": two,
         "learner_1_thread": one,
         "overlap_1_thread": overlapped,
         "crossq_overlap_1_thread": crossq,
         "droq_overlap_1_thread": droq,
+        "sb3_sac_2_threads": sb3,
+        "end_to_end_ratio_paper_2_threads_vs_sb3": round(
+            two["env_steps_per_s_end_to_end"] / sb3["env_steps_per_s_end_to_end"], 2
+        ),
+        "end_to_end_ratio_paper_overlap_vs_sb3": round(
+            overlapped["env_steps_per_s_end_to_end"] / sb3["env_steps_per_s_end_to_end"], 2
+        ),
         "end_to_end_ratio_droq_vs_paper_overlap": round(
             droq["env_steps_per_s_end_to_end"] / overlapped["env_steps_per_s_end_to_end"], 2
         ),
@@ -67,4 +102,5 @@ def paper_recipe() -> dict[str, object]:
         ),
         "goal_env_steps_per_s": 140,
         "epoch_steps": EPOCH,
+        "droq_epoch_steps": EPOCH // 8,
     }
