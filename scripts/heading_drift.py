@@ -21,6 +21,7 @@ import numpy as np
 from a1_core.controller import PolicyController
 from a1_core.rotations import yaw_of
 
+from scripts.generated_table import write_table
 from training.evaluate import run_case
 from training.rewards import PAPER_SCALE, phi
 
@@ -137,10 +138,7 @@ def main() -> None:
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     plot(summary, args.out / "yaw.png")
     readme = args.out / "README.md"
-    text = readme.read_text() if readme.exists() else "<!-- table:start -->\n<!-- table:end -->\n"
-    head, _, rest = text.partition("<!-- table:start -->\n")
-    _, _, tail = rest.partition("<!-- table:end -->")
-    readme.write_text(f"{head}<!-- table:start -->\n{render(summary)}<!-- table:end -->{tail}")
+    write_table(readme, render(summary))
     print(f"wrote {args.out}/summary.json, yaw.png, README.md")
 
 

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import matplotlib
 
+from scripts.generated_table import write_table
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
@@ -133,10 +135,7 @@ def main() -> None:
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     plot(summary, args.out / "learning_curves.png")
     readme = args.out / "README.md"
-    text = readme.read_text() if readme.exists() else "<!-- table:start -->\n<!-- table:end -->\n"
-    head, _, rest = text.partition("<!-- table:start -->\n")
-    _, _, tail = rest.partition("<!-- table:end -->")
-    readme.write_text(f"{head}<!-- table:start -->\n{render(summary)}<!-- table:end -->{tail}")
+    write_table(readme, render(summary))
     print(f"wrote {args.out}/summary.json, learning_curves.png, README.md")
 
 

@@ -83,6 +83,17 @@ def _bandit_batch(n: int, generator: torch.Generator, best: torch.Tensor) -> Bat
     return Batch(obs, action, reward, obs, torch.ones(n), torch.zeros(n, 12), torch.zeros(n, 3))
 
 
+def _learn_online(agent, generator: torch.Generator, best: torch.Tensor, learn, batches: int = 1000) -> None:
+    """Online on the bandit: each batch is the actor's own samples, with Q(s, a) = -||a - best||^2 as reward;
+    `learn(batch)` is the learner's step on it."""
+    for _ in range(batches):
+        obs = torch.randn(128, 4, generator=generator)
+        with torch.no_grad():
+            action = agent.actor.sample(obs)[0]
+        reward = -(action - best).square().sum(-1)
+        learn(Batch(obs, action, reward, obs, torch.ones(128), torch.zeros(128, 12), torch.zeros(128, 3)))
+
+
 @pytest.mark.slow
 def test_crossq_learns_a_bandit_whose_best_action_and_value_are_known():
     """Online: the actor's own samples are the data. Q(s, a) = -||a - best||^2, so the best action is
@@ -97,12 +108,7 @@ def test_crossq_learns_a_bandit_whose_best_action_and_value_are_known():
         renorm_warmup=300,
     )  # fmt: skip
     agent = CrossQ(4, -torch.ones(12), torch.ones(12), config)
-    for _ in range(1000):
-        obs = torch.randn(128, 4, generator=generator)
-        with torch.no_grad():
-            action = agent.actor.sample(obs)[0]
-        reward = -(action - best).square().sum(-1)
-        agent.update(Batch(obs, action, reward, obs, torch.ones(128), torch.zeros(128, 12), torch.zeros(128, 3)))
+    _learn_online(agent, generator, best, agent.update)
     probe = torch.randn(256, 4, generator=generator)
     with torch.no_grad():
         mean_action = agent.actor.deterministic(probe)
@@ -180,14 +186,12 @@ def test_droq_learns_the_same_bandit():
     )  # fmt: skip
     agent = make_agent(4, -torch.ones(12), torch.ones(12), config)
     assert isinstance(agent, DroQ)
-    for _ in range(1000):
-        obs = torch.randn(128, 4, generator=generator)
-        with torch.no_grad():
-            action = agent.actor.sample(obs)[0]
-        reward = -(action - best).square().sum(-1)
-        batch = Batch(obs, action, reward, obs, torch.ones(128), torch.zeros(128, 12), torch.zeros(128, 3))
+
+    def twice(batch: Batch) -> None:
         for _ in range(2):
             agent.update(batch)
+
+    _learn_online(agent, generator, best, twice)
     probe = torch.randn(256, 4, generator=generator)
     with torch.no_grad():
         mean_action = agent.actor.deterministic(probe)
@@ -239,15 +243,13 @@ def test_the_paper_recipes_sac_learns_the_same_bandit(update_path):
     )  # fmt: skip
     agent = make_agent(4, -torch.ones(12), torch.ones(12), config)
     assert type(agent) is SAC
-    for _ in range(1000):
-        obs = torch.randn(128, 4, generator=generator)
-        with torch.no_grad():
-            action = agent.actor.sample(obs)[0]
-        reward = -(action - best).square().sum(-1)
-        batch = Batch(obs, action, reward, obs, torch.ones(128), torch.zeros(128, 12), torch.zeros(128, 3))
+
+    def critics_first(batch: Batch) -> None:
         for _ in range(3):
             agent.update(batch, actor=False)
         agent.update(batch)
+
+    _learn_online(agent, generator, best, critics_first)
     probe = torch.randn(256, 4, generator=generator)
     with torch.no_grad():
         # the known answer is for the policy SAC learns, a stochastic one: its samples' mean is `best`

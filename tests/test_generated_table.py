@@ -1,0 +1,14 @@
+"""The generated pages' table writer keeps the prose around the table."""
+
+from __future__ import annotations
+
+from scripts.generated_table import write_table
+
+
+def test_the_table_is_replaced_between_its_markers_and_the_prose_around_it_is_kept(tmp_path):
+    readme = tmp_path / "README.md"
+    write_table(readme, "| a |\n")
+    assert readme.read_text() == "<!-- table:start -->\n| a |\n<!-- table:end -->\n"
+    readme.write_text("# Title\n\nBefore.\n\n" + readme.read_text() + "\nAfter.\n")
+    write_table(readme, "| b |\n| c |\n")
+    assert readme.read_text() == "# Title\n\nBefore.\n\n<!-- table:start -->\n| b |\n| c |\n<!-- table:end -->\n\nAfter.\n"
