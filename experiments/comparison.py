@@ -159,8 +159,10 @@ def family_summaries(summaries: dict[str, dict], prefix: str) -> dict[str, dict]
 
 def _successes(key: dict, full: dict) -> str:
     """How often each policy met its task's criterion in the two cells: an s_key near 100% says little when the
-    key policy fails where the full one succeeds."""
-    return f"criterion met: key {key['successes']}/{key['runs']}, full {full['successes']}/{full['runs']}"
+    key policy fails where the full one succeeds (nothing for cells summarised without the count)."""
+    if "successes" not in key or "successes" not in full:
+        return ""
+    return f"; criterion met: key {key['successes']}/{key['runs']}, full {full['successes']}/{full['runs']}"
 
 
 def s_key(key: dict, full: dict, task: str) -> float | None:
@@ -251,7 +253,7 @@ def _family_rows(summaries: dict[str, dict], family: str, policies: Policies) ->
                 {
                     "figure": f"key vs full (s_key), {task}",
                     "paper": pct(PAPER["key_vs_full_s_key"][task]),
-                    "project": f"{pct(value)} ({_overall_ratio(flat_key, flat_full)}{flat_key['runs']} episodes, flat; "
+                    "project": f"{pct(value)} ({_overall_ratio(flat_key, flat_full)}{flat_key['runs']} episodes, flat"
                     f"{_successes(flat_key, flat_full)})",
                     "difference": f"{100 * (value - PAPER['key_vs_full_s_key'][task]):+.1f} points",
                 }

@@ -27,12 +27,12 @@ def random_batch(n: int, seed: int) -> Batch:
     )
 
 
-def twin_learners(**options) -> tuple[SAC, SAC]:
+def twin_learners(positions: tuple[int, ...] | None = None, **options) -> tuple[SAC, SAC]:
     config = SACConfig(initial_alpha=0.2, smoothing_coef=0.5, update_path="manual", **options)
     lo, hi = -torch.linspace(0.5, 3.0, 12), torch.linspace(0.5, 1.5, 12)
     torch.manual_seed(3)
-    manual = SAC(OBS, lo, hi, config)
-    reference = SAC(OBS, lo, hi, dataclasses.replace(config, update_path="autograd"))
+    manual = SAC(OBS, lo, hi, config, positions)
+    reference = SAC(OBS, lo, hi, dataclasses.replace(config, update_path="autograd"), positions)
     reference.load_state_dict(copy.deepcopy(manual.state_dict()))
     with torch.no_grad():  # log-stds from small to past the upper clamp (2), so its gradient mask is exercised
         manual.actor.net[-1].bias[12:] = reference.actor.net[-1].bias[12:] = torch.linspace(-5.0, 3.0, 12)
@@ -47,11 +47,19 @@ def assert_same_gradients(first: torch.nn.Module, second: torch.nn.Module) -> No
 
 
 @pytest.mark.parametrize(
-    "options, with_demo",
-    [({}, False), ({"bc_weight": 4.0, "q_filter": True}, True), ({"bc_weight": 8.0, "q_filter": False}, True)],
+    "options, with_demo, positions",
+    [
+        ({}, False, None),
+        ({"bc_weight": 4.0, "q_filter": True}, True, None),
+        ({"bc_weight": 8.0, "q_filter": False}, True, None),
+        ({}, False, (0, 1, 2, 5, 8, 13, 19)),  # an actor on 7 of the 20 values its critics see
+    ],
+    ids=["sac", "bc_q_filter", "bc", "asymmetric"],
 )
-def test_manual_update_has_autograds_gradients_losses_and_noise(options, with_demo):
-    manual, reference = twin_learners(**options)
+def test_manual_update_has_autograds_gradients_losses_and_noise(options, with_demo, positions):
+    manual, reference = twin_learners(positions, **options)
+    if positions is not None:
+        assert manual.actor.obs_dim == len(positions) and manual.critic.w1.shape[0] == OBS + 12
     batch, demo = random_batch(96, seed=1), (random_batch(32, seed=2) if with_demo else None)
     torch.manual_seed(7)
     ours = manual.update(batch, demo=demo)

@@ -11,4 +11,5 @@ def test_the_table_is_replaced_between_its_markers_and_the_prose_around_it_is_ke
     assert readme.read_text() == "<!-- table:start -->\n| a |\n<!-- table:end -->\n"
     readme.write_text("# Title\n\nBefore.\n\n" + readme.read_text() + "\nAfter.\n")
     write_table(readme, "| b |\n| c |\n")
-    assert readme.read_text() == "# Title\n\nBefore.\n\n<!-- table:start -->\n| b |\n| c |\n<!-- table:end -->\n\nAfter.\n"
+    expected = "# Title\n\nBefore.\n\n<!-- table:start -->\n| b |\n| c |\n<!-- table:end -->\n\nAfter.\n"
+    assert readme.read_text() == expected

@@ -175,10 +175,12 @@ def test_paper_recipe_refuses_the_flags_it_fixes(tmp_path, capsys):
     assert not (tmp_path / "run").exists()
 
 
-def _small(total: int, overlap: bool = False, recipe: str = "paper"):
+def _small(total: int, overlap: bool = False, recipe: str = "paper", critic_states: str | None = None):
     """The paper (or crossq) recipe shrunk to seconds: 100-step epochs, one test episode."""
     threads = 1 if overlap else 2
     ratio = {"updates_per_step": 2} if recipe == "droq" else {}  # DroQ's ratio, small for seconds
+    if critic_states is not None:
+        ratio["critic_states"] = critic_states
     cfg = recipe_config(
         recipe, task="trot", states="key", seed=3, learner_threads=threads, epoch_overlap=overlap, **ratio
     )
@@ -236,16 +238,23 @@ def test_a_short_run_of_each_recipe_from_scratch_raises_the_trots_return(tmp_pat
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "overlap, recipe",
-    [(False, "paper"), (True, "paper"), (True, "crossq"), (True, "droq")],
-    ids=["alternating", "overlapped", "crossq", "droq"],
+    "overlap, recipe, critic_states",
+    [
+        (False, "paper", None),
+        (True, "paper", None),
+        (True, "crossq", None),
+        (True, "droq", None),
+        (True, "paper", "full"),
+    ],
+    ids=["alternating", "overlapped", "crossq", "droq", "full_state_critics"],
 )
-def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, overlap, recipe):
+def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, overlap, recipe, critic_states):
     straight, interrupted = tmp_path / "straight", tmp_path / "interrupted"
-    Trainer(_small(450, overlap, recipe), straight, "test").run()
-    Trainer(_small(250, overlap, recipe), interrupted, "test").run()  # stops (and saves) after the epoch past 250
+    Trainer(_small(450, overlap, recipe, critic_states), straight, "test").run()
+    # stops (and saves) after the epoch past 250, then resumes from state.pt
+    Trainer(_small(250, overlap, recipe, critic_states), interrupted, "test").run()
     first_leg = len(_log_rows(interrupted))
-    Trainer(_small(450, overlap, recipe), interrupted, "test").run()  # resumes from state.pt
+    Trainer(_small(450, overlap, recipe, critic_states), interrupted, "test").run()
     rows = _log_rows(interrupted)
     assert 1 < first_leg < len(rows) and int(rows[-1]["updates"]) > 0
     assert rows == _log_rows(straight)

@@ -7,6 +7,7 @@ import dataclasses
 import pytest
 
 from training.cli import FLAGS, build_parser, project_config
+from training.cli import main as train_main
 from training.config import RunConfig
 
 
@@ -32,7 +33,7 @@ def test_each_flag_sets_its_own_field_and_no_other(flag):
     elif options.get("type") in (int, float):
         value = options["type"](default + 2)
     else:
-        value = "key"
+        value = "full" if flag == "critic_states" else "key"  # critics see at least the actor's (full) inputs
     cfg = _parse("--" + flag.replace("_", "-"), str(value))
     assert _field(cfg, path) == value
     base, changed = dataclasses.asdict(RunConfig()), dataclasses.asdict(cfg)
@@ -71,3 +72,11 @@ def test_the_run_config_holds_the_tasks_discount_so_a_resume_compares_like_with_
     fresh = recipe_config("paper", task="recovery", states="full")
     resumed_config(fresh, run)
     assert "differs in sac" not in capsys.readouterr().out  # only the seed differs
+
+
+@pytest.mark.parametrize("recipe", ["project", "paper"])
+def test_an_unknown_state_is_one_line_before_anything_is_made(tmp_path, recipe):
+    with pytest.raises(SystemExit) as stop:
+        train_main(["train", "--recipe", recipe, "--states", "joint_position,bogus", "--out", str(tmp_path / "run")])
+    assert str(stop.value).startswith("a1-train: unknown feedback states ['bogus']")
+    assert not (tmp_path / "run").exists()

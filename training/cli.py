@@ -30,6 +30,13 @@ from training.select import select
 FLAGS: dict[str, tuple[str, dict[str, Any]]] = {
     "task": ("task", {"choices": TASK_NAMES}),
     "states": ("states", {"help": f"{', '.join(NAMED_STATE_SETS)}, key or comma-separated state names"}),
+    "critic_states": (
+        "critic_states",
+        {
+            "help": "the critics' inputs, when they see more than the actor (an asymmetric actor-critic, SAC "
+            "only; a diagnostic, not the paper's): a state set as --states names one"
+        },
+    ),
     "history": ("history_length", {"type": int, "help": "past samples in the observation"}),
     "history_spacing": ("history_spacing", {"type": int, "help": "control steps between past samples"}),
     "seed": ("seed", {"type": int}),
@@ -242,7 +249,10 @@ def main(argv: list[str] | None = None) -> None:
 
     command = "a1-train " + shlex.join(argv)
     if args.recipe in ("paper", "crossq", "droq"):
-        cfg = resumed_config(_recipe_config(train, args), args.out, args.steps)
+        try:
+            cfg = resumed_config(_recipe_config(train, args), args.out, args.steps)
+        except ValueError as err:  # settings that do not go together (RunConfig's checks): one line
+            raise SystemExit(f"a1-train: {err}") from None
         Trainer(cfg, args.out, command, args.resume_from, args.reset_best).run()
         return
     if args.velocity_sigma is not None:
@@ -251,13 +261,17 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(
             "a1-train: --overlap and --learner-threads belong to the epoch loop of --recipe paper or crossq"
         )
-    cfg = project_config(args)
-    Trainer(resumed_config(cfg, args.out, args.steps), args.out, command, args.resume_from, args.reset_best).run()
+    try:
+        cfg = resumed_config(project_config(args), args.out, args.steps)
+    except ValueError as err:
+        raise SystemExit(f"a1-train: {err}") from None
+    Trainer(cfg, args.out, command, args.resume_from, args.reset_best).run()
 
 
 # command-line flag -> RunConfig field, for the settings a paper- or crossq-recipe run may choose
 _PAPER_FLAGS = {
     **{f: FLAGS[f][0] for f in ("task", "states", "history", "history_spacing", "seed", "scenario", "contact")},
+    "critic_states": "critic_states",
     **{f: FLAGS[f][0] for f in ("gait_period", "checkpoint_every")},
     "phase": "phase",
     "init": "init_mode",

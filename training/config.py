@@ -23,6 +23,9 @@ RANDOM_START_LAYOUTS = ("full",)
 class RunConfig:
     task: str = DEFAULT_TASK
     states: str = "full"  # a named layout (full, key, irrelevant) or comma-separated state names
+    # the critics' inputs when they differ from the actor's (an asymmetric actor-critic; SAC only): a state set
+    # as `states` names one, holding every state of the actor's. None: the critics see what the actor sees
+    critic_states: str | None = None
     phase: bool | None = None  # default: on for gaits, off for recovery
     history_length: int = 0
     history_spacing: int = 1
@@ -94,6 +97,13 @@ class RunConfig:
             self.sac = SACConfig(**values)
         # the task owns the discount (0.955 for gaits, 0.995 for recovery): the config says what the run uses
         self.sac = replace(self.sac, discount=task.discount)
+        if self.critic_states is not None:
+            if self.demo_steps > 0:
+                raise ValueError("critic_states and demonstrations: behaviour cloning reads the actor's inputs alone")
+            if self.sac.algorithm != "sac":
+                raise ValueError(f"critic_states is for SAC; {self.sac.algorithm}'s critics see the actor's inputs")
+        # a ValueError now, not when training starts: an unknown state, or critics that miss an input of the actor's
+        self.layout.positions_in(self.env_layout)
 
     @property
     def action_bounds(self) -> ActionBounds:
@@ -105,12 +115,26 @@ class RunConfig:
 
     @property
     def layout(self) -> Layout:
-        if self.states == "key":
+        """The actor's inputs: what the exported policy sees."""
+        return self._layout_of(self.states)
+
+    @property
+    def env_layout(self) -> Layout:
+        """What the environment observes and the replay buffer holds: the critics' inputs."""
+        return self.layout if self.critic_states is None else self._layout_of(self.critic_states)
+
+    @property
+    def actor_positions(self) -> tuple[int, ...] | None:
+        """Where the actor's inputs sit in the environment's observation; None when they are all of it."""
+        return None if self.critic_states is None else self.layout.positions_in(self.env_layout)
+
+    def _layout_of(self, states: str) -> Layout:
+        if states == "key":
             base = Layout.named(self.task)
-        elif "," in self.states or self.states not in NAMED_STATE_SETS:
-            base = Layout(tuple(s.strip() for s in self.states.split(",")))
+        elif "," in states or states not in NAMED_STATE_SETS:
+            base = Layout(tuple(s.strip() for s in states.split(",")))
         else:
-            base = Layout.named(self.states)
+            base = Layout.named(states)
         return Layout(base.states, bool(self.phase), self.history_length, self.history_spacing)
 
     def to_dict(self) -> dict[str, Any]:

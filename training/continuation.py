@@ -48,6 +48,8 @@ def check_continuation(saved: RunConfig, written: dict, cfg: RunConfig, path: Pa
     wrong = [f"{k} {old.get(k)!r} there, {new.get(k)!r} here" for k in sorted(NETWORK_MEANING) if old[k] != new[k]]
     if saved.layout != cfg.layout:  # compared as layouts: a named layout and its list of states are one
         wrong.insert(0, f"{_inputs(saved)} (states {saved.states!r}) there, {_inputs(cfg)} here")
+    if saved.env_layout != cfg.env_layout:  # the critics' inputs
+        wrong.append(f"critic inputs {saved.critic_states!r} there, {cfg.critic_states!r} here")
     widths = [c.sac.critic_hidden or c.sac.hidden for c in (saved, cfg)]
     if tuple(widths[0]) != tuple(widths[1]):
         wrong.append(f"critic widths {list(widths[0])} there, {list(widths[1])} here")
@@ -57,7 +59,7 @@ def check_continuation(saved: RunConfig, written: dict, cfg: RunConfig, path: Pa
             "give the command the state's settings, or train from scratch"
         )
     held = flatten(written)
-    layout_keys = {"states", "phase", "history_length", "history_spacing", "sac.critic_hidden"}
+    layout_keys = {"states", "critic_states", "phase", "history_length", "history_spacing", "sac.critic_hidden"}
     changed = sorted(
         k
         for k in held

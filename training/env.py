@@ -138,7 +138,7 @@ def make_env(cfg: RunConfig, seed: int) -> A1LocomotionEnv:
         raise ValueError("the run's init_mode is unresolved")
     return A1LocomotionEnv(
         cfg.task,
-        cfg.layout,
+        cfg.env_layout,  # the critics' inputs, the actor's among them (RunConfig.actor_positions)
         SimConfig(scenario=cfg.scenario, seed=seed),
         EstimatorConfig(contact_mode=cfg.contact_mode, gait_period=cfg.gait_period),
         init_mode=cfg.init_mode,

@@ -45,6 +45,7 @@ PAPER_FREE = {"task", "states", "phase", "history_length", "history_spacing", "i
 PAPER_FREE |= {"scenario", "contact_mode", "gait_period", "checkpoint_every", "learner_threads", "epoch_overlap"}
 PAPER_FREE |= {"light_resume_critic_steps"}  # how a continuation refills, not how the paper trains
 PAPER_FREE |= {"velocity_sigma"}  # 0.25 m/s in the authors' code, 0.5 in the paper's text (docs/velocity_term)
+PAPER_FREE |= {"critic_states"}  # a diagnostic that departs from the paper: critics that see more than the actor
 
 
 def paper_config(**choices: Any) -> RunConfig:

@@ -87,9 +87,21 @@ class SACConfig:
 
 
 class SAC:
-    def __init__(self, obs_dim: int, action_lo: torch.Tensor, action_hi: torch.Tensor, config: SACConfig) -> None:
+    def __init__(
+        self,
+        obs_dim: int,
+        action_lo: torch.Tensor,
+        action_hi: torch.Tensor,
+        config: SACConfig,
+        actor_positions: tuple[int, ...] | None = None,
+    ) -> None:
+        """`obs_dim` values are observed and stored; the critics read them all, the actor those at
+        `actor_positions` (all of them when None): an asymmetric actor-critic, whose critics may see states
+        the deployed policy never does."""
         self.config = config
-        self.actor = GaussianActor(obs_dim, config.hidden, log_std_min=config.log_std_min)
+        self._actor_index = None if actor_positions is None else torch.tensor(actor_positions, dtype=torch.long)
+        actor_dim = obs_dim if actor_positions is None else len(actor_positions)
+        self.actor = GaussianActor(actor_dim, config.hidden, log_std_min=config.log_std_min)
         self.critic = EnsembleCritic(obs_dim, 12, config.hidden)
         if config.init == "paper":
             paper_initialisation(self.actor, self.critic)
@@ -111,6 +123,10 @@ class SAC:
         self._actor_params: list[torch.Tensor] = list(self.actor.parameters())
         self._target_params: list[torch.Tensor] = list(self.critic_target.parameters())
         self.updates = 0
+
+    def actor_obs(self, obs: torch.Tensor) -> torch.Tensor:
+        """The actor's inputs out of observed values."""
+        return obs if self._actor_index is None else obs.index_select(-1, self._actor_index)
 
     def update(self, batch: Batch, actor: bool = True, demo: Batch | None = None) -> dict[str, torch.Tensor]:
         """One gradient step on critics, actor and temperature (critics only with `actor=False`, to
@@ -136,7 +152,9 @@ class SAC:
         # the critic step in between leaves the actor alone; the noise is drawn in autograd's order
         noise_next = torch.randn(n, self.actor.action_dim)
         noise = torch.randn(n, self.actor.action_dim) if actor else None
-        stacked = bp.actor_forward(self.actor, torch.cat([batch.next_obs, batch.obs]) if actor else batch.next_obs)
+        stacked = bp.actor_forward(
+            self.actor, self.actor_obs(torch.cat([batch.next_obs, batch.obs]) if actor else batch.next_obs)
+        )
         following = bp.sample_action(stacked.rows(0, n), noise_next)
         q_next = bp.critic_forward(self.critic_target, batch.next_obs, following.action).q.min(0).values
         target = batch.reward + cfg.discount * (1.0 - batch.done) * (q_next - alpha * following.log_prob)
@@ -245,7 +263,7 @@ class SAC:
             batch = Batch.concat(batch, demo)
         alpha = self.log_alpha.exp().detach()
         with torch.no_grad():
-            next_action, next_logp, _ = self.actor.sample(batch.next_obs)
+            next_action, next_logp, _ = self.actor.sample(self.actor_obs(batch.next_obs))
             q_next = self.critic_target(batch.next_obs, next_action).min(0).values - alpha * next_logp
             target = batch.reward + cfg.discount * (1.0 - batch.done) * q_next
         q = self.critic(batch.obs, batch.action)
@@ -257,7 +275,7 @@ class SAC:
             self._update_targets()
             return {"critic_loss": critic_loss.detach()}
 
-        action, logp, mean_action = self.actor.sample(batch.obs)
+        action, logp, mean_action = self.actor.sample(self.actor_obs(batch.obs))
         q_pi = self.critic(batch.obs, action, detach_params=True).min(0).values
         targets = self.action_lo + (mean_action + 1.0) * 0.5 * self.action_span
         smoothing = ((targets - batch.joint_position) ** 2).sum(-1).mean()

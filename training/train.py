@@ -81,12 +81,13 @@ class Trainer:
         self.bounds = cfg.action_bounds
         sac_cfg = cfg.sac  # its discount is the task's (RunConfig resolves it)
         torch.manual_seed(cfg.seed)
+        observed = cfg.env_layout.size  # the critics' inputs, which the buffers hold (the actor's are among them)
         self.sac = make_agent(
-            self.layout.size, torch.as_tensor(self.bounds.lo), torch.as_tensor(self.bounds.hi), sac_cfg
+            observed, torch.as_tensor(self.bounds.lo), torch.as_tensor(self.bounds.hi), sac_cfg, cfg.actor_positions
         )
-        self.buffer = ReplayBuffer(cfg.replay_capacity, self.layout.size, seed=cfg.seed)
+        self.buffer = ReplayBuffer(cfg.replay_capacity, observed, seed=cfg.seed)
         use_demos = cfg.demo_fraction > 0.0 and cfg.demo_steps > 0
-        self.demo_buffer = ReplayBuffer(cfg.demo_steps, self.layout.size, seed=cfg.seed + 1) if use_demos else None
+        self.demo_buffer = ReplayBuffer(cfg.demo_steps, observed, seed=cfg.seed + 1) if use_demos else None
         self.demo_batch_size = round(cfg.sac.batch_size * cfg.demo_fraction) if use_demos else 0
         self.env_steps = 0
         self.episodes = 0
@@ -232,7 +233,7 @@ class Trainer:
     def load(self) -> None:
         state = read_state(self.run_dir / STATE_FILE)
         saved = state_config(state, self.run_dir / STATE_FILE)
-        if saved.layout != self.layout or saved.task != self.cfg.task:
+        if saved.layout != self.layout or saved.env_layout != self.cfg.env_layout or saved.task != self.cfg.task:
             raise SystemExit(f"a1-train: {self.run_dir} holds a {saved.task}/{saved.states} run; use another --out")
         self.sac.load_state_dict(state["sac"])
         load_buffer(state, "buffer", self.buffer)

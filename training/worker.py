@@ -36,6 +36,11 @@ def worker_main(conn: Connection, run: dict[str, Any], worker_seed: int) -> None
     cfg = RunConfig.from_dict(run)
     env = make_env(cfg, worker_seed)
     actor = GaussianActor(cfg.layout.size, cfg.sac.hidden, log_std_min=cfg.sac.log_std_min)
+    positions = cfg.actor_positions  # the actor's inputs within the environment's observation, when fewer
+
+    def actor_input(obs: np.ndarray) -> torch.Tensor:
+        return torch.as_tensor(obs if positions is None else obs[list(positions)], dtype=torch.float32).unsqueeze(0)
+
     torch.manual_seed(worker_seed)
     rng = np.random.default_rng(worker_seed + 1)
     collector = Collector(env)
@@ -54,11 +59,11 @@ def worker_main(conn: Connection, run: dict[str, Any], worker_seed: int) -> None
             if random_actions:
                 return rng.uniform(-1.0, 1.0, 12)
             with torch.no_grad():
-                return actor.sample(torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0))[0][0].numpy()
+                return actor.sample(actor_input(obs))[0][0].numpy()
 
         def act_deterministic(obs, info):
             with torch.no_grad():
-                return actor.deterministic(torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0))[0].numpy()
+                return actor.deterministic(actor_input(obs))[0].numpy()
 
         if request["kind"] == "steps":
             conn.send(collector.collect(request["steps"], act))

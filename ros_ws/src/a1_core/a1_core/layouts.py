@@ -100,6 +100,19 @@ class Layout:
                 return entry.slice
         raise KeyError(f"layout has no '{name}' at history index {history_index}")
 
+    def positions_in(self, wider: Layout) -> tuple[int, ...]:
+        """Where each value of this layout's vector sits in `wider`'s, in this layout's order: an actor that
+        sees fewer states than its critics reads its inputs out of the critics' vector (each state's values do
+        not depend on the layout around them). A ValueError when `wider` lacks an entry of this one."""
+        positions: list[int] = []
+        for entry in self.entries:
+            try:
+                where = wider.slice_of(entry.name, entry.history_index)
+            except KeyError:
+                raise ValueError(f"layout {[e.label for e in wider.entries]} has no {entry.label}") from None
+            positions.extend(range(where.start, where.stop))
+        return tuple(positions)
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "states": list(self.states),

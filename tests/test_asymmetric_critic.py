@@ -1,0 +1,82 @@
+"""Critics that see more than the actor (`--critic-states`): the actor reads its own inputs out of the critics'
+observation, and what it is exported as sees exactly those values on the robot."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+from a1_core.controller import PolicyController
+from a1_core.estimator import EstimatorConfig, FeedbackEstimator
+from a1_core.layouts import Layout
+from a1_core.tasks import get_task
+from a1_sim.config import SimConfig
+from a1_sim.simulator import A1Simulator
+
+from training.recipes import paper_config, recipe_config
+from training.train import Trainer
+
+
+@pytest.mark.parametrize("task", ["recovery", "trot"])
+def test_the_actors_values_sit_in_the_critics_observation_where_positions_in_says(task):
+    """Two estimators on one robot's sensor samples, one per layout: the key layout's observation is the full
+    layout's at `positions_in`, bit for bit, at every step (a gait's phase included)."""
+    phase = get_task(task).kind_spec.has_gait
+    key, full = Layout.named(task, phase=phase), Layout.named("full", phase=phase)
+    positions = list(key.positions_in(full))
+    assert len(positions) == key.size and positions == sorted(positions)
+    sim = A1Simulator(SimConfig(seed=0))
+    try:
+        sim.reset(get_task(task).initial_pose(np.random.default_rng(0), "random"))
+        config = EstimatorConfig(control_rate_hz=sim.config.control_rate_hz)
+        narrow, wide = FeedbackEstimator(config, key), FeedbackEstimator(config, full)
+        first = sim.read_sensors()
+        pairs = [(narrow.reset(first), wide.reset(first))]
+        rng = np.random.default_rng(1)
+        for _ in range(20):
+            targets = sim.read_sensors().joint_position + rng.uniform(-0.5, 0.5, 12)
+            samples = sim.step_sampled(targets, config.samples_per_control)
+            pairs.append((narrow.update(samples), wide.update(samples)))
+    finally:
+        sim.close()
+    for narrow_obs, wide_obs in pairs:
+        assert np.array_equal(narrow_obs, wide_obs[positions])
+
+
+def test_a_layout_without_an_actor_input_is_refused_and_other_learners_refuse_wider_critics():
+    with pytest.raises(ValueError, match="has no base_linear_velocity"):
+        paper_config(task="trot", states="key", critic_states="joint_position,gravity_vector")
+    with pytest.raises(ValueError, match="critic_states is for SAC"):
+        recipe_config("crossq", task="recovery", states="key", critic_states="full")
+
+
+@pytest.mark.slow
+def test_a_run_with_full_state_critics_exports_a_key_state_policy_that_acts_as_its_actor(tmp_path):
+    cfg = paper_config(task="recovery", states="key", critic_states="full", seed=2, learner_threads=2)
+    cfg = replace(cfg, epoch_steps=100, start_steps=150, total_steps=350, replay_capacity=2000, test_episodes=1)
+    trainer = Trainer(cfg, tmp_path / "run", "test")
+    trainer.run()
+    full, key = cfg.env_layout, cfg.layout
+    assert trainer.buffer.obs.shape[1] == full.size and trainer.sac.critic.w1.shape[0] == full.size + 12
+    assert trainer.sac.actor.obs_dim == key.size and int(trainer.sac.updates) > 0
+    policy = PolicyController.load(tmp_path / "run" / "policy")
+    assert policy.layout == key  # the deployed policy sees the key states alone
+    stored = trainer.buffer.obs[:50]
+    positions = list(cfg.actor_positions or ())
+    with torch.no_grad():
+        trained = trainer.sac.actor.deterministic(torch.as_tensor(stored[:, positions])).numpy()
+    deployed = np.array([policy.act(obs[positions]).action for obs in stored])
+    np.testing.assert_allclose(deployed, trained, atol=1e-6)
+
+
+def test_the_command_line_names_the_critics_inputs_and_a_learner_that_cannot_take_them_is_one_clear_line(capsys):
+    from tests.test_paper_recipe import _recipe_config_from
+
+    flags = ["--recipe", "paper", "--task", "recovery", "--states", "key", "--critic-states", "full"]
+    cfg = _recipe_config_from(flags)
+    assert (cfg.critic_states, cfg.layout.size, cfg.env_layout.size) == ("full", 15, 64)
+    with pytest.raises(SystemExit) as stop:
+        _recipe_config_from(["--recipe", "crossq", *flags[2:]])
+    assert "critic_states is for SAC" in str(stop.value)
