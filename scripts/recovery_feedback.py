@@ -1,5 +1,7 @@
 """Which missing feedback keeps the key-state recovery from standing up: the paper recipe from scratch on the key
-states (joint position, gravity vector) with one more state each, against the key and full states.
+states (joint position, gravity vector) with one more state each, against the key and full states; and a
+key-state network fitted to the full-state policy (scripts/recovery_key_distill.py), which asks whether the key
+states can carry the skill at all.
 
   python -m scripts.recovery_feedback --out docs/recovery_key_feedback
 
@@ -26,6 +28,8 @@ ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs/recovery_key_feedback"
 # the key state's run to 1.2M steps: its best validation return is one the key state alone never passed
 KEY_RUN_LOG = ROOT / "policies/scratch/recovery_key/log.csv"
+DISTILLED = DOCS / "distilled"  # scripts/recovery_key_distill.py's output
+SALIENCY = ROOT / "docs/reproduction/studies/scratch_recovery_importance.json"
 # run name -> (states beyond joint position and gravity vector, log.csv, eval.json of its best/, validation starts)
 RUNS: dict[str, tuple[str, Path, Path, str]] = {
     "full": (
@@ -56,6 +60,18 @@ RUNS: dict[str, tuple[str, Path, Path, str]] = {
         "base position",
         DOCS / "key_plus_base_position_log.csv",
         DOCS / "key_plus_base_position_eval.json",
+        "the test poses tilted, moved and dropped",
+    ),
+    "key + foot contact": (
+        "foot contact",
+        DOCS / "key_plus_foot_contact_log.csv",
+        DOCS / "key_plus_foot_contact_eval.json",
+        "the test poses tilted, moved and dropped",
+    ),
+    "key + joint torque": (
+        "joint torque",
+        DOCS / "key_plus_joint_torque_log.csv",
+        DOCS / "key_plus_joint_torque_eval.json",
         "the test poses tilted, moved and dropped",
     ),
 }
@@ -95,6 +111,31 @@ def summarize() -> dict:
         "key_best_step": key_step,
         "key_run": KEY_RUN_LOG.relative_to(ROOT).as_posix(),
         "runs": runs,
+        "distilled": _distilled(),
+    }
+
+
+def _distilled() -> dict:
+    """The key-state network fitted to the full-state policy (scripts/recovery_key_distill.py), evaluated as the
+    runs are: can the key states carry the skill at all?"""
+    evaluation = json.loads((DISTILLED / "eval.json").read_text())
+    with open(DISTILLED / "rounds.csv", newline="") as f:
+        rounds = list(csv.DictReader(f))
+    config = json.loads((DISTILLED / "config.json").read_text())
+    saliency = json.loads(SALIENCY.read_text())["importance"]["full_s0"]
+    return {
+        "teacher": config["teacher"],
+        # the teacher's own integrated-gradients share on the key states (the reproduction page's study)
+        "teacher_key_share": saliency["key_share"],
+        "teacher_key_states": saliency["key_states"],
+        "rounds": len(rounds),
+        "episodes": sum(int(r["episodes"]) for r in rounds),
+        "labels": int(rounds[-1]["labels"]),
+        "wall_s": float(rounds[-1]["wall_s"]),
+        "student_stood_at_end_last_round": f"{rounds[-1]['stood_at_end']}/{rounds[-1]['episodes']}",
+        "test_poses": f"{evaluation['successes']}/{evaluation['episodes']}",
+        "drops": f"{evaluation['random_drops']['successes']}/{evaluation['random_drops']['episodes']}",
+        "overall": round(evaluation["mean_metrics"]["overall"], 3),
     }
 
 
@@ -110,6 +151,15 @@ def render(summary: dict) -> str:
             f"| {name} | {r['added']} | {r['steps']:,} | {r['best_return']} ({r['best_step']:,}) | {passed} | "
             f"{r['test_poses']} | {r['drops'] or '-'} | {r['overall']} |"
         )
+    d = summary["distilled"]
+    rows += [
+        "",
+        "| key-state network fitted to `" + d["teacher"] + "` (DAgger, not RL) | rounds | episodes | labels | "
+        "on the test poses | random drops | overall |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+        f"| `docs/recovery_key_feedback/distilled/policy` | {d['rounds']} | {d['episodes']} | {d['labels']:,} | "
+        f"{d['test_poses']} | {d['drops']} | {d['overall']} |",
+    ]
     return "\n".join(rows) + "\n"
 
 

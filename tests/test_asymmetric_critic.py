@@ -80,3 +80,22 @@ def test_the_command_line_names_the_critics_inputs_and_a_learner_that_cannot_tak
     with pytest.raises(SystemExit) as stop:
         _recipe_config_from(["--recipe", "crossq", *flags[2:]])
     assert "critic_states is for SAC" in str(stop.value)
+
+
+def test_the_distillations_labelled_rollout_sees_the_teachers_state_through_the_students_inputs():
+    """With the teacher acting, the labelled episode is the teacher's own rollout: its labels are the teacher's
+    actions there, and the student's observations are the teacher's at the key states' positions."""
+    from a1_core.poses import InitialPose
+    from a1_sim.rollout import rollout
+
+    from scripts.recovery_key_distill import ROOT, rollout_labelled
+
+    teacher = PolicyController.load(ROOT / "policies/scratch/recovery_full")
+    student = PolicyController.load(ROOT / "policies/scratch/recovery_key")
+    pose = get_task("recovery").evaluation_case(0, "test")[1]
+    assert isinstance(pose, InitialPose)
+    obs, labels, _ = rollout_labelled(teacher, student, pose, 0.4, student_acts=False)
+    reference = rollout(teacher, SimConfig(seed=0), pose, 0.4)
+    positions = list(student.layout.positions_in(teacher.layout))
+    np.testing.assert_array_equal(obs, np.array(reference.observations)[:, positions])
+    np.testing.assert_array_equal(labels, np.array(reference.actions))

@@ -1003,8 +1003,9 @@ def test_the_recovery_feedback_page_is_its_summary_rendered():
     text = (folder / "README.md").read_text()
     assert recovery_feedback.render(committed) in text
     runs = committed["runs"]
-    added = [runs[name] for name in ("key + base angular velocity", "key + joint velocity", "key + base position")]
-    # "Neither velocity is what the key state lacks": neither passed the key state's best, nor stood
+    names = ("base_angular_velocity", "joint_velocity", "base_position", "foot_contact", "joint_torque")
+    added = [runs["key + " + name.replace("_", " ")] for name in names]
+    # "No single state is what the key-state run lacks": none passed the key state's best, nor stood
     assert all(r["first_above_key_best"] is None and r["test_poses"] == "0/3" and r["drops"] == "0/20" for r in added)
     prose = " ".join(text.split())
     assert (
@@ -1012,13 +1013,25 @@ def test_the_recovery_feedback_page_is_its_summary_rendered():
         and "the full state had passed the key state's best by 205k" in prose
     )
     walls = {}
-    for name in ("key_plus_base_angular_velocity", "key_plus_joint_velocity", "key_plus_base_position"):
-        with open(folder / f"{name}_log.csv", newline="") as f:
+    for name in names:
+        with open(folder / f"key_plus_{name}_log.csv", newline="") as f:
             last = list(csv.DictReader(f))[-1]
         walls[name] = (int(last["env_steps"]), float(last["wall_s"]) / 3600)
-    first, second, third = walls.values()
+    first, second, third, fourth, fifth = walls.values()
     assert f"{first[1]:.1f}" == f"{second[1]:.1f}" and f"{first[1]:.1f} h of wall time each" in prose
     assert f"the third at {third[0] / 1e6:.2f}M (alone, {third[1]:.1f} h)" in prose
+    pair = f"the session-19 pair at {fourth[0] / 1e6:.2f}M and {fifth[0] / 1e6:.2f}M"
+    assert f"{pair} (sharing the cores with other work: {fourth[1]:.1f} h and {fifth[1]:.1f} h)" in prose
+    # the fitted key-state network's figures, and the teacher's
+    distilled, full = committed["distilled"], runs["full"]
+    assert (distilled["test_poses"], distilled["drops"]) == ("3/3", "17/20")
+    assert "stands from all 3 test poses and from 17 of 20 random drops (the full-state policy itself: " in prose
+    assert f"{full['test_poses']} and {full['drops']})" in prose
+    assert f"puts {100 * distilled['teacher_key_share']:.1f}% of its attribution on those two states" in prose
+    assert sorted(distilled["teacher_key_states"]) == ["gravity_vector", "joint_position"]
+    stood, episodes = distilled["student_stood_at_end_last_round"].split("/")
+    assert f"stood from {stood} of the {episodes} random drops of its last round" in prose
+    assert f"in each of {distilled['rounds']} rounds, {distilled['episodes'] // distilled['rounds']} episodes" in prose
 
 
 def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_again():
