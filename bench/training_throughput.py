@@ -7,8 +7,10 @@ same environment in the same run (its own loop: one update per step, collection 
 Each configuration trains a real paper-recipe run for three 2000-step epochs (updates from the
 second), so the figures include collection with the stochastic policy, the test episodes, replay
 sampling and the epoch loop's idle hand-overs. Early policies fall within ~10 steps, so collection
-here resets far more often than a trained gait's 250-step episodes do. DroQ's epochs are 250 steps (its
-20 updates per step make a 2000-step epoch take over ten minutes here); the rate is per step either way.
+here resets far more often than a trained gait's 250-step episodes do. DroQ's epochs are 250 steps with
+one test episode (its 20 updates per step make a 2000-step epoch take over ten minutes here): twice the test
+load per step of the others'. Our configurations' rates are the epochs' collection and update time from the
+run's log (the epoch loop's bookkeeping left out); stable-baselines3's is the wall clock of its learn call.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ def _rates(steps: int, seconds: float) -> dict[str, float]:
 def _measure(threads: int, overlap: bool = False, recipe: str = "paper", epoch: int = EPOCH) -> dict[str, float]:
     cfg = recipe_config(recipe, task="trot", states="full", seed=0, learner_threads=threads, epoch_overlap=overlap)
     cfg = replace(cfg, epoch_steps=epoch, start_steps=epoch, total_steps=3 * epoch, checkpoint_every=10**9)
-    cfg = replace(cfg, test_episodes=4)  # the same test load for every recipe
+    cfg = replace(cfg, test_episodes=max(1, 4 * epoch // EPOCH))  # 4 per 2000 steps for every recipe (DroQ's: 1)
     with tempfile.TemporaryDirectory() as folder:
         Trainer(cfg, Path(folder) / "run", "bench").run()
         with open(Path(folder) / "run" / "log.csv", newline="") as f:

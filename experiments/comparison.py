@@ -59,6 +59,8 @@ def training_of(meta: dict[str, Any], task: str) -> tuple[str, str]:
         name = run_config["recipe"]
         algorithm = made.get("algorithm") or ("sac" if name == "paper" else name)
         recipe = training = f"{LEARNER_NAMES.get(algorithm, algorithm)} from scratch ({name} recipe)"
+        if run_config.get("critic_states"):  # an asymmetric actor-critic: not the recipe's critics
+            recipe = training = f"{recipe[:-1]}, critics on the {run_config['critic_states']} state)"
     return recipe, training
 
 

@@ -40,7 +40,7 @@ POLICIES = (
 )
 # inputs from which a policy can tell that it turns: the yaw rate, or its world position drifting sideways
 YAW_FEEDBACK = ("base_angular_velocity", "base_position")
-STEADY_FROM = 4.0  # s: the turn rate is fitted from here to the end, once the trot has reached its speed
+STEADY_FROM = 4.0  # s: the later turn rate is fitted from here to the end; the earlier one is from 1 s to here
 SHOWN_AT = (1, 2, 4, 10)  # s: the yaw columns of the table
 TEST_STARTS = 10
 
@@ -60,7 +60,7 @@ def summarize_policy(policy: str) -> dict:
     seconds = range(1, int((len(tracks[0]) - 1) / rate_hz) + 1)
     steady = int(STEADY_FROM * rate_hz)
     turn_rates = [float(np.polyfit(np.arange(steady, len(t)) / rate_hz, t[steady:], 1)[0]) for t in tracks]
-    # the mean rate while it gathers speed, from 1 s to STEADY_FROM
+    # the mean rate over the first seconds, from 1 s to STEADY_FROM
     early_rates = [(t[steady] - t[int(rate_hz)]) / (STEADY_FROM - 1.0) for t in tracks]
     states = meta["layout"]["states"]
     return {

@@ -50,7 +50,7 @@ class Args:
     rounds: int = 8
     episodes_per_round: int = 80
     episode_s: float = 5.0
-    start_seed: int = 5000  # random drops from here on (the evaluation's drops start at 1000, training's at 0..)
+    start_seed: int = 5000  # round r draws its drops from seed start_seed + r (the evaluation's 20 from seed 1000)
     fit_epochs: int = 20
     batch: int = 256
     lr: float = 1e-3

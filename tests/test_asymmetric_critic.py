@@ -99,3 +99,24 @@ def test_the_distillations_labelled_rollout_sees_the_teachers_state_through_the_
     positions = list(student.layout.positions_in(teacher.layout))
     np.testing.assert_array_equal(obs, np.array(reference.observations)[:, positions])
     np.testing.assert_array_equal(labels, np.array(reference.actions))
+
+
+def test_a_policy_trained_with_wider_critics_is_labelled_so_wherever_the_comparison_names_its_training():
+    from experiments.comparison import training_of
+
+    meta = {"produced_by": {"algorithm": "sac", "run_config": {"recipe": "paper", "demo_steps": 0}}}
+    assert training_of(meta, "recovery") == ("SAC from scratch (paper recipe)",) * 2
+    meta["produced_by"]["run_config"]["critic_states"] = "full"
+    assert training_of(meta, "recovery") == ("SAC from scratch (paper recipe, critics on the full state)",) * 2
+
+
+def test_a_continuation_refuses_a_state_whose_critics_saw_other_inputs(tmp_path):
+    from training.continuation import check_continuation
+
+    asymmetric = paper_config(task="recovery", states="key", critic_states="full")
+    plain = paper_config(task="recovery", states="key")
+    for saved, here in ((asymmetric, plain), (plain, asymmetric)):
+        with pytest.raises(SystemExit, match="critic inputs"):
+            check_continuation(saved, saved.to_dict(), here, tmp_path / "state_light.pt")
+    spelled = paper_config(task="recovery", states="key", critic_states=",".join(asymmetric.env_layout.states))
+    check_continuation(asymmetric, asymmetric.to_dict(), spelled, tmp_path / "state_light.pt")  # the same inputs

@@ -224,10 +224,11 @@ def test_the_paper_recipes_sac_learns_the_same_bandit(update_path):
     """The bandit of the CrossQ test, learned by SAC with the paper recipe's learner (AdamW with weight decay,
     the authors' initialisation, temperature bounds, twin target critics) on both update paths: the hand-written
     one the recipe runs and the autograd definition. Faster settings than the recipe's (lr, width) so it learns
-    in 1000 batches, and three critic-only updates before each full one: with one actor step per critic step
-    (the recipe's), the actor chases critics that have not yet learned the action's effect, and after 4000
-    batches the critics still rate every action alike (CrossQ's test delays its actor 3 steps, DroQ's takes 2
-    critic steps per batch, for the same reason)."""
+    in 1000 batches, the temperature held in [0.01, 0.05] as in the other learners' bandit tests, and three
+    critic-only updates before each full one: with one actor step per critic step (the recipe's), the actor
+    chases critics that have not yet learned the action's effect, and after 4000 batches the critics still rate
+    every action alike (CrossQ's test delays its actor 3 steps, DroQ's takes 2 critic steps per batch, for the
+    same reason)."""
     from dataclasses import replace
 
     from training.recipes import paper_config

@@ -1005,7 +1005,7 @@ def test_the_recovery_feedback_page_is_its_summary_rendered():
     runs = committed["runs"]
     names = ("base_angular_velocity", "joint_velocity", "base_position", "foot_contact", "joint_torque")
     added = [runs["key + " + name.replace("_", " ")] for name in names]
-    # "No single state is what the key-state run lacks": none passed the key state's best, nor stood
+    # "None of the five states tried is what the key-state run lacks": none passed the key state's best, nor stood
     assert all(r["first_above_key_best"] is None and r["test_poses"] == "0/3" and r["drops"] == "0/20" for r in added)
     prose = " ".join(text.split())
     assert (
@@ -1030,7 +1030,7 @@ def test_the_recovery_feedback_page_is_its_summary_rendered():
     assert f"puts {100 * distilled['teacher_key_share']:.1f}% of its attribution on those two states" in prose
     assert sorted(distilled["teacher_key_states"]) == ["gravity_vector", "joint_position"]
     stood, episodes = distilled["student_stood_at_end_last_round"].split("/")
-    assert f"stood from {stood} of the {episodes} random drops of its last round" in prose
+    assert f"ended {stood} of the {episodes} random drops upright" in prose
     assert f"in each of {distilled['rounds']} rounds, {distilled['episodes'] // distilled['rounds']} episodes" in prose
 
 

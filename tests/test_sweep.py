@@ -25,6 +25,12 @@ def test_groups_are_crossed_into_named_runs(tmp_path):
     recipe, out, runs = load_sweep(path)
     assert recipe == "project" and out == tmp_path / "out"
     assert [r.name for r in runs] == ["trot_full_s0", "trot_full_s1", "trot_key_s0", "trot_key_s1", "recovery_full_s0"]
+    # critics that see more than the actor: a run of its own, named and commanded so
+    path = _sweep(tmp_path, [{"task": "recovery", "states": "key", "critic_states": [None, "full"]}], recipe="paper")
+    plain, wider = load_sweep(path)[2]
+    assert (plain.name, wider.name) == ("recovery_key_s0", "recovery_key_critics_full_s0")
+    argv = wider.argv("paper", tmp_path / "out")
+    assert argv[argv.index("--critic-states") + 1] == "full" and "--critic-states" not in plain.argv("paper", tmp_path)
     bad = _sweep(tmp_path, [{"task": "trot", "seeds": [0, 1]}])
     with pytest.raises(SystemExit, match="runs\\[0\\] needs task"):
         load_sweep(bad)

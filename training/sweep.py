@@ -8,6 +8,7 @@ others (the paper trained 12 policies per skill):
     runs:
       - {task: trot, states: [full, key, irrelevant], seed: [0, 1, 2]}
       - {task: recovery, states: [full, key], seed: 0, args: [--steps, "1000000"]}
+      - {task: recovery, states: key, critic_states: [null, full], seed: 0}  # critics as the actor, or full
 
 Each run is one `a1-train train` process writing `<out>/<task>_<states>_s<seed>/` (run again, it resumes);
 `--backend local` runs `--workers` of them at once here, `--backend ray` as Ray tasks (one per run, each a
@@ -37,16 +38,19 @@ class SweepRun:
     states: str
     seed: int
     args: tuple[str, ...] = ()
+    critic_states: str | None = None  # the critics' inputs when wider than the actor's (--critic-states)
 
     @property
     def name(self) -> str:
-        return f"{self.task}_{self.states.replace(',', '+')}_s{self.seed}"
+        critics = "" if self.critic_states is None else f"_critics_{self.critic_states.replace(',', '+')}"
+        return f"{self.task}_{self.states.replace(',', '+')}{critics}_s{self.seed}"
 
     def argv(self, recipe: str, out: Path) -> list[str]:
         """The `a1-train` arguments of this run."""
+        critics = [] if self.critic_states is None else ["--critic-states", self.critic_states]
         return [
             "train", "--recipe", recipe, "--task", self.task, "--states", self.states, "--seed", str(self.seed),
-            "--out", str(out / self.name), *self.args,
+            *critics, "--out", str(out / self.name), *self.args,
         ]  # fmt: skip
 
 
@@ -63,11 +67,17 @@ def load_sweep(path: Path) -> tuple[str, Path, list[SweepRun]]:
         raise SystemExit(f"a1-train sweep: {path}: unknown keys {sorted(unknown)}; the keys are recipe, out, runs")
     runs: list[SweepRun] = []
     for index, group in enumerate(data["runs"]):
-        if not isinstance(group, dict) or "task" not in group or set(group) - {*KEYS, "args"}:
-            raise SystemExit(f"a1-train sweep: {path}: runs[{index}] needs task (and may give states, seed, args)")
+        if not isinstance(group, dict) or "task" not in group or set(group) - {*KEYS, "args", "critic_states"}:
+            raise SystemExit(
+                f"a1-train sweep: {path}: runs[{index}] needs task (and may give states, seed, critic_states, args)"
+            )
         lists = [_as_list(group.get(k, default)) for k, default in zip(KEYS, (None, "full", 0), strict=True)]
+        lists.append(_as_list(group.get("critic_states")))
         extra = tuple(str(a) for a in group.get("args", []))
-        runs += [SweepRun(str(t), str(s), int(n), extra) for t, s, n in itertools.product(*lists)]
+        runs += [
+            SweepRun(str(t), str(s), int(n), extra, None if c is None else str(c))
+            for t, s, n, c in itertools.product(*lists)
+        ]
     names = [r.name for r in runs]
     if len(set(names)) != len(names):
         raise SystemExit(
