@@ -158,7 +158,9 @@ def main() -> None:
     lines = [
         f"# {dest.name}: {task} from scratch ({config['recipe']} recipe), in progress",
         "",
-        f"Task `{task}`, states `{states}`; {learner} from scratch with `--recipe {config['recipe']}`",
+        f"Task `{task}`, states `{states}`"
+        + (f" (its critics see `{config['critic_states']}`)" if config.get("critic_states") else "")
+        + f"; {learner} from scratch with `--recipe {config['recipe']}`",
         "(training/README.md):",
         *status_lines(dest, evaluation is not None),
         "",
