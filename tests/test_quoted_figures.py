@@ -1060,3 +1060,21 @@ def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_ag
     assert f"({np.median(key['early_turn_rate_deg_s']):.1f} deg/s) it still pays" in prose
     assert f"{key['yaw_rate_term_at_median']['early']:.2f} of its most" in prose
     assert seeded["successes"] == 10 and f"{np.median(np.array(seeded['yaw_deg_each_second'])[:, -1]):.1f} deg" in prose
+
+
+def test_the_session_19_throughput_against_stable_baselines3_is_quoted_from_its_file():
+    bench = _recorded("paper_recipe_throughput_session19.json")
+    sb3, two, overlap = bench["sb3_sac_2_threads"], bench["learner_2_threads"], bench["overlap_1_thread"]
+    crossq, droq = bench["crossq_overlap_1_thread"], bench["droq_overlap_1_thread"]
+    rate = "env_steps_per_s_end_to_end"
+    for doc in ("training/README.md", "bench/RESULTS.md"):
+        text = " ".join((ROOT / doc).read_text().split())
+        assert f"SAC on the same trot environment {sb3[rate]} steps/s end to end" in text or (
+            f"stable-baselines3 {sb3[rate]} steps/s end to end" in text
+        ), doc
+        assert f"{two[rate]} alternating" in text and f"{overlap[rate]} with `--overlap`" in text, doc
+        assert f"{bench['end_to_end_ratio_paper_2_threads_vs_sb3']}x" in text, doc
+        assert f"{bench['end_to_end_ratio_paper_overlap_vs_sb3']}x stable-baselines3" in text, doc
+        assert f"CrossQ {crossq[rate]}" in text and f"{droq[rate]} steps/s" in text, doc
+        assert f"{droq['hours_to_1M_steps']} h per 1M steps" in text, doc
+    assert bench["droq_epoch_steps"] == bench["epoch_steps"] // 8
