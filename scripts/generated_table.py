@@ -1,8 +1,13 @@
-"""A generated page's table, written between its README's markers so the prose around it stays as written."""
+"""A generated page: its summary.json, its figure and its README table, written the same way by every script that
+makes one, so the prose around the table stays as written."""
 
 from __future__ import annotations
 
+import argparse
+import json
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 START, END = "<!-- table:start -->\n", "<!-- table:end -->"
 
@@ -13,3 +18,29 @@ def write_table(readme: Path, table: str) -> None:
     head, _, rest = text.partition(START)
     _, _, tail = rest.partition(END)
     readme.write_text(f"{head}{START}{table}{END}{tail}")
+
+
+def page_folder(doc: str | None, default: Path) -> Path:
+    """The page's folder from the command line (`--out`, default `default`), created if needed."""
+    parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, default=default)
+    out: Path = parser.parse_args().out
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def save_figure(fig: Any, path: Path) -> None:
+    """Lay out, write at the pages' resolution and release a matplotlib figure."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_page(out: Path, summary: dict, table: str, figure: Callable[[Path], None], figure_name: str) -> None:
+    """summary.json, the figure (drawn by `figure` into its path) and the README's table."""
+    (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    figure(out / figure_name)
+    write_table(out / "README.md", table)
+    print(f"wrote {out}/summary.json, {figure_name}, README.md")

@@ -12,7 +12,6 @@ summary alone (`render`, which a test holds the committed README to; a test also
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
@@ -21,7 +20,7 @@ import numpy as np
 from a1_core.controller import PolicyController
 from a1_core.rotations import yaw_of
 
-from scripts.generated_table import write_table
+from scripts.generated_table import page_folder, save_figure, write_page
 from training.evaluate import run_case
 from training.rewards import PAPER_SCALE, phi
 
@@ -124,22 +123,13 @@ def plot(summary: dict, out: Path) -> None:
     ax.set_xlabel("time (s)")
     ax.set_ylabel("yaw from the start heading (deg)")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
+    save_figure(fig, out)
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", type=Path, default=DOCS)
-    args = parser.parse_args()
-    args.out.mkdir(parents=True, exist_ok=True)
+    out = page_folder(__doc__, DOCS)
     summary = summarize()
-    (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
-    plot(summary, args.out / "yaw.png")
-    readme = args.out / "README.md"
-    write_table(readme, render(summary))
-    print(f"wrote {args.out}/summary.json, yaw.png, README.md")
+    write_page(out, summary, render(summary), lambda path: plot(summary, path), "yaw.png")
 
 
 if __name__ == "__main__":

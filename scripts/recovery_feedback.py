@@ -12,14 +12,13 @@ eval.json) and writes `summary.json`, `learning_curves.png` and a README table r
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 from pathlib import Path
 
 import matplotlib
 
-from scripts.generated_table import write_table
+from scripts.generated_table import page_folder, save_figure, write_page
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -172,21 +171,13 @@ def plot(summary: dict, out: Path) -> None:
     ax.set_xlabel("environment steps (millions)")
     ax.set_ylabel("validation test return")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
+    save_figure(fig, out)
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", type=Path, default=DOCS)
-    args = parser.parse_args()
+    out = page_folder(__doc__, DOCS)
     summary = summarize()
-    (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
-    plot(summary, args.out / "learning_curves.png")
-    readme = args.out / "README.md"
-    write_table(readme, render(summary))
-    print(f"wrote {args.out}/summary.json, learning_curves.png, README.md")
+    write_page(out, summary, render(summary), lambda path: plot(summary, path), "learning_curves.png")
 
 
 if __name__ == "__main__":
