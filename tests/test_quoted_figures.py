@@ -1032,6 +1032,18 @@ def test_the_recovery_feedback_page_is_its_summary_rendered():
     stood, episodes = distilled["student_stood_at_end_last_round"].split("/")
     assert f"ended {stood} of the {episodes} random drops upright" in prose
     assert f"in each of {distilled['rounds']} rounds, {distilled['episodes'] // distilled['rounds']} episodes" in prose
+    # the asymmetric run so far
+    wider = runs["key, critics on the full state"]
+    with open(folder / "key_full_critics_log.csv", newline="") as f:
+        wall_h = float(list(csv.DictReader(f))[-1]["wall_s"]) / 3600
+    best_added = max(r["best_return"] for r in added)
+    assert wider["best_return"] > best_added and wider["first_above_key_best"] is None
+    assert (
+        f"By {wider['steps']:,} steps ({wall_h:.1f} h of wall time, sharing the cores) its best validation return was "
+        f"{wider['best_return']} (at {wider['best_step']:,} steps), above the best of every added-state run "
+        f"({best_added} at most) but under the key state's {committed['key_best']}" in prose
+    )
+    assert (wider["test_poses"], wider["drops"]) == ("0/3", "0/20")
 
 
 def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_again():
