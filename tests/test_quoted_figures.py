@@ -1037,11 +1037,15 @@ def test_the_recovery_feedback_page_is_its_summary_rendered():
     with open(folder / "key_full_critics_log.csv", newline="") as f:
         wall_h = float(list(csv.DictReader(f))[-1]["wall_s"]) / 3600
     best_added = max(r["best_return"] for r in added)
-    assert wider["best_return"] > best_added and wider["first_above_key_best"] is None
+    assert wider["best_return"] > best_added and wider["first_above_key_best"] is not None
     assert (
-        f"By {wider['steps']:,} steps ({wall_h:.1f} h of wall time, sharing the cores) its best validation return was "
-        f"{wider['best_return']} (at {wider['best_step']:,} steps), above the best of every added-state run "
-        f"({best_added} at most) but under the key state's {committed['key_best']}" in prose
+        f"By {wider['steps']:,} steps ({wall_h:.1f} h of wall time, sharing the cores) it had passed the key state's "
+        f"best ({committed['key_best']}) at {wider['first_above_key_best']:,} steps, the first run on the key states "
+        f"to do so, and reached a best validation return of {wider['best_return']} (at {wider['best_step']:,} "
+        f"steps), far above the best of every added-state run ({best_added} at most)" in prose
+    )
+    assert all(
+        r["first_above_key_best"] is None for name, r in runs.items() if name.startswith("key") and r is not wider
     )
     assert (wider["test_poses"], wider["drops"]) == ("0/3", "0/20")
 
