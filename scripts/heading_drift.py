@@ -44,9 +44,8 @@ SHOWN_AT = (1, 2, 4, 10)  # s: the yaw columns of the table
 TEST_STARTS = 10
 
 
-def yaw_track(policy: str, index: int) -> tuple[np.ndarray, dict]:
+def yaw_track(controller: PolicyController, index: int) -> tuple[np.ndarray, dict]:
     """Yaw relative to the start (deg, unwrapped) at every control step of test start `index`, and its case."""
-    controller = PolicyController.load(ROOT / policy)
     case, record = run_case(controller, index)
     yaw = np.degrees(np.unwrap([yaw_of(t.base_orientation) for t in record.truths]))
     return yaw - yaw[0], case
@@ -55,7 +54,8 @@ def yaw_track(policy: str, index: int) -> tuple[np.ndarray, dict]:
 def summarize_policy(policy: str) -> dict:
     meta = json.loads((ROOT / policy / "policy.json").read_text())
     rate_hz = meta["estimator"]["control_rate_hz"]
-    tracks, cases = zip(*(yaw_track(policy, i) for i in range(TEST_STARTS)), strict=True)
+    controller = PolicyController.load(ROOT / policy)
+    tracks, cases = zip(*(yaw_track(controller, i) for i in range(TEST_STARTS)), strict=True)
     seconds = range(1, int((len(tracks[0]) - 1) / rate_hz) + 1)
     steady = int(STEADY_FROM * rate_hz)
     turn_rates = [float(np.polyfit(np.arange(steady, len(t)) / rate_hz, t[steady:], 1)[0]) for t in tracks]

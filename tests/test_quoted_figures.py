@@ -1062,7 +1062,9 @@ def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_ag
     assert heading_drift.render(committed) in text
     # the summary follows from the policies as committed: one start of the key-state trot, rolled out again
     policy = "policies/scratch/trot_key_sigma05"
-    yaw, case = heading_drift.yaw_track(policy, 3)
+    from a1_core.controller import PolicyController
+
+    yaw, case = heading_drift.yaw_track(PolicyController.load(ROOT / policy), 3)
     figures = committed["policies"][policy]
     assert [round(float(yaw[25 * s]), 2) for s in range(1, 11)] == figures["yaw_deg_each_second"][3]
     assert round(case["metrics"]["heading_error_deg"], 1) == figures["heading_error_deg"][3]
