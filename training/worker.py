@@ -37,9 +37,10 @@ def worker_main(conn: Connection, run: dict[str, Any], worker_seed: int) -> None
     env = make_env(cfg, worker_seed)
     actor = GaussianActor(cfg.layout.size, cfg.sac.hidden, log_std_min=cfg.sac.log_std_min)
     positions = cfg.actor_positions  # the actor's inputs within the environment's observation, when fewer
+    index = None if positions is None else np.array(positions)  # made once: the lookup runs every step
 
     def actor_input(obs: np.ndarray) -> torch.Tensor:
-        return torch.as_tensor(obs if positions is None else obs[list(positions)], dtype=torch.float32).unsqueeze(0)
+        return torch.as_tensor(obs if index is None else obs[index], dtype=torch.float32).unsqueeze(0)
 
     torch.manual_seed(worker_seed)
     rng = np.random.default_rng(worker_seed + 1)
