@@ -248,31 +248,30 @@ def main(argv: list[str] | None = None) -> None:
     from training.train import Trainer
 
     command = "a1-train " + shlex.join(argv)
+    try:
+        cfg = resumed_config(_run_config(train, args), args.out, args.steps)
+    except ValueError as err:  # settings that do not go together (RunConfig's checks): one line
+        raise SystemExit(f"a1-train: {err}") from None
+    Trainer(cfg, args.out, command, args.resume_from, args.reset_best).run()
+
+
+def _run_config(train: argparse.ArgumentParser, args: argparse.Namespace):
+    """The run's settings: the named recipe's, or the project recipe's from every flag."""
     if args.recipe in ("paper", "crossq", "droq"):
-        try:
-            cfg = resumed_config(_recipe_config(train, args), args.out, args.steps)
-        except ValueError as err:  # settings that do not go together (RunConfig's checks): one line
-            raise SystemExit(f"a1-train: {err}") from None
-        Trainer(cfg, args.out, command, args.resume_from, args.reset_best).run()
-        return
+        return _recipe_config(train, args)
     if args.velocity_sigma is not None:
         raise SystemExit("a1-train: --velocity-sigma scales the paper reward of --recipe paper or crossq")
     if args.overlap or args.learner_threads is not None:
         raise SystemExit(
             "a1-train: --overlap and --learner-threads belong to the epoch loop of --recipe paper or crossq"
         )
-    try:
-        cfg = resumed_config(project_config(args), args.out, args.steps)
-    except ValueError as err:
-        raise SystemExit(f"a1-train: {err}") from None
-    Trainer(cfg, args.out, command, args.resume_from, args.reset_best).run()
+    return project_config(args)
 
 
 # command-line flag -> RunConfig field, for the settings a paper- or crossq-recipe run may choose
 _PAPER_FLAGS = {
     **{f: FLAGS[f][0] for f in ("task", "states", "history", "history_spacing", "seed", "scenario", "contact")},
-    "critic_states": "critic_states",
-    **{f: FLAGS[f][0] for f in ("gait_period", "checkpoint_every")},
+    **{f: FLAGS[f][0] for f in ("critic_states", "gait_period", "checkpoint_every")},
     "phase": "phase",
     "init": "init_mode",
     "steps": "total_steps",
