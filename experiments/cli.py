@@ -83,6 +83,18 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     unknown = sorted(set(args.studies or ()) - set(REPRODUCTION_STUDIES))
     if unknown:
         _fail(f"unknown page study {unknown}: choose from {', '.join(REPRODUCTION_STUDIES)}")
+    if args.render_only:
+        from experiments.reproduction import rerender
+
+        if args.studies or args.episodes:
+            _fail("--render-only runs no study: drop --studies and --episodes, or drop --render-only to run them")
+
+        try:
+            page = rerender(Path(args.out))
+        except FileNotFoundError as error:
+            _fail(str(error))
+        print(f"a1-bench: reproduction page: {page}")
+        return 0
     page = reproduce(
         Path(args.out), Path(args.studies_out), args.workers, args.episodes, not args.quiet, args.studies or None
     )
@@ -116,6 +128,11 @@ def main(argv: list[str] | None = None) -> None:
     repro.add_argument("--workers", type=positive_int)
     repro.add_argument("--episodes", type=positive_int, help="override every study's episodes (a quick look)")
     repro.add_argument("--quiet", action="store_true")
+    repro.add_argument(
+        "--render-only",
+        action="store_true",
+        help="write the page again from the summaries under OUT/studies and today's policy files; runs no study",
+    )
     repro.add_argument(
         "--studies", nargs="*", help="only these of the page's studies (a partial page; it lists what it left out)"
     )

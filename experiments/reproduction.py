@@ -10,6 +10,7 @@ pure functions (experiments/comparison.py) and the rendering (experiments/reprod
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 
@@ -64,3 +65,18 @@ def reproduce(
     for name in summaries:  # each run's metrics beside its study's summary
         shutil.copy2(studies_out / name / "results.csv", out / "studies" / f"{name}.results.csv")
     return page
+
+
+def rerender(out: Path) -> Path:
+    """Write the page in OUT again from the study summaries committed under OUT/studies and today's policy files,
+    without running a study: after a policy is restaged or evaluated again, its status row follows. Rows drawn
+    from a study still describe the policies as the study ran them; rerun the study when those change."""
+    summaries = {
+        name: json.loads(path.read_text())
+        for name in REPRODUCTION_STUDIES
+        if (path := out / "studies" / f"{name}.json").is_file()
+    }
+    if not summaries:
+        raise FileNotFoundError(f"{out / 'studies'} holds no study summary: run `a1-bench reproduce --out {out}` first")
+    policies = load_policies()
+    return write_page(compare(summaries, policies), summaries, policies, out)

@@ -15,6 +15,11 @@ START, END = "<!-- table:start -->\n", "<!-- table:end -->"
 def write_table(readme: Path, table: str) -> None:
     """Put `table` between the markers of `readme` (a new README holds only the markers and the table)."""
     text = readme.read_text() if readme.exists() else f"{START}{END}\n"
+    if text.count(START) != 1 or text.count(END) != 1 or text.index(START) > text.index(END):
+        raise ValueError(
+            f"{readme} needs its table between one {START.strip()} and one later {END} line; put them back "
+            "around the generated table (nothing was written)"
+        )
     head, _, rest = text.partition(START)
     _, _, tail = rest.partition(END)
     readme.write_text(f"{head}{START}{table}{END}{tail}")

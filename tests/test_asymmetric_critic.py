@@ -15,6 +15,7 @@ from a1_core.tasks import get_task
 from a1_sim.config import SimConfig
 from a1_sim.simulator import A1Simulator
 
+from training.config import RunConfig
 from training.recipes import paper_config, recipe_config
 from training.train import Trainer
 
@@ -46,10 +47,12 @@ def test_the_actors_values_sit_in_the_critics_observation_where_positions_in_say
 
 
 def test_a_layout_without_an_actor_input_is_refused_and_other_learners_refuse_wider_critics():
-    with pytest.raises(ValueError, match="has no base_linear_velocity"):
+    with pytest.raises(ValueError, match="has no base_linear_velocity; add it to --critic-states"):
         paper_config(task="trot", states="key", critic_states="joint_position,gravity_vector")
-    with pytest.raises(ValueError, match="critic_states is for SAC"):
+    with pytest.raises(ValueError, match="critic_states is for SAC.*drop --critic-states, or use --recipe paper"):
         recipe_config("crossq", task="recovery", states="key", critic_states="full")
+    with pytest.raises(ValueError, match="drop --demo-steps or --critic-states"):
+        RunConfig(task="recovery", states="key", critic_states="full", demo_steps=100)
 
 
 @pytest.mark.slow
@@ -108,6 +111,8 @@ def test_a_policy_trained_with_wider_critics_is_labelled_so_wherever_the_compari
     assert training_of(meta, "recovery") == ("SAC from scratch (paper recipe)",) * 2
     meta["produced_by"]["run_config"]["critic_states"] = "full"
     assert training_of(meta, "recovery") == ("SAC from scratch (paper recipe, critics on the full state)",) * 2
+    project = {"produced_by": {"run_config": {"recipe": "project", "demo_steps": 0, "critic_states": "full"}}}
+    assert training_of(project, "recovery") == ("SAC (critics on the full state)",) * 2  # not plain "SAC"
 
 
 def test_a_continuation_refuses_a_state_whose_critics_saw_other_inputs(tmp_path):
@@ -120,3 +125,21 @@ def test_a_continuation_refuses_a_state_whose_critics_saw_other_inputs(tmp_path)
             check_continuation(saved, saved.to_dict(), here, tmp_path / "state_light.pt")
     spelled = paper_config(task="recovery", states="key", critic_states=",".join(asymmetric.env_layout.states))
     check_continuation(asymmetric, asymmetric.to_dict(), spelled, tmp_path / "state_light.pt")  # the same inputs
+
+
+def test_resuming_a_folder_with_other_inputs_is_refused_in_one_line_not_continued_as_its_own(tmp_path):
+    """A folder's saved settings win over a command's changed defaults; a command for another experiment (other
+    critics' inputs, here) must not be quietly resumed as the folder's run."""
+    import json
+
+    from training.continuation import resumed_config
+    from training.run_state import STATE_FILE
+
+    saved = paper_config(task="recovery", states="key", critic_states="full")
+    (tmp_path / STATE_FILE).write_bytes(b"")
+    (tmp_path / "config.json").write_text(json.dumps(saved.to_dict()))
+    with pytest.raises(SystemExit) as stop:
+        resumed_config(paper_config(task="recovery", states="key"), tmp_path)
+    assert "holds a recovery/key (critics: full) run" in str(stop.value) and "use another --out" in str(stop.value)
+    named = paper_config(task="recovery", states="joint_position,gravity_vector", critic_states="full")
+    assert resumed_config(named, tmp_path).critic_states == "full"  # the same layouts, spelled out: resumed

@@ -1,6 +1,7 @@
 """The study runner (a1-bench): study files, local and Ray backends, resumption, both run paths."""
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -459,6 +460,28 @@ def test_the_committed_page_follows_from_its_committed_study_summaries():
         assert training_method_rows(summaries["trot_training_method"], study, policies) == page["training_methods"]
     for name in summaries:  # each study's runs beside its summary
         assert (folder / "studies" / f"{name}.results.csv").is_file(), name
+
+
+def test_the_committed_page_is_what_its_summaries_and_todays_policy_files_render(tmp_path):
+    """A restaged or re-evaluated policy leaves the page stale unless it is rendered again
+    (`a1-bench reproduce --render-only`): the committed page must equal that rendering, byte for byte."""
+    from experiments.reproduction import rerender
+
+    folder = tmp_path / "reproduction"
+    shutil.copytree(ROOT / "docs/reproduction", folder)
+    rerender(folder)
+    for name in ("reproduction.json", "index.html"):
+        assert (folder / name).read_text() == (ROOT / "docs/reproduction" / name).read_text(), name
+
+
+def test_render_only_without_summaries_is_one_error_line(tmp_path, capsys):
+    from experiments.cli import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["reproduce", "--render-only", "--out", str(tmp_path)])
+    assert exit_.value.code != 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "holds no study summary" in err[0] and "a1-bench reproduce --out" in err[0]
 
 
 def test_a_recovery_studys_table_has_no_fall_column_and_a_gaits_has_one(tmp_path):

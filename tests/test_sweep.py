@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from training.cli import main as train_main
-from training.sweep import load_sweep
+from training.sweep import load_sweep, summarise
 
 TINY = ["--steps", "300", "--start-steps", "100", "--checkpoint-every", "300", "--workers", "1"]
 
@@ -29,8 +29,14 @@ def test_groups_are_crossed_into_named_runs(tmp_path):
     path = _sweep(tmp_path, [{"task": "recovery", "states": "key", "critic_states": [None, "full"]}], recipe="paper")
     plain, wider = load_sweep(path)[2]
     assert (plain.name, wider.name) == ("recovery_key_s0", "recovery_key_critics_full_s0")
+    (tmp_path / "out").mkdir()
+    rows = summarise(tmp_path / "out", [plain, wider])  # neither started: the table still tells them apart
+    assert [r["critic_states"] for r in rows] == ["as the actor", "full"]
     argv = wider.argv("paper", tmp_path / "out")
     assert argv[argv.index("--critic-states") + 1] == "full" and "--critic-states" not in plain.argv("paper", tmp_path)
+    crossq = _sweep(tmp_path, [{"task": "recovery", "states": "key", "critic_states": "full"}], recipe="crossq")
+    with pytest.raises(SystemExit, match="critic_states is for SAC"):  # before any run starts, not in each run
+        load_sweep(crossq)
     bad = _sweep(tmp_path, [{"task": "trot", "seeds": [0, 1]}])
     with pytest.raises(SystemExit, match="runs\\[0\\] needs task"):
         load_sweep(bad)

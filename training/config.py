@@ -99,11 +99,25 @@ class RunConfig:
         self.sac = replace(self.sac, discount=task.discount)
         if self.critic_states is not None:
             if self.demo_steps > 0:
-                raise ValueError("critic_states and demonstrations: behaviour cloning reads the actor's inputs alone")
+                raise ValueError(
+                    "critic_states with demonstrations: behaviour cloning reads the actor's inputs alone; "
+                    "drop --demo-steps or --critic-states"
+                )
             if self.sac.algorithm != "sac":
-                raise ValueError(f"critic_states is for SAC; {self.sac.algorithm}'s critics see the actor's inputs")
+                raise ValueError(
+                    f"critic_states is for SAC; {self.sac.algorithm}'s critics see the actor's inputs: "
+                    "drop --critic-states, or use --recipe paper"
+                )
         # a ValueError now, not when training starts: an unknown state, or critics that miss an input of the actor's
-        self.layout.positions_in(self.env_layout)
+        try:
+            self.layout.positions_in(self.env_layout)
+        except ValueError as error:
+            if self.critic_states is None:
+                raise
+            raise ValueError(
+                f"the critics' states ({self.critic_states}) must hold every state of the actor's ({self.states}): "
+                f"{error}; add it to --critic-states"
+            ) from None
 
     @property
     def action_bounds(self) -> ActionBounds:

@@ -23,10 +23,27 @@ def resumed_config(cfg: RunConfig, run_dir: Path, total_steps: int | None = None
     if not (run_dir / STATE_FILE).exists() or not saved_path.exists():
         return cfg
     saved = RunConfig.from_dict(json.loads(saved_path.read_text()))
+    if _what_it_learns(saved) != _what_it_learns(cfg):  # another experiment, not a changed default
+        raise SystemExit(
+            f"a1-train: {run_dir} holds a {describe_run(saved)} run and this command asks for a {describe_run(cfg)} "
+            "one: use another --out, or the run's own command to resume it"
+        )
     changed = sorted(k for k, v in cfg.to_dict().items() if k != "total_steps" and saved.to_dict().get(k) != v)
     if changed:
         print(f"a1-train: resuming {run_dir} with its own settings (the command differs in {', '.join(changed)})")
     return dataclasses.replace(saved, total_steps=saved.total_steps if total_steps is None else total_steps)
+
+
+def describe_run(cfg: RunConfig) -> str:
+    """task/states, and the critics' states where they differ from the actor's: what a run learns, in words."""
+    critics = f" (critics: {cfg.critic_states})" if cfg.critic_states is not None else ""
+    return f"{cfg.task}/{cfg.states}{critics}"
+
+
+def _what_it_learns(cfg: RunConfig) -> tuple:
+    """The settings a command names that make it another experiment: the task, the actor's and the critics'
+    inputs (compared as layouts: a named layout and its list of states are one)."""
+    return cfg.task, cfg.layout, cfg.env_layout
 
 
 # the settings a continuation must share with its state: they fix what the networks' inputs and outputs mean

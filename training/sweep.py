@@ -10,7 +10,8 @@ others (the paper trained 12 policies per skill):
       - {task: recovery, states: [full, key], seed: 0, args: [--steps, "1000000"]}
       - {task: recovery, states: key, critic_states: [null, full], seed: 0}  # critics as the actor, or full
 
-Each run is one `a1-train train` process writing `<out>/<task>_<states>_s<seed>/` (run again, it resumes);
+Each run is one `a1-train train` process writing `<out>/<task>_<states>[_critics_<critic_states>]_s<seed>/` (run
+again, it resumes);
 `--backend local` runs `--workers` of them at once here, `--backend ray` as Ray tasks (one per run, each a
 process on some node of the cluster: the output folder must be on storage every node sees). When the runs
 end (or with `--summary-only`), `<out>/summary.csv` and `summary.md` hold one row per run.
@@ -78,12 +79,18 @@ def load_sweep(path: Path) -> tuple[str, Path, list[SweepRun]]:
             SweepRun(str(t), str(s), int(n), extra, None if c is None else str(c))
             for t, s, n, c in itertools.product(*lists)
         ]
+    recipe = str(data.get("recipe", "paper"))
+    if recipe in ("crossq", "droq") and any(r.critic_states is not None for r in runs):
+        raise SystemExit(
+            f"a1-train sweep: {path}: critic_states is for SAC; {recipe}'s critics see the actor's inputs: "
+            "drop critic_states, or use recipe paper"
+        )
     names = [r.name for r in runs]
     if len(set(names)) != len(names):
         raise SystemExit(
             f"a1-train sweep: {path} lists a run twice: {sorted({n for n in names if names.count(n) > 1})}"
         )
-    return str(data.get("recipe", "paper")), Path(data["out"]), runs
+    return recipe, Path(data["out"]), runs
 
 
 def _as_list(value: Any) -> list[Any]:
@@ -125,7 +132,17 @@ def run_sweep(
             ray.shutdown()
 
 
-SUMMARY_COLUMNS = ("run", "task", "states", "seed", "env_steps", "wall_h", "best_test_return", "last_test_velocity")
+SUMMARY_COLUMNS = (
+    "run",
+    "task",
+    "states",
+    "critic_states",
+    "seed",
+    "env_steps",
+    "wall_h",
+    "best_test_return",
+    "last_test_velocity",
+)
 
 
 def summarise(out: Path, runs: list[SweepRun]) -> list[dict[str, str]]:
@@ -134,6 +151,7 @@ def summarise(out: Path, runs: list[SweepRun]) -> list[dict[str, str]]:
     for run in runs:
         log = out / run.name / "log.csv"
         row = {"run": run.name, "task": run.task, "states": run.states, "seed": str(run.seed)}
+        row["critic_states"] = run.critic_states or "as the actor"
         records = list(csv.DictReader(open(log, newline=""))) if log.exists() else []  # noqa: SIM115
         if records:
             last = records[-1]

@@ -29,7 +29,7 @@ from tqdm import tqdm
 from training.agents import make_agent
 from training.collect import validation_starts_digest
 from training.config import RunConfig
-from training.continuation import check_continuation, load_networks, read_state, state_config
+from training.continuation import check_continuation, describe_run, load_networks, read_state, state_config
 from training.epochs import mean_update_losses, run_epochs
 from training.plots import plot_learning_curve, plot_reward_terms
 from training.replay import Batch, ReplayBuffer
@@ -234,7 +234,10 @@ class Trainer:
         state = read_state(self.run_dir / STATE_FILE)
         saved = state_config(state, self.run_dir / STATE_FILE)
         if saved.layout != self.layout or saved.env_layout != self.cfg.env_layout or saved.task != self.cfg.task:
-            raise SystemExit(f"a1-train: {self.run_dir} holds a {saved.task}/{saved.states} run; use another --out")
+            raise SystemExit(
+                f"a1-train: {self.run_dir} holds a {describe_run(saved)} run, not a {describe_run(self.cfg)} one; "
+                "use another --out"
+            )
         self.sac.load_state_dict(state["sac"])
         load_buffer(state, "buffer", self.buffer)
         if self.curriculum and not self.buffer.has_velocity:
