@@ -111,6 +111,9 @@ def summarize() -> dict:
             "test_poses": f"{evaluation['successes']}/{evaluation['episodes']}",
             "drops": f"{drops['successes']}/{drops['episodes']}" if drops else None,
             "overall": round(evaluation["mean_metrics"]["overall"], 3),
+            # how each one fails: upright at the end (s_phiN near 1) but low (s_hN: final height / 0.25 m)
+            "final_uprightness": round(evaluation["mean_metrics"]["s_phiN"], 3),
+            "final_height": round(evaluation["mean_metrics"]["s_hN"], 3),
         }
     return {
         "key_best": round(key_best, 1),
@@ -148,14 +151,16 @@ def _distilled() -> dict:
 def render(summary: dict) -> str:
     rows = [
         "| run | added to the key states | steps | best validation return (step) | first above "
-        f"{summary['key_best']} | best/ on the test poses | random drops | overall |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        f"{summary['key_best']} | best/ on the test poses | random drops | overall | upright at the end (s_phiN) | "
+        "height at the end (s_hN) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for name, r in summary["runs"].items():
         passed = f"{r['first_above_key_best']:,}" if r["first_above_key_best"] is not None else "never"
         rows.append(
             f"| {name} | {r['added']} | {r['steps']:,} | {r['best_return']} ({r['best_step']:,}) | {passed} | "
-            f"{r['test_poses']} | {r['drops'] or '-'} | {r['overall']} |"
+            f"{r['test_poses']} | {r['drops'] or '-'} | {r['overall']} | {r['final_uprightness']} | "
+            f"{r['final_height']} |"
         )
     d = summary["distilled"]
     rows += [
