@@ -56,3 +56,20 @@ def test_two_tiny_runs_on_a_local_ray_instance_are_gathered_in_one_summary(tmp_p
     # run again: each run resumes from its checkpoint and has nothing left to do
     train_main(["sweep", str(path), "--backend", "local", "--workers", "2"])
     assert "resumed" in (out / "trot_key_s0.log").read_text()
+
+
+def test_the_shipped_sweep_files_make_valid_runs():
+    """Every run of a shipped sweep file is a command `a1-train train` accepts (checked without training)."""
+    from pathlib import Path
+
+    from training.cli import _run_config, build_parser
+
+    parser, train = build_parser()
+    files = sorted((Path(__file__).resolve().parents[1] / "training/sweeps").glob("*.yaml"))
+    assert files
+    for path in files:
+        recipe, out, runs = load_sweep(path)
+        for run in runs:
+            args = parser.parse_args(run.argv(recipe, out))
+            cfg = _run_config(train, args)
+            assert (cfg.task, cfg.seed) == (run.task, run.seed), run.name
