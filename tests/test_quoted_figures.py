@@ -1096,3 +1096,42 @@ def test_the_session_19_throughput_against_stable_baselines3_is_quoted_from_its_
         assert f"CrossQ {crossq[rate]}" in text and f"{droq[rate]} steps/s" in text, doc
         assert f"{droq['hours_to_1M_steps']} h per 1M steps" in text, doc
     assert bench["droq_epoch_steps"] == bench["epoch_steps"] // 8
+
+
+def test_the_recovery_reward_page_is_its_summary_rendered_and_one_policy_scores_the_same_again():
+    from scripts import recovery_reward
+
+    folder = ROOT / "docs/recovery_key_feedback/reward"
+    committed = json.loads((folder / "summary.json").read_text())
+    text = (folder / "README.md").read_text()
+    assert recovery_reward.render(committed) in text
+    assert list(committed["policies"]) == list(recovery_reward.POLICIES)
+    again = recovery_reward.score("policies/scratch/recovery_key")
+    assert again == {k: v for k, v in committed["policies"]["policies/scratch/recovery_key"].items() if k != "what"}
+    runs = committed["policies"].values()
+    full, fitted, critics, key = runs
+    prose = " ".join(text.split())
+    settled = ", ".join(f"{r['settled_reward_per_step']:.2f}" for r in (full, fitted))
+    assert f"earn {settled.replace(', ', ' and ')} per step once settled" in prose
+    assert f"at {critics['final_height_m']:.3f} m, {critics['settled_reward_per_step']:.2f}" in prose
+    assert f"at {key['final_height_m']:.3f} m, {key['settled_reward_per_step']:.2f}" in prose
+    whole = [f"{r['reward_per_step']:.2f}" for r in runs]
+    assert f"Per 10 s episode: {whole[0]} and {whole[1]} against {whole[2]} and {whole[3]}" in prose
+    heights = [f"{r['settled_terms']['height']:.3f}" for r in runs]
+    assert f"the height term ({heights[0]} and {heights[1]} standing, {heights[2]} and {heights[3]} crouched" in prose
+    assert all(r["settled_terms"]["foot_placement"] < 0.02 for r in runs)  # "No policy earns the foot-placement term"
+    import numpy as np
+
+    from training.rewards import PAPER_RECOVERY_WEIGHTS, PAPER_SCALE, SYMMETRIC_FEET_XY
+
+    assert sum(PAPER_RECOVERY_WEIGHTS.values()) == 22 and PAPER_RECOVERY_WEIGHTS["height"] == 5  # "weight 5 of 22"
+    assert PAPER_SCALE["foot_placement"] == 0.3 and np.array_equal(np.abs(SYMMETRIC_FEET_XY), [[0.18, 0.13]] * 4)
+    spread = f"{full['final_foot_abs_y_m']:.3f} and {fitted['final_foot_abs_y_m']:.3f} m from the midline"
+    assert spread in prose and min(full["final_foot_abs_y_m"], fitted["final_foot_abs_y_m"]) > 0.13
+    feet = {f"{r['settled_feet_in_contact']:.2f}" for r in runs}
+    assert feet == {"3.00"} and "all four policies stand on three feet (3.00 down on average)" in prose
+    assert min(full["settled_reward_per_step"], fitted["settled_reward_per_step"]) > max(
+        critics["settled_reward_per_step"], key["settled_reward_per_step"]
+    )  # "Standing pays more than the crouch"
+    assert critics["settled_terms"]["orientation"] > full["settled_terms"]["orientation"]
+    assert critics["settled_terms"]["joint_torque"] > full["settled_terms"]["joint_torque"]
