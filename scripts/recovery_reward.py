@@ -62,12 +62,19 @@ def score(folder: str) -> dict[str, Any]:
 
 def render(summary: dict) -> str:
     names = list(TERMS)
+    after = f"after {summary['settled_from_s']:g} s"
+    heads = [
+        "policy",
+        "what",
+        "final height (m, mean of the starts)",
+        f"feet down {after} (mean)",
+        "feet's distance from the midline at the end (m, mean)",
+        "reward / step, whole episode",
+        f"reward / step {after}",
+        *(f"{n} {after}" for n in names),
+    ]
     rows = [
-        "| policy | what | final height (m, mean of the starts) | feet down after "
-        f"{summary['settled_from_s']:g} s (mean) | feet's distance from the midline at the end (m, mean) | reward / step, whole episode | reward / step "
-        f"after {summary['settled_from_s']:g} s | "
-        + " | ".join(f"{n} after {summary['settled_from_s']:g} s" for n in names)
-        + " |",
+        "| " + " | ".join(heads) + " |",
         "| --- | --- | --- | --- | --- | --- | --- | " + " | ".join("---" for _ in names) + " |",
     ]
     for folder, r in summary["policies"].items():
