@@ -1048,6 +1048,21 @@ def test_the_recovery_feedback_page_is_its_summary_rendered():
         r["first_above_key_best"] is None for name, r in runs.items() if name.startswith("key") and r is not wider
     )
     assert (wider["test_poses"], wider["drops"]) == ("0/3", "0/20")
+    snapshots = json.loads((ROOT / "policies/scratch/recovery_key_full_critics/first_success.json").read_text())
+    assert snapshots["first_success"] is None and snapshots["from_steps"] == 0
+    assert f"nor does any of its {len(snapshots['evaluated'])} snapshots from a test pose" in prose
+    assert f"Stopped at {wider['steps']:,} steps in session 20" in prose
+    # how they fail: upright but low
+    keys = {name: r for name, r in runs.items() if name.startswith("key")}
+    upright = [r["final_uprightness"] for name, r in keys.items() if name != "key + base position"]
+    heights = [r["final_height"] for r in keys.values()]
+    assert f"(s_phiN {min(upright)}-{max(upright)}; the one with base position " in prose
+    assert f"{keys['key + base position']['final_uprightness']})" in prose
+    assert f"s_hN (the final height over 0.25 m, at most 1) {min(heights)}-{max(heights)} against " in prose
+    assert f"against {runs['full']['final_height']}. " in prose and max(heights) == wider["final_height"]
+    reward = json.loads((folder / "reward/summary.json").read_text())["policies"]
+    ends = [reward[f"policies/scratch/{n}"]["final_height_m"] for n in ("recovery_key_full_critics", "recovery_key")]
+    assert f"its crouch higher ({ends[0]:.3f} m against {ends[1]:.3f} m" in prose
 
 
 def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_again():
