@@ -1150,3 +1150,15 @@ def test_the_recovery_reward_page_is_its_summary_rendered_and_one_policy_scores_
     )  # "Standing pays more than the crouch"
     assert critics["settled_terms"]["orientation"] > full["settled_terms"]["orientation"]
     assert critics["settled_terms"]["joint_torque"] > full["settled_terms"]["joint_torque"]
+
+
+def test_the_bound_velocity_scale_row_quotes_the_velocity_term():
+    from a1_core.tasks import get_task
+
+    from training.rewards import phi
+
+    text = " ".join((ROOT / "docs/deviations.md").read_text().split())
+    bound, trot = get_task("bound").desired_velocity, get_task("trot").desired_velocity
+    assert (bound, trot) == (1.0, 0.5)  # "the trot's sigma of 0.5 m/s at its 0.5 m/s target, scaled to ... 1.0 m/s"
+    assert f"pays {phi(bound, 0.5):.0e} of its most for standing and {phi(bound - 0.5, 0.5):.2f} at 0.5 m/s" in text
+    assert f"at 1.0 it pays {phi(bound, 1.0):.2f} standing and {phi(bound - 0.5, 1.0):.2f} at 0.5 m/s" in text
