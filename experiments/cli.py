@@ -14,6 +14,9 @@ from experiments.study import PATHS
 EXIT_BAD_INPUT = 2
 
 
+STUDIES_OUT = "out/studies"  # make reproduce's study folders
+
+
 def _fail(message: str) -> None:
     print(f"a1-bench: error: {message}", file=sys.stderr, flush=True)
     raise SystemExit(EXIT_BAD_INPUT)
@@ -86,8 +89,18 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     if args.render_only:
         from experiments.reproduction import rerender
 
-        if args.studies or args.episodes:
-            _fail("--render-only runs no study: drop --studies and --episodes, or drop --render-only to run them")
+        ignored = [
+            flag
+            for flag, given in (
+                ("--studies", args.studies is not None),
+                ("--episodes", args.episodes is not None),
+                ("--workers", args.workers is not None),
+                ("--studies-out", args.studies_out != STUDIES_OUT),
+            )
+            if given
+        ]
+        if ignored:
+            _fail(f"--render-only runs no study: drop {', '.join(ignored)}, or drop --render-only to run the studies")
 
         try:
             page = rerender(Path(args.out))
@@ -124,7 +137,7 @@ def main(argv: list[str] | None = None) -> None:
     rep.add_argument("out")
     repro = sub.add_parser("reproduce", help="run the shipped studies and write the paper-comparison page")
     repro.add_argument("--out", default="docs/reproduction", help="where index.html and reproduction.json go")
-    repro.add_argument("--studies-out", default="out/studies", help="study folders (resumable)")
+    repro.add_argument("--studies-out", default=STUDIES_OUT, help="study folders (resumable)")
     repro.add_argument("--workers", type=positive_int)
     repro.add_argument("--episodes", type=positive_int, help="override every study's episodes (a quick look)")
     repro.add_argument("--quiet", action="store_true")

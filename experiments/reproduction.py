@@ -79,4 +79,5 @@ def rerender(out: Path) -> Path:
     if not summaries:
         raise FileNotFoundError(f"{out / 'studies'} holds no study summary: run `a1-bench reproduce --out {out}` first")
     policies = load_policies()
-    return write_page(compare(summaries, policies), summaries, policies, out)
+    page = json.loads((out / "reproduction.json").read_text()) if (out / "reproduction.json").is_file() else {}
+    return write_page(compare(summaries, policies), summaries, policies, out, page.get("episodes_override"))

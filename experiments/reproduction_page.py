@@ -107,6 +107,7 @@ def write_page(
                 "paper": PAPER,
                 "studies": list(summaries),
                 "studies_not_run": [s for s in REPRODUCTION_STUDIES if s not in summaries],
+                "episodes_override": episodes,  # a quick look's episodes per setting (None: each study's own)
             },
             indent=2,
         )

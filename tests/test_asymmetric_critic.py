@@ -51,6 +51,10 @@ def test_a_layout_without_an_actor_input_is_refused_and_other_learners_refuse_wi
         paper_config(task="trot", states="key", critic_states="joint_position,gravity_vector")
     with pytest.raises(ValueError, match="critic_states is for SAC.*drop --critic-states, or use --recipe paper"):
         recipe_config("crossq", task="recovery", states="key", critic_states="full")
+    for states, critics in (("kye", "full"), ("key", "fulll")):  # a misspelt name is not a missing critic input
+        with pytest.raises(ValueError) as wrong:
+            paper_config(task="recovery", states=states, critic_states=critics)
+        assert "add it to --critic-states" not in str(wrong.value) and "unknown" in str(wrong.value)
     with pytest.raises(ValueError, match="drop --demo-steps or --critic-states"):
         RunConfig(task="recovery", states="key", critic_states="full", demo_steps=100)
 

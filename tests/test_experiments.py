@@ -482,6 +482,25 @@ def test_render_only_without_summaries_is_one_error_line(tmp_path, capsys):
     assert exit_.value.code != 0
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "holds no study summary" in err[0] and "a1-bench reproduce --out" in err[0]
+    with pytest.raises(SystemExit):
+        main(["reproduce", "--render-only", "--out", str(tmp_path), "--workers", "2", "--studies"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "drop --studies, --workers, or drop --render-only" in err[0]
+
+
+def test_a_quick_look_page_keeps_its_episodes_note_when_rendered_again(tmp_path):
+    from experiments.reproduction import rerender
+
+    folder = tmp_path / "reproduction"
+    shutil.copytree(ROOT / "docs/reproduction", folder)
+    page = json.loads((folder / "reproduction.json").read_text())
+    (folder / "reproduction.json").write_text(json.dumps({**page, "episodes_override": 2}))
+    rerender(folder)
+    assert json.loads((folder / "reproduction.json").read_text())["episodes_override"] == 2
+    assert (
+        "Every study ran 2 episodes per setting and scenario (overridden for this page)."
+        in (folder / "index.html").read_text()
+    )
 
 
 def test_a_recovery_studys_table_has_no_fall_column_and_a_gaits_has_one(tmp_path):

@@ -1135,6 +1135,9 @@ def test_the_recovery_reward_page_is_its_summary_rendered_and_one_policy_scores_
     heights = [f"{r['settled_terms']['height']:.3f}" for r in runs]
     assert f"the height term ({heights[0]} and {heights[1]} standing, {heights[2]} and {heights[3]} crouched" in prose
     assert all(r["settled_terms"]["foot_placement"] < 0.02 for r in runs)  # "No policy earns the foot-placement term"
+    feedback = json.loads((ROOT / "docs/recovery_key_feedback/summary.json").read_text())["runs"]
+    low = [r["final_height"] for name, r in feedback.items() if name.startswith("key")]
+    assert f"s_hN {min(low)}-{max(low)} against the full state's {feedback['full']['final_height']})" in prose
     import numpy as np
 
     from training.rewards import PAPER_RECOVERY_WEIGHTS, PAPER_SCALE, SYMMETRIC_FEET_XY

@@ -72,4 +72,7 @@ def test_the_shipped_sweep_files_make_valid_runs():
         for run in runs:
             args = parser.parse_args(run.argv(recipe, out))
             cfg = _run_config(train, args)
-            assert (cfg.task, cfg.seed) == (run.task, run.seed), run.name
+            assert (cfg.task, cfg.states, cfg.seed) == (run.task, run.states, run.seed), run.name
+            assert cfg.critic_states == run.critic_states, run.name
+            sigma = run.args[run.args.index("--velocity-sigma") + 1] if "--velocity-sigma" in run.args else None
+            assert cfg.velocity_sigma == (None if sigma is None else float(sigma)), run.name

@@ -109,8 +109,9 @@ class RunConfig:
                     "drop --critic-states, or use --recipe paper"
                 )
         # a ValueError now, not when training starts: an unknown state, or critics that miss an input of the actor's
+        actor, critics = self.layout, self.env_layout  # an unknown state name is its own error, said as it is
         try:
-            self.layout.positions_in(self.env_layout)
+            actor.positions_in(critics)
         except ValueError as error:
             if self.critic_states is None:
                 raise
@@ -146,7 +147,10 @@ class RunConfig:
         if states == "key":
             base = Layout.named(self.task)
         elif "," in states or states not in NAMED_STATE_SETS:
-            base = Layout(tuple(s.strip() for s in states.split(",")))
+            try:
+                base = Layout(tuple(s.strip() for s in states.split(",")))
+            except ValueError as error:  # say the named sets too: a misspelt "full" is the likelier slip
+                raise ValueError(f"{error}; or one named set: key, {', '.join(NAMED_STATE_SETS)}") from None
         else:
             base = Layout.named(states)
         return Layout(base.states, bool(self.phase), self.history_length, self.history_spacing)
