@@ -32,6 +32,7 @@ DOCS = ROOT / "docs/trot_heading"
 POLICIES = (
     "policies/scratch/trot_full_sigma05",
     "policies/scratch/trot_key_sigma05",
+    "policies/scratch/trot_key_full_critics_sigma05",
     "policies/scratch/trot_irrelevant",
     "policies/crossq/trot_full_sigma05",
     "policies/seeded/trot_full",

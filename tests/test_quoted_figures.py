@@ -1093,6 +1093,17 @@ def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_ag
     assert f"({np.median(key['early_turn_rate_deg_s']):.1f} deg/s) it still pays" in prose
     assert f"{key['yaw_rate_term_at_median']['early']:.2f} of its most" in prose
     assert seeded["successes"] == 10 and f"{np.median(np.array(seeded['yaw_deg_each_second'])[:, -1]):.1f} deg" in prose
+    wider = committed["policies"]["policies/scratch/trot_key_full_critics_sigma05"]
+    at = np.array(wider["yaw_deg_each_second"])
+    assert f"has a median yaw of {np.median(at[:, 3]):.1f} deg at 4 s, against {np.median(tracks[:, 3]):.1f}" in prose
+    right = wider["turning_right"]
+    assert f"left from {10 - right} starts and right from {right}" in prose
+    rates = wider["turn_rate_deg_s"]
+    assert f"at {np.median(rates):.1f} deg/s (median; {min(rates):.1f} to {max(rates):.1f})" in prose
+    ends = np.abs(at[:, -1])
+    assert f"ends {ends.min():.0f}-{ends.max():.0f} deg from its start heading" in prose
+    assert f"meets the criterion {wider['successes']}/10" in prose
+    assert f"still pays {wider['yaw_rate_term_at_median']['steady']:.2f} of its most at that rate" in prose
 
 
 def test_the_session_19_throughput_against_stable_baselines3_is_quoted_from_its_file():
@@ -1165,3 +1176,32 @@ def test_the_bound_velocity_scale_row_quotes_the_velocity_term():
     assert (bound, trot) == (1.0, 0.5)  # "the trot's sigma of 0.5 m/s at its 0.5 m/s target, scaled to ... 1.0 m/s"
     assert f"pays {phi(bound, 0.5):.0e} of its most for standing and {phi(bound - 0.5, 0.5):.2f} at 0.5 m/s" in text
     assert f"at 1.0 it pays {phi(bound, 1.0):.2f} standing and {phi(bound - 0.5, 1.0):.2f} at 0.5 m/s" in text
+
+
+def test_the_scratch_family_table_quotes_the_full_critics_trot_and_the_bound_from_their_files():
+    table = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
+    folder = ROOT / "policies/scratch/trot_key_full_critics_sigma05"
+    result = json.loads((folder / "eval.json").read_text())
+    steps = json.loads((folder / "policy.json").read_text())["produced_by"]["env_steps"]
+    speeds = [c["metrics"]["mean_forward_velocity"] for c in result["cases"]]
+    turns = [c["metrics"]["heading_error_deg"] for c in result["cases"]]
+    misses = [t for t, c in zip(turns, result["cases"], strict=True) if not c["success"]]
+    assert f"its best/ at {round(steps / 1000)}k steps makes {result['successes']}/{result['episodes']}" in table
+    assert f"({min(speeds):.2f}-{max(speeds):.2f} m/s, heading {min(turns):.1f}-{max(turns):.1f} deg off;" in table
+    assert len(misses) == 7 and min(misses) > 15.0  # "the seven misses are all off by more than 15 deg"
+    snapshots = json.loads((folder / "first_success.json").read_text())["evaluated"]
+    made = [s["successes"] for s in snapshots]
+    assert f"its {len(snapshots)} snapshots make {min(made)}-{max(made)}/10, never 10/10" in table
+    plain = json.loads((ROOT / "policies/scratch/trot_key_sigma05/first_success.json").read_text())["evaluated"]
+    assert max(s["successes"] for s in plain) == 1  # "the run without full-state critics made at most 1/10"
+    bound = ROOT / "policies/scratch/bound_full_sigma10"
+    result = json.loads((bound / "eval.json").read_text())
+    made_by = json.loads((bound / "policy.json").read_text())["produced_by"]
+    config = json.loads((bound / "config.json").read_text())
+    assert config["velocity_sigma"] == 1.0 and config["task"] == "bound"
+    with open(bound / "log.csv", newline="") as f:
+        last = list(csv.DictReader(f))[-1]
+    assert f"at {round(int(last['env_steps']) / 1000)}k steps its validation episodes from the stand move at " in table
+    assert f"move at {float(last['test_velocity']):.1f} m/s" in table and made_by["env_steps"] <= int(last["env_steps"])
+    speed = result["mean_metrics"]["mean_forward_velocity"]
+    assert f"its best/ hardly moves ({speed:.3f} m/s, {result['successes']}/{result['episodes']})" in table
