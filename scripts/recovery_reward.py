@@ -20,11 +20,10 @@ from typing import Any
 
 import numpy as np
 import torch
-from a1_core.rotations import yaw_matrix, yaw_of
 
 from scripts.generated_table import write_table
 from scripts.start_rollouts import deterministic_test_episodes
-from training.rewards import PAPER_RECOVERY_WEIGHTS
+from training.rewards import PAPER_RECOVERY_WEIGHTS, feet_in_heading_frame
 
 ROOT = Path(__file__).resolve().parents[1]
 # folder -> what it is: two that stand (the full state; a key-state network fitted to it), two that crouch
@@ -46,9 +45,7 @@ def score(folder: str) -> dict[str, Any]:
     first = round(SETTLED_FROM * meta.estimator.control_rate_hz)  # the first settled step
     settled = [step for run in runs for step in run[first:]]
     heights = [float(run[-1][1]["truth"].base_position[2]) for run in runs]
-    finals = [run[-1][1]["truth"] for run in runs]
-    # where the feet end, in the heading frame: the foot-placement term's input
-    feet = [(yaw_matrix(yaw_of(t.base_orientation)).T @ (t.foot_positions - t.base_position).T).T for t in finals]
+    feet = [feet_in_heading_frame(run[-1][1]["truth"]) for run in runs]  # where the feet end: the placement input
     return {
         "reward_per_step": float(np.mean([r for run in runs for r, _ in run])),
         "settled_reward_per_step": float(np.mean([r for r, _ in settled])),

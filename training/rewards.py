@@ -104,12 +104,18 @@ def relabel_velocity(task: TaskSpec, reward: np.ndarray, velocity: np.ndarray, d
     return reward + weight * (velocity_term(task, velocity, desired) - velocity_term(task, velocity))
 
 
+def feet_in_heading_frame(truth: GroundTruth) -> np.ndarray:
+    """(4, 3) foot positions relative to the base, in the yaw-only heading frame: where the placement terms
+    (project and paper) look for the feet under the hips."""
+    heading = yaw_matrix(yaw_of(truth.base_orientation))
+    return (heading.T @ (truth.foot_positions - truth.base_position).T).T
+
+
 def reward_terms(task: TaskSpec, ctx: StepContext) -> dict[str, float]:
     """Every term's value in [0, 1] (before weighting)."""
     truth = ctx.truth
-    heading = yaw_matrix(yaw_of(truth.base_orientation))
     velocity = heading_velocity(truth, ctx.reference_yaw)
-    feet_rel = (heading.T @ (truth.foot_positions - truth.base_position).T).T
+    feet_rel = feet_in_heading_frame(truth)
     height_error = max(task.desired_height - truth.base_position[2], 0.0)  # only too low is penalised
     terms = {
         "orientation": rbf(ALPHA["orientation"], gravity_in_base(truth.base_orientation) - np.array([0.0, 0.0, -1.0])),
@@ -212,7 +218,7 @@ def _paper_recovery_terms(task: TaskSpec, ctx: StepContext, shared: dict[str, fl
     yaw = yaw_matrix(yaw_of(truth.base_orientation))
     velocity = yaw.T @ truth.base_linear_velocity
     scale = PAPER_SCALE["velocity_recovery"]
-    feet = (yaw.T @ (truth.foot_positions - truth.base_position).T).T[:, :2]
+    feet = feet_in_heading_frame(truth)[:, :2]
     placement = float(np.linalg.norm(feet - SYMMETRIC_FEET_XY))
     return {
         "velocity_x": phi(max(-float(velocity[0]), 0.0), scale),  # only moving backwards is penalised
