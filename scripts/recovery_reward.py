@@ -39,8 +39,9 @@ TERMS = (*PAPER_RECOVERY_WEIGHTS, "feet_down", "not_fallen")
 
 
 def score(folder: str) -> dict[str, Any]:
-    """The paper reward per step over each episode and over its settled part, each term's settled mean, and
-    where the base ends (height, and the gravity vector's z in the base frame: -1 upright)."""
+    """The paper reward per step over each episode and over its settled part, each term's settled mean, how
+    many feet are down once settled, and where the base and feet end (height; the feet's distance from the
+    midline, which the foot-placement term asks to be 0.13 m)."""
     meta, runs = deterministic_test_episodes(str(ROOT / folder), "paper", EPISODES)
     first = round(SETTLED_FROM * meta.estimator.control_rate_hz)  # the first settled step
     settled = [step for run in runs for step in run[first:]]

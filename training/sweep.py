@@ -80,17 +80,27 @@ def load_sweep(path: Path) -> tuple[str, Path, list[SweepRun]]:
             for t, s, n, c in itertools.product(*lists)
         ]
     recipe = str(data.get("recipe", "paper"))
-    if recipe in ("crossq", "droq") and any(r.critic_states is not None for r in runs):
-        raise SystemExit(
-            f"a1-train sweep: {path}: critic_states is for SAC; {recipe}'s critics see the actor's inputs: "
-            "drop critic_states, or use recipe paper"
-        )
+    _check_settings(path, recipe, runs)
     names = [r.name for r in runs]
     if len(set(names)) != len(names):
         raise SystemExit(
             f"a1-train sweep: {path} lists a run twice: {sorted({n for n in names if names.count(n) > 1})}"
         )
     return recipe, Path(data["out"]), runs
+
+
+def _check_settings(path: Path, recipe: str, runs: list[SweepRun]) -> None:
+    """Each run's settings made as `a1-train train` makes them, before any run starts: settings that do not go
+    together (critics' inputs for a learner without them, an unknown state) are one line naming the run, not a
+    failure in each run's log."""
+    from training.cli import _run_config, build_parser
+
+    parser, train = build_parser()
+    for run in runs:
+        try:
+            _run_config(train, parser.parse_args(run.argv(recipe, Path("."))))
+        except (ValueError, SystemExit) as err:
+            raise SystemExit(f"a1-train sweep: {path}: run {run.name}: {err}") from None
 
 
 def _as_list(value: Any) -> list[Any]:
