@@ -73,7 +73,7 @@ RUNS: dict[str, tuple[str, Path, Path, str]] = {
         DOCS / "key_plus_joint_torque_eval.json",
         "the test poses tilted, moved and dropped",
     ),
-    # the actor on the key states alone, its critics on the full state (--critic-states full); in progress
+    # the actor on the key states alone, its critics on the full state (--critic-states full); stopped at 610k
     "key, critics on the full state": (
         "none (the critics see every state)",
         DOCS / "key_full_critics_log.csv",
