@@ -59,8 +59,12 @@ def training_of(meta: dict[str, Any], task: str) -> tuple[str, str]:
         name = run_config["recipe"]
         algorithm = made.get("algorithm") or ("sac" if name == "paper" else name)
         recipe = training = f"{LEARNER_NAMES.get(algorithm, algorithm)} from scratch ({name} recipe)"
-    if run_config.get("critic_states"):  # an asymmetric actor-critic, whatever the recipe: not its own critics
-        note = f"critics on the {run_config['critic_states']} state"
+    notes = []  # departures from the recipe, whatever the recipe
+    if run_config.get("critic_states"):  # an asymmetric actor-critic: not its own critics
+        notes.append(f"critics on the {run_config['critic_states']} state")
+    if run_config.get("mirror_fraction"):  # mirrored replay samples (training/mirror.py)
+        notes.append(f"{run_config['mirror_fraction']:g} of each batch mirrored")
+    for note in notes:
         recipe, training = (
             w[:-1] + f", {note})" if w.endswith(" recipe)") else f"{w} ({note})" for w in (recipe, training)
         )

@@ -6,6 +6,7 @@ import csv
 import json
 import math
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -175,14 +176,13 @@ def test_paper_recipe_refuses_the_flags_it_fixes(tmp_path, capsys):
     assert not (tmp_path / "run").exists()
 
 
-def _small(total: int, overlap: bool = False, recipe: str = "paper", critic_states: str | None = None):
-    """The paper (or crossq) recipe shrunk to seconds: 100-step epochs, one test episode."""
+def _small(total: int, overlap: bool = False, recipe: str = "paper", **extra: Any):
+    """The paper (or crossq) recipe shrunk to seconds: 100-step epochs, one test episode; `extra`: more of the
+    recipe's free settings (critic_states, mirror_fraction)."""
     threads = 1 if overlap else 2
     ratio = {"updates_per_step": 2} if recipe == "droq" else {}  # DroQ's ratio, small for seconds
-    if critic_states is not None:
-        ratio["critic_states"] = critic_states
     cfg = recipe_config(
-        recipe, task="trot", states="key", seed=3, learner_threads=threads, epoch_overlap=overlap, **ratio
+        recipe, task="trot", states="key", seed=3, learner_threads=threads, epoch_overlap=overlap, **ratio, **extra
     )
     if recipe == "crossq":
         cfg = replace(cfg, sac=replace(cfg.sac, renorm_warmup=100))  # both legs cross the end of the warm-up
@@ -238,23 +238,24 @@ def test_a_short_run_of_each_recipe_from_scratch_raises_the_trots_return(tmp_pat
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "overlap, recipe, critic_states",
+    "overlap, recipe, extra",
     [
-        (False, "paper", None),
-        (True, "paper", None),
-        (True, "crossq", None),
-        (True, "droq", None),
-        (True, "paper", "full"),
+        (False, "paper", {}),
+        (True, "paper", {}),
+        (True, "crossq", {}),
+        (True, "droq", {}),
+        (True, "paper", {"critic_states": "full"}),
+        (True, "paper", {"mirror_fraction": 0.5}),
     ],
-    ids=["alternating", "overlapped", "crossq", "droq", "full_state_critics"],
+    ids=["alternating", "overlapped", "crossq", "droq", "full_state_critics", "mirrored"],
 )
-def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, overlap, recipe, critic_states):
+def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, overlap, recipe, extra):
     straight, interrupted = tmp_path / "straight", tmp_path / "interrupted"
-    Trainer(_small(450, overlap, recipe, critic_states), straight, "test").run()
+    Trainer(_small(450, overlap, recipe, **extra), straight, "test").run()
     # stops (and saves) after the epoch past 250, then resumes from state.pt
-    Trainer(_small(250, overlap, recipe, critic_states), interrupted, "test").run()
+    Trainer(_small(250, overlap, recipe, **extra), interrupted, "test").run()
     first_leg = len(_log_rows(interrupted))
-    Trainer(_small(450, overlap, recipe, critic_states), interrupted, "test").run()
+    Trainer(_small(450, overlap, recipe, **extra), interrupted, "test").run()
     rows = _log_rows(interrupted)
     assert 1 < first_leg < len(rows) and int(rows[-1]["updates"]) > 0
     assert rows == _log_rows(straight)

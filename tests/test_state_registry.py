@@ -9,7 +9,7 @@ from registry_probe import run_with_entry
 
 ENTRY = (
     'FEEDBACK_STATES = (*FEEDBACK_STATES, FeedbackState("base_height", ("z",), "base height", "m", (-1.0, 10.0), '
-    'lambda b: b.field("base_position")[:, 2:3]))\n'
+    'lambda b: b.field("base_position")[:, 2:3], mirror=StateMirror((0,), (1.0,))))\n'
 )
 CHECKS = f"""
 import numpy as np

@@ -30,6 +30,8 @@ def test_each_flag_sets_its_own_field_and_no_other(flag):
     default = _field(RunConfig(), path)
     if "choices" in options:
         value = next(c for c in options["choices"] if c != default)
+    elif flag == "mirror_fraction":
+        value = 0.5  # a share: in (0, 1]
     elif options.get("type") in (int, float):
         value = options["type"](default + 2)
     else:

@@ -20,7 +20,7 @@ from training.config import INIT_MODES, RunConfig
 from training.env import VELOCITY_FRAMES
 from training.evaluate import evaluate
 from training.first_success import first_success
-from training.recipes import PAPER_STEPS, RECIPES
+from training.recipes import PAPER_FREE, PAPER_STEPS, RECIPES
 from training.rewards import PAPER_SCALE
 from training.sac import UPDATE_PATHS, SACConfig
 from training.select import select
@@ -62,6 +62,15 @@ FLAGS: dict[str, tuple[str, dict[str, Any]]] = {
         },
     ),
     "curriculum_increment": ("velocity_curriculum_increment", {"type": float, "help": "m/s per curriculum step"}),
+    "mirror_fraction": (
+        "mirror_fraction",
+        {
+            "type": float,
+            "metavar": "SHARE",
+            "help": "replace this share of each replay batch by its left-right mirror image (not the paper's; "
+            "training/mirror.py); 0 = off",
+        },
+    ),
     "demo_steps": (
         "demo_steps",
         {"type": int, "help": "seed a fresh run with this many scripted steps (gait or self-righting)"},
@@ -268,10 +277,9 @@ def _run_config(train: argparse.ArgumentParser, args: argparse.Namespace):
     return project_config(args)
 
 
-# command-line flag -> RunConfig field, for the settings a paper- or crossq-recipe run may choose
+# command-line flag -> RunConfig field, for the settings a paper- or crossq-recipe run may choose (PAPER_FREE's)
 _PAPER_FLAGS = {
-    **{f: FLAGS[f][0] for f in ("task", "states", "history", "history_spacing", "seed", "scenario", "contact")},
-    **{f: FLAGS[f][0] for f in ("critic_states", "gait_period", "checkpoint_every")},
+    **{flag: field for flag, (field, _) in FLAGS.items() if field in PAPER_FREE},
     "phase": "phase",
     "init": "init_mode",
     "steps": "total_steps",

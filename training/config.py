@@ -7,8 +7,9 @@ from typing import Any
 
 from a1_core.actions import ActionBounds
 from a1_core.layouts import NAMED_STATE_SETS, Layout
-from a1_core.tasks import DEFAULT_TASK, get_task
+from a1_core.tasks import DEFAULT_TASK, TaskSpec, get_task
 
+from training.mirror import BatchMirror
 from training.rewards import REWARDS
 from training.sac import SACConfig
 
@@ -77,6 +78,9 @@ class RunConfig:
     learner_threads: int = 1  # torch threads for the epoch loop's updates (the workers wait meanwhile)
     epoch_overlap: bool = False  # update on the last epoch's data while the next is collected (training/epochs.py)
     reject_self_intersecting: bool = True  # random start poses with a leg inside the body are drawn again
+    # the share of each replay batch replaced by its left-right mirror image (training/mirror.py; a deviation from
+    # the paper's recipe). 0 = off
+    mirror_fraction: float = 0.0
     sac: SACConfig = field(default_factory=SACConfig)
 
     def __post_init__(self) -> None:
@@ -108,6 +112,8 @@ class RunConfig:
                     f"critic_states is for SAC; {self.sac.algorithm}'s critics see the actor's inputs: "
                     "drop --critic-states, or use --recipe paper"
                 )
+        if self.mirror_fraction:
+            self._check_mirror(task)
         # a ValueError now, not when training starts: an unknown state, or critics that miss an input of the actor's
         actor, critics = self.layout, self.env_layout  # an unknown state name is its own error, said as it is
         try:
@@ -119,6 +125,11 @@ class RunConfig:
                 f"the critics' states ({self.critic_states}) must hold every state of the actor's ({self.states}): "
                 f"{error}; add it to --critic-states"
             ) from None
+
+    def _check_mirror(self, task: TaskSpec) -> None:
+        """Refuse now what training would refuse when it starts: a share outside (0, 1], a gait with no mirror
+        image, actions that do not mirror."""
+        BatchMirror(self.env_layout, task, self.action_bounds, self.mirror_fraction)
 
     @property
     def action_bounds(self) -> ActionBounds:

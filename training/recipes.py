@@ -46,6 +46,7 @@ PAPER_FREE |= {"scenario", "contact_mode", "gait_period", "checkpoint_every", "l
 PAPER_FREE |= {"light_resume_critic_steps"}  # how a continuation refills, not how the paper trains
 PAPER_FREE |= {"velocity_sigma"}  # 0.25 m/s in the authors' code, 0.5 in the paper's text (docs/velocity_term)
 PAPER_FREE |= {"critic_states"}  # a diagnostic that departs from the paper: critics that see more than the actor
+PAPER_FREE |= {"mirror_fraction"}  # departs from the paper too: mirrored replay samples (training/mirror.py)
 
 
 def paper_config(**choices: Any) -> RunConfig:

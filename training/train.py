@@ -31,6 +31,7 @@ from training.collect import validation_starts_digest
 from training.config import RunConfig
 from training.continuation import check_continuation, describe_run, load_networks, read_state, state_config
 from training.epochs import mean_update_losses, run_epochs
+from training.mirror import BatchMirror
 from training.plots import plot_learning_curve, plot_reward_terms
 from training.replay import Batch, ReplayBuffer
 from training.rewards import relabel_velocity
@@ -89,6 +90,9 @@ class Trainer:
         use_demos = cfg.demo_fraction > 0.0 and cfg.demo_steps > 0
         self.demo_buffer = ReplayBuffer(cfg.demo_steps, observed, seed=cfg.seed + 1) if use_demos else None
         self.demo_batch_size = round(cfg.sac.batch_size * cfg.demo_fraction) if use_demos else 0
+        self.mirror = (
+            BatchMirror(cfg.env_layout, self.task, self.bounds, cfg.mirror_fraction) if cfg.mirror_fraction else None
+        )
         self.env_steps = 0
         self.episodes = 0
         self.epochs = 0  # completed epochs of the paper's loop
@@ -121,12 +125,14 @@ class Trainer:
             self.episodes_at_target = int(episodes)
 
     def sample_batch(self, buffer: ReplayBuffer | None = None, size: int | None = None) -> Batch:
-        """A replay batch, its rewards relabelled for the curriculum's current desired speed."""
-        batch = (buffer or self.buffer).sample(size or self.cfg.sac.batch_size)
+        """A replay batch, its rewards relabelled for the curriculum's current desired speed, a share of it
+        mirrored (`mirror_fraction`)."""
+        source = buffer or self.buffer
+        batch = source.sample(size or self.cfg.sac.batch_size)
         if self.curriculum and self.target_velocity < self.task.desired_velocity:
             reward = relabel_velocity(self.task, batch.reward.numpy(), batch.velocity.numpy(), self.target_velocity)
             batch.reward = torch.from_numpy(reward.astype(np.float32))
-        return batch
+        return batch if self.mirror is None else self.mirror.apply(batch, source.rng)
 
     def update(self) -> dict[str, torch.Tensor]:
         """One SAC update; with demonstrations kept apart, a fixed share of the batch comes from them."""

@@ -46,6 +46,19 @@ def joint_state_mapping(names: tuple[str, ...]) -> tuple[np.ndarray, float] | No
     return None
 
 
+# The robot's left-right mirror (reflection through the base's x-z plane): left and right legs trade places, and a
+# hip roll (a rotation about x) changes sign while hip pitch and knee (about y) keep theirs, since every leg's
+# joint axes point the same way in the canonical convention.
+LEG_MIRROR: tuple[int, ...] = tuple(LEG_NAMES.index(("FR", "FL", "RR", "RL")[i]) for i in range(NUM_LEGS))
+JOINT_MIRROR_INDEX = np.array([LEG_MIRROR[leg] * 3 + k for leg in range(NUM_LEGS) for k in range(3)], dtype=np.int64)
+JOINT_MIRROR_SIGN: np.ndarray = np.tile([-1.0, 1.0, 1.0], NUM_LEGS)
+
+
+def mirror_joints(q: np.ndarray) -> np.ndarray:
+    """A canonical 12-vector (or [..., 12] array) of joint angles, speeds or torques for the mirrored robot."""
+    return JOINT_MIRROR_SIGN * np.asarray(q, dtype=np.float64)[..., JOINT_MIRROR_INDEX]
+
+
 _DEG = np.pi / 180.0
 # per-kind limits in the canonical convention (rad)
 _KIND_LOWER = np.array([-46.0, -240.0, 52.5]) * _DEG

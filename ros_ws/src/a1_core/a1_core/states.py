@@ -9,7 +9,7 @@ the model).
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -70,6 +70,26 @@ class SampleBatch:
 
 
 @dataclass(frozen=True)
+class StateMirror:
+    """How a state reads on the left-right mirrored robot: value i of the mirror is `signs[i]` times value
+    `index[i]` of the state (a signed permutation of its dimensions)."""
+
+    index: tuple[int, ...]
+    signs: tuple[float, ...]
+
+
+# mirror images of the shapes the states come in: joint vectors, polar vectors (velocity, gravity, positions: y
+# flips), axial vectors (angular velocity: x and z flip), one value per leg, and one vector per leg
+JOINT_MIRROR = StateMirror(tuple(cv.JOINT_MIRROR_INDEX.tolist()), tuple(cv.JOINT_MIRROR_SIGN.tolist()))
+POLAR_MIRROR = StateMirror((0, 1, 2), (1.0, -1.0, 1.0))
+AXIAL_MIRROR = StateMirror((0, 1, 2), (-1.0, 1.0, -1.0))
+PER_LEG_MIRROR = StateMirror(cv.LEG_MIRROR, (1.0,) * cv.NUM_LEGS)
+FEET_MIRROR = StateMirror(
+    tuple(cv.LEG_MIRROR[leg] * 3 + a for leg in range(cv.NUM_LEGS) for a in range(3)), (1.0, -1.0, 1.0) * cv.NUM_LEGS
+)
+
+
+@dataclass(frozen=True)
 class FeedbackState:
     """One feedback state. `plausible` is what a working robot can report (SI units, every dimension): a deployed
     policy treats a value outside it like a non-finite one (safe hold), since the float32 network overflows on
@@ -84,6 +104,7 @@ class FeedbackState:
     plausible: tuple[float, float]
     compute: Callable[[SampleBatch], np.ndarray]  # [n, size], unfiltered
     sensor_sigma: float | None = None
+    mirror: StateMirror = field(kw_only=True)  # its reading on the mirrored robot (a1_core/mirror.py)
 
     @property
     def size(self) -> int:
@@ -100,7 +121,14 @@ _FEET_XYZ = tuple(f"{leg}_{a}" for leg in cv.LEG_NAMES for a in _AXES)
 # canonical order (the order of every layout and of the estimator's filtered row); the phase is separate, never filtered
 FEEDBACK_STATES: tuple[FeedbackState, ...] = (
     FeedbackState(
-        "joint_position", cv.JOINT_NAMES, "joint position", "rad", (-2.0 * np.pi, 2.0 * np.pi), lambda b: b.joints, 0.02
+        "joint_position",
+        cv.JOINT_NAMES,
+        "joint position",
+        "rad",
+        (-2.0 * np.pi, 2.0 * np.pi),
+        lambda b: b.joints,
+        0.02,
+        mirror=JOINT_MIRROR,
     ),
     FeedbackState(
         "gravity_vector",
@@ -110,6 +138,7 @@ FEEDBACK_STATES: tuple[FeedbackState, ...] = (
         (-1.5, 1.5),
         lambda b: -b.rotation[:, 2, :],
         0.01,  # R^T (0, 0, -1)
+        mirror=POLAR_MIRROR,
     ),
     FeedbackState(
         "base_linear_velocity",
@@ -119,6 +148,7 @@ FEEDBACK_STATES: tuple[FeedbackState, ...] = (
         (-20.0, 20.0),
         lambda b: b.to_heading(b.base_linear_velocity_world),
         0.02,
+        mirror=POLAR_MIRROR,
     ),
     FeedbackState(
         "base_angular_velocity",
@@ -128,9 +158,16 @@ FEEDBACK_STATES: tuple[FeedbackState, ...] = (
         (-60.0, 60.0),
         lambda b: b.field("imu_angular_velocity"),
         0.4,
+        mirror=AXIAL_MIRROR,
     ),
     FeedbackState(
-        "foot_position", _FEET_XYZ, "foot position", "m (heading frame, from the base)", (-2.0, 2.0), _foot_position
+        "foot_position",
+        _FEET_XYZ,
+        "foot position",
+        "m (heading frame, from the base)",
+        (-2.0, 2.0),
+        _foot_position,
+        mirror=FEET_MIRROR,
     ),
     FeedbackState(
         "base_position",
@@ -139,6 +176,7 @@ FEEDBACK_STATES: tuple[FeedbackState, ...] = (
         "m (odometry frame)",
         (-1.0e4, 1.0e4),
         lambda b: b.field("base_position"),
+        mirror=POLAR_MIRROR,  # about the odometry frame's x-z plane
     ),
     FeedbackState(
         "foot_contact",
@@ -147,6 +185,7 @@ FEEDBACK_STATES: tuple[FeedbackState, ...] = (
         "1 (sigmoid of the force, or force / body weight)",
         (-0.5, 50.0),
         lambda b: b.contact(b.field("foot_forces")),
+        mirror=PER_LEG_MIRROR,
     ),
     FeedbackState(
         "joint_torque",
@@ -155,6 +194,7 @@ FEEDBACK_STATES: tuple[FeedbackState, ...] = (
         f"1 (torque / {cv.MAX_TORQUE} N m)",
         (-200.0, 200.0),
         lambda b: b.field("joint_torque") / cv.MAX_TORQUE,
+        mirror=JOINT_MIRROR,
     ),
     FeedbackState(
         "joint_velocity",
@@ -163,6 +203,7 @@ FEEDBACK_STATES: tuple[FeedbackState, ...] = (
         f"1 (joint speed / {cv.MAX_JOINT_VELOCITY} rad/s)",
         (-200.0, 200.0),
         lambda b: b.field("joint_velocity") / cv.MAX_JOINT_VELOCITY,
+        mirror=JOINT_MIRROR,
     ),
 )
 STATES: dict[str, FeedbackState] = {s.name: s for s in FEEDBACK_STATES}
