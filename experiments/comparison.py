@@ -64,7 +64,8 @@ def training_of(meta: dict[str, Any], task: str) -> tuple[str, str]:
         notes.append(f"critics on the {run_config['critic_states']} state")
     if run_config.get("mirror_fraction"):  # mirrored replay samples (training/mirror.py)
         notes.append(f"{run_config['mirror_fraction']:g} of each batch mirrored")
-    for note in notes:
+    if notes:
+        note = ", ".join(notes)
         recipe, training = (
             w[:-1] + f", {note})" if w.endswith(" recipe)") else f"{w} ({note})" for w in (recipe, training)
         )

@@ -72,7 +72,8 @@ def _mirrored_pose(pose: InitialPose) -> InitialPose:
 def test_the_simulated_mirror_image_of_a_run_reads_as_its_mirrored_states_and_earns_its_reward():
     """The robot, and the robot started in the mirrored pose and sent the mirrored actions, for 1 s: every state of
     the second is the first's mirrored (up to what the trunk's 2 mm lateral centre-of-mass offset in the URDF and
-    the contact solver make of it), and every reward term but imitation (whose phase is not mirrored here) agrees."""
+    the contact solver make of it), and every reward term but imitation agrees. Both robots share the phase here, so
+    the mirrored phase input and the imitation term are held by the contact schedules instead (the first test)."""
     cfg = paper_config(task="trot", states="full", phase=False, velocity_sigma=0.5, seed=0)
     envs = [make_env(cfg, seed=0), make_env(cfg, seed=0)]
     pose = InitialPose(height=0.3, roll=0.05, pitch=-0.03, yaw=0.2, joints=cv.NOMINAL_POSE + [0.05, 0.1, -0.1] * 4)
@@ -111,9 +112,14 @@ def test_mirrored_batches_are_drawn_from_the_generator_and_keep_rewards():
     mirror = BatchMirror(cfg.env_layout, get_task("trot"), cfg.action_bounds, 0.5)
     batch = _batch(cfg.env_layout, 4000)
     first = mirror.apply(batch, np.random.default_rng(7))
-    assert torch.equal(first.obs, mirror.apply(batch, np.random.default_rng(7)).obs)  # the same draw, the same rows
+    chosen = torch.from_numpy(np.random.default_rng(7).random(4000) < 0.5)  # the rows the generator draws
+    mirrored = mirror.mirrored(batch)
+    for name in ("obs", "next_obs", "action", "joint_position", "velocity"):
+        assert torch.equal(getattr(first, name)[chosen], getattr(mirrored, name)[chosen]), name
+        assert torch.equal(getattr(first, name)[~chosen], getattr(batch, name)[~chosen]), name
+    assert not torch.equal(mirror.apply(batch, np.random.default_rng(8)).obs, first.obs)  # another draw, other rows
     changed = (first.obs != batch.obs).any(1)
-    assert 0.45 < float(changed.float().mean()) < 0.55
+    assert torch.equal(changed, chosen) and 0.45 < float(changed.float().mean()) < 0.55
     assert torch.equal(first.reward, batch.reward) and torch.equal(first.done, batch.done)
     twice = mirror.mirrored(mirror.mirrored(batch))
     for name in ("obs", "next_obs", "action", "joint_position", "velocity"):
@@ -128,9 +134,18 @@ def test_a_gait_without_a_mirror_image_or_actions_that_do_not_mirror_are_refused
     lopsided = ActionBounds(tuple((cv.JOINT_LOWER + [0.1, 0.0, 0.0] * 4).tolist()), tuple(cv.JOINT_UPPER.tolist()))
     with pytest.raises(ValueError, match="action bounds are not left-right symmetric"):
         BatchMirror(Layout.named("full"), get_task("recovery"), lopsided, 0.5)
+    full = ActionBounds.full_range_clipped(0.087)  # the paper's trot mapping: symmetric, so it mirrors
+    BatchMirror(Layout.named("full"), get_task("recovery"), full, 0.5)
+    clip_lower = np.array(full.clip_lower)
+    clip_lower[3] = -0.05  # FR hip roll clipped at -0.05 rad, FL's at -0.087
+    lopsided_clip = ActionBounds(full.lower, full.upper, tuple(clip_lower.tolist()), full.clip_upper)
+    with pytest.raises(ValueError, match="action clip are not left-right symmetric"):
+        BatchMirror(Layout.named("full"), get_task("recovery"), lopsided_clip, 0.5)
     with pytest.raises(ValueError, match=r"mirror_fraction 1.5 is not in \(0, 1\]"):
         paper_config(task="trot", states="key", mirror_fraction=1.5)
     paper_config(task="recovery", states="key", mirror_fraction=0.5)  # no phase: nothing to shift
+    with_phase = paper_config(task="recovery", states="key", phase=True, mirror_fraction=0.5)  # a phase nothing reads
+    assert np.allclose(observation_mirror(with_phase.env_layout, get_task("recovery"))[-2:, -2:], np.eye(2))
 
 
 def test_a_command_that_adds_or_drops_mirroring_is_another_experiment_not_a_resume(tmp_path):
@@ -164,3 +179,23 @@ def test_the_paper_recipe_takes_the_mirrored_share_from_the_command_line():
     cfg = _recipe_config_from(["--recipe", "paper", "--task", "trot", "--mirror-fraction", "0.5"])
     assert (cfg.recipe, cfg.mirror_fraction) == ("paper", 0.5)
     assert _recipe_config_from(["--recipe", "paper"]).mirror_fraction == 0.0
+
+
+def test_the_trainer_mirrors_its_replay_batches_with_the_buffers_generator(tmp_path):
+    from training.train import Trainer
+
+    cfg = replace(paper_config(task="trot", states="key", mirror_fraction=0.5), replay_capacity=1000, total_steps=1000)
+    trainer = Trainer(cfg, tmp_path / "run", "test")
+    stored = _batch(cfg.env_layout, 500, seed=3)
+    trainer.buffer.add_many(**{name: getattr(stored, name).numpy() for name in trainer.buffer.FIELDS})
+    twin = np.random.default_rng()
+    twin.bit_generator.state = trainer.buffer.rng.bit_generator.state
+    batch = trainer.sample_batch()
+    rows = twin.integers(0, 500, size=cfg.sac.batch_size)
+    chosen = twin.random(cfg.sac.batch_size) < 0.5
+    plain = _batch(cfg.env_layout, 500, seed=3)
+    expected = trainer.mirror.mirrored(plain).obs[rows]
+    assert torch.equal(batch.obs[chosen], expected[chosen]) and torch.equal(
+        batch.obs[~chosen], plain.obs[rows][~chosen]
+    )
+    assert 0 < chosen.sum() < len(chosen)

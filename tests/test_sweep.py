@@ -34,6 +34,15 @@ def test_groups_are_crossed_into_named_runs(tmp_path):
     assert [r["critic_states"] for r in rows] == ["as the actor", "full"]
     argv = wider.argv("paper", tmp_path / "out")
     assert argv[argv.index("--critic-states") + 1] == "full" and "--critic-states" not in plain.argv("paper", tmp_path)
+    # mirrored samples: a run of its own too, named, commanded and tabled so
+    path = _sweep(tmp_path, [{"task": "trot", "states": "key", "mirror_fraction": [None, 0.5]}], recipe="paper")
+    unmirrored, mirrored = load_sweep(path)[2]
+    assert (unmirrored.name, mirrored.name) == ("trot_key_s0", "trot_key_mirror0.5_s0")
+    argv = mirrored.argv("paper", tmp_path / "out")
+    assert argv[argv.index("--mirror-fraction") + 1] == "0.5" and "--mirror-fraction" not in unmirrored.argv(
+        "paper", tmp_path
+    )
+    assert [r["mirror_fraction"] for r in summarise(tmp_path / "out", [unmirrored, mirrored])] == ["none", "0.5"]
     crossq = _sweep(tmp_path, [{"task": "recovery", "states": "key", "critic_states": "full"}], recipe="crossq")
     with pytest.raises(SystemExit, match="critic_states is for SAC"):  # before any run starts, not in each run
         load_sweep(crossq)

@@ -67,8 +67,8 @@ FLAGS: dict[str, tuple[str, dict[str, Any]]] = {
         {
             "type": float,
             "metavar": "SHARE",
-            "help": "replace this share of each replay batch by its left-right mirror image (not the paper's; "
-            "training/mirror.py); 0 = off",
+            "help": "replace each replay sample, with this probability, by its left-right mirror image (not the "
+            "paper's; training/mirror.py); 0 = off",
         },
     ),
     "demo_steps": (

@@ -1,4 +1,5 @@
-"""Mirrored replay samples: a share of every batch is replaced by its left-right mirror image (a1_core/mirror.py).
+"""Mirrored replay samples: each sample of a batch is replaced, with probability `mirror_fraction`, by its
+left-right mirror image (a1_core/mirror.py).
 
 The paper's reward is the same for a sample and its mirror (every term is a norm, a square or a mean over legs, and
 the imitation reference moves with the phase), so a mirrored transition is one the robot could have made, up to

@@ -9,9 +9,10 @@ others (the paper trained 12 policies per skill):
       - {task: trot, states: [full, key, irrelevant], seed: [0, 1, 2]}
       - {task: recovery, states: [full, key], seed: 0, args: [--steps, "1000000"]}
       - {task: recovery, states: key, critic_states: [null, full], seed: 0}  # critics as the actor, or full
+      - {task: trot, states: key, mirror_fraction: [null, 0.5], seed: 0}  # with and without mirrored samples
 
-Each run is one `a1-train train` process writing `<out>/<task>_<states>[_critics_<critic_states>]_s<seed>/` (run
-again, it resumes);
+Each run is one `a1-train train` process writing
+`<out>/<task>_<states>[_critics_<critic_states>][_mirror<mirror_fraction>]_s<seed>/` (run again, it resumes);
 `--backend local` runs `--workers` of them at once here, `--backend ray` as Ray tasks (one per run, each a
 process on some node of the cluster: the output folder must be on storage every node sees). When the runs
 end (or with `--summary-only`), `<out>/summary.csv` and `summary.md` hold one row per run.
@@ -31,6 +32,7 @@ from typing import Any
 import yaml
 
 KEYS = ("task", "states", "seed")
+OPTIONAL_KEYS = ("critic_states", "mirror_fraction", "args")
 
 
 @dataclass(frozen=True)
@@ -40,18 +42,21 @@ class SweepRun:
     seed: int
     args: tuple[str, ...] = ()
     critic_states: str | None = None  # the critics' inputs when wider than the actor's (--critic-states)
+    mirror_fraction: float | None = None  # the mirrored share of each replay batch (--mirror-fraction)
 
     @property
     def name(self) -> str:
         critics = "" if self.critic_states is None else f"_critics_{self.critic_states.replace(',', '+')}"
-        return f"{self.task}_{self.states.replace(',', '+')}{critics}_s{self.seed}"
+        mirrored = "" if self.mirror_fraction is None else f"_mirror{self.mirror_fraction:g}"
+        return f"{self.task}_{self.states.replace(',', '+')}{critics}{mirrored}_s{self.seed}"
 
     def argv(self, recipe: str, out: Path) -> list[str]:
         """The `a1-train` arguments of this run."""
         critics = [] if self.critic_states is None else ["--critic-states", self.critic_states]
+        mirrored = [] if self.mirror_fraction is None else ["--mirror-fraction", f"{self.mirror_fraction:g}"]
         return [
             "train", "--recipe", recipe, "--task", self.task, "--states", self.states, "--seed", str(self.seed),
-            *critics, "--out", str(out / self.name), *self.args,
+            *critics, *mirrored, "--out", str(out / self.name), *self.args,
         ]  # fmt: skip
 
 
@@ -68,16 +73,17 @@ def load_sweep(path: Path) -> tuple[str, Path, list[SweepRun]]:
         raise SystemExit(f"a1-train sweep: {path}: unknown keys {sorted(unknown)}; the keys are recipe, out, runs")
     runs: list[SweepRun] = []
     for index, group in enumerate(data["runs"]):
-        if not isinstance(group, dict) or "task" not in group or set(group) - {*KEYS, "args", "critic_states"}:
+        if not isinstance(group, dict) or "task" not in group or set(group) - {*KEYS, *OPTIONAL_KEYS}:
             raise SystemExit(
-                f"a1-train sweep: {path}: runs[{index}] needs task (and may give states, seed, critic_states, args)"
+                f"a1-train sweep: {path}: runs[{index}] needs task (and may give states, seed, "
+                f"{', '.join(OPTIONAL_KEYS)})"
             )
         lists = [_as_list(group.get(k, default)) for k, default in zip(KEYS, (None, "full", 0), strict=True)]
-        lists.append(_as_list(group.get("critic_states")))
+        lists += [_as_list(group.get("critic_states")), _as_list(group.get("mirror_fraction"))]
         extra = tuple(str(a) for a in group.get("args", []))
         runs += [
-            SweepRun(str(t), str(s), int(n), extra, None if c is None else str(c))
-            for t, s, n, c in itertools.product(*lists)
+            SweepRun(str(t), str(s), int(n), extra, None if c is None else str(c), None if m is None else float(m))
+            for t, s, n, c, m in itertools.product(*lists)
         ]
     recipe = str(data.get("recipe", "paper"))
     _check_settings(path, recipe, runs)
@@ -147,6 +153,7 @@ SUMMARY_COLUMNS = (
     "task",
     "states",
     "critic_states",
+    "mirror_fraction",
     "seed",
     "env_steps",
     "wall_h",
@@ -162,6 +169,7 @@ def summarise(out: Path, runs: list[SweepRun]) -> list[dict[str, str]]:
         log = out / run.name / "log.csv"
         row = {"run": run.name, "task": run.task, "states": run.states, "seed": str(run.seed)}
         row["critic_states"] = run.critic_states or "as the actor"
+        row["mirror_fraction"] = "none" if run.mirror_fraction is None else f"{run.mirror_fraction:g}"
         records = list(csv.DictReader(open(log, newline=""))) if log.exists() else []  # noqa: SIM115
         if records:
             last = records[-1]

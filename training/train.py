@@ -379,7 +379,7 @@ class Trainer:
             initial=self.env_steps,
             unit="step",
             dynamic_ncols=True,
-            desc=f"{cfg.task}/{cfg.states}" + (f" (critics: {cfg.critic_states})" if cfg.critic_states else ""),
+            desc=describe_run(cfg),
         )
         try:
             if epochs:

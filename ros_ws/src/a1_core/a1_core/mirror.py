@@ -47,7 +47,10 @@ def observation_mirror(layout: Layout, task: TaskSpec) -> np.ndarray:
     """The [size, size] matrix M that turns an observation of `layout` into the mirrored robot's: obs @ M.T.
 
     Every state's values are a signed permutation of its own (history samples each alike); the phase's (sin, cos)
-    is rotated by the task's phase shift. A ValueError when the task's gait has no mirror image."""
+    is rotated by the task's phase shift. A ValueError when the task's gait has no mirror image.
+
+    A half-cycle shift lands on a phase the robot observes only when a cycle has an even number of control steps
+    (the default 0.48 s at 25 Hz has 12); otherwise the mirrored samples sit between the observed phases."""
     matrix = np.zeros((layout.size, layout.size))
     for entry in layout.entries:
         start = entry.start
@@ -65,7 +68,7 @@ def observation_mirror(layout: Layout, task: TaskSpec) -> np.ndarray:
 
 def _task_shift(task: TaskSpec) -> float:
     if task.contact_schedule is None:
-        raise ValueError(f"task '{task.name}' has no phase input to mirror")
+        return 0.0  # a phase input that no contact schedule (and no reward term) reads: the mirror keeps it
     shift = phase_shift(task.contact_schedule)
     if shift is None:
         raise ValueError(
