@@ -6,8 +6,11 @@ Rolls every listed trot out from its task's 10 held-out test starts (the starts 
 the base yaw relative to the start, once a second. A policy whose inputs carry no yaw feedback (no base angular
 velocity, no world position) cannot tell that it turns, so a gait that is a little asymmetric walks a circle:
 the figures say whether the heading error the trot criterion reads comes from such a steady turn, from every
-start alike, or from the first second. Writes `summary.json`, `yaw.png` and the README table, rendered from the
-summary alone (`render`, which a test holds the committed README to; a test also rolls one case again).
+start alike, or from the first second. It also measures how asymmetric each policy is where it walks: at every
+step, how far its joint targets lie from the mirror image of what it does for the mirrored observation
+(a1_core/mirror.py; 0 for a policy that is its own mirror image). Writes `summary.json`, `yaw.png` and the README
+table, rendered from the summary alone (`render`, which a test holds the committed README to; a test also rolls one
+case again).
 """
 
 from __future__ import annotations
@@ -17,8 +20,12 @@ from pathlib import Path
 
 import matplotlib
 import numpy as np
+from a1_core import convention as cv
 from a1_core.controller import PolicyController
+from a1_core.mirror import observation_mirror
 from a1_core.rotations import yaw_of
+from a1_core.tasks import get_task
+from a1_sim.rollout import RolloutRecord
 
 from scripts.generated_table import page_folder, save_figure, write_page
 from training.evaluate import run_case
@@ -45,18 +52,30 @@ SHOWN_AT = (1, 2, 4, 10)  # s: the yaw columns of the table
 TEST_STARTS = 10
 
 
-def yaw_track(controller: PolicyController, index: int) -> tuple[np.ndarray, dict]:
-    """Yaw relative to the start (deg, unwrapped) at every control step of test start `index`, and its case."""
+def yaw_track(controller: PolicyController, index: int) -> tuple[np.ndarray, dict, float]:
+    """Yaw relative to the start (deg, unwrapped) at every control step of test start `index`, its case, and the
+    policy's mirror asymmetry along the way (rad, `mirror_asymmetry`)."""
     case, record = run_case(controller, index)
     yaw = np.degrees(np.unwrap([yaw_of(t.base_orientation) for t in record.truths]))
-    return yaw - yaw[0], case
+    return yaw - yaw[0], case, mirror_asymmetry(controller, record)
+
+
+def mirror_asymmetry(controller: PolicyController, record: RolloutRecord) -> float:
+    """The mean over the episode's steps of the RMS over joints (rad) of the policy's joint targets minus the mirror
+    of its targets for the mirrored observation: how far the policy is from its own mirror image where it walks."""
+    matrix = observation_mirror(controller.layout, get_task(controller.metadata.task))
+    gaps = [
+        controller.act(obs).joint_targets - cv.mirror_joints(controller.act(matrix @ obs).joint_targets)
+        for obs in record.observations
+    ]
+    return float(np.mean(np.sqrt(np.mean(np.square(gaps), axis=1))))
 
 
 def summarize_policy(policy: str) -> dict:
     meta = json.loads((ROOT / policy / "policy.json").read_text())
     rate_hz = meta["estimator"]["control_rate_hz"]
     controller = PolicyController.load(ROOT / policy)
-    tracks, cases = zip(*(yaw_track(controller, i) for i in range(TEST_STARTS)), strict=True)
+    tracks, cases, asymmetries = zip(*(yaw_track(controller, i) for i in range(TEST_STARTS)), strict=True)
     seconds = range(1, int((len(tracks[0]) - 1) / rate_hz) + 1)
     steady = int(STEADY_FROM * rate_hz)
     turn_rates = [float(np.polyfit(np.arange(steady, len(t)) / rate_hz, t[steady:], 1)[0]) for t in tracks]
@@ -78,6 +97,7 @@ def summarize_policy(policy: str) -> dict:
         "heading_error_deg": [round(c["metrics"]["heading_error_deg"], 1) for c in cases],
         "mean_forward_velocity": [round(c["metrics"]["mean_forward_velocity"], 3) for c in cases],
         "successes": sum(c["success"] for c in cases),
+        "mirror_asymmetry_rad": [round(a, 4) for a in asymmetries],
     }
 
 
@@ -94,8 +114,8 @@ def render(summary: dict) -> str:
     rows = [
         f"| policy | yaw feedback among its inputs | {yaw_heads} | turn rate after {summary['steady_from_s']:g} s, "
         "deg/s (min to max) | turning right | rate from 1 s to that, deg/s | yaw-rate term at the two rates "
-        "(before; after) | heading error, deg | criterion |",
-        "| --- | --- | " + "--- | " * len(SHOWN_AT) + "--- | --- | --- | --- | --- | --- |",
+        "(before; after) | heading error, deg | criterion | mirror asymmetry, rad |",
+        "| --- | --- | " + "--- | " * len(SHOWN_AT) + "--- | --- | --- | --- | --- | --- | --- |",
     ]
     for policy, r in summary["policies"].items():
         rates = r["turn_rate_deg_s"]
@@ -106,7 +126,8 @@ def render(summary: dict) -> str:
             f"| `{policy}` | {', '.join(r['yaw_feedback']) or 'none'} | {yaws} | {np.median(rates):.1f} "
             f"({min(rates):.1f} to {max(rates):.1f}) | {r['turning_right']}/{len(rates)} | "
             f"{np.median(r['early_turn_rate_deg_s']):.1f} | {term['early']:.2f}; {term['steady']:.2f} | "
-            f"{np.median(r['heading_error_deg']):.1f} | {r['successes']}/{len(rates)} |"
+            f"{np.median(r['heading_error_deg']):.1f} | {r['successes']}/{len(rates)} | "
+            f"{np.median(r['mirror_asymmetry_rad']):.3f} |"
         )
     return "\n".join(rows) + "\n"
 

@@ -1079,8 +1079,9 @@ def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_ag
     policy = "policies/scratch/trot_key_sigma05"
     from a1_core.controller import PolicyController
 
-    yaw, case = heading_drift.yaw_track(PolicyController.load(ROOT / policy), 3)
+    yaw, case, asymmetry = heading_drift.yaw_track(PolicyController.load(ROOT / policy), 3)
     figures = committed["policies"][policy]
+    assert round(asymmetry, 4) == figures["mirror_asymmetry_rad"][3]
     assert [round(float(yaw[25 * s]), 2) for s in range(1, 11)] == figures["yaw_deg_each_second"][3]
     assert round(case["metrics"]["heading_error_deg"], 1) == figures["heading_error_deg"][3]
     # the prose's figures
@@ -1104,6 +1105,17 @@ def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_ag
     assert f"ends {ends.min():.0f}-{ends.max():.0f} deg from its start heading" in prose
     assert f"meets the criterion {wider['successes']}/10" in prose
     assert f"still pays {wider['yaw_rate_term_at_median']['steady']:.2f} of its most at that rate" in prose
+    asymmetry = {p: float(np.median(r["mirror_asymmetry_rad"])) for p, r in committed["policies"].items()}
+    seeded_asymmetry = {round(asymmetry[f"policies/seeded/{n}"], 3) for n in ("trot_full", "trot_key")}
+    assert len(seeded_asymmetry) == 1 and f"are {seeded_asymmetry.pop():.3f} rad from theirs" in prose
+    scratch = [a for p, a in asymmetry.items() if not p.startswith("policies/seeded/")]
+    assert f"the from-scratch trots {min(scratch):.3f}-{max(scratch):.3f} rad" in prose
+    plain = asymmetry["policies/scratch/trot_key_sigma05"]
+    wide = asymmetry["policies/scratch/trot_key_full_critics_sigma05"]
+    assert plain > wide and f"{plain:.3f} rad and {np.median(tracks[:, -1]):.1f} deg after 10 s" in prose
+    assert f"{wide:.3f} rad and {np.median(at[:, -1]):.1f} deg" in prose
+    full = [asymmetry[f"policies/{f}/trot_full_sigma05"] for f in ("scratch", "crossq")]
+    assert sorted(scratch)[-2:] == full[::-1] and f"({full[0]:.3f} rad SAC, {full[1]:.3f} CrossQ)" in prose
 
 
 def test_the_session_19_throughput_against_stable_baselines3_is_quoted_from_its_file():
