@@ -1217,3 +1217,25 @@ def test_the_scratch_family_table_quotes_the_full_critics_trot_and_the_bound_fro
     assert f"move at {float(last['test_velocity']):.1f} m/s" in table and made_by["env_steps"] <= int(last["env_steps"])
     speed = result["mean_metrics"]["mean_forward_velocity"]
     assert f"its best/ hardly moves ({speed:.3f} m/s, {result['successes']}/{result['episodes']})" in table
+
+
+def test_the_trot_mirror_page_is_its_summary_rendered_and_a_staged_policy_rolls_out_again():
+    from a1_core.controller import PolicyController
+
+    from scripts import heading_drift, mirror_learning
+
+    folder = ROOT / "docs/trot_mirror"
+    committed = json.loads((folder / "summary.json").read_text())
+    assert list(committed["runs"]) == list(mirror_learning.RUNS)
+    assert mirror_learning.render(committed) in (folder / "README.md").read_text()
+    for label, run in committed["runs"].items():
+        staged = ROOT / run["staged"]
+        assert run["staged"] == mirror_learning.RUNS[label][1]
+        assert json.loads((staged / "policy.json").read_text())["produced_by"]["env_steps"] == run["staged_env_steps"]
+        assert run["staged_measure"] == mirror_learning.medians(run["staged_starts"])
+    run = committed["runs"]["key, mirrored samples"]
+    yaw, _, asymmetry = heading_drift.yaw_track(PolicyController.load(ROOT / run["staged"]), 2)
+    assert run["staged_starts"][2] == {
+        "mirror_asymmetry_rad": round(asymmetry, 4),
+        "abs_yaw_10s_deg": round(abs(yaw[-1]), 1),
+    }
