@@ -91,7 +91,7 @@ def render(summary: dict) -> str:
         "2-core machine and counts whatever else ran beside it (other sessions' work differed), so steps are the",
         "cleaner comparison and hours the one a user waits for.",
         "",
-        "| run | learner | states | steps so far | wall time | env steps/s | first validation walk | "
+        "| run | learner | states | steps staged | wall time | env steps/s | first validation walk | "
         "first success (10 held-out starts) | snapshots checked | staged best/ |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
@@ -104,7 +104,8 @@ def render(summary: dict) -> str:
         lines.append(
             f"| `{run['folder']}` | {run['learner']} (`--recipe {run['recipe']}`) | {run['states']} | "
             f"{run['env_steps']:,} | {run['wall_h']:.2f} h | {run['env_steps_per_s']:.1f} | "
-            f"{_when(run['first_validation_walk'], 'not yet')} | {_when(run['first_success'], 'not yet')} | "
+            f"{_when(run['first_validation_walk'], 'none')} | "
+            f"{_when(run['first_success'], 'none in the snapshots checked')} | "
             f"{run['snapshots_checked']} | {staged} |"
         )
     lines += [

@@ -37,7 +37,9 @@ RUNS: dict[str, tuple[str, Path, Path, str]] = {
         ROOT / "policies/scratch/recovery_full/eval.json",
         "the three test poses",
     ),
-    "key": (
+    # its first run, validated on the test poses as the full state's was; the staged run (to 1.2M, KEY_RUN_LOG)
+    # continued from a light state on the moved starts
+    "key (first run, to 630k: docs/recovery_key_init/)": (
         "none",
         ROOT / "docs/recovery_key_init/random_init_log.csv",
         ROOT / "docs/recovery_key_init/random_init_eval.json",

@@ -250,7 +250,8 @@ def test_readme_opening_describes_the_from_scratch_trot_as_its_evaluation_says()
     text = " ".join((ROOT / "README.md").read_text().split())
     assert f"criterion on {result['successes']}/{result['episodes']} held-out starts after" in text
     assert f"after {made['wall_time_s'] / 3600:.2f} h" in text and result["split"] == "test"
-    assert f"velocity scale, {slow['mean_metrics']['mean_forward_velocity']:.2f} m/s" in text
+    speed, slow_made = slow["mean_metrics"]["mean_forward_velocity"], f"{slow['successes']}/{slow['episodes']}"
+    assert f"velocity scale, 0.25 m/s: it walks at {speed:.2f} m/s, {slow_made})" in text
 
 
 def test_the_key_init_trot_note_quotes_its_log():
@@ -1213,10 +1214,23 @@ def test_the_scratch_family_table_quotes_the_full_critics_trot_and_the_bound_fro
     assert config["velocity_sigma"] == 1.0 and config["task"] == "bound"
     with open(bound / "log.csv", newline="") as f:
         last = list(csv.DictReader(f))[-1]
-    assert f"at {round(int(last['env_steps']) / 1000)}k steps its validation episodes from the stand move at " in table
+    assert (
+        f"staged at {round(int(last['env_steps']) / 1000)}k steps: its validation episodes from the stand move at "
+        in table
+    )
     assert f"move at {float(last['test_velocity']):.1f} m/s" in table and made_by["env_steps"] <= int(last["env_steps"])
     speed = result["mean_metrics"]["mean_forward_velocity"]
     assert f"its best/ hardly moves ({speed:.3f} m/s, {result['successes']}/{result['episodes']})" in table
+    training = " ".join((ROOT / "training/README.md").read_text().split())
+    assert f"by {round(int(last['env_steps']) / 1000)}k steps, but its best/ hardly moves from the held-out" in training
+    assert f"moves at {float(last['test_velocity']):.1f} m/s from the stand" in training
+    assert f"starts ({result['successes']}/{result['episodes']})" in training
+    wider = json.loads((folder / "eval.json").read_text())
+    assert (
+        f"its best/ makes {wider['successes']}/{wider['episodes']} and none of its {len(snapshots)} snapshots"
+        in (training)
+        and max(made) < 10
+    )
 
 
 def test_the_trot_mirror_page_is_its_summary_rendered_and_a_staged_policy_rolls_out_again():

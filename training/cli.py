@@ -118,8 +118,10 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         choices=RECIPES,
         default=_default("recipe"),
         help="paper: the authors' published SAC recipe from scratch; crossq and droq: the same problem learned by "
-        "CrossQ or DroQ (training/recipes.py). Each fixes every learning setting, so only the task, states, layout, "
-        "seed, steps, scenario and estimator flags apply (and --updates-per-step for droq)",
+        "CrossQ or DroQ (training/recipes.py). Each fixes every learning setting: only the flags of the settings in "
+        "training/recipes.py's PAPER_FREE apply (task, states, layout, seed, steps, start poses, scenario, estimator, "
+        "threads, --overlap, and the departures --velocity-sigma, --critic-states, --mirror-fraction; and "
+        "--updates-per-step for droq)",
     )
     train.add_argument(
         "--steps",
