@@ -233,8 +233,9 @@ def create_or_exit(
 
 
 # how long a refused node waits for a /rosout reader to match before it exits: a process that fails at once has a
-# participant still announcing itself, and here its first match took 0.4 to over 0.5 s
-ROSOUT_LINGER_S = 2.0
+# participant still announcing itself; here its first match took 0.03-1.5 s with a training run on both cores, and
+# at 2 s a reader missed the line in 2 of 20 tries (none in 50 at 4 s)
+ROSOUT_LINGER_S = 4.0
 
 
 def log_fatal(node_name: str, text: str) -> None:
@@ -266,7 +267,7 @@ def linger_for_rosout(node: Node) -> None:
     while time.monotonic() < deadline and node.count_subscribers("/rosout") == 0:
         time.sleep(0.01)
     if node.count_subscribers("/rosout"):
-        time.sleep(0.2)  # matched: the history reaches it on the next heartbeat
+        time.sleep(0.5)  # matched: the history reaches it on the next heartbeat (0.2 s lost it under load)
 
 
 LEAN_EXECUTOR_RCLPY = ("7.1.",)  # the rclpy releases (Jazzy) whose private wait-set API LeanExecutor was tested on
