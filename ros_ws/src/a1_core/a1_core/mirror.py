@@ -89,8 +89,3 @@ def check_action_mirror(bounds: ActionBounds) -> None:
                 f"the {what} are not left-right symmetric (lower {np.round(lo, 4).tolist()}, upper "
                 f"{np.round(hi, 4).tolist()}), so actions cannot be mirrored; drop --mirror-fraction"
             )
-
-
-def mirror_actions(action: np.ndarray) -> np.ndarray:
-    """Actions in [-1, 1] for the mirrored robot (valid for bounds that pass `check_action_mirror`)."""
-    return cv.mirror_joints(action)
