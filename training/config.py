@@ -78,8 +78,8 @@ class RunConfig:
     learner_threads: int = 1  # torch threads for the epoch loop's updates (the workers wait meanwhile)
     epoch_overlap: bool = False  # update on the last epoch's data while the next is collected (training/epochs.py)
     reject_self_intersecting: bool = True  # random start poses with a leg inside the body are drawn again
-    # the share of each replay batch replaced by its left-right mirror image (training/mirror.py; a deviation from
-    # the paper's recipe). 0 = off
+    # the probability with which each replay sample is replaced by its left-right mirror image (training/mirror.py;
+    # a deviation from the paper's recipe). 0 = off
     mirror_fraction: float = 0.0
     sac: SACConfig = field(default_factory=SACConfig)
 
