@@ -1253,3 +1253,55 @@ def test_the_trot_mirror_page_is_its_summary_rendered_and_a_staged_policy_rolls_
         "mirror_asymmetry_rad": round(asymmetry, 4),
         "abs_yaw_10s_deg": round(abs(yaw[-1]), 1),
     }
+
+
+def test_the_mirrored_trot_is_quoted_from_its_files_and_its_page():
+    import numpy as np
+
+    folder = ROOT / "policies/scratch/trot_key_mirror_sigma05"
+    result = json.loads((folder / "eval.json").read_text())
+    steps = json.loads((folder / "policy.json").read_text())["produced_by"]["env_steps"]
+    speeds = [c["metrics"]["mean_forward_velocity"] for c in result["cases"]]
+    turns = [c["metrics"]["heading_error_deg"] for c in result["cases"]]
+    snapshots = json.loads((folder / "first_success.json").read_text())["evaluated"]
+    made = [s["successes"] for s in snapshots]
+    table = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
+    assert f"its best/ at {round(steps / 1000)}k steps makes {result['successes']}/{result['episodes']}" in table
+    assert f"({min(speeds):.2f}-{max(speeds):.2f} m/s, heading {min(turns):.1f}-{max(turns):.1f} deg off)" in table
+    assert f"its {len(snapshots)} snapshots make at most {max(made)}/10" in table
+    page = " ".join((ROOT / "docs/trot_mirror/README.md").read_text().split())
+    assert f"Its best/ ({round(steps / 1000)}k) walks at {min(speeds):.2f}-{max(speeds):.2f} m/s" in page
+    assert f"{min(turns):.1f}-{max(turns):.1f} deg off it" in page
+    best = max(snapshots, key=lambda s: s["successes"])
+    assert f"(at most {best['successes']}/10, at {round(best['env_steps'] / 1000)}k)" in page
+    runs = json.loads((ROOT / "docs/trot_mirror/summary.json").read_text())["runs"]
+    mirrored, wider = (
+        {r["env_steps"] // 1000: r for r in runs[k]["snapshots"]}
+        for k in ("key, mirrored samples", "key, critics on the full state")
+    )
+    at = {
+        n: (mirrored[min(mirrored, key=lambda s: abs(s - n))], wider[min(wider, key=lambda s: abs(s - n))])
+        for n in (200, 500)
+    }
+    (m200, w200), (m500, w500) = at[200], at[500]
+    assert (
+        f"{m200['mirror_asymmetry_rad']:.3f} against {w200['mirror_asymmetry_rad']:.3f} rad at 200k, "
+        f"{m500['mirror_asymmetry_rad']:.3f} against {w500['mirror_asymmetry_rad']:.3f} at 500k" in page
+    )
+    by_step = {r["env_steps"] // 25_000: r["mirror_asymmetry_rad"] for r in runs["key, mirrored samples"]["snapshots"]}
+    theirs_by_step = {
+        r["env_steps"] // 25_000: r["mirror_asymmetry_rad"] for r in runs["key, critics on the full state"]["snapshots"]
+    }
+    assert all(a < theirs_by_step[k] for k, a in by_step.items() if k >= 8)  # "from 200k on"
+    later = [r["mirror_asymmetry_rad"] for k, r in wider.items() if k >= 300]
+    assert f"levelled off at {min(later):.2f}-{max(later):.2f} rad from 300k to 1.0M" in page
+    turned = [r["abs_yaw_10s_deg"] for k, r in mirrored.items() if k >= 300]
+    assert f"{min(turned):.0f}-{max(turned):.0f} deg after 10 s from 300k to 500k" in page and max(mirrored) <= 512
+    theirs = [r["abs_yaw_10s_deg"] for k, r in wider.items() if 300 <= k <= 512]
+    assert f"(the full-critics run {min(theirs):.0f}-{max(theirs):.0f})" in page
+    heading = json.loads((ROOT / "docs/trot_heading/summary.json").read_text())["policies"]
+    row = heading["policies/scratch/trot_key_mirror_sigma05"]
+    prose = " ".join((ROOT / "docs/trot_heading/README.md").read_text().split())
+    tracks = np.array(row["yaw_deg_each_second"])
+    assert f"is {np.median(row['mirror_asymmetry_rad']):.3f} rad from its mirror" in prose
+    assert f"{np.median(tracks[:, -1]):.1f} deg after 10 s, left from {10 - row['turning_right']} starts" in prose
