@@ -1191,18 +1191,23 @@ def test_the_bound_velocity_scale_row_quotes_the_velocity_term():
     assert f"at 1.0 it pays {phi(bound, 1.0):.2f} standing and {phi(bound - 0.5, 1.0):.2f} at 0.5 m/s" in text
 
 
-def test_the_scratch_family_table_quotes_the_full_critics_trot_and_the_bound_from_their_files():
-    table = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
-    folder = ROOT / "policies/scratch/trot_key_full_critics_sigma05"
+def _staged_trot(folder):
+    """A staged trot's eval.json, its best/'s steps, each test start's speed and heading error, its snapshots'."""
     result = json.loads((folder / "eval.json").read_text())
     steps = json.loads((folder / "policy.json").read_text())["produced_by"]["env_steps"]
     speeds = [c["metrics"]["mean_forward_velocity"] for c in result["cases"]]
     turns = [c["metrics"]["heading_error_deg"] for c in result["cases"]]
+    return result, steps, speeds, turns, json.loads((folder / "first_success.json").read_text())["evaluated"]
+
+
+def test_the_scratch_family_table_quotes_the_full_critics_trot_and_the_bound_from_their_files():
+    table = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
+    folder = ROOT / "policies/scratch/trot_key_full_critics_sigma05"
+    result, steps, speeds, turns, snapshots = _staged_trot(folder)
     misses = [t for t, c in zip(turns, result["cases"], strict=True) if not c["success"]]
     assert f"its best/ at {round(steps / 1000)}k steps makes {result['successes']}/{result['episodes']}" in table
     assert f"({min(speeds):.2f}-{max(speeds):.2f} m/s, heading {min(turns):.1f}-{max(turns):.1f} deg off;" in table
     assert len(misses) == 7 and min(misses) > 15.0  # "the seven misses are all off by more than 15 deg"
-    snapshots = json.loads((folder / "first_success.json").read_text())["evaluated"]
     made = [s["successes"] for s in snapshots]
     assert f"its {len(snapshots)} snapshots make {min(made)}-{max(made)}/10, never 10/10" in table
     plain = json.loads((ROOT / "policies/scratch/trot_key_sigma05/first_success.json").read_text())["evaluated"]
@@ -1258,12 +1263,7 @@ def test_the_trot_mirror_page_is_its_summary_rendered_and_a_staged_policy_rolls_
 def test_the_mirrored_trot_is_quoted_from_its_files_and_its_page():
     import numpy as np
 
-    folder = ROOT / "policies/scratch/trot_key_mirror_sigma05"
-    result = json.loads((folder / "eval.json").read_text())
-    steps = json.loads((folder / "policy.json").read_text())["produced_by"]["env_steps"]
-    speeds = [c["metrics"]["mean_forward_velocity"] for c in result["cases"]]
-    turns = [c["metrics"]["heading_error_deg"] for c in result["cases"]]
-    snapshots = json.loads((folder / "first_success.json").read_text())["evaluated"]
+    result, steps, speeds, turns, snapshots = _staged_trot(ROOT / "policies/scratch/trot_key_mirror_sigma05")
     made = [s["successes"] for s in snapshots]
     table = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
     assert f"its best/ at {round(steps / 1000)}k steps makes {result['successes']}/{result['episodes']}" in table
