@@ -66,8 +66,8 @@ def mirror_asymmetry(controller: PolicyController, record: RolloutRecord) -> flo
     of its targets for the mirrored observation: how far the policy is from its own mirror image where it walks."""
     matrix = observation_mirror(controller.layout, get_task(controller.metadata.task))
     gaps = [
-        controller.act(obs).joint_targets - cv.mirror_joints(controller.act(matrix @ obs).joint_targets)
-        for obs in record.observations
+        targets - cv.mirror_joints(controller.act(matrix @ obs).joint_targets)  # the rollout's own targets
+        for obs, targets in zip(record.observations, record.joint_targets, strict=True)
     ]
     return float(np.mean(np.sqrt(np.mean(np.square(gaps), axis=1))))
 
