@@ -178,7 +178,7 @@ def test_paper_recipe_refuses_the_flags_it_fixes(tmp_path, capsys):
 
 def _small(total: int, overlap: bool = False, recipe: str = "paper", **extra: Any):
     """The paper (or crossq) recipe shrunk to seconds: 100-step epochs, one test episode; `extra`: more of the
-    recipe's free settings (critic_states, mirror_fraction)."""
+    recipe's free settings (critic_states, mirror_fraction, mirror_loss)."""
     threads = 1 if overlap else 2
     ratio = {"updates_per_step": 2} if recipe == "droq" else {}  # DroQ's ratio, small for seconds
     cfg = recipe_config(
@@ -246,8 +246,9 @@ def test_a_short_run_of_each_recipe_from_scratch_raises_the_trots_return(tmp_pat
         (True, "droq", {}),
         (True, "paper", {"critic_states": "full"}),
         (True, "paper", {"mirror_fraction": 0.5}),
+        (True, "paper", {"mirror_loss": 1.0}),
     ],
-    ids=["alternating", "overlapped", "crossq", "droq", "full_state_critics", "mirrored"],
+    ids=["alternating", "overlapped", "crossq", "droq", "full_state_critics", "mirrored", "symmetry_loss"],
 )
 def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, overlap, recipe, extra):
     straight, interrupted = tmp_path / "straight", tmp_path / "interrupted"

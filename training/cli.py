@@ -20,7 +20,7 @@ from training.config import INIT_MODES, RunConfig
 from training.env import VELOCITY_FRAMES
 from training.evaluate import evaluate
 from training.first_success import first_success
-from training.recipes import PAPER_FREE, PAPER_STEPS, RECIPES
+from training.recipes import PAPER_FREE, PAPER_FREE_SAC, PAPER_STEPS, RECIPES
 from training.rewards import PAPER_SCALE
 from training.sac import UPDATE_PATHS, SACConfig
 from training.select import select
@@ -69,6 +69,15 @@ FLAGS: dict[str, tuple[str, dict[str, Any]]] = {
             "metavar": "SHARE",
             "help": "replace each replay sample, with this probability, by its left-right mirror image (not the "
             "paper's; training/mirror.py); 0 = off",
+        },
+    ),
+    "mirror_loss": (
+        "sac.mirror_loss",
+        {
+            "type": float,
+            "metavar": "WEIGHT",
+            "help": "the actor's mirror-symmetry loss: WEIGHT x ||mu(s) - mirrored mu(mirrored s)||^2 in rad^2 (SAC "
+            "only, not the paper's; training/sac.py); 0 = off",
         },
     ),
     "demo_steps": (
@@ -120,8 +129,8 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         help="paper: the authors' published SAC recipe from scratch; crossq and droq: the same problem learned by "
         "CrossQ or DroQ (training/recipes.py). Each fixes every learning setting: only the flags of the settings in "
         "training/recipes.py's PAPER_FREE apply (task, states, layout, seed, steps, start poses, scenario, estimator, "
-        "threads, --overlap, and the departures --velocity-sigma, --critic-states, --mirror-fraction; and "
-        "--updates-per-step for droq)",
+        "threads, --overlap, and the departures --velocity-sigma, --critic-states, --mirror-fraction, --mirror-loss; "
+        "and --updates-per-step for droq)",
     )
     train.add_argument(
         "--steps",
@@ -279,9 +288,11 @@ def _run_config(train: argparse.ArgumentParser, args: argparse.Namespace):
     return project_config(args)
 
 
-# command-line flag -> RunConfig field, for the settings a paper- or crossq-recipe run may choose (PAPER_FREE's)
+# command-line flag -> RunConfig field (or SACConfig's, PAPER_FREE_SAC), for the settings a paper- or crossq-recipe
+# run may choose
 _PAPER_FLAGS = {
     **{flag: field for flag, (field, _) in FLAGS.items() if field in PAPER_FREE},
+    **{flag: field[4:] for flag, (field, _) in FLAGS.items() if field[4:] in PAPER_FREE_SAC and field[:4] == "sac."},
     "phase": "phase",
     "init": "init_mode",
     "steps": "total_steps",

@@ -9,7 +9,7 @@ from a1_core.actions import ActionBounds
 from a1_core.layouts import NAMED_STATE_SETS, Layout
 from a1_core.tasks import DEFAULT_TASK, TaskSpec, get_task
 
-from training.mirror import BatchMirror
+from training.mirror import BatchMirror, SampleMirror
 from training.rewards import REWARDS
 from training.sac import SACConfig
 
@@ -112,7 +112,7 @@ class RunConfig:
                     f"critic_states is for SAC; {self.sac.algorithm}'s critics see the actor's inputs: "
                     "drop --critic-states, or use --recipe paper"
                 )
-        if self.mirror_fraction:
+        if self.mirror_fraction or self.sac.mirror_loss:
             self._check_mirror(task)
         # a ValueError now, not when training starts: an unknown state, or critics that miss an input of the actor's
         actor, critics = self.layout, self.env_layout  # an unknown state name is its own error, said as it is
@@ -128,8 +128,11 @@ class RunConfig:
 
     def _check_mirror(self, task: TaskSpec) -> None:
         """Refuse now what training would refuse when it starts: a share outside (0, 1], a gait with no mirror
-        image, actions that do not mirror."""
-        BatchMirror(self.env_layout, task, self.action_bounds, self.mirror_fraction)
+        image, actions that do not mirror (mirrored samples and the symmetry loss alike)."""
+        if self.mirror_fraction:
+            BatchMirror(self.env_layout, task, self.action_bounds, self.mirror_fraction)
+        else:
+            SampleMirror(self.env_layout, task, self.action_bounds)
 
     @property
     def action_bounds(self) -> ActionBounds:

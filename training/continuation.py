@@ -35,17 +35,19 @@ def resumed_config(cfg: RunConfig, run_dir: Path, total_steps: int | None = None
 
 
 def describe_run(cfg: RunConfig) -> str:
-    """task/states, the critics' states where they differ from the actor's, and the mirrored share of its
-    batches: what a run learns, in words."""
+    """task/states, the critics' states where they differ from the actor's, the mirrored share of its batches
+    and the actor's mirror-symmetry weight: what a run learns, in words."""
     critics = f" (critics: {cfg.critic_states})" if cfg.critic_states is not None else ""
     mirrored = f" (mirrored share {cfg.mirror_fraction:g})" if cfg.mirror_fraction else ""
-    return f"{cfg.task}/{cfg.states}{critics}{mirrored}"
+    symmetric = f" (mirror loss {cfg.sac.mirror_loss:g})" if cfg.sac.mirror_loss else ""
+    return f"{cfg.task}/{cfg.states}{critics}{mirrored}{symmetric}"
 
 
 def _what_it_learns(cfg: RunConfig) -> tuple:
     """The settings a command names that make it another experiment: the task, the actor's and the critics'
-    inputs (compared as layouts: a named layout and its list of states are one), the mirrored share."""
-    return cfg.task, cfg.layout, cfg.env_layout, cfg.mirror_fraction
+    inputs (compared as layouts: a named layout and its list of states are one), the mirrored share, the
+    mirror-symmetry weight."""
+    return cfg.task, cfg.layout, cfg.env_layout, cfg.mirror_fraction, cfg.sac.mirror_loss
 
 
 # the settings a continuation must share with its state: they fix what the networks' inputs and outputs mean

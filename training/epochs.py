@@ -96,7 +96,7 @@ def run_epochs(
             "test_length": f"{np.mean([n for _, n, _ in test]) if test else float('nan'):.1f}",
             "test_velocity": f"{np.mean([v for _, _, v in test]) if test else float('nan'):.4f}",
         }
-        for key in ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing"):
+        for key in ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing", "symmetry"):
             row[key] = f"{losses.get(key, float('nan')):.5g}"
         write_row(row)
         terms: dict[str, object] = {"env_steps": trainer.env_steps, "epoch": trainer.epochs}

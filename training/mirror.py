@@ -1,12 +1,13 @@
-"""Mirrored replay samples: each sample of a batch is replaced, with probability `mirror_fraction`, by its
-left-right mirror image (a1_core/mirror.py).
+"""The left-right mirror of what the learner trains on (a1_core/mirror.py): mirrored replay samples, and the mirror
+that the actor's symmetry loss (`--mirror-loss`, training/sac.py) compares the policy with.
 
-The paper's reward is the same for a sample and its mirror (every term is a norm, a square or a mean over legs, and
-the imitation reference moves with the phase), so a mirrored transition is one the robot could have made, up to
-the trunk's 2 mm lateral centre-of-mass offset in the URDF. Off-policy learners can train on it as on their own
-data: the critics and the actor then see both sides of every state, and a gait's mirror is as good to them as the
-gait. Which samples are mirrored is drawn from the replay buffer's generator, so a resumed run draws the same.
-A deviation from the paper's recipe (docs/deviations.md).
+Mirrored samples (`mirror_fraction`): each sample of a batch is replaced, with that probability, by its mirror
+image. The paper's reward is the same for a sample and its mirror (every term is a norm, a square or a mean over
+legs, and the imitation reference moves with the phase), so a mirrored transition is one the robot could have made,
+up to the trunk's 2 mm lateral centre-of-mass offset in the URDF. Off-policy learners can train on it as on their
+own data: the critics and the actor then see both sides of every state, and a gait's mirror is as good to them as
+the gait. Which samples are mirrored is drawn from the replay buffer's generator, so a resumed run draws the same.
+Both are deviations from the paper's recipe (docs/deviations.md).
 """
 
 from __future__ import annotations
@@ -26,32 +27,48 @@ from training.replay import Batch
 POLAR_SIGNS = torch.tensor([1.0, -1.0, 1.0])  # the heading-frame velocity kept for relabelling
 
 
-class BatchMirror:
-    """Mirrors a chosen share of a batch's samples: observations (the environment's layout, the critics'), actions
-    and measured joint positions, the kept velocity; rewards and terminations stay as they are."""
+class SampleMirror:
+    """The mirror image of stored observations (the environment's layout, the critics'), of actions and measured
+    joint positions, and of the kept velocity. Each map is an orthogonal involution: its own inverse and its own
+    transpose, which the hand-written gradient of the symmetry loss relies on."""
 
-    def __init__(self, layout: Layout, task: TaskSpec, bounds: ActionBounds, fraction: float) -> None:
-        if not 0.0 < fraction <= 1.0:
-            raise ValueError(f"mirror_fraction {fraction} is not in (0, 1]: give a share such as 0.5")
+    def __init__(self, layout: Layout, task: TaskSpec, bounds: ActionBounds) -> None:
         check_action_mirror(bounds)
-        self.fraction = fraction
-        self.obs_matrix_t = torch.from_numpy(observation_mirror(layout, task).T.astype(np.float32))
+        matrix = observation_mirror(layout, task)
+        self.obs_matrix_t = torch.from_numpy(matrix.T.astype(np.float32))
         self.joint_index = torch.from_numpy(cv.JOINT_MIRROR_INDEX)
         self.joint_sign = torch.from_numpy(cv.JOINT_MIRROR_SIGN.astype(np.float32))
+        joints = np.eye(cv.NUM_JOINTS)[cv.JOINT_MIRROR_INDEX] * cv.JOINT_MIRROR_SIGN[:, None]
+        for name, m in (("observation", matrix), ("joint", joints)):
+            if not (np.allclose(m @ m, np.eye(len(m))) and np.allclose(m, m.T)):
+                raise ValueError(f"the {name} mirror is not its own inverse and transpose: a1_core/mirror.py is wrong")
+
+    def observations(self, obs: torch.Tensor) -> torch.Tensor:
+        return obs @ self.obs_matrix_t
 
     def joints(self, values: torch.Tensor) -> torch.Tensor:
         return values.index_select(-1, self.joint_index) * self.joint_sign
 
     def mirrored(self, batch: Batch) -> Batch:
-        """Every sample of `batch` mirrored."""
+        """Every sample of `batch` mirrored; rewards and terminations stay as they are."""
         return replace(
             batch,
-            obs=batch.obs @ self.obs_matrix_t,
-            next_obs=batch.next_obs @ self.obs_matrix_t,
+            obs=self.observations(batch.obs),
+            next_obs=self.observations(batch.next_obs),
             action=self.joints(batch.action),
             joint_position=self.joints(batch.joint_position),
             velocity=batch.velocity * POLAR_SIGNS,
         )
+
+
+class BatchMirror(SampleMirror):
+    """Mirrors a chosen share of a batch's samples."""
+
+    def __init__(self, layout: Layout, task: TaskSpec, bounds: ActionBounds, fraction: float) -> None:
+        if not 0.0 < fraction <= 1.0:
+            raise ValueError(f"mirror_fraction {fraction} is not in (0, 1]: give a share such as 0.5")
+        super().__init__(layout, task, bounds)
+        self.fraction = fraction
 
     def apply(self, batch: Batch, rng: np.random.Generator) -> Batch:
         """`batch` with each sample mirrored with probability `fraction` (drawn from `rng`)."""

@@ -47,10 +47,13 @@ PAPER_FREE |= {"light_resume_critic_steps"}  # how a continuation refills, not h
 PAPER_FREE |= {"velocity_sigma"}  # 0.25 m/s in the authors' code, 0.5 in the paper's text (docs/velocity_term)
 PAPER_FREE |= {"critic_states"}  # a diagnostic that departs from the paper: critics that see more than the actor
 PAPER_FREE |= {"mirror_fraction"}  # departs from the paper too: mirrored replay samples (training/mirror.py)
+# the learner's settings (SACConfig's) a paper-recipe run takes, by the same name: departures from the paper
+PAPER_FREE_SAC = {"mirror_loss"}  # the actor's mirror-symmetry loss (training/sac.py)
 
 
 def paper_config(**choices: Any) -> RunConfig:
-    """The paper's recipe for `choices` (task, states, seed, ...: only the PAPER_FREE settings)."""
+    """The paper's recipe for `choices` (task, states, seed, ...: only the PAPER_FREE and PAPER_FREE_SAC settings)."""
+    learner = {k: choices.pop(k) for k in PAPER_FREE_SAC & set(choices)}
     unknown = set(choices) - PAPER_FREE
     if unknown:
         raise ValueError(f"--recipe paper fixes {', '.join(sorted(unknown))}; drop them or use --recipe project")
@@ -87,6 +90,7 @@ def paper_config(**choices: Any) -> RunConfig:
             log_std_min=-10.0,
             init="paper",
             update_path="manual",  # the hand-written fast path (equal to autograd's, tests/test_backprop.py)
+            **learner,
         ),
     )
     if choices.get("epoch_overlap") and "learner_threads" not in choices:

@@ -14,7 +14,8 @@ LOG_FILE = "log.csv"
 _COUNTS = ("env_steps", "updates", "episodes")
 _LOSSES = ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing")
 _PROGRESS = ("env_steps_per_s", "wall_s", "forward_velocity", "target_velocity")
-LOG_COLUMNS = (*_COUNTS, "return_mean", "length_mean", *_LOSSES, *_PROGRESS, "bc", "bc_kept")
+# "symmetry": the actor's mirror-symmetry loss (sac.mirror_loss), NaN when off; logs begun before it lack it
+LOG_COLUMNS = (*_COUNTS, "return_mean", "length_mean", *_LOSSES, *_PROGRESS, "bc", "bc_kept", "symmetry")
 # the paper's loop: per epoch, with the test episodes and where the time went
 EPOCH_LOG_COLUMNS = (
     *_COUNTS,
@@ -29,6 +30,7 @@ EPOCH_LOG_COLUMNS = (
     "collect_s",
     "update_s",
     *_PROGRESS[1:],
+    "symmetry",
 )
 
 

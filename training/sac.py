@@ -12,6 +12,12 @@ With demonstrations (`update(..., demo=batch)`), part of every batch comes from 
 scripted-controller transitions and the actor also pays a behaviour-cloning term on them, kept only where
 the critics rate the demonstrated action above the actor's own (the Q-filter of Nair et al. 2018):
 the demonstration holds the actor near a gait that moves forward until the critics find better.
+
+With a mirror-symmetry weight w (`mirror_loss`, not the paper's), the actor also pays
+w * ||mu(s) - Psi_a mu(Psi_s s)||^2 in joint targets (rad), summed over joints and averaged over the batch, with
+gradients through both passes (Yu, Turk and Liu 2018, "Learning Symmetric and Low-Energy Locomotion"): a policy
+that is its own mirror image has no side to drift to, which mirrored replay samples alone did not give
+(docs/trot_mirror).
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ import torch.nn.functional as F
 from a1_core.network import GaussianActor
 
 from training import backprop as bp
+from training.mirror import SampleMirror
 from training.networks import EnsembleCritic
 from training.replay import Batch
 
@@ -43,6 +50,7 @@ class SACConfig:
     target_entropy: float = -12.0
     initial_alpha: float = 1.0
     smoothing_coef: float = 1.0
+    mirror_loss: float = 0.0  # the actor's mirror-symmetry weight w (0 = off; SAC only; not the paper's)
     bc_weight: float = 0.0  # behaviour-cloning weight on demonstration samples (0 = off)
     q_filter: bool = True  # clone only where the critics prefer the demonstration
     optimizer: str = "adam"  # "adam" (weight decay as L2 in the gradient) or "adamw" (decoupled, the paper's)
@@ -79,6 +87,10 @@ class SACConfig:
             )
         if self.policy_delay < 1:
             raise ValueError("policy_delay must be at least 1")
+        if self.mirror_loss < 0.0:
+            raise ValueError(f"mirror_loss {self.mirror_loss} is negative: give a weight >= 0 (0 = off)")
+        if self.mirror_loss and self.algorithm != "sac":
+            raise ValueError(f"mirror_loss is for SAC, not {self.algorithm}: drop --mirror-loss, or use --recipe paper")
         if self.alpha_max is not None and not 0.0 <= self.alpha_min < self.alpha_max:
             raise ValueError("the temperature bounds need 0 <= alpha_min < alpha_max")
 
@@ -94,11 +106,15 @@ class SAC:
         action_hi: torch.Tensor,
         config: SACConfig,
         actor_positions: tuple[int, ...] | None = None,
+        mirror: SampleMirror | None = None,
     ) -> None:
         """`obs_dim` values are observed and stored; the critics read them all, the actor those at
         `actor_positions` (all of them when None): an asymmetric actor-critic, whose critics may see states
-        the deployed policy never does."""
+        the deployed policy never does. `mirror` (of the stored observations) serves the mirror-symmetry loss."""
+        if config.mirror_loss and mirror is None:
+            raise ValueError("mirror_loss needs the mirror of the observations: pass mirror=SampleMirror(...)")
         self.config = config
+        self.mirror = mirror if config.mirror_loss else None
         self._actor_index = None if actor_positions is None else torch.tensor(actor_positions, dtype=torch.long)
         actor_dim = obs_dim if actor_positions is None else len(actor_positions)
         self.actor = GaussianActor(actor_dim, config.hidden, log_std_min=config.log_std_min)
@@ -148,13 +164,15 @@ class SAC:
             batch = Batch.concat(batch, demo)
         n = len(batch.reward)
         alpha = self.log_alpha.exp()
-        # one actor pass serves both the next observations (target) and the observations (actor loss):
-        # the critic step in between leaves the actor alone; the noise is drawn in autograd's order
+        # one actor pass serves the next observations (target), the observations (actor loss) and, with the
+        # symmetry loss, their mirror images: the critic step in between leaves the actor alone; the noise is
+        # drawn in autograd's order
         noise_next = torch.randn(n, self.actor.action_dim)
         noise = torch.randn(n, self.actor.action_dim) if actor else None
-        stacked = bp.actor_forward(
-            self.actor, self.actor_obs(torch.cat([batch.next_obs, batch.obs]) if actor else batch.next_obs)
-        )
+        inputs = [batch.next_obs, *([batch.obs] if actor else [])]
+        if actor and self.mirror is not None:  # the mirror images of the observations, for the symmetry loss
+            inputs.append(self.mirror.observations(batch.obs))
+        stacked = bp.actor_forward(self.actor, self.actor_obs(torch.cat(inputs)))
         following = bp.sample_action(stacked.rows(0, n), noise_next)
         q_next = bp.critic_forward(self.critic_target, batch.next_obs, following.action).q.min(0).values
         target = batch.reward + cfg.discount * (1.0 - batch.done) * (q_next - alpha * following.log_prob)
@@ -168,7 +186,7 @@ class SAC:
             self._update_targets()
             return {"critic_loss": critic_loss}
 
-        actor_pass = stacked.rows(n)
+        actor_pass = stacked.rows(n, 2 * n)
         sample = bp.sample_action(actor_pass, noise)
         q_pass = bp.critic_forward(self.critic, batch.obs, sample.action)
         q_pi, head = q_pass.q.min(0)
@@ -181,7 +199,7 @@ class SAC:
         smoothing = offset.square().sum(-1).mean()
         grad_mean_action = offset * half_span * (2.0 * cfg.smoothing_coef / n)
         actor_loss = (alpha * sample.log_prob - q_pi).mean() + cfg.smoothing_coef * smoothing
-        bc_stats: dict[str, torch.Tensor] = {}
+        extra_stats: dict[str, torch.Tensor] = {}
         if demo_count and cfg.bc_weight > 0.0:
             obs, demo_action = batch.obs[-demo_count:], batch.action[-demo_count:]
             own = mean_action[-demo_count:]
@@ -192,9 +210,25 @@ class SAC:
                 :, None
             ]
             actor_loss = actor_loss + cfg.bc_weight * bc
-            bc_stats = {"bc": bc, "bc_kept": keep.mean()}
+            extra_stats = {"bc": bc, "bc_kept": keep.mean()}
+        grad_mirrored_rows = None
+        if self.mirror is not None:
+            # d/d mu(s) = 2w/n D half_span; d/d mu(Psi s) = -Psi^T of it = -Psi of it (the mirror is its own
+            # transpose); the mirrored pass's log-stds are not in the loss
+            mirrored_mean = torch.tanh(stacked.rows(2 * n).mean)
+            difference = (mean_action - self.mirror.joints(mirrored_mean)) * half_span
+            symmetry = difference.square().sum(-1).mean()
+            grad_own = difference * half_span * (2.0 * cfg.mirror_loss / n)
+            grad_mean_action = grad_mean_action + grad_own
+            grad_mirrored = -self.mirror.joints(grad_own) * (1.0 - mirrored_mean.square())
+            grad_mirrored_rows = torch.cat([grad_mirrored, torch.zeros_like(grad_mirrored)], dim=-1)
+            actor_loss = actor_loss + cfg.mirror_loss * symmetry
+            extra_stats["symmetry"] = symmetry
         grad_mean = grad_pre + grad_mean_action * (1.0 - mean_action.square())
-        grads = bp.actor_backward(self.actor, actor_pass, torch.cat([grad_mean, grad_log_std], dim=-1))
+        grad_rows = torch.cat([grad_mean, grad_log_std], dim=-1)
+        if grad_mirrored_rows is not None:  # the mirrored rows follow the observations' in the stacked pass
+            grad_rows = torch.cat([grad_rows, grad_mirrored_rows])
+        grads = bp.actor_backward(self.actor, stacked.rows(n), grad_rows)
         self._step(self.actor_opt, self._actor_params, grads)
 
         log_prob = sample.log_prob
@@ -209,7 +243,7 @@ class SAC:
             "smoothing": smoothing,
             "alpha": alpha,
             "entropy": -log_prob.mean(),
-            **bc_stats,
+            **extra_stats,
         }
 
     def _q_filter(self, obs: torch.Tensor, demo_action: torch.Tensor, own: torch.Tensor) -> torch.Tensor:
@@ -280,11 +314,15 @@ class SAC:
         targets = self.action_lo + (mean_action + 1.0) * 0.5 * self.action_span
         smoothing = ((targets - batch.joint_position) ** 2).sum(-1).mean()
         actor_loss = (alpha * logp - q_pi).mean() + cfg.smoothing_coef * smoothing
-        bc_stats: dict[str, torch.Tensor] = {}
+        extra_stats: dict[str, torch.Tensor] = {}
         if demo_count and cfg.bc_weight > 0.0:
             bc, kept = self._behaviour_cloning(batch, mean_action, demo_count)
             actor_loss = actor_loss + cfg.bc_weight * bc
-            bc_stats = {"bc": bc.detach(), "bc_kept": kept}
+            extra_stats = {"bc": bc.detach(), "bc_kept": kept}
+        if self.mirror is not None:
+            symmetry = self._mirror_symmetry(batch.obs, mean_action)
+            actor_loss = actor_loss + cfg.mirror_loss * symmetry
+            extra_stats["symmetry"] = symmetry.detach()
         self.actor_opt.zero_grad(set_to_none=True)
         actor_loss.backward()
         self.actor_opt.step()
@@ -303,7 +341,7 @@ class SAC:
             "smoothing": smoothing.detach(),
             "alpha": alpha,
             "entropy": -logp.detach().mean(),
-            **bc_stats,
+            **extra_stats,
         }
 
     def _behaviour_cloning(
@@ -320,6 +358,14 @@ class SAC:
         keep = self._q_filter(obs, demo_action, own.detach())
         error = (((own - demo_action) * (0.5 * self.action_span)) ** 2).sum(-1)
         return (keep * error).mean(), keep.mean()
+
+    def _mirror_symmetry(self, obs: torch.Tensor, mean_action: torch.Tensor) -> torch.Tensor:
+        """Mean over the batch of ||mu(s) - Psi_a mu(Psi_s s)||^2 in joint targets (rad): how far the policy is
+        from its own mirror image, with gradients through both actions."""
+        assert self.mirror is not None
+        mirrored = self.actor.deterministic(self.actor_obs(self.mirror.observations(obs)))
+        difference = (mean_action - self.mirror.joints(mirrored)) * (0.5 * self.action_span)
+        return difference.square().sum(-1).mean()
 
     def _update_targets(self) -> None:
         """Target critics move towards the critics by the soft-update rate tau."""

@@ -10,9 +10,11 @@ others (the paper trained 12 policies per skill):
       - {task: recovery, states: [full, key], seed: 0, args: [--steps, "1000000"]}
       - {task: recovery, states: key, critic_states: [null, full], seed: 0}  # critics as the actor, or full
       - {task: trot, states: key, mirror_fraction: [null, 0.5], seed: 0}  # with and without mirrored samples
+      - {task: trot, states: key, mirror_loss: [null, 1.0], seed: 0}  # with and without the symmetry loss
 
 Each run is one `a1-train train` process writing
-`<out>/<task>_<states>[_critics_<critic_states>][_mirror<mirror_fraction>]_s<seed>/` (run again, it resumes);
+`<out>/<task>_<states>[_critics_<critic_states>][_mirror<mirror_fraction>][_symmetry<mirror_loss>]_s<seed>/` (run
+again, it resumes);
 `--backend local` runs `--workers` of them at once here, `--backend ray` as Ray tasks (one per run, each a
 process on some node of the cluster: the output folder must be on storage every node sees). When the runs
 end (or with `--summary-only`), `<out>/summary.csv` and `summary.md` hold one row per run.
@@ -32,7 +34,7 @@ from typing import Any
 import yaml
 
 KEYS = ("task", "states", "seed")
-OPTIONAL_KEYS = ("critic_states", "mirror_fraction", "args")
+OPTIONAL_KEYS = ("critic_states", "mirror_fraction", "mirror_loss", "args")
 
 
 @dataclass(frozen=True)
@@ -43,20 +45,23 @@ class SweepRun:
     args: tuple[str, ...] = ()
     critic_states: str | None = None  # the critics' inputs when wider than the actor's (--critic-states)
     mirror_fraction: float | None = None  # the mirrored share of each replay batch (--mirror-fraction)
+    mirror_loss: float | None = None  # the actor's mirror-symmetry weight (--mirror-loss)
 
     @property
     def name(self) -> str:
         critics = "" if self.critic_states is None else f"_critics_{self.critic_states.replace(',', '+')}"
         mirrored = "" if self.mirror_fraction is None else f"_mirror{self.mirror_fraction:g}"
-        return f"{self.task}_{self.states.replace(',', '+')}{critics}{mirrored}_s{self.seed}"
+        symmetric = "" if self.mirror_loss is None else f"_symmetry{self.mirror_loss:g}"
+        return f"{self.task}_{self.states.replace(',', '+')}{critics}{mirrored}{symmetric}_s{self.seed}"
 
     def argv(self, recipe: str, out: Path) -> list[str]:
         """The `a1-train` arguments of this run."""
         critics = [] if self.critic_states is None else ["--critic-states", self.critic_states]
         mirrored = [] if self.mirror_fraction is None else ["--mirror-fraction", f"{self.mirror_fraction:g}"]
+        symmetric = [] if self.mirror_loss is None else ["--mirror-loss", f"{self.mirror_loss:g}"]
         return [
             "train", "--recipe", recipe, "--task", self.task, "--states", self.states, "--seed", str(self.seed),
-            *critics, *mirrored, "--out", str(out / self.name), *self.args,
+            *critics, *mirrored, *symmetric, "--out", str(out / self.name), *self.args,
         ]  # fmt: skip
 
 
@@ -79,11 +84,11 @@ def load_sweep(path: Path) -> tuple[str, Path, list[SweepRun]]:
                 f"{', '.join(OPTIONAL_KEYS)})"
             )
         lists = [_as_list(group.get(k, default)) for k, default in zip(KEYS, (None, "full", 0), strict=True)]
-        lists += [_as_list(group.get("critic_states")), _as_list(group.get("mirror_fraction"))]
+        lists += [_as_list(group.get(k)) for k in ("critic_states", "mirror_fraction", "mirror_loss")]
         extra = tuple(str(a) for a in group.get("args", []))
         runs += [
-            SweepRun(str(t), str(s), int(n), extra, None if c is None else str(c), None if m is None else float(m))
-            for t, s, n, c, m in itertools.product(*lists)
+            SweepRun(str(t), str(s), int(n), extra, _text(c), _number(m), _number(w))
+            for t, s, n, c, m, w in itertools.product(*lists)
         ]
     recipe = str(data.get("recipe", "paper"))
     _check_settings(path, recipe, runs)
@@ -111,6 +116,14 @@ def _check_settings(path: Path, recipe: str, runs: list[SweepRun]) -> None:
 
 def _as_list(value: Any) -> list[Any]:
     return value if isinstance(value, list) else [value]
+
+
+def _text(value: Any) -> str | None:
+    return None if value is None else str(value)
+
+
+def _number(value: Any) -> float | None:
+    return None if value is None else float(value)
 
 
 def run_one(argv: list[str], log: str) -> int:
@@ -154,6 +167,7 @@ SUMMARY_COLUMNS = (
     "states",
     "critic_states",
     "mirror_fraction",
+    "mirror_loss",
     "seed",
     "env_steps",
     "wall_h",
@@ -170,6 +184,7 @@ def summarise(out: Path, runs: list[SweepRun]) -> list[dict[str, str]]:
         row = {"run": run.name, "task": run.task, "states": run.states, "seed": str(run.seed)}
         row["critic_states"] = run.critic_states or "as the actor"
         row["mirror_fraction"] = "none" if run.mirror_fraction is None else f"{run.mirror_fraction:g}"
+        row["mirror_loss"] = "none" if run.mirror_loss is None else f"{run.mirror_loss:g}"
         records = list(csv.DictReader(open(log, newline=""))) if log.exists() else []  # noqa: SIM115
         if records:
             last = records[-1]

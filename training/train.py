@@ -31,7 +31,7 @@ from training.collect import validation_starts_digest
 from training.config import RunConfig
 from training.continuation import check_continuation, describe_run, load_networks, read_state, state_config
 from training.epochs import mean_update_losses, run_epochs
-from training.mirror import BatchMirror
+from training.mirror import BatchMirror, SampleMirror
 from training.plots import plot_learning_curve, plot_reward_terms
 from training.replay import Batch, ReplayBuffer
 from training.rewards import relabel_velocity
@@ -83,8 +83,15 @@ class Trainer:
         sac_cfg = cfg.sac  # its discount is the task's (RunConfig resolves it)
         torch.manual_seed(cfg.seed)
         observed = cfg.env_layout.size  # the critics' inputs, which the buffers hold (the actor's are among them)
+        # the mirror of the stored observations, for the actor's symmetry loss (the loss's own setting, sac.mirror_loss)
+        loss_mirror = SampleMirror(cfg.env_layout, self.task, self.bounds) if sac_cfg.mirror_loss else None
         self.sac = make_agent(
-            observed, torch.as_tensor(self.bounds.lo), torch.as_tensor(self.bounds.hi), sac_cfg, cfg.actor_positions
+            observed,
+            torch.as_tensor(self.bounds.lo),
+            torch.as_tensor(self.bounds.hi),
+            sac_cfg,
+            cfg.actor_positions,
+            loss_mirror,
         )
         self.buffer = ReplayBuffer(cfg.replay_capacity, observed, seed=cfg.seed)
         use_demos = cfg.demo_fraction > 0.0 and cfg.demo_steps > 0
@@ -437,7 +444,7 @@ class Trainer:
                     "forward_velocity": f"{mean_speed:.4f}",
                     "target_velocity": f"{self.target_velocity:.3f}",
                 }
-                for key in ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing", "bc", "bc_kept"):
+                for key in ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing", "bc", "bc_kept", "symmetry"):
                     row[key] = f"{losses.get(key, float('nan')):.5g}"
                 log.writerow(row)
                 log_file.flush()

@@ -73,7 +73,7 @@ def _task_shift(task: TaskSpec) -> float:
     if shift is None:
         raise ValueError(
             f"task '{task.name}': no phase shift maps its contact schedule onto its mirror image (the lead leg "
-            "changes), so its samples cannot be mirrored; drop --mirror-fraction for this task"
+            "changes), so its samples cannot be mirrored; drop --mirror-fraction and --mirror-loss for this task"
         )
     return shift
 
@@ -87,5 +87,5 @@ def check_action_mirror(bounds: ActionBounds) -> None:
         if not (np.allclose(mirrored_lo, lo, atol=1e-9) and np.allclose(mirrored_hi, hi, atol=1e-9)):
             raise ValueError(
                 f"the {what} are not left-right symmetric (lower {np.round(lo, 4).tolist()}, upper "
-                f"{np.round(hi, 4).tolist()}), so actions cannot be mirrored; drop --mirror-fraction"
+                f"{np.round(hi, 4).tolist()}), so actions cannot be mirrored; drop --mirror-fraction and --mirror-loss"
             )
