@@ -25,9 +25,7 @@ def _twins(weight: float, critic_states: str | None = None) -> tuple[SAC, SAC, S
     lo, hi = torch.as_tensor(cfg.action_bounds.lo), torch.as_tensor(cfg.action_bounds.hi)
     torch.manual_seed(5)
     manual = SAC(cfg.env_layout.size, lo, hi, cfg.sac, cfg.actor_positions, mirror)
-    reference = SAC(
-        cfg.env_layout.size, lo, hi, replace(cfg.sac, update_path="autograd"), cfg.actor_positions, mirror
-    )
+    reference = SAC(cfg.env_layout.size, lo, hi, replace(cfg.sac, update_path="autograd"), cfg.actor_positions, mirror)
     reference.load_state_dict(copy.deepcopy(manual.state_dict()))
     return manual, reference, mirror, cfg
 
@@ -51,6 +49,13 @@ def test_the_hand_written_symmetry_gradient_is_autograds(critic_states):
     assert_same_gradients(manual.critic, reference.critic)
 
 
+def _distance_from_mirror_image(learner: SAC, mirror: SampleMirror, obs: torch.Tensor) -> float:
+    with torch.no_grad():
+        own = learner.actor.deterministic(obs)
+        other = mirror.joints(learner.actor.deterministic(mirror.observations(obs)))
+        return float(((own - other) * 0.5 * learner.action_span).square().sum(-1).mean())
+
+
 def test_the_symmetry_loss_pulls_the_policy_towards_its_own_mirror_image():
     """The same updates on the same batch, with and without the loss: the smoothing loss alone brings the policy
     somewhat nearer its mirror image (both pull towards the measured joint positions); with the symmetry loss it
@@ -61,17 +66,10 @@ def test_the_symmetry_loss_pulls_the_policy_towards_its_own_mirror_image():
         batch = _batch(cfg.env_layout, 128, seed=4)
         with torch.no_grad():
             learner.actor.net[0].weight.mul_(30.0)
-
-        def distance(learner: SAC = learner, batch=batch) -> float:
-            with torch.no_grad():
-                own = learner.actor.deterministic(batch.obs)
-                other = mirror.joints(learner.actor.deterministic(mirror.observations(batch.obs)))
-                return float(((own - other) * 0.5 * learner.action_span).square().sum(-1).mean())
-
-        before = distance()
+        before = _distance_from_mirror_image(learner, mirror, batch.obs)
         for _ in range(150):
             learner.update(batch)
-        measured[weight] = distance() / before
+        measured[weight] = _distance_from_mirror_image(learner, mirror, batch.obs) / before
     assert measured[5.0] < 0.1 * measured[0.0], measured
 
 
@@ -98,8 +96,10 @@ def test_a_command_that_adds_the_symmetry_loss_is_another_experiment_not_a_resum
     plain = paper_config(task="trot", states="key", velocity_sigma=0.5)
     (tmp_path / STATE_FILE).write_bytes(b"")
     (tmp_path / "config.json").write_text(json.dumps(plain.to_dict()))
-    with pytest.raises(SystemExit, match=r"holds a trot/key run and this command asks for a trot/key \(mirror loss 1\)"):
-        resumed_config(paper_config(task="trot", states="key", velocity_sigma=0.5, mirror_loss=1.0), tmp_path)
+    symmetric = paper_config(task="trot", states="key", velocity_sigma=0.5, mirror_loss=1.0)
+    asked = r"holds a trot/key run and this command asks for a trot/key \(mirror loss 1\)"
+    with pytest.raises(SystemExit, match=asked):
+        resumed_config(symmetric, tmp_path)
     legacy = plain.to_dict()
     del legacy["sac"]["mirror_loss"]  # a run started before the setting existed resumes as it ran
     (tmp_path / "config.json").write_text(json.dumps(legacy))
@@ -107,9 +107,9 @@ def test_a_command_that_adds_the_symmetry_loss_is_another_experiment_not_a_resum
 
 
 def test_the_comparison_and_the_sweep_name_the_symmetry_loss(tmp_path):
-    from experiments.comparison import training_of
     from test_sweep import _sweep
 
+    from experiments.comparison import training_of
     from training.sweep import load_sweep
 
     run_config = paper_config(task="trot", states="key", mirror_loss=1.0).to_dict()
