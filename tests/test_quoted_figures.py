@@ -1292,12 +1292,20 @@ def test_the_mirrored_trot_is_quoted_from_its_files_and_its_page():
     theirs_by_step = {
         r["env_steps"] // 25_000: r["mirror_asymmetry_rad"] for r in runs["key, critics on the full state"]["snapshots"]
     }
-    assert all(a < theirs_by_step[k] for k, a in by_step.items() if k >= 8)  # "from 200k on"
+    compared = [k for k in by_step if k >= 8 and k in theirs_by_step]  # the snapshots from 200k on
+    fewer = sum(by_step[k] < theirs_by_step[k] for k in compared)
+    assert f"(at {fewer} of the {len(compared)} snapshots from 200k to 800k)" in page
+    assert max(mirrored) == 801 and fewer >= 0.9 * len(compared)
+    late, late_theirs = (
+        [r["mirror_asymmetry_rad"] for k, r in runs_at.items() if 500 <= k <= 812] for runs_at in (mirrored, wider)
+    )
+    assert f"falling: {min(late):.3f}-{max(late):.3f} rad from 500k to 800k" in page
+    assert f"against the full-critics run's {min(late_theirs):.3f}-{max(late_theirs):.3f} over the same steps" in page
     later = [r["mirror_asymmetry_rad"] for k, r in wider.items() if k >= 300]
     assert f"levelled off at {min(later):.2f}-{max(later):.2f} rad from 300k to 1.0M" in page
     turned = [r["abs_yaw_10s_deg"] for k, r in mirrored.items() if k >= 300]
-    assert f"{min(turned):.0f}-{max(turned):.0f} deg after 10 s from 300k to 500k" in page and max(mirrored) <= 512
-    theirs = [r["abs_yaw_10s_deg"] for k, r in wider.items() if 300 <= k <= 512]
+    assert f"{min(turned):.0f}-{max(turned):.0f} deg after 10 s from 300k to 800k" in page
+    theirs = [r["abs_yaw_10s_deg"] for k, r in wider.items() if 300 <= k <= 812]
     assert f"(the full-critics run {min(theirs):.0f}-{max(theirs):.0f})" in page
     heading = json.loads((ROOT / "docs/trot_heading/summary.json").read_text())["policies"]
     row = heading["policies/scratch/trot_key_mirror_sigma05"]
