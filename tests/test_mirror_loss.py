@@ -30,18 +30,23 @@ def _twins(weight: float, critic_states: str | None = None) -> tuple[SAC, SAC, S
     return manual, reference, mirror, cfg
 
 
-@pytest.mark.parametrize("critic_states", [None, "full"], ids=["own_critics", "full_state_critics"])
-def test_the_hand_written_symmetry_gradient_is_autograds(critic_states):
+@pytest.mark.parametrize(
+    "critic_states, bc_weight", [(None, 0.0), ("full", 0.0), (None, 2.0)], ids=["own_critics", "full_critics", "bc"]
+)
+def test_the_hand_written_symmetry_gradient_is_autograds(critic_states, bc_weight):
     manual, reference, _, cfg = _twins(3.0, critic_states)
+    for learner in (manual, reference):
+        learner.config = replace(learner.config, bc_weight=bc_weight)
     assert manual.config.update_path == "manual"
     with torch.no_grad():  # a policy far from its mirror image, so the symmetry term's gradient dominates
         for net in (manual.actor, reference.actor):
             net.net[0].weight.mul_(30.0)
-    batch = _batch(cfg.env_layout, 128, seed=4)
+    batch = _batch(cfg.env_layout, 96 if bc_weight else 128, seed=4)
+    demo = _batch(cfg.env_layout, 32, seed=6) if bc_weight else None  # demonstration rows join the batch
     torch.manual_seed(9)
-    ours = manual.update(batch)
+    ours = manual.update(batch, demo=demo)
     torch.manual_seed(9)
-    theirs = reference.update_autograd(batch)
+    theirs = reference.update_autograd(batch, demo=demo)
     assert ours.keys() == theirs.keys() and "symmetry" in ours and float(ours["symmetry"]) > 0.01
     for key in ours:
         torch.testing.assert_close(ours[key], theirs[key].detach(), rtol=1e-5, atol=1e-6)
@@ -79,12 +84,16 @@ def test_the_symmetry_loss_is_a_recipe_setting_refused_where_it_cannot_hold():
     cfg = _recipe_config_from(["--recipe", "paper", "--task", "trot", "--mirror-loss", "2"])
     assert (cfg.recipe, cfg.sac.mirror_loss, cfg.sac.update_path) == ("paper", 2.0, "manual")
     assert _recipe_config_from(["--recipe", "paper"]).sac.mirror_loss == 0.0
-    with pytest.raises(SystemExit, match="mirror_loss is for SAC, not crossq: drop --mirror-loss"):
-        _recipe_config_from(["--recipe", "crossq", "--task", "trot", "--mirror-loss", "1"])
-    with pytest.raises(ValueError, match="mirror_loss -1.0 is negative"):
-        paper_config(task="trot", states="key", mirror_loss=-1.0)
-    with pytest.raises(ValueError, match="task 'gallop': no phase shift .*--mirror-loss"):
-        paper_config(task="gallop", states="full", mirror_loss=1.0)
+    for recipe in ("crossq", "droq"):
+        with pytest.raises(SystemExit, match=f"mirror_loss is for SAC, not {recipe}: drop --mirror-loss"):
+            _recipe_config_from(["--recipe", recipe, "--task", "trot", "--mirror-loss", "1"])
+    for weight in (-1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match=f"mirror_loss {weight} is not a finite weight >= 0"):
+            paper_config(task="trot", states="key", mirror_loss=weight)
+    for phase in (True, False):  # the reward reads the gallop's schedule whether or not the policy sees its phase
+        for setting in ({"mirror_loss": 1.0}, {"mirror_fraction": 0.5}):
+            with pytest.raises(ValueError, match="task 'gallop': no phase shift .*--mirror-loss"):
+                paper_config(task="gallop", states="full", phase=phase, **setting)
     with pytest.raises(ValueError, match="mirror_loss needs the mirror"):
         SAC(10, -torch.ones(12), torch.ones(12), SACConfig(mirror_loss=1.0))
 
@@ -120,3 +129,15 @@ def test_the_comparison_and_the_sweep_name_the_symmetry_loss(tmp_path):
     assert (plain.name, symmetric.name) == ("trot_key_s0", "trot_key_symmetry1_s0")
     argv = symmetric.argv("paper", tmp_path)
     assert argv[argv.index("--mirror-loss") + 1] == "1" and "--mirror-loss" not in plain.argv("paper", tmp_path)
+
+
+def test_a_light_continuation_that_adds_the_symmetry_loss_says_so(tmp_path, capsys):
+    """A state from before the setting existed holds no mirror_loss: the notice still names it."""
+    from training.continuation import check_continuation
+
+    saved = paper_config(task="trot", states="key", velocity_sigma=0.5)
+    written = saved.to_dict()
+    del written["sac"]["mirror_loss"]
+    here = paper_config(task="trot", states="key", velocity_sigma=0.5, mirror_loss=1.0)
+    check_continuation(saved, written, here, tmp_path / "state_light.pt")
+    assert "with this command's sac.mirror_loss (the state's differ)" in capsys.readouterr().out

@@ -81,10 +81,11 @@ def check_continuation(saved: RunConfig, written: dict, cfg: RunConfig, path: Pa
         )
     held = flatten(written)
     layout_keys = {"states", "critic_states", "phase", "history_length", "history_spacing", "sac.critic_hidden"}
+    defaults = flatten(RunConfig().to_dict())  # a setting the state predates counts as this version's default
     changed = sorted(
         k
-        for k in held
-        if k in new and held[k] != new[k] and old[k] != new[k] and k not in CONTINUATION_FREE | layout_keys
+        for k in new
+        if held.get(k, defaults.get(k)) != new[k] and old[k] != new[k] and k not in CONTINUATION_FREE | layout_keys
     )
     if changed:
         print(f"a1-train: continuing {path} with this command's {', '.join(changed)} (the state's differ)", flush=True)

@@ -19,7 +19,7 @@ import torch
 from a1_core import convention as cv
 from a1_core.actions import ActionBounds
 from a1_core.layouts import Layout
-from a1_core.mirror import check_action_mirror, observation_mirror
+from a1_core.mirror import check_action_mirror, observation_mirror, task_phase_shift
 from a1_core.tasks import TaskSpec
 
 from training.replay import Batch
@@ -29,19 +29,21 @@ POLAR_SIGNS = torch.tensor([1.0, -1.0, 1.0])  # the heading-frame velocity kept 
 
 class SampleMirror:
     """The mirror image of stored observations (the environment's layout, the critics'), of actions and measured
-    joint positions, and of the kept velocity. Each map is an orthogonal involution: its own inverse and its own
-    transpose, which the hand-written gradient of the symmetry loss relies on."""
+    joint positions, and of the kept velocity. The joints' mirror is its own transpose (a signed permutation that
+    undoes itself), which the hand-written gradient of the symmetry loss relies on.
+
+    Refused, as a ValueError: a gait with no mirror image (whether or not the phase is observed, since the reward
+    reads the schedule), and actions that do not mirror."""
 
     def __init__(self, layout: Layout, task: TaskSpec, bounds: ActionBounds) -> None:
+        task_phase_shift(task)
         check_action_mirror(bounds)
-        matrix = observation_mirror(layout, task)
-        self.obs_matrix_t = torch.from_numpy(matrix.T.astype(np.float32))
+        self.obs_matrix_t = torch.from_numpy(observation_mirror(layout, task).T.astype(np.float32))
         self.joint_index = torch.from_numpy(cv.JOINT_MIRROR_INDEX)
         self.joint_sign = torch.from_numpy(cv.JOINT_MIRROR_SIGN.astype(np.float32))
         joints = np.eye(cv.NUM_JOINTS)[cv.JOINT_MIRROR_INDEX] * cv.JOINT_MIRROR_SIGN[:, None]
-        for name, m in (("observation", matrix), ("joint", joints)):
-            if not (np.allclose(m @ m, np.eye(len(m))) and np.allclose(m, m.T)):
-                raise ValueError(f"the {name} mirror is not its own inverse and transpose: a1_core/mirror.py is wrong")
+        if not np.array_equal(joints, joints.T):
+            raise ValueError("the joint mirror is not its own transpose: a1_core/convention.py's mirror is wrong")
 
     def observations(self, obs: torch.Tensor) -> torch.Tensor:
         return obs @ self.obs_matrix_t

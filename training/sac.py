@@ -87,8 +87,10 @@ class SACConfig:
             )
         if self.policy_delay < 1:
             raise ValueError("policy_delay must be at least 1")
-        if self.mirror_loss < 0.0:
-            raise ValueError(f"mirror_loss {self.mirror_loss} is negative: give a weight >= 0 (0 = off)")
+        if not (math.isfinite(self.mirror_loss) and self.mirror_loss >= 0.0):
+            raise ValueError(
+                f"mirror_loss {self.mirror_loss} is not a finite weight >= 0: give one such as 1 (0 = off)"
+            )
         if self.mirror_loss and self.algorithm != "sac":
             raise ValueError(f"mirror_loss is for SAC, not {self.algorithm}: drop --mirror-loss, or use --recipe paper")
         if self.alpha_max is not None and not 0.0 <= self.alpha_min < self.alpha_max:

@@ -55,7 +55,7 @@ def observation_mirror(layout: Layout, task: TaskSpec) -> np.ndarray:
     for entry in layout.entries:
         start = entry.start
         if entry.name == PHASE:
-            shift = _task_shift(task)
+            shift = task_phase_shift(task)
             c, s = np.cos(2.0 * np.pi * shift), np.sin(2.0 * np.pi * shift)
             # (sin(a + d), cos(a + d)) = (sin a cos d + cos a sin d, cos a cos d - sin a sin d)
             matrix[start : start + 2, start : start + 2] = [[c, s], [-s, c]]
@@ -66,7 +66,9 @@ def observation_mirror(layout: Layout, task: TaskSpec) -> np.ndarray:
     return matrix
 
 
-def _task_shift(task: TaskSpec) -> float:
+def task_phase_shift(task: TaskSpec) -> float:
+    """The task's phase shift under the mirror (0 without a contact schedule); a ValueError when its gait has no
+    mirror image. Asked whether or not the phase is observed: the reward reads the schedule either way."""
     if task.contact_schedule is None:
         return 0.0  # a phase input that no contact schedule (and no reward term) reads: the mirror keeps it
     shift = phase_shift(task.contact_schedule)
