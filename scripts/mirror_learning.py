@@ -1,4 +1,5 @@
-"""Do mirrored replay samples make a key-state trot symmetric as it learns, and does it then hold its heading?
+"""Do mirrored replay samples, or a mirror-symmetry loss on the actor, make a key-state trot symmetric as it learns,
+and does it then hold its heading?
 
   python -m scripts.mirror_learning --out docs/trot_mirror
 
@@ -36,6 +37,10 @@ RUNS = {
     "key, critics on the full state": (
         SCRATCH / "trot_key_full_critics_sigma05_s0",
         "policies/scratch/trot_key_full_critics_sigma05",
+    ),
+    "key, mirror loss 1": (
+        SCRATCH / "trot_key_symmetry1_sigma05_s0",
+        "policies/scratch/trot_key_symmetry1_sigma05",
     ),
 }
 STARTS = 5  # of the 10 held-out test starts: enough to tell a symmetric snapshot from a turning one

@@ -1117,6 +1117,21 @@ def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_ag
     assert f"{wide:.3f} rad and {np.median(at[:, -1]):.1f} deg" in prose
     full = [asymmetry[f"policies/{f}/trot_full_sigma05"] for f in ("scratch", "crossq")]
     assert sorted(scratch)[-2:] == full[::-1] and f"({full[0]:.3f} rad SAC, {full[1]:.3f} CrossQ)" in prose
+    # the trot trained with the mirror-symmetry loss: its own mirror image, turning either way
+    folder = "policies/scratch/trot_key_symmetry1_sigma05"
+    symmetric = committed["policies"][folder]
+    steps = json.loads((ROOT / folder / "policy.json").read_text())["produced_by"]["env_steps"]
+    assert f"`--mirror-loss 1`, best/ at {round(steps / 1000)}k steps" in prose
+    assert asymmetry[folder] < min(asymmetry[f"policies/seeded/{n}"] for n in ("trot_full", "trot_key"))
+    assert f"{asymmetry[folder]:.3f} rad from its mirror image, nearer than the seeded trots" in prose
+    assert f"walks circles at {np.median(np.abs(symmetric['turn_rate_deg_s'])):.1f} deg/s" in prose
+    right = symmetric["turning_right"]
+    assert 0 < right < 10 and f"right from {right} starts and left from {10 - right}" in prose
+    ends = np.abs(np.array(symmetric["yaw_deg_each_second"])[:, -1])
+    assert (
+        f"{ends.min():.0f}-{ends.max():.0f} deg from its start heading after 10 s, {symmetric['successes']}/10" in prose
+    )
+    assert f"still pays {symmetric['yaw_rate_term_at_median']['steady']:.2f} of its most at the symmetric" in prose
 
 
 def test_the_session_19_throughput_against_stable_baselines3_is_quoted_from_its_file():
@@ -1258,6 +1273,38 @@ def test_the_trot_mirror_page_is_its_summary_rendered_and_a_staged_policy_rolls_
         "mirror_asymmetry_rad": round(asymmetry, 4),
         "abs_yaw_10s_deg": round(abs(yaw[-1]), 1),
     }
+
+
+def test_the_mirror_loss_trot_is_quoted_from_its_files_and_its_page():
+    result, steps, speeds, _, snapshots = _staged_trot(ROOT / "policies/scratch/trot_key_symmetry1_sigma05")
+    page = " ".join((ROOT / "docs/trot_mirror/README.md").read_text().split())
+    run = json.loads((ROOT / "docs/trot_mirror/summary.json").read_text())["runs"]["key, mirror loss 1"]
+    by_k = {r["env_steps"] // 1000: r for r in run["snapshots"]}
+    early = by_k[min(by_k, key=lambda k: abs(k - 100))]["mirror_asymmetry_rad"]
+    late = [r for k, r in by_k.items() if k >= 250]
+    asym = [r["mirror_asymmetry_rad"] for r in late]
+    turned = [r["abs_yaw_10s_deg"] for r in late]
+    assert (
+        f"{early:.3f} rad by 100k steps, {min(asym):.3f}-{max(asym):.3f} from 250k to {round(max(by_k) / 10) * 10}k"
+        in page
+    )
+    assert max(asym) < 0.021  # "nearer than the seeded trot's 0.021"
+    assert f"{min(turned):.0f}-{max(turned):.0f} deg after 10 s over the same snapshots" in page
+    assert all(s["successes"] == 0 for s in snapshots)  # "none better than 0/10"
+    assert f"Its best/ ({round(steps / 1000)}k) walks at {min(speeds):.2f}-{max(speeds):.2f} m/s," in page
+    assert f"m/s, {result['successes']}/{result['episodes']}; from the 10 test starts" in page
+    heading = json.loads((ROOT / "docs/trot_heading/summary.json").read_text())["policies"]
+    right = heading["policies/scratch/trot_key_symmetry1_sigma05"]["turning_right"]
+    assert f"it turns right from {right} and left from {10 - right}" in page
+    training = " ".join((ROOT / "training/README.md").read_text().split())
+    span = f"{min(asym):.3f}-{max(asym):.3f} from 250k to {round(max(by_k) / 10) * 10}k"
+    assert f"{early:.3f} rad from its mirror image by 100k steps and {span}" in training
+    assert f"{min(turned):.0f}-{max(turned):.0f} deg after 10 s over those snapshots" in training
+    assert f"right from {right} of the 10 test starts and left from {10 - right}" in training
+    assert f"(its best/ at {round(steps / 1000)}k: {min(speeds):.2f}-{max(speeds):.2f} m/s, 0/10)" in training
+    family = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
+    assert f"its best/ at {round(steps / 1000)}k steps makes {result['successes']}/{result['episodes']}" in family
+    assert f"({min(speeds):.2f}-{max(speeds):.2f} m/s), its {len(snapshots)} snapshots all 0/10" in family
 
 
 def test_the_mirrored_trot_is_quoted_from_its_files_and_its_page():
