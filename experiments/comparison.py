@@ -64,6 +64,8 @@ def training_of(meta: dict[str, Any], task: str) -> tuple[str, str]:
         notes.append(f"critics on the {run_config['critic_states']} state")
     if run_config.get("mirror_fraction"):  # mirrored replay samples (training/mirror.py)
         notes.append(f"{run_config['mirror_fraction']:g} of each batch mirrored")
+    if run_config.get("recipe", "project") != "project" and run_config.get("velocity_frame") == "initial":
+        notes.append("velocity in the initial heading")  # the recipes measure it in the current one
     if run_config.get("sac", {}).get("mirror_loss"):  # the actor's mirror-symmetry loss (training/sac.py)
         notes.append(f"mirror-symmetry loss {run_config['sac']['mirror_loss']:g}")
     if notes:

@@ -161,6 +161,7 @@ def main() -> None:
         f"Task `{task}`, states `{states}`"
         + (f" (its critics see `{config['critic_states']}`)" if config.get("critic_states") else "")
         + (f", {config['mirror_fraction']:g} of each replay batch mirrored" if config.get("mirror_fraction") else "")
+        + (", the velocity terms in the episode's initial heading" if config.get("velocity_frame") == "initial" else "")
         + (
             f", the actor's mirror-symmetry loss at weight {config['sac']['mirror_loss']:g}"
             if config.get("sac", {}).get("mirror_loss")

@@ -1132,6 +1132,9 @@ def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_ag
         f"{ends.min():.0f}-{ends.max():.0f} deg from its start heading after 10 s, {symmetric['successes']}/10" in prose
     )
     assert f"still pays {symmetric['yaw_rate_term_at_median']['steady']:.2f} of its most at the symmetric" in prose
+    deviations = " ".join((ROOT / "docs/deviations.md").read_text().split())
+    steady = symmetric["yaw_rate_term_at_median"]["steady"]
+    assert f"pays {steady:.2f} of its most at the symmetric key-state trot's rate" in deviations
 
 
 def test_the_session_19_throughput_against_stable_baselines3_is_quoted_from_its_file():

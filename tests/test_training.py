@@ -370,6 +370,39 @@ def test_initial_frame_env_rewards_the_velocity_it_reports():
         A1LocomotionEnv(trot, Layout.named("trot"), velocity_frame="world")
 
 
+def test_the_paper_reward_in_the_initial_heading_charges_the_turn():
+    """`--velocity-frame initial` with the paper recipe: the gait velocity terms read the velocity in the episode's
+    first heading, which a turn moves away from (in the current heading they would not see it)."""
+    from test_paper_recipe import _recipe_config_from
+
+    from training.rewards import PAPER_SCALE, phi
+
+    trot = get_task("trot")
+    env = A1LocomotionEnv(trot, Layout.named("trot"), seed=0, velocity_frame="initial", reward="paper")
+    env.reset(seed=0, options={"pose": trot.evaluation_case(0)[1]})
+    rng = np.random.default_rng(0)
+    differs = 0.0
+    for _ in range(30):
+        _, _, terminated, _, info = env.step(rng.uniform(-0.5, 0.5, 12))
+        initial = heading_velocity(info["truth"], env._reference_yaw)
+        scale = PAPER_SCALE["velocity_gait"]
+        assert info["terms"]["velocity_x"] == pytest.approx(phi(trot.desired_velocity - initial[0], scale), rel=1e-12)
+        assert info["terms"]["velocity_y"] == pytest.approx(phi(float(initial[1]), scale), rel=1e-12)
+        differs = max(differs, abs(info["terms"]["velocity_y"] - phi(float(heading_velocity(info["truth"])[1]), scale)))
+        if terminated:
+            break
+    env.close()
+    assert differs > 1e-3  # the robot turned enough for the two frames to disagree
+    cfg = _recipe_config_from(["--recipe", "paper", "--task", "trot", "--velocity-frame", "initial"])
+    assert (cfg.recipe, cfg.velocity_frame) == ("paper", "initial")
+    from experiments.comparison import training_of
+
+    meta = {"produced_by": {"run_config": cfg.to_dict(), "algorithm": "sac"}}
+    assert training_of(meta, "trot") == ("SAC from scratch (paper recipe, velocity in the initial heading)",) * 2
+    with pytest.raises(SystemExit, match="task .recovery. has none .*drop --velocity-frame"):
+        _recipe_config_from(["--recipe", "paper", "--task", "recovery", "--velocity-frame", "initial"])
+
+
 def test_random_drops_score_the_shipped_recovery_policy_and_refuse_gaits():
     from a1_core.controller import PolicyController
 

@@ -129,8 +129,8 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         help="paper: the authors' published SAC recipe from scratch; crossq and droq: the same problem learned by "
         "CrossQ or DroQ (training/recipes.py). Each fixes every learning setting: only the flags of the settings in "
         "training/recipes.py's PAPER_FREE apply (task, states, layout, seed, steps, start poses, scenario, estimator, "
-        "threads, --overlap, and the departures --velocity-sigma, --critic-states, --mirror-fraction, --mirror-loss; "
-        "and --updates-per-step for droq)",
+        "threads, --overlap, and the departures --velocity-sigma, --critic-states, --mirror-fraction, --mirror-loss, "
+        "--velocity-frame; and --updates-per-step for droq)",
     )
     train.add_argument(
         "--steps",

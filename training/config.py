@@ -112,6 +112,11 @@ class RunConfig:
                     f"critic_states is for SAC; {self.sac.algorithm}'s critics see the actor's inputs: "
                     "drop --critic-states, or use --recipe paper"
                 )
+        if self.velocity_frame == "initial" and self.reward == "paper" and not task.kind_spec.has_gait:
+            raise ValueError(
+                f"velocity_frame 'initial' frames the paper reward's gait velocity terms; task '{self.task}' has "
+                "none (its terms are its own): drop --velocity-frame"
+            )
         if self.mirror_fraction or self.sac.mirror_loss:
             self._check_mirror(task)
         # a ValueError now, not when training starts: an unknown state, or critics that miss an input of the actor's

@@ -35,12 +35,13 @@ def resumed_config(cfg: RunConfig, run_dir: Path, total_steps: int | None = None
 
 
 def describe_run(cfg: RunConfig) -> str:
-    """task/states, the critics' states where they differ from the actor's, the mirrored share of its batches
-    and the actor's mirror-symmetry weight: what a run learns, in words."""
+    """task/states, the critics' states where they differ from the actor's, the mirrored share of its batches,
+    the actor's mirror-symmetry weight and the velocity terms' frame: what a run learns, in words."""
     critics = f" (critics: {cfg.critic_states})" if cfg.critic_states is not None else ""
     mirrored = f" (mirrored share {cfg.mirror_fraction:g})" if cfg.mirror_fraction else ""
     symmetric = f" (mirror loss {cfg.sac.mirror_loss:g})" if cfg.sac.mirror_loss else ""
-    return f"{cfg.task}/{cfg.states}{critics}{mirrored}{symmetric}"
+    framed = " (velocity in the initial heading)" if cfg.velocity_frame == "initial" else ""
+    return f"{cfg.task}/{cfg.states}{critics}{mirrored}{symmetric}{framed}"
 
 
 def _what_it_learns(cfg: RunConfig) -> tuple:

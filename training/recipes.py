@@ -47,6 +47,7 @@ PAPER_FREE |= {"light_resume_critic_steps"}  # how a continuation refills, not h
 PAPER_FREE |= {"velocity_sigma"}  # 0.25 m/s in the authors' code, 0.5 in the paper's text (docs/velocity_term)
 PAPER_FREE |= {"critic_states"}  # a diagnostic that departs from the paper: critics that see more than the actor
 PAPER_FREE |= {"mirror_fraction"}  # departs from the paper too: mirrored replay samples (training/mirror.py)
+PAPER_FREE |= {"velocity_frame"}  # and the gait velocity terms in the episode's first heading (training/rewards.py)
 # the learner's settings (SACConfig's) a paper-recipe run takes, by the same name: departures from the paper
 PAPER_FREE_SAC = {"mirror_loss"}  # the actor's mirror-symmetry loss (training/sac.py)
 

@@ -230,9 +230,11 @@ def _paper_recovery_terms(task: TaskSpec, ctx: StepContext, shared: dict[str, fl
 
 
 def _paper_gait_terms(task: TaskSpec, ctx: StepContext, shared: dict[str, float], sigma: float | None) -> dict:
-    """The trotting environment's own terms: velocity per axis, base over the feet, yaw rate, swing, imitation."""
+    """The trotting environment's own terms: velocity per axis, base over the feet, yaw rate, swing, imitation.
+    The velocity is in the current heading (the authors'), or in the episode's first with `ctx.reference_yaw`
+    (`--velocity-frame initial`, a deviation): there a gait that turns away loses forward and gains lateral error."""
     truth = ctx.truth
-    velocity = yaw_matrix(yaw_of(truth.base_orientation)).T @ truth.base_linear_velocity
+    velocity = heading_velocity(truth, ctx.reference_yaw)
     scale = PAPER_SCALE["velocity_gait"] if sigma is None else sigma
     over_feet = float(np.linalg.norm(truth.base_position[:2] - truth.foot_positions[:, :2].mean(axis=0)))
     foot_speed = np.sqrt(np.square(ctx.foot_velocities[:, :2]).sum(axis=1))
