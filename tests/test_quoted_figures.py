@@ -1124,9 +1124,9 @@ def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_ag
     assert f"`--mirror-loss 1`, best/ at {round(steps / 1000)}k steps" in prose
     assert asymmetry[folder] < min(asymmetry[f"policies/seeded/{n}"] for n in ("trot_full", "trot_key"))
     assert f"{asymmetry[folder]:.3f} rad from its mirror image, nearer than the seeded trots" in prose
-    assert f"walks circles at {np.median(np.abs(symmetric['turn_rate_deg_s'])):.1f} deg/s" in prose
+    assert f"keeps turning at {np.median(np.abs(symmetric['turn_rate_deg_s'])):.1f} deg/s" in prose
     right = symmetric["turning_right"]
-    assert 0 < right < 10 and f"right from {right} starts and left from {10 - right}" in prose
+    assert 0 < right < 10 and f"turning right after 4 s from {right} starts and left from {10 - right}" in prose
     ends = np.abs(np.array(symmetric["yaw_deg_each_second"])[:, -1])
     assert (
         f"{ends.min():.0f}-{ends.max():.0f} deg from its start heading after 10 s, {symmetric['successes']}/10" in prose
@@ -1279,6 +1279,8 @@ def test_the_trot_mirror_page_is_its_summary_rendered_and_a_staged_policy_rolls_
 
 
 def test_the_mirror_loss_trot_is_quoted_from_its_files_and_its_page():
+    import numpy as np
+
     result, steps, speeds, _, snapshots = _staged_trot(ROOT / "policies/scratch/trot_key_symmetry1_sigma05")
     page = " ".join((ROOT / "docs/trot_mirror/README.md").read_text().split())
     run = json.loads((ROOT / "docs/trot_mirror/summary.json").read_text())["runs"]["key, mirror loss 1"]
@@ -1291,23 +1293,32 @@ def test_the_mirror_loss_trot_is_quoted_from_its_files_and_its_page():
         f"{early:.3f} rad by 100k steps, {min(asym):.3f}-{max(asym):.3f} from 250k to {round(max(by_k) / 10) * 10}k"
         in page
     )
-    assert max(asym) < 0.021  # "nearer than the seeded trot's 0.021"
+    heading = json.loads((ROOT / "docs/trot_heading/summary.json").read_text())["policies"]
+    seeded = min(
+        float(np.median(heading[f"policies/seeded/{n}"]["mirror_asymmetry_rad"])) for n in ("trot_full", "trot_key")
+    )
+    assert max(asym) < seeded and f"nearer than the seeded trot's {seeded:.3f}" in page
+    assert f"nearer than the seeded trots ({seeded:.3f})" in " ".join((ROOT / "training/README.md").read_text().split())
     assert f"{min(turned):.0f}-{max(turned):.0f} deg after 10 s over the same snapshots" in page
     assert all(s["successes"] == 0 for s in snapshots)  # "none better than 0/10"
-    assert f"Its best/ ({round(steps / 1000)}k) walks at {min(speeds):.2f}-{max(speeds):.2f} m/s," in page
+    assert f"Its best/ ({round(steps / 1000)}k) walks at {min(speeds):.2f} to {max(speeds):.2f} m/s," in page
     assert f"m/s, {result['successes']}/{result['episodes']}; from the 10 test starts" in page
-    heading = json.loads((ROOT / "docs/trot_heading/summary.json").read_text())["policies"]
     right = heading["policies/scratch/trot_key_symmetry1_sigma05"]["turning_right"]
-    assert f"it turns right from {right} and left from {10 - right}" in page
+    assert f"it is turning right after 4 s from {right} and left from {10 - right}" in page
     training = " ".join((ROOT / "training/README.md").read_text().split())
+    family = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
+    asymmetry_of_best = float(np.median(heading["policies/scratch/trot_key_symmetry1_sigma05"]["mirror_asymmetry_rad"]))
     span = f"{min(asym):.3f}-{max(asym):.3f} from 250k to {round(max(by_k) / 10) * 10}k"
     assert f"{early:.3f} rad from its mirror image by 100k steps and {span}" in training
     assert f"{min(turned):.0f}-{max(turned):.0f} deg after 10 s over those snapshots" in training
-    assert f"right from {right} of the 10 test starts and left from {10 - right}" in training
-    assert f"(its best/ at {round(steps / 1000)}k: {min(speeds):.2f}-{max(speeds):.2f} m/s, 0/10)" in training
-    family = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
+    assert f"turning right after 4 s from {right} of the 10 test starts and left from {10 - right}" in training
+    assert f"(its best/ at {round(steps / 1000)}k: {min(speeds):.2f} to {max(speeds):.2f} m/s, 0/10)" in training
+    log = (ROOT / "policies/scratch/trot_key_symmetry1_sigma05/log.csv").read_text().split()
+    stopped = round(int(log[-1].split(",")[0]) / 10_000) * 10
+    assert f"Stopped at {stopped}k, resumable exactly" in training and f"stopped at {stopped}k, resumable" in family
     assert f"its best/ at {round(steps / 1000)}k steps makes {result['successes']}/{result['episodes']}" in family
-    assert f"({min(speeds):.2f}-{max(speeds):.2f} m/s), its {len(snapshots)} snapshots all 0/10" in family
+    assert f"({min(speeds):.2f} to {max(speeds):.2f} m/s), its {len(snapshots)} snapshots all 0/10" in family
+    assert f"its own mirror image ({asymmetry_of_best:.3f} rad, nearer than the seeded trots)" in family
 
 
 def test_the_mirrored_trot_is_quoted_from_its_files_and_its_page():
@@ -1345,16 +1356,22 @@ def test_the_mirrored_trot_is_quoted_from_its_files_and_its_page():
     compared = [k for k in by_step if k >= 8 and k in theirs_by_step]  # the snapshots from 200k on
     fewer = sum(by_step[k] < theirs_by_step[k] for k in compared)
     assert f"(at {fewer} of the {len(compared)} snapshots from 200k to 800k)" in page
+    assert (
+        f"at {fewer} of {len(compared)} snapshots from 200k to 800k, but no nearer its mirror image after 500k" in table
+    )
     assert max(mirrored) == 801 and fewer >= 0.9 * len(compared)
     late, late_theirs = (
         [r["mirror_asymmetry_rad"] for k, r in runs_at.items() if 500 <= k <= 812] for runs_at in (mirrored, wider)
     )
     assert f"falling: {min(late):.3f}-{max(late):.3f} rad from 500k to 800k" in page
+    deviations = " ".join((ROOT / "docs/deviations.md").read_text().split())
+    assert f"stayed {min(late):.3f}-{max(late):.3f} rad from its own mirror image after 500k steps" in deviations
     assert f"against the full-critics run's {min(late_theirs):.3f}-{max(late_theirs):.3f} over the same steps" in page
     later = [r["mirror_asymmetry_rad"] for k, r in wider.items() if k >= 300]
     assert f"levelled off at {min(later):.2f}-{max(later):.2f} rad from 300k to 1.0M" in page
     turned = [r["abs_yaw_10s_deg"] for k, r in mirrored.items() if k >= 300]
     assert f"{min(turned):.0f}-{max(turned):.0f} deg after 10 s from 300k to 800k" in page
+    assert f"turned {min(turned):.0f}-{max(turned):.0f} deg in 10 s" in deviations
     theirs = [r["abs_yaw_10s_deg"] for k, r in wider.items() if 300 <= k <= 812]
     assert f"(the full-critics run {min(theirs):.0f}-{max(theirs):.0f})" in page
     heading = json.loads((ROOT / "docs/trot_heading/summary.json").read_text())["policies"]
