@@ -144,8 +144,12 @@ def main() -> None:
     total = int(config["total_steps"])
     # the epoch that exported best/ (after a reset of the best, an earlier epoch may have a higher return measured
     # on other starts); runs whose best/ matches no row fall back to the highest test return
-    exported = [r for r in rows if int(r["env_steps"]) == int(produced["env_steps"])]
+    if "test_epoch" in produced:  # the epoch whose test episodes chose the weights made at its start
+        exported = [r for r in rows if r.get("epoch") == str(produced["test_epoch"])]
+    else:  # exported before best/ said so: the row that ends at the steps it states
+        exported = [r for r in rows if int(r["env_steps"]) == int(produced["env_steps"])]
     best = exported[-1] if exported else max(rows, key=_test_return)
+    made = (int(best["epoch"]) - 1, int(produced["env_steps"])) if "test_epoch" in produced else None
     command = produced["command"]
     import torch
 
@@ -182,7 +186,9 @@ def main() -> None:
         f"Last epoch's {config.get('test_episodes', 4)} test episodes: mean return {float(last['test_return']):.1f},",
         f"length {float(last['test_length']):.0f} steps, forward speed {float(last['test_velocity']):.3f} m/s.",
         f"The policy here is the run's `best/` (best mean test return {float(best['test_return']):.1f}, after epoch",
-        f"{best.get('epoch', '?')}, {int(best['env_steps'])} steps).",
+        f"{best.get('epoch', '?')}, {int(best['env_steps'])} steps)."
+        if made is None
+        else f"{best['epoch']}'s tests, of the weights made after epoch {made[0]}, at {made[1]} steps).",
         "",
         *(_evaluation_lines(dest, evaluation) if evaluation is not None else []),
         "Resume exactly (the run folder's `state.pt` holds the replay buffer, RNG states and counters; it is kept",

@@ -274,6 +274,37 @@ def test_a_stopped_and_resumed_paper_run_equals_the_uninterrupted_one(tmp_path, 
     assert (produced_by["recipe"], produced_by["algorithm"]) == (recipe, "sac" if recipe == "paper" else recipe)
 
 
+@pytest.mark.parametrize("overlap", [False, True], ids=["alternating", "overlapped"])
+def test_best_states_the_steps_at_which_its_weights_were_made(tmp_path, overlap):
+    """The test episodes of an epoch run the weights of its start; best/ says how far training had come then (the
+    log row before the best test return), not where the epoch ended."""
+    Trainer(_small(450, overlap), tmp_path / "run", "test").run()
+    rows = _log_rows(tmp_path / "run")
+    returns = [float(r["test_return"]) for r in rows]
+    best = returns.index(max(returns))  # the first epoch with the highest test return exported last
+    made_by = json.loads((tmp_path / "run" / "best" / "policy.json").read_text())["produced_by"]
+    before = rows[best - 1] if best else {"env_steps": "0", "updates": "0"}
+    assert (made_by["env_steps"], made_by["updates"]) == (int(before["env_steps"]), int(before["updates"]))
+    assert made_by["env_steps"] < int(rows[best]["env_steps"]) and made_by["test_epoch"] == int(rows[best]["epoch"])
+    # the staged README quotes that epoch's test return, and the steps of the weights
+    import sys
+
+    from scripts import stage_run
+
+    argv = sys.argv
+    try:
+        sys.argv = ["stage_run", str(tmp_path / "run"), str(tmp_path / "staged")]
+        stage_run.main()
+    finally:
+        sys.argv = argv
+    text = " ".join((tmp_path / "staged" / "README.md").read_text().split())
+    test_row = rows[best]
+    assert (
+        f"best mean test return {float(test_row['test_return']):.1f}, after epoch {test_row['epoch']}'s tests, of the "
+        f"weights made after epoch {int(test_row['epoch']) - 1}, at {made_by['env_steps']} steps)" in text
+    )
+
+
 @pytest.mark.slow
 def test_a_run_killed_before_its_first_checkpoint_writes_its_logs_afresh(tmp_path):
     """No state.pt yet, only the rows the killed attempt logged: running the command again starts the logs over."""

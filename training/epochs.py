@@ -47,6 +47,8 @@ def run_epochs(
         started = time.perf_counter()
         seed = epoch_seed(cfg.seed, trainer.epochs)
         weights = {k: v.detach().numpy().copy() for k, v in trainer.sac.actor.state_dict().items()}
+        # how far training had come when these weights were made: the numbers a best/ export of them states
+        made_at = (trainer.env_steps, trainer.sac.updates, trainer.wall_s)
         collector.send({"kind": "episodes", "weights": weights, "steps": cfg.epoch_steps, "seed": seed})
         if tester is not None:
             tester.send({"kind": "test", "weights": weights, "episodes": cfg.test_episodes, "seed": seed})
@@ -66,7 +68,9 @@ def run_epochs(
         if test and test_return > trainer.best_return:
             trainer.best_return = test_return
             tested = {k: torch.from_numpy(v) for k, v in weights.items()}  # (overlap: the actor has moved since)
-            trainer.export_policy(trainer.run_dir / "best", actor_state=tested)
+            trainer.export_policy(
+                trainer.run_dir / "best", actor_state=tested, made_at=made_at, test_epoch=trainer.epochs + 1
+            )
         collect_s = time.perf_counter() - started
         losses: dict[str, float] = overlapped
         if trainer.buffer.size >= max(cfg.start_steps, cfg.sac.batch_size):

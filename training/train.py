@@ -268,8 +268,18 @@ class Trainer:
         self._load_best(state, exact=True)
         self.load_curriculum(state)
 
-    def export_policy(self, folder: Path, actor_state: dict | None = None) -> None:
-        """The actor (or the weights `actor_state`, e.g. those a test episode ran) as a policy folder."""
+    def export_policy(
+        self,
+        folder: Path,
+        actor_state: dict | None = None,
+        made_at: tuple[int, int, float] | None = None,
+        test_epoch: int | None = None,
+    ) -> None:
+        """The actor (or the weights `actor_state`, e.g. those a test episode ran) as a policy folder; `made_at`:
+        the environment steps, updates and wall time at which those weights were made (default: now). A test
+        episode runs the weights of the epoch's start, which the epoch's collection (and, overlapped, its updates)
+        has since moved past; `test_epoch` is the log row (epoch) whose test return chose them."""
+        env_steps, updates, wall_s = made_at or (self.env_steps, self.sac.updates, self.wall_s)
         metadata = PolicyMetadata(
             task=self.cfg.task,
             layout=self.layout,
@@ -280,14 +290,15 @@ class Trainer:
                 "command": self.command,
                 "recipe": self.cfg.recipe,
                 "algorithm": self.cfg.sac.algorithm,
-                "env_steps": self.env_steps,
-                "updates": self.sac.updates,
-                "wall_time_s": round(self.wall_s, 1),
+                "env_steps": env_steps,
+                "updates": updates,
+                "wall_time_s": round(wall_s, 1),
                 "seed": self.cfg.seed,
                 "git_commit": git_commit(),
                 "run_config": self.cfg.to_dict(),
                 "desired_velocity": self.target_velocity,
                 "validation_starts": self.validation_starts,  # what chose a best/ export (training.collect)
+                **({} if test_epoch is None else {"test_epoch": test_epoch}),
             },
         )
         actor = self.sac.actor
