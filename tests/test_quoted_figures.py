@@ -1321,6 +1321,17 @@ def test_the_mirror_loss_trot_is_quoted_from_its_files_and_its_page():
     assert f"its own mirror image ({asymmetry_of_best:.3f} rad, nearer than the seeded trots)" in family
 
 
+def test_the_initial_heading_trot_is_quoted_from_its_files():
+    folder = ROOT / "policies/scratch/trot_key_initial_full_critics_sigma05"
+    result, steps, speeds, turns, snapshots = _staged_trot(folder)
+    config = json.loads((folder / "config.json").read_text())
+    assert (config["velocity_frame"], config["critic_states"], config["states"]) == ("initial", "full", "key")
+    family = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
+    assert f"its best/ at {round(steps / 1000)}k steps makes {result['successes']}/{result['episodes']}" in family
+    assert f"({min(speeds):.2f}-{max(speeds):.2f} m/s, heading {min(turns):.1f}-{max(turns):.1f} deg off)" in family
+    assert all(s["successes"] == 0 for s in snapshots) and f"its {len(snapshots)} snapshots all 0/10" in family
+
+
 def test_the_mirrored_trot_is_quoted_from_its_files_and_its_page():
     import numpy as np
 
