@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import torch
 
+from training.run_log import EPOCH_LOSSES
+
 if TYPE_CHECKING:
     from multiprocessing.connection import Connection
 
@@ -100,7 +102,7 @@ def run_epochs(
             "test_length": f"{np.mean([n for _, n, _ in test]) if test else float('nan'):.1f}",
             "test_velocity": f"{np.mean([v for _, _, v in test]) if test else float('nan'):.4f}",
         }
-        for key in ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing", "symmetry"):
+        for key in EPOCH_LOSSES:
             row[key] = f"{losses.get(key, float('nan')):.5g}"
         write_row(row)
         terms: dict[str, object] = {"env_steps": trainer.env_steps, "epoch": trainer.epochs}

@@ -16,6 +16,8 @@ _LOSSES = ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing")
 _PROGRESS = ("env_steps_per_s", "wall_s", "forward_velocity", "target_velocity")
 # "symmetry": the actor's mirror-symmetry loss (sac.mirror_loss), NaN when off; logs begun before it lack it
 LOG_COLUMNS = (*_COUNTS, "return_mean", "length_mean", *_LOSSES, *_PROGRESS, "bc", "bc_kept", "symmetry")
+EPOCH_LOSSES = (*_LOSSES, "symmetry")  # the update statistics an epoch row holds (cloning has no epoch loop)
+STEP_LOSSES = (*_LOSSES, "bc", "bc_kept", "symmetry")  # and a row of the project recipe's loop
 # the paper's loop: per epoch, with the test episodes and where the time went
 EPOCH_LOG_COLUMNS = (
     *_COUNTS,

@@ -39,6 +39,7 @@ from training.run_log import (
     EPOCH_LOG_COLUMNS,
     LOG_COLUMNS,
     LOG_FILE,
+    STEP_LOSSES,
     TERMS_FILE,
     TermsLog,
     log_columns,
@@ -455,7 +456,7 @@ class Trainer:
                     "forward_velocity": f"{mean_speed:.4f}",
                     "target_velocity": f"{self.target_velocity:.3f}",
                 }
-                for key in ("critic_loss", "actor_loss", "alpha", "entropy", "smoothing", "bc", "bc_kept", "symmetry"):
+                for key in STEP_LOSSES:
                     row[key] = f"{losses.get(key, float('nan')):.5g}"
                 log.writerow(row)
                 log_file.flush()
