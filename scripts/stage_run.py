@@ -68,7 +68,7 @@ def used_by(dest: Path) -> list[str]:
     return users
 
 
-def status_lines(dest: Path, evaluated: bool) -> list[str]:
+def status_lines(dest: Path, evaluated: bool, finished: bool = False) -> list[str]:
     """The README's status: unfinished, whether evaluated, what uses the policy as staged, and, for a recovery
     policy chosen before its validation starts differed from its test starts, that its test poses chose it."""
     users = used_by(dest)
@@ -76,7 +76,8 @@ def status_lines(dest: Path, evaluated: bool) -> list[str]:
     meta = json.loads((dest / "policy.json").read_text())
     chosen_on_test = meta["task"] == "recovery" and "validation_starts" not in meta.get("produced_by", {})
     return [
-        "no demonstrations, no cloning term, no scripted controller. **Not finished"
+        "no demonstrations, no cloning term, no scripted controller. **"
+        + ("Finished" if finished else "Not finished")
         + ("" if evaluated else ", not evaluated")
         + f"**; {used}. Staged",
         f"with `python -m scripts.stage_run RUN {_repo_path(dest)}{' --evaluate' if evaluated else ''}`"
@@ -90,6 +91,13 @@ def status_lines(dest: Path, evaluated: bool) -> list[str]:
             else []
         ),
     ]
+
+
+def title_line(name: str, task: str, recipe: str, steps: int, total: int) -> str:
+    """The README's first line: how far the run had gone when staged (a staged folder cannot tell whether its run
+    is still training, so it says the steps rather than "in progress")."""
+    where = "finished" if steps >= total else "unfinished"
+    return f"# {name}: {task} from scratch ({recipe} recipe), {where} at {steps} of {total} steps when staged"
 
 
 def _first_step(dest: Path) -> int:
@@ -160,7 +168,7 @@ def main() -> None:
     if evaluation is None:
         (dest / "eval.json").unlink(missing_ok=True)
     lines = [
-        f"# {dest.name}: {task} from scratch ({config['recipe']} recipe), in progress",
+        title_line(dest.name, task, config["recipe"], int(last["env_steps"]), total),
         "",
         f"Task `{task}`, states `{states}`"
         + (f" (its critics see `{config['critic_states']}`)" if config.get("critic_states") else "")
@@ -173,7 +181,7 @@ def main() -> None:
         )
         + f"; {learner} from scratch with `--recipe {config['recipe']}`",
         "(training/README.md):",
-        *status_lines(dest, evaluation is not None),
+        *status_lines(dest, evaluation is not None, int(last["env_steps"]) >= total),
         "",
         "Made by:",
         "",

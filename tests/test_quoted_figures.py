@@ -737,6 +737,20 @@ def test_each_staged_run_readme_says_what_uses_it():
         assert expected in (folder / "README.md").read_text(), folder
 
 
+def test_each_staged_run_readme_says_how_far_its_run_went():
+    """A staged README's first line gives the steps its staged log reached and whether that is the whole run; it
+    used to say "in progress" for runs long stopped."""
+    from scripts.stage_run import _rows, title_line
+
+    staged = [r.parent for r in sorted(ROOT.glob("policies/*/*/README.md")) if "scripts.stage_run RUN" in r.read_text()]
+    for folder in staged:
+        config = json.loads((folder / "config.json").read_text())
+        steps = int(_rows(folder / "log.csv")[-1]["env_steps"])
+        expected = title_line(folder.name, config["task"], config["recipe"], steps, int(config["total_steps"]))
+        assert (folder / "README.md").read_text().splitlines()[0] == expected, folder
+        assert "in progress" not in expected
+
+
 def test_the_training_method_page_follows_from_the_studys_committed_summary():
     """docs/training_method/ and the reproduction page read one set of runs: its importance rows follow from the
     study's summary committed with the page, and its README is generated from its own summary."""
