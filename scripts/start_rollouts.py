@@ -19,7 +19,7 @@ from training.env import A1LocomotionEnv
 # the trotting behaviours the studies compare: walking, the from-scratch policy, standing still
 COMPARED_POLICIES = {
     "policies/seeded/trot_full": "seeded trot (cloned from a script, then SAC)",
-    "policies/scratch/trot_full": "from scratch, paper recipe, in progress",
+    "policies/scratch/trot_full": "from scratch, paper recipe, velocity scale 0.25 m/s, stopped at 650k steps",
     "policies/stand_full": "a standing network (not trained): no gait at all",
 }
 

@@ -22,6 +22,19 @@ def test_training_readme_quotes_the_reward_comparison_as_generated():
     assert order == ["policies/seeded/trot_full", "policies/scratch/trot_full", "policies/stand_full"]
 
 
+def test_the_velocity_term_study_rolls_the_same_from_the_current_code():
+    """The study's committed summary is what the current simulator and policy give: it had gone stale (0.207 m/s
+    quoted, 0.201 rolled) after a physics change, with nothing to notice since the README test reads the summary."""
+    from scripts.velocity_term_study import study
+
+    folder = "policies/scratch/trot_full"
+    committed = json.loads((ROOT / "docs/velocity_term/summary.json").read_text())
+    again = study(folder, committed["episodes"])
+    assert again == {k: v for k, v in committed["policies"][folder].items() if k != "what"}, (
+        "rerun python -m scripts.velocity_term_study"
+    )
+
+
 def test_the_staged_from_scratch_run_readme_matches_its_log():
     folder = ROOT / "policies/scratch/trot_full"
     with open(folder / "log.csv", newline="") as f:
