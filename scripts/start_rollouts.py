@@ -1,5 +1,6 @@
-"""Deterministic episodes of a policy from its task's test starts, in the training environment with a chosen
-reward: what the reward and velocity studies score (the reward does not change the dynamics)."""
+"""Deterministic episodes of a policy from its task's validation starts (not the held-out test starts eval.json
+reports), in the training environment with a chosen reward: what the reward and velocity studies score (the reward
+does not change the dynamics)."""
 
 from __future__ import annotations
 

@@ -35,6 +35,24 @@ def test_the_velocity_term_study_rolls_the_same_from_the_current_code():
     )
 
 
+@pytest.mark.parametrize(
+    "folder", ["policies/seeded/trot_full", "policies/scratch/trot_full_sigma05", "policies/scratch/recovery_full"]
+)
+def test_a_committed_evaluation_is_what_the_current_code_gives(folder):
+    """eval.json's first test case, evaluated again: a change to the simulator, the estimator or the metrics that
+    moves a policy's committed figures fails here, not silently in every README that quotes them."""
+    from a1_core.controller import PolicyController
+
+    from training.evaluate import run_case
+
+    committed = json.loads((ROOT / folder / "eval.json").read_text())
+    again, _ = run_case(PolicyController.load(ROOT / folder), 0, split=committed["split"])
+    first = committed["cases"][0]
+    assert again["case"] == first["case"] and again["success"] == first["success"]
+    # 1e-4: below any digit a README quotes; the seeded trot's file, from an older build, differs by 3e-6
+    assert again["metrics"] == pytest.approx(first["metrics"], rel=1e-4, abs=1e-9), f"re-evaluate {folder}"
+
+
 def test_the_staged_from_scratch_run_readme_matches_its_log():
     folder = ROOT / "policies/scratch/trot_full"
     with open(folder / "log.csv", newline="") as f:
@@ -834,6 +852,16 @@ def test_training_readme_shows_the_scripted_gaits_table_as_generated():
 
     summary = json.loads((ROOT / "docs/scripted_gaits/summary.json").read_text())
     assert table(summary) in (ROOT / "training/README.md").read_text(), "run python -m scripts.scripted_gaits"
+
+
+def test_the_scripted_trot_walks_as_its_summary_says_on_the_current_physics():
+    """One cell of the table, rolled again: the summary is only as current as the simulator it was made on."""
+    from scripts.scripted_gaits import open_loop
+
+    summary = json.loads((ROOT / "docs/scripted_gaits/summary.json").read_text())
+    stride, lift = summary["settings"][0]
+    again = open_loop("trot", stride, lift)
+    assert again == pytest.approx(summary["gaits"]["trot"][0], rel=1e-6), "run python -m scripts.scripted_gaits"
 
 
 def _session13_lockstep(side: str, config: str, key: str) -> list[float]:

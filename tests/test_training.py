@@ -1,6 +1,7 @@
 """Training pieces that decide what is learned: reward relabelling and the velocity curriculum."""
 
 import dataclasses
+import json
 from pathlib import Path
 
 import numpy as np
@@ -409,11 +410,13 @@ def test_random_drops_score_the_shipped_recovery_policy_and_refuse_gaits():
     from training.evaluate import random_drops
 
     controller = PolicyController.load("policies/seeded/recovery_key")
-    result = random_drops(controller, 2, seed=1000)
+    committed = json.loads(Path("policies/seeded/recovery_key/eval.json").read_text())["random_drops"]
+    result = random_drops(controller, 2, seed=committed["seed"])
     assert result["episodes"] == 2 and len(result["stand_times"]) == 2
-    # the shipped policy stands for good from both drops; from the first only after 3.2 s (it is upright from
-    # 2.8 s but tilts past 15 deg once more), so one of the two counts (16/20 on the first twenty)
-    assert result["successes"] == 1 and result["stand_times"] == pytest.approx([3.2, 2.12])
+    # the first two of the drops its eval.json reports, again: the shipped policy stands for good from both; from
+    # the first only after 3.2 s (it is upright from 2.8 s but tilts past 15 deg once more), so one of them counts
+    assert result["stand_times"] == pytest.approx(committed["stand_times"][:2]) == [3.2, 2.12]
+    assert result["successes"] == 1
     with pytest.raises(ValueError, match="gait"):
         random_drops(PolicyController.load("policies/seeded/trot_key"), 1)
 
