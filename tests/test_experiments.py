@@ -540,3 +540,19 @@ def test_a_study_may_analyse_a_policy_folder_outside_policies(tmp_path):
         {"importance": {"run": importance}, "cells": [cell]}, loaded, _with_settings(load_policies(), loaded)
     )
     assert rows[0]["policy"] == str(best.resolve()) and rows[0]["training"] == "SAC from scratch (paper recipe)"
+
+
+@pytest.mark.parametrize("scenario", ["flat", "box_above"])
+def test_a_committed_study_result_is_what_the_current_code_gives(scenario):
+    """The reproduction page's from-scratch trot rows come from results.csv files made sessions ago: one run of
+    the study, made again now, equals its committed row, so a change that moves the page's figures fails here."""
+    import csv
+
+    name = "scratch_trot_robustness"
+    with open(ROOT / "docs/reproduction/studies" / f"{name}.results.csv", newline="") as f:
+        rows = {row["run_id"]: row for row in csv.DictReader(f)}
+    specs = load_study(ROOT / "studies" / f"{name}.yaml", root=ROOT).expand()
+    spec = next(s for s in specs if s.setting == "key" and s.scenario == scenario and s.episode == 0)
+    metrics = run_one(spec.to_dict(), spec.run_id)["result"]["metrics"]
+    committed = {k: float(v) for k, v in rows[spec.run_id].items() if k in metrics}
+    assert committed and metrics == pytest.approx(committed, rel=1e-6), f"rerun the study {name}"
