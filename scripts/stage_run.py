@@ -1,8 +1,9 @@
 """Copy a training run's light part into the repository, with a README generated from its own files.
 
-  python -m scripts.stage_run RUN DEST [--evaluate]
+  python -m scripts.stage_run RUN DEST [--evaluate] [--policy selected]
 
-DEST gets the best policy so far (policy.json, policy.safetensors), `training_state.pt` (networks,
+DEST gets the best policy so far (policy.json, policy.safetensors: the run's best/, or with `--policy selected`
+the run's selected/, the snapshot `a1-train select RUN` chose on the validation starts, with its selection.json), `training_state.pt` (networks,
 optimisers, temperature, counters: no replay buffer), config.json, log.csv and the learning curve, and a
 README whose figures all come from those files: how far the run is, how to resume it exactly (from the run
 folder's state.pt, which stays outside the repository) or approximately (from training_state.pt with a
@@ -22,6 +23,7 @@ from pathlib import Path
 FILES = ("config.json", "log.csv", "learning_curve.png", "first_success.json", "reward_terms.csv", "reward_terms.png")
 ROOT = Path(__file__).resolve().parents[1]
 ALGORITHMS = {"sac": "SAC", "crossq": "CrossQ", "droq": "DroQ"}  # the learner a run's config names
+POLICIES = ("best", "selected")  # which of the run's policy folders a staged folder holds
 
 
 def _rows(log: Path) -> list[dict[str, str]]:
@@ -100,6 +102,18 @@ def title_line(name: str, task: str, recipe: str, steps: int, total: int) -> str
     return f"# {name}: {task} from scratch ({recipe} recipe), {where} at {steps} of {total} steps when staged"
 
 
+def selected_lines(selection: dict, produced: dict) -> list[str]:
+    """What the README says of a policy `a1-train select` chose: which snapshot, among how many, on what."""
+    chosen = selection["selected"]
+    return [
+        f"The policy here is the run's `selected/`: its `{chosen['policy']}` policy, made at {produced['env_steps']}",
+        f"steps, which `a1-train select RUN --episodes {selection['episodes']}` chose among the run's",
+        f"{len(selection['candidates'])} policy folders (its snapshots, `best/` and `policy/`) on {chosen['episodes']}",
+        f"validation starts, where it met the criterion {chosen['successes']}/{chosen['episodes']} (`selection.json`).",
+        "The test starts eval.json reports chose nothing.",
+    ]
+
+
 def _first_step(dest: Path) -> int:
     """The first epoch reward_terms.csv holds (runs older than the file begin it where they resumed)."""
     return int(_rows(dest / "reward_terms.csv")[0]["env_steps"])
@@ -134,19 +148,30 @@ def main() -> None:
     parser.add_argument("run", type=Path)
     parser.add_argument("dest", type=Path)
     parser.add_argument("--evaluate", action="store_true", help="evaluate the staged policy into DEST/eval.json")
+    parser.add_argument(
+        "--policy",
+        choices=POLICIES,
+        default=POLICIES[0],
+        help="best: the run's best/ (its validation test return); selected: what `a1-train select RUN` chose",
+    )
     args = parser.parse_args()
     run, dest = args.run.resolve(), args.dest
     if not (run / "state_light.pt").is_file() or not (run / "best" / "policy.json").is_file():
         raise SystemExit(f"stage_run: {run} has no checkpoint yet (state_light.pt and best/)")
+    if args.policy == "selected" and not (run / "selection.json").is_file():
+        raise SystemExit(f"stage_run: {run} has no selection.json; run `a1-train select {run} --episodes 10` first")
     dest.mkdir(parents=True, exist_ok=True)
     for name in FILES:
         if (run / name).exists():
             shutil.copy2(run / name, dest / name)
     for name in ("policy.json", "policy.safetensors"):
-        shutil.copy2(run / "best" / name, dest / name)
+        shutil.copy2(run / args.policy / name, dest / name)
+    (dest / "selection.json").unlink(missing_ok=True)  # a selection is quoted only with the policy it chose
+    if args.policy == "selected":
+        shutil.copy2(run / "selection.json", dest / "selection.json")
     shutil.copy2(run / "state_light.pt", dest / "training_state.pt")
     config = json.loads((run / "config.json").read_text())
-    produced = json.loads((run / "best" / "policy.json").read_text())["produced_by"]
+    produced = json.loads((run / args.policy / "policy.json").read_text())["produced_by"]
     rows = _rows(run / "log.csv")
     last = rows[-1]
     total = int(config["total_steps"])
@@ -193,10 +218,17 @@ def main() -> None:
         f"epoch {last.get('epoch', '?')}), {float(last['wall_s']) / 3600:.2f} h of wall time on the 2-core machine.",
         f"Last epoch's {config.get('test_episodes', 4)} test episodes: mean return {float(last['test_return']):.1f},",
         f"length {float(last['test_length']):.0f} steps, forward speed {float(last['test_velocity']):.3f} m/s.",
-        f"The policy here is the run's `best/` (best mean test return {float(best['test_return']):.1f}, after epoch",
-        f"{best.get('epoch', '?')}, {int(best['env_steps'])} steps)."
-        if made is None
-        else f"{best['epoch']}'s tests, of the weights made after epoch {made[0]}, at {made[1]} steps).",
+        *(
+            selected_lines(json.loads((run / "selection.json").read_text()), produced)
+            if args.policy == "selected"
+            else [
+                f"The policy here is the run's `best/` (best mean test return {float(best['test_return']):.1f}, "
+                "after epoch",
+                f"{best.get('epoch', '?')}, {int(best['env_steps'])} steps)."
+                if made is None
+                else f"{best['epoch']}'s tests, of the weights made after epoch {made[0]}, at {made[1]} steps).",
+            ]
+        ),
         "",
         *(_evaluation_lines(dest, evaluation) if evaluation is not None else []),
         "Resume exactly (the run folder's `state.pt` holds the replay buffer, RNG states and counters; it is kept",

@@ -303,6 +303,25 @@ def test_best_states_the_steps_at_which_its_weights_were_made(tmp_path, overlap)
         f"best mean test return {float(test_row['test_return']):.1f}, after epoch {test_row['epoch']}'s tests, of the "
         f"weights made after epoch {int(test_row['epoch']) - 1}, at {made_by['env_steps']} steps)" in text
     )
+    if overlap:
+        return
+    # staged from what `a1-train select` chose on the validation starts instead: the README says which, and on
+    # what; staging best/ again drops the selection, which no longer describes the staged policy
+    from training.select import select
+
+    chosen = select(tmp_path / "run", episodes=1, duration=0.5)["selected"]
+    try:
+        sys.argv = ["stage_run", str(tmp_path / "run"), str(tmp_path / "staged"), "--policy", "selected"]
+        stage_run.main()
+        text = " ".join((tmp_path / "staged" / "README.md").read_text().split())
+        assert f"The policy here is the run's `selected/`: its `{chosen['policy']}` policy" in text
+        assert f"met the criterion {chosen['successes']}/1 (`selection.json`)" in text and "`best/` (best" not in text
+        assert (tmp_path / "staged" / "selection.json").is_file()
+        sys.argv = ["stage_run", str(tmp_path / "run"), str(tmp_path / "staged")]
+        stage_run.main()
+        assert not (tmp_path / "staged" / "selection.json").exists()
+    finally:
+        sys.argv = argv
 
 
 @pytest.mark.slow

@@ -1,8 +1,8 @@
 """Choose a run's policy by evaluation rather than by training return.
 
-`best/` holds the policy with the best mean return of 20 stochastic training episodes; that is
-not the same as the deterministic policy meeting the task's criterion (a gait that trots in place
-can out-score one that walks but stumbles now and then). This evaluates `best/`, `policy/` and
+`best/` holds the policy with the best mean return of an epoch's few deterministic test episodes; that is
+not the same as meeting the task's criterion (a gait that trots in place can out-score one that walks but
+stumbles now and then, and a key-state trot's return hardly tells 10 deg of turn from 25). This evaluates `best/`, `policy/` and
 every checkpoint snapshot on the same seeded test episodes, ranks them by successes, then by the
 overall task metric, writes `selection.json` and copies the winner to `selected/`.
 """
