@@ -2,14 +2,14 @@
 
   python -m scripts.stage_run RUN DEST [--evaluate] [--policy selected]
 
-DEST gets the best policy so far (policy.json, policy.safetensors: the run's best/, or with `--policy selected`
-the run's selected/, the snapshot `a1-train select RUN` chose on the validation starts, with its selection.json), `training_state.pt` (networks,
-optimisers, temperature, counters: no replay buffer), config.json, log.csv and the learning curve, and a
-README whose figures all come from those files: how far the run is, how to resume it exactly (from the run
-folder's state.pt, which stays outside the repository) or approximately (from training_state.pt with a
-refilled buffer). Run it again to refresh DEST as the run goes on. `--evaluate` also evaluates the staged
-policy (`a1-train evaluate`, with 20 random drops for recovery) into DEST/eval.json and quotes it; without it a
-stale eval.json is removed, so the folder never pairs a policy with another policy's evaluation.
+DEST gets the best policy so far (policy.json, policy.safetensors: the run's best/, or with `--policy selected` the
+run's selected/, the snapshot `a1-train select RUN` chose on the validation starts, with its selection.json),
+`training_state.pt` (networks, optimisers, temperature, counters: no replay buffer), config.json, log.csv and the
+learning curve, and a README whose figures all come from those files: how far the run is, how to resume it exactly
+(from the run folder's state.pt, which stays outside the repository) or approximately (from training_state.pt with a
+refilled buffer). Run it again to refresh DEST as the run goes on. `--evaluate` also evaluates the staged policy
+(`a1-train evaluate`, with 20 random drops for recovery) into DEST/eval.json and quotes it; without it a stale
+eval.json is removed, so the folder never pairs a policy with another policy's evaluation.
 """
 
 from __future__ import annotations

@@ -2,9 +2,10 @@
 
 `best/` holds the policy with the best mean return of an epoch's few deterministic test episodes; that is
 not the same as meeting the task's criterion (a gait that trots in place can out-score one that walks but
-stumbles now and then, and a key-state trot's return hardly tells 10 deg of turn from 25). This evaluates `best/`, `policy/` and
-every checkpoint snapshot on the same seeded test episodes, ranks them by successes, then by the
-overall task metric, writes `selection.json` and copies the winner to `selected/`.
+stumbles now and then, and a key-state trot's return hardly tells 10 deg of turn from 25). This evaluates
+`best/`, `policy/` and every checkpoint snapshot on the same seeded validation starts (never the test starts
+eval.json reports), ranks them by successes, then by the overall task metric, writes `selection.json` and
+copies the winner to `selected/`.
 """
 
 from __future__ import annotations
