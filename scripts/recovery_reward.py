@@ -22,7 +22,7 @@ import numpy as np
 import torch
 
 from scripts.generated_table import write_table
-from scripts.start_rollouts import deterministic_test_episodes
+from scripts.start_rollouts import deterministic_validation_episodes
 from training.rewards import PAPER_RECOVERY_WEIGHTS, feet_in_heading_frame
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,7 +42,7 @@ def score(folder: str) -> dict[str, Any]:
     """The paper reward per step over each episode and over its settled part, each term's settled mean, how
     many feet are down once settled, and where the base and feet end (height; the feet's distance from the
     midline, which the foot-placement term asks to be 0.13 m)."""
-    meta, runs = deterministic_test_episodes(str(ROOT / folder), "paper", EPISODES)
+    meta, runs = deterministic_validation_episodes(str(ROOT / folder), "paper", EPISODES)
     first = round(SETTLED_FROM * meta.estimator.control_rate_hz)  # the first settled step
     settled = [step for run in runs for step in run[first:]]
     heights = [float(run[-1][1]["truth"].base_position[2]) for run in runs]

@@ -17,11 +17,11 @@ from typing import Any
 import numpy as np
 import torch
 
-from scripts.start_rollouts import deterministic_test_episodes, study_policies
+from scripts.start_rollouts import deterministic_validation_episodes, study_policies
 
 
 def score(folder: str, reward: str, episodes: int) -> dict[str, Any]:
-    _, runs = deterministic_test_episodes(folder, reward, episodes)
+    _, runs = deterministic_validation_episodes(folder, reward, episodes)
     steps = [step for run in runs for step in run]
     terms: dict[str, list[float]] = {}
     for _, info in steps:

@@ -2,7 +2,7 @@
 
   python -m scripts.stage_run RUN DEST [--evaluate] [--policy selected]
 
-DEST gets the best policy so far (policy.json, policy.safetensors: the run's best/, or with `--policy selected` the
+DEST gets the run's chosen policy (policy.json, policy.safetensors: the run's best/, or with `--policy selected` the
 run's selected/, the snapshot `a1-train select RUN` chose on the validation starts, with its selection.json),
 `training_state.pt` (networks, optimisers, temperature, counters: no replay buffer), config.json, log.csv and the
 learning curve, and a README whose figures all come from those files: how far the run is, how to resume it exactly
@@ -70,19 +70,22 @@ def used_by(dest: Path) -> list[str]:
     return users
 
 
-def status_lines(dest: Path, evaluated: bool, finished: bool = False) -> list[str]:
+def status_lines(dest: Path, evaluated: bool, finished: bool = False, policy: str = "best") -> list[str]:
     """The README's status: unfinished, whether evaluated, what uses the policy as staged, and, for a recovery
     policy chosen before its validation starts differed from its test starts, that its test poses chose it."""
     users = used_by(dest)
     used = f"used by {', '.join(users)}" if users else "not used by any study yet"
     meta = json.loads((dest / "policy.json").read_text())
-    chosen_on_test = meta["task"] == "recovery" and "validation_starts" not in meta.get("produced_by", {})
+    chosen_on_test = (
+        policy == "best" and meta["task"] == "recovery" and "validation_starts" not in meta.get("produced_by", {})
+    )
     return [
         "no demonstrations, no cloning term, no scripted controller. **"
         + ("Finished" if finished else "Not finished")
         + ("" if evaluated else ", not evaluated")
         + f"**; {used}. Staged",
-        f"with `python -m scripts.stage_run RUN {_repo_path(dest)}{' --evaluate' if evaluated else ''}`"
+        f"with `python -m scripts.stage_run RUN {_repo_path(dest)}{' --evaluate' if evaluated else ''}"
+        f"{' --policy selected' if policy == 'selected' else ''}`"
         " (RUN: the command's `--out`).",
         *(
             [
@@ -109,7 +112,8 @@ def selected_lines(selection: dict, produced: dict) -> list[str]:
         f"The policy here is the run's `selected/`: its `{chosen['policy']}` policy, made at {produced['env_steps']}",
         f"steps, which `a1-train select RUN --episodes {selection['episodes']}` chose among the run's",
         f"{len(selection['candidates'])} policy folders (its snapshots, `best/` and `policy/`) on {chosen['episodes']}",
-        f"validation starts, where it met the criterion {chosen['successes']}/{chosen['episodes']} (`selection.json`).",
+        f"validation starts of {selection['duration_s']:g} s, where it met the criterion "
+        f"{chosen['successes']}/{chosen['episodes']} (`selection.json`).",
         "The test starts eval.json reports chose nothing.",
     ]
 
@@ -160,6 +164,11 @@ def main() -> None:
         raise SystemExit(f"stage_run: {run} has no checkpoint yet (state_light.pt and best/)")
     if args.policy == "selected" and not (run / "selection.json").is_file():
         raise SystemExit(f"stage_run: {run} has no selection.json; run `a1-train select {run} --episodes 10` first")
+    if args.policy == "selected" and json.loads((run / "selection.json").read_text()).get("split") != "validation":
+        raise SystemExit(
+            f"stage_run: {run}/selection.json does not say it chose on the validation starts (made before session "
+            f"23, perhaps on the test starts); run `a1-train select {run} --episodes 10` again"
+        )
     dest.mkdir(parents=True, exist_ok=True)
     for name in FILES:
         if (run / name).exists():
@@ -206,7 +215,7 @@ def main() -> None:
         )
         + f"; {learner} from scratch with `--recipe {config['recipe']}`",
         "(training/README.md):",
-        *status_lines(dest, evaluation is not None, int(last["env_steps"]) >= total),
+        *status_lines(dest, evaluation is not None, int(last["env_steps"]) >= total, args.policy),
         "",
         "Made by:",
         "",

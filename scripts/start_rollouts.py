@@ -25,7 +25,9 @@ COMPARED_POLICIES = {
 }
 
 
-def deterministic_test_episodes(folder: str, reward: str, episodes: int) -> tuple[PolicyMetadata, list[list[tuple]]]:
+def deterministic_validation_episodes(
+    folder: str, reward: str, episodes: int
+) -> tuple[PolicyMetadata, list[list[tuple]]]:
     """The policy's metadata and, per episode, each step's (reward, info) under `reward` ("project" or "paper")."""
     controller = PolicyController.load(folder)
     meta = controller.metadata

@@ -22,14 +22,14 @@ import numpy as np
 import torch
 from a1_core.tasks import get_task
 
-from scripts.start_rollouts import deterministic_test_episodes, study_policies
+from scripts.start_rollouts import deterministic_validation_episodes, study_policies
 
 SIGMAS = (0.25, 0.5)
 
 
 def velocities(folder: str, episodes: int) -> tuple[list[np.ndarray], int, float]:
     """Per-episode series of heading-frame forward velocity; steps per gait period; desired speed."""
-    meta, runs = deterministic_test_episodes(folder, "paper", episodes)
+    meta, runs = deterministic_validation_episodes(folder, "paper", episodes)
     series = [np.array([float(info["velocity"][0]) for _, info in run]) for run in runs]
     period = round(meta.gait_period * meta.estimator.control_rate_hz)
     return series, period, float(get_task(meta.task).desired_velocity)

@@ -542,6 +542,7 @@ def test_a_study_may_analyse_a_policy_folder_outside_policies(tmp_path):
     assert rows[0]["policy"] == str(best.resolve()) and rows[0]["training"] == "SAC from scratch (paper recipe)"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scenario", ["flat", "box_above"])
 def test_a_committed_study_result_is_what_the_current_code_gives(scenario):
     """The reproduction page's from-scratch trot rows come from results.csv files made sessions ago: one run of

@@ -316,7 +316,12 @@ def test_best_states_the_steps_at_which_its_weights_were_made(tmp_path, overlap)
         text = " ".join((tmp_path / "staged" / "README.md").read_text().split())
         assert f"The policy here is the run's `selected/`: its `{chosen['policy']}` policy" in text
         assert f"met the criterion {chosen['successes']}/1 (`selection.json`)" in text and "`best/` (best" not in text
+        assert "validation starts of 0.5 s" in text and "--policy selected`" in text  # its own restage command
         assert (tmp_path / "staged" / "selection.json").is_file()
+        for name in ("policy.json", "policy.safetensors"):  # the weights it describes
+            assert (tmp_path / "staged" / name).read_bytes() == (tmp_path / "run" / "selected" / name).read_bytes()
+        made = json.loads((tmp_path / "run" / "selected" / "policy.json").read_text())["produced_by"]["env_steps"]
+        assert f"policy, made at {made} steps" in text
         sys.argv = ["stage_run", str(tmp_path / "run"), str(tmp_path / "staged")]
         stage_run.main()
         assert not (tmp_path / "staged" / "selection.json").exists()

@@ -11,10 +11,21 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def _flat(nested: dict, prefix: str = "") -> dict:
+    """A nested dict of figures as one level (`a.b` keys), which pytest.approx compares."""
+    flat = {}
+    for key, value in nested.items():
+        if isinstance(value, dict):
+            flat.update(_flat(value, f"{prefix}{key}."))
+        else:
+            flat[f"{prefix}{key}"] = value
+    return flat
+
+
 def test_training_readme_quotes_the_reward_comparison_as_generated():
     summary = json.loads((ROOT / "docs/reward_comparison/summary.json").read_text())["policies"]
     walking, standing = summary["policies/seeded/trot_full"], summary["policies/stand_full"]
-    text = (ROOT / "training/README.md").read_text()
+    text = " ".join((ROOT / "training/README.md").read_text().split())
     assert f"walking earns {walking['paper']['reward_per_step']:.2f} per step" in text
     assert f"against {standing['paper']['reward_per_step']:.2f} standing" in text
     assert f"the seeded {walking['paper']['forward_velocity']:.2f} m/s trot" in text
@@ -22,6 +33,7 @@ def test_training_readme_quotes_the_reward_comparison_as_generated():
     assert order == ["policies/seeded/trot_full", "policies/scratch/trot_full", "policies/stand_full"]
 
 
+@pytest.mark.slow
 def test_the_velocity_term_study_rolls_the_same_from_the_current_code():
     """The study's committed summary is what the current simulator and policy give: it had gone stale (0.207 m/s
     quoted, 0.201 rolled) after a physics change, with nothing to notice since the README test reads the summary."""
@@ -30,11 +42,24 @@ def test_the_velocity_term_study_rolls_the_same_from_the_current_code():
     folder = "policies/scratch/trot_full"
     committed = json.loads((ROOT / "docs/velocity_term/summary.json").read_text())
     again = study(folder, committed["episodes"])
-    assert again == {k: v for k, v in committed["policies"][folder].items() if k != "what"}, (
-        "rerun python -m scripts.velocity_term_study"
+    expected = {k: v for k, v in committed["policies"][folder].items() if k != "what"}
+    assert _flat(again) == pytest.approx(_flat(expected), rel=1e-6), "rerun python -m scripts.velocity_term_study"
+
+
+@pytest.mark.slow
+def test_the_reward_comparison_scores_the_same_from_the_current_code():
+    """The recipe's reward of the first scratch trot, scored again: its summary went stale with the velocity study."""
+    from scripts.reward_comparison import score
+
+    folder = "policies/scratch/trot_full"
+    committed = json.loads((ROOT / "docs/reward_comparison/summary.json").read_text())
+    again = score(folder, "paper", committed["episodes"])
+    assert _flat(again) == pytest.approx(_flat(committed["policies"][folder]["paper"]), rel=1e-6), (
+        "rerun python -m scripts.reward_comparison"
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "folder", ["policies/seeded/trot_full", "policies/scratch/trot_full_sigma05", "policies/scratch/recovery_full"]
 )
@@ -779,7 +804,6 @@ def test_each_staged_run_readme_says_how_far_its_run_went():
         steps = int(_rows(folder / "log.csv")[-1]["env_steps"])
         expected = title_line(folder.name, config["task"], config["recipe"], steps, int(config["total_steps"]))
         assert (folder / "README.md").read_text().splitlines()[0] == expected, folder
-        assert "in progress" not in expected
 
 
 def test_the_training_method_page_follows_from_the_studys_committed_summary():

@@ -59,7 +59,14 @@ def select(run: Path, episodes: int = 3, duration: float = 10.0) -> dict:
     if selected.exists():
         shutil.rmtree(selected)
     shutil.copytree(best_folder, selected)
-    summary = {"run": str(run), "episodes": episodes, "duration_s": duration, "selected": winner, "candidates": rows}
+    summary = {
+        "run": str(run),
+        "split": "validation",  # selections before session 23 do not say; some of them chose on the test starts
+        "episodes": episodes,
+        "duration_s": duration,
+        "selected": winner,
+        "candidates": rows,
+    }
     (run / "selection.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 
