@@ -34,6 +34,9 @@ def test_the_first_walking_snapshot_is_reported_and_later_ones_are_not_evaluated
     assert summary["first_success"]["env_steps"] == 200 and summary["first_success"]["wall_time_h"] == 1.0
     assert json.loads((tmp_path / "first_success.json").read_text()) == summary
     assert first_success(tmp_path, episodes=2, from_steps=250)["first_success"] is None  # only the standing one left
+    every = first_success(tmp_path, episodes=2, every=True)  # --all: the snapshots after the first success too
+    assert [r["env_steps"] for r in every["evaluated"]] == [100, 200, 300] and every["met_by"] == 1
+    assert every["first_success"]["env_steps"] == 200
 
 
 def test_a_run_checked_again_evaluates_only_its_new_snapshots(tmp_path, monkeypatch):

@@ -205,6 +205,12 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         default=_parameter_default(first_success, "from_steps"),
         help="skip snapshots before this many environment steps",
     )
+    first.add_argument(
+        "--all",
+        action="store_true",
+        dest="every",
+        help="evaluate the snapshots after the first success too, and count those that meet the criterion",
+    )
     sweep = sub.add_parser("sweep", help="many resumable runs (seeds, skills, layouts) from a sweep file")
     sweep.add_argument("file", type=Path, help="sweep YAML (see training/sweep.py)")
     sweep.add_argument("--backend", choices=BACKENDS, default=BACKENDS[0])
@@ -254,7 +260,7 @@ def main(argv: list[str] | None = None) -> None:
         from training.first_success import main as first_success_main
 
         torch.set_num_threads(1)
-        first_success_main(args.run, args.episodes, args.from_steps)
+        first_success_main(args.run, args.episodes, args.from_steps, args.every)
         return
     if args.command == "select":
         from training.select import main as select_main

@@ -2,7 +2,8 @@
 
 `a1-train first-success RUN`: every checkpoint snapshot of the run, in step order, is evaluated on the held-out
 test starts as `a1-train evaluate` does (10 episodes for gaits, the three test poses for recovery) until one
-succeeds in all of them; its environment steps and wall time (from the snapshot's policy.json) are the answer.
+succeeds in all of them (with `--all`, every snapshot, and how many of them meet it); its environment steps and
+wall time (from the snapshot's policy.json) are the answer.
 Written to RUN/first_success.json. A report, not a choice: nothing is copied or shipped, so evaluating on the
 test starts here tunes nothing. The answer is only as fine as the snapshots (every 25k steps by default).
 """
@@ -54,7 +55,9 @@ def _evaluated_row(folder: Path, steps: int, produced: dict, episodes: int) -> d
     return row
 
 
-def first_success(run: Path, episodes: int = 10, from_steps: int = 0) -> dict:
+def first_success(run: Path, episodes: int = 10, from_steps: int = 0, every: bool = False) -> dict:
+    """The first snapshot from `from_steps` on that meets the criterion; with `every`, the snapshots after it are
+    evaluated too (a policy that meets it once may not keep it: `met_by` counts those that do)."""
     rows = []
     first = None
     known = _earlier_rows(run, episodes, from_steps)
@@ -65,9 +68,10 @@ def first_success(run: Path, episodes: int = 10, from_steps: int = 0) -> dict:
             continue
         row = known.get(folder.name) or _evaluated_row(folder, steps, produced, episodes)
         rows.append(row)
-        if row["successes"] == row["episodes"]:
+        if row["successes"] == row["episodes"] and first is None:
             first = row
-            break
+            if not every:
+                break
     summary = {
         "run": str(run),
         "split": "test",
@@ -75,14 +79,16 @@ def first_success(run: Path, episodes: int = 10, from_steps: int = 0) -> dict:
         "requested_episodes": episodes,
         "from_steps": from_steps,
         "first_success": first,
+        "every_snapshot": every,
+        "met_by": sum(r["successes"] == r["episodes"] for r in rows),
         "evaluated": rows,
     }
     (run / "first_success.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 
 
-def main(run: str, episodes: int, from_steps: int) -> None:
-    summary = first_success(Path(run), episodes, from_steps)
+def main(run: str, episodes: int, from_steps: int, every: bool = False) -> None:
+    summary = first_success(Path(run), episodes, from_steps, every)
     first = summary["first_success"]
     if first is None:
         print(f"a1-train: no snapshot of {run} met the criterion on every test start")
@@ -91,3 +97,5 @@ def main(run: str, episodes: int, from_steps: int) -> None:
             f"a1-train: first met the criterion at {first['env_steps']} steps, {first['wall_time_h']:.2f} h "
             f"(snapshot {first['snapshot']}); written to {run}/first_success.json"
         )
+    if every:
+        print(f"a1-train: {summary['met_by']} of the {len(summary['evaluated'])} snapshots evaluated met it")
