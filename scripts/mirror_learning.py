@@ -7,9 +7,9 @@ For each listed run (its folder outside the repository, and the policy folder it
 snapshot is rolled out from the first `STARTS` of the trot's held-out test starts: how far the policy is from its
 own mirror image where it walks (`heading_drift.mirror_asymmetry`, rad) and how far it has turned after 10 s (deg,
 absolute). The criterion per snapshot comes from the run's `first_success.json` (`a1-train first-success`). The
-staged policy (the run's best/) is rolled out the same way, which is what a test repeats. Snapshots already in the
-committed summary are not rolled out again, so a run in progress costs only its new ones. Writes `summary.json`,
-`asymmetry.png` and the README table, rendered from the summary alone.
+staged policy (the run's best/, or what `a1-train select` chose) is rolled out the same way, which is what a test
+repeats. Snapshots already in the committed summary are not rolled out again, so a run in progress costs only its
+new ones. Writes `summary.json`, `asymmetry.png` and the README table, rendered from the summary alone.
 """
 
 from __future__ import annotations
@@ -41,6 +41,10 @@ RUNS = {
     "key, mirror loss 1": (
         SCRATCH / "trot_key_symmetry1_sigma05_s0",
         "policies/scratch/trot_key_symmetry1_sigma05",
+    ),
+    "key, critics on the full state, velocity in the initial heading": (
+        SCRATCH / "trot_key_initial_full_critics_sigma05_s0",
+        "policies/scratch/trot_key_initial_full_critics_sigma05",
     ),
 }
 STARTS = 5  # of the 10 held-out test starts: enough to tell a symmetric snapshot from a turning one
@@ -130,7 +134,7 @@ def render(summary: dict) -> str:
         f"(`{run['staged']}`, {run['staged_env_steps']} steps)"
         for run in runs.values()
     )
-    rows.append(f"| staged best/ | {staged} |")
+    rows.append(f"| staged policy | {staged} |")
     return "\n".join(rows) + "\n"
 
 

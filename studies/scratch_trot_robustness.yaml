@@ -1,5 +1,7 @@
-# From-scratch family: performance and robustness in the paper's perturbations. The key-state trot from scratch
-# walks but turns off its start direction (no yaw among its inputs; policies/scratch/trot_key_sigma05/README.md);
+# From-scratch family: performance and robustness in the paper's perturbations. The key-state trot is the first
+# from scratch to meet the trot criterion; unlike the full-state one, its run's critics saw the full state and its
+# reward measured velocity in the initial heading (policies/scratch/trot_key_initial_full_critics_sigma05/README.md,
+# docs/deviations.md); the plain key-state run turns off its start direction (policies/scratch/trot_key_sigma05);
 # the irrelevant-state trot is the paper's control (the irrelevant set: foot position, base position, foot contact,
 # joint torque and velocity, with the phase).
 name: scratch_trot_robustness
@@ -9,7 +11,7 @@ episodes: 10
 baseline: full
 settings:
   - {name: full, policy: policies/scratch/trot_full_sigma05}
-  - {name: key, policy: policies/scratch/trot_key_sigma05}
+  - {name: key, policy: policies/scratch/trot_key_initial_full_critics_sigma05}
   - {name: irrelevant, policy: policies/scratch/trot_irrelevant}
   - {name: open_loop_full, open_loop_of: full}   # two gait periods of its targets, replayed
   - {name: open_loop_key, open_loop_of: key}

@@ -1406,9 +1406,32 @@ def test_the_initial_heading_trot_is_quoted_from_its_files():
     config = json.loads((folder / "config.json").read_text())
     assert (config["velocity_frame"], config["critic_states"], config["states"]) == ("initial", "full", "key")
     family = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
-    assert f"its best/ at {round(steps / 1000)}k steps makes {result['successes']}/{result['episodes']}" in family
-    assert f"({min(speeds):.2f}-{max(speeds):.2f} m/s, heading {min(turns):.1f}-{max(turns):.1f} deg off)" in family
-    assert all(s["successes"] == 0 for s in snapshots) and f"its {len(snapshots)} snapshots all 0/10" in family
+    report = json.loads((folder / "first_success.json").read_text())
+    first, met = report["first_success"], [s for s in snapshots if s["successes"] == s["episodes"]]
+    assert report["every_snapshot"] and report["met_by"] == len(met) == 2
+    assert f"its {round(first['env_steps'] / 1000)}k snapshot first made 10/10 ({first['wall_time_h']:.2f} h" in family
+    assert f"{len(met)} of its {len(snapshots)} snapshots make 10/10" in family
+    others = [s["successes"] for s in snapshots if s not in met]
+    assert f"the others {min(others)}-{max(others)}/10" in family
+    selection = json.loads((folder / "selection.json").read_text())
+    assert selection["split"] == "validation" and selection["selected"]["env_steps"] == steps
+    assert f"the policy here is its {round(steps / 1000)}k snapshot, chosen on the validation starts" in family
+    assert f"makes {result['successes']}/{result['episodes']} ({min(speeds):.2f}-{max(speeds):.2f} m/s" in family
+    assert f"heading {min(turns):.1f}-{max(turns):.1f} deg off)" in family and result["successes"] == 10
+    full_critics = json.loads((ROOT / "policies/scratch/trot_key_full_critics_sigma05/first_success.json").read_text())
+    assert max(s["successes"] for s in full_critics["evaluated"]) < 10 and full_critics["first_success"] is None
+    training = " ".join((ROOT / "training/README.md").read_text().split())
+    assert f"its snapshot at {first['env_steps']} steps makes 10/10 on the held-out test starts, after" in training
+    assert f"{first['wall_time_h']:.2f} h of the run's clock" in training
+    at = " and ".join(f"{round(s['env_steps'] / 1000)}k" for s in met)
+    assert f"{len(met)} of its {len(snapshots)} snapshots make 10/10 (at {at})" in training
+    most = max(s["successes"] for s in full_critics["evaluated"])
+    assert f"the run without the frame made at most {most}/10 in {len(full_critics['evaluated'])} snapshots" in training
+    stopped = round(int((folder / "log.csv").read_text().split()[-1].split(",")[0]) / 1000)
+    assert f"Stopped at {stopped}k steps in session 23" in training and f"stopped at {stopped}k in session 23" in family
+    deviations = " ".join((ROOT / "docs/deviations.md").read_text().split())
+    assert f"though in only {len(met)} of its {len(snapshots)} snapshots" in deviations
+    assert f"without the frame none of {len(full_critics['evaluated'])} did" in deviations
 
 
 def test_the_mirrored_trot_is_quoted_from_its_files_and_its_page():
