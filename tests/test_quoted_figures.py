@@ -789,7 +789,8 @@ def test_each_staged_run_readme_says_what_uses_it():
     staged = [r.parent for r in sorted(ROOT.glob("policies/*/*/README.md")) if "scripts.stage_run RUN" in r.read_text()]
     assert {p.parent.name for p in staged} >= {"scratch", "crossq"}
     for folder in staged:
-        expected = "\n".join(status_lines(folder, (folder / "eval.json").exists()))
+        policy = "selected" if (folder / "selection.json").exists() else "best"  # what stage_run was told to stage
+        expected = "\n".join(status_lines(folder, (folder / "eval.json").exists(), policy=policy))
         assert expected in (folder / "README.md").read_text(), folder
 
 
