@@ -1197,6 +1197,20 @@ def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_ag
     assert f"{wide:.3f} rad and {np.median(at[:, -1]):.1f} deg" in prose
     full = [asymmetry[f"policies/{f}/trot_full_sigma05"] for f in ("scratch", "crossq")]
     assert sorted(scratch)[-2:] == full[::-1] and f"({full[0]:.3f} rad SAC, {full[1]:.3f} CrossQ)" in prose
+    # the trot trained with the velocity in the initial heading: nearly straight, though not symmetric
+    framed = committed["policies"]["policies/scratch/trot_key_initial_full_critics_sigma05"]
+    ends = np.array(framed["yaw_deg_each_second"])[:, -1]
+    assert f"ends a median {np.median(ends):.1f} deg from its start heading after 10 s" in prose
+    assert f"({ends.min():.1f} to {ends.max():.1f} over the 10 starts)" in prose
+    rates = framed["turn_rate_deg_s"]
+    assert framed["turning_right"] == 10 and "It still turns right from all 10 starts" in prose
+    assert f"{np.median(rates):.1f} deg/s after 4 s (median; {min(rates):.1f} to {max(rates):.1f})" in prose
+    errors = framed["heading_error_deg"]
+    assert f"criterion {framed['successes']}/10, with heading errors of {min(errors):.1f}-{max(errors):.1f}" in prose
+    mirror_loss = asymmetry["policies/scratch/trot_key_symmetry1_sigma05"]
+    framed_asymmetry = asymmetry["policies/scratch/trot_key_initial_full_critics_sigma05"]
+    assert f"{framed_asymmetry:.3f} rad from its mirror image, far less symmetric than the mirror-loss trot " in prose
+    assert f"({mirror_loss:.3f})" in prose and framed_asymmetry > 10 * mirror_loss
     # the trot trained with the mirror-symmetry loss: its own mirror image, turning either way
     folder = "policies/scratch/trot_key_symmetry1_sigma05"
     symmetric = committed["policies"][folder]
@@ -1399,6 +1413,23 @@ def test_the_mirror_loss_trot_is_quoted_from_its_files_and_its_page():
     assert f"its best/ at {round(steps / 1000)}k steps makes {result['successes']}/{result['episodes']}" in family
     assert f"({min(speeds):.2f} to {max(speeds):.2f} m/s), its {len(snapshots)} snapshots all 0/10" in family
     assert f"its own mirror image ({asymmetry_of_best:.3f} rad, nearer than the seeded trots)" in family
+
+
+def test_the_trot_mirror_page_quotes_the_initial_heading_column_from_its_summary():
+    run = json.loads((ROOT / "docs/trot_mirror/summary.json").read_text())["runs"][
+        "key, critics on the full state, velocity in the initial heading"
+    ]
+    late = [r for r in run["snapshots"] if r["env_steps"] >= 400_000]
+    page = " ".join((ROOT / "docs/trot_mirror/README.md").read_text().split())
+    asymmetry, turned = [r["mirror_asymmetry_rad"] for r in late], [r["abs_yaw_10s_deg"] for r in late]
+    assert f"Over its {len(late)} snapshots from 400k to {round(late[-1]['env_steps'] / 1000)}k" in page
+    assert f"stays {min(asymmetry):.3f}-{max(asymmetry):.3f} rad from its mirror image" in page
+    assert f"jumps between {min(turned):.1f} and {max(turned):.1f} deg" in page
+    assert sum(r["successes"] == "10/10" for r in run["snapshots"]) == 2 and "Two of its snapshots" in page
+    staged = run["staged_measure"]
+    assert f"The staged one ({round(run['staged_env_steps'] / 1000)}k, chosen on the validation starts) is" in page
+    staged_words = f"{staged['mirror_asymmetry_rad']:.3f} rad from its mirror image and {staged['abs_yaw_10s_deg']:.1f}"
+    assert staged_words in page
 
 
 def test_the_initial_heading_trot_is_quoted_from_its_files():
