@@ -1461,6 +1461,9 @@ def test_the_initial_heading_trot_is_quoted_from_its_files():
     assert f"the run without the frame made at most {most}/10 in {len(full_critics['evaluated'])} snapshots" in training
     stopped = round(int((folder / "log.csv").read_text().split()[-1].split(",")[0]) / 1000)
     assert f"Stopped at {stopped}k steps in session 23" in training and f"stopped at {stopped}k in session 23" in family
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    quoted = f"(10/10 held-out starts, first at {first['wall_time_h']:.2f} h; only {len(met)} of its {len(snapshots)}"
+    assert quoted in readme
     deviations = " ".join((ROOT / "docs/deviations.md").read_text().split())
     assert f"though in only {len(met)} of its {len(snapshots)} snapshots" in deviations
     assert f"without the frame none of {len(full_critics['evaluated'])} did" in deviations
