@@ -2,7 +2,7 @@
 
 `best/` holds the policy with the best mean return of an epoch's few deterministic test episodes; that is
 not the same as meeting the task's criterion (a gait that trots in place can out-score one that walks but
-stumbles now and then, and a key-state trot's return hardly tells 10 deg of turn from 25). This evaluates
+stumbles now and then, and a key-state trot's return is not its heading error). This evaluates
 `best/`, `policy/` and every checkpoint snapshot on the same seeded validation starts (never the test starts
 eval.json reports), ranks them by successes, then by the overall task metric, writes `selection.json` and
 copies the winner to `selected/`.
