@@ -55,7 +55,8 @@ def summarize(folder: Path) -> dict:
         "recipe": config["recipe"],
         "task": config["task"],
         "states": config["states"],
-        "trains": describe_run(RunConfig.from_dict(config)),  # the departures from the recipe, in the runs' words
+        # what else the run changed (critics' states, reward frame, ...), in describe_run's words
+        "departures": describe_run(RunConfig.from_dict(config)).removeprefix(f"{config['task']}/{config['states']}"),
         "seed": config["seed"],
         "velocity_sigma": config["velocity_sigma"],
         "test_episodes": config["test_episodes"],
@@ -84,13 +85,6 @@ def _when(mark: dict | None, missing: str) -> str:
     return missing if mark is None else f"{mark['env_steps']:,} steps, {mark['wall_h']:.2f} h"
 
 
-def _trains(run: dict) -> str:
-    """The states column: the actor's states, and what else its run changed (critics' states, reward frame, ...)
-    in describe_run's words; summaries written before it say only the states."""
-    words = run.get("trains", "")
-    return run["states"] + words.removeprefix(f"{run['task']}/{run['states']}")
-
-
 def render(summary: dict) -> str:
     """The page, from the summary alone."""
     lines = [
@@ -114,7 +108,8 @@ def render(summary: dict) -> str:
             staged = f"{ev['successes']}/{ev['episodes']}, {ev['mean_forward_velocity']:.3f} m/s, "
             staged += f"overall {ev['overall']:.3f}"
         lines.append(
-            f"| `{run['folder']}` | {run['learner']} (`--recipe {run['recipe']}`) | {_trains(run)} | "
+            f"| `{run['folder']}` | {run['learner']} (`--recipe {run['recipe']}`) | "
+            f"{run['states']}{run['departures']} | "
             f"{run['env_steps']:,} | {run['wall_h']:.2f} h | {run['env_steps_per_s']:.1f} | "
             f"{_when(run['first_validation_walk'], 'none')} | "
             f"{_when(run['first_success'], 'none in the snapshots checked')} | "

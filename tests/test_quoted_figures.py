@@ -7,19 +7,9 @@ import json
 from pathlib import Path
 
 import pytest
+from a1_core.nested import flatten  # nested figures as dotted names, which pytest.approx compares
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _flat(nested: dict, prefix: str = "") -> dict:
-    """A nested dict of figures as one level (`a.b` keys), which pytest.approx compares."""
-    flat = {}
-    for key, value in nested.items():
-        if isinstance(value, dict):
-            flat.update(_flat(value, f"{prefix}{key}."))
-        else:
-            flat[f"{prefix}{key}"] = value
-    return flat
 
 
 def test_training_readme_quotes_the_reward_comparison_as_generated():
@@ -43,7 +33,7 @@ def test_the_velocity_term_study_rolls_the_same_from_the_current_code():
     committed = json.loads((ROOT / "docs/velocity_term/summary.json").read_text())
     again = study(folder, committed["episodes"])
     expected = {k: v for k, v in committed["policies"][folder].items() if k != "what"}
-    assert _flat(again) == pytest.approx(_flat(expected), rel=1e-6), "rerun python -m scripts.velocity_term_study"
+    assert flatten(again) == pytest.approx(flatten(expected), rel=1e-6), "rerun python -m scripts.velocity_term_study"
 
 
 @pytest.mark.slow
@@ -54,7 +44,7 @@ def test_the_reward_comparison_scores_the_same_from_the_current_code():
     folder = "policies/scratch/trot_full"
     committed = json.loads((ROOT / "docs/reward_comparison/summary.json").read_text())
     again = score(folder, "paper", committed["episodes"])
-    assert _flat(again) == pytest.approx(_flat(committed["policies"][folder]["paper"]), rel=1e-6), (
+    assert flatten(again) == pytest.approx(flatten(committed["policies"][folder]["paper"]), rel=1e-6), (
         "rerun python -m scripts.reward_comparison"
     )
 
