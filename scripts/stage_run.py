@@ -164,7 +164,8 @@ def main() -> None:
         raise SystemExit(f"stage_run: {run} has no checkpoint yet (state_light.pt and best/)")
     if args.policy == "selected" and not (run / "selection.json").is_file():
         raise SystemExit(f"stage_run: {run} has no selection.json; run `a1-train select {run} --episodes 10` first")
-    if args.policy == "selected" and json.loads((run / "selection.json").read_text()).get("split") != "validation":
+    selection = json.loads((run / "selection.json").read_text()) if args.policy == "selected" else None
+    if selection is not None and selection.get("split") != "validation":
         raise SystemExit(
             f"stage_run: {run}/selection.json does not say it chose on the validation starts (made before session "
             f"23, perhaps on the test starts); run `a1-train select {run} --episodes 10` again"
@@ -228,8 +229,8 @@ def main() -> None:
         f"Last epoch's {config.get('test_episodes', 4)} test episodes: mean return {float(last['test_return']):.1f},",
         f"length {float(last['test_length']):.0f} steps, forward speed {float(last['test_velocity']):.3f} m/s.",
         *(
-            selected_lines(json.loads((run / "selection.json").read_text()), produced)
-            if args.policy == "selected"
+            selected_lines(selection, produced)
+            if selection is not None
             else [
                 f"The policy here is the run's `best/` (best mean test return {float(best['test_return']):.1f}, "
                 "after epoch",
