@@ -550,10 +550,12 @@ def test_a_committed_study_result_is_what_the_current_code_gives(scenario):
     import csv
 
     name = "scratch_trot_robustness"
+    # the row is found by what it ran, not by its run_id: the id hashes the policy's absolute path, so it differs
+    # between checkouts (CI clones elsewhere)
     with open(ROOT / "docs/reproduction/studies" / f"{name}.results.csv", newline="") as f:
-        rows = {row["run_id"]: row for row in csv.DictReader(f)}
+        rows = {(row["setting"], row["scenario"], int(row["episode"])): row for row in csv.DictReader(f)}
     specs = load_study(ROOT / "studies" / f"{name}.yaml", root=ROOT).expand()
     spec = next(s for s in specs if s.setting == "key" and s.scenario == scenario and s.episode == 0)
     metrics = run_one(spec.to_dict(), spec.run_id)["result"]["metrics"]
-    committed = {k: float(v) for k, v in rows[spec.run_id].items() if k in metrics}
+    committed = {k: float(v) for k, v in rows[("key", scenario, 0)].items() if k in metrics}
     assert committed and metrics == pytest.approx(committed, rel=1e-6), f"rerun the study {name}"

@@ -107,11 +107,18 @@ def test_watchdog_holds_when_the_estimator_stops(tmp_path):
         recorder = procs.start(
             "recorder",
             node_cmd(
-                "a1_bag_transport.recorder_node", "-p", f"output:={bag}", "-p", "topics:=[/a1/joint_targets,/clock]"
+                "a1_bag_transport.recorder_node",
+                "-p",
+                f"output:={bag}",
+                "-p",
+                "topics:=[/a1/joint_targets,/a1/policy_step,/clock]",
             ),
         )
         estimator = procs.start("estimator", node_cmd("a1_policy.estimator_node", "-p", "use_sim_time:=true"))
-        procs.start("policy", node_cmd("a1_policy.policy_node", "-p", f"policy:={policy}", "-p", "use_sim_time:=true"))
+        # the first command waits for the recorder to match (CI once recorded none of the commands before the
+        # kill); the recorder takes the policy steps, which the policy counts too
+        policy_args = ("-p", f"policy:={policy}", "-p", "use_sim_time:=true", "-p", "wait_for_recorder:=true")
+        procs.start("policy", node_cmd("a1_policy.policy_node", *policy_args))
         procs.start(
             "sim",
             node_cmd(
@@ -143,7 +150,7 @@ def test_watchdog_holds_when_the_estimator_stops(tmp_path):
     targets = [deserialize(m) for m in messages]
     normal = [t for t in targets if not t.safe_hold]
     held = [t for t in targets if t.safe_hold]
-    assert len(normal) > 10 and len(held) >= 3
+    assert len(normal) > 10 and len(held) >= 3, (len(normal), len(held), procs.log("recorder"), procs.log("policy"))
     np.testing.assert_allclose(held[-1].position, normal[-1].position)  # holds the last command
 
 

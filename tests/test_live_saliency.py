@@ -30,7 +30,11 @@ def test_live_saliency_equals_the_offline_analysis_of_the_recorded_bag(tmp_path)
     controller = PolicyController.load(policy)
     g = actor_saliency_g(controller.actor.to(torch.float64), torch.as_tensor(episode.observations), 25).numpy()
     groups = sal.Groups.from_entries(episode.entries)
-    assert len(live) >= 25 and set(live) <= set(range(len(g)))
+    # every step the policy took: the simulation waits for the saliency node (which loads torch and the policy,
+    # slower than a one-second lockstep run on a loaded machine), and the node works off its queue before it stops
+    steps = {s.step for s in (deserialize(x) for x in read_messages(bag, {"/a1/policy_step"})[0]) if not s.safe_hold}
+    assert len(steps) >= 25 and set(live) == steps, f"importance for {len(live)} of {len(steps)} steps\n{result.stdout}"
+    assert steps <= set(range(len(g)))
     for step, msg in live.items():
         assert list(msg.names) == groups.names
         offline = [g[step][groups.columns[n]].mean() for n in groups.names]

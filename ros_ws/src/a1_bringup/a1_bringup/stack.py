@@ -2,7 +2,8 @@
 
 For environments without ros2cli/launch (the project's venv): the same parameter file the launch
 file uses, one process per node, progress from /clock, and a clean stop of every process (also
-on Ctrl-C): the policy and estimator first, the recorder last so the bag holds everything.
+on Ctrl-C): the simulator, policy and estimator first, then the live saliency node once it has worked off
+the steps it holds, the recorder last so the bag holds everything.
 """
 
 from __future__ import annotations
@@ -305,9 +306,13 @@ def run(args: argparse.Namespace) -> int:
     expected = 1 + ("a1_recorder" in config)  # the estimator, and the recorder when recording
     sim.setdefault("wait_for_subscribers", expected)
     sim.setdefault("wait_for_recorder", "a1_recorder" in config)
+    sim.setdefault("wait_for_saliency", "a1_saliency_live" in config)
+    config["a1_policy"]["ros__parameters"].setdefault("wait_for_saliency", "a1_saliency_live" in config)
     if "a1_recorder" in config:  # their first outputs wait for the recorder to match their publishers
         config["a1_policy"]["ros__parameters"].setdefault("wait_for_recorder", True)
         config.setdefault("a1_estimator", {}).setdefault("ros__parameters", {}).setdefault("wait_for_recorder", True)
+        if "a1_saliency_live" in config:
+            config["a1_saliency_live"]["ros__parameters"].setdefault("wait_for_recorder", True)
     params_file = log_dir / "params.yaml"
     # /**/ keys: the file configures the nodes in whatever namespace they run
     params_file.write_text(yaml.safe_dump({WILDCARD + k: v for k, v in config.items()}, sort_keys=False))
@@ -363,8 +368,11 @@ def run(args: argparse.Namespace) -> int:
             print("a1-stack: interrupted, stopping the graph", flush=True)
             code = code or 130
     finally:
-        stop([c for c in children if c.name not in ("a1_recorder",)])
-        stop([c for c in children if c.name == "a1_recorder"])
+        # downstream last: the saliency node works off the policy steps it has, then the recorder takes it all
+        last = ("a1_saliency_live", "a1_recorder")
+        stop([c for c in children if c.name not in last])
+        for name in last:
+            stop([c for c in children if c.name == name])
         watcher.close()
         signal.signal(signal.SIGINT, previous)
     if "a1_recorder" in config and code in (0, 130):

@@ -45,7 +45,8 @@ def _control_nodes(context):
     settings = _estimator_settings(context)
     # recording: the policy's first answer waits until the recorder takes its outputs (as a1-stack sets it)
     recording = LaunchConfiguration("record").perform(context) != ""
-    policy_params = {"policy": policy, "wait_for_recorder": recording}
+    live_saliency = LaunchConfiguration("live_saliency")  # and the live saliency node its policy steps
+    policy_params = {"policy": policy, "wait_for_recorder": recording, "wait_for_saliency": live_saliency}
     return [
         _graph_node(
             package="a1_policy",
@@ -87,10 +88,12 @@ def generate_launch_description() -> LaunchDescription:
     config = LaunchConfiguration("config")
     record = LaunchConfiguration("record")
     recording = PythonExpression(["'", record, "' != ''"])
-    # as a1-stack does: the sim waits for the estimator (and the recorder, when recording) before its first sample
+    # as a1-stack does: the sim waits for the estimator (and the recorder, when recording, and the live saliency
+    # node, when it runs) before its first sample
     waits = {
         "wait_for_subscribers": PythonExpression(["2 if '", record, "' != '' else 1"]),
         "wait_for_recorder": recording,
+        "wait_for_saliency": LaunchConfiguration("live_saliency"),
     }
     sim = _graph_node(
         package="a1_sim",
@@ -118,7 +121,7 @@ def generate_launch_description() -> LaunchDescription:
                 package="a1_policy",
                 executable="saliency_node",
                 name="a1_saliency_live",
-                parameters=[config, {"policy": LaunchConfiguration("policy")}],
+                parameters=[config, {"policy": LaunchConfiguration("policy"), "wait_for_recorder": recording}],
                 condition=IfCondition(LaunchConfiguration("live_saliency")),
             ),
             _graph_node(

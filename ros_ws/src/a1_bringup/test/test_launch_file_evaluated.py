@@ -94,6 +94,21 @@ def test_recording_makes_the_simulator_wait_for_the_recorder(launch_file, tmp_pa
     assert quiet["a1_estimator"]["parameters"]["wait_for_recorder"] is False
 
 
+def test_live_saliency_makes_the_simulator_wait_for_its_node(launch_file, tmp_path):
+    """The saliency node loads torch and the policy: a short lockstep run that did not wait for it was over before
+    it subscribed, and recorded no importance at all."""
+    quiet, live = _graph(launch_file), _graph(launch_file, live_saliency="true")
+    assert quiet["a1_sim"]["parameters"]["wait_for_saliency"] is False
+    assert live["a1_sim"]["parameters"]["wait_for_saliency"] is True and "a1_saliency_live" in live
+    # the policy's first answer waits until the saliency node's subscription matched its policy steps
+    assert quiet["a1_policy"]["parameters"]["wait_for_saliency"] is False
+    assert live["a1_policy"]["parameters"]["wait_for_saliency"] is True
+    # and, recording, the saliency node takes policy steps only once the recorder takes its importance
+    recorded = _graph(launch_file, live_saliency="true", record=str(tmp_path / "bag"))["a1_saliency_live"]
+    assert live["a1_saliency_live"]["parameters"]["wait_for_recorder"] is False
+    assert recorded["parameters"]["wait_for_recorder"] is True
+
+
 def test_a_namespace_moves_every_node_and_its_clock(launch_file):
     for namespace, clock in (("", "/clock"), ("robot2", "/robot2/clock"), ("/robot2", "/robot2/clock")):
         nodes = _graph(launch_file, namespace=namespace, live_saliency="true", record="/tmp/never_written")

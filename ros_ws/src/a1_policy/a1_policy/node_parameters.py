@@ -23,6 +23,11 @@ POLICY_PARAMETERS = {
         "lockstep recording: answer the first step only once a recorder takes this node's policy steps and targets "
         "(a1-stack sets it with --record), so the bag starts at step 0",
     ),
+    "wait_for_saliency": Param(
+        False,
+        "lockstep live saliency: answer the first step only once the saliency node takes this node's policy steps "
+        "too (a1-stack sets it with --live-saliency), so its importance starts at step 0",
+    ),
 }
 
 # besides the estimator settings (EstimatorConfig, which the policy's checkpoint owns)
@@ -55,4 +60,9 @@ def estimator_parameters() -> set[str]:
 SALIENCY_PARAMETERS = {
     "policy": Param("", "the policy folder the policy node runs (the same weights)"),
     "steps": Param(PATH_POINTS, "integrated-gradients path points", low=1, high=1000),
+    "wait_for_recorder": Param(
+        False,
+        "recording: take policy steps only once a recorder takes a1/saliency (a1-stack sets it with --record); a "
+        "policy that waits for this node then starts only when the importance of its first step reaches the bag",
+    ),
 }

@@ -88,7 +88,10 @@ class PolicyNode(Node):
         self.pub_step = self.create_publisher(PolicyStep, ros_io.TOPICS["policy_step"], ros_io.STREAM_QOS)
         # policy steps are volatile: whatever is published before the recorder's subscription matches this
         # publisher is not in the bag, and a graph-wide count says nothing about this publisher's own matches
-        self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S if params["wait_for_recorder"] else None
+        # readers of the policy steps to wait for: the recorder (which also takes the targets) and the saliency node
+        self._step_readers = int(params["wait_for_recorder"]) + int(params["wait_for_saliency"])
+        self._target_readers = 2 if params["wait_for_recorder"] else 1
+        self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S if self._step_readers else None
         self.input_topic = self.resolve_topic_name(ros_io.TOPICS["feedback_states"])  # as logged: namespace included
         if subscribe_feedback:  # raw bytes, decoded without Python messages
             self.create_subscription(
@@ -249,15 +252,20 @@ class PolicyNode(Node):
 
     def _recorder_listens(self) -> bool:
         """Whether a recorder has matched this node's policy steps and targets (the simulator takes the targets
-        too); past the deadline the wait ends with a warning."""
+        too), and the live saliency node its policy steps, as far as asked for; past the deadline the wait ends
+        with a warning."""
         deadline = self._recorder_deadline
         if deadline is None:
             return True
-        if self.pub_step.get_subscription_count() >= 1 and self.pub_targets.get_subscription_count() >= 2:
+        steps, targets = self.pub_step.get_subscription_count(), self.pub_targets.get_subscription_count()
+        if steps >= self._step_readers and targets >= self._target_readers:
             self._recorder_deadline = None
             return True
         if time.monotonic() > deadline:
-            self.get_logger().warning(f"no recorder matched this node's outputs in {RECORDER_WAIT_S:g} s; running")
+            self.get_logger().warning(
+                f"{steps} of {self._step_readers} readers matched this node's policy steps in {RECORDER_WAIT_S:g} s"
+                " (a recorder, the live saliency node); running"
+            )
             self._recorder_deadline = None
             return True
         return False

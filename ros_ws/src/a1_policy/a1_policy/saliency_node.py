@@ -10,6 +10,7 @@ command path never waits for it (and the deployment package needs no saliency co
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import numpy as np
@@ -24,6 +25,9 @@ from rclpy.node import Node
 from a1_policy.node_parameters import SALIENCY_PARAMETERS
 
 PARAMETERS = SALIENCY_PARAMETERS
+RECORDER_WAIT_S = 60.0  # as the policy node's
+DRAIN_IDLE_S = 0.5  # on a stop, the queue counts as worked off once no step came for this long
+ACK_TIMEOUT_S = 5.0  # and the subscribers get this long to acknowledge the last importance
 
 
 def step_importance(actor: Any, observation: np.ndarray, groups: sal.Groups, steps: int) -> tuple:
@@ -58,11 +62,30 @@ class SaliencyNode(Node):
         entries = self.controller.layout.entries
         self.groups = sal.Groups.from_entries(list(entries))
         self.layout = ([e.label for e in entries], [e.stop - e.start for e in entries])
+        self.steps_taken = 0  # policy steps received, published or skipped: how a stop knows the queue is empty
+        self.published = 0
         self.pub = self.create_publisher(StateImportance, ros_io.TOPICS["saliency"], ros_io.STREAM_QOS)
-        self.create_subscription(PolicyStep, ros_io.TOPICS["policy_step"], self._on_step, ros_io.STREAM_QOS)
         self.get_logger().info(f"live saliency of {params['policy']} on {ros_io.TOPICS['saliency']}")
+        self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S
+        if params["wait_for_recorder"]:  # importance is volatile: what is sent before a recorder matched is lost
+            self._waiting = self.create_timer(0.05, self._subscribe_once_recorded)
+        else:
+            self._subscribe()
+
+    def _subscribe(self) -> None:
+        self.create_subscription(PolicyStep, ros_io.TOPICS["policy_step"], self._on_step, ros_io.STREAM_QOS)
+
+    def _subscribe_once_recorded(self) -> None:
+        late = time.monotonic() > self._recorder_deadline
+        if self.pub.get_subscription_count() == 0 and not late:
+            return
+        if late:
+            self.get_logger().warning(f"no recorder matched {ros_io.TOPICS['saliency']} in {RECORDER_WAIT_S:g} s")
+        self.destroy_timer(self._waiting)
+        self._subscribe()
 
     def _on_step(self, msg: PolicyStep) -> None:
+        self.steps_taken += 1
         if msg.safe_hold:
             return
         if (list(msg.layout_names), [int(n) for n in msg.layout_sizes]) != self.layout:
@@ -81,14 +104,51 @@ class SaliencyNode(Node):
         out.header = msg.header
         out.importance, out.share = importance.tolist(), share.tolist()
         self.pub.publish(out)
+        self.published += 1
+
+
+def spin_then_drain(node: SaliencyNode, idle_s: float = DRAIN_IDLE_S, ack_timeout_s: float = ACK_TIMEOUT_S) -> None:
+    """Spin until SIGINT or SIGTERM, then finish: the steps already received are worked off (until none comes
+    for `idle_s`) and their importance acknowledged by the subscribers (a recorder), at most `ack_timeout_s`.
+    The node lags the policy (its first gradient is slow), so a stop on the policy's last step had dropped every
+    step still queued: a one-second run recorded no importance at all."""
+    import signal
+
+    from rclpy.duration import Duration
+    from rclpy.executors import ExternalShutdownException
+
+    stopping: list[int] = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: stopping.append(signum))
+    executor = ros_io.make_executor(node.context)
+    executor.add_node(node)
+    ros_io.freeze_startup_objects()
+    try:
+        while rclpy.ok() and not stopping:
+            executor.spin_once(timeout_sec=0.1)
+        seen = -1
+        while rclpy.ok() and seen != node.steps_taken:
+            seen = node.steps_taken
+            executor.spin_once(timeout_sec=idle_s)
+        acked = node.pub.wait_for_all_acked(Duration(seconds=ack_timeout_s))
+        node.get_logger().info(
+            f"stopped after {node.steps_taken} policy steps, {node.published} published"
+            + ("" if acked else f", not all acknowledged in {ack_timeout_s:g} s")
+        )
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
 
 
 def main(args: list[str] | None = None) -> None:
     import torch
+    from rclpy.signals import SignalHandlerOptions
 
     torch.set_num_threads(1)
-    rclpy.init(args=args)
-    ros_io.spin_until_shutdown(ros_io.create_or_exit(SaliencyNode.NAME, SaliencyNode, (CheckpointError,)))
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)  # a stop drains first (spin_then_drain)
+    spin_then_drain(ros_io.create_or_exit(SaliencyNode.NAME, SaliencyNode, (CheckpointError,)))
 
 
 if __name__ == "__main__":

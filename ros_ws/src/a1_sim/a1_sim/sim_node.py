@@ -82,6 +82,7 @@ class SimNode(Node):
         self.ticks_per_truth = int(round(truth_ticks))
         self.wait_for_subscribers = int(params["wait_for_subscribers"])
         self.wait_for_recorder = bool(params["wait_for_recorder"])
+        self.wait_for_saliency = bool(params["wait_for_saliency"])
         self.wait_timeout = params["wait_timeout"]
         self.duration = params["duration"]
         self.resend_period = params["resend_period"]
@@ -276,7 +277,8 @@ class SimNode(Node):
 
     # ------------------------------------------------------------------ loops
     def wait_for_graph(self) -> None:
-        """Hold the first sample until `wait_for_subscribers` nodes take the sample batches and a policy is up."""
+        """Hold the first sample until `wait_for_subscribers` nodes take the sample batches and a policy is up (and
+        the recorder and live saliency node, when asked to wait for them)."""
         if self.wait_for_subscribers <= 0:
             return
         deadline = time.monotonic() + self.wait_timeout
@@ -289,9 +291,14 @@ class SimNode(Node):
             if ready and self.wait_for_recorder:
                 ready = (
                     self.pub_gt_feet.get_subscription_count() >= 1
-                    and self.count_subscribers(ros_io.TOPICS["policy_step"]) >= 1
                     and self.count_subscribers(ros_io.TOPICS["joint_targets"]) >= 2
                 )
+            # a live saliency node loads torch and the policy: slower to start than a short lockstep run lasts
+            step_readers = int(self.wait_for_recorder) + int(self.wait_for_saliency)
+            if ready and step_readers:
+                ready = self.count_subscribers(ros_io.TOPICS["policy_step"]) >= step_readers
+            if ready and self.wait_for_saliency:
+                ready = self.count_publishers(ros_io.TOPICS["saliency"]) >= 1
             if ready:
                 time.sleep(0.5)  # what this node sees matched, the other peers match moments later
                 return

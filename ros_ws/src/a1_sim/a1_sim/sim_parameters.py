@@ -28,6 +28,9 @@ PARAMETERS = {  # the node's own parameters (the simulator's are "sim.*", the st
     "contact_c2": Param(ContactModel.c2, "foot-contact sigmoid threshold (N) on /a1/foot_contacts", low=0.0, high=1e4),
     "wait_for_subscribers": Param(0, "wait for this many control subscribers before the first sample", low=0, high=100),
     "wait_for_recorder": Param(False, "also wait until a recorder subscribes to the policy steps"),
+    "wait_for_saliency": Param(
+        False, "also wait until a live saliency node takes the policy steps and offers a1/saliency"
+    ),
     "wait_timeout": Param(10.0, "seconds to wait for them before starting anyway", low=0.0, high=3600.0),
 }
 INITIAL_POSE_PARAMETERS = {  # the start pose a parameter file may set (x and y stay at the origin)
