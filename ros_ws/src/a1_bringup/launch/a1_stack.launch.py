@@ -45,7 +45,7 @@ def _control_nodes(context):
     settings = _estimator_settings(context)
     # recording: the policy's first answer waits until the recorder takes its outputs (as a1-stack sets it)
     recording = LaunchConfiguration("record").perform(context) != ""
-    live_saliency = LaunchConfiguration("live_saliency")  # and the live saliency node its policy steps
+    live_saliency = _live_saliency()  # and the live saliency node its policy steps
     policy_params = {"policy": policy, "wait_for_recorder": recording, "wait_for_saliency": live_saliency}
     return [
         _graph_node(
@@ -71,6 +71,12 @@ def _control_nodes(context):
     ]
 
 
+def _live_saliency() -> PythonExpression:
+    """live_saliency as a bool parameter's value: its condition takes true, false, 1 and 0, a bool parameter only
+    true and false (1 would reach the nodes as an integer, which they refuse)."""
+    return PythonExpression(["'", LaunchConfiguration("live_saliency"), "'.lower() in ('true', '1')"])
+
+
 def _graph_node(**kwargs) -> Node:
     """A node of the graph: in the launch's namespace, on that namespace's clock, its output on the screen."""
     return Node(output="screen", namespace=LaunchConfiguration("namespace"), remappings=_clock_remap(), **kwargs)
@@ -93,7 +99,7 @@ def generate_launch_description() -> LaunchDescription:
     waits = {
         "wait_for_subscribers": PythonExpression(["2 if '", record, "' != '' else 1"]),
         "wait_for_recorder": recording,
-        "wait_for_saliency": LaunchConfiguration("live_saliency"),
+        "wait_for_saliency": _live_saliency(),
     }
     sim = _graph_node(
         package="a1_sim",

@@ -103,6 +103,11 @@ def test_live_saliency_makes_the_simulator_wait_for_its_node(launch_file, tmp_pa
     # the policy's first answer waits until the saliency node's subscription matched its policy steps
     assert quiet["a1_policy"]["parameters"]["wait_for_saliency"] is False
     assert live["a1_policy"]["parameters"]["wait_for_saliency"] is True
+    for spelling, on in (("1", True), ("0", False), ("True", True)):  # what the node's condition also accepts
+        nodes = _graph(launch_file, live_saliency=spelling)
+        assert nodes["a1_sim"]["parameters"]["wait_for_saliency"] is on, spelling
+        assert nodes["a1_policy"]["parameters"]["wait_for_saliency"] is on, spelling
+        assert ("a1_saliency_live" in nodes) is on, spelling
     # and, recording, the saliency node takes policy steps only once the recorder takes its importance
     recorded = _graph(launch_file, live_saliency="true", record=str(tmp_path / "bag"))["a1_saliency_live"]
     assert live["a1_saliency_live"]["parameters"]["wait_for_recorder"] is False

@@ -20,6 +20,7 @@ from a1_core.states import PHASE
 from a1_msgs.msg import PolicyStep, StateImportance
 from a1_ros import ros_io
 from a1_saliency import saliency as sal
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from a1_policy.node_parameters import SALIENCY_PARAMETERS
@@ -27,7 +28,7 @@ from a1_policy.node_parameters import SALIENCY_PARAMETERS
 PARAMETERS = SALIENCY_PARAMETERS
 RECORDER_WAIT_S = 60.0  # as the policy node's
 DRAIN_IDLE_S = 0.5  # on a stop, the queue counts as worked off once no step came for this long
-ACK_TIMEOUT_S = 5.0  # and the subscribers get this long to acknowledge the last importance
+DRAIN_LIMIT_S = 4.0  # working off and acknowledgement together, from the stop
 
 
 def step_importance(actor: Any, observation: np.ndarray, groups: sal.Groups, steps: int) -> tuple:
@@ -68,7 +69,9 @@ class SaliencyNode(Node):
         self.get_logger().info(f"live saliency of {params['policy']} on {ros_io.TOPICS['saliency']}")
         self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S
         if params["wait_for_recorder"]:  # importance is volatile: what is sent before a recorder matched is lost
-            self._waiting = self.create_timer(0.05, self._subscribe_once_recorded)
+            # wall time: on sim time it would wait for a clock that only moves once the policy (waiting here) runs
+            steady = Clock(clock_type=ClockType.STEADY_TIME)
+            self._waiting = self.create_timer(0.05, self._subscribe_once_recorded, clock=steady)
         else:
             self._subscribe()
 
@@ -107,33 +110,43 @@ class SaliencyNode(Node):
         self.published += 1
 
 
-def spin_then_drain(node: SaliencyNode, idle_s: float = DRAIN_IDLE_S, ack_timeout_s: float = ACK_TIMEOUT_S) -> None:
-    """Spin until SIGINT or SIGTERM, then finish: the steps already received are worked off (until none comes
-    for `idle_s`) and their importance acknowledged by the subscribers (a recorder), at most `ack_timeout_s`.
-    The node lags the policy (its first gradient is slow), so a stop on the policy's last step had dropped every
-    step still queued: a one-second run recorded no importance at all."""
+def spin_then_drain(node: SaliencyNode, idle_s: float = DRAIN_IDLE_S, limit_s: float = DRAIN_LIMIT_S) -> None:
+    """Spin until SIGINT or SIGTERM, then finish: the steps already received are worked off (until none has come
+    for `idle_s`) and their importance acknowledged by the subscribers (a recorder), all within `limit_s` (inside
+    `ros2 launch`'s 5 s before it escalates); a second signal ends it at once. The node lags the policy (its
+    first gradient is slow), so a stop on the policy's last step had dropped every step still queued: a one-second
+    run recorded no importance at all."""
     import signal
 
     from rclpy.duration import Duration
     from rclpy.executors import ExternalShutdownException
 
     stopping: list[int] = []
+
+    def on_signal(signum, frame):
+        if stopping:  # a second stop: no more draining
+            raise KeyboardInterrupt
+        stopping.append(signum)
+
     for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda signum, frame: stopping.append(signum))
+        signal.signal(sig, on_signal)
     executor = ros_io.make_executor(node.context)
     executor.add_node(node)
     ros_io.freeze_startup_objects()
     try:
         while rclpy.ok() and not stopping:
             executor.spin_once(timeout_sec=0.1)
-        seen = -1
-        while rclpy.ok() and seen != node.steps_taken:
-            seen = node.steps_taken
-            executor.spin_once(timeout_sec=idle_s)
-        acked = node.pub.wait_for_all_acked(Duration(seconds=ack_timeout_s))
+        deadline = time.monotonic() + limit_s
+        seen, last_step_at = node.steps_taken, time.monotonic()
+        while rclpy.ok() and time.monotonic() - last_step_at < idle_s and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+            if node.steps_taken != seen:
+                seen, last_step_at = node.steps_taken, time.monotonic()
+        left = max(deadline - time.monotonic(), 0.0)
+        acked = node.pub.wait_for_all_acked(Duration(seconds=left))
         node.get_logger().info(
             f"stopped after {node.steps_taken} policy steps, {node.published} published"
-            + ("" if acked else f", not all acknowledged in {ack_timeout_s:g} s")
+            + ("" if acked else f", not all acknowledged within {limit_s:g} s of the stop")
         )
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
