@@ -42,6 +42,7 @@ POLICIES = (
     "policies/scratch/trot_key_full_critics_sigma05",
     "policies/scratch/trot_key_mirror_sigma05",
     "policies/scratch/trot_key_symmetry1_sigma05",
+    "policies/scratch/trot_key_initial_sigma05",
     "policies/scratch/trot_key_initial_full_critics_sigma05",
     "policies/scratch/trot_irrelevant",
     "policies/crossq/trot_full_sigma05",

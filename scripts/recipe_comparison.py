@@ -1,8 +1,9 @@
 """Learners compared on one task from scratch: learning curves against steps and wall time, and when each walked.
 
   python -m scripts.recipe_comparison policies/scratch/trot_full_sigma05 policies/scratch/trot_key_sigma05 \
-      policies/scratch/trot_key_full_critics_sigma05 policies/scratch/trot_key_initial_full_critics_sigma05 \
-      policies/crossq/trot_full_sigma05 --out docs/recipe_comparison
+      policies/scratch/trot_key_full_critics_sigma05 policies/scratch/trot_key_initial_sigma05 \
+      policies/scratch/trot_key_initial_full_critics_sigma05 policies/crossq/trot_full_sigma05 \
+      --out docs/recipe_comparison
 
 Reads each staged run's files (log.csv, config.json, first_success.json, eval.json) and writes
 `summary.json`, `learning_curves.png` and a README rendered from the summary alone (`render`, which a test

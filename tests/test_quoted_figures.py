@@ -1459,6 +1459,40 @@ def test_the_initial_heading_trot_is_quoted_from_its_files():
     assert f"without the frame none of {len(full_critics['evaluated'])} did" in deviations
 
 
+def test_the_initial_heading_trot_without_full_critics_is_quoted_from_its_files():
+    folder = ROOT / "policies/scratch/trot_key_initial_sigma05"
+    result, steps, speeds, turns, snapshots = _staged_trot(folder)
+    config = json.loads((folder / "config.json").read_text())
+    assert (config["velocity_frame"], config["states"], config.get("critic_states")) == ("initial", "key", None)
+    report = json.loads((folder / "first_success.json").read_text())
+    assert report["every_snapshot"] and report["first_success"] is None and report["met_by"] == 0
+    made = [s["successes"] for s in snapshots]
+    first, last = round(snapshots[0]["env_steps"] / 1000), round(snapshots[-1]["env_steps"] / 1000)
+    family = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
+    assert f"none of its {len(snapshots)} snapshots from {first}k to {last}k steps makes 10/10" in family
+    assert f"(at most {max(made)}/10, all of the nonzero ones from 1000k on;" in family
+    assert min(s["env_steps"] for s in snapshots if s["successes"]) >= 1_000_000
+    assert f"its best/ at {round(steps / 1000)}k steps makes {result['successes']}/{result['episodes']}" in family
+    assert f"({min(speeds):.2f}-{max(speeds):.2f} m/s, heading {min(turns):.1f}-{max(turns):.1f} deg off)" in family
+    framed_run = ROOT / "policies/scratch/trot_key_initial_full_critics_sigma05"
+    framed = json.loads((framed_run / "first_success.json").read_text())
+    assert f"made 10/10 from {round(framed['first_success']['env_steps'] / 1000)}k (the row below)" in family
+    stopped = round(int((folder / "log.csv").read_text().split()[-1].split(",")[0]) / 1000)
+    assert f"stopped at {stopped}k in session 24, resumable exactly" in family
+    import numpy as np
+
+    heading = json.loads((ROOT / "docs/trot_heading/summary.json").read_text())["policies"]
+    yaw = np.array(heading["policies/scratch/trot_key_initial_sigma05"]["yaw_deg_each_second"])
+    rate = np.median(heading["policies/scratch/trot_key_initial_sigma05"]["turn_rate_deg_s"])
+    quoted = f"median {np.median(yaw[:, 3]):.1f} deg off its start heading after 4 s and {np.median(yaw[:, 9]):.1f}"
+    assert quoted in family and f"it turns at a median {rate:.1f} deg/s" in family
+    training = " ".join((ROOT / "training/README.md").read_text().split())
+    assert f"has none of its {len(snapshots)} snapshots from {first}k to {last}k steps at 10/10" in training
+    assert f"(at most {max(made)}/10), and its best/ at {round(steps / 1000)}k steps ends" in training
+    assert f"{min(turns):.1f}-{max(turns):.1f} deg off its start heading" in training
+    assert f"Stopped at {stopped}k steps in session 24" in training
+
+
 def test_the_mirrored_trot_is_quoted_from_its_files_and_its_page():
     import numpy as np
 
