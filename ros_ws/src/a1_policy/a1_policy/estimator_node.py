@@ -31,10 +31,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Header, String
 
-from a1_policy.node_parameters import ESTIMATOR_PARAMETERS, TRAINED_SETTINGS
+from a1_policy.node_parameters import ESTIMATOR_PARAMETERS, RECORDER_WAIT_S, TRAINED_SETTINGS
 
 PARAMETERS = ESTIMATOR_PARAMETERS
-RECORDER_WAIT_S = 60.0  # as the policy node's
 
 
 class EstimatorNode(Node):

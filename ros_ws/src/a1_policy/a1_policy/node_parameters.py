@@ -7,6 +7,10 @@ from a1_core.estimator import EstimatorConfig
 from a1_ros.node_params import Param, dataclass_params
 from a1_saliency.saliency import PATH_POINTS
 
+# the longest a node's first output waits for a recorder (or the live saliency node) to match; then it runs anyway,
+# with a warning
+RECORDER_WAIT_S = 60.0
+
 POLICY_PARAMETERS = {
     "policy": Param("", "policy folder (policy.json + policy.safetensors) to run"),
     "stale_periods": Param(

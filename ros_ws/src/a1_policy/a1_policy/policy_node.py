@@ -37,11 +37,10 @@ from rclpy.node import Node
 from rclpy.time import Time
 from std_msgs.msg import String
 
-from a1_policy.node_parameters import POLICY_PARAMETERS
+from a1_policy.node_parameters import POLICY_PARAMETERS, RECORDER_WAIT_S
 
 PENDING_STEPS = 10  # incomplete control steps kept while their other inputs may still come
 PARAMETERS = POLICY_PARAMETERS
-RECORDER_WAIT_S = 60.0  # then the policy runs anyway, with a warning
 
 
 class LayoutMismatchError(ValueError):

@@ -23,10 +23,9 @@ from a1_saliency import saliency as sal
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from a1_policy.node_parameters import SALIENCY_PARAMETERS
+from a1_policy.node_parameters import RECORDER_WAIT_S, SALIENCY_PARAMETERS
 
 PARAMETERS = SALIENCY_PARAMETERS
-RECORDER_WAIT_S = 60.0  # as the policy node's
 DRAIN_IDLE_S = 0.5  # on a stop, the queue counts as worked off once no step came for this long
 DRAIN_LIMIT_S = 4.0  # working off and acknowledgement together, from the stop
 
