@@ -303,15 +303,15 @@ def run(args: argparse.Namespace) -> int:
     duration = float(sim.get("duration", 0.0))
     log_dir = Path(args.log_dir or tempfile.mkdtemp(prefix="a1_stack_"))
     log_dir.mkdir(parents=True, exist_ok=True)
-    expected = 1 + ("a1_recorder" in config)  # the estimator, and the recorder when recording
-    sim.setdefault("wait_for_subscribers", expected)
-    sim.setdefault("wait_for_recorder", "a1_recorder" in config)
-    sim.setdefault("wait_for_saliency", "a1_saliency_live" in config)
-    config["a1_policy"]["ros__parameters"].setdefault("wait_for_saliency", "a1_saliency_live" in config)
-    if "a1_recorder" in config:  # their first outputs wait for the recorder to match their publishers
+    recording, live_saliency = "a1_recorder" in config, "a1_saliency_live" in config
+    sim.setdefault("wait_for_subscribers", 1 + recording)  # the estimator, and the recorder when recording
+    sim.setdefault("wait_for_recorder", recording)
+    sim.setdefault("wait_for_saliency", live_saliency)
+    config["a1_policy"]["ros__parameters"].setdefault("wait_for_saliency", live_saliency)
+    if recording:  # their first outputs wait for the recorder to match their publishers
         config["a1_policy"]["ros__parameters"].setdefault("wait_for_recorder", True)
         config.setdefault("a1_estimator", {}).setdefault("ros__parameters", {}).setdefault("wait_for_recorder", True)
-        if "a1_saliency_live" in config:
+        if live_saliency:
             config["a1_saliency_live"]["ros__parameters"].setdefault("wait_for_recorder", True)
     params_file = log_dir / "params.yaml"
     # /**/ keys: the file configures the nodes in whatever namespace they run
@@ -375,7 +375,7 @@ def run(args: argparse.Namespace) -> int:
             stop([c for c in children if c.name == name])
         watcher.close()
         signal.signal(signal.SIGINT, previous)
-    if "a1_recorder" in config and code in (0, 130):
+    if recording and code in (0, 130):
         print(f"a1-stack: bag written to {config['a1_recorder']['ros__parameters']['output']}", flush=True)
     return code
 
