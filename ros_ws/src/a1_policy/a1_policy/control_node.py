@@ -34,7 +34,7 @@ def main(args: list[str] | None = None) -> None:
         policy.get_logger().fatal(f"the estimator does not make the inputs the policy was trained on: {problem}")
         rclpy.try_shutdown()
         raise SystemExit(2)
-    estimator.connect_local(policy.on_sample, policy.inputs)
+    estimator.connect_local(policy.on_sample, policy.local_inputs)
     ros_io.spin_until_shutdown(estimator, policy)
 
 

@@ -12,6 +12,10 @@ stamps against the node's clock, than `stale_periods` control periods (so after 
 is made from old inputs); no good input has arrived for that long (a timer restarted by every good
 step, so the hold starts at the limit, not a period later); or the network's targets are not finite
 and inside the joint limits. It resumes when good, fresh inputs return.
+
+A hold answers the refused step (so a lockstep simulator goes on). Before the first good command there is
+no last command: the hold then commands the joint angles measured at its onset (the feedback's
+joint_position, whatever the policy's layout), and nothing while no plausible measurement has come.
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ from std_msgs.msg import String
 
 from a1_policy.node_parameters import POLICY_PARAMETERS, RECORDER_WAIT_S
 
+JOINT_POSITION = "joint_position"  # the measured pose a hold commands before the first good command
 PENDING_STEPS = 10  # incomplete control steps kept while their other inputs may still come
 PARAMETERS = POLICY_PARAMETERS
 
@@ -71,6 +76,8 @@ class PolicyNode(Node):
             )
         self.layout = layout
         self.inputs = [*layout.states, *([PHASE] if layout.phase else [])]
+        # what a composed estimator hands over: the inputs, and the measured pose for a hold before any command
+        self.local_inputs = [*self.inputs, *([] if JOINT_POSITION in self.inputs else [JOINT_POSITION])]
         rate = self.controller.metadata.estimator.control_rate_hz
         self.period = 1.0 / rate
         self.stale_limit = params["stale_periods"] * self.period
@@ -82,6 +89,8 @@ class PolicyNode(Node):
         self._last_input_time: Time | None = None
         self._last_good_ns: int | None = None  # node-clock time of the last good step
         self._last_targets: np.ndarray | None = None
+        self._measured_pose: np.ndarray | None = None  # the latest plausible joint_position seen
+        self._hold_pose: np.ndarray | None = None  # latched at a hold's onset before the first good command
         self.holding = False
         self.pub_targets = self.create_publisher(JointTargets, ros_io.TOPICS["joint_targets"], ros_io.COMMAND_QOS)
         self.pub_step = self.create_publisher(PolicyStep, ros_io.TOPICS["policy_step"], ros_io.STREAM_QOS)
@@ -129,9 +138,15 @@ class PolicyNode(Node):
         except ValueError as err:
             self._hold(f"malformed message on {self.input_topic}: {err}")
             return
+        if JOINT_POSITION in samples:
+            self._note_pose(samples[JOINT_POSITION])
         missing = [name for name in self.inputs if name not in samples]
         if missing:
-            self._hold(f"{self.input_topic} carries no {', '.join(missing)} (it has {', '.join(samples) or 'nothing'})")
+            some = next(iter(samples.values()), None)
+            self._hold(
+                f"{self.input_topic} carries no {', '.join(missing)} (it has {', '.join(samples) or 'nothing'})",
+                some.step if some is not None else None,
+            )
             return
         first = samples[self.inputs[0]]
         step, answered = first.step, self._answered.get((first.step, first.stamp_ns))
@@ -143,13 +158,17 @@ class PolicyNode(Node):
     def on_sample(self, name: str, msg: FeedbackSample) -> None:
         """One feedback state of input `name` from an estimator in this process (composed); acts when step k's
         inputs are all in."""
+        if name == JOINT_POSITION:
+            self._note_pose(msg)
+            if name not in self.inputs:
+                return
         step, answered = msg.step, self._answered.get((msg.step, msg.stamp_ns))
         if answered is not None and not self._pending.get(step):
             if name == self.inputs[0]:  # a re-sent sample comes as all of its states: answer it once
                 self.pub_targets.publish(answered)
             return
         if msg.name != name:
-            self._hold(f"the estimator in this process handed state '{msg.name}' as input {name}")
+            self._hold(f"the estimator in this process handed state '{msg.name}' as input {name}", step)
             return
         self._pending.setdefault(step, {})[name] = msg
         for old in [k for k in self._pending if k < step - PENDING_STEPS]:  # an input that never completes a step
@@ -164,7 +183,7 @@ class PolicyNode(Node):
         for name, msg in msgs.items():
             problem = implausible(name, np.asarray(msg.values))
             if problem is not None:
-                self._hold(f"{source} (step {step}): {name}: {problem}")
+                self._hold(f"{source} (step {step}): {name}: {problem}", step)
                 return
         self._act(step, msgs)
 
@@ -214,7 +233,7 @@ class PolicyNode(Node):
         stamp_ns = min(m.stamp_ns for m in msgs.values())
         age = (self.get_clock().now().nanoseconds - stamp_ns) / 1e9
         if age > self.stale_limit:
-            self._hold(f"inputs of step {step} are {age:.3f} s old (limit {self.stale_limit:.3f} s)")
+            self._hold(f"inputs of step {step} are {age:.3f} s old (limit {self.stale_limit:.3f} s)", step)
             return
         states = {name: m.values for name, m in msgs.items()}
         if self._last_step is None or step <= self._last_step:
@@ -227,7 +246,7 @@ class PolicyNode(Node):
         obs = self.builder.observation(states.get(PHASE))
         out = self.controller.act(obs)
         if not safe_command(out.joint_targets):
-            self._hold(f"the policy's targets for step {step} are not finite joint angles within the limits")
+            self._hold(f"the policy's targets for step {step} are not finite joint angles within the limits", step)
             return
         self._last_step = step
         stamp_ns = msgs[self.inputs[0]].stamp_ns
@@ -270,15 +289,32 @@ class PolicyNode(Node):
         return False
 
     # ------------------------------------------------------------------ safety
-    def _hold(self, reason: str) -> None:
+    def _note_pose(self, msg: FeedbackSample) -> None:
+        values = np.asarray(msg.values, dtype=np.float64)
+        if values.shape == (cv.NUM_JOINTS,) and implausible(JOINT_POSITION, values) is None:
+            self._measured_pose = values
+
+    def _hold(self, reason: str, step: int | None = None) -> None:
+        """Command the last good targets (before any, the pose measured at the hold's onset) as the answer to
+        `step`, the refused step (unknown: the one after the last good step)."""
+        targets = self._last_targets
+        if targets is None:
+            if self._hold_pose is None and self._measured_pose is not None:
+                self._hold_pose = cv.clamp_to_limits(self._measured_pose)
+            targets = self._hold_pose
+        if step is None and self._last_step is not None:
+            step = self._last_step + 1
         if not self.holding:
-            self.get_logger().warning(f"safe hold: {reason}")
             self.holding = True
-        if self._last_targets is None:
-            return  # nothing commanded yet: the robot keeps what it holds
-        step = (self._last_step or 0) + 1
+            if targets is None:
+                reason += "; no measured joint pose to hold (no plausible joint_position has come), so nothing is sent"
+            elif self._last_targets is None:
+                reason += "; before the first good command: holding the joint pose measured now"
+            self.get_logger().warning(f"safe hold: {reason}")
+        if targets is None or step is None:
+            return
         self.pub_targets.publish(
-            self.encoders.targets(self.get_clock().now().nanoseconds, step, self._last_targets, safe_hold=True)
+            self.encoders.targets(self.get_clock().now().nanoseconds, step, targets, safe_hold=True)
         )
 
     def _watchdog(self) -> None:

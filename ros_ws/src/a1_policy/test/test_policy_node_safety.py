@@ -233,3 +233,84 @@ def test_with_a_recorder_expected_the_first_answer_waits_until_one_listens(tmp_p
     finally:
         procs.stop_all()
         rclpy.try_shutdown(context=context)
+
+
+def test_a_hold_before_the_first_good_command_keeps_the_measured_pose_and_answers_the_step(tmp_path):
+    """Before any good command there is no last command to hold. The hold then commands the joint angles measured
+    at its onset (the message's joint_position), as the answer to the refused step, so a lockstep simulator goes on
+    with the robot holding its pose instead of waiting for ever; a later fault repeats that pose, and a message
+    without a plausible joint_position gets no answer (nothing safe to command is known)."""
+    import rclpy
+    from a1_msgs.msg import FeedbackStates
+
+    layout = Layout(("gravity_vector", "joint_position"), False)
+    policy = wobbly_policy(tmp_path / "policy", layout)
+    env = ros_env(tmp_path)
+    procs = Procs(env, tmp_path / "logs")
+    received: list = []
+    context, node, pub, spin = _feeder(env, received)
+    pose = np.array([0.05, 0.7, 1.4, -0.05, 0.8, 1.5, 0.1, 0.9, 1.6, -0.1, 1.0, 1.7])  # canonical: knees positive
+    try:
+        _start_policy(procs, policy, "-p", "check_estimator:=false", "-p", "stale_periods:=1000.0")
+        assert wait_for(lambda: (spin(0.05), pub.get_subscription_count() > 0)[1], 60), procs.log("policy")
+
+        def send(step: int, gravity, joints) -> None:
+            names, sizes, values = ["gravity_vector"], [3], list(gravity)
+            if joints is not None:
+                names, sizes, values = [*names, "joint_position"], [3, 12], [*values, *joints]
+            msg = FeedbackStates(step=step, names=names, sizes=sizes, values=[float(v) for v in values])
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(node.get_clock().now().nanoseconds, 10**9)
+            pub.publish(msg)
+
+        def answer(step: int, seconds: float = 30.0):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                spin(0.01)
+                for m in received:
+                    if m.step == step:
+                        return m
+            return None
+
+        nan_gravity = [float("nan"), 0.0, -1.0]
+        send(0, nan_gravity, pose)
+        first = answer(0)
+        assert first is not None and first.safe_hold, procs.log("policy")
+        np.testing.assert_allclose(first.position, pose, atol=1e-12)
+        send(1, nan_gravity, pose + 0.2)  # the robot sagged: the hold still commands the pose of its onset
+        second = answer(1)
+        assert second is not None and second.safe_hold, procs.log("policy")
+        np.testing.assert_allclose(second.position, pose, atol=1e-12)
+        send(2, [0.0, 0.0, -1.0], pose)
+        good = answer(2)
+        assert good is not None and not good.safe_hold, procs.log("policy")
+    finally:
+        procs.stop_all()
+        rclpy.try_shutdown(context=context)
+
+
+def test_a_hold_before_the_first_good_command_without_a_measured_pose_commands_nothing(tmp_path):
+    import rclpy
+    from a1_msgs.msg import FeedbackStates
+
+    layout = Layout(("gravity_vector", "joint_position"), False)
+    policy = wobbly_policy(tmp_path / "policy", layout)
+    env = ros_env(tmp_path)
+    procs = Procs(env, tmp_path / "logs")
+    received: list = []
+    context, node, pub, spin = _feeder(env, received)
+    try:
+        _start_policy(procs, policy, "-p", "check_estimator:=false", "-p", "stale_periods:=1000.0")
+        assert wait_for(lambda: (spin(0.05), pub.get_subscription_count() > 0)[1], 60), procs.log("policy")
+        bad_joints = [float("nan")] + [0.0] * 11
+        msg = FeedbackStates(
+            step=0, names=["gravity_vector", "joint_position"], sizes=[3, 12], values=[0.0, 0.0, -1.0, *bad_joints]
+        )
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(node.get_clock().now().nanoseconds, 10**9)
+        pub.publish(msg)
+        assert wait_for(lambda: (spin(0.05), "safe hold" in procs.log("policy"))[1], 30), procs.log("policy")
+        spin(1.0)
+        assert not received, procs.log("policy")
+        assert "no measured joint pose to hold" in procs.log("policy")
+    finally:
+        procs.stop_all()
+        rclpy.try_shutdown(context=context)
