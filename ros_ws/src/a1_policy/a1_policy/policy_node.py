@@ -13,9 +13,11 @@ is made from old inputs); no good input has arrived for that long (a timer resta
 step, so the hold starts at the limit, not a period later); or the network's targets are not finite
 and inside the joint limits. It resumes when good, fresh inputs return.
 
-A hold answers the refused step (so a lockstep simulator goes on). Before the first good command there is
-no last command: the hold then commands the joint angles measured at its onset (the feedback's
-joint_position, whatever the policy's layout), and nothing while no plausible measurement has come.
+A hold answers the refused step (so a lockstep simulator goes on; a hold with no step of its own, such as
+the watchdog's, answers the step after the last one seen). Before the episode's first good command there is
+no last command: the hold then commands the joint angles measured at its onset (the feedback's fresh
+joint_position, whatever the policy's layout), once the estimator and recorder checks have passed, and
+nothing while no plausible measurement has come.
 """
 
 from __future__ import annotations
@@ -57,7 +59,7 @@ class PolicyNode(Node):
 
     def __init__(self, subscribe_feedback: bool = True) -> None:
         """`subscribe_feedback=False`: the feedback states come from an estimator in this process
-        (`EstimatorNode.connect_local(node.on_sample, node.inputs)`), not from DDS subscriptions."""
+        (`EstimatorNode.connect_local(node.on_sample, node.local_inputs)`), not from DDS subscriptions."""
         super().__init__(self.NAME)
         params = ros_io.declare_and_read(self, PARAMETERS)
         requested = params["feedback_states"]
@@ -85,13 +87,15 @@ class PolicyNode(Node):
         self._pending: dict[int, dict[str, FeedbackSample]] = {}
         # the serialised targets of the last step answered, by (step, stamp): a re-sent sample has both the same
         self._answered: dict[tuple[int, int], bytes] = {}
-        self._last_step: int | None = None
+        self._last_step: int | None = None  # of the last good step
+        self._last_seen_step: int | None = None  # of the last input decoded, good or refused
         self._last_input_time: Time | None = None
         self._last_good_ns: int | None = None  # node-clock time of the last good step
         self._last_targets: np.ndarray | None = None
         self._measured_pose: np.ndarray | None = None  # the latest plausible joint_position seen
         self._hold_pose: np.ndarray | None = None  # latched at a hold's onset before the first good command
         self.holding = False
+        self._pose_hold_logged = False
         self.pub_targets = self.create_publisher(JointTargets, ros_io.TOPICS["joint_targets"], ros_io.COMMAND_QOS)
         self.pub_step = self.create_publisher(PolicyStep, ros_io.TOPICS["policy_step"], ros_io.STREAM_QOS)
         # policy steps are volatile: whatever is published before the recorder's subscription matches this
@@ -138,11 +142,13 @@ class PolicyNode(Node):
         except ValueError as err:
             self._hold(f"malformed message on {self.input_topic}: {err}")
             return
+        some = next(iter(samples.values()), None)
+        if some is not None:
+            self._last_seen_step = some.step
         if JOINT_POSITION in samples:
             self._note_pose(samples[JOINT_POSITION])
         missing = [name for name in self.inputs if name not in samples]
         if missing:
-            some = next(iter(samples.values()), None)
             self._hold(
                 f"{self.input_topic} carries no {', '.join(missing)} (it has {', '.join(samples) or 'nothing'})",
                 some.step if some is not None else None,
@@ -158,6 +164,7 @@ class PolicyNode(Node):
     def on_sample(self, name: str, msg: FeedbackSample) -> None:
         """One feedback state of input `name` from an estimator in this process (composed); acts when step k's
         inputs are all in."""
+        self._last_seen_step = msg.step
         if name == JOINT_POSITION:
             self._note_pose(msg)
             if name not in self.inputs:
@@ -290,29 +297,49 @@ class PolicyNode(Node):
 
     # ------------------------------------------------------------------ safety
     def _note_pose(self, msg: FeedbackSample) -> None:
+        """Keep a measured joint pose that is plausible and fresh: what a hold commands before any good command."""
         values = np.asarray(msg.values, dtype=np.float64)
-        if values.shape == (cv.NUM_JOINTS,) and implausible(JOINT_POSITION, values) is None:
+        age = (self.get_clock().now().nanoseconds - msg.stamp_ns) / 1e9
+        if (
+            msg.name == JOINT_POSITION
+            and values.shape == (cv.NUM_JOINTS,)
+            and implausible(JOINT_POSITION, values) is None
+            and age <= self.stale_limit
+        ):
             self._measured_pose = values
 
     def _hold(self, reason: str, step: int | None = None) -> None:
-        """Command the last good targets (before any, the pose measured at the hold's onset) as the answer to
-        `step`, the refused step (unknown: the one after the last good step)."""
+        """Command the episode's last good targets as the answer to `step`, the refused step (unknown: the one
+        after the last step seen). Before the episode's first good command: the pose measured at the hold's onset,
+        once the estimator's settings and the recorder's wait allow any answer."""
+        if step is not None and self._last_step is not None and step <= self._last_step:
+            # a new episode (the simulator put the robot back): the last episode's command means nothing now
+            self._last_targets = self._last_step = self._hold_pose = None
         targets = self._last_targets
         if targets is None:
             if self._hold_pose is None and self._measured_pose is not None:
                 self._hold_pose = cv.clamp_to_limits(self._measured_pose)
             targets = self._hold_pose
-        if step is None and self._last_step is not None:
-            step = self._last_step + 1
+        if step is None and self._last_seen_step is not None:
+            step = self._last_seen_step + 1
         if not self.holding:
             self.holding = True
+            self._pose_hold_logged = False
             if targets is None:
-                reason += "; no measured joint pose to hold (no plausible joint_position has come), so nothing is sent"
-            elif self._last_targets is None:
-                reason += "; before the first good command: holding the joint pose measured now"
+                reason += (
+                    "; no measured joint pose to hold yet, so nothing is sent until a plausible joint_position comes"
+                )
             self.get_logger().warning(f"safe hold: {reason}")
         if targets is None or step is None:
             return
+        if self._last_targets is None:
+            if not (self._estimator_checked and self._recorder_listens()):
+                return  # unanswered, as a good step would be: the lockstep simulator sends the sample again
+            if not self._pose_hold_logged:
+                self._pose_hold_logged = True
+                self.get_logger().info(
+                    f"no good command yet: holding the joint pose measured at the hold's onset (step {step})"
+                )
         self.pub_targets.publish(
             self.encoders.targets(self.get_clock().now().nanoseconds, step, targets, safe_hold=True)
         )

@@ -235,82 +235,95 @@ def test_with_a_recorder_expected_the_first_answer_waits_until_one_listens(tmp_p
         rclpy.try_shutdown(context=context)
 
 
-def test_a_hold_before_the_first_good_command_keeps_the_measured_pose_and_answers_the_step(tmp_path):
-    """Before any good command there is no last command to hold. The hold then commands the joint angles measured
-    at its onset (the message's joint_position), as the answer to the refused step, so a lockstep simulator goes on
-    with the robot holding its pose instead of waiting for ever; a later fault repeats that pose, and a message
-    without a plausible joint_position gets no answer (nothing safe to command is known)."""
-    import rclpy
+def _pose_feeder(tmp_path):
+    """A policy on gravity and joint angles, and `send(step, gravity, joints)` / `answer(step)` of a feeder."""
     from a1_msgs.msg import FeedbackStates
 
-    layout = Layout(("gravity_vector", "joint_position"), False)
-    policy = wobbly_policy(tmp_path / "policy", layout)
+    policy = wobbly_policy(tmp_path / "policy", Layout(("gravity_vector", "joint_position"), False))
     env = ros_env(tmp_path)
     procs = Procs(env, tmp_path / "logs")
     received: list = []
     context, node, pub, spin = _feeder(env, received)
-    pose = np.array([0.05, 0.7, 1.4, -0.05, 0.8, 1.5, 0.1, 0.9, 1.6, -0.1, 1.0, 1.7])  # canonical: knees positive
+    _start_policy(procs, policy, "-p", "check_estimator:=false", "-p", "stale_periods:=1000.0")
+    assert wait_for(lambda: (spin(0.05), pub.get_subscription_count() > 0)[1], 60), procs.log("policy")
+
+    def send(step: int, gravity, joints) -> None:
+        names, sizes, values = ["gravity_vector"], [3], list(gravity)
+        if joints is not None:
+            names, sizes, values = [*names, "joint_position"], [3, 12], [*values, *joints]
+        msg = FeedbackStates(step=step, names=names, sizes=sizes, values=[float(v) for v in values])
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(node.get_clock().now().nanoseconds, 10**9)
+        pub.publish(msg)
+
+    def answer(step: int, seconds: float = 30.0):
+        """The first command received for `step` after this call (None if none came)."""
+        seen = len(received)
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            spin(0.01)
+            for m in received[seen:]:
+                if m.step == step:
+                    return m
+        return None
+
+    return procs, context, send, answer, received
+
+
+POSE = np.array([0.05, 0.7, 1.4, -0.05, 0.8, 1.5, 0.1, 0.9, 1.6, -0.1, 1.0, 1.7])  # canonical: knees positive
+UPRIGHT, NAN_GRAVITY = [0.0, 0.0, -1.0], [float("nan"), 0.0, -1.0]
+
+
+def test_a_hold_answers_the_refused_step_and_before_a_good_command_keeps_the_measured_pose(tmp_path):
+    """A hold answers the step it refuses, so a lockstep simulator goes on. Before any good command of an episode
+    there is no last command to hold: the hold commands the joint angles measured at its onset (the message's
+    joint_position), and a later fault repeats that pose; a new episode's refused first step gets its own measured
+    pose, not the last episode's command."""
+    import rclpy
+
+    procs, context, send, answer, _ = _pose_feeder(tmp_path)
     try:
-        _start_policy(procs, policy, "-p", "check_estimator:=false", "-p", "stale_periods:=1000.0")
-        assert wait_for(lambda: (spin(0.05), pub.get_subscription_count() > 0)[1], 60), procs.log("policy")
-
-        def send(step: int, gravity, joints) -> None:
-            names, sizes, values = ["gravity_vector"], [3], list(gravity)
-            if joints is not None:
-                names, sizes, values = [*names, "joint_position"], [3, 12], [*values, *joints]
-            msg = FeedbackStates(step=step, names=names, sizes=sizes, values=[float(v) for v in values])
-            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(node.get_clock().now().nanoseconds, 10**9)
-            pub.publish(msg)
-
-        def answer(step: int, seconds: float = 30.0):
-            end = time.monotonic() + seconds
-            while time.monotonic() < end:
-                spin(0.01)
-                for m in received:
-                    if m.step == step:
-                        return m
-            return None
-
-        nan_gravity = [float("nan"), 0.0, -1.0]
-        send(0, nan_gravity, pose)
+        send(0, NAN_GRAVITY, POSE)
         first = answer(0)
         assert first is not None and first.safe_hold, procs.log("policy")
-        np.testing.assert_allclose(first.position, pose, atol=1e-12)
-        send(1, nan_gravity, pose + 0.2)  # the robot sagged: the hold still commands the pose of its onset
+        np.testing.assert_allclose(first.position, POSE, atol=1e-12)
+        send(1, NAN_GRAVITY, POSE + 0.2)  # the robot sagged: the hold still commands the pose of its onset
         second = answer(1)
         assert second is not None and second.safe_hold, procs.log("policy")
-        np.testing.assert_allclose(second.position, pose, atol=1e-12)
-        send(2, [0.0, 0.0, -1.0], pose)
+        np.testing.assert_allclose(second.position, POSE, atol=1e-12)
+        send(2, UPRIGHT, POSE)
         good = answer(2)
         assert good is not None and not good.safe_hold, procs.log("policy")
+        for step in (3, 4):  # refused after a good command: each answered, by the last good command
+            send(step, NAN_GRAVITY, POSE)
+            held = answer(step)
+            assert held is not None and held.safe_hold, procs.log("policy")
+            np.testing.assert_allclose(held.position, good.position, atol=1e-12)
+        send(5, UPRIGHT, POSE)
+        assert answer(5) is not None, procs.log("policy")
+        restart = POSE - 0.1
+        send(0, NAN_GRAVITY, restart)  # the simulator reset: a new episode whose first step is refused
+        new_episode = answer(0)
+        assert new_episode is not None and new_episode.safe_hold, procs.log("policy")
+        np.testing.assert_allclose(new_episode.position, restart, atol=1e-12)
     finally:
         procs.stop_all()
         rclpy.try_shutdown(context=context)
+    assert procs.log("policy").count("no good command yet: holding the joint pose measured") == 2
 
 
-def test_a_hold_before_the_first_good_command_without_a_measured_pose_commands_nothing(tmp_path):
+def test_a_hold_with_no_measured_pose_commands_nothing_until_one_comes(tmp_path):
     import rclpy
-    from a1_msgs.msg import FeedbackStates
 
-    layout = Layout(("gravity_vector", "joint_position"), False)
-    policy = wobbly_policy(tmp_path / "policy", layout)
-    env = ros_env(tmp_path)
-    procs = Procs(env, tmp_path / "logs")
-    received: list = []
-    context, node, pub, spin = _feeder(env, received)
+    procs, context, send, answer, received = _pose_feeder(tmp_path)
     try:
-        _start_policy(procs, policy, "-p", "check_estimator:=false", "-p", "stale_periods:=1000.0")
-        assert wait_for(lambda: (spin(0.05), pub.get_subscription_count() > 0)[1], 60), procs.log("policy")
-        bad_joints = [float("nan")] + [0.0] * 11
-        msg = FeedbackStates(
-            step=0, names=["gravity_vector", "joint_position"], sizes=[3, 12], values=[0.0, 0.0, -1.0, *bad_joints]
-        )
-        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(node.get_clock().now().nanoseconds, 10**9)
-        pub.publish(msg)
-        assert wait_for(lambda: (spin(0.05), "safe hold" in procs.log("policy"))[1], 30), procs.log("policy")
-        spin(1.0)
-        assert not received, procs.log("policy")
-        assert "no measured joint pose to hold" in procs.log("policy")
+        send(0, UPRIGHT, [float("nan")] + [0.0] * 11)  # the joint angles themselves are refused
+        assert answer(0, seconds=3.0) is None, procs.log("policy")
+        assert "no measured joint pose to hold yet" in procs.log("policy")
+        send(1, NAN_GRAVITY, POSE)  # a plausible measurement comes: the hold commands it
+        held = answer(1)
+        assert held is not None and held.safe_hold, procs.log("policy")
+        np.testing.assert_allclose(held.position, POSE, atol=1e-12)
+        assert [m.step for m in received] == [1], procs.log("policy")
     finally:
         procs.stop_all()
         rclpy.try_shutdown(context=context)

@@ -350,7 +350,8 @@ class PolicyOutputEncoders:
         self._step_sizes: tuple[int, ...] = ()
 
     def targets(self, ns: int, step: int, q: np.ndarray, safe_hold: bool = False) -> bytes:
-        """Serialised targets, clamped to the joint limits; `safe_hold` marks the hold of the last good command."""
+        """Serialised targets, clamped to the joint limits; `safe_hold` marks a hold (the last good command, or the
+        measured pose before any) in place of the network's output."""
         position = cv.clamp_to_limits(q).tolist()
         return self._targets[safe_hold].pack(stamp=stamp_fields(ns), step=(int(step),), position=position)
 
