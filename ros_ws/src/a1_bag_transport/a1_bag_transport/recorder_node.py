@@ -2,7 +2,10 @@
 
 Messages are written serialized, as received, stamped with their receive time on the node's
 clock (sim time under use_sim_time). SIGINT and SIGTERM finalise the bag; after SIGKILL the bag
-keeps every chunk flushed so far (at most `flush_period` seconds are lost).
+keeps every chunk flushed so far (at most `flush_period` seconds are lost). With `stop_drain` > 0 a stop
+first records on, for at most that long, while another node still publishes a recorded topic: `ros2 launch`
+signals every node at once, and a node that works off its queue when stopped (the live saliency node)
+would otherwise publish its last messages to a recorder already gone.
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ class RecorderNode(Node):
         params = ros_io.declare_and_read(self, specs)
         out, wanted = params["output"], params["topics"]
         self.flush_period = float(params["flush_period"])
+        self.stop_drain = float(params["stop_drain"])
         if not out:
             raise ValueError("parameter 'output' is empty: give the bag folder to write")
         flush_messages = int(params["flush_messages"])
@@ -115,6 +119,17 @@ class RecorderNode(Node):
         if not self.writer.has_channel(topic):  # the first message: its publishers are known by now
             self._take_offers(topic)
         self.writer.write(topic, data, self.get_clock().now().nanoseconds)
+
+    def publishing_peers(self) -> list[str]:
+        """The other nodes that still publish a topic this node records (by their full names)."""
+        own = (self.get_name(), self.get_namespace())
+        peers = {
+            f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+            for topic in self.subscribed
+            for info in self.get_publishers_info_by_topic(topic)
+            if (info.node_name, info.node_namespace) != own
+        }
+        return sorted(peers)
 
     def close(self) -> None:
         """Finalise the bag; after a refused write there is nothing more to write (the failure was logged)."""
@@ -187,8 +202,12 @@ def main(args: list[str] | None = None) -> None:
     # a bad setting (a parameter out of its range, a folder that cannot be made): one line, exit 2
     node = ros_io.create_or_exit(RecorderNode.NAME, lambda: RecorderNode(opts.output, opts.topics or None, splits))
 
-    def stop(signum, frame):  # finish the bag on SIGTERM as on Ctrl-C
-        raise KeyboardInterrupt
+    stopping: list[int] = []
+
+    def stop(signum, frame):  # finish the bag on SIGTERM as on Ctrl-C; a second signal finishes at once
+        if stopping or node.stop_drain <= 0:
+            raise KeyboardInterrupt
+        stopping.append(signum)
 
     signal.signal(signal.SIGTERM, stop)
     signal.signal(signal.SIGINT, stop)  # also when started with SIGINT ignored (background jobs)
@@ -198,8 +217,10 @@ def main(args: list[str] | None = None) -> None:
     executor.add_node(node)
     status = 0
     try:
-        while rclpy.ok():
+        while rclpy.ok() and not stopping:
             executor.spin_once(timeout_sec=0.1)  # returns often, so signals are handled promptly
+        if stopping:
+            drain(node, executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except BagWriteError as err:  # the disk is full or refuses: stop recording, keep what is on disk
@@ -217,6 +238,23 @@ def main(args: list[str] | None = None) -> None:
         rclpy.try_shutdown()
     if status:
         raise SystemExit(status)
+
+
+def drain(node: RecorderNode, executor) -> None:
+    """After a stop: record on while other nodes publish a recorded topic, for at most `stop_drain` seconds."""
+    started = time.monotonic()
+    deadline = started + node.stop_drain
+    peers = node.publishing_peers()
+    while peers and rclpy.ok() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+        peers = node.publishing_peers()
+    waited = time.monotonic() - started
+    if peers:
+        node.get_logger().warning(
+            f"stopping: {', '.join(peers)} still publish after {node.stop_drain:g} s (stop_drain); closing the bag"
+        )
+    else:
+        node.get_logger().info(f"stopping: recorded on {waited:.2f} s, until no other node published")
 
 
 if __name__ == "__main__":

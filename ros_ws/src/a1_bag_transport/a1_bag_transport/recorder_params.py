@@ -29,4 +29,12 @@ PARAMETERS = {
         0.0, "split the bag into files of this many seconds of log time (0: one file)", low=0.0, high=1e9
     ),
     "max_bag_size": Param(0, "split the bag into files of about this many bytes (0: one file)", low=0, high=2**62),
+    "stop_drain": Param(
+        0.0,
+        "seconds a stop (SIGINT, SIGTERM) may go on recording while other nodes still publish a recorded topic, so"
+        " nodes stopped at the same moment (ros2 launch) get their last messages into the bag (0: finish at once, as"
+        " ros2 bag record; a second signal always finishes at once)",
+        low=0.0,
+        high=60.0,
+    ),
 }
