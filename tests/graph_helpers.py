@@ -9,9 +9,17 @@ from pathlib import Path
 
 import numpy as np
 from a1_core.testing import wobbly_policy
-from a1_ros.testing import Procs, node_cmd, ros_env, ros_in_this_process, wait_for
+from a1_ros.testing import Procs, node_cmd, recorder_cmd, ros_env, ros_in_this_process, wait_for
 
-__all__ = ["Procs", "node_cmd", "ros_env", "ros_in_this_process", "wait_for", "wobbly_policy"]  # and below
+__all__ = [
+    "Procs",
+    "node_cmd",
+    "recorder_cmd",
+    "ros_env",
+    "ros_in_this_process",
+    "wait_for",
+    "wobbly_policy",
+]  # and below
 
 ROOT = Path(__file__).resolve().parents[1]
 LOCKSTEP_CONFIG = ROOT / "ros_ws/src/a1_bringup/config/stack_lockstep.yaml"

@@ -9,7 +9,16 @@ import pytest
 from a1_bag.bagfile import deserialize, read_messages
 from a1_core.layouts import Layout
 from a1_core.states import STATE_NAMES
-from graph_helpers import LOCKSTEP_CONFIG, Procs, node_cmd, ros_env, stack_run, wait_for, wobbly_policy
+from graph_helpers import (
+    LOCKSTEP_CONFIG,
+    Procs,
+    node_cmd,
+    recorder_cmd,
+    ros_env,
+    stack_run,
+    wait_for,
+    wobbly_policy,
+)
 
 pytestmark = pytest.mark.slow
 
@@ -106,13 +115,7 @@ def test_watchdog_holds_when_the_estimator_stops(tmp_path):
     try:
         recorder = procs.start(
             "recorder",
-            node_cmd(
-                "a1_bag_transport.recorder_node",
-                "-p",
-                f"output:={bag}",
-                "-p",
-                "topics:=[/a1/joint_targets,/a1/policy_step,/clock]",
-            ),
+            recorder_cmd(bag, ["/a1/joint_targets", "/a1/policy_step", "/clock"]),
         )
         estimator = procs.start("estimator", node_cmd("a1_policy.estimator_node", "-p", "use_sim_time:=true"))
         # the first command waits for the recorder to match (CI once recorded none of the commands before the
@@ -160,8 +163,8 @@ def test_recorder_survives_sigkill_and_finalises_on_sigint(tmp_path):
     procs = Procs(env, tmp_path / "logs")
     killed, clean = tmp_path / "killed", tmp_path / "clean"
     try:
-        rec_kill = procs.start("rec_kill", node_cmd("a1_bag_transport.recorder_node", "-p", f"output:={killed}"))
-        rec_clean = procs.start("rec_clean", node_cmd("a1_bag_transport.recorder_node", "-p", f"output:={clean}"))
+        rec_kill = procs.start("rec_kill", recorder_cmd(killed))
+        rec_clean = procs.start("rec_clean", recorder_cmd(clean))
         procs.start("estimator", node_cmd("a1_policy.estimator_node", "-p", "use_sim_time:=true"))
         procs.start("policy", node_cmd("a1_policy.policy_node", "-p", f"policy:={policy}", "-p", "use_sim_time:=true"))
         procs.start(
@@ -218,7 +221,7 @@ def test_player_round_trip(tmp_path):
     procs = Procs(env, tmp_path / "logs2")
     replayed = tmp_path / "replayed"
     try:
-        recorder = procs.start("recorder", node_cmd("a1_bag_transport.recorder_node", "-p", f"output:={replayed}"))
+        recorder = procs.start("recorder", recorder_cmd(replayed))
         time.sleep(2.0)
         player = procs.start(
             "player",
@@ -263,13 +266,7 @@ def test_reset_service_starts_a_new_episode(tmp_path):
     try:
         recorder = procs.start(
             "recorder",
-            node_cmd(
-                "a1_bag_transport.recorder_node",
-                "-p",
-                f"output:={bag}",
-                "-p",
-                "topics:=[/a1/policy_step,/a1/sim/episode_start,/a1/joint_targets,/a1/sensor_samples]",
-            ),
+            recorder_cmd(bag, ["/a1/policy_step", "/a1/sim/episode_start", "/a1/joint_targets", "/a1/sensor_samples"]),
         )
         procs.start("estimator", node_cmd("a1_policy.estimator_node", "-p", "use_sim_time:=true"))
         # the policy answers step 0 once the recorder has matched its outputs (a recorder that matched late had

@@ -14,7 +14,7 @@ import pytest
 from a1_bag import bagfile
 from a1_bag.bagfile import BagWriter, read_messages
 from a1_msgs.msg import JointTargets
-from a1_ros.testing import Procs, node_cmd, ros_env, wait_for
+from a1_ros.testing import Procs, node_cmd, recorder_cmd, ros_env, wait_for
 from rclpy.serialization import serialize_message
 
 LIMIT_BYTES = 256 * 1024
@@ -32,7 +32,7 @@ def test_the_recorder_stops_with_one_line_and_keeps_the_flushed_messages(tmp_pat
     try:
         log = open(tmp_path / "logs" / "recorder.log", "w")  # noqa: SIM115
         recorder = subprocess.Popen(
-            node_cmd("a1_bag_transport.recorder_node", "-p", f"output:={bag}", "-p", "flush_period:=0.1"),
+            recorder_cmd(bag, None, "flush_period:=0.1"),
             env=env,
             stdout=log,
             stderr=subprocess.STDOUT,

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 from a1_bag.bagfile import read_messages
-from a1_ros.testing import Procs, node_cmd, ros_env, wait_for
+from a1_ros.testing import Procs, recorder_cmd, ros_env, wait_for
 
 pytestmark = pytest.mark.slow
 
@@ -26,13 +26,7 @@ def _stop_both_at_once(tmp_path: Path, stop_drain: float) -> tuple[int, int, str
     procs = Procs(env, tmp_path / "logs")
     bag = tmp_path / "bag"
     try:
-        recorder = procs.start(
-            "recorder",
-            node_cmd(
-                "a1_bag_transport.recorder_node", "-p", f"output:={bag}", "-p", "topics:=['/a1/joint_targets']",
-                "-p", f"stop_drain:={stop_drain}",
-            ),
-        )  # fmt: skip
+        recorder = procs.start("recorder", recorder_cmd(bag, ["/a1/joint_targets"], f"stop_drain:={stop_drain}"))
         publisher = procs.start("publisher", [sys.executable, str(PUBLISHER), str(AFTER_STOP_S)])
         assert wait_for(lambda: "matched" in procs.log("publisher"), 60), procs.log("publisher")
         time.sleep(1.0)  # messages flow for a second before the stop

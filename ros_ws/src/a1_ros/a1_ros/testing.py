@@ -46,6 +46,16 @@ def node_cmd(module: str, *ros_args: str) -> list[str]:
     return [sys.executable, "-u", "-m", module, "--ros-args", *ros_args]
 
 
+def recorder_cmd(bag: Path, topics: list[str] | None = None, *params: str) -> list[str]:
+    """The recorder node writing BAG, of `topics` (default: the whole stack), with further `name:=value` params."""
+    args = ["-p", f"output:={bag}"]
+    if topics:
+        args += ["-p", f"topics:=[{','.join(topics)}]"]
+    for param in params:
+        args += ["-p", param]
+    return node_cmd("a1_bag_transport.recorder_node", *args)
+
+
 class Procs:
     """Processes started by a test, each stopped by its own PID at the end."""
 
