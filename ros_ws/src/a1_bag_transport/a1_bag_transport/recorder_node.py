@@ -31,6 +31,8 @@ from rclpy.signals import SignalHandlerOptions
 from a1_bag_transport.msgtypes import get_message
 from a1_bag_transport.recorder_params import LATCHED, PARAMETERS, SENSOR, STACK_TYPES
 
+TAKE_LAST_S = 0.2  # after the last publisher left: spinning on, to take what its readers already hold
+
 
 class RecorderNode(Node):
     NAME = "a1_recorder"
@@ -202,11 +204,9 @@ def main(args: list[str] | None = None) -> None:
     # a bad setting (a parameter out of its range, a folder that cannot be made): one line, exit 2
     node = ros_io.create_or_exit(RecorderNode.NAME, lambda: RecorderNode(opts.output, opts.topics or None, splits))
 
-    stopping: list[int] = []
+    stopping: list[int] = []  # the stop signals received; the handler only notes them, so none lands in a callback
 
-    def stop(signum, frame):  # finish the bag on SIGTERM as on Ctrl-C; a second signal finishes at once
-        if stopping or node.stop_drain <= 0:
-            raise KeyboardInterrupt
+    def stop(signum, frame):  # finish the bag on SIGTERM as on Ctrl-C; a second signal ends the drain
         stopping.append(signum)
 
     signal.signal(signal.SIGTERM, stop)
@@ -219,8 +219,8 @@ def main(args: list[str] | None = None) -> None:
     try:
         while rclpy.ok() and not stopping:
             executor.spin_once(timeout_sec=0.1)  # returns often, so signals are handled promptly
-        if stopping:
-            drain(node, executor)
+        if stopping and node.stop_drain > 0:
+            drain(node, executor, stopping)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except BagWriteError as err:  # the disk is full or refuses: stop recording, keep what is on disk
@@ -228,6 +228,8 @@ def main(args: list[str] | None = None) -> None:
         ros_io.linger_for_rosout(node)
         status = 1
     finally:
+        for sig in (signal.SIGINT, signal.SIGTERM):  # closing writes the bag's summary: nothing may cut it short
+            signal.signal(sig, signal.SIG_IGN)
         try:
             node.close()
         except BagWriteError as err:  # the closing summary itself was refused
@@ -240,15 +242,20 @@ def main(args: list[str] | None = None) -> None:
         raise SystemExit(status)
 
 
-def drain(node: RecorderNode, executor) -> None:
-    """After a stop: record on while other nodes publish a recorded topic, for at most `stop_drain` seconds."""
+def drain(node: RecorderNode, executor, stopping: list[int]) -> None:
+    """After a stop: record on while other nodes publish a recorded topic, for at most `stop_drain` seconds or
+    until a second stop signal. A publisher that has left may have had its last messages acknowledged by this
+    node's readers but not yet taken: they are taken before the bag closes."""
     started = time.monotonic()
     deadline = started + node.stop_drain
     peers = node.publishing_peers()
-    while peers and rclpy.ok() and time.monotonic() < deadline:
+    while peers and rclpy.ok() and time.monotonic() < deadline and len(stopping) < 2:
         executor.spin_once(timeout_sec=0.05)
         peers = node.publishing_peers()
     waited = time.monotonic() - started
+    taken_until = time.monotonic() + TAKE_LAST_S
+    while rclpy.ok() and time.monotonic() < taken_until and len(stopping) < 2:
+        executor.spin_once(timeout_sec=0.01)
     if peers:
         node.get_logger().warning(
             f"stopping: {', '.join(peers)} still publish after {node.stop_drain:g} s (stop_drain); closing the bag"

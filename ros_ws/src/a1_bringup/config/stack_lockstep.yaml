@@ -26,6 +26,3 @@
   ros__parameters:
     use_sim_time: true
     flush_period: 0.5
-    # ros2 launch stops every node at once: record on while the others finish (the live saliency node works off its
-    # queue for up to 4 s), inside launch's 5 s before it sends SIGTERM
-    stop_drain: 4.5

@@ -21,6 +21,9 @@ from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
 
+RECORDER_STOP_DRAIN_S = 4.5  # more than the live saliency node's 4 s of working off its queue
+RECORDER_SIGTERM_TIMEOUT_S = 10  # the drain, then closing the bag
+
 
 def _estimator_settings(context) -> dict:
     """The estimator's settings from the policy's checkpoint (its one owner); a parameter file that
@@ -134,7 +137,11 @@ def generate_launch_description() -> LaunchDescription:
                 package="a1_bag_transport",
                 executable="recorder_node",
                 name="a1_recorder",
-                parameters=[config, {"output": record}],
+                # launch signals every node at once: the recorder records on while the others finish (the live
+                # saliency node works off its queue for up to 4 s), and gets longer than launch's usual 5 s
+                # before SIGTERM, so that closing the bag comes after the drain
+                parameters=[config, {"output": record, "stop_drain": RECORDER_STOP_DRAIN_S}],
+                sigterm_timeout=str(RECORDER_SIGTERM_TIMEOUT_S),
                 condition=IfCondition(recording),
             ),
             OpaqueFunction(function=_control_nodes),

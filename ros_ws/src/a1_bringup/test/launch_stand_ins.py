@@ -84,11 +84,13 @@ class Node(Action):
         remappings: list | None = None,
         output: str = "log",
         condition: Condition | None = None,
+        sigterm_timeout: str = "5",  # launch's ExecuteLocal: seconds from SIGINT to SIGTERM at shutdown
     ) -> None:
         super().__init__()
         self.kwargs = {"executable": executable, "package": package, "name": name, "namespace": namespace}
         self.kwargs |= {"parameters": parameters or [], "remappings": remappings or [], "output": output}
         self.kwargs |= {"condition": condition} if condition is not None else {}
+        self.kwargs |= {"sigterm_timeout": float(sigterm_timeout)}
 
 
 def parameter_value(value: Any, context: dict[str, str]) -> Any:

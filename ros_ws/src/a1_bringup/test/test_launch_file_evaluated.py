@@ -14,6 +14,7 @@ import launch_stand_ins as stand_ins
 import pytest
 import yaml
 from a1_bringup.stack import ConfigError, node_key
+from a1_policy.saliency_node import DRAIN_LIMIT_S  # before the stand-ins replace ament_index_python
 
 PACKAGE = Path(__file__).resolve().parents[1]
 LAUNCH = PACKAGE / "launch/a1_stack.launch.py"
@@ -58,6 +59,7 @@ def _graph(launch_file, config: Path = CONFIG, **arguments: str) -> dict[str, di
             "namespace": stand_ins.perform(kwargs["namespace"], context),
             "remappings": [tuple(stand_ins.perform(part, context) for part in r) for r in kwargs["remappings"]],
             "parameters": parameters,
+            "sigterm_timeout": kwargs["sigterm_timeout"],
         }
     return nodes
 
@@ -92,6 +94,14 @@ def test_recording_makes_the_simulator_wait_for_the_recorder(launch_file, tmp_pa
     assert (sim_recording["wait_for_subscribers"], sim_recording["wait_for_recorder"]) == (2, True)
     assert recording["a1_policy"]["parameters"]["wait_for_recorder"] is True
     assert quiet["a1_estimator"]["parameters"]["wait_for_recorder"] is False
+
+
+def test_the_recorder_outlasts_the_nodes_launch_stops_with_it(launch_file, tmp_path):
+    """ros2 launch signals every node at once: the recorder records on while the live saliency node works off its
+    queue (at most DRAIN_LIMIT_S), and launch waits for it longer than that before sending SIGTERM."""
+    recorder = _graph(launch_file, record=str(tmp_path / "bag"), live_saliency="true")["a1_recorder"]
+    drain = recorder["parameters"]["stop_drain"]
+    assert DRAIN_LIMIT_S < drain < recorder["sigterm_timeout"] - 1.0
 
 
 def test_live_saliency_makes_the_simulator_wait_for_its_node(launch_file, tmp_path):
