@@ -213,14 +213,15 @@ def _terms_rows(run) -> list[dict[str, str]]:
 @pytest.mark.slow
 @pytest.mark.parametrize("recipe", ["paper", "crossq", "droq"])
 def test_a_short_run_of_each_recipe_from_scratch_raises_the_trots_return(tmp_path, recipe):
-    """End to end on the real task (trot, full state, 8000 steps, about a minute each idle): environment, replay,
+    """End to end on the real task (trot, full state, 8000 steps, one to three minutes each): environment, replay,
     updates and the exported policy together. The first two epochs act at random (the start steps); after six
     epochs of learning the episodes of the stochastic policy score well above them: at random the robot falls
-    within half a second, and a policy that stays up longer is paid for every step it does."""
-    ratio = {"updates_per_step": 2} if recipe == "droq" else {}  # DroQ's ratio, small for a minute
+    within half a second, and a policy that stays up longer is paid for every step it does. DroQ runs at one update
+    per step here, its critics' dropout and layer norm included (its ratio of 2 was the suite's slowest test, over
+    four minutes; the resume test below keeps that ratio)."""
     cfg = recipe_config(
         recipe, task="trot", states="full", seed=3, learner_threads=1, epoch_overlap=True, velocity_sigma=0.5,
-        **ratio,
+        **({"updates_per_step": 1} if recipe == "droq" else {}),
     )  # fmt: skip
     if recipe == "crossq":
         cfg = replace(cfg, sac=replace(cfg.sac, renorm_warmup=1000))
