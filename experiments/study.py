@@ -77,7 +77,10 @@ class RunSpec:
 
     @property
     def run_id(self) -> str:
-        digest = hashlib.sha1(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()[:10]
+        """What ran, not where: the policy's folder is left out (its content is `policy_digest`), so a checkout in
+        another place (a clone, a cluster's workers) finds the results it already has."""
+        identity = {k: v for k, v in asdict(self).items() if k != "policy"}
+        digest = hashlib.sha1(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:10]
         return f"{self.setting}__{self.scenario}__e{self.episode:02d}__{digest}"
 
     def to_dict(self) -> dict[str, Any]:

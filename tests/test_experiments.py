@@ -250,6 +250,20 @@ def test_graph_runs_lease_distinct_ros_domains():
         assert again == first  # released when the run ends
 
 
+def test_a_run_id_does_not_depend_on_where_the_checkout_lies(tmp_path):
+    """A clone elsewhere (CI's, a cluster's workers) names each run as this checkout does, so the results it has
+    are found, not run again."""
+    import shutil
+
+    ids = []
+    for place in ("here", "there/deeper"):
+        root = tmp_path / place
+        shutil.copytree(POLICY, root / "policies" / "p")
+        path = write_study(root / "study.yaml", settings=[{"name": "full", "policy": "policies/p"}])
+        ids.append([r.run_id for r in load_study(path, root=root).expand()])
+    assert ids[0] == ids[1]
+
+
 def test_a_retrained_policy_in_the_same_folder_is_a_new_run(tmp_path):
     import shutil
 
@@ -550,8 +564,8 @@ def test_a_committed_study_result_is_what_the_current_code_gives(scenario):
     import csv
 
     name = "scratch_trot_robustness"
-    # the row is found by what it ran, not by its run_id: the id hashes the policy's absolute path, so it differs
-    # between checkouts (CI clones elsewhere)
+    # the row is found by what it ran: rows committed before run ids left the policy's folder out carry ids that
+    # hashed the folder of the checkout that ran them
     with open(ROOT / "docs/reproduction/studies" / f"{name}.results.csv", newline="") as f:
         rows = {(row["setting"], row["scenario"], int(row["episode"])): row for row in csv.DictReader(f)}
     specs = load_study(ROOT / "studies" / f"{name}.yaml", root=ROOT).expand()
