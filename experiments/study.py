@@ -77,8 +77,9 @@ class RunSpec:
 
     @property
     def run_id(self) -> str:
-        """What ran, not where: the policy's folder is left out (its content is `policy_digest`), so a checkout in
-        another place (a clone, a cluster's workers) finds the results it already has."""
+        """What ran, not where: the policy's folder is left out (its content is `policy_digest`), so a checkout moved
+        or cloned elsewhere finds the results its output folder already has. (Workers still load the policy by
+        the driver's absolute path: a cluster needs the checkout at the same path on every machine.)"""
         identity = {k: v for k, v in asdict(self).items() if k != "policy"}
         digest = hashlib.sha1(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:10]
         return f"{self.setting}__{self.scenario}__e{self.episode:02d}__{digest}"

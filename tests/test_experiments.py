@@ -251,8 +251,8 @@ def test_graph_runs_lease_distinct_ros_domains():
 
 
 def test_a_run_id_does_not_depend_on_where_the_checkout_lies(tmp_path):
-    """A clone elsewhere (CI's, a cluster's workers) names each run as this checkout does, so the results it has
-    are found, not run again."""
+    """A checkout moved or cloned elsewhere (CI's) names each run as this one does, so the results its output
+    folder has are found, not run again."""
     import shutil
 
     ids = []
