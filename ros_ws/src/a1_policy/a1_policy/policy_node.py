@@ -312,8 +312,9 @@ class PolicyNode(Node):
         """Command the episode's last good targets as the answer to `step`, the refused step (unknown: the one
         after the last step seen). Before the episode's first good command: the pose measured at the hold's onset,
         once the estimator's settings and the recorder's wait allow any answer."""
-        if step is not None and self._last_step is not None and step <= self._last_step:
-            # a new episode (the simulator put the robot back): the last episode's command means nothing now
+        if step == 0 and self._last_step:
+            # a new episode's first step (the simulator put the robot back): the last episode's command means nothing
+            # now. Only step 0 says so: a late sample of an old step refused as stale is no new episode
             self._last_targets = self._last_step = self._hold_pose = None
         targets = self._last_targets
         if targets is None:

@@ -247,12 +247,13 @@ def _pose_feeder(tmp_path):
     _start_policy(procs, policy, "-p", "check_estimator:=false", "-p", "stale_periods:=1000.0")
     assert wait_for(lambda: (spin(0.05), pub.get_subscription_count() > 0)[1], 60), procs.log("policy")
 
-    def send(step: int, gravity, joints) -> None:
+    def send(step: int, gravity, joints, age: float = 0.0) -> None:
         names, sizes, values = ["gravity_vector"], [3], list(gravity)
         if joints is not None:
             names, sizes, values = [*names, "joint_position"], [3, 12], [*values, *joints]
         msg = FeedbackStates(step=step, names=names, sizes=sizes, values=[float(v) for v in values])
-        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(node.get_clock().now().nanoseconds, 10**9)
+        stamp = node.get_clock().now().nanoseconds - int(age * 1e9)
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 10**9)
         pub.publish(msg)
 
     def answer(step: int, seconds: float = 30.0):
@@ -277,7 +278,7 @@ def test_a_hold_answers_the_refused_step_and_before_a_good_command_keeps_the_mea
     """A hold answers the step it refuses, so a lockstep simulator goes on. Before any good command of an episode
     there is no last command to hold: the hold commands the joint angles measured at its onset (the message's
     joint_position), and a later fault repeats that pose; a new episode's refused first step gets its own measured
-    pose, not the last episode's command."""
+    pose, not the last episode's command, while a late sample of an old step is no new episode."""
     import rclpy
 
     procs, context, send, answer, _ = _pose_feeder(tmp_path)
@@ -299,7 +300,14 @@ def test_a_hold_answers_the_refused_step_and_before_a_good_command_keeps_the_mea
             assert held is not None and held.safe_hold, procs.log("policy")
             np.testing.assert_allclose(held.position, good.position, atol=1e-12)
         send(5, UPRIGHT, POSE)
-        assert answer(5) is not None, procs.log("policy")
+        last = answer(5)
+        assert last is not None, procs.log("policy")
+        send(3, UPRIGHT, POSE - 0.1, age=100.0)  # a late sample of an old step, refused as stale: no new episode
+        late = answer(3)
+        assert late is not None and late.safe_hold, procs.log("policy")
+        np.testing.assert_allclose(late.position, last.position, atol=1e-12)
+        send(6, UPRIGHT, POSE)
+        assert answer(6) is not None, procs.log("policy")
         restart = POSE - 0.1
         send(0, NAN_GRAVITY, restart)  # the simulator reset: a new episode whose first step is refused
         new_episode = answer(0)
