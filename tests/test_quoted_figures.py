@@ -1552,3 +1552,37 @@ def test_the_mirrored_trot_is_quoted_from_its_files_and_its_page():
     tracks = np.array(row["yaw_deg_each_second"])
     assert f"is {np.median(row['mirror_asymmetry_rad']):.3f} rad from its mirror" in prose
     assert f"{np.median(tracks[:, -1]):.1f} deg after 10 s, left from {10 - row['turning_right']} starts" in prose
+
+
+def test_the_irrelevant_information_page_is_its_summary_rendered_and_quotes_it():
+    from scripts import irrelevant_information as ii
+
+    folder = ROOT / "docs/irrelevant_information"
+    summary = json.loads((folder / "summary.json").read_text())
+    text = (folder / "README.md").read_text()
+    assert ii.render(summary) in text
+    assert summary["policy"] == ii.POLICY and list(summary["inputs"]) == list(ii.INPUT_SETS)
+    prose = " ".join(text.split())
+    full, foot, phase = (summary["inputs"][k] for k in ("irrelevant states + phase", "foot position", "phase"))
+    net, lin = full["network"], full["ridge"]
+    assert (
+        f"joint position at {net['joint_position']:.3f}, gravity vector at {net['gravity_vector']:.3f} and base "
+        f"linear velocity at {net['base_linear_velocity']:.3f} (network)" in prose
+    )
+    assert f"{lin['joint_position']:.3f}, {lin['gravity_vector']:.3f} and {lin['base_linear_velocity']:.3f}." in prose
+    assert (
+        f"joint position at {foot['network']['joint_position']:.3f} (linearly {foot['ridge']['joint_position']:.3f})"
+        in prose
+    )
+    p = phase["network"]
+    assert f"{p['joint_position']:.3f}, {p['gravity_vector']:.3f} and {p['base_linear_velocity']:.3f}." in prose
+    shares = [ii.beyond_phase(summary, "irrelevant states + phase", k) for k in summary["key_states"]]
+    assert "explains {:.1%} for joint position, {:.1%} for the gravity vector and {:.1%}".format(*shares) in prose
+    assert f"{summary['fit_samples']} control steps" in prose and f"({summary['score_samples']} steps)" in prose
+    # the irrelevant-state trot's figures, as the reproduction page gives them
+    page = json.loads((ROOT / "docs/reproduction/reproduction.json").read_text())
+    row = next(
+        r for r in page["rows"] if r["figure"] == "irrelevant-state forward velocity, trot" and r["family"] == "scratch"
+    )
+    share, speeds = row["project"].split(" (")[0], row["project"].split(" (")[1].split(" against ")[0]
+    assert f"walking at {speeds} m/s, {share} of the full state's speed" in prose and f"made {row['paper']}" in prose
