@@ -1586,3 +1586,61 @@ def test_the_irrelevant_information_page_is_its_summary_rendered_and_quotes_it()
     )
     share, speeds = row["project"].split(" (")[0], row["project"].split(" (")[1].split(" against ")[0]
     assert f"walking at {speeds} m/s, {share} of the full state's speed" in prose and f"made {row['paper']}" in prose
+
+
+def test_the_second_seed_of_the_initial_heading_trot_is_quoted_from_its_files():
+    folder = ROOT / "policies/scratch/trot_key_initial_full_critics_sigma05_s1"
+    result, steps, speeds, turns, snapshots = _staged_trot(folder)
+    config = json.loads((folder / "config.json").read_text())
+    assert (config["velocity_frame"], config["critic_states"], config["states"], config["seed"]) == (
+        "initial", "full", "key", 1,
+    )  # fmt: skip
+    report = json.loads((folder / "first_success.json").read_text())
+    first, met = report["first_success"], [s for s in snapshots if s["successes"] == s["episodes"]]
+    assert report["every_snapshot"] and report["met_by"] == len(met)
+    selection = json.loads((folder / "selection.json").read_text())
+    assert selection["split"] == "validation" and selection["selected"]["env_steps"] == steps == first["env_steps"]
+    k = round(first["env_steps"] / 1000)
+    family = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
+    assert f"its {k}k snapshot first made 10/10 ({first['wall_time_h']:.2f} h of the run's clock" in family
+    others = [s["successes"] for s in snapshots if s not in met]
+    assert f"{len(met)} of its {len(snapshots)} snapshots make 10/10" in family
+    assert f"the others {min(others)}-{max(others)}/10; the policy here is that {k}k snapshot" in family
+    assert f"makes {result['successes']}/{result['episodes']} ({min(speeds):.2f}-{max(speeds):.2f} m/s" in family
+    assert f"heading {min(turns):.1f}-{max(turns):.1f} deg off)" in family and result["successes"] == 10
+    training = " ".join((ROOT / "training/README.md").read_text().split())
+    assert (
+        f"first makes 10/10 with its snapshot at {first['env_steps']} steps, after {first['wall_time_h']:.2f} h"
+        in training
+    )
+    at = " and ".join(f"{round(s['env_steps'] / 1000)}k" for s in met)
+    assert f"{len(met)} of its {len(snapshots)} snapshots make 10/10 (at {at})" in training
+    swing = [s["successes"] for s in snapshots if s["env_steps"] >= 300_000]
+    quoted = (
+        f"{swing[0]}/10 at {round(snapshots[-len(swing)]['env_steps'] / 1000)}k, then "
+        + ", ".join(f"{n}/10" for n in swing[1:-1])
+        + f" and {swing[-1]}/10."
+    )
+    assert quoted in training
+    assert f"The staged policy is its {k}k snapshot" in training
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert (
+        f"(`trot_key_initial_full_critics_sigma05_s1`) met it too, first at {first['wall_time_h']:.2f} h, "
+        "but walks an arc" in readme
+    )
+    assert f"({min(speeds):.2f}-{max(speeds):.2f} m/s, heading {min(turns):.1f}-{max(turns):.1f} deg off)" in training
+    import numpy as np
+
+    heading = json.loads((ROOT / "docs/trot_heading/summary.json").read_text())["policies"]
+    for seed, name in ((1, "trot_key_initial_full_critics_sigma05_s1"), (0, "trot_key_initial_full_critics_sigma05")):
+        track = heading[f"policies/scratch/{name}"]
+        yaw10, rate = abs(np.median(np.array(track["yaw_deg_each_second"])[:, 9])), np.median(track["turn_rate_deg_s"])
+        if seed == 1:
+            assert f"its yaw is a median {yaw10:.1f} deg off its start heading after 10 s" in training
+            assert f"turning at a median {abs(rate):.1f} deg/s from 4 s on" in family
+        else:
+            assert f"where seed 0's is {yaw10:.1f} deg off and turns at {abs(rate):.1f} deg/s" in training
+            assert f"(seed 0: {yaw10:.1f} deg, {abs(rate):.1f} deg/s;" in family
+    # the wall time includes the pause for the test suite: the clock jumps by more than the steps take
+    hours = [s["wall_time_h"] for s in snapshots]
+    assert max(b - a for a, b in zip(hours, hours[1:], strict=False)) > 0.4
