@@ -1623,6 +1623,8 @@ def test_the_second_seed_of_the_initial_heading_trot_is_quoted_from_its_files():
     )
     assert quoted in training
     assert f"The staged policy is its {k}k snapshot" in training
+    stopped = round(int((folder / "log.csv").read_text().split()[-1].split(",")[0]) / 1000)
+    assert f"stopped at {stopped}k in session 25, resumable exactly" in family
     readme = " ".join((ROOT / "README.md").read_text().split())
     assert (
         f"(`trot_key_initial_full_critics_sigma05_s1`) met it too, first at {first['wall_time_h']:.2f} h, "
