@@ -42,7 +42,7 @@ INPUT_SETS = {
 FIT_EPISODES = 20  # validation starts
 SCORE_EPISODES = 10  # test starts (the held-out ones eval.json reports)
 RIDGE = 1e-3  # on standardised inputs
-NET = {"hidden": 256, "steps": 3000, "lr": 1e-3, "seed": 0}
+HIDDEN, STEPS, LR, NET_SEED = 256, 3000, 1e-3, 0  # the network read-out: width, full-batch Adam steps
 
 
 def episodes(controller: PolicyController, split: str, count: int) -> list[np.ndarray]:
@@ -68,16 +68,16 @@ def ridge(x: np.ndarray, y: np.ndarray, x_new: np.ndarray) -> np.ndarray:
 
 def network(x: np.ndarray, y: np.ndarray, x_new: np.ndarray) -> np.ndarray:
     """A 2-layer ReLU network on standardised inputs and outputs, full-batch Adam."""
-    torch.manual_seed(NET["seed"])
+    torch.manual_seed(NET_SEED)
     mu, sd = x.mean(0), x.std(0) + 1e-9
     ymu, ysd = y.mean(0), y.std(0) + 1e-9
     xs = torch.as_tensor((x - mu) / sd, dtype=torch.float32)
     ys = torch.as_tensor((y - ymu) / ysd, dtype=torch.float32)
-    h = NET["hidden"]
+    h = HIDDEN
     layers = [torch.nn.Linear(x.shape[1], h), torch.nn.ReLU(), torch.nn.Linear(h, h), torch.nn.ReLU()]
     net = torch.nn.Sequential(*layers, torch.nn.Linear(h, y.shape[1]))
-    opt = torch.optim.Adam(net.parameters(), lr=NET["lr"])
-    for _ in range(NET["steps"]):
+    opt = torch.optim.Adam(net.parameters(), lr=LR)
+    for _ in range(STEPS):
         opt.zero_grad()
         loss = torch.mean((net(xs) - ys) ** 2)
         loss.backward()
@@ -109,7 +109,7 @@ def summarize() -> dict:
         "score_samples": len(score),
         "key_states": list(KEY_STATES),
         "ridge_penalty": RIDGE,
-        "network": NET,
+        "network": {"hidden": HIDDEN, "steps": STEPS, "lr": LR, "seed": NET_SEED},
         "inputs": results,
     }
 
