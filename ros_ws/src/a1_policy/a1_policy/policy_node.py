@@ -318,8 +318,8 @@ class PolicyNode(Node):
             self._last_targets = self._last_step = self._hold_pose = None
         targets = self._last_targets
         if targets is None:
-            if self._hold_pose is None and self._measured_pose is not None:
-                self._hold_pose = cv.clamp_to_limits(self._measured_pose)
+            if self._hold_pose is None:  # (the encoder clamps every command to the joint limits)
+                self._hold_pose = self._measured_pose
             targets = self._hold_pose
         if step is None and self._last_seen_step is not None:
             step = self._last_seen_step + 1
