@@ -211,6 +211,11 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         dest="every",
         help="evaluate the snapshots after the first success too, and count those that meet the criterion",
     )
+    mean = sub.add_parser(
+        "average", help="average each run of consecutive snapshots' actors into RUN/averaged_K/ (a deviation)"
+    )
+    mean.add_argument("run", help="run folder")
+    mean.add_argument("--window", type=int, default=4, help="snapshots per average")
     sweep = sub.add_parser("sweep", help="many resumable runs (seeds, skills, layouts) from a sweep file")
     sweep.add_argument("file", type=Path, help="sweep YAML (see training/sweep.py)")
     sweep.add_argument("--backend", choices=BACKENDS, default=BACKENDS[0])
@@ -253,6 +258,16 @@ def main(argv: list[str] | None = None) -> None:
         torch.set_num_threads(1)
         try:
             evaluate_main(args.policy, args.out, args.episodes, args.random_drops)
+        except CheckpointError as err:
+            raise SystemExit(f"a1-train: {err}") from None
+        return
+    if args.command == "average":
+        from a1_core.checkpoint import CheckpointError
+
+        from training.average import average_run
+
+        try:
+            average_run(Path(args.run), args.window)
         except CheckpointError as err:
             raise SystemExit(f"a1-train: {err}") from None
         return
