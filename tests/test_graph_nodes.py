@@ -157,6 +157,62 @@ def test_watchdog_holds_when_the_estimator_stops(tmp_path):
     np.testing.assert_allclose(held[-1].position, normal[-1].position)  # holds the last command
 
 
+def test_a_reader_that_is_not_the_recorder_does_not_start_a_recorded_run(tmp_path):
+    """The waits for a recorder once counted subscribers: a `ros2 topic echo`, or a second recorder under another
+    name, matched first and stood in for it, so the lockstep run started and the bag missed its first steps. They
+    match the recorder by its node name (`recorder_node`)."""
+    import rclpy
+    from a1_msgs.msg import PolicyStep
+    from a1_ros import ros_io
+
+    policy = wobbly_policy(tmp_path / "policy")
+    env = ros_env(tmp_path)
+    procs = Procs(env, tmp_path / "logs")
+    bag = tmp_path / "bag"
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    recorder = None
+    try:
+        node = rclpy.create_node("a1_echo", context=context)  # a reader of the policy steps, as `ros2 topic echo`
+        seen: list[int] = []
+        node.create_subscription(PolicyStep, "/a1/policy_step", lambda m: seen.append(int(m.step)), ros_io.STREAM_QOS)
+        # a second recorder under another name takes every recorded topic, as the stack's recorder would
+        procs.start("decoy", recorder_cmd(tmp_path / "decoy_bag", node_name="a1_decoy_recorder"))
+        waits = ("-p", "use_sim_time:=true", "-p", "wait_for_recorder:=true")
+        procs.start("estimator", node_cmd("a1_policy.estimator_node", *waits))
+        procs.start("policy", node_cmd("a1_policy.policy_node", "-p", f"policy:={policy}", *waits))
+        sim_args = ("mode:=lockstep", "duration:=1.0", "wait_for_subscribers:=1", "wait_for_recorder:=true")
+        sim = procs.start(
+            "sim", node_cmd("a1_sim.sim_node", *[w for a in sim_args for w in ("-p", a)], "-p", "wait_timeout:=120.0")
+        )
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+
+        def spun(predicate) -> bool:
+            executor.spin_once(timeout_sec=0.05)
+            return bool(predicate())
+
+        # the graph is up: the policy offers its steps, the simulator its samples, the decoy takes the commands
+        up = lambda: (  # noqa: E731
+            node.count_publishers("/a1/policy_step")
+            and node.count_publishers("/a1/sensor_samples")
+            and node.count_subscribers("/a1/joint_targets") >= 2
+        )
+        ran = lambda: seen or sim.poll() is not None  # noqa: E731
+        assert wait_for(lambda: spun(lambda: up() or ran()), 60, period=0.0), procs.log("policy") + procs.log("sim")
+        assert not wait_for(lambda: spun(ran), 5.0, period=0.0), "ran without the recorder:\n" + procs.log("sim")
+        recorder = procs.start("recorder", recorder_cmd(bag))
+        assert sim.wait(timeout=120) == 0, procs.log("sim")
+        assert wait_for(lambda: spun(lambda: seen and seen[-1] == 25), 20, period=0.0), seen[-3:]
+        procs.stop(recorder)
+    finally:
+        procs.stop_all()
+        rclpy.try_shutdown(context=context)
+    messages, _ = read_messages(bag, {"/a1/policy_step"})
+    steps = sorted({deserialize(m).step for m in messages})
+    assert steps == list(range(26)), (steps[:3], len(steps), procs.log("recorder")[-1500:])
+
+
 def test_recorder_survives_sigkill_and_finalises_on_sigint(tmp_path):
     policy = wobbly_policy(tmp_path / "policy")
     env = ros_env(tmp_path)

@@ -35,7 +35,7 @@ TAKE_LAST_S = 0.2  # after the last publisher left: spinning on, to take what it
 
 
 class RecorderNode(Node):
-    NAME = "a1_recorder"
+    NAME = ros_io.NODE_NAMES["recorder"]
 
     def __init__(
         self, output: str | None = None, topics: list[str] | None = None, defaults: dict[str, Any] | None = None

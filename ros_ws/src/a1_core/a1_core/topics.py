@@ -28,6 +28,18 @@ TOPICS = {
 }
 
 
+# the stack's node names (relative, so they move with the namespace as the topics do); a node that waits for the
+# recorder or the live saliency node before its first output waits for a subscriber of that name, so a
+# `ros2 topic echo` that matched first does not stand in for it
+NODE_NAMES = {
+    "sim": "a1_sim",
+    "estimator": "a1_estimator",
+    "policy": "a1_policy",
+    "saliency": "a1_saliency_live",
+    "recorder": "a1_recorder",
+}
+
+
 TOPIC_TYPES = {
     "joint_states": "sensor_msgs/msg/JointState",
     "imu": "sensor_msgs/msg/Imu",

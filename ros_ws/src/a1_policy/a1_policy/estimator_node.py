@@ -37,7 +37,7 @@ PARAMETERS = ESTIMATOR_PARAMETERS
 
 
 class EstimatorNode(Node):
-    NAME = "a1_estimator"
+    NAME = ros_io.NODE_NAMES["estimator"]
 
     def __init__(self) -> None:
         super().__init__(self.NAME)
@@ -61,6 +61,7 @@ class EstimatorNode(Node):
         # the per-state topics are volatile and written only while subscribed: with a recorder expected, nothing
         # goes out before it has matched them all (or the deadline passed), so its bag misses no early step
         self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S if own["wait_for_recorder"] else None
+        self._recorder = ros_io.full_node_name(self, own["recorder_node"])  # by name: an echo is not the recorder
         self._published: list[FeedbackSample] = []  # the last sample's states, for re-sending
         self._published_data: list[bytes | None] = []  # and their serialised messages, once packed
         self._local: list[tuple[Callable[[str, FeedbackSample], None], Collection[str]]] = []
@@ -181,11 +182,17 @@ class EstimatorNode(Node):
         the wait ends with a warning."""
         if self._recorder_deadline is None:
             return True
-        if all(pub.get_subscription_count() >= 1 for pub in self.pubs.values()):
+        if all(
+            pub.get_subscription_count() >= 1 and self._recorder in ros_io.subscriber_names(self, pub.topic_name)
+            for pub in self.pubs.values()
+        ):
             self._recorder_deadline = None
             return True
         if time.monotonic() > self._recorder_deadline:
-            self.get_logger().warning(f"no recorder matched the per-state topics in {RECORDER_WAIT_S:g} s; running")
+            self.get_logger().warning(
+                f"{self._recorder} did not take every per-state topic in {RECORDER_WAIT_S:g} s; running "
+                "(recorder_node names the recorder waited for)"
+            )
             self._recorder_deadline = None
             return True
         return False

@@ -4,7 +4,7 @@ before any process starts (in a fraction of a second), and each node declares it
 from __future__ import annotations
 
 from a1_core.estimator import EstimatorConfig
-from a1_ros.node_params import Param, dataclass_params
+from a1_ros.node_params import PEER_PARAMETERS, Param, dataclass_params
 from a1_saliency.saliency import PATH_POINTS
 
 # the longest a node's first output waits for a recorder (or the live saliency node) to match; then it runs anyway,
@@ -32,6 +32,7 @@ POLICY_PARAMETERS = {
         "lockstep live saliency: answer the first step only once the saliency node takes this node's policy steps "
         "too (a1-stack sets it with --live-saliency), so its importance starts at step 0",
     ),
+    **PEER_PARAMETERS,
 }
 
 # besides the estimator settings (EstimatorConfig, which the policy's checkpoint owns)
@@ -47,6 +48,7 @@ ESTIMATOR_PARAMETERS = {
         "recording: send a step's states only once a recorder takes every per-state feedback topic (a1-stack sets "
         "it with --record; lockstep re-sends the sample meanwhile), so the bag's per-state topics start at step 0",
     ),
+    "recorder_node": PEER_PARAMETERS["recorder_node"],
 }
 
 
@@ -69,4 +71,5 @@ SALIENCY_PARAMETERS = {
         "recording: take policy steps only once a recorder takes a1/saliency (a1-stack sets it with --record); a "
         "policy that waits for this node then starts only when the importance of its first step reaches the bag",
     ),
+    "recorder_node": PEER_PARAMETERS["recorder_node"],
 }

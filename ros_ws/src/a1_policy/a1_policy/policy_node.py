@@ -55,7 +55,7 @@ class LayoutMismatchError(ValueError):
 
 
 class PolicyNode(Node):
-    NAME = "a1_policy"
+    NAME = ros_io.NODE_NAMES["policy"]
 
     def __init__(self, subscribe_feedback: bool = True) -> None:
         """`subscribe_feedback=False`: the feedback states come from an estimator in this process
@@ -103,6 +103,13 @@ class PolicyNode(Node):
         # readers of the policy steps to wait for: the recorder (which also takes the targets) and the saliency node
         self._step_readers = int(params["wait_for_recorder"]) + int(params["wait_for_saliency"])
         self._target_readers = 2 if params["wait_for_recorder"] else 1
+        # and by name, since a `ros2 topic echo` adds to the counts: the step readers, and the target reader
+        self._step_peers = [
+            ros_io.full_node_name(self, params[name])
+            for name, wanted in (("recorder_node", "wait_for_recorder"), ("saliency_node", "wait_for_saliency"))
+            if params[wanted]
+        ]
+        self._target_peers = self._step_peers[:1] if params["wait_for_recorder"] else []
         self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S if self._step_readers else None
         self.input_topic = self.resolve_topic_name(ros_io.TOPICS["feedback_states"])  # as logged: namespace included
         if subscribe_feedback:  # raw bytes, decoded without Python messages
@@ -283,13 +290,17 @@ class PolicyNode(Node):
         if deadline is None:
             return True
         steps, targets = self.pub_step.get_subscription_count(), self.pub_targets.get_subscription_count()
-        if steps >= self._step_readers and targets >= self._target_readers:
+        step_readers = ros_io.subscriber_names(self, ros_io.TOPICS["policy_step"])
+        target_readers = ros_io.subscriber_names(self, ros_io.TOPICS["joint_targets"])
+        missing = [name for name in self._step_peers if name not in step_readers]
+        missing += [name for name in self._target_peers if name not in target_readers and name not in missing]
+        if not missing and steps >= self._step_readers and targets >= self._target_readers:
             self._recorder_deadline = None
             return True
         if time.monotonic() > deadline:
             self.get_logger().warning(
-                f"{steps} of {self._step_readers} readers matched this node's policy steps in {RECORDER_WAIT_S:g} s"
-                " (a recorder, the live saliency node); running"
+                f"{', '.join(missing) or 'not every reader'} did not take this node's policy steps and targets in "
+                f"{RECORDER_WAIT_S:g} s; running (recorder_node and saliency_node name the nodes waited for)"
             )
             self._recorder_deadline = None
             return True

@@ -45,7 +45,7 @@ def step_importance(actor: Any, observation: np.ndarray, groups: sal.Groups, ste
 
 
 class SaliencyNode(Node):
-    NAME = "a1_saliency_live"
+    NAME = ros_io.NODE_NAMES["saliency"]
 
     def __init__(self) -> None:
         super().__init__(self.NAME)
@@ -67,6 +67,7 @@ class SaliencyNode(Node):
         self.pub = self.create_publisher(StateImportance, ros_io.TOPICS["saliency"], ros_io.STREAM_QOS)
         self.get_logger().info(f"live saliency of {params['policy']} on {ros_io.TOPICS['saliency']}")
         self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S
+        self._recorder = ros_io.full_node_name(self, params["recorder_node"])  # by name: an echo is not the recorder
         if params["wait_for_recorder"]:  # importance is volatile: what is sent before a recorder matched is lost
             # wall time: on sim time it would wait for a clock that only moves once the policy (waiting here) runs
             steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -79,10 +80,16 @@ class SaliencyNode(Node):
 
     def _subscribe_once_recorded(self) -> None:
         late = time.monotonic() > self._recorder_deadline
-        if self.pub.get_subscription_count() == 0 and not late:
+        recorded = self.pub.get_subscription_count() >= 1 and self._recorder in ros_io.subscriber_names(
+            self, ros_io.TOPICS["saliency"]
+        )
+        if not recorded and not late:
             return
-        if late:
-            self.get_logger().warning(f"no recorder matched {ros_io.TOPICS['saliency']} in {RECORDER_WAIT_S:g} s")
+        if late and not recorded:
+            self.get_logger().warning(
+                f"{self._recorder} did not take {ros_io.TOPICS['saliency']} in {RECORDER_WAIT_S:g} s "
+                "(recorder_node names the recorder waited for)"
+            )
         self.destroy_timer(self._waiting)
         self._subscribe()
 

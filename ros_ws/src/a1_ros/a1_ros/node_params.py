@@ -8,6 +8,7 @@ from dataclasses import dataclass, fields, is_dataclass
 from typing import Any
 
 from a1_core.settings import described
+from a1_core.topics import NODE_NAMES
 
 
 @dataclass(frozen=True)
@@ -17,6 +18,20 @@ class Param:
     read_only: bool = True  # read once at start: changing it later would not take effect, so it is refused
     low: float | None = None  # inclusive range for numbers (both or neither)
     high: float | None = None
+
+
+# which peers a node's first output waits for, by name: a count of subscribers let any `ros2 topic echo` stand in
+PEER_PARAMETERS = {
+    "recorder_node": Param(
+        NODE_NAMES["recorder"],
+        "the recorder that wait_for_recorder waits for, by node name (relative: in this node's namespace; "
+        "`ros2 bag record`'s is rosbag2_recorder)",
+    ),
+    "saliency_node": Param(
+        NODE_NAMES["saliency"],
+        "the live saliency node that wait_for_saliency waits for, by node name (relative: in this node's namespace)",
+    ),
+}
 
 
 def as_param(name: str, value: Any, owner: str = "read at start") -> Param:

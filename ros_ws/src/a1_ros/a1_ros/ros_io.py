@@ -14,7 +14,14 @@ import numpy as np
 from a1_core import convention as cv
 from a1_core.rotations import quat_to_matrix
 from a1_core.sensors import GroundTruth, RawSensors
-from a1_core.topics import LATCHED_TOPICS, SENSOR_TOPICS, TOPIC_TYPES, TOPICS, feedback_topic  # noqa: F401 - re-exported
+from a1_core.topics import (  # noqa: F401 - re-exported
+    LATCHED_TOPICS,
+    NODE_NAMES,
+    SENSOR_TOPICS,
+    TOPIC_TYPES,
+    TOPICS,
+    feedback_topic,
+)
 from a1_msgs.msg import FootContacts, GroundTruthFeet, JointTargets, PolicyStep
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Vector3
@@ -255,6 +262,29 @@ def log_fatal(node_name: str, text: str) -> None:
     reporter.get_logger().fatal(text)
     linger_for_rosout(reporter)
     reporter.destroy_node()
+
+
+def full_node_name(node: Node, name: str) -> str:
+    """`name` as a fully qualified node name: as given when absolute, else in `node`'s namespace (where the
+    stack's nodes run side by side)."""
+    if name.startswith("/"):
+        return name
+    return f"{node.get_namespace().rstrip('/')}/{name}"
+
+
+def _full_names(infos: Any) -> set[str]:
+    return {f"{info.node_namespace.rstrip('/')}/{info.node_name}" for info in infos}
+
+
+def subscriber_names(node: Node, topic: str) -> set[str]:
+    """The fully qualified names of the nodes subscribed to `topic` (resolved and remapped as `node` would): a wait
+    for a peer matches its name, not a count that any `ros2 topic echo` adds to."""
+    return _full_names(node.get_subscriptions_info_by_topic(topic))
+
+
+def publisher_names(node: Node, topic: str) -> set[str]:
+    """The fully qualified names of the nodes publishing `topic` (as `subscriber_names`)."""
+    return _full_names(node.get_publishers_info_by_topic(topic))
 
 
 def linger_for_rosout(node: Node) -> None:

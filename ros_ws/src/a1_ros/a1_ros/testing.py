@@ -46,9 +46,11 @@ def node_cmd(module: str, *ros_args: str) -> list[str]:
     return [sys.executable, "-u", "-m", module, "--ros-args", *ros_args]
 
 
-def recorder_cmd(bag: Path, topics: list[str] | None = None, *params: str) -> list[str]:
-    """The recorder node writing BAG, of `topics` (default: the whole stack), with further `name:=value` params."""
-    args = ["-p", f"output:={bag}"]
+def recorder_cmd(bag: Path, topics: list[str] | None = None, *params: str, node_name: str = "") -> list[str]:
+    """The recorder node writing BAG, of `topics` (default: the whole stack), with further `name:=value` params
+    (and under another node name than the stack's recorder, given `node_name`)."""
+    args = ["-r", f"__node:={node_name}"] if node_name else []
+    args += ["-p", f"output:={bag}"]
     if topics:
         args += ["-p", f"topics:=[{','.join(topics)}]"]
     for param in params:

@@ -45,7 +45,7 @@ from a1_sim.simulator import A1_URDF, A1Simulator
 
 
 class SimNode(Node):
-    NAME = "a1_sim"
+    NAME = ros_io.NODE_NAMES["sim"]
 
     def __init__(self) -> None:
         super().__init__(self.NAME)
@@ -83,6 +83,8 @@ class SimNode(Node):
         self.wait_for_subscribers = int(params["wait_for_subscribers"])
         self.wait_for_recorder = bool(params["wait_for_recorder"])
         self.wait_for_saliency = bool(params["wait_for_saliency"])
+        self.recorder = ros_io.full_node_name(self, params["recorder_node"])
+        self.saliency = ros_io.full_node_name(self, params["saliency_node"])
         self.wait_timeout = params["wait_timeout"]
         self.duration = params["duration"]
         self.resend_period = params["resend_period"]
@@ -288,22 +290,23 @@ class SimNode(Node):
                 self.pub_samples.get_subscription_count() >= self.wait_for_subscribers
                 and self.count_publishers(ros_io.TOPICS["joint_targets"]) > 0
             )
-            if ready and self.wait_for_recorder:
-                ready = (
-                    self.pub_gt_feet.get_subscription_count() >= 1
-                    and self.count_subscribers(ros_io.TOPICS["joint_targets"]) >= 2
+            if ready and self.wait_for_recorder:  # by name: a `ros2 topic echo` matched first is not the recorder
+                ready = all(
+                    self.recorder in ros_io.subscriber_names(self, ros_io.TOPICS[topic])
+                    for topic in ("ground_truth_feet", "joint_targets", "policy_step")
                 )
             # a live saliency node loads torch and the policy: slower to start than a short lockstep run lasts
-            step_readers = int(self.wait_for_recorder) + int(self.wait_for_saliency)
-            if ready and step_readers:
-                ready = self.count_subscribers(ros_io.TOPICS["policy_step"]) >= step_readers
             if ready and self.wait_for_saliency:
-                ready = self.count_publishers(ros_io.TOPICS["saliency"]) >= 1
+                ready = self.saliency in ros_io.subscriber_names(
+                    self, ros_io.TOPICS["policy_step"]
+                ) and self.saliency in ros_io.publisher_names(self, ros_io.TOPICS["saliency"])
             if ready:
                 time.sleep(0.5)  # what this node sees matched, the other peers match moments later
                 return
             time.sleep(0.05)
-        self.get_logger().warning(f"started without the expected subscribers after {self.wait_timeout:g} s")
+        peers = [self.recorder] * self.wait_for_recorder + [self.saliency] * self.wait_for_saliency
+        named = f" (waited for {', '.join(peers)}: recorder_node and saliency_node name them)" if peers else ""
+        self.get_logger().warning(f"started without the expected subscribers after {self.wait_timeout:g} s{named}")
 
     def run_lockstep(self) -> None:
         self.wait_for_graph()

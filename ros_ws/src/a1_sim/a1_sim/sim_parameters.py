@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from a1_core.contact import ContactModel
 from a1_core.poses import InitialPose
-from a1_ros.node_params import Param, dataclass_params
+from a1_ros.node_params import PEER_PARAMETERS, Param, dataclass_params
 
 from a1_sim.config import SimConfig
 
@@ -32,6 +32,7 @@ PARAMETERS = {  # the node's own parameters (the simulator's are "sim.*", the st
         False, "also wait until a live saliency node takes the policy steps and offers a1/saliency"
     ),
     "wait_timeout": Param(10.0, "seconds to wait for them before starting anyway", low=0.0, high=3600.0),
+    **PEER_PARAMETERS,
 }
 INITIAL_POSE_PARAMETERS = {  # the start pose a parameter file may set (x and y stay at the origin)
     name: param
