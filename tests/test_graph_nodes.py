@@ -204,6 +204,7 @@ def test_a_reader_that_is_not_the_recorder_does_not_start_a_recorded_run(tmp_pat
         recorder = procs.start("recorder", recorder_cmd(bag))
         assert sim.wait(timeout=120) == 0, procs.log("sim")
         assert wait_for(lambda: spun(lambda: seen and seen[-1] == 25), 20, period=0.0), seen[-3:]
+        spun(lambda: time.sleep(0.5))  # what the echo has, the recorder's queue may still hold
         procs.stop(recorder)
     finally:
         procs.stop_all()

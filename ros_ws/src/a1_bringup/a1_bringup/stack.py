@@ -24,15 +24,19 @@ from pathlib import Path
 import yaml
 from a1_core.arg_types import non_negative_float
 from a1_core.nested import flatten
+from a1_core.topics import NODE_NAMES
 from a1_sim import sim_parameters
 from a1_sim.config import SCENARIOS, SimConfig
 
+# the nodes' names, as their parameter files key them (one table: a1_core.topics)
+SIM, ESTIMATOR, POLICY = NODE_NAMES["sim"], NODE_NAMES["estimator"], NODE_NAMES["policy"]
+SALIENCY, RECORDER = NODE_NAMES["saliency"], NODE_NAMES["recorder"]
 NODES = {  # parameter-file key -> python module of the node
-    "a1_recorder": "a1_bag_transport.recorder_node",
-    "a1_saliency_live": "a1_policy.saliency_node",
-    "a1_estimator": "a1_policy.estimator_node",
-    "a1_policy": "a1_policy.policy_node",
-    "a1_sim": "a1_sim.sim_node",
+    RECORDER: "a1_bag_transport.recorder_node",
+    SALIENCY: "a1_policy.saliency_node",
+    ESTIMATOR: "a1_policy.estimator_node",
+    POLICY: "a1_policy.policy_node",
+    SIM: "a1_sim.sim_node",
 }
 COMPOSED = "a1_policy.control_node"  # --compose: the estimator and the policy in one process
 
@@ -61,11 +65,11 @@ def known_parameters() -> dict[str, set[str]]:
     from a1_policy import node_parameters as nodes  # the tables alone: no rclpy, no torch
 
     return {
-        "a1_sim": sim_parameters.known_parameters(),
-        "a1_estimator": nodes.estimator_parameters(),
-        "a1_policy": set(nodes.POLICY_PARAMETERS),
-        "a1_recorder": set(recorder_params.PARAMETERS),
-        "a1_saliency_live": set(nodes.SALIENCY_PARAMETERS),
+        SIM: sim_parameters.known_parameters(),
+        ESTIMATOR: nodes.estimator_parameters(),
+        POLICY: set(nodes.POLICY_PARAMETERS),
+        RECORDER: set(recorder_params.PARAMETERS),
+        SALIENCY: set(nodes.SALIENCY_PARAMETERS),
     }
 
 
@@ -144,9 +148,9 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
         raise ConfigError(f"--duration {args.duration:g} must be a positive number of simulated seconds")
     if args.record and Path(args.record).exists():
         raise ConfigError(f"--record {args.record} already exists; choose a new bag folder or remove it")
-    for key in ("a1_sim", "a1_estimator", "a1_policy"):
+    for key in (SIM, ESTIMATOR, POLICY):
         config.setdefault(key, {}).setdefault("ros__parameters", {})
-    sim = config["a1_sim"]["ros__parameters"]
+    sim = config[SIM]["ros__parameters"]
     if args.mode:
         sim["mode"] = args.mode
     if args.duration is not None:
@@ -156,7 +160,7 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
     if args.seed is not None:
         sim.setdefault("sim", {})["seed"] = int(args.seed)
     sim_config = validate_sim(sim, path)
-    policy = config["a1_policy"]["ros__parameters"]
+    policy = config[POLICY]["ros__parameters"]
     if args.policy:
         policy["policy"] = str(args.policy)
     if not policy.get("policy"):
@@ -166,17 +170,15 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
         candidates = [Path.cwd() / policy_dir, path.parent / policy_dir]
         policy_dir = next((c for c in candidates if c.exists()), candidates[0])
     policy["policy"] = str(policy_dir.resolve())
-    config.setdefault("a1_estimator", {}).setdefault("ros__parameters", {})
-    configure_estimator_from_policy(config["a1_estimator"]["ros__parameters"], policy_dir, path)
-    check_control_rate(sim_config, config["a1_estimator"]["ros__parameters"]["control_rate_hz"], policy_dir, path)
+    config.setdefault(ESTIMATOR, {}).setdefault("ros__parameters", {})
+    configure_estimator_from_policy(config[ESTIMATOR]["ros__parameters"], policy_dir, path)
+    check_control_rate(sim_config, config[ESTIMATOR]["ros__parameters"]["control_rate_hz"], policy_dir, path)
     if args.live_saliency:
-        config.setdefault("a1_saliency_live", {}).setdefault("ros__parameters", {})["policy"] = policy["policy"]
+        config.setdefault(SALIENCY, {}).setdefault("ros__parameters", {})["policy"] = policy["policy"]
     if args.record:
-        config.setdefault("a1_recorder", {}).setdefault("ros__parameters", {})["output"] = str(
-            Path(args.record).resolve()
-        )
+        config.setdefault(RECORDER, {}).setdefault("ros__parameters", {})["output"] = str(Path(args.record).resolve())
     else:
-        config.pop("a1_recorder", None)
+        config.pop(RECORDER, None)
     return config
 
 
@@ -299,20 +301,20 @@ def run(args: argparse.Namespace) -> int:
 
     namespace = _namespace(args.namespace)
     config = load_config(Path(args.config), args)
-    sim = config["a1_sim"]["ros__parameters"]
+    sim = config[SIM]["ros__parameters"]
     duration = float(sim.get("duration", 0.0))
     log_dir = Path(args.log_dir or tempfile.mkdtemp(prefix="a1_stack_"))
     log_dir.mkdir(parents=True, exist_ok=True)
-    recording, live_saliency = "a1_recorder" in config, "a1_saliency_live" in config
+    recording, live_saliency = RECORDER in config, SALIENCY in config
     sim.setdefault("wait_for_subscribers", 1 + recording)  # the estimator, and the recorder when recording
     sim.setdefault("wait_for_recorder", recording)
     sim.setdefault("wait_for_saliency", live_saliency)
-    config["a1_policy"]["ros__parameters"].setdefault("wait_for_saliency", live_saliency)
+    config[POLICY]["ros__parameters"].setdefault("wait_for_saliency", live_saliency)
     if recording:  # their first outputs wait for the recorder to match their publishers
-        config["a1_policy"]["ros__parameters"].setdefault("wait_for_recorder", True)
-        config.setdefault("a1_estimator", {}).setdefault("ros__parameters", {}).setdefault("wait_for_recorder", True)
+        config[POLICY]["ros__parameters"].setdefault("wait_for_recorder", True)
+        config.setdefault(ESTIMATOR, {}).setdefault("ros__parameters", {}).setdefault("wait_for_recorder", True)
         if live_saliency:
-            config["a1_saliency_live"]["ros__parameters"].setdefault("wait_for_recorder", True)
+            config[SALIENCY]["ros__parameters"].setdefault("wait_for_recorder", True)
     params_file = log_dir / "params.yaml"
     # /**/ keys: the file configures the nodes in whatever namespace they run
     params_file.write_text(yaml.safe_dump({WILDCARD + k: v for k, v in config.items()}, sort_keys=False))
@@ -329,12 +331,12 @@ def run(args: argparse.Namespace) -> int:
     code = 0
     try:
         for name, module in NODES.items():
-            if name not in config or (args.compose and name == "a1_policy"):
+            if name not in config or (args.compose and name == POLICY):
                 continue
-            if args.compose and name == "a1_estimator":
+            if args.compose and name == ESTIMATOR:
                 name, module = "a1_control", COMPOSED
 
-            if name == "a1_sim":
+            if name == SIM:
                 time.sleep(args.startup_wait)  # let the other nodes subscribe before the first sample
             children.append(start(name, module, params_file, log_dir, namespace))
         sim_child = children[-1]
@@ -369,7 +371,7 @@ def run(args: argparse.Namespace) -> int:
             code = code or 130
     finally:
         # downstream last: the saliency node works off the policy steps it has, then the recorder takes it all
-        last = ("a1_saliency_live", "a1_recorder")
+        last = (SALIENCY, RECORDER)
         stop([c for c in children if c.name not in last])
         for name in last:
             stop([c for c in children if c.name == name])

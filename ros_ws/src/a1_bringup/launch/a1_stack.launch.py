@@ -12,6 +12,7 @@ from pathlib import Path
 
 import yaml
 from a1_bringup.stack import check_control_rate, configure_estimator_from_policy, node_key, validate_sim
+from a1_core.topics import NODE_NAMES
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
@@ -30,11 +31,11 @@ def _estimator_settings(context) -> dict:
     contradicts them stops the launch with both values named."""
     config_path = Path(LaunchConfiguration("config").perform(context))
     nodes = {node_key(k): v for k, v in (yaml.safe_load(config_path.read_text()) or {}).items()}
-    params = nodes.get("a1_estimator", {}).get("ros__parameters", {})
+    params = nodes.get(NODE_NAMES["estimator"], {}).get("ros__parameters", {})
     params = dict(params)
     policy_dir = Path(LaunchConfiguration("policy").perform(context)).expanduser().resolve()
     configure_estimator_from_policy(params, policy_dir, config_path)
-    sim = validate_sim(nodes.get("a1_sim", {}).get("ros__parameters", {}), config_path)
+    sim = validate_sim(nodes.get(NODE_NAMES["sim"], {}).get("ros__parameters", {}), config_path)
     check_control_rate(sim, params["control_rate_hz"], policy_dir, config_path)
     return {k: v for k, v in params.items() if k != "use_sim_time"}
 
@@ -54,14 +55,14 @@ def _control_nodes(context):
         _graph_node(
             package="a1_policy",
             executable="estimator_node",
-            name="a1_estimator",
+            name=NODE_NAMES["estimator"],
             parameters=[config, settings, {"wait_for_recorder": recording}],
             condition=UnlessCondition(compose),
         ),
         _graph_node(
             package="a1_policy",
             executable="policy_node",
-            name="a1_policy",
+            name=NODE_NAMES["policy"],
             parameters=[config, policy_params],
             condition=UnlessCondition(compose),
         ),
@@ -107,7 +108,7 @@ def generate_launch_description() -> LaunchDescription:
     sim = _graph_node(
         package="a1_sim",
         executable="sim_node",
-        name="a1_sim",
+        name=NODE_NAMES["sim"],
         parameters=[config, waits],
     )
     return LaunchDescription(
@@ -129,14 +130,14 @@ def generate_launch_description() -> LaunchDescription:
             _graph_node(
                 package="a1_policy",
                 executable="saliency_node",
-                name="a1_saliency_live",
+                name=NODE_NAMES["saliency"],
                 parameters=[config, {"policy": LaunchConfiguration("policy"), "wait_for_recorder": recording}],
                 condition=IfCondition(LaunchConfiguration("live_saliency")),
             ),
             _graph_node(
                 package="a1_bag_transport",
                 executable="recorder_node",
-                name="a1_recorder",
+                name=NODE_NAMES["recorder"],
                 # launch signals every node at once: the recorder records on while the others finish (the live
                 # saliency node works off its queue for up to 4 s), and gets longer than launch's usual 5 s
                 # before SIGTERM, so that closing the bag comes after the drain

@@ -290,10 +290,9 @@ class PolicyNode(Node):
         if deadline is None:
             return True
         steps, targets = self.pub_step.get_subscription_count(), self.pub_targets.get_subscription_count()
-        step_readers = ros_io.subscriber_names(self, ros_io.TOPICS["policy_step"])
-        target_readers = ros_io.subscriber_names(self, ros_io.TOPICS["joint_targets"])
-        missing = [name for name in self._step_peers if name not in step_readers]
-        missing += [name for name in self._target_peers if name not in target_readers and name not in missing]
+        missing = ros_io.peers_not_taking(self, self.pub_step, ros_io.TOPICS["policy_step"], self._step_peers)
+        for name in ros_io.peers_not_taking(self, self.pub_targets, ros_io.TOPICS["joint_targets"], self._target_peers):
+            missing += [name] if name not in missing else []
         if not missing and steps >= self._step_readers and targets >= self._target_readers:
             self._recorder_deadline = None
             return True

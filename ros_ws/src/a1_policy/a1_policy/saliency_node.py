@@ -80,8 +80,8 @@ class SaliencyNode(Node):
 
     def _subscribe_once_recorded(self) -> None:
         late = time.monotonic() > self._recorder_deadline
-        recorded = self.pub.get_subscription_count() >= 1 and self._recorder in ros_io.subscriber_names(
-            self, ros_io.TOPICS["saliency"]
+        recorded = self.pub.get_subscription_count() >= 1 and not ros_io.peers_not_taking(
+            self, self.pub, ros_io.TOPICS["saliency"], [self._recorder]
         )
         if not recorded and not late:
             return

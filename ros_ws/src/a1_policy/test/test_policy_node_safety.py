@@ -195,11 +195,13 @@ def test_a_policy_fed_by_an_estimator_with_other_settings_stops_naming_both(tmp_
 
 
 def test_with_a_recorder_expected_the_first_answer_waits_until_one_listens(tmp_path):
-    """Lockstep recording: policy steps are volatile, so the node answers step 0 only once a recorder has matched
-    its policy steps and targets (a graph-wide count would let the first steps out before the bag listens)."""
+    """Lockstep recording: policy steps are volatile, so the node answers step 0 only once the recorder has matched
+    its policy steps and targets (a graph-wide count would let the first steps out before the bag listens), and the
+    recorder by its node name: a `ros2 topic echo` of both topics, matched first, once stood in for it."""
     import rclpy
     from a1_msgs.msg import FeedbackStates, JointTargets, PolicyStep
     from a1_ros import ros_io
+    from rclpy.executors import SingleThreadedExecutor
 
     policy = wobbly_policy(tmp_path / "policy", GRAVITY_LAYOUT)
     env = ros_env(tmp_path)
@@ -221,15 +223,26 @@ def test_with_a_recorder_expected_the_first_answer_waits_until_one_listens(tmp_p
         for _ in range(15):  # 3 s: matched to the feeder, no recorder yet
             send()
         assert not answers, procs.log("policy")
-        # a recorder comes: it takes the policy steps and the targets
-        node.create_subscription(PolicyStep, "/a1/policy_step", steps.append, ros_io.STREAM_QOS)
-        node.create_subscription(JointTargets, "/a1/joint_targets", lambda m: None, ros_io.COMMAND_QOS)
-        deadline = time.monotonic() + 60
+        # an echo of both topics under another name: the counts are met, but it is not the recorder
+        echo = rclpy.create_node("a1_echo", context=context)
+        echo.create_subscription(PolicyStep, "/a1/policy_step", lambda m: None, ros_io.STREAM_QOS)
+        echo.create_subscription(JointTargets, "/a1/joint_targets", lambda m: None, ros_io.COMMAND_QOS)
+        for _ in range(15):
+            send()
+        assert not answers, "answered with only an echo listening:\n" + procs.log("policy")
+        # the recorder comes: it takes the policy steps and the targets
+        recorder = rclpy.create_node("a1_recorder", context=context)
+        recorder.create_subscription(PolicyStep, "/a1/policy_step", steps.append, ros_io.STREAM_QOS)
+        recorder.create_subscription(JointTargets, "/a1/joint_targets", lambda m: None, ros_io.COMMAND_QOS)
+        deadline = time.monotonic() + 30
         while not answers and time.monotonic() < deadline:
             send()
         assert answers and answers[0].step == 0 and not answers[0].safe_hold, procs.log("policy")
-        spin(0.5)
-        assert [s.step for s in steps][:1] == [0]  # the recorder has step 0
+        assert "did not take" not in procs.log("policy")  # answered for the recorder, not at the wait's deadline
+        reader = SingleThreadedExecutor(context=context)
+        reader.add_node(recorder)
+        assert wait_for(lambda: (reader.spin_once(timeout_sec=0.05), steps)[1], 10)
+        assert steps[0].step == 0  # the recorder has step 0
     finally:
         procs.stop_all()
         rclpy.try_shutdown(context=context)

@@ -25,7 +25,7 @@ PEER_PARAMETERS = {
     "recorder_node": Param(
         NODE_NAMES["recorder"],
         "the recorder that wait_for_recorder waits for, by node name (relative: in this node's namespace; "
-        "`ros2 bag record`'s is rosbag2_recorder)",
+        "`ros2 bag record`'s is rosbag2_recorder, so give that to every node that waits for it)",
     ),
     "saliency_node": Param(
         NODE_NAMES["saliency"],

@@ -267,6 +267,8 @@ def log_fatal(node_name: str, text: str) -> None:
 def full_node_name(node: Node, name: str) -> str:
     """`name` as a fully qualified node name: as given when absolute, else in `node`'s namespace (where the
     stack's nodes run side by side)."""
+    if not name.strip("/"):
+        raise ValueError(f"a peer's node name is {name!r}; give the node's name (recorder_node, saliency_node)")
     if name.startswith("/"):
         return name
     return f"{node.get_namespace().rstrip('/')}/{name}"
@@ -285,6 +287,36 @@ def subscriber_names(node: Node, topic: str) -> set[str]:
 def publisher_names(node: Node, topic: str) -> set[str]:
     """The fully qualified names of the nodes publishing `topic` (as `subscriber_names`)."""
     return _full_names(node.get_publishers_info_by_topic(topic))
+
+
+def _can_match(offered: Any, requested: Any) -> bool:
+    """Whether a subscription that requests `requested` can match a publisher offering `offered`, on the two policies
+    the stack sets (reliability, durability). Not rclpy's qos_check_compatible: the graph reports a subscription's
+    unset deadline and liveliness lease as Infinite, which that check reads as set and calls an error."""
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+
+    if requested.reliability == ReliabilityPolicy.RELIABLE and offered.reliability == ReliabilityPolicy.BEST_EFFORT:
+        return False
+    return not (
+        requested.durability == DurabilityPolicy.TRANSIENT_LOCAL and offered.durability == DurabilityPolicy.VOLATILE
+    )
+
+
+def peers_not_taking(node: Node, publisher: Any, topic: str, peers: list[str]) -> list[str]:
+    """Which of `peers` (full node names) do not yet take what `publisher` sends on `topic` (its unresolved name):
+    a peer takes it once the graph lists it among the topic's subscribers whose QoS can match the publisher's, and
+    the publisher has matched as many subscriptions as the graph lists such (the graph learns of a reader a moment
+    before or after the publisher matches it; one that can never match is not waited for)."""
+    compatible = [
+        info
+        for info in node.get_subscriptions_info_by_topic(topic)
+        if _can_match(publisher.qos_profile, info.qos_profile)
+    ]
+    names = _full_names(compatible)
+    missing = [peer for peer in peers if peer not in names]
+    if not missing and publisher.get_subscription_count() < len(compatible):
+        return list(peers)  # all listed, not all matched yet
+    return missing
 
 
 def linger_for_rosout(node: Node) -> None:

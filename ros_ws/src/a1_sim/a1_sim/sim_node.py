@@ -291,9 +291,11 @@ class SimNode(Node):
                 and self.count_publishers(ros_io.TOPICS["joint_targets"]) > 0
             )
             if ready and self.wait_for_recorder:  # by name: a `ros2 topic echo` matched first is not the recorder
-                ready = all(
+                ready = not ros_io.peers_not_taking(
+                    self, self.pub_gt_feet, ros_io.TOPICS["ground_truth_feet"], [self.recorder]
+                ) and all(  # the policy node waits for its own outputs' matches; here the graph says enough
                     self.recorder in ros_io.subscriber_names(self, ros_io.TOPICS[topic])
-                    for topic in ("ground_truth_feet", "joint_targets", "policy_step")
+                    for topic in ("joint_targets", "policy_step")
                 )
             # a live saliency node loads torch and the policy: slower to start than a short lockstep run lasts
             if ready and self.wait_for_saliency:
