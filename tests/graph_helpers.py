@@ -9,11 +9,12 @@ from pathlib import Path
 
 import numpy as np
 from a1_core.testing import wobbly_policy
-from a1_ros.testing import Procs, node_cmd, recorder_cmd, ros_env, ros_in_this_process, wait_for
+from a1_ros.testing import Procs, node_cmd, rclpy_context, recorder_cmd, ros_env, ros_in_this_process, wait_for
 
 __all__ = [
     "Procs",
     "node_cmd",
+    "rclpy_context",
     "recorder_cmd",
     "ros_env",
     "ros_in_this_process",

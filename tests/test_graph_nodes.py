@@ -13,6 +13,7 @@ from graph_helpers import (
     LOCKSTEP_CONFIG,
     Procs,
     node_cmd,
+    rclpy_context,
     recorder_cmd,
     ros_env,
     stack_run,
@@ -169,8 +170,7 @@ def test_a_reader_that_is_not_the_recorder_does_not_start_a_recorded_run(tmp_pat
     env = ros_env(tmp_path)
     procs = Procs(env, tmp_path / "logs")
     bag = tmp_path / "bag"
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    context = rclpy_context(env)
     recorder = None
     try:
         node = rclpy.create_node("a1_echo", context=context)  # a reader of the policy steps, as `ros2 topic echo`
@@ -318,8 +318,7 @@ def test_reset_service_starts_a_new_episode(tmp_path):
     env = ros_env(tmp_path)
     procs = Procs(env, tmp_path / "logs")
     bag = tmp_path / "bag"
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    context = rclpy_context(env)
     try:
         recorder = procs.start(
             "recorder",
@@ -420,8 +419,7 @@ def test_estimator_holds_odometry_from_a_slower_unsynchronised_source(tmp_path):
 
     env = ros_env(tmp_path)
     procs = Procs(env, tmp_path / "logs")
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    context = rclpy_context(env)
     received: list[FeedbackState] = []
     try:
         procs.start("estimator", node_cmd("a1_policy.estimator_node"))

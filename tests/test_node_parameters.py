@@ -8,7 +8,7 @@ import time
 import pytest
 from a1_core.layouts import Layout
 
-from tests.graph_helpers import Procs, node_cmd, ros_env, wait_for, wobbly_policy
+from tests.graph_helpers import Procs, node_cmd, rclpy_context, ros_env, wait_for, wobbly_policy
 
 pytestmark = pytest.mark.slow
 UNBOUNDED = {"sim.seed"}  # numbers with no range that means anything
@@ -22,8 +22,7 @@ def test_parameters_are_described_read_only_where_read_at_start_and_ranged(tmp_p
     policy = wobbly_policy(tmp_path / "policy", Layout(("gravity_vector",), False))
     env = ros_env(tmp_path)
     procs = Procs(env, tmp_path / "logs")
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    context = rclpy_context(env)
     try:
         procs.start("policy", node_cmd("a1_policy.policy_node", "-p", f"policy:={policy}"))
         procs.start("estimator", node_cmd("a1_policy.estimator_node"))

@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from tests.graph_helpers import node_cmd, ros_env
+from tests.graph_helpers import node_cmd, rclpy_context, ros_env
 
 pytestmark = pytest.mark.slow  # DDS processes
 
@@ -29,8 +29,7 @@ def test_a_refused_node_logs_its_reason_on_rosout(tmp_path, module, args, name, 
 
     env = ros_env(tmp_path)
     logs: list = []
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    context = rclpy_context(env)
     node = rclpy.create_node("rosout_reader", context=context)
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     node.create_subscription(Log, "/rosout", logs.append, qos)

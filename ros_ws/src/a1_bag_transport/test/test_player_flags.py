@@ -12,7 +12,7 @@ import pytest
 import yaml
 from a1_bag.bagfile import BagWriter, qos_profile
 from a1_msgs.msg import JointTargets
-from a1_ros.testing import Procs, node_cmd, ros_env, wait_for
+from a1_ros.testing import Procs, node_cmd, rclpy_context, ros_env, wait_for
 from rclpy.serialization import serialize_message
 
 pytestmark = pytest.mark.slow
@@ -47,8 +47,7 @@ def _listen(env, topic: str, received: list):
     import rclpy
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    context = rclpy_context(env)
     node = rclpy.create_node("listener", context=context)
     node.create_subscription(
         JointTargets, topic, received.append, QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
@@ -151,8 +150,7 @@ def test_the_clock_ticks_at_its_rate_in_wall_time_with_the_bag_time(tmp_path):
     bag = _bag(tmp_path / "bag")
     env = ros_env(tmp_path)
     ticks: list = []
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    context = rclpy_context(env)
     node = rclpy.create_node("clock_listener", context=context)
     node.create_subscription(Clock, "/clock", ticks.append, 100)
     executor = rclpy.executors.SingleThreadedExecutor(context=context)

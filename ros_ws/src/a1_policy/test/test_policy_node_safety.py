@@ -12,7 +12,7 @@ import pytest
 from a1_core import convention as cv
 from a1_core.layouts import Layout
 from a1_core.testing import wobbly_policy
-from a1_ros.testing import Procs, node_cmd, ros_env, wait_for
+from a1_ros.testing import Procs, node_cmd, rclpy_context, ros_env, wait_for
 from safetensors.torch import load_file, save_file
 
 pytestmark = pytest.mark.slow
@@ -67,8 +67,7 @@ def _feeder(env: dict[str, str], received: list):
     from a1_ros import ros_io
     from rclpy.executors import SingleThreadedExecutor
 
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    context = rclpy_context(env)
     node = rclpy.create_node("feeder", context=context)
     pub = node.create_publisher(FeedbackStates, "/a1/feedback_states", ros_io.STATE_QOS)
     node.create_subscription(JointTargets, "/a1/joint_targets", received.append, ros_io.COMMAND_QOS)

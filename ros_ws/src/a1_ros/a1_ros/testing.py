@@ -13,6 +13,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 
 @contextlib.contextmanager
@@ -30,6 +31,16 @@ def ros_in_this_process(tmp_path: Path, args: list[str] | None = None) -> Iterat
         rclpy.try_shutdown()
         os.environ.clear()
         os.environ.update(saved)
+
+
+def rclpy_context(env: dict[str, str]) -> Any:
+    """A started rclpy context of the test's own, on the domain of `env` (from `ros_env`), so the test process
+    talks to the nodes it started and no other graph; shut it down with rclpy.try_shutdown(context=...)."""
+    import rclpy
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    return context
 
 
 def ros_env(tmp_path: Path) -> dict[str, str]:

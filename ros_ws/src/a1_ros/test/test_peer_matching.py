@@ -9,7 +9,7 @@ import time
 import pytest
 import rclpy
 from a1_ros import ros_io
-from a1_ros.testing import ros_env
+from a1_ros.testing import rclpy_context, ros_env
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
@@ -17,9 +17,12 @@ TOPIC = "joint_targets"
 
 
 @pytest.fixture
-def context(tmp_path):
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(ros_env(tmp_path)["ROS_DOMAIN_ID"]))
+def context(tmp_path, monkeypatch):
+    env = ros_env(tmp_path)
+    for key, value in env.items():
+        if key.startswith("ROS_"):  # discovery on this host only, read at init
+            monkeypatch.setenv(key, value)
+    context = rclpy_context(env)
     yield context
     rclpy.try_shutdown(context=context)
 
