@@ -1399,7 +1399,7 @@ def test_the_mirror_loss_trot_is_quoted_from_its_files_and_its_page():
     assert f"(its best/ at {round(steps / 1000)}k: {min(speeds):.2f} to {max(speeds):.2f} m/s, 0/10)" in training
     log = (ROOT / "policies/scratch/trot_key_symmetry1_sigma05/log.csv").read_text().split()
     stopped = round(int(log[-1].split(",")[0]) / 10_000) * 10
-    assert f"Stopped at {stopped}k, resumable exactly" in training and f"stopped at {stopped}k, resumable" in family
+    assert f"Stopped at {stopped}k, resumable from its light state" in training and f"stopped at {stopped}k, resumable" in family
     assert f"its best/ at {round(steps / 1000)}k steps makes {result['successes']}/{result['episodes']}" in family
     assert f"({min(speeds):.2f} to {max(speeds):.2f} m/s), its {len(snapshots)} snapshots all 0/10" in family
     assert f"its own mirror image ({asymmetry_of_best:.3f} rad, nearer than the seeded trots)" in family
@@ -1478,7 +1478,7 @@ def test_the_initial_heading_trot_without_full_critics_is_quoted_from_its_files(
     framed = json.loads((framed_run / "first_success.json").read_text())
     assert f"made 10/10 from {round(framed['first_success']['env_steps'] / 1000)}k (the row below)" in family
     stopped = round(int((folder / "log.csv").read_text().split()[-1].split(",")[0]) / 1000)
-    assert f"stopped at {stopped}k in session 24, resumable exactly" in family
+    assert f"stopped at {stopped}k in session 24, resumable from its light state" in family
     import numpy as np
 
     heading = json.loads((ROOT / "docs/trot_heading/summary.json").read_text())["policies"]
@@ -1624,7 +1624,7 @@ def test_the_second_seed_of_the_initial_heading_trot_is_quoted_from_its_files():
     assert quoted in training
     assert f"The staged policy is its {k}k snapshot" in training
     stopped = round(int((folder / "log.csv").read_text().split()[-1].split(",")[0]) / 1000)
-    assert f"stopped at {stopped}k in session 25, resumable exactly" in family
+    assert f"stopped at {stopped}k in session 25, resumable from its light state" in family
     readme = " ".join((ROOT / "README.md").read_text().split())
     assert (
         f"(`trot_key_initial_full_critics_sigma05_s1`) met it too, first at {first['wall_time_h']:.2f} h, "
