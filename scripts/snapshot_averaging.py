@@ -25,32 +25,50 @@ OUT = Path("docs/snapshot_averaging")
 SINGLE, AVERAGED = "single_first_success.json", "averaged_first_success.json"
 
 
-def _scores(path: Path) -> dict[str, Any]:
+def _scores(path: Path, fix: str) -> dict[str, Any]:
     scores = json.loads(path.read_text())
     if not scores.get("every_snapshot"):
         raise SystemExit(
-            f"snapshot_averaging: {path} scored only the snapshots up to the first success; run "
-            f"`a1-train first-success {path.parent} --all` so every snapshot is scored"
+            f"snapshot_averaging: {path} scored only the snapshots up to the first success; run {fix} so every "
+            "snapshot is scored"
         )
     return scores
 
 
+def _names(scores: dict) -> list[str]:
+    return [row["snapshot"] for row in scores["evaluated"]]
+
+
 def add_run(run: Path, window: int, out: Path) -> Path:
-    """Copy RUN's and RUN/averaged_K's first-success files into the page's folder; nothing is copied when one is
-    missing or incomplete."""
+    """Copy RUN's and RUN/averaged_K's first-success files into the page's folder (as RUN_NAME_wK); nothing is
+    copied when one is missing, incomplete, or scored differently from the other."""
     single, averaged = run / "first_success.json", run / f"averaged_{window}" / "first_success.json"
-    for path, command in ((single, f"first-success {run} --all"), (averaged, f"average {run} --window {window}")):
-        if not path.is_file():
-            hint = f"`a1-train {command}`" + (
-                "" if path == single else f", then `a1-train first-success {path.parent} --all`"
-            )
-            raise SystemExit(f"snapshot_averaging: {path} does not exist; run {hint}")
-        _scores(path)
-    dest = out / "runs" / run.name
+    if not single.is_file():
+        raise SystemExit(f"snapshot_averaging: {single} does not exist; run `a1-train first-success {run} --all`")
+    if not averaged.is_file():
+        made = ", ".join(sorted(p.name for p in run.glob("averaged_*"))) or "none"
+        raise SystemExit(
+            f"snapshot_averaging: {averaged} does not exist (averages in {run}: {made}); run `a1-train average {run} "
+            f"--window {window}`, then `a1-train first-success {averaged.parent} --all`"
+        )
+    one = _scores(single, f"`a1-train first-success {run} --all`")
+    mean = _scores(averaged, f"`a1-train first-success {averaged.parent} --all`")
+    if (one.get("episodes"), one.get("split")) != (mean.get("episodes"), mean.get("split")):
+        raise SystemExit(
+            f"snapshot_averaging: {single} scored {one.get('episodes')} {one.get('split')} episodes per snapshot and "
+            f"{averaged} {mean.get('episodes')} {mean.get('split')}; score both with the same --episodes"
+        )
+    unscored = [name for name in _names(one)[window - 1 :] if name not in set(_names(mean))]
+    if unscored:
+        raise SystemExit(
+            f"snapshot_averaging: {len(unscored)} averages of {run} are not scored (first {unscored[0]}); run "
+            f"`a1-train average {run} --window {window}` and `a1-train first-success {averaged.parent} --all` again"
+        )
+    dest = out / "runs" / f"{run.name}_w{window}"
     dest.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(single, dest / SINGLE)
     shutil.copyfile(averaged, dest / AVERAGED)
-    (dest / "window.json").write_text(json.dumps({"window": window, "run": str(run)}) + "\n")
+    (dest / "window.json").write_text(json.dumps({"window": window, "run": run.name}) + "\n")
     return dest
 
 
@@ -65,20 +83,22 @@ def _side(rows: list[dict]) -> dict[str, Any]:
         "met_by": len(met),
         "first_met_at_steps": int(met[0]["env_steps"]) if met else None,
         "mean_successes": round(sum(int(r["successes"]) for r in rows) / len(rows), 2),
-        "at_least_8": sum(int(r["successes"]) >= 8 for r in rows),
+        "at_least_80_percent": sum(int(r["successes"]) >= 0.8 * int(r["episodes"]) for r in rows),
         "changes": changes,  # neighbouring snapshots of which one meets the criterion and the other not
     }
 
 
 def compare(folder: Path) -> dict[str, Any]:
     """One run's comparison over the snapshots scored both singly and averaged."""
-    single = {r["snapshot"]: r for r in _scores(folder / SINGLE)["evaluated"]}
-    averaged = {r["snapshot"]: r for r in _scores(folder / AVERAGED)["evaluated"]}
+    again = f"add the run again (--add RUN --window K) once {folder.name}'s snapshots and averages are scored --all"
+    single = {r["snapshot"]: r for r in _scores(folder / SINGLE, again)["evaluated"]}
+    averaged = {r["snapshot"]: r for r in _scores(folder / AVERAGED, again)["evaluated"]}
     names = sorted(set(single) & set(averaged))
     if not names:
-        raise SystemExit(f"snapshot_averaging: {folder} holds no snapshot scored both singly and averaged")
+        raise SystemExit(f"snapshot_averaging: {folder} holds no snapshot scored both singly and averaged; {again}")
     return {
         "window": json.loads((folder / "window.json").read_text())["window"],
+        "episodes": int(single[names[0]]["episodes"]),
         "snapshots": len(names),
         "from_steps": int(single[names[0]]["env_steps"]),
         "to_steps": int(single[names[-1]]["env_steps"]),
@@ -98,18 +118,21 @@ def compare(folder: Path) -> dict[str, Any]:
 
 def _cell(side: dict) -> str:
     first = f"{round(side['first_met_at_steps'] / 1000)}k" if side["first_met_at_steps"] is not None else "never"
-    return f"{side['met_by']} | {first} | {side['mean_successes']:.2f} | {side['at_least_8']} | {side['changes']}"
+    return (
+        f"{side['met_by']} | {first} | {side['mean_successes']:.2f} | {side['at_least_80_percent']} | {side['changes']}"
+    )
 
 
 def table(summary: dict[str, dict]) -> str:
     lines = [
-        "| run | window | snapshots compared | single: 10/10 | first 10/10 | mean successes | >= 8/10 | changes "
-        "| averaged: 10/10 | first 10/10 | mean successes | >= 8/10 | changes |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| run | window | test starts | snapshots compared | single: all met | first all met | mean met | >= 80% "
+        "| changes | averaged: all met | first all met | mean met | >= 80% | changes |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for name, run in summary.items():
         span = f"{run['snapshots']} ({round(run['from_steps'] / 1000)}k-{round(run['to_steps'] / 1000)}k)"
-        lines.append(f"| `{name}` | {run['window']} | {span} | {_cell(run['single'])} | {_cell(run['averaged'])} |")
+        cells = f"{_cell(run['single'])} | {_cell(run['averaged'])}"
+        lines.append(f"| `{name}` | {run['window']} | {run['episodes']} | {span} | {cells} |")
     return "\n".join(lines) + "\n"
 
 
@@ -124,15 +147,22 @@ def figure(summary: dict[str, dict], path: Path) -> None:
         steps = [r["env_steps"] / 1000 for r in run["rows"]]
         ax.plot(steps, [r["single"] for r in run["rows"]], "o-", label="snapshot")
         ax.plot(steps, [r["averaged"] for r in run["rows"]], "s--", label=f"mean of {run['window']} snapshots")
-        ax.set(title=name, xlabel="environment steps (k)", ylabel="test starts met (of 10)", ylim=(-0.5, 10.5))
+        ax.set(title=name, xlabel="environment steps (k)", ylabel=f"test starts met (of {run['episodes']})")
+        ax.set_ylim(-0.5, run["episodes"] + 0.5)
         ax.legend(loc="upper left")
     save_figure(fig, path)
+
+
+def _window(text: str) -> int:
+    if not text.isdigit() or int(text) < 2:
+        raise argparse.ArgumentTypeError(f"{text!r}: a window averages 2 or more snapshots")
+    return int(text)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--add", type=Path, help="a run folder whose snapshots and averages were scored with --all")
-    parser.add_argument("--window", type=int, default=4, help="the averages' window (a1-train average --window)")
+    parser.add_argument("--window", type=_window, default=4, help="with --add: the averages' window (2 or more)")
     parser.add_argument("--out", type=Path, default=OUT)
     args = parser.parse_args()
     if args.add:

@@ -1399,7 +1399,8 @@ def test_the_mirror_loss_trot_is_quoted_from_its_files_and_its_page():
     assert f"(its best/ at {round(steps / 1000)}k: {min(speeds):.2f} to {max(speeds):.2f} m/s, 0/10)" in training
     log = (ROOT / "policies/scratch/trot_key_symmetry1_sigma05/log.csv").read_text().split()
     stopped = round(int(log[-1].split(",")[0]) / 10_000) * 10
-    assert f"Stopped at {stopped}k, resumable from its light state" in training and f"stopped at {stopped}k, resumable" in family
+    assert f"Stopped at {stopped}k, resumable from its light state" in training
+    assert f"stopped at {stopped}k, resumable" in family
     assert f"its best/ at {round(steps / 1000)}k steps makes {result['successes']}/{result['episodes']}" in family
     assert f"({min(speeds):.2f} to {max(speeds):.2f} m/s), its {len(snapshots)} snapshots all 0/10" in family
     assert f"its own mirror image ({asymmetry_of_best:.3f} rad, nearer than the seeded trots)" in family

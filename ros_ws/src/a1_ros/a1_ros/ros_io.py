@@ -289,28 +289,24 @@ def publisher_names(node: Node, topic: str) -> set[str]:
     return _full_names(node.get_publishers_info_by_topic(topic))
 
 
-def _can_match(offered: Any, requested: Any) -> bool:
-    """Whether a subscription that requests `requested` can match a publisher offering `offered`, on the two policies
-    the stack sets (reliability, durability). Not rclpy's qos_check_compatible: the graph reports a subscription's
-    unset deadline and liveliness lease as Infinite, which that check reads as set and calls an error."""
-    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
-
-    if requested.reliability == ReliabilityPolicy.RELIABLE and offered.reliability == ReliabilityPolicy.BEST_EFFORT:
-        return False
-    return not (
-        requested.durability == DurabilityPolicy.TRANSIENT_LOCAL and offered.durability == DurabilityPolicy.VOLATILE
-    )
-
-
 def peers_not_taking(node: Node, publisher: Any, topic: str, peers: list[str]) -> list[str]:
     """Which of `peers` (full node names) do not yet take what `publisher` sends on `topic` (its unresolved name):
-    a peer takes it once the graph lists it among the topic's subscribers whose QoS can match the publisher's, and
-    the publisher has matched as many subscriptions as the graph lists such (the graph learns of a reader a moment
-    before or after the publisher matches it; one that can never match is not waited for)."""
+    a peer takes it once the graph lists it among the topic's subscribers of the publisher's type whose QoS can
+    match the publisher's, and the publisher has matched as many subscriptions as the graph lists such (the graph
+    learns of a reader a moment before or after the publisher matches it). A reader whose type or QoS can never
+    match is not waited for. Both profiles compared are the graph's: rclpy's check misreads the graph's Infinite
+    deadline and lease of a subscription against a publisher's own unset ones as a mismatch."""
+    from rclpy.qos import QoSCompatibility, qos_check_compatible
+
+    own = node.get_fully_qualified_name()
+    offered = [info for info in node.get_publishers_info_by_topic(topic) if _full_names([info]) == {own}]
+    if not offered:
+        return list(peers)  # the graph does not list this publisher yet
     compatible = [
         info
         for info in node.get_subscriptions_info_by_topic(topic)
-        if _can_match(publisher.qos_profile, info.qos_profile)
+        if info.topic_type == offered[0].topic_type
+        and qos_check_compatible(offered[0].qos_profile, info.qos_profile)[0] != QoSCompatibility.ERROR
     ]
     names = _full_names(compatible)
     missing = [peer for peer in peers if peer not in names]

@@ -34,12 +34,19 @@ def ros_in_this_process(tmp_path: Path, args: list[str] | None = None) -> Iterat
 
 
 def rclpy_context(env: dict[str, str]) -> Any:
-    """A started rclpy context of the test's own, on the domain of `env` (from `ros_env`), so the test process
-    talks to the nodes it started and no other graph; shut it down with rclpy.try_shutdown(context=...)."""
+    """A started rclpy context of the test's own, on the domain of `env` (from `ros_env`) and with its discovery
+    range, so the test process talks to the nodes it started and no other graph; the process's environment is
+    restored after init. Shut it down with rclpy.try_shutdown(context=...)."""
     import rclpy
 
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    saved = dict(os.environ)
+    os.environ.update({k: v for k, v in env.items() if k.startswith("ROS_")})
+    try:
+        context = rclpy.Context()
+        rclpy.init(context=context, domain_id=int(env["ROS_DOMAIN_ID"]))
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
     return context
 
 
