@@ -45,6 +45,7 @@ POLICIES = (
     "policies/scratch/trot_key_initial_sigma05",
     "policies/scratch/trot_key_initial_full_critics_sigma05",
     "policies/scratch/trot_key_initial_full_critics_sigma05_s1",
+    "policies/scratch/trot_full_initial_sigma05",
     "policies/scratch/trot_irrelevant",
     "policies/crossq/trot_full_sigma05",
     "policies/seeded/trot_full",
