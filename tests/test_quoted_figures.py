@@ -1647,3 +1647,107 @@ def test_the_second_seed_of_the_initial_heading_trot_is_quoted_from_its_files():
     # the wall time includes the pause for the test suite: the clock jumps by more than the steps take
     hours = [s["wall_time_h"] for s in snapshots]
     assert max(b - a for a, b in zip(hours, hours[1:], strict=False)) > 0.4
+
+
+def test_the_full_state_initial_heading_trot_is_quoted_from_its_files():
+    import numpy as np
+
+    folder = ROOT / "policies/scratch/trot_full_initial_sigma05"
+    result, steps, speeds, turns, snapshots = _staged_trot(folder)
+    config = json.loads((folder / "config.json").read_text())
+    assert (config["velocity_frame"], config["states"], config["seed"]) == ("initial", "full", 0)
+    assert config.get("critic_states") in (None, "", config["states"])  # no asymmetric critics
+    report = json.loads((folder / "first_success.json").read_text())
+    first, met = report["first_success"], [s for s in snapshots if s["successes"] == s["episodes"]]
+    assert report["every_snapshot"] and report["met_by"] == len(met)
+    selection = json.loads((folder / "selection.json").read_text())
+    assert selection["split"] == "validation" and selection["selected"]["env_steps"] == steps
+    k, sk = round(first["env_steps"] / 1000), round(steps / 1000)
+    others = [s["successes"] for s in snapshots if s not in met]
+    run_of = [round(s["env_steps"] / 1000) for s in met]
+    assert run_of == [
+        round(s["env_steps"] / 1000) for s in snapshots[snapshots.index(met[0]) :][: len(met)]
+    ]  # in a row
+    stopped = round(int((folder / "log.csv").read_text().split()[-1].split(",")[0]) / 1000)
+    family = " ".join((ROOT / "policies/scratch/README.md").read_text().split())
+    assert (
+        f"its {k}k snapshot first made 10/10 ({first['wall_time_h']:.2f} h of the run's clock, with no pause" in family
+    )
+    assert (
+        f"{len(met)} of its {len(snapshots)} snapshots make 10/10, all in a row ({run_of[0]}k to {run_of[-1]}k;"
+        in family
+    )
+    assert f"the others {min(others)}-{max(others)}/10" in family
+    assert f"the policy here is its {sk}k snapshot" in family and result["successes"] == result["episodes"] == 10
+    assert (
+        f"makes 10/10 ({min(speeds):.2f}-{max(speeds):.2f} m/s, heading {min(turns):.1f}-{max(turns):.1f} deg off)"
+        in family
+    )
+    assert f"stopped at {stopped}k in session 27, resumable from its light state" in family
+    after = [s["successes"] for s in snapshots if s["env_steps"] > met[-1]["env_steps"]]
+    zero_from = next(s for s in snapshots if s["env_steps"] > met[-1]["env_steps"] and s["successes"] == 0)
+    assert all(s["successes"] == 0 for s in snapshots if s["env_steps"] >= zero_from["env_steps"])
+    assert f"falling to 0/10 from {round(zero_from['env_steps'] / 1000)}k" in family
+    training = " ".join((ROOT / "training/README.md").read_text().split())
+    assert (
+        f"with its snapshot at {first['env_steps']} steps, after {first['wall_time_h']:.2f} h of the run's clock"
+        in training
+    )
+    assert (
+        f"{len(met)} of its {len(snapshots)} snapshots make 10/10, all in a row ({run_of[0]}k to {run_of[-1]}k)"
+        in training
+    )
+    tail = after[: after.index(0) + 1]
+    quoted = (
+        ", ".join(f"{n}/10" for n in tail[:-1]) + f" and {tail[-1]}/10 from {round(zero_from['env_steps'] / 1000)}k"
+    )
+    assert f"then {quoted} to the stop at {stopped}k" in training
+    assert f"The staged policy is its {sk}k snapshot" in training
+    assert f"({min(speeds):.2f}-{max(speeds):.2f} m/s, heading {min(turns):.1f}-{max(turns):.1f} deg off)" in training
+    track = json.loads((ROOT / "docs/trot_heading/summary.json").read_text())["policies"][
+        f"policies/scratch/{folder.name}"
+    ]
+    yaw = np.median(np.array(track["yaw_deg_each_second"]), axis=0)
+    rate = float(np.median(track["turn_rate_deg_s"]))
+    assert yaw[3] < 0 < yaw[9] and rate > 0 and track["turning_right"] == 0  # right first, then left
+    assert (
+        f"{abs(yaw[3]):.1f} deg to the right of its start heading after 4 s and {yaw[9]:.1f} deg to the left"
+        in training
+    )
+    assert f"turning left at a median {rate:.1f} deg/s from 4 s on" in training
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert f"(`trot_full_initial_sigma05`) met it first at {first['wall_time_h']:.2f} h, the soonest here" in readme
+    runs = json.loads((ROOT / "docs/recipe_comparison/summary.json").read_text())["runs"]
+    firsts = [r["first_success"]["wall_h"] for r in runs if r.get("first_success")]
+    assert min(firsts) == first["wall_time_h"]  # "the soonest here"
+
+
+def test_the_snapshot_averaging_page_is_quoted_from_its_summary():
+    run = json.loads((ROOT / "docs/snapshot_averaging/summary.json").read_text())["runs"]
+    assert list(run) == ["trot_full_initial_sigma05_s0_w4"]
+    run = run["trot_full_initial_sigma05_s0_w4"]
+    page = " ".join((ROOT / "docs/snapshot_averaging/README.md").read_text().split())
+    single, averaged = run["single"], run["averaged"]
+    assert f"was averaged with a window of {run['window']} over its 26 snapshots" in page
+    assert f"Over the {run['snapshots']} compared, the averages meet the criterion at {averaged['met_by']}" in page
+    assert f"and the snapshots at {single['met_by']}" in page
+    a, s = round(averaged["first_met_at_steps"] / 1000), round(single["first_met_at_steps"] / 1000)
+    between = [
+        r for r in run["rows"] if single["first_met_at_steps"] <= r["env_steps"] < averaged["first_met_at_steps"]
+    ]
+    assert f"first meet it at {a}k steps, {('two' if len(between) == 2 else len(between))} snapshots after" in page
+    assert f"the snapshots do ({s}k)" in page
+    rows = {round(r["env_steps"] / 1000): r for r in run["rows"]}
+    span = [526, 551, 576, 601]
+    assert all(k in rows for k in span)
+    assert ", ".join(str(rows[k]["single"]) for k in span[:-1]) + f" and {rows[601]['single']} of 10" in page
+    assert (
+        "averages make " + ", ".join(str(rows[k]["averaged"]) for k in span[:-1]) + f" and {rows[601]['averaged']}"
+        in page
+    )
+    assert all(rows[k]["averaged"] == 0 for k in (627, 637)) and "(627k and 637k) the averages make 0/10" in page
+    assert f'("changes" {averaged["changes"]} against {single["changes"]})' in page
+    scores = json.loads(
+        (ROOT / "docs/snapshot_averaging/runs/trot_full_initial_sigma05_s0_w4/single_first_success.json").read_text()
+    )
+    assert len(scores["evaluated"]) == 26
