@@ -1,7 +1,10 @@
 # From-scratch family: performance and robustness in the paper's perturbations. The key-state trot is the first
-# from scratch to meet the trot criterion; unlike the full-state one, its run's critics saw the full state and its
-# reward measured velocity in the initial heading (policies/scratch/trot_key_initial_full_critics_sigma05/README.md,
-# docs/deviations.md); the plain key-state run turns off its start direction (policies/scratch/trot_key_sigma05);
+# from scratch to meet the trot criterion; its run's critics saw the full state and its reward measured velocity in
+# the initial heading (policies/scratch/trot_key_initial_full_critics_sigma05/README.md, docs/deviations.md). The
+# full-state trot is the run with the same frame (session 27), so the two differ only in what the actor sees (the
+# full-state run's critics see the full state too); until session 27 it was trot_full_sigma05, trained in the
+# current heading, which the irrelevant-state trot below still is (so irrelevant against full now differs in the
+# frame too). The plain key-state run turns off its start direction (policies/scratch/trot_key_sigma05);
 # the irrelevant-state trot is the paper's control (the irrelevant set: foot position, base position, foot contact,
 # joint torque and velocity, with the phase).
 name: scratch_trot_robustness
@@ -10,7 +13,7 @@ duration: 10.0
 episodes: 10
 baseline: full
 settings:
-  - {name: full, policy: policies/scratch/trot_full_sigma05}
+  - {name: full, policy: policies/scratch/trot_full_initial_sigma05}
   - {name: key, policy: policies/scratch/trot_key_initial_full_critics_sigma05}
   - {name: irrelevant, policy: policies/scratch/trot_irrelevant}
   - {name: open_loop_full, open_loop_of: full}   # two gait periods of its targets, replayed
