@@ -183,8 +183,7 @@ class EstimatorNode(Node):
         if self._recorder_deadline is None:
             return True
         if all(
-            pub.get_subscription_count() >= 1
-            and not ros_io.peers_not_taking(self, pub, ros_io.feedback_topic(name), [self._recorder])
+            not ros_io.peers_not_taking(self, pub, ros_io.feedback_topic(name), [self._recorder])
             for name, pub in self.pubs.items()
         ):
             self._recorder_deadline = None

@@ -80,9 +80,7 @@ class SaliencyNode(Node):
 
     def _subscribe_once_recorded(self) -> None:
         late = time.monotonic() > self._recorder_deadline
-        recorded = self.pub.get_subscription_count() >= 1 and not ros_io.peers_not_taking(
-            self, self.pub, ros_io.TOPICS["saliency"], [self._recorder]
-        )
+        recorded = not ros_io.peers_not_taking(self, self.pub, ros_io.TOPICS["saliency"], [self._recorder])
         if not recorded and not late:
             return
         if late and not recorded:
