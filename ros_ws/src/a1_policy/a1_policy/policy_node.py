@@ -100,17 +100,16 @@ class PolicyNode(Node):
         self.pub_step = self.create_publisher(PolicyStep, ros_io.TOPICS["policy_step"], ros_io.STREAM_QOS)
         # policy steps are volatile: whatever is published before the recorder's subscription matches this
         # publisher is not in the bag, and a graph-wide count says nothing about this publisher's own matches
-        # readers of the policy steps to wait for: the recorder (which also takes the targets) and the saliency node
-        self._step_readers = int(params["wait_for_recorder"]) + int(params["wait_for_saliency"])
+        # readers of the policy steps to wait for, by name (a `ros2 topic echo` adds to the counts): the recorder
+        # (which also takes the targets, beside the simulator) and the saliency node
         self._target_readers = 2 if params["wait_for_recorder"] else 1
-        # and by name, since a `ros2 topic echo` adds to the counts: the step readers, and the target reader
         self._step_peers = [
             ros_io.full_node_name(self, params[name])
             for name, wanted in (("recorder_node", "wait_for_recorder"), ("saliency_node", "wait_for_saliency"))
             if params[wanted]
         ]
         self._target_peers = self._step_peers[:1] if params["wait_for_recorder"] else []
-        self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S if self._step_readers else None
+        self._recorder_deadline = time.monotonic() + RECORDER_WAIT_S if self._step_peers else None
         self.input_topic = self.resolve_topic_name(ros_io.TOPICS["feedback_states"])  # as logged: namespace included
         if subscribe_feedback:  # raw bytes, decoded without Python messages
             self.create_subscription(
@@ -289,11 +288,11 @@ class PolicyNode(Node):
         deadline = self._recorder_deadline
         if deadline is None:
             return True
-        steps, targets = self.pub_step.get_subscription_count(), self.pub_targets.get_subscription_count()
+        # an empty answer means every named peer matched; the targets' count also holds the simulator
         missing = ros_io.peers_not_taking(self, self.pub_step, ros_io.TOPICS["policy_step"], self._step_peers)
         for name in ros_io.peers_not_taking(self, self.pub_targets, ros_io.TOPICS["joint_targets"], self._target_peers):
             missing += [name] if name not in missing else []
-        if not missing and steps >= self._step_readers and targets >= self._target_readers:
+        if not missing and self.pub_targets.get_subscription_count() >= self._target_readers:
             self._recorder_deadline = None
             return True
         if time.monotonic() > deadline:
