@@ -7,7 +7,7 @@ A from-scratch trot meets the criterion at one snapshot and misses it at the nex
 first key-state run that met it). `a1-train average RUN --window K` averages each K consecutive snapshots' actor
 weights; `a1-train first-success RUN --all` and `a1-train first-success RUN/averaged_K --all` score both the
 same way (the 10 seeded test starts). `--add` copies those two first_success.json files into
-docs/snapshot_averaging/runs/RUN_NAME/ (a run folder lives outside the repository), and the page compares them
+docs/snapshot_averaging/per_run/RUN_NAME/ (a run folder lives outside the repository), and the page compares them
 over the snapshots that have both (an average needs K-1 snapshots before its own).
 """
 
@@ -64,7 +64,7 @@ def add_run(run: Path, window: int, out: Path) -> Path:
             f"snapshot_averaging: {len(unscored)} averages of {run} are not scored (first {unscored[0]}); run "
             f"`a1-train average {run} --window {window}` and `a1-train first-success {averaged.parent} --all` again"
         )
-    dest = out / "runs" / f"{run.name}_w{window}"
+    dest = out / "per_run" / f"{run.name}_w{window}"
     dest.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(single, dest / SINGLE)
     shutil.copyfile(averaged, dest / AVERAGED)
@@ -167,7 +167,7 @@ def main() -> None:
     args = parser.parse_args()
     if args.add:
         print(f"snapshot_averaging: added {add_run(args.add, args.window, args.out)}")
-    folders = sorted(p.parent for p in (args.out / "runs").glob(f"*/{SINGLE}"))
+    folders = sorted(p.parent for p in (args.out / "per_run").glob(f"*/{SINGLE}"))
     if not folders:
         raise SystemExit(f"snapshot_averaging: no runs under {args.out / 'runs'}; add one with --add RUN")
     summary = {folder.name: compare(folder) for folder in folders}

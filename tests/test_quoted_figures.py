@@ -1748,6 +1748,6 @@ def test_the_snapshot_averaging_page_is_quoted_from_its_summary():
     assert all(rows[k]["averaged"] == 0 for k in (627, 637)) and "(627k and 637k) the averages make 0/10" in page
     assert f'("changes" {averaged["changes"]} against {single["changes"]})' in page
     scores = json.loads(
-        (ROOT / "docs/snapshot_averaging/runs/trot_full_initial_sigma05_s0_w4/single_first_success.json").read_text()
+        (ROOT / "docs/snapshot_averaging/per_run/trot_full_initial_sigma05_s0_w4/single_first_success.json").read_text()
     )
     assert len(scores["evaluated"]) == 26
