@@ -103,6 +103,8 @@ def summarize_policy(policy: str) -> dict:
         "heading_error_deg": [round(c["metrics"]["heading_error_deg"], 1) for c in cases],
         "mean_forward_velocity": [round(c["metrics"]["mean_forward_velocity"], 3) for c in cases],
         "successes": sum(c["success"] for c in cases),
+        "max_yaw_drift_deg": [round(c["metrics"]["max_yaw_drift_deg"], 1) for c in cases],
+        "heading_held": sum(c["heading_held"] for c in cases),
         "mirror_asymmetry_rad": [round(a, 4) for a in asymmetries],
     }
 
@@ -120,8 +122,9 @@ def render(summary: dict) -> str:
     rows = [
         f"| policy | yaw feedback among its inputs | {yaw_heads} | turn rate after {summary['steady_from_s']:g} s, "
         "deg/s (min to max) | turning right | rate from 1 s to that, deg/s | yaw-rate term at the two rates "
-        "(before; after) | heading error, deg | criterion | mirror asymmetry, rad |",
-        "| --- | --- | " + "--- | " * len(SHOWN_AT) + "--- | --- | --- | --- | --- | --- | --- |",
+        "(before; after) | heading error, deg | criterion | largest yaw from the start, deg | criterion and yaw "
+        "within 15 deg throughout | mirror asymmetry, rad |",
+        "| --- | --- | " + "--- | " * len(SHOWN_AT) + "--- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for policy, r in summary["policies"].items():
         rates = r["turn_rate_deg_s"]
@@ -133,6 +136,7 @@ def render(summary: dict) -> str:
             f"({min(rates):.1f} to {max(rates):.1f}) | {r['turning_right']}/{len(rates)} | "
             f"{np.median(r['early_turn_rate_deg_s']):.1f} | {term['early']:.2f}; {term['steady']:.2f} | "
             f"{np.median(r['heading_error_deg']):.1f} | {r['successes']}/{len(rates)} | "
+            f"{np.median(r['max_yaw_drift_deg']):.1f} | {r['heading_held']}/{len(rates)} | "
             f"{np.median(r['mirror_asymmetry_rad']):.3f} |"
         )
     return "\n".join(rows) + "\n"

@@ -20,15 +20,77 @@ import json
 import shutil
 from pathlib import Path
 
-FILES = ("config.json", "log.csv", "learning_curve.png", "first_success.json", "reward_terms.csv", "reward_terms.png")
+FILES = ("config.json", "first_success.json")  # copied as they are (the logs: stage_logs)
 ROOT = Path(__file__).resolve().parents[1]
 ALGORITHMS = {"sac": "SAC", "crossq": "CrossQ", "droq": "DroQ"}  # the learner a run's config names
-POLICIES = ("best", "selected")  # which of the run's policy folders a staged folder holds
+# which policy a staged folder holds: the run's best/ or selected/, or (kept) the one it already holds, for a
+# continuation that has not yet beaten the test return it resumed with (so it has no best/ of its own)
+POLICIES = ("best", "selected", "kept")
+LOGS = {"log.csv": "learning_curve.png", "reward_terms.csv": "reward_terms.png"}  # each log and its figure
+SAME_RUN = ("task", "states", "critic_states", "phase", "seed", "recipe", "velocity_frame", "mirror_fraction")
 
 
 def _rows(log: Path) -> list[dict[str, str]]:
     with open(log, newline="") as f:
         return list(csv.DictReader(f))
+
+
+def continued_rows(prior: list[dict[str, str]], rows: list[dict[str, str]]) -> list[dict[str, str]]:
+    """A light-state continuation's log after the staged one: the continuation logs from where it resumed, so the
+    staged rows before its first step stand, and those from that step on are the continuation's."""
+    if not rows:
+        return prior
+    first = int(rows[0]["env_steps"])
+    return [r for r in prior if int(r["env_steps"]) < first] + rows
+
+
+def is_continuation_of(run: Path, dest: Path) -> bool:
+    """Whether `run` resumed from a light state (its log starts after its first epoch) of the run staged in
+    `dest` (the same task, layouts, seed and recipe): then DEST's logs are the run's beginning."""
+    if not (dest / "config.json").is_file() or not (dest / "log.csv").is_file():
+        return False
+    config, staged = (json.loads((f / "config.json").read_text()) for f in (run, dest))
+    rows = _rows(run / "log.csv")
+    resumed = bool(rows) and int(rows[0]["env_steps"]) > int(config.get("epoch_steps", 0))
+    return resumed and all(_setting(config, k) == _setting(staged, k) for k in SAME_RUN)
+
+
+def _setting(config: dict, name: str) -> object:
+    """A run's setting, or its default where the run's config.json predates it (or holds null for it)."""
+    import dataclasses
+
+    from training.config import RunConfig
+
+    if config.get(name) is not None:
+        return config[name]
+    field = {f.name: f for f in dataclasses.fields(RunConfig)}.get(name)
+    return None if field is None or field.default is dataclasses.MISSING else field.default
+
+
+def _write_rows(path: Path, rows: list[dict[str, str]]) -> None:
+    fields = list(dict.fromkeys(k for r in reversed(rows) for k in r))  # the newest rows' columns first
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=fields, restval="")
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def stage_logs(run: Path, dest: Path) -> None:
+    """Copy the run's logs and figures into DEST, after DEST's own logs when the run continues DEST's run (its
+    figures drawn again from the joined logs), so a restaged continuation keeps the steps before it resumed."""
+    continued = is_continuation_of(run, dest)
+    for log, figure in LOGS.items():
+        if not (run / log).exists():
+            continue
+        if continued and (dest / log).exists():
+            from training.plots import plot_learning_curve, plot_reward_terms
+
+            _write_rows(dest / log, continued_rows(_rows(dest / log), _rows(run / log)))
+            (plot_learning_curve if log == "log.csv" else plot_reward_terms)(dest / log, dest / figure)
+        else:
+            shutil.copy2(run / log, dest / log)
+            if (run / figure).exists():
+                shutil.copy2(run / figure, dest / figure)
 
 
 def _with_out(command: str, folder: str) -> str:
@@ -70,22 +132,27 @@ def used_by(dest: Path) -> list[str]:
     return users
 
 
-def status_lines(dest: Path, evaluated: bool, finished: bool = False, policy: str = "best") -> list[str]:
+def status_lines(
+    dest: Path, evaluated: bool, finished: bool = False, policy: str = "best", evaluated_now: bool | None = None
+) -> list[str]:
     """The README's status: unfinished, whether evaluated, what uses the policy as staged, and, for a recovery
     policy chosen before its validation starts differed from its test starts, that its test poses chose it."""
     users = used_by(dest)
     used = f"used by {', '.join(users)}" if users else "not used by any study yet"
     meta = json.loads((dest / "policy.json").read_text())
     chosen_on_test = (
-        policy == "best" and meta["task"] == "recovery" and "validation_starts" not in meta.get("produced_by", {})
+        not (dest / "selection.json").is_file()
+        and meta["task"] == "recovery"
+        and "validation_starts" not in meta.get("produced_by", {})
     )
     return [
         "no demonstrations, no cloning term, no scripted controller. **"
         + ("Finished" if finished else "Not finished")
         + ("" if evaluated else ", not evaluated")
         + f"**; {used}. Staged",
-        f"with `python -m scripts.stage_run RUN {_repo_path(dest)}{' --evaluate' if evaluated else ''}"
-        f"{' --policy selected' if policy == 'selected' else ''}`"
+        f"with `python -m scripts.stage_run RUN {_repo_path(dest)}"
+        f"{' --evaluate' if (evaluated if evaluated_now is None else evaluated_now) else ''}"
+        f"{f' --policy {policy}' if policy != 'best' else ''}`"
         " (RUN: the command's `--out`).",
         *(
             [
@@ -160,8 +227,17 @@ def main() -> None:
     )
     args = parser.parse_args()
     run, dest = args.run.resolve(), args.dest
-    if not (run / "state_light.pt").is_file() or not (run / "best" / "policy.json").is_file():
-        raise SystemExit(f"stage_run: {run} has no checkpoint yet (state_light.pt and best/)")
+    kept = args.policy == "kept"
+    if not (run / "state_light.pt").is_file() or not (kept or (run / "best" / "policy.json").is_file()):
+        raise SystemExit(
+            f"stage_run: {run} has no checkpoint yet (state_light.pt and best/); a continuation that has not beaten "
+            "the test return it resumed with has no best/: stage it with --policy kept"
+        )
+    if kept and not ((dest / "policy.json").is_file() and is_continuation_of(run, dest)):
+        raise SystemExit(
+            f"stage_run: --policy kept keeps the policy staged in {dest}, so {run} must continue that run (the same "
+            "task, layouts, seed and recipe, resumed from its light state); stage it with --policy best instead"
+        )
     if args.policy == "selected" and not (run / "selection.json").is_file():
         raise SystemExit(f"stage_run: {run} has no selection.json; run `a1-train select {run} --episodes 10` first")
     selection = json.loads((run / "selection.json").read_text()) if args.policy == "selected" else None
@@ -170,19 +246,24 @@ def main() -> None:
             f"stage_run: {run}/selection.json does not say it chose on the validation starts (made before session "
             f"23, perhaps on the test starts); run `a1-train select {run} --episodes 10` again"
         )
+    if kept and (dest / "selection.json").is_file():
+        selection = json.loads((dest / "selection.json").read_text())
     dest.mkdir(parents=True, exist_ok=True)
+    stage_logs(run, dest)  # before config.json is replaced: it tells whether the run continues DEST's
     for name in FILES:
         if (run / name).exists():
             shutil.copy2(run / name, dest / name)
-    for name in ("policy.json", "policy.safetensors"):
-        shutil.copy2(run / args.policy / name, dest / name)
-    (dest / "selection.json").unlink(missing_ok=True)  # a selection is quoted only with the policy it chose
+    if not kept:
+        for name in ("policy.json", "policy.safetensors"):
+            shutil.copy2(run / args.policy / name, dest / name)
+        (dest / "selection.json").unlink(missing_ok=True)  # a selection is quoted only with the policy it chose
     if args.policy == "selected":
         shutil.copy2(run / "selection.json", dest / "selection.json")
     shutil.copy2(run / "state_light.pt", dest / "training_state.pt")
     config = json.loads((run / "config.json").read_text())
-    produced = json.loads((run / args.policy / "policy.json").read_text())["produced_by"]
-    rows = _rows(run / "log.csv")
+    produced = json.loads(((dest if kept else run / args.policy) / "policy.json").read_text())["produced_by"]
+    continued_by = json.loads((run / "policy" / "policy.json").read_text())["produced_by"]["command"]
+    rows = _rows(dest / "log.csv")  # the run's log, after the run it continues when it is a continuation
     last = rows[-1]
     total = int(config["total_steps"])
     # the epoch that exported best/ (after a reset of the best, an earlier epoch may have a higher return measured
@@ -200,6 +281,8 @@ def main() -> None:
     task, states = config["task"], config["states"]
     learner = ALGORITHMS.get(config.get("sac", {}).get("algorithm", "sac"), "SAC")
     evaluation = _evaluate(dest, task) if args.evaluate else None
+    if evaluation is None and kept and (dest / "eval.json").is_file():  # the same policy: its evaluation stands
+        evaluation = json.loads((dest / "eval.json").read_text())
     if evaluation is None:
         (dest / "eval.json").unlink(missing_ok=True)
     lines = [
@@ -216,7 +299,7 @@ def main() -> None:
         )
         + f"; {learner} from scratch with `--recipe {config['recipe']}`",
         "(training/README.md):",
-        *status_lines(dest, evaluation is not None, int(last["env_steps"]) >= total, args.policy),
+        *status_lines(dest, evaluation is not None, int(last["env_steps"]) >= total, args.policy, args.evaluate),
         "",
         "Made by:",
         "",
@@ -224,6 +307,18 @@ def main() -> None:
         command,
         "```",
         "",
+        *(
+            [
+                "Continued from that run's light state, without beating its best test return yet, by:",
+                "",
+                "```bash",
+                continued_by,
+                "```",
+                "",
+            ]
+            if kept
+            else []
+        ),
         f"Progress when staged: {int(last['env_steps'])} of {total} environment steps ({int(last['updates'])} updates,",
         f"epoch {last.get('epoch', '?')}), {float(last['wall_s']) / 3600:.2f} h of wall time on the 2-core machine.",
         f"Last epoch's {config.get('test_episodes', 4)} test episodes: mean return {float(last['test_return']):.1f},",
@@ -232,8 +327,8 @@ def main() -> None:
             selected_lines(selection, produced)
             if selection is not None
             else [
-                f"The policy here is the run's `best/` (best mean test return {float(best['test_return']):.1f}, "
-                "after epoch",
+                ("The policy here is the continued run's `best/`" if kept else "The policy here is the run's `best/`")
+                + f" (best mean test return {float(best['test_return']):.1f}, after epoch",
                 f"{best.get('epoch', '?')}, {int(best['env_steps'])} steps)."
                 if made is None
                 else f"{best['epoch']}'s tests, of the weights made after epoch {made[0]}, at {made[1]} steps).",
@@ -242,7 +337,8 @@ def main() -> None:
         "",
         *(_evaluation_lines(dest, evaluation) if evaluation is not None else []),
         "Resume exactly (the run folder's `state.pt` holds the replay buffer, RNG states and counters; it is kept",
-        "outside the repository, at the path in the command's `--out`): run the command again. A stopped and",
+        "outside the repository, at the path in the command's `--out`): run the "
+        + ("continuation's command again. A stopped and" if kept else "command again. A stopped and"),
         "resumed run repeats the uninterrupted one (tests/test_paper_recipe.py).",
         "",
         "If that folder is gone, continue approximately from the light state here: the replay buffer is refilled",

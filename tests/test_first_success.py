@@ -55,3 +55,21 @@ def test_a_run_checked_again_evaluates_only_its_new_snapshots(tmp_path, monkeypa
     assert first_success(tmp_path, episodes=2)["first_success"]["env_steps"] == 200 and not evaluated
     first_success(tmp_path, episodes=3)  # another number of episodes: everything again
     assert evaluated == ["00000100", "00000200"]
+
+
+def test_a_report_from_before_the_heading_count_is_evaluated_again_and_the_stricter_first_is_reported(tmp_path):
+    """The trot criterion reads the mean velocity's direction; the stricter count also bounds the base's yaw. A
+    report written before the count existed holds no such figure, so its rows cannot be reused for it."""
+    from training import first_success as module
+
+    _snapshot(tmp_path, "policies/scratch/trot_key_initial_full_critics_sigma05", 100, 0.5)
+    summary = first_success(tmp_path, episodes=2)
+    row = summary["evaluated"][0]
+    held = row["successes_heading_held"]
+    assert row["successes"] == 2 and held <= row["successes"]
+    stricter = summary["stricter"]["successes_heading_held"]
+    assert stricter["met_by"] == (held == 2) and stricter["first"] == (row if held == 2 else None)
+    del row["successes_heading_held"], summary["stricter"]  # as written before session 28
+    (tmp_path / "first_success.json").write_text(json.dumps(summary))
+    assert module._earlier_rows(tmp_path, 2, 0) == {}
+    assert first_success(tmp_path, episodes=2)["evaluated"][0]["successes_heading_held"] == held

@@ -778,10 +778,16 @@ def test_each_staged_run_readme_says_what_uses_it():
 
     staged = [r.parent for r in sorted(ROOT.glob("policies/*/*/README.md")) if "scripts.stage_run RUN" in r.read_text()]
     assert {p.parent.name for p in staged} >= {"scratch", "crossq"}
+    import re
+
     for folder in staged:
-        policy = "selected" if (folder / "selection.json").exists() else "best"  # what stage_run was told to stage
-        expected = "\n".join(status_lines(folder, (folder / "eval.json").exists(), policy=policy))
-        assert expected in (folder / "README.md").read_text(), folder
+        text = (folder / "README.md").read_text()
+        kept = "--policy kept`" in text  # a continuation staged keeping the policy (and evaluation) it had
+        policy = "kept" if kept else "selected" if (folder / "selection.json").exists() else "best"
+        evaluated = (folder / "eval.json").exists()
+        now = bool(re.search(r"stage_run RUN \S+ --evaluate", text)) if kept else evaluated
+        expected = "\n".join(status_lines(folder, evaluated, policy=policy, evaluated_now=now))
+        assert expected in text, folder
 
 
 def test_each_staged_run_readme_says_how_far_its_run_went():
@@ -1155,6 +1161,31 @@ def test_the_trot_heading_page_is_its_summary_rendered_and_one_case_rolls_out_ag
     assert round(asymmetry, 4) == figures["mirror_asymmetry_rad"][3]
     assert [round(float(yaw[25 * s]), 2) for s in range(1, 11)] == figures["yaw_deg_each_second"][3]
     assert round(case["metrics"]["heading_error_deg"], 1) == figures["heading_error_deg"][3]
+    assert round(case["metrics"]["max_yaw_drift_deg"], 1) == figures["max_yaw_drift_deg"][3]
+    held = {p: r["heading_held"] for p, r in committed["policies"].items()}
+    most = max(held.values())
+    assert most < 10 and f"The most are {most}/10, by" in " ".join(text.split())
+    assert sorted(p for p, n in held.items() if n == most) == [
+        "policies/scratch/trot_key_initial_full_critics_sigma05",
+        "policies/seeded/trot_full",
+    ]
+    framed_drift = np.median(
+        committed["policies"]["policies/scratch/trot_key_initial_full_critics_sigma05"]["max_yaw_drift_deg"]
+    )
+    assert f"(its base turns a median {framed_drift:.1f} deg at most)" in " ".join(text.split())
+    with_yaw = [
+        p for p, r in committed["policies"].items() if r["yaw_feedback"] and not p.startswith("policies/seeded/")
+    ]
+    assert (
+        all(held[p] == 0 for p in with_yaw) and held["policies/scratch/trot_key_initial_full_critics_sigma05_s1"] == 0
+    )
+    assert sum(
+        committed["policies"][p]["successes"] == 10 for p in with_yaw
+    ) + 1 == 3 and "though three of them meet" in " ".join(text.split())
+    # the same starts as each policy's eval.json: the same counts there
+    for name, r in committed["policies"].items():
+        held = json.loads((ROOT / name / "eval.json").read_text())
+        assert (r["successes"], r["heading_held"]) == (held["successes"], held["successes_heading_held"]), name
     # the prose's figures
     prose = " ".join(text.split())
     key, seeded = figures, committed["policies"]["policies/seeded/trot_key"]
@@ -1751,3 +1782,84 @@ def test_the_snapshot_averaging_page_is_quoted_from_its_summary():
         (ROOT / "docs/snapshot_averaging/per_run/trot_full_initial_sigma05_s0_w4/single_first_success.json").read_text()
     )
     assert len(scores["evaluated"]) == 26
+
+
+def test_the_heading_held_counts_are_quoted_from_each_trots_evaluation():
+    """training/README.md's paragraph on holding the heading: each count and range from the policy's eval.json."""
+    text = " ".join((ROOT / "training/README.md").read_text().split())
+    paragraph = text[text.index("**Holding the heading**") :][:2000]
+
+    def figures(folder: str) -> tuple[int, int, str]:
+        result = json.loads((ROOT / "policies" / folder / "eval.json").read_text())
+        if "successes_heading_held" not in result:  # it no longer reproduces, so it got no new fields; it holds
+            return result["successes"], result["successes"], ""  # its heading in no more than it succeeds in
+        drift = [c["metrics"]["max_yaw_drift_deg"] for c in result["cases"]]
+        return result["successes"], result["successes_heading_held"], f"{min(drift):.0f}-{max(drift):.0f} deg"
+
+    trots = sorted(p.parent for p in ROOT.glob("policies/*/trot*/eval.json"))
+    held = [figures(f"{p.parent.name}/{p.name}")[1] for p in trots]
+    assert max(held) < 10 and "no trot here holds its heading in all ten" in paragraph
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert f"holds it on all 10 test starts (at most {max(held)}/10; training/README.md)" in readme
+    for name, quoted in {
+        "trot_key_initial_full_critics_sigma05": "holds it in {held} (its base turns at most {drift} in an episode)",
+        "trot_full_sigma05": "`trot_full_sigma05` in {held} ({drift})",
+        "trot_key_initial_full_critics_sigma05_s1": "`trot_key_initial_full_critics_sigma05_s1` in {held} ({drift})",
+        "trot_full_initial_sigma05": "`trot_full_initial_sigma05` in {held} ({drift})",
+    }.items():
+        successes, count, drift = figures(f"scratch/{name}")
+        assert successes == 10 and quoted.format(held=count, drift=drift) in paragraph, name
+    scratch_tens = [p.name for p in trots if p.parent.name == "scratch" and figures(f"scratch/{p.name}")[0] == 10]
+    assert len(scratch_tens) == 4  # the four named: every from-scratch trot that makes 10/10
+    seeded = {n: figures(f"seeded/{n}")[1] for n in ("trot_key", "trot_full")}
+    assert f"`trot_key` holds it in {seeded['trot_key']} and `trot_full` in {seeded['trot_full']}" in paragraph
+
+
+def test_the_evaluation_refresh_page_is_quoted_from_its_report():
+    found = json.loads((ROOT / "docs/evaluation_refresh/summary.json").read_text())["policies"]
+    text = " ".join((ROOT / "docs/evaluation_refresh/README.md").read_text().split())
+    exact = [n for n, r in found.items() if not r["differences"] and r["largest_gap"] <= 1e-12]
+    within = {n: r["largest_gap"] for n, r in found.items() if not r["differences"] and r["largest_gap"] > 1e-12}
+    failed = sorted(n for n, r in found.items() if r["differences"])
+    assert f"{len(found)} evaluations compared: {len(exact)} reproduce exactly" in text
+    widest = max(within, key=within.__getitem__)
+    assert (
+        f"{len(within)} to within 2% (the largest gap {within[widest]:.4f}, `{widest}`), and {len(failed)} do not"
+        in text
+    )
+    for name in failed:
+        assert f"`{name}`" in text
+        assert not json.loads((ROOT / name / "eval.json").read_text()).get("fields_added"), name  # kept as it was
+    for name in exact + list(within):  # each refreshed file holds the gap it was refreshed with
+        result = json.loads((ROOT / name / "eval.json").read_text())
+        if "successes_heading_held" in result:
+            assert result["fields_added"]["largest_gap"] == pytest.approx(found[name]["largest_gap"], abs=1e-12), name
+    diffs = {n: " ".join(found[n]["differences"]) for n in failed}
+    assert "cases[2].metrics.s_v: 0.3967" in diffs["policies/scratch/trot_full"] and "s_v 0.397 -> 0.380" in text
+    assert "cases[8].metrics.s_v: 0.02717" in diffs["policies/seeded/bound_key"] and "s_v 0.0272 -> 0.0278" in text
+    assert "stand_times[8]: nan -> 3.6" in diffs["policies/seeded/recovery_irrelevant"]
+    for name in ("seeded/trot_key", "seeded/pace_key", "seeded/recovery_full", "seeded/recovery_full_s1"):
+        assert f"policies/{name}" in exact
+
+
+def test_the_family_page_quotes_the_recovery_key_full_critics_continuation_from_its_log():
+    folder = ROOT / "policies/scratch/recovery_key_full_critics"
+    with open(folder / "log.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    steps = [int(r["env_steps"]) for r in rows]
+    assert steps == sorted(steps) and steps[0] == 5000  # the joined log: from the first epoch, once each
+    resumed = [r for r in rows if int(r["env_steps"]) > 610000]
+    actor_back = next(int(r["env_steps"]) for r in resumed if r["actor_loss"] != "nan")
+    low = min(resumed, key=lambda r: float(r["test_return"]))
+    late = [float(r["test_return"]) for r in resumed if int(r["env_steps"]) >= 750000]
+    best = json.loads((folder / "policy.json").read_text())["produced_by"]
+    row = next(
+        line
+        for line in (ROOT / "policies/scratch/README.md").read_text().splitlines()
+        if "`recovery_key_full_critics` |" in line
+    )
+    assert f"the critics trained alone to {actor_back // 1000}k" in row
+    assert f"fell to {float(low['test_return']):.0f} when the actor resumed" in row
+    assert f"came back to {min(late):.0f}-{max(late):.0f} from 750k on" in row
+    assert max(late) < 1984.3 and f"to {steps[-1] // 1000}k when last staged" in row
+    assert f"its best/ from {round(best['env_steps'] / 1000)}k" in row

@@ -11,7 +11,7 @@ import pytest
 from a1_core.sensors import GroundTruth
 from a1_core.tasks import get_task
 
-from training.evaluate import case_success
+from training.evaluate import case_success, holds_heading
 from training.rewards import (
     PAPER_GAIT_WEIGHTS,
     PAPER_RECOVERY_WEIGHTS,
@@ -133,6 +133,20 @@ def test_the_trot_criterion_at_its_edges():
     assert not ok(0.399, 5.0)
     assert not ok(0.6, 15.01)
     assert not ok(0.6, 0.0, down=True)
+
+
+def test_holding_the_heading_also_bounds_the_base_yaw_over_the_whole_episode():
+    trot = get_task("trot")
+
+    def holds(heading: float, drift: float) -> bool:
+        metrics = {"mean_forward_velocity": 0.5, "heading_error_deg": heading, "max_yaw_drift_deg": drift}
+        return holds_heading(trot, metrics, down=False)
+
+    assert holds(5.0, 15.0)  # the yaw edge counts
+    assert not holds(5.0, 40.2)  # an S-walker: the criterion passes it, its base turned 40 deg away
+    assert not holds(15.01, 0.0)  # it is the criterion and more, never less
+    with pytest.raises(ValueError, match="gait"):
+        holds_heading(get_task("recovery"), {"time_to_stand": 1.0}, down=False)
 
 
 def test_the_recovery_criterion_at_its_edges():

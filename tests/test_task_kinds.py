@@ -19,7 +19,7 @@ def _tables() -> dict[str, dict]:
     from experiments.comparison import SCRIPT_WORDS
     from scripts.refresh_seeded_evaluations import THEN
     from training.demos import SCRIPTS_BY_KIND
-    from training.evaluate import SUCCESS_BY_KIND
+    from training.evaluate import STRICTER_BY_KIND, SUCCESS_BY_KIND
     from training.recipes import PAPER_SMOOTHING
     from training.rewards import REWARDS_BY_KIND
 
@@ -28,6 +28,7 @@ def _tables() -> dict[str, dict]:
         "METRICS_BY_KIND": METRICS_BY_KIND,
         "SCRIPTS_BY_KIND": SCRIPTS_BY_KIND,
         "SUCCESS_BY_KIND": SUCCESS_BY_KIND,
+        "STRICTER_BY_KIND": STRICTER_BY_KIND,
         "PAPER_SMOOTHING": PAPER_SMOOTHING,
         "REWARDS_BY_KIND": REWARDS_BY_KIND,
         "SCRIPT_WORDS": SCRIPT_WORDS,

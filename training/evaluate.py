@@ -3,7 +3,10 @@
 Recovery: from lying on its back, on its left and on its right side; success = standing (height
 >= 0.22 m, tilt < 15 deg) within 3 s and until the episode's end (10 s). Gaits: 10 s from `episodes`
 starts; success = no fall, mean forward velocity >= 80% of the target (0.4 m/s for trotting) and heading
-within 15 deg. Two splits of starts (TaskSpec.evaluation_case): "validation" (gaits: the stand with joints
+within 15 deg (the direction of the mean horizontal velocity). A gait that also keeps its base's yaw within
+15 deg of the start heading at every step holds its heading (`holds_heading`; eval.json counts these episodes
+as `successes_heading_held`): the criterion alone passes a robot that walks an S or an arc whose mean velocity
+points ahead. Two splits of starts (TaskSpec.evaluation_case): "validation" (gaits: the stand with joints
 perturbed by up to +-0.05 rad, seeds 0, 1, ...; recovery: its three poses tilted, moved and dropped a little,
 `RECOVERY_VALIDATION_MOVES`) chooses between policies (training's test episodes, `a1-train select`); "test" (the
 stand and each key pose in turn, perturbed from disjoint seeds; recovery's three poses as they are) is what
@@ -73,6 +76,23 @@ SUCCESS_BY_KIND: dict[str, Callable[[TaskSpec, dict[str, float], bool], bool]] =
 }
 
 
+def holds_heading(task: TaskSpec, metrics: dict[str, float], down: bool) -> bool:
+    """The gait criterion with the base's yaw, not only the mean velocity, within 15 deg of the start heading
+    throughout. A stricter count reported beside the criterion, which stays the issue's (and the one that first
+    success and selection were measured with)."""
+    if "max_yaw_drift_deg" not in metrics:
+        raise ValueError(f"holding a heading is a gait's figure; task '{task.name}' is a {task.kind}")
+    return _gait_success(task, metrics, down) and metrics["max_yaw_drift_deg"] <= HEADING_WITHIN
+
+
+# per kind: stricter readings of an episode, each a per-case flag whose count eval.json reports as
+# `successes_<flag>` beside `successes` (`successes_heading_held`)
+STRICTER_BY_KIND: dict[str, dict[str, Callable[[TaskSpec, dict[str, float], bool], bool]]] = {
+    "gait": {"heading_held": holds_heading},
+    "recovery": {},
+}
+
+
 def run_case(
     controller: PolicyController,
     index: int,
@@ -95,6 +115,8 @@ def run_case(
     case = {"case": name, "metrics": metrics, "success": case_success(task, metrics, down)}
     if not fallen_start:  # an episode that starts fallen (recovery): "fell" means nothing there
         case["fell"] = down
+    for flag, reading in for_kind(STRICTER_BY_KIND, task, "training.evaluate.STRICTER_BY_KIND").items():
+        case[flag] = reading(task, metrics, down)
     return case, record
 
 
@@ -150,6 +172,7 @@ def evaluate(
         # files, without this field, took the initial heading
         **kind_metrics(task.name).evaluation_fields,
         "successes": int(sum(c["success"] for c in cases)),
+        **{f"successes_{flag}": int(sum(c[flag] for c in cases)) for flag in STRICTER_BY_KIND[task.kind]},
         "mean_metrics": summary,
         "cases": cases,
         **extra,

@@ -13,8 +13,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from a1_core.tasks import get_task
+
 from training import select
-from training.evaluate import evaluate
+from training.evaluate import STRICTER_BY_KIND, evaluate
 
 
 def snapshots(run: Path) -> list[Path]:
@@ -24,16 +26,25 @@ def snapshots(run: Path) -> list[Path]:
     return found
 
 
+def _stricter_counts(run: Path) -> list[str]:
+    """The row fields that count the episodes meeting each stricter reading of the run's task (a gait's
+    `successes_heading_held`)."""
+    task = get_task(json.loads((snapshots(run)[0] / "policy.json").read_text())["task"])
+    return [f"successes_{flag}" for flag in STRICTER_BY_KIND.get(task.kind, {})]
+
+
 def _earlier_rows(run: Path, episodes: int, from_steps: int) -> dict[str, dict]:
     """The snapshots an earlier report on this run already evaluated the same way, by name: a run in progress is
-    checked again as it goes, and only its new snapshots cost an evaluation."""
+    checked again as it goes, and only its new snapshots cost an evaluation (and those a report written before a
+    stricter count existed lacks)."""
     report = run / "first_success.json"
     if not report.exists():
         return {}
     earlier = json.loads(report.read_text())
     if earlier.get("requested_episodes", episodes) != episodes or earlier.get("from_steps") != from_steps:
         return {}
-    return {row["snapshot"]: row for row in earlier.get("evaluated", [])}
+    counts = _stricter_counts(run)
+    return {row["snapshot"]: row for row in earlier.get("evaluated", []) if all(c in row for c in counts)}
 
 
 def _evaluated_row(folder: Path, steps: int, produced: dict, episodes: int) -> dict:
@@ -47,6 +58,7 @@ def _evaluated_row(folder: Path, steps: int, produced: dict, episodes: int) -> d
         "episodes": result["episodes"],
         "overall": round(result["mean_metrics"]["overall"], 4),
         "mean_forward_velocity": result["mean_metrics"].get("mean_forward_velocity"),
+        **{k: v for k, v in result.items() if k.startswith("successes_")},
     }
     print(
         f"{row['snapshot']}: {steps} steps, {row['wall_time_h']:.2f} h: {row['successes']}/{row['episodes']}",
@@ -81,6 +93,15 @@ def first_success(run: Path, episodes: int = 10, from_steps: int = 0, every: boo
         "first_success": first,
         "every_snapshot": every,
         "met_by": sum(r["successes"] == r["episodes"] for r in rows),
+        # each stricter reading among the snapshots evaluated: the first that meets it in every episode, and how
+        # many do (without --all, only those up to the criterion's first)
+        "stricter": {
+            count: {
+                "first": next((r for r in rows if r[count] == r["episodes"]), None),
+                "met_by": sum(r[count] == r["episodes"] for r in rows),
+            }
+            for count in _stricter_counts(run)
+        },
         "evaluated": rows,
     }
     (run / "first_success.json").write_text(json.dumps(summary, indent=2) + "\n")

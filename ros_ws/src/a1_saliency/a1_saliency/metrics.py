@@ -27,7 +27,9 @@ STAND_TILT = np.radians(15.0)
 GAIT_SPEED = {name: TASKS[name].desired_velocity for name in GAITS}  # m/s, each gait's target (its task)
 RECOVERY_METRICS = ("s_tau", "s_r", "s_f", "s_hN", "s_phiN")
 GAIT_METRICS = ("s_tau", "s_v", "s_psi", "s_h", "s_phi")
-GAIT_EXTRAS = ("mean_forward_velocity", "heading_error_deg")  # descriptive figures beside the five
+# descriptive figures beside the five; the first two are what the trot criterion reads, the third is how far the
+# base's yaw strays from its start heading, which a policy that walks an S or an arc keeps out of the first two
+GAIT_EXTRAS = ("mean_forward_velocity", "heading_error_deg", "max_yaw_drift_deg")
 RECOVERY_EXTRAS = ("time_to_stand",)
 
 
@@ -140,7 +142,15 @@ def gait_metrics(traj: Trajectory, desired_speed: float) -> dict[str, float]:
         "s_psi_initial": _clip((mean_cos(horizontal @ desired_dir[:2]) + 1.0) / 2.0),
         "mean_forward_velocity": float(forward0.mean()),
         "heading_error_deg": heading_error_deg(horizontal.mean(0), desired_dir[:2]),
+        "max_yaw_drift_deg": max_yaw_drift_deg(yaw),
     }
+
+
+def max_yaw_drift_deg(yaw: np.ndarray) -> float:
+    """The largest turn of the base away from its start heading over the episode (deg, unwrapped: a full circle
+    counts as 360): the mean velocity of a robot that swings 40 deg either way can still point straight ahead."""
+    turned = np.unwrap(yaw) - yaw[0]
+    return float(np.degrees(np.abs(turned).max()))
 
 
 def heading_error_deg(velocity_xy: np.ndarray, desired_xy: np.ndarray) -> float:

@@ -106,3 +106,16 @@ def test_s_v_and_s_psi_are_taken_in_the_robot_heading_frame_and_the_initial_head
     assert side["s_v"] == 0.0 and side["s_psi"] == pytest.approx(0.5)
     assert side["s_v_initial"] == 0.0 and side["s_psi_initial"] == pytest.approx(0.5)
     assert side["overall"] == pytest.approx(np.mean([side[k] for k in ("s_tau", "s_v", "s_psi", "s_h", "s_phi")]))
+
+
+def test_a_walk_that_swings_its_heading_either_way_keeps_a_straight_mean_velocity_but_not_a_small_yaw_drift():
+    n = 251
+    # an S: the heading swings 40 deg left and back, then 40 deg right and back, walking along it at 0.5 m/s
+    yaw = np.radians(40.0) * np.sin(np.linspace(0.0, 2 * np.pi, n))
+    s_walk = task_metrics(_walk(np.stack([0.5 * np.cos(yaw), 0.5 * np.sin(yaw), np.zeros(n)], 1), yaw), "trot")
+    assert s_walk["heading_error_deg"] < 1.0  # the direction of the mean velocity: straight ahead
+    assert s_walk["max_yaw_drift_deg"] == pytest.approx(40.0, abs=0.1)
+    # a full circle, counted as such (not as 0 deg, where a wrapped angle would put its end)
+    circle = np.linspace(0.0, 2 * np.pi, n)
+    lap = task_metrics(_walk(np.stack([0.5 * np.cos(circle), 0.5 * np.sin(circle), np.zeros(n)], 1), circle), "trot")
+    assert lap["max_yaw_drift_deg"] == pytest.approx(360.0)
