@@ -46,13 +46,24 @@ def continued_rows(prior: list[dict[str, str]], rows: list[dict[str, str]]) -> l
 
 def is_continuation_of(run: Path, dest: Path) -> bool:
     """Whether `run` resumed from a light state (its log starts after its first epoch) of the run staged in
-    `dest` (the same task, layouts, seed and recipe): then DEST's logs are the run's beginning."""
+    `dest` (the same task, layouts, seed and recipe, tested on the same validation starts): then DEST's logs are
+    the run's beginning."""
     if not (dest / "config.json").is_file() or not (dest / "log.csv").is_file():
         return False
     config, staged = (json.loads((f / "config.json").read_text()) for f in (run, dest))
     rows = _rows(run / "log.csv")
     resumed = bool(rows) and int(rows[0]["env_steps"]) > int(config.get("epoch_steps", 0))
-    return resumed and all(_setting(config, k) == _setting(staged, k) for k in SAME_RUN)
+    return resumed and all(_setting(config, k) == _setting(staged, k) for k in SAME_RUN) and _same_tests(run, dest)
+
+
+def _same_tests(run: Path, dest: Path) -> bool:
+    """Whether the run's test returns were measured on the staged policy's validation starts (a log measured on
+    other starts is another curve, and a best return from them no bar to beat)."""
+    made = [f / "policy.json" for f in (run / "policy", dest)]
+    if not all(p.is_file() for p in made):
+        return True  # nothing to tell them apart by
+    starts = {json.loads(p.read_text()).get("produced_by", {}).get("validation_starts") for p in made}
+    return len(starts) == 1
 
 
 def _setting(config: dict, name: str) -> object:

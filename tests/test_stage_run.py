@@ -81,6 +81,12 @@ def test_a_run_from_the_start_or_of_another_seed_replaces_the_staged_log(tmp_pat
     fresh = _folder(tmp_path / "fresh", 5000, 200000)
     other = _folder(tmp_path / "other", 615000, 700000, seed=1)
     assert not is_continuation_of(fresh, dest) and not is_continuation_of(other, dest)
+    # the same run continued, but tested on other validation starts (recovery_key's after 630k): another curve
+    moved = _folder(tmp_path / "moved", 615000, 700000)
+    (moved / "policy").mkdir()
+    for folder, starts in ((dest, "f5034569fa60c3a3"), (moved / "policy", "0123456789abcdef")):
+        (folder / "policy.json").write_text(json.dumps({"produced_by": {"validation_starts": starts}}))
+    assert not is_continuation_of(moved, dest)
     stage_logs(fresh, dest)
     assert [int(r["env_steps"]) for r in _rows(dest / "log.csv")][-1] == 200000
 
