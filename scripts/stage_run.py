@@ -188,12 +188,25 @@ def selected_lines(selection: dict, produced: dict) -> list[str]:
     chosen = selection["selected"]
     return [
         f"The policy here is the run's `selected/`: its `{chosen['policy']}` policy, made at {produced['env_steps']}",
-        f"steps, which `a1-train select RUN --episodes {selection['episodes']}` chose among the run's",
+        f"steps, which `a1-train select RUN --episodes {selection['episodes']}{_rank_flag(selection)}` chose among the"
+        " run's",
         f"{len(selection['candidates'])} policy folders (its snapshots, `best/` and `policy/`) on {chosen['episodes']}",
         f"validation starts of {selection['duration_s']:g} s, where it met the criterion "
-        f"{chosen['successes']}/{chosen['episodes']} (`selection.json`).",
+        f"{chosen['successes']}/{chosen['episodes']}"
+        + (
+            f" and also held its heading in {chosen['successes_heading_held']}"
+            if selection.get("ranked_by") == "heading_held"
+            else ""
+        )
+        + " (`selection.json`).",
         "The test starts eval.json reports chose nothing.",
     ]
+
+
+def _rank_flag(selection: dict) -> str:
+    """The select command's ranking flag, where it ranked by more than the criterion."""
+    rank = selection.get("ranked_by", "criterion")
+    return "" if rank == "criterion" else f" --rank-by {rank}"
 
 
 def _first_step(dest: Path) -> int:

@@ -517,3 +517,47 @@ def test_the_training_env_filters_every_sensor_sample_as_the_rollout_does():
         targets.append(info["joint_targets"])
     record = rollout(controller, SimConfig(), InitialPose(), duration=0.4, open_loop_targets=np.array(targets))
     np.testing.assert_array_equal(np.array(record.observations), np.array(observations[:10]))
+
+
+@pytest.mark.slow
+def test_select_by_heading_held_prefers_the_trot_that_keeps_its_heading(tmp_path):
+    """Two trots that both meet the criterion on the validation starts: the arc-walker scores the higher overall
+    metric, so the criterion's ranking picks it; ranked by heading held, the straight one wins."""
+    import shutil
+
+    from training.select import select
+
+    root = Path(__file__).resolve().parents[1]
+    for steps, source in ((100, "scratch/trot_key_initial_full_critics_sigma05_s1"), (200, "seeded/trot_key")):
+        folder = tmp_path / "snapshots" / f"{steps:08d}"
+        shutil.copytree(
+            root / "policies" / source, folder, ignore=shutil.ignore_patterns("*.md", "*.png", "*.pt", "*.csv")
+        )
+        meta = json.loads((folder / "policy.json").read_text())
+        meta["produced_by"] = {"env_steps": steps}
+        (folder / "policy.json").write_text(json.dumps(meta))
+    by_criterion = select(tmp_path, episodes=2)
+    rows = {r["policy"]: r for r in by_criterion["candidates"]}
+    assert rows["00000100"]["successes"] == rows["00000200"]["successes"] == 2
+    assert rows["00000100"]["successes_heading_held"] < rows["00000200"]["successes_heading_held"]
+    assert by_criterion["selected"]["policy"] == "00000100" and by_criterion["ranked_by"] == "criterion"
+    by_heading = select(tmp_path, episodes=2, rank_by="heading_held")
+    assert by_heading["selected"]["policy"] == "00000200" and by_heading["ranked_by"] == "heading_held"
+    assert json.loads((tmp_path / "selection.json").read_text())["ranked_by"] == "heading_held"
+
+
+def test_select_refuses_a_ranking_the_task_does_not_have_before_evaluating(tmp_path, monkeypatch):
+    import shutil
+
+    from training import select as module
+
+    root = Path(__file__).resolve().parents[1]
+    shutil.copytree(
+        root / "policies/scratch/recovery_full",
+        tmp_path / "best",
+        ignore=shutil.ignore_patterns("*.md", "*.png", "*.pt", "*.csv"),
+    )
+    monkeypatch.setattr(module, "evaluate", lambda *a, **k: pytest.fail("evaluated before refusing"))
+    with pytest.raises(SystemExit, match="not a reading of a recovery's evaluation"):
+        module.select(tmp_path, rank_by="heading_held")
+    assert json.loads((tmp_path / "best" / "policy.json").read_text())["task"] == "recovery"

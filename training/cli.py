@@ -23,7 +23,7 @@ from training.first_success import first_success
 from training.recipes import PAPER_FREE, PAPER_FREE_SAC, PAPER_STEPS, RECIPES
 from training.rewards import PAPER_SCALE
 from training.sac import UPDATE_PATHS, SACConfig
-from training.select import select
+from training.select import RANKS, select
 
 # flag -> (the RunConfig field it sets, "sac." for SACConfig's; argparse options): the default of each flag is its
 # field's, written once in the dataclasses
@@ -189,6 +189,13 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         default=_parameter_default(select, "episodes"),
         help="seeded episodes per policy for gaits",
     )
+    pick.add_argument(
+        "--rank-by",
+        choices=RANKS,
+        default=_parameter_default(select, "rank_by"),
+        help="criterion: successes, then the overall metric; heading_held: first the episodes that also keep the "
+        "base within 15 deg of its start heading (gaits)",
+    )
     first = sub.add_parser(
         "first-success", help="the first snapshot of a run that meets the criterion on the test starts"
     )
@@ -281,7 +288,7 @@ def main(argv: list[str] | None = None) -> None:
         from training.select import main as select_main
 
         torch.set_num_threads(1)
-        select_main(args.run, args.episodes)
+        select_main(args.run, args.episodes, args.rank_by)
         return
 
     torch.set_num_threads(1)

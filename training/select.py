@@ -5,7 +5,9 @@ not the same as meeting the task's criterion (a gait that trots in place can out
 stumbles now and then, and a key-state trot's return is not its heading error). This evaluates
 `best/`, `policy/` and every checkpoint snapshot on the same seeded validation starts (never the test starts
 eval.json reports), ranks them by successes, then by the overall task metric, writes `selection.json` and
-copies the winner to `selected/`.
+copies the winner to `selected/`. `--rank-by heading_held` ranks a gait's folders by the episodes that also hold
+their heading first (training/evaluate.py `holds_heading`), for a run whose trots meet the criterion while they
+turn.
 """
 
 from __future__ import annotations
@@ -14,9 +16,25 @@ import json
 import shutil
 from pathlib import Path
 
+from a1_core.tasks import get_task
 from tqdm import tqdm
 
-from training.evaluate import evaluate, ranking
+from training.evaluate import STRICTER_BY_KIND, evaluate, ranking
+
+RANKS = ("criterion", *sorted({flag for flags in STRICTER_BY_KIND.values() for flag in flags}))
+
+
+def rank_key(result: dict, rank_by: str) -> tuple:
+    """How two evaluations compare: by the criterion (successes, then overall), or first by the episodes that meet
+    a stricter reading of it (its `successes_<flag>` count)."""
+    if rank_by == "criterion":
+        return ranking(result)
+    count = f"successes_{rank_by}"
+    if count not in result:
+        raise SystemExit(
+            f"a1-train: --rank-by {rank_by} is not a reading of a {result['task']} evaluation; use criterion"
+        )
+    return (result[count], *ranking(result))
 
 
 def snapshots(run: Path) -> list[Path]:
@@ -30,11 +48,15 @@ def candidates(run: Path) -> list[Path]:
     return snapshots(run) + named
 
 
-def select(run: Path, episodes: int = 3, duration: float = 10.0) -> dict:
-    """Evaluate every policy folder of `run` on `episodes` validation starts of `duration` seconds each."""
+def select(run: Path, episodes: int = 3, duration: float = 10.0, rank_by: str = "criterion") -> dict:
+    """Evaluate every policy folder of `run` on `episodes` validation starts of `duration` seconds each, and choose
+    by `rank_by` (one of RANKS)."""
     folders = candidates(run)
     if not folders:
         raise SystemExit(f"a1-train: {run} holds no policy folders; train it first (a1-train train --out {run})")
+    task = get_task(json.loads((folders[0] / "policy.json").read_text())["task"])
+    if rank_by != "criterion" and rank_by not in STRICTER_BY_KIND.get(task.kind, {}):  # before minutes of rollouts
+        raise SystemExit(f"a1-train: --rank-by {rank_by} is not a reading of a {task.kind}'s evaluation; use criterion")
     # validation starts: the test starts that eval.json reports are never used to choose
     results = {
         folder: evaluate(folder, episodes, duration=duration, split="validation")
@@ -51,9 +73,10 @@ def select(run: Path, episodes: int = 3, duration: float = 10.0) -> dict:
                 "episodes": result["episodes"],
                 "overall": result["mean_metrics"]["overall"],
                 "mean_forward_velocity": result["mean_metrics"].get("mean_forward_velocity"),
+                **{k: v for k, v in result.items() if k.startswith("successes_")},
             }
         )
-    best_folder = max(results, key=lambda folder: ranking(results[folder]))
+    best_folder = max(results, key=lambda folder: rank_key(results[folder], rank_by))
     winner = rows[folders.index(best_folder)]
     selected = run / "selected"
     if selected.exists():
@@ -64,6 +87,7 @@ def select(run: Path, episodes: int = 3, duration: float = 10.0) -> dict:
         "split": "validation",  # selections before session 23 do not say; some of them chose on the test starts
         "episodes": episodes,
         "duration_s": duration,
+        "ranked_by": rank_by,
         "selected": winner,
         "candidates": rows,
     }
@@ -71,8 +95,8 @@ def select(run: Path, episodes: int = 3, duration: float = 10.0) -> dict:
     return summary
 
 
-def main(run: str, episodes: int) -> None:
-    summary = select(Path(run), episodes)
+def main(run: str, episodes: int, rank_by: str = "criterion") -> None:
+    summary = select(Path(run), episodes, rank_by=rank_by)
     for row in summary["candidates"]:
         speed = row["mean_forward_velocity"]
         print(
