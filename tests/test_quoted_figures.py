@@ -1861,5 +1861,11 @@ def test_the_family_page_quotes_the_recovery_key_full_critics_continuation_from_
     assert f"the critics trained alone to {actor_back // 1000}k" in row
     assert f"fell to {float(low['test_return']):.0f} when the actor resumed" in row
     assert f"came back to {min(late):.0f}-{max(late):.0f} from 750k on" in row
-    assert max(late) < 1984.3 and f"to {steps[-1] // 1000}k when last staged" in row
-    assert f"its best/ from {round(best['env_steps'] / 1000)}k" in row
+    first_above = next(int(r["env_steps"]) for r in resumed if float(r["test_return"]) > 1984.3)
+    assert f"first above the old best's 1984.3 at {first_above // 1000}k" in row
+    assert f"stopped at {steps[-1] // 1000}k" in row and f"the weights made at {best['env_steps'] // 1000}k" in row
+    result = json.loads((folder / "eval.json").read_text())
+    drops = result["random_drops"]
+    assert f"(0/3, 0/{drops['episodes']} drops, overall {result['mean_metrics']['overall']:.3f} against 0.646" in row
+    assert result["successes"] == 0 and drops["successes"] == 0
+    assert f"crouched at {result['mean_metrics']['s_hN']:.2f} of the standing height" in row
