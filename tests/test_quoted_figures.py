@@ -1811,6 +1811,14 @@ def test_the_heading_held_counts_are_quoted_from_each_trots_evaluation():
         assert successes == 10 and quoted.format(held=count, drift=drift) in paragraph, name
     scratch_tens = [p.name for p in trots if p.parent.name == "scratch" and figures(f"scratch/{p.name}")[0] == 10]
     assert len(scratch_tens) == 4  # the four named: every from-scratch trot that makes 10/10
+    report = json.loads((ROOT / "policies/scratch/trot_full_initial_sigma05/first_success.json").read_text())
+    rows = report["evaluated"]
+    most = max(rows, key=lambda r: r["successes_heading_held"])
+    assert report["stricter"]["successes_heading_held"] == {"first": None, "met_by": 0}
+    assert f"none of `trot_full_initial_sigma05`'s {len(rows)} holds its heading on all 10 test starts" in paragraph
+    assert (
+        f"holds it on is {most['successes_heading_held']} (its {round(most['env_steps'] / 1000)}k snapshot" in paragraph
+    )
     seeded = {n: figures(f"seeded/{n}")[1] for n in ("trot_key", "trot_full")}
     assert f"`trot_key` holds it in {seeded['trot_key']} and `trot_full` in {seeded['trot_full']}" in paragraph
 
