@@ -478,3 +478,46 @@ def test_estimator_holds_odometry_from_a_slower_unsynchronised_source(tmp_path):
     steps = [m.step for m in received]
     assert steps == sorted(steps)
     assert received[-1].values[0] == pytest.approx(0.3, abs=0.02)  # filtered forward velocity, base frame
+
+
+def test_the_stack_waits_for_a_recorder_started_by_hand_under_the_name_given(tmp_path):
+    """Recording the stack with `ros2 bag record` (node `rosbag2_recorder`) needed `recorder_node:=...` and
+    `wait_for_recorder:=true` set on each node by hand; `a1-stack run --recorder-node NAME` sets them on every node
+    and starts no recorder of its own. Here a recorder under another name stands in for `ros2 bag record`."""
+    import sys
+
+    policy = wobbly_policy(tmp_path / "policy")
+    env = ros_env(tmp_path)
+    procs = Procs(env, tmp_path / "logs")
+    bag = tmp_path / "bag"
+    try:
+        stack = procs.start(
+            "stack",
+            [sys.executable, "-m", "a1_bringup.stack", "run", str(LOCKSTEP_CONFIG), "--policy", str(policy)]
+            + ["--duration", "1", "--recorder-node", "hand_recorder", "--log-dir", str(tmp_path / "stack_logs")],
+        )
+        assert not wait_for(lambda: stack.poll() is not None, 15.0), "ran without the recorder:\n" + procs.log("stack")
+        recorder = procs.start("recorder", recorder_cmd(bag, node_name="hand_recorder"))
+        assert stack.wait(timeout=120) == 0, procs.log("stack")
+        procs.stop(recorder)
+    finally:
+        procs.stop_all()
+    steps = sorted({deserialize(m).step for m in read_messages(bag, {"/a1/policy_step"})[0]})
+    assert steps == list(range(26)), (steps[:3], len(steps), procs.log("recorder")[-1500:])
+
+
+def test_the_stack_refuses_its_own_recorder_and_one_started_by_hand_together(tmp_path):
+    result = stack_run(
+        ros_env(tmp_path),
+        str(LOCKSTEP_CONFIG),
+        "--policy",
+        str(wobbly_policy(tmp_path / "policy")),
+        "--record",
+        str(tmp_path / "bag"),
+        "--recorder-node",
+        "rosbag2_recorder",
+        timeout=60,
+    )
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert result.returncode == 2 and len(lines) == 1, result.stderr
+    assert "--record" in lines[0] and "--recorder-node" in lines[0] and not (tmp_path / "bag").exists()

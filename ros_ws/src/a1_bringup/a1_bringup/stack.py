@@ -12,6 +12,7 @@ import argparse
 import contextlib
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -46,6 +47,9 @@ class Child:
     name: str
     process: subprocess.Popen
     log_path: Path
+
+
+VALID_NODE_NAME = re.compile(r"/?([A-Za-z_][A-Za-z0-9_]*/)*[A-Za-z_][A-Za-z0-9_]*")  # rcl's rules, namespaced
 
 
 class ConfigError(SystemExit):
@@ -146,6 +150,15 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
     validate_config(config, path)
     if args.duration is not None and not args.duration > 0:
         raise ConfigError(f"--duration {args.duration:g} must be a positive number of simulated seconds")
+    if args.record and args.recorder_node:
+        raise ConfigError(
+            "--record starts the stack's own recorder and --recorder-node waits for one you start: give only one"
+        )
+    if args.recorder_node is not None and not VALID_NODE_NAME.fullmatch(args.recorder_node):
+        raise ConfigError(
+            f"--recorder-node {args.recorder_node!r} is not a ROS node name (letters, digits and underscores, not "
+            "starting with a digit; a leading / for an absolute name); ros2 bag record's is rosbag2_recorder"
+        )
     if args.record and Path(args.record).exists():
         raise ConfigError(f"--record {args.record} already exists; choose a new bag folder or remove it")
     for key in (SIM, ESTIMATOR, POLICY):
@@ -179,6 +192,10 @@ def load_config(path: Path, args: argparse.Namespace) -> dict:
         config.setdefault(RECORDER, {}).setdefault("ros__parameters", {})["output"] = str(Path(args.record).resolve())
     else:
         config.pop(RECORDER, None)
+    if args.recorder_node:  # a recorder started by hand: every waiting node waits for it by its name
+        for key in (SIM, ESTIMATOR, POLICY, *([SALIENCY] if SALIENCY in config else [])):
+            params = config.setdefault(key, {}).setdefault("ros__parameters", {})
+            params.update(recorder_node=args.recorder_node, wait_for_recorder=True)
     return config
 
 
@@ -305,7 +322,7 @@ def run(args: argparse.Namespace) -> int:
     duration = float(sim.get("duration", 0.0))
     log_dir = Path(args.log_dir or tempfile.mkdtemp(prefix="a1_stack_"))
     log_dir.mkdir(parents=True, exist_ok=True)
-    recording, live_saliency = RECORDER in config, SALIENCY in config
+    recording, live_saliency = RECORDER in config or bool(args.recorder_node), SALIENCY in config
     sim.setdefault("wait_for_subscribers", 1 + recording)  # the estimator, and the recorder when recording
     sim.setdefault("wait_for_recorder", recording)
     sim.setdefault("wait_for_saliency", live_saliency)
@@ -377,8 +394,8 @@ def run(args: argparse.Namespace) -> int:
             stop([c for c in children if c.name == name])
         watcher.close()
         signal.signal(signal.SIGINT, previous)
-    if recording and code in (0, 130):
-        print(f"a1-stack: bag written to {config['a1_recorder']['ros__parameters']['output']}", flush=True)
+    if RECORDER in config and code in (0, 130):
+        print(f"a1-stack: bag written to {config[RECORDER]['ros__parameters']['output']}", flush=True)
     return code
 
 
@@ -406,6 +423,10 @@ def main(argv: list[str] | None = None) -> None:
     r.add_argument("--duration", type=float, help="simulated seconds (0: until Ctrl-C)")
     r.add_argument("--seed", type=int)
     r.add_argument("--record", help="record a bag to this folder")
+    r.add_argument(
+        "--recorder-node",
+        help="start no recorder; wait for one you start under this node name (ros2 bag record's: rosbag2_recorder)",
+    )
     r.add_argument("--log-dir", help="where the node logs go (default: a temporary folder)")
     r.add_argument(
         "--compose", action="store_true", help="run the estimator and the policy node in one process (one executor)"
