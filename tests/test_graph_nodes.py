@@ -521,3 +521,17 @@ def test_the_stack_refuses_its_own_recorder_and_one_started_by_hand_together(tmp
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert result.returncode == 2 and len(lines) == 1, result.stderr
     assert "--record" in lines[0] and "--recorder-node" in lines[0] and not (tmp_path / "bag").exists()
+
+
+def test_the_stack_refuses_a_recorder_node_name_ros_would_refuse(tmp_path):
+    result = stack_run(
+        ros_env(tmp_path),
+        str(LOCKSTEP_CONFIG),
+        "--policy",
+        str(wobbly_policy(tmp_path / "policy")),
+        "--recorder-node",
+        "9-recorder",
+        timeout=60,
+    )
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert result.returncode == 2 and len(lines) == 1 and "is not a ROS node name" in lines[0], result.stderr
