@@ -76,6 +76,8 @@ def summarize(folder: Path) -> dict:
         if evaluation is None
         else {
             "successes": evaluation["successes"],
+            # the criterion met with the base's yaw within 15 deg too (evaluations refreshed since session 28)
+            "heading_held": evaluation.get("successes_heading_held"),
             "episodes": evaluation["episodes"],
             "mean_forward_velocity": round(evaluation["mean_metrics"]["mean_forward_velocity"], 3),
             "overall": round(evaluation["mean_metrics"]["overall"], 3),
@@ -107,7 +109,8 @@ def render(summary: dict) -> str:
         ev = run["best_policy_eval"]
         staged = "not evaluated"
         if ev is not None:
-            staged = f"{ev['successes']}/{ev['episodes']}, {ev['mean_forward_velocity']:.3f} m/s, "
+            held = "" if ev.get("heading_held") is None else f" (heading held {ev['heading_held']}/{ev['episodes']})"
+            staged = f"{ev['successes']}/{ev['episodes']}{held}, {ev['mean_forward_velocity']:.3f} m/s, "
             staged += f"overall {ev['overall']:.3f}"
         lines.append(
             f"| `{run['folder']}` | {run['learner']} (`--recipe {run['recipe']}`) | "
@@ -122,7 +125,9 @@ def render(summary: dict) -> str:
         f"First validation walk: the first epoch whose {'/'.join(str(r['test_episodes']) for r in summary['runs'])} "
         f"validation test episodes averaged at least {SPEED} m/s and ran",
         "their full length. First success: the first 25k-step snapshot that meets the trot criterion (>= 0.4 m/s,",
-        "heading within 15 deg, no fall) on all 10 held-out test starts (`a1-train first-success RUN`).",
+        "heading within 15 deg, no fall) on all 10 held-out test starts (`a1-train first-success RUN`). Heading",
+        "held: the staged policy's episodes that meet the criterion with the base's yaw also within 15 deg of its",
+        "start heading throughout (the criterion reads the mean velocity's direction; training/README.md).",
         "",
         "![learning curves](learning_curves.png)",
         "",
