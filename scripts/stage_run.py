@@ -20,7 +20,7 @@ import json
 import shutil
 from pathlib import Path
 
-FILES = ("config.json", "first_success.json")  # copied as they are (the logs: stage_logs)
+FILES = ("config.json",)  # copied as they are (the logs and first_success.json: stage_logs)
 ROOT = Path(__file__).resolve().parents[1]
 ALGORITHMS = {"sac": "SAC", "crossq": "CrossQ", "droq": "DroQ"}  # the learner a run's config names
 # which policy a staged folder holds: the run's best/ or selected/, or (kept) the one it already holds, for a
@@ -87,9 +87,19 @@ def _write_rows(path: Path, rows: list[dict[str, str]]) -> None:
 
 
 def stage_logs(run: Path, dest: Path) -> None:
-    """Copy the run's logs and figures into DEST, after DEST's own logs when the run continues DEST's run (its
-    figures drawn again from the joined logs), so a restaged continuation keeps the steps before it resumed."""
+    """Copy the run's logs, figures and first-success report into DEST, after DEST's own when the run continues
+    DEST's run (the figures drawn again from the joined logs), so a restaged continuation keeps the steps before it
+    resumed."""
     continued = is_continuation_of(run, dest)
+    reports = [f / "first_success.json" for f in (dest, run)]
+    if reports[1].is_file() and continued and reports[0].is_file():  # its snapshots after the staged run's
+        from training.first_success import joined
+
+        both = joined(*(json.loads(r.read_text()) for r in reports))
+        if both is not None:  # else DEST's stands: reports made otherwise are not one report
+            reports[0].write_text(json.dumps(both, indent=2) + "\n")
+    elif reports[1].is_file():
+        shutil.copy2(reports[1], reports[0])
     for log, figure in LOGS.items():
         if not (run / log).exists():
             continue

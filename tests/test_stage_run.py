@@ -105,3 +105,27 @@ def test_keeping_the_staged_policy_needs_a_continuation_of_its_run(tmp_path, mon
     monkeypatch.setattr(sys, "argv", ["stage_run", str(other), str(dest), "--policy", "kept"])
     with pytest.raises(SystemExit, match="must continue that run"):
         stage_run.main()
+
+
+def test_a_restaged_continuation_joins_its_first_success_report_after_the_staged_one(tmp_path):
+    from scripts.stage_run import stage_logs
+    from training.first_success import report
+
+    def row(steps: int, successes: int) -> dict:
+        return {"snapshot": f"{steps:08d}", "env_steps": steps, "successes": successes, "episodes": 10}
+
+    dest = _folder(tmp_path / "dest", 5000, 610000)
+    run = _folder(tmp_path / "run", 615000, 700000)
+    staged = report("/runs/a", [row(300000, 3), row(600000, 10)], 10, 0, True, [])
+    (dest / "first_success.json").write_text(json.dumps(staged))
+    (run / "first_success.json").write_text(json.dumps(report("/runs/b", [row(625000, 2)], 10, 0, True, [])))
+    stage_logs(run, dest)
+    both = json.loads((dest / "first_success.json").read_text())
+    assert [r["env_steps"] for r in both["evaluated"]] == [300000, 600000, 625000]
+    assert both["first_success"]["env_steps"] == 600000 and both["met_by"] == 1 and both["every_snapshot"]
+    stage_logs(run, dest)  # restaged: the same report
+    assert json.loads((dest / "first_success.json").read_text()) == both
+    other = report("/runs/b", [row(625000, 2)], 3, 0, True, [])  # made with other episodes: not one report
+    (run / "first_success.json").write_text(json.dumps(other))
+    stage_logs(run, dest)
+    assert json.loads((dest / "first_success.json").read_text()) == both

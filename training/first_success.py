@@ -67,11 +67,48 @@ def _evaluated_row(folder: Path, steps: int, produced: dict, episodes: int) -> d
     return row
 
 
+def report(run: str, rows: list[dict], episodes: int, from_steps: int, every: bool, counts: list[str]) -> dict:
+    """first_success.json from its rows (the snapshots evaluated, in step order)."""
+    return {
+        "run": run,
+        "split": "test",
+        "episodes": rows[0]["episodes"] if rows else episodes,  # recovery: its three test poses
+        "requested_episodes": episodes,
+        "from_steps": from_steps,
+        "first_success": next((r for r in rows if r["successes"] == r["episodes"]), None),
+        "every_snapshot": every,
+        "met_by": sum(r["successes"] == r["episodes"] for r in rows),
+        # each stricter reading among the snapshots evaluated: the first that meets it in every episode, and how
+        # many do (without --all, only those up to the criterion's first; a row from before the count, none)
+        "stricter": {
+            count: {
+                "first": next((r for r in rows if r.get(count) == r["episodes"]), None),
+                "met_by": sum(r.get(count) == r["episodes"] for r in rows),
+            }
+            for count in counts
+        },
+        "evaluated": rows,
+    }
+
+
+def joined(earlier: dict, later: dict) -> dict | None:
+    """The report of a run continued from a light state, `later`, after the report of the run it continues,
+    `earlier` (the snapshots before the continuation's first are the earlier run's); None where the two were not
+    made the same way (other episodes or a later start), so neither is passed off as part of the other."""
+    same = all(earlier.get(k) == later.get(k) for k in ("split", "requested_episodes", "from_steps"))
+    if not same or not later["evaluated"]:
+        return None
+    start = later["evaluated"][0]["env_steps"]
+    rows = [r for r in earlier["evaluated"] if r["env_steps"] < start] + later["evaluated"]
+    every = bool(earlier.get("every_snapshot")) and bool(later.get("every_snapshot"))
+    counts = list(later.get("stricter", {}))
+    return report(later["run"], rows, later["requested_episodes"], later["from_steps"], every, counts)
+
+
 def first_success(run: Path, episodes: int = 10, from_steps: int = 0, every: bool = False) -> dict:
     """The first snapshot from `from_steps` on that meets the criterion; with `every`, the snapshots after it are
     evaluated too (a policy that meets it once may not keep it: `met_by` counts those that do)."""
     rows = []
-    first = None
     known = _earlier_rows(run, episodes, from_steps)
     for folder in snapshots(run):
         produced = json.loads((folder / "policy.json").read_text()).get("produced_by", {})
@@ -80,30 +117,9 @@ def first_success(run: Path, episodes: int = 10, from_steps: int = 0, every: boo
             continue
         row = known.get(folder.name) or _evaluated_row(folder, steps, produced, episodes)
         rows.append(row)
-        if row["successes"] == row["episodes"] and first is None:
-            first = row
-            if not every:
-                break
-    summary = {
-        "run": str(run),
-        "split": "test",
-        "episodes": rows[0]["episodes"] if rows else episodes,  # recovery: its three test poses
-        "requested_episodes": episodes,
-        "from_steps": from_steps,
-        "first_success": first,
-        "every_snapshot": every,
-        "met_by": sum(r["successes"] == r["episodes"] for r in rows),
-        # each stricter reading among the snapshots evaluated: the first that meets it in every episode, and how
-        # many do (without --all, only those up to the criterion's first)
-        "stricter": {
-            count: {
-                "first": next((r for r in rows if r[count] == r["episodes"]), None),
-                "met_by": sum(r[count] == r["episodes"] for r in rows),
-            }
-            for count in _stricter_counts(run)
-        },
-        "evaluated": rows,
-    }
+        if row["successes"] == row["episodes"] and not every:
+            break
+    summary = report(str(run), rows, episodes, from_steps, every, _stricter_counts(run))
     (run / "first_success.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 
