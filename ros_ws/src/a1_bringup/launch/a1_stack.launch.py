@@ -11,7 +11,14 @@ import os
 from pathlib import Path
 
 import yaml
-from a1_bringup.stack import check_control_rate, configure_estimator_from_policy, node_key, validate_sim
+from a1_bringup.stack import (
+    VALID_NODE_NAME,
+    ConfigError,
+    check_control_rate,
+    configure_estimator_from_policy,
+    node_key,
+    validate_sim,
+)
 from a1_core.topics import NODE_NAMES
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
@@ -47,16 +54,24 @@ def _control_nodes(context):
         LaunchConfiguration("compose"),
     )
     settings = _estimator_settings(context)
+    record, by_hand = (LaunchConfiguration(n).perform(context) for n in ("record", "recorder_node"))
+    if record and by_hand:
+        raise ConfigError(
+            "record:= launches the stack's own recorder and recorder_node:= waits for one you start: give only one"
+        )
+    if by_hand and not VALID_NODE_NAME.fullmatch(by_hand):
+        raise ConfigError(f"recorder_node:={by_hand!r} is not a ROS node name; ros2 bag record's is rosbag2_recorder")
     # recording: the policy's first answer waits until the recorder takes its outputs (as a1-stack sets it)
-    recording = LaunchConfiguration("record").perform(context) != ""
+    recording = bool(record or by_hand)
+    waits = {"wait_for_recorder": recording, "recorder_node": _recorder_name()}
     live_saliency = _live_saliency()  # and the live saliency node its policy steps
-    policy_params = {"policy": policy, "wait_for_recorder": recording, "wait_for_saliency": live_saliency}
+    policy_params = {"policy": policy, **waits, "wait_for_saliency": live_saliency}
     return [
         _graph_node(
             package="a1_policy",
             executable="estimator_node",
             name=NODE_NAMES["estimator"],
-            parameters=[config, settings, {"wait_for_recorder": recording}],
+            parameters=[config, settings, waits],
             condition=UnlessCondition(compose),
         ),
         _graph_node(
@@ -73,6 +88,19 @@ def _control_nodes(context):
             condition=IfCondition(compose),
         ),
     ]
+
+
+def _recorder_name() -> PythonExpression:
+    """The recorder the nodes wait for by name: one started by hand (recorder_node:=, ros2 bag record's is
+    rosbag2_recorder), else the one the launch starts."""
+    return PythonExpression(["'", LaunchConfiguration("recorder_node"), "' or '", NODE_NAMES["recorder"], "'"])
+
+
+def _waiting_for_a_recorder() -> PythonExpression:
+    """Whether the nodes wait for a recorder: one is launched (record:=) or started by hand (recorder_node:=)."""
+    return PythonExpression(
+        ["'", LaunchConfiguration("record"), "' != '' or '", LaunchConfiguration("recorder_node"), "' != ''"]
+    )
 
 
 def _live_saliency() -> PythonExpression:
@@ -97,12 +125,13 @@ def generate_launch_description() -> LaunchDescription:
     default_config = os.path.join(get_package_share_directory("a1_bringup"), "config", "stack_lockstep.yaml")
     config = LaunchConfiguration("config")
     record = LaunchConfiguration("record")
-    recording = PythonExpression(["'", record, "' != ''"])
+    recording = _waiting_for_a_recorder()
     # as a1-stack does: the sim waits for the estimator (and the recorder, when recording, and the live saliency
     # node, when it runs) before its first sample
     waits = {
-        "wait_for_subscribers": PythonExpression(["2 if '", record, "' != '' else 1"]),
+        "wait_for_subscribers": PythonExpression(["2 if ", recording, " else 1"]),
         "wait_for_recorder": recording,
+        "recorder_node": _recorder_name(),
         "wait_for_saliency": _live_saliency(),
     }
     sim = _graph_node(
@@ -116,6 +145,12 @@ def generate_launch_description() -> LaunchDescription:
             DeclareLaunchArgument("config", default_value=default_config, description="ROS 2 parameter file"),
             DeclareLaunchArgument("policy", description="policy folder (policy.json + policy.safetensors)"),
             DeclareLaunchArgument("record", default_value="", description="bag folder to record to (empty: none)"),
+            DeclareLaunchArgument(
+                "recorder_node",
+                default_value="",
+                description="launch no recorder; wait for one started by hand under this node name "
+                "(ros2 bag record's: rosbag2_recorder)",
+            ),
             DeclareLaunchArgument(
                 "namespace", default_value="", description="namespace of the whole graph (e.g. robot2)"
             ),
@@ -131,7 +166,11 @@ def generate_launch_description() -> LaunchDescription:
                 package="a1_policy",
                 executable="saliency_node",
                 name=NODE_NAMES["saliency"],
-                parameters=[config, {"policy": LaunchConfiguration("policy"), "wait_for_recorder": recording}],
+                parameters=[
+                    config,
+                    {"policy": LaunchConfiguration("policy"), "wait_for_recorder": recording},
+                    {"recorder_node": _recorder_name()},
+                ],
                 condition=IfCondition(LaunchConfiguration("live_saliency")),
             ),
             _graph_node(
@@ -143,7 +182,7 @@ def generate_launch_description() -> LaunchDescription:
                 # before SIGTERM, so that closing the bag comes after the drain
                 parameters=[config, {"output": record, "stop_drain": RECORDER_STOP_DRAIN_S}],
                 sigterm_timeout=str(RECORDER_SIGTERM_TIMEOUT_S),
-                condition=IfCondition(recording),
+                condition=IfCondition(PythonExpression(["'", record, "' != ''"])),
             ),
             OpaqueFunction(function=_control_nodes),
             sim,

@@ -151,3 +151,24 @@ def test_the_policy_is_a_required_argument_and_the_defaults_are_the_lockstep_gra
         "false",
         "false",
     )
+
+
+def test_a_recorder_started_by_hand_is_waited_for_by_its_name_and_none_is_launched(launch_file, tmp_path):
+    """recorder_node:=rosbag2_recorder (ros2 bag record's node), as a1-stack's --recorder-node: every node waits
+    for that recorder, and the launch starts none of its own."""
+    nodes = _graph(launch_file, recorder_node="rosbag2_recorder", live_saliency="true")
+    assert "a1_recorder" not in nodes
+    for name in ("a1_sim", "a1_estimator", "a1_policy", "a1_saliency_live"):
+        params = nodes[name]["parameters"]
+        assert (params["recorder_node"], params["wait_for_recorder"]) == ("rosbag2_recorder", True), name
+    assert nodes["a1_sim"]["parameters"]["wait_for_subscribers"] == 2
+    quiet = _graph(launch_file)  # the stack's own recorder's name otherwise, and no wait
+    assert quiet["a1_sim"]["parameters"]["recorder_node"] == "a1_recorder"
+    assert quiet["a1_sim"]["parameters"]["wait_for_recorder"] is False
+
+
+def test_a_recorder_started_by_hand_and_one_launched_together_stop_the_launch(launch_file, tmp_path, capsys):
+    with pytest.raises(ConfigError):
+        _graph(launch_file, recorder_node="rosbag2_recorder", record=str(tmp_path / "bag"))
+    err = capsys.readouterr().err
+    assert "record:=" in err and "recorder_node:=" in err and len(err.strip().splitlines()) == 1, err
