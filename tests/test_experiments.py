@@ -572,4 +572,7 @@ def test_a_committed_study_result_is_what_the_current_code_gives(scenario):
     spec = next(s for s in specs if s.setting == "key" and s.scenario == scenario and s.episode == 0)
     metrics = run_one(spec.to_dict(), spec.run_id)["result"]["metrics"]
     committed = {k: float(v) for k, v in rows[("key", scenario, 0)].items() if k in metrics}
-    assert committed and metrics == pytest.approx(committed, rel=1e-6), f"rerun the study {name}"
+    # the results hold the metrics of their day; a figure added since (max_yaw_drift_deg) is not in them
+    assert {"s_tau", "s_v", "s_psi", "s_h", "s_phi", "overall", "heading_error_deg"} <= set(committed)
+    again = {k: metrics[k] for k in committed}
+    assert again == pytest.approx(committed, rel=1e-6), f"rerun the study {name}"

@@ -54,9 +54,12 @@ def select(run: Path, episodes: int = 3, duration: float = 10.0, rank_by: str = 
     folders = candidates(run)
     if not folders:
         raise SystemExit(f"a1-train: {run} holds no policy folders; train it first (a1-train train --out {run})")
-    task = get_task(json.loads((folders[0] / "policy.json").read_text())["task"])
-    if rank_by != "criterion" and rank_by not in STRICTER_BY_KIND.get(task.kind, {}):  # before minutes of rollouts
-        raise SystemExit(f"a1-train: --rank-by {rank_by} is not a reading of a {task.kind}'s evaluation; use criterion")
+    if rank_by != "criterion":  # refused before minutes of rollouts
+        task = get_task(json.loads((folders[0] / "policy.json").read_text())["task"])
+        if rank_by not in STRICTER_BY_KIND.get(task.kind, {}):
+            raise SystemExit(
+                f"a1-train: --rank-by {rank_by} is not a reading of a {task.kind}'s evaluation; use criterion"
+            )
     # validation starts: the test starts that eval.json reports are never used to choose
     results = {
         folder: evaluate(folder, episodes, duration=duration, split="validation")
