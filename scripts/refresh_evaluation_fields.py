@@ -72,8 +72,11 @@ def refresh(folder: Path) -> dict:
     path = folder / "eval.json"
     old = json.loads(path.read_text())
     old.pop(STAMP, None)  # refreshed before: compared as it was evaluated
+    if (ROOT / old["policy"]).resolve() != folder.resolve():  # it names its policy from the repository root
+        return {"written": False, "largest_gap": None, "differences": [f".policy: {old['policy']} is not {folder}"]}
     drops = old.get("random_drops", {}).get("episodes", 0)
-    new = evaluate(old["policy"], old["episodes"], drops=drops, split=old["split"])
+    new = evaluate(folder, old["episodes"], drops=drops, split=old["split"])
+    new["policy"] = old["policy"]  # the same folder, named as the file names it
     changed, gap = compare(old, new)
     refreshed = with_new_fields(old, new)
     written = not changed and refreshed != old  # nothing to add: the file stays as it was
@@ -85,11 +88,14 @@ def refresh(folder: Path) -> dict:
     return {"written": written, "largest_gap": gap, "differences": changed}
 
 
+def _finite(gap: float | None) -> float | None:
+    return gap if gap is not None and math.isfinite(gap) else None
+
+
 def report(found: dict[str, dict]) -> dict:
-    """What was found, as JSON can hold it: an infinite gap (a NaN against a number) is null."""
-    finite = {
-        n: {**r, "largest_gap": r["largest_gap"] if math.isfinite(r["largest_gap"]) else None} for n, r in found.items()
-    }
+    """What was found, as JSON can hold it: an infinite gap (a NaN against a number), or none measured (a file
+    naming another policy), is null."""
+    finite = {n: {**r, "largest_gap": _finite(r["largest_gap"])} for n, r in found.items()}
     return {"tolerance": TOLERANCE, "policies": finite}
 
 
@@ -113,7 +119,7 @@ def main() -> None:
             if changed
             else ("fields added" if found[name]["written"] else "nothing to add")
         )
-        print(f"[{n}/{len(folders)}] {name}: largest gap {found[name]['largest_gap']:.2g}; {status}", flush=True)
+        print(f"[{n}/{len(folders)}] {name}: largest gap {found[name]['largest_gap']}; {status}", flush=True)
     if args.report:
         args.report.write_text(json.dumps(report(found), indent=2, allow_nan=False) + "\n")
     failed = [name for name, r in found.items() if r["differences"]]

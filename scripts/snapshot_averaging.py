@@ -23,6 +23,7 @@ from scripts.generated_table import save_figure, write_page
 
 OUT = Path("docs/snapshot_averaging")
 SINGLE, AVERAGED = "single_first_success.json", "averaged_first_success.json"
+PER_RUN = "per_run"  # one folder per run added (not "runs/": the repository ignores that name)
 
 
 def _scores(path: Path, fix: str) -> dict[str, Any]:
@@ -64,7 +65,7 @@ def add_run(run: Path, window: int, out: Path) -> Path:
             f"snapshot_averaging: {len(unscored)} averages of {run} are not scored (first {unscored[0]}); run "
             f"`a1-train average {run} --window {window}` and `a1-train first-success {averaged.parent} --all` again"
         )
-    dest = out / "per_run" / f"{run.name}_w{window}"
+    dest = out / PER_RUN / f"{run.name}_w{window}"
     dest.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(single, dest / SINGLE)
     shutil.copyfile(averaged, dest / AVERAGED)
@@ -167,9 +168,9 @@ def main() -> None:
     args = parser.parse_args()
     if args.add:
         print(f"snapshot_averaging: added {add_run(args.add, args.window, args.out)}")
-    folders = sorted(p.parent for p in (args.out / "per_run").glob(f"*/{SINGLE}"))
+    folders = sorted(p.parent for p in (args.out / PER_RUN).glob(f"*/{SINGLE}"))
     if not folders:
-        raise SystemExit(f"snapshot_averaging: no runs under {args.out / 'runs'}; add one with --add RUN")
+        raise SystemExit(f"snapshot_averaging: no runs under {args.out / PER_RUN}; add one with --add RUN")
     summary = {folder.name: compare(folder) for folder in folders}
     write_page(args.out, {"runs": summary}, table(summary), lambda p: figure(summary, p), "successes.png")
     print(f"snapshot_averaging: {len(summary)} run(s) -> {args.out / 'README.md'}")

@@ -27,7 +27,10 @@ ALGORITHMS = {"sac": "SAC", "crossq": "CrossQ", "droq": "DroQ"}  # the learner a
 # continuation that has not yet beaten the test return it resumed with (so it has no best/ of its own)
 POLICIES = ("best", "selected", "kept")
 LOGS = {"log.csv": "learning_curve.png", "reward_terms.csv": "reward_terms.png"}  # each log and its figure
-SAME_RUN = ("task", "states", "critic_states", "phase", "seed", "recipe", "velocity_frame", "mirror_fraction")
+SAME_RUN = (  # what a continuation's config must share with the staged one (the light state's own check is wider)
+    *("task", "states", "critic_states", "phase", "history_length", "seed", "recipe", "reward", "velocity_sigma"),
+    *("velocity_frame", "mirror_fraction"),
+)
 
 
 def _rows(log: Path) -> list[dict[str, str]]:
@@ -44,16 +47,27 @@ def continued_rows(prior: list[dict[str, str]], rows: list[dict[str, str]]) -> l
     return [r for r in prior if int(r["env_steps"]) < first] + rows
 
 
+def resumed_from(run: Path) -> Path | None:
+    """The light state a run was continued from (`--resume-from` in the command its latest policy records), or None
+    for a run from the start (whose first log row, a whole number of episodes, also lies past its first epoch)."""
+    made = run / "policy" / "policy.json"
+    words = json.loads(made.read_text()).get("produced_by", {}).get("command", "").split() if made.is_file() else []
+    if "--resume-from" not in words[:-1]:
+        return None
+    source = Path(words[words.index("--resume-from") + 1])
+    return source if source.is_absolute() else ROOT / source  # the commands name it from the repository root
+
+
 def is_continuation_of(run: Path, dest: Path) -> bool:
-    """Whether `run` resumed from a light state (its log starts after its first epoch) of the run staged in
-    `dest` (the same task, layouts, seed and recipe, tested on the same validation starts): then DEST's logs are
-    the run's beginning."""
-    if not (dest / "config.json").is_file() or not (dest / "log.csv").is_file():
+    """Whether `run` continues the run staged in `dest`: it resumed from DEST's light state (the same task,
+    layouts, seed and recipe, which the continuation checked when it started) and tested on the same validation
+    starts. Then DEST's logs are the run's beginning."""
+    source = resumed_from(run)
+    if source is None or not (dest / "config.json").is_file() or not (dest / "log.csv").is_file():
         return False
     config, staged = (json.loads((f / "config.json").read_text()) for f in (run, dest))
-    rows = _rows(run / "log.csv")
-    resumed = bool(rows) and int(rows[0]["env_steps"]) > int(config.get("epoch_steps", 0))
-    return resumed and all(_setting(config, k) == _setting(staged, k) for k in SAME_RUN) and _same_tests(run, dest)
+    same = all(_setting(config, k) == _setting(staged, k) for k in SAME_RUN)
+    return source.resolve() == (dest / "training_state.pt").resolve() and same and _same_tests(run, dest)
 
 
 def _same_tests(run: Path, dest: Path) -> bool:
@@ -283,6 +297,9 @@ def main() -> None:
     if kept and (dest / "selection.json").is_file():
         selection = json.loads((dest / "selection.json").read_text())
     dest.mkdir(parents=True, exist_ok=True)
+    # the kept policy's epoch is one of the staged log's (epoch numbers go on through a continuation, so the same
+    # number in the continuation's rows is another epoch)
+    kept_rows = _rows(dest / "log.csv") if kept else []
     stage_logs(run, dest)  # before config.json is replaced: it tells whether the run continues DEST's
     for name in FILES:
         if (run / name).exists():
@@ -303,10 +320,10 @@ def main() -> None:
     # the epoch that exported best/ (after a reset of the best, an earlier epoch may have a higher return measured
     # on other starts); runs whose best/ matches no row fall back to the highest test return
     if "test_epoch" in produced:  # the epoch whose test episodes chose the weights made at its start
-        exported = [r for r in rows if r.get("epoch") == str(produced["test_epoch"])]
+        exported = [r for r in kept_rows or rows if r.get("epoch") == str(produced["test_epoch"])]
     else:  # exported before best/ said so: the row that ends at the steps it states
-        exported = [r for r in rows if int(r["env_steps"]) == int(produced["env_steps"])]
-    best = exported[-1] if exported else max(rows, key=_test_return)
+        exported = [r for r in kept_rows or rows if int(r["env_steps"]) == int(produced["env_steps"])]
+    best = exported[-1] if exported else max(kept_rows or rows, key=_test_return)
     made = (int(best["epoch"]) - 1, int(produced["env_steps"])) if "test_epoch" in produced else None
     command = produced["command"]
     import torch

@@ -58,18 +58,25 @@ def test_a_run_checked_again_evaluates_only_its_new_snapshots(tmp_path, monkeypa
 
 
 def test_a_report_from_before_the_heading_count_is_evaluated_again_and_the_stricter_first_is_reported(tmp_path):
-    """The trot criterion reads the mean velocity's direction; the stricter count also bounds the base's yaw. A
-    report written before the count existed holds no such figure, so its rows cannot be reused for it."""
+    """The trot criterion reads the mean velocity's direction; the stricter count also bounds the base's yaw. On the
+    first two test starts the full-state trot from scratch meets the criterion and turns 18-23 deg, the seeded
+    key-state trot meets it within 11 deg: the criterion's first is the former, the stricter first the latter. A
+    report written before the count existed holds no such figure, so its rows are not reused for it."""
     from training import first_success as module
 
-    _snapshot(tmp_path, "policies/scratch/trot_key_initial_full_critics_sigma05", 100, 0.5)
-    summary = first_success(tmp_path, episodes=2)
-    row = summary["evaluated"][0]
-    held = row["successes_heading_held"]
-    assert row["successes"] == 2 and held <= row["successes"]
+    _snapshot(tmp_path, "policies/scratch/trot_full_sigma05", 100, 0.5)
+    _snapshot(tmp_path, "policies/seeded/trot_key", 200, 1.0)
+    summary = first_success(tmp_path, episodes=2, every=True)
+    turning, straight = summary["evaluated"]
+    assert (turning["successes"], turning["successes_heading_held"]) == (2, 0)
+    assert (straight["successes"], straight["successes_heading_held"]) == (2, 2)
+    assert summary["first_success"]["env_steps"] == 100
     stricter = summary["stricter"]["successes_heading_held"]
-    assert stricter["met_by"] == (held == 2) and stricter["first"] == (row if held == 2 else None)
-    del row["successes_heading_held"], summary["stricter"]  # as written before session 28
+    assert stricter["first"]["env_steps"] == 200 and stricter["met_by"] == 1 and stricter["unmeasured"] == 0
+    for row in summary["evaluated"]:  # as written before session 28
+        del row["successes_heading_held"]
+    del summary["stricter"]
     (tmp_path / "first_success.json").write_text(json.dumps(summary))
     assert module._earlier_rows(tmp_path, 2, 0) == {}
-    assert first_success(tmp_path, episodes=2)["evaluated"][0]["successes_heading_held"] == held
+    again = first_success(tmp_path, episodes=2, every=True)
+    assert [r["successes_heading_held"] for r in again["evaluated"]] == [0, 2]

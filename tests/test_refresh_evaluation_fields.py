@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from scripts.refresh_evaluation_fields import differences, with_new_fields
 
 OLD = {
@@ -40,3 +42,35 @@ def test_a_changed_figure_or_a_lost_field_is_a_difference():
     assert differences(OLD, fewer) == [f".cases: {OLD['cases']} -> []"]
     lost = {k: v for k, v in OLD.items() if k != "successes"}
     assert len(differences(OLD, lost)) == 1
+
+
+@pytest.mark.slow
+def test_refresh_adds_the_new_fields_to_a_file_that_reproduces_and_leaves_one_that_does_not(tmp_path):
+    import json
+    import shutil
+    from pathlib import Path
+
+    from scripts.refresh_evaluation_fields import STAMP, refresh
+    from training.evaluate import evaluate
+
+    root = Path(__file__).resolve().parents[1]
+    folder = tmp_path / "trot"
+    source = root / "policies/scratch/trot_key_initial_full_critics_sigma05"
+    folder.mkdir()
+    for name in ("policy.json", "policy.safetensors"):
+        shutil.copy2(source / name, folder / name)
+    current = evaluate(folder, 1)
+    old = json.loads(json.dumps(current))  # as written before session 28: without the heading fields
+    del old["successes_heading_held"], old["cases"][0]["heading_held"], old["cases"][0]["metrics"]["max_yaw_drift_deg"]
+    (folder / "eval.json").write_text(json.dumps(old))
+    found = refresh(folder)
+    assert found == {"written": True, "largest_gap": 0.0, "differences": []}
+    refreshed = json.loads((folder / "eval.json").read_text())
+    assert refreshed.pop(STAMP)["largest_gap"] == 0.0 and refreshed == json.loads(json.dumps(current))
+    moved = {**old, "mean_metrics": {**old["mean_metrics"], "s_v": old["mean_metrics"]["s_v"] * 0.9}}
+    (folder / "eval.json").write_text(json.dumps(moved))
+    found = refresh(folder)
+    assert not found["written"] and found["differences"][0].startswith(".mean_metrics.s_v")
+    assert json.loads((folder / "eval.json").read_text()) == moved  # left as it was
+    (folder / "eval.json").write_text(json.dumps({**old, "policy": str(source)}))  # names another folder
+    assert refresh(folder)["differences"][0].startswith(".policy:")

@@ -39,20 +39,23 @@ def test_every_policy_trained_by_a_named_recipe_says_which_recipe_and_algorithm_
     assert named >= 7
 
 
-def _folder(path, first: int, last: int, seed: int = 0, extra: str = ""):
-    """A run or staged folder: its config and a log of 5000-step epochs from `first` to `last` steps."""
-    import json
-
+def _folder(path, first: int, last: int, seed: int = 0, extra: str = "", resumed_from=None):
+    """A run or staged folder: its config, a log of 5000-step epochs from `first` to `last` steps, and for a run
+    the command its latest policy records (with `--resume-from` when it continues a light state)."""
     path.mkdir()
-    (path / "config.json").write_text(
-        json.dumps({"task": "recovery", "states": "key", "seed": seed, "epoch_steps": 5000})
-    )
+    config = {"task": "recovery", "states": "key", "seed": seed, "epoch_steps": 5000}
+    (path / "config.json").write_text(json.dumps(config))
     head = "env_steps,return_mean,length_mean,test_return,test_velocity" + (",symmetry" if extra else "")
     rows = [
         f"{s},{s / 1000:.1f},250,{s / 900:.1f},0.0" + (f",{extra}" if extra else "")
         for s in range(first, last + 1, 5000)
     ]
     (path / "log.csv").write_text("\n".join([head, *rows]) + "\n")
+    command = f"a1-train train --task recovery --out {path}"
+    if resumed_from is not None:
+        command += f" --resume-from {resumed_from / 'training_state.pt'}"
+    (path / "policy").mkdir()
+    (path / "policy" / "policy.json").write_text(json.dumps({"produced_by": {"command": command}}))
     return path
 
 
@@ -62,7 +65,7 @@ def test_a_restaged_light_state_continuation_keeps_the_staged_log_before_it(tmp_
     from scripts.stage_run import _rows, is_continuation_of, stage_logs
 
     dest = _folder(tmp_path / "dest", 5000, 610000)
-    run = _folder(tmp_path / "run", 615000, 820000, extra="nan")
+    run = _folder(tmp_path / "run", 615000, 820000, extra="nan", resumed_from=dest)
     config = json.loads((run / "config.json").read_text())
     (run / "config.json").write_text(json.dumps({**config, "mirror_fraction": 0.0, "velocity_frame": "heading"}))
     assert is_continuation_of(run, dest)  # settings the staged config predates are their defaults
@@ -78,17 +81,20 @@ def test_a_run_from_the_start_or_of_another_seed_replaces_the_staged_log(tmp_pat
     from scripts.stage_run import _rows, is_continuation_of, stage_logs
 
     dest = _folder(tmp_path / "dest", 5000, 610000)
-    fresh = _folder(tmp_path / "fresh", 5000, 200000)
-    other = _folder(tmp_path / "other", 615000, 700000, seed=1)
-    assert not is_continuation_of(fresh, dest) and not is_continuation_of(other, dest)
+    # a fresh run's first row lies past its first epoch too (an epoch ends with whole episodes): 5020 steps
+    fresh = _folder(tmp_path / "fresh", 5020, 200020)
+    other = _folder(tmp_path / "other", 615000, 700000, seed=1, resumed_from=dest)
+    elsewhere = _folder(tmp_path / "elsewhere", 615000, 700000, resumed_from=tmp_path / "another_stage")
+    assert not any(is_continuation_of(r, dest) for r in (fresh, other, elsewhere))
     # the same run continued, but tested on other validation starts (recovery_key's after 630k): another curve
-    moved = _folder(tmp_path / "moved", 615000, 700000)
-    (moved / "policy").mkdir()
+    moved = _folder(tmp_path / "moved", 615000, 700000, resumed_from=dest)
     for folder, starts in ((dest, "f5034569fa60c3a3"), (moved / "policy", "0123456789abcdef")):
-        (folder / "policy.json").write_text(json.dumps({"produced_by": {"validation_starts": starts}}))
+        made = json.loads((folder / "policy.json").read_text()) if (folder / "policy.json").exists() else {}
+        made.setdefault("produced_by", {})["validation_starts"] = starts
+        (folder / "policy.json").write_text(json.dumps(made))
     assert not is_continuation_of(moved, dest)
     stage_logs(fresh, dest)
-    assert [int(r["env_steps"]) for r in _rows(dest / "log.csv")][-1] == 200000
+    assert [int(r["env_steps"]) for r in _rows(dest / "log.csv")] == list(range(5020, 200021, 5000))
 
 
 def test_keeping_the_staged_policy_needs_a_continuation_of_its_run(tmp_path, monkeypatch):
@@ -100,7 +106,7 @@ def test_keeping_the_staged_policy_needs_a_continuation_of_its_run(tmp_path, mon
 
     dest = _folder(tmp_path / "dest", 5000, 610000)
     (dest / "policy.json").write_text("{}")
-    other = _folder(tmp_path / "other", 615000, 700000, seed=1)
+    other = _folder(tmp_path / "other", 615000, 700000, seed=1, resumed_from=dest)
     (other / "state_light.pt").write_bytes(b"")
     monkeypatch.setattr(sys, "argv", ["stage_run", str(other), str(dest), "--policy", "kept"])
     with pytest.raises(SystemExit, match="must continue that run"):
@@ -115,7 +121,7 @@ def test_a_restaged_continuation_joins_its_first_success_report_after_the_staged
         return {"snapshot": f"{steps:08d}", "env_steps": steps, "successes": successes, "episodes": 10}
 
     dest = _folder(tmp_path / "dest", 5000, 610000)
-    run = _folder(tmp_path / "run", 615000, 700000)
+    run = _folder(tmp_path / "run", 615000, 700000, resumed_from=dest)
     staged = report("/runs/a", [row(300000, 3), row(600000, 10)], 10, 0, True, [])
     (dest / "first_success.json").write_text(json.dumps(staged))
     (run / "first_success.json").write_text(json.dumps(report("/runs/b", [row(625000, 2)], 10, 0, True, [])))
@@ -129,3 +135,38 @@ def test_a_restaged_continuation_joins_its_first_success_report_after_the_staged
     (run / "first_success.json").write_text(json.dumps(other))
     stage_logs(run, dest)
     assert json.loads((dest / "first_success.json").read_text()) == both
+
+
+def test_a_continuation_staged_with_the_kept_policy_keeps_it_and_its_evaluation(tmp_path, monkeypatch):
+    """`--policy kept`: the policy, selection and eval.json already staged stay; the log is joined; the README says
+    which command continued the run and that the exact resume is that one."""
+    import shutil
+    import sys
+    from pathlib import Path
+
+    from scripts import stage_run
+
+    source = Path(__file__).resolve().parents[1] / "policies/scratch/recovery_key_full_critics"
+    dest, run = tmp_path / "dest", tmp_path / "run"
+    dest.mkdir(), (run / "policy").mkdir(parents=True)
+    for name in ("policy.json", "policy.safetensors", "eval.json", "config.json", "training_state.pt"):
+        shutil.copy2(source / name, dest / name)
+    shutil.copy2(source / "config.json", run / "config.json")
+    shutil.copy2(source / "training_state.pt", run / "state_light.pt")
+    lines = (source / "log.csv").read_text().splitlines()
+    cut = next(n for n, line in enumerate(lines) if line.startswith("615000,"))
+    (dest / "log.csv").write_text("\n".join(lines[:cut]) + "\n")
+    (run / "log.csv").write_text("\n".join(lines[:1] + lines[cut:]) + "\n")
+    made = json.loads((source / "policy.json").read_text())
+    continued = f"a1-train train --task recovery --out {run} --resume-from {dest / 'training_state.pt'}"
+    made["produced_by"]["command"] = continued
+    (run / "policy" / "policy.json").write_text(json.dumps(made))
+    before = {n: (dest / n).read_bytes() for n in ("policy.json", "policy.safetensors", "eval.json")}
+    monkeypatch.setattr(sys, "argv", ["stage_run", str(run), str(dest), "--policy", "kept"])
+    stage_run.main()
+    assert {n: (dest / n).read_bytes() for n in before} == before
+    readme = (dest / "README.md").read_text()
+    assert f"```bash\n{continued}\n```" in readme and "run the continuation's command again" in readme
+    assert "--policy kept`" in readme and "The policy here is the continued run's `best/`" in readme
+    assert "0/3 episodes" in readme  # the kept evaluation, quoted
+    assert (dest / "log.csv").read_text().splitlines() == lines

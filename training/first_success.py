@@ -84,6 +84,7 @@ def report(run: str, rows: list[dict], episodes: int, from_steps: int, every: bo
             count: {
                 "first": next((r for r in rows if r.get(count) == r["episodes"]), None),
                 "met_by": sum(r.get(count) == r["episodes"] for r in rows),
+                "unmeasured": sum(count not in r for r in rows),  # rows from a report older than the count
             }
             for count in counts
         },
@@ -101,8 +102,9 @@ def joined(earlier: dict, later: dict) -> dict | None:
     start = later["evaluated"][0]["env_steps"]
     rows = [r for r in earlier["evaluated"] if r["env_steps"] < start] + later["evaluated"]
     every = bool(earlier.get("every_snapshot")) and bool(later.get("every_snapshot"))
-    counts = list(later.get("stricter", {}))
-    return report(later["run"], rows, later["requested_episodes"], later["from_steps"], every, counts)
+    counts = list(dict.fromkeys([*later.get("stricter", {}), *earlier.get("stricter", {})]))
+    both = report(later["run"], rows, later["requested_episodes"], later["from_steps"], every, counts)
+    return {**both, "continues": earlier.get("continues", earlier["run"])}  # where the earlier rows' snapshots were
 
 
 def first_success(run: Path, episodes: int = 10, from_steps: int = 0, every: bool = False) -> dict:
