@@ -27,9 +27,12 @@ def evaluation_line(name: str, result: dict) -> str:
     metrics = ", ".join(f"{k} {v:.3f}" for k, v in result["mean_metrics"].items())
     # evaluations since the held-out split say which starts they used (older ones: the validation starts)
     starts = f" ({result['split']} starts, {result['distinct_starts']} distinct)" if "split" in result else ""
+    # a gait's evaluation since session 28: those that also keep the base within 15 deg of the start heading
+    held = result.get("successes_heading_held")
+    also = "" if held is None else f" ({held}/{result['episodes']} also hold their heading)"
     return (
         f"Evaluation (`a1-train evaluate policies/{name}`, written to `eval.json`): "
-        f"{result['successes']}/{result['episodes']} episodes{starts} meet the success criterion; "
+        f"{result['successes']}/{result['episodes']} episodes{starts} meet the success criterion{also}; "
         f"mean metrics {metrics}."
     )
 
