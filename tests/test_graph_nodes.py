@@ -344,7 +344,12 @@ def test_reset_service_starts_a_new_episode(tmp_path):
                 "-p",
                 f"duration:={episode_steps / 25.0}",
                 "-p",
-                "wait_for_subscribers:=1",
+                "wait_for_subscribers:=2",
+                # and its first samples wait for the recorder too: the raw topics rebuild the episodes below (on
+                # a loaded machine the recorder once matched the sim's samples 6 steps late, and the rebuilt first
+                # episode lacked them)
+                "-p",
+                "wait_for_recorder:=true",
             ),
         )
         executor = rclpy.executors.SingleThreadedExecutor(context=context)
