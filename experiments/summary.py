@@ -58,6 +58,12 @@ def summarise(study: Study, records: list[dict[str, Any]]) -> dict[str, Any]:
                     "task": task,
                     "runs": len(runs),
                     "successes": int(sum(r["result"]["success"] for r in runs)),
+                    # each stricter reading every run recorded (a gait's heading_held; results from before it: none)
+                    **{
+                        f"successes_{flag}": int(sum(bool(r["result"]["stricter"][flag]) for r in runs))
+                        for flag in runs[0]["result"].get("stricter", {})
+                        if all(flag in r["result"].get("stricter", {}) for r in runs)
+                    },
                     "success_rate": float(np.mean([r["result"]["success"] for r in runs])),
                     "falls": None
                     if get_task(task).kind_spec.starts_fallen

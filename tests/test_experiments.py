@@ -78,6 +78,11 @@ def test_local_study_runs_summarises_and_resumes(tmp_path):
     write_tables(summary, records, out)
     cells = {(c["setting"], c["scenario"]): c for c in summary["cells"]}
     assert len(cells) == 4 and all(c["runs"] == 2 for c in cells.values())
+    # the stricter gait reading beside the criterion: each run's flag, counted per cell
+    for (setting, scenario), cell in cells.items():
+        runs = [r for r in records if (r["spec"]["setting"], r["spec"]["scenario"]) == (setting, scenario)]
+        assert cell["successes_heading_held"] == sum(r["result"]["stricter"]["heading_held"] for r in runs)
+        assert cell["successes_heading_held"] <= cell["successes"]
     assert cells[("full", "flat")]["s_key"] == pytest.approx(1.0)
     # a heavier robot is a different world: its metrics differ from the flat ones
     assert cells[("full", "heavy")]["metrics"]["s_tau"] != cells[("full", "flat")]["metrics"]["s_tau"]
@@ -125,6 +130,9 @@ def test_graph_path_equals_rollout_path(tmp_path):
         assert graph["result"]["metrics"][name] == pytest.approx(value, abs=1e-6), name
     assert graph["result"]["fell"] == rollout["result"]["fell"]
     assert graph["result"]["success"] == rollout["result"]["success"]
+    assert (
+        graph["result"]["stricter"] == rollout["result"]["stricter"] and "heading_held" in graph["result"]["stricter"]
+    )
 
 
 @pytest.mark.slow  # starts a local Ray cluster
