@@ -24,6 +24,12 @@ from graph_helpers import (
 pytestmark = pytest.mark.slow
 
 
+def _graph_run(tmp_path):
+    """What a graph test starts from: a small policy, the test's ROS environment, its processes and a bag path."""
+    env = ros_env(tmp_path)
+    return wobbly_policy(tmp_path / "policy"), env, Procs(env, tmp_path / "logs"), tmp_path / "bag"
+
+
 def test_topics_and_rates_in_lockstep(tmp_path):
     """At 500 Hz sensors and a 25 Hz policy, 1 s of sim time holds 501 sensor samples, all of them in the
     /a1/sensor_samples batches (one per control period), and 26 control steps; the sensor topics, odometry
@@ -109,10 +115,7 @@ def test_missing_policy_folder_is_a_clear_error(tmp_path):
 
 
 def test_watchdog_holds_when_the_estimator_stops(tmp_path):
-    policy = wobbly_policy(tmp_path / "policy")
-    env = ros_env(tmp_path)
-    procs = Procs(env, tmp_path / "logs")
-    bag = tmp_path / "bag"
+    policy, env, procs, bag = _graph_run(tmp_path)
     try:
         recorder = procs.start(
             "recorder",
@@ -166,10 +169,7 @@ def test_a_reader_that_is_not_the_recorder_does_not_start_a_recorded_run(tmp_pat
     from a1_msgs.msg import PolicyStep
     from a1_ros import ros_io
 
-    policy = wobbly_policy(tmp_path / "policy")
-    env = ros_env(tmp_path)
-    procs = Procs(env, tmp_path / "logs")
-    bag = tmp_path / "bag"
+    policy, env, procs, bag = _graph_run(tmp_path)
     context = rclpy_context(env)
     recorder = None
     try:
@@ -314,10 +314,7 @@ def test_reset_service_starts_a_new_episode(tmp_path):
     from std_srvs.srv import Trigger
 
     episode_steps = 500  # 20 s at 25 Hz
-    policy = wobbly_policy(tmp_path / "policy")
-    env = ros_env(tmp_path)
-    procs = Procs(env, tmp_path / "logs")
-    bag = tmp_path / "bag"
+    policy, env, procs, bag = _graph_run(tmp_path)
     context = rclpy_context(env)
     try:
         recorder = procs.start(
@@ -491,10 +488,7 @@ def test_the_stack_waits_for_a_recorder_started_by_hand_under_the_name_given(tmp
     and starts no recorder of its own. Here a recorder under another name stands in for `ros2 bag record`."""
     import sys
 
-    policy = wobbly_policy(tmp_path / "policy")
-    env = ros_env(tmp_path)
-    procs = Procs(env, tmp_path / "logs")
-    bag = tmp_path / "bag"
+    policy, env, procs, bag = _graph_run(tmp_path)
     try:
         stack = procs.start(
             "stack",
@@ -511,32 +505,19 @@ def test_the_stack_waits_for_a_recorder_started_by_hand_under_the_name_given(tmp
     assert steps == list(range(26)), (steps[:3], len(steps), procs.log("recorder")[-1500:])
 
 
-def test_the_stack_refuses_its_own_recorder_and_one_started_by_hand_together(tmp_path):
-    result = stack_run(
-        ros_env(tmp_path),
-        str(LOCKSTEP_CONFIG),
-        "--policy",
-        str(wobbly_policy(tmp_path / "policy")),
-        "--record",
-        str(tmp_path / "bag"),
-        "--recorder-node",
-        "rosbag2_recorder",
-        timeout=60,
-    )
+def _refusal(tmp_path, *args: str) -> str:
+    """The one line a1-stack refuses these arguments with (exit code 2, before any node starts)."""
+    policy = str(wobbly_policy(tmp_path / "policy"))
+    result = stack_run(ros_env(tmp_path), str(LOCKSTEP_CONFIG), "--policy", policy, *args, timeout=60)
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert result.returncode == 2 and len(lines) == 1, result.stderr
-    assert "--record" in lines[0] and "--recorder-node" in lines[0] and not (tmp_path / "bag").exists()
+    return lines[0]
+
+
+def test_the_stack_refuses_its_own_recorder_and_one_started_by_hand_together(tmp_path):
+    line = _refusal(tmp_path, "--record", str(tmp_path / "bag"), "--recorder-node", "rosbag2_recorder")
+    assert "--record" in line and "--recorder-node" in line and not (tmp_path / "bag").exists()
 
 
 def test_the_stack_refuses_a_recorder_node_name_ros_would_refuse(tmp_path):
-    result = stack_run(
-        ros_env(tmp_path),
-        str(LOCKSTEP_CONFIG),
-        "--policy",
-        str(wobbly_policy(tmp_path / "policy")),
-        "--recorder-node",
-        "9-recorder",
-        timeout=60,
-    )
-    lines = [line for line in result.stderr.splitlines() if line.strip()]
-    assert result.returncode == 2 and len(lines) == 1 and "is not a ROS node name" in lines[0], result.stderr
+    assert "is not a ROS node name" in _refusal(tmp_path, "--recorder-node", "9-recorder")
