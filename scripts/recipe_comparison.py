@@ -3,7 +3,8 @@
   python -m scripts.recipe_comparison policies/scratch/trot_full_sigma05 policies/scratch/trot_key_sigma05 \
       policies/scratch/trot_key_full_critics_sigma05 policies/scratch/trot_key_initial_sigma05 \
       policies/scratch/trot_key_initial_full_critics_sigma05 policies/scratch/trot_key_initial_full_critics_sigma05_s1 \
-      policies/scratch/trot_full_initial_sigma05 policies/crossq/trot_full_sigma05 \
+      policies/scratch/trot_full_initial_sigma05 policies/scratch/trot_full_initial_sigma05_s1 \
+      policies/crossq/trot_full_sigma05 \
       --out docs/recipe_comparison
 
 Reads each staged run's files (log.csv, config.json, first_success.json, eval.json) and writes

@@ -1877,3 +1877,26 @@ def test_the_family_page_quotes_the_recovery_key_full_critics_continuation_from_
     assert f"(0/3, 0/{drops['episodes']} drops, overall {result['mean_metrics']['overall']:.3f} against 0.646" in row
     assert result["successes"] == 0 and drops["successes"] == 0
     assert f"crouched at {result['mean_metrics']['s_hN']:.2f} of the standing height" in row
+
+
+def test_the_family_page_quotes_the_second_full_state_initial_frame_seed_from_its_files():
+    folder = ROOT / "policies/scratch/trot_full_initial_sigma05_s1"
+    report = json.loads((folder / "first_success.json").read_text())
+    rows = report["evaluated"]
+    result = json.loads((folder / "eval.json").read_text())
+    best = json.loads((folder / "policy.json").read_text())["produced_by"]["env_steps"]
+    with open(folder / "log.csv", newline="") as f:
+        staged = int(list(csv.DictReader(f))[-1]["env_steps"])
+    row = next(
+        line
+        for line in (ROOT / "policies/scratch/README.md").read_text().splitlines()
+        if line.startswith("| `trot_full_initial_sigma05_s1` |")
+    )
+    assert report["first_success"] is None and all(r["successes"] == 0 for r in rows)
+    assert f"none of its {len(rows)} snapshots to {round(rows[-1]['env_steps'] / 1000)}k steps" in row
+    assert f"the latest at {rows[-1]['mean_forward_velocity']:.2f} m/s" in row
+    speed = result["mean_metrics"]["mean_forward_velocity"]
+    assert f"its best/ at {round(best / 1000)}k makes {result['successes']}/10 ({speed:.3f} m/s)" in row
+    assert f"staged at {round(staged / 1000)}k" in row
+    seed0 = json.loads((ROOT / "policies/scratch/trot_full_initial_sigma05/first_success.json").read_text())
+    assert f"seed 0 made 10/10 first at {round(seed0['first_success']['env_steps'] / 1000)}k" in row
