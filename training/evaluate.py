@@ -93,6 +93,19 @@ STRICTER_BY_KIND: dict[str, dict[str, Callable[[TaskSpec, dict[str, float], bool
 }
 
 
+STRICTER_PREFIX = "successes_"  # eval.json's (and a first-success row's) count of a stricter reading's episodes
+
+
+def stricter_count(flag: str) -> str:
+    """The field that counts the episodes meeting stricter reading `flag` (`successes_heading_held`)."""
+    return STRICTER_PREFIX + flag
+
+
+def stricter_counts(result: dict) -> dict[str, int]:
+    """An evaluation's counts of episodes for each stricter reading it recorded, by field name."""
+    return {k: v for k, v in result.items() if k.startswith(STRICTER_PREFIX)}
+
+
 def run_case(
     controller: PolicyController,
     index: int,
@@ -172,7 +185,7 @@ def evaluate(
         # files, without this field, took the initial heading
         **kind_metrics(task.name).evaluation_fields,
         "successes": int(sum(c["success"] for c in cases)),
-        **{f"successes_{flag}": int(sum(c[flag] for c in cases)) for flag in STRICTER_BY_KIND[task.kind]},
+        **{stricter_count(flag): int(sum(c[flag] for c in cases)) for flag in STRICTER_BY_KIND[task.kind]},
         "mean_metrics": summary,
         "cases": cases,
         **extra,

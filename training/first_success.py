@@ -16,7 +16,7 @@ from pathlib import Path
 from a1_core.tasks import get_task
 
 from training import select
-from training.evaluate import STRICTER_BY_KIND, evaluate
+from training.evaluate import STRICTER_BY_KIND, evaluate, stricter_count, stricter_counts
 
 
 def snapshots(run: Path) -> list[Path]:
@@ -30,7 +30,7 @@ def _stricter_counts(run: Path) -> list[str]:
     """The row fields that count the episodes meeting each stricter reading of the run's task (a gait's
     `successes_heading_held`)."""
     task = get_task(json.loads((snapshots(run)[0] / "policy.json").read_text())["task"])
-    return [f"successes_{flag}" for flag in STRICTER_BY_KIND.get(task.kind, {})]
+    return [stricter_count(flag) for flag in STRICTER_BY_KIND.get(task.kind, {})]
 
 
 def _earlier_rows(run: Path, episodes: int, from_steps: int) -> dict[str, dict]:
@@ -58,7 +58,7 @@ def _evaluated_row(folder: Path, steps: int, produced: dict, episodes: int) -> d
         "episodes": result["episodes"],
         "overall": round(result["mean_metrics"]["overall"], 4),
         "mean_forward_velocity": result["mean_metrics"].get("mean_forward_velocity"),
-        **{k: v for k, v in result.items() if k.startswith("successes_")},
+        **stricter_counts(result),
     }
     print(
         f"{row['snapshot']}: {steps} steps, {row['wall_time_h']:.2f} h: {row['successes']}/{row['episodes']}",

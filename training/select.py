@@ -19,7 +19,7 @@ from pathlib import Path
 from a1_core.tasks import get_task
 from tqdm import tqdm
 
-from training.evaluate import STRICTER_BY_KIND, evaluate, ranking
+from training.evaluate import STRICTER_BY_KIND, evaluate, ranking, stricter_count, stricter_counts
 
 RANKS = ("criterion", *sorted({flag for flags in STRICTER_BY_KIND.values() for flag in flags}))
 
@@ -29,11 +29,7 @@ def rank_key(result: dict, rank_by: str) -> tuple:
     a stricter reading of it (its `successes_<flag>` count)."""
     if rank_by == "criterion":
         return ranking(result)
-    count = f"successes_{rank_by}"
-    if count not in result:
-        raise SystemExit(
-            f"a1-train: --rank-by {rank_by} is not a reading of a {result['task']} evaluation; use criterion"
-        )
+    count = stricter_count(rank_by)  # select() refused a ranking the task lacks before evaluating
     return (result[count], *ranking(result))
 
 
@@ -76,7 +72,7 @@ def select(run: Path, episodes: int = 3, duration: float = 10.0, rank_by: str = 
                 "episodes": result["episodes"],
                 "overall": result["mean_metrics"]["overall"],
                 "mean_forward_velocity": result["mean_metrics"].get("mean_forward_velocity"),
-                **{k: v for k, v in result.items() if k.startswith("successes_")},
+                **stricter_counts(result),
             }
         )
     best_folder = max(results, key=lambda folder: rank_key(results[folder], rank_by))
