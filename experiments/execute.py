@@ -84,20 +84,12 @@ def _open_loop_targets(controller, spec: dict[str, Any]) -> np.ndarray:
     return targets[start : start + window]
 
 
-def _stricter(task: str) -> dict:
-    """The stricter readings of an episode that the task's kind has (training.evaluate.STRICTER_BY_KIND)."""
-    from a1_core.tasks import for_kind, get_task
-
-    from training.evaluate import STRICTER_BY_KIND
-
-    return for_kind(STRICTER_BY_KIND, get_task(task), "training.evaluate.STRICTER_BY_KIND")
-
-
 def run_rollout(spec: dict[str, Any]) -> dict[str, Any]:
     from a1_core.controller import PolicyController
+    from a1_core.tasks import get_task
     from a1_sim.config import SimConfig
 
-    from training.evaluate import run_case
+    from training.evaluate import STRICTER_BY_KIND, run_case
 
     controller = PolicyController.load(spec["policy"])
     sim = SimConfig.from_dict({"seed": spec["episode"], **spec["sim"]})
@@ -105,7 +97,8 @@ def run_rollout(spec: dict[str, Any]) -> dict[str, Any]:
     case, record = run_case(controller, spec["episode"], sim, spec["duration"], open_loop, split=STUDY_SPLIT)
     result: dict[str, Any] = {"case": case["case"], "metrics": case["metrics"], "fell": case.get("fell")}
     result["success"] = case["success"]
-    result["stricter"] = {flag: case[flag] for flag in _stricter(controller.metadata.task)}  # a gait's heading_held
+    kind = get_task(controller.metadata.task).kind
+    result["stricter"] = {flag: case[flag] for flag in STRICTER_BY_KIND[kind]}  # as run_case read them
     if spec["saliency"]:
         result["saliency"] = _saliency_summary(
             np.array(record.observations), controller, spec["setting"], spec["threshold"]
@@ -144,7 +137,7 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
     from a1_saliency.bagdata import load_episode
     from a1_saliency.metrics import task_metrics
 
-    from training.evaluate import case_success
+    from training.evaluate import case_success, stricter_readings
 
     controller = PolicyController.load(spec["policy"])
     task = get_task(controller.metadata.task)
@@ -194,7 +187,7 @@ def run_graph(spec: dict[str, Any], run_key: str) -> dict[str, Any]:
         fell = None if task.kind_spec.starts_fallen else down  # as training.evaluate.run_case
         result: dict[str, Any] = {"case": name, "metrics": metrics, "fell": fell, "graph_wall_s": wall}
         result["success"] = case_success(task, metrics, down)
-        result["stricter"] = {flag: reading(task, metrics, down) for flag, reading in _stricter(task.name).items()}
+        result["stricter"] = stricter_readings(task, metrics, down)
         if spec["saliency"]:
             result["saliency"] = _saliency_summary(episode.observations, controller, spec["setting"], spec["threshold"])
     return result

@@ -93,6 +93,12 @@ STRICTER_BY_KIND: dict[str, dict[str, Callable[[TaskSpec, dict[str, float], bool
 }
 
 
+def stricter_readings(task: TaskSpec, metrics: dict[str, float], down: bool) -> dict[str, bool]:
+    """Each stricter reading of one episode that the task's kind has, by flag (a gait's heading_held)."""
+    readings = for_kind(STRICTER_BY_KIND, task, "training.evaluate.STRICTER_BY_KIND")
+    return {flag: reading(task, metrics, down) for flag, reading in readings.items()}
+
+
 STRICTER_PREFIX = "successes_"  # eval.json's (and a first-success row's) count of a stricter reading's episodes
 
 
@@ -128,8 +134,7 @@ def run_case(
     case = {"case": name, "metrics": metrics, "success": case_success(task, metrics, down)}
     if not fallen_start:  # an episode that starts fallen (recovery): "fell" means nothing there
         case["fell"] = down
-    for flag, reading in for_kind(STRICTER_BY_KIND, task, "training.evaluate.STRICTER_BY_KIND").items():
-        case[flag] = reading(task, metrics, down)
+    case |= stricter_readings(task, metrics, down)
     return case, record
 
 
